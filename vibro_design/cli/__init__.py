@@ -1,0 +1,81 @@
+"""Command line: ``vibro-design COMMAND``.
+
+Commands are registered by import path and loaded only when called, so that ``--help`` stays
+fast: no heavy library is imported at start-up.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+#: command name -> (module:function, one-line help). Add new commands here.
+COMMANDS: dict[str, tuple[str, str]] = {
+    "range": ("vibro_design.cli.range_cmd:range_", "Operating range: slip, onset, tipping, lift-off."),
+    "cycle": ("vibro_design.cli.cycle_cmd:cycle_", "Steady per-cycle motion at one speed."),
+}
+
+
+class LazyGroup(click.Group):
+    """A click group whose commands are imported on first use."""
+
+    def list_commands(self, ctx):
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx, name):
+        if name not in COMMANDS:
+            return None
+        import importlib
+
+        path, _ = COMMANDS[name]
+        module, attr = path.split(":")
+        return getattr(importlib.import_module(module), attr)
+
+    def format_commands(self, ctx, formatter):
+        rows = [(name, COMMANDS[name][1]) for name in self.list_commands(ctx)]
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="vibro-design", prog_name="vibro-design")
+def cli():
+    """Design vibration-motor mini-robots (SI units inside; units allowed on input).
+
+    Every command takes --design FILE.toml, repeated --set NAME=VALUE (r=2mm, M=30g, mu=0.5)
+    and --json. Without --design the paper's design (Table 2, r = 2 mm) is used.
+    """
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: one line on stderr and exit status 2 for bad input, 3 for a result
+    outside the model's validity; no traceback."""
+    from ..errors import InputError, ValidityError, VibroError
+
+    try:
+        rv = cli.main(args=argv, prog_name="vibro-design", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except click.exceptions.Abort:
+        click.echo("vibro-design: aborted", err=True)
+        sys.exit(130)
+    except click.ClickException as exc:
+        msg = exc.format_message().replace("\n", " ")
+        ctx = getattr(exc, "ctx", None)
+        where = f" {ctx.info_name}" if ctx is not None and ctx.parent is not None else ""
+        click.echo(f"vibro-design{where}: error: {msg}", err=True)
+        sys.exit(2)
+    except InputError as exc:
+        click.echo(f"vibro-design: error: {exc}", err=True)
+        sys.exit(2)
+    except ValidityError as exc:
+        click.echo(f"vibro-design: outside the model's validity: {exc}", err=True)
+        sys.exit(3)
+    except VibroError as exc:
+        click.echo(f"vibro-design: error: {exc}", err=True)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        click.echo("vibro-design: interrupted", err=True)
+        sys.exit(130)
+    sys.exit(rv if isinstance(rv, int) else 0)

@@ -1,0 +1,103 @@
+"""Options, parsing and output shared by the commands."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import click
+
+from ..design import Design, apply_settings, load, paper_design
+from ..errors import InputError
+from ..units import parse
+
+
+class Quantity(click.ParamType):
+    """A click parameter with units, converted to SI (a bare number is SI)."""
+
+    def __init__(self, dimension: str):
+        self.dimension = dimension
+        self.name = dimension.replace("_", " ")
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float):
+            return value
+        name = f"--{param.name.replace('_', '-')}" if param is not None else "value"
+        try:
+            return parse(value, self.dimension, name)
+        except InputError as exc:
+            raise InputError(str(exc)) from None
+
+
+def design_options(f):
+    """--design FILE, --set NAME=VALUE (repeatable), --json."""
+    f = click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout (SI keys).")(f)
+    f = click.option(
+        "--set",
+        "sets",
+        multiple=True,
+        metavar="NAME=VALUE",
+        help="Change a parameter, units allowed: r=2mm, M=30g, mu=0.4, a=0.1.",
+    )(f)
+    f = click.option(
+        "--design",
+        "design_file",
+        type=click.Path(dir_okay=False, path_type=Path),
+        default=None,
+        metavar="FILE.toml",
+        help="Design file (default: the paper's design, Table 2 with r = 2 mm).",
+    )(f)
+    return f
+
+
+def get_design(design_file: Path | None, sets) -> Design:
+    """The design from --design and --set (the paper preset when no file is given)."""
+    d = load(design_file) if design_file is not None else paper_design()
+    return apply_settings(d, list(sets))
+
+
+def _clean(x):
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_clean(v) for v in x]
+    if hasattr(x, "item") and not isinstance(x, str):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def emit_json(data: dict) -> None:
+    """One JSON object on stdout; non-finite numbers become null."""
+    sys.stdout.write(json.dumps(_clean(data), indent=2) + "\n")
+
+
+def table(title: str, rows: list[tuple[str, str]], notes: list[str] | None = None) -> None:
+    """A readable two-column table on stdout (rich)."""
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=title, show_header=False, title_justify="left", box=None, pad_edge=False)
+    t.add_column(style="bold")
+    t.add_column()
+    for k, v in rows:
+        t.add_row(k, v)
+    console = Console(soft_wrap=True)
+    console.print(t)
+    for n in notes or []:
+        console.print(n)
+
+
+def warn(msg: str) -> None:
+    """A warning line on stderr."""
+    click.echo(f"vibro-design: warning: {msg}", err=True)
+
+
+def rpm_str(omega: float) -> str:
+    """'2250.0 rpm (235.62 rad/s)' or '—' for non-finite."""
+    if omega is None or not math.isfinite(omega):
+        return "—"
+    return f"{omega * 60 / (2 * math.pi):.1f} rpm ({omega:.2f} rad/s)"

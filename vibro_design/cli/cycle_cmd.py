@@ -1,0 +1,84 @@
+"""``vibro-design cycle``: the steady per-cycle motion at one speed."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from .common import Quantity, design_options, emit_json, get_design, rpm_str, table
+
+
+@click.command("cycle")
+@design_options
+@click.option("--omega", type=Quantity("angular_speed"), required=True,
+              help="Spin speed of the active motors, e.g. 2250rpm or 235.6rad/s.")
+@click.option("--mode", type=click.Choice(["translation", "rotation"]), default="translation",
+              show_default=True)
+@click.option("--direction", type=click.Choice(["0", "120", "240"]), default="0",
+              show_default=True, help="Translation direction [deg].")
+@click.option("--reverse", is_flag=True, help="Reverse the senses (backwards / clockwise).")
+def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
+    """Steady per-cycle motion: theta1-3, forward, reverse and net step, velocity, pattern."""
+    from ..cycle import cycle
+    from ..errors import InputError, ValidityError
+    from ..geometry import axis_vector
+
+    if omega <= 0:
+        raise InputError(f"--omega: must be > 0 (got {omega} rad/s)")
+    d = get_design(design_file, sets)
+    c = cycle(d, omega, mode, int(direction), reverse)
+    pat = str(c.pattern[0])
+    valid = bool(c.valid[0])
+    lin = mode == "translation"
+    u = "m" if lin else "rad"
+    out = {
+        "mode": mode,
+        "omega_rad_s": omega,
+        "omega_rpm": omega * 60 / (2 * math.pi),
+        "pattern": pat,
+        "valid": valid,
+        "theta1_rad": c.theta1[0],
+        "theta2_rad": c.theta2[0],
+        "theta3_rad": c.theta3[0],
+        "theta_reverse_start_rad": c.theta_reverse_start[0],
+        f"forward_{u}": c.forward[0],
+        f"reverse_{u}": c.reverse[0],
+        f"step_{u}": c.step[0],
+    }
+    if lin:
+        ax = axis_vector(int(direction))
+        out.update({
+            "direction_deg": int(direction),
+            "reverse_command": reverse,
+            "velocity_m_s": c.velocity[0],
+            "step_x_m": c.step[0] * ax[0],
+            "step_y_m": c.step[0] * ax[1],
+        })
+    else:
+        out.update({"reverse_command": reverse, "angular_velocity_rad_s": c.velocity[0]})
+    if as_json:
+        emit_json(out)
+    else:
+        f = (lambda x: f"{x * 1e6:.4f} um") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
+        deg = lambda t: "—" if not math.isfinite(t) else f"{math.degrees(t):.2f} deg"  # noqa: E731
+        rows = [
+            ("omega", rpm_str(omega)),
+            ("pattern", pat),
+            ("theta1 (forward slip starts)", deg(c.theta1[0])),
+            ("theta2 (forward slip stops)", deg(c.theta2[0])),
+            ("theta3 (reverse slip stops)", deg(c.theta3[0])),
+            ("forward", f(c.forward[0]) if valid else "—"),
+            ("reverse", f(c.reverse[0]) if valid else "—"),
+            ("net step per cycle", f(c.step[0]) if valid else "—"),
+            ("average velocity", (f"{c.velocity[0] * 1e3:.4f} mm/s" if lin
+                                  else f"{c.velocity[0] * 1e3:.4f} mrad/s") if valid else "—"),
+        ]
+        title = f"{mode}" + (f" along {direction} deg" if lin else "") + (" (reversed)" if reverse else "")
+        table(title, rows)
+    if not valid:
+        raise ValidityError(
+            f"at {rpm_str(omega)} the platform is past {pat} "
+            f"({'a support unloads' if pat == 'tipping' else 'it leaves the ground'}); "
+            "see `vibro-design range` for the operating range"
+        )

@@ -1,0 +1,269 @@
+"""Design parameters of the platform, presets, design files and validation.
+
+The symbols are the paper's: r, m, M, l, h_o, a, mu (Table 2) and I (never given in the paper).
+SI units inside: [m], [kg], [kg m^2], [rad/s].
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import InputError
+from .units import SI_UNIT, parse
+
+#: parameter -> (dimension, description)
+PARAMETERS: dict[str, tuple[str, str]] = {
+    "r": ("length", "eccentric radius of the imbalance mass"),
+    "m": ("mass", "imbalance (eccentric) mass of one motor"),
+    "M": ("mass", "platform mass (base with motor bodies)"),
+    "l": ("length", "side of the equilateral base"),
+    "h_o": ("length", "height of the motor axes above the ground"),
+    "a": ("dimensionless", "motor offset ratio: d2 = a H, in [0, 1/3]"),
+    "mu": ("dimensionless", "Coulomb friction coefficient at the supports"),
+    "I": ("inertia", "yaw inertia of the platform about its centre (default M l^2 / 12)"),
+    "omega_motor_max": ("angular_speed", "the motor's speed limit"),
+    "g": ("acceleration", "acceleration of gravity"),
+    "mass_model": ("choice", "which mass accelerates: 'paper' (M, I) or 'rigid' (M+3m)"),
+}
+
+MASS_MODELS = ("paper", "rigid")
+DESIGN_VARIABLES = ("r", "m", "M", "l", "h_o", "a", "mu")
+
+
+@dataclass(frozen=True)
+class Design:
+    """One platform design.
+
+    Parameters
+    ----------
+    r : float
+        Eccentric radius of the imbalance mass [m].
+    m : float
+        Imbalance mass of one motor [kg].
+    M : float
+        Platform mass, base with the motor bodies [kg]. The normal load is (M + 3m) g.
+    l : float
+        Side of the equilateral triangular base [m]; its height is H = sqrt(3)/2 l.
+    h_o : float
+        Height of the motor axes above the ground [m].
+    a : float
+        Motor offset ratio [-]: the motor tips lie at d2 = a H from the centre along the
+        direction of translation (see :mod:`vibro_design.geometry`); a in [0, 1/3].
+    mu : float
+        Coulomb friction coefficient at the three supports [-].
+    I : float or None
+        Yaw inertia of the platform about its centre [kg m^2]; ``None`` takes a uniform
+        triangular plate, M l^2 / 12.
+    omega_motor_max : float
+        The motor's speed limit [rad/s] (Table 1: 9000 rpm rated).
+    g : float
+        Acceleration of gravity [m/s^2].
+    mass_model : {"paper", "rigid"}
+        ``"paper"``: the base accelerates with mass M and inertia I, as eq. (4) is printed;
+        ``"rigid"``: the three imbalance masses ride with the base, M + 3m and I + 3 m d^2.
+    """
+
+    r: float
+    m: float
+    M: float
+    l: float
+    h_o: float
+    a: float
+    mu: float
+    I: float | None = None
+    omega_motor_max: float = 9000.0 * 2.0 * math.pi / 60.0
+    g: float = 9.81
+    mass_model: str = "paper"
+    name: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    # ----------------------------------------------------------------- derived quantities
+    @property
+    def H(self) -> float:
+        """Height of the triangular base [m]."""
+        return math.sqrt(3.0) / 2.0 * self.l
+
+    @property
+    def W(self) -> float:
+        """Static normal load (M + 3m) g [N]."""
+        return (self.M + 3.0 * self.m) * self.g
+
+    @property
+    def d2(self) -> float:
+        """Offset of the motor tips along the translation axis, d2 = a H [m]."""
+        return self.a * self.H
+
+    @property
+    def d1(self) -> float:
+        """Lateral offset of the motor tips, d1 = sqrt(3) d2 [m] (adopted geometry)."""
+        return math.sqrt(3.0) * self.d2
+
+    @property
+    def rho(self) -> float:
+        """Distance of each motor tip from the centre, 2 a H [m]."""
+        return 2.0 * self.a * self.H
+
+    @property
+    def inertia(self) -> float:
+        """Yaw inertia of the base about its centre [kg m^2] (I, or M l^2/12)."""
+        return self.I if self.I is not None else self.M * self.l**2 / 12.0
+
+    @property
+    def mass_eff(self) -> float:
+        """Mass that accelerates in translation [kg]."""
+        return self.M if self.mass_model == "paper" else self.M + 3.0 * self.m
+
+    @property
+    def inertia_eff(self) -> float:
+        """Yaw inertia that accelerates in rotation [kg m^2]."""
+        extra = 0.0 if self.mass_model == "paper" else 3.0 * self.m * self.rho**2
+        return self.inertia + extra
+
+    @property
+    def area(self) -> float:
+        """Area of the base [m^2]."""
+        return math.sqrt(3.0) / 4.0 * self.l**2
+
+    # ----------------------------------------------------------------------- conversions
+    def replace(self, **changes) -> Design:
+        """A copy with some parameters changed (validated)."""
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        """Parameters in SI, with I resolved."""
+        d = {k: getattr(self, k) for k in PARAMETERS}
+        d["I"] = self.inertia
+        return d
+
+    def to_toml(self) -> str:
+        """Design file text that :func:`load` reads back (SI numbers)."""
+        lines = ["# vibro-design design file (SI units)", "[design]"]
+        if self.name:
+            lines.insert(1, f'# {self.name}')
+        for key in PARAMETERS:
+            value = getattr(self, key)
+            if value is None:
+                continue
+            if isinstance(value, str):
+                lines.append(f'{key} = "{value}"')
+            else:
+                lines.append(f"{key} = {float(value)!r}  # [{SI_UNIT.get(PARAMETERS[key][0], '')}]")
+        return "\n".join(lines) + "\n"
+
+
+def validate(d: Design) -> None:
+    """Check each parameter against its rule; raise :class:`InputError` naming it."""
+    positive = {"r": "m", "m": "kg", "M": "kg", "l": "m", "h_o": "m", "g": "m/s^2"}
+    for key, unit in positive.items():
+        v = getattr(d, key)
+        if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+            raise InputError(f"{key}: must be a positive number [{unit}] (got {v!r})")
+    if not (math.isfinite(d.mu) and d.mu > 0):
+        raise InputError(f"mu: the friction coefficient must be > 0 (got {d.mu!r})")
+    if not (math.isfinite(d.a) and 0.0 <= d.a <= 1.0 / 3.0 + 1e-12):
+        raise InputError(f"a: must lie in [0, 1/3] (got {d.a!r})")
+    if d.I is not None and not (math.isfinite(d.I) and d.I > 0):
+        raise InputError(f"I: must be a positive inertia [kg*m^2] (got {d.I!r})")
+    if not (math.isfinite(d.omega_motor_max) and d.omega_motor_max > 0):
+        raise InputError(f"omega_motor_max: must be > 0 [rad/s] (got {d.omega_motor_max!r})")
+    if d.mass_model not in MASS_MODELS:
+        raise InputError(f"mass_model: must be one of {', '.join(MASS_MODELS)} (got {d.mass_model!r})")
+
+
+# ---------------------------------------------------------------------------------- presets
+#: Offset ratio a of the paper preset. The paper gives none; this value puts the 0.2 mrad
+#: rotation step at 2196 rpm, the paper's own open-loop example (see README, "Defaults").
+PAPER_A = 0.078
+
+
+def paper_design(r: float = 0.002) -> Design:
+    """The paper's design (Tables 1 and 2), with the eccentric radius r [m] (2 mm default)."""
+    return Design(
+        r=r, m=0.001, M=0.030, l=0.05, h_o=0.004, a=PAPER_A, mu=0.5, name="paper (Table 2)"
+    )
+
+
+PRESETS = {"paper": paper_design}
+
+
+# ------------------------------------------------------------------------- files and --set
+def coerce(key: str, value) -> float | str | None:
+    """Convert one parameter value (number or text with a unit) to SI."""
+    if key not in PARAMETERS:
+        known = ", ".join(PARAMETERS)
+        raise InputError(f"unknown parameter {key!r} (known: {known})")
+    dim = PARAMETERS[key][0]
+    if dim == "choice":
+        return str(value)
+    if key == "I" and isinstance(value, str) and value.strip().lower() in ("auto", "none", ""):
+        return None
+    if dim == "dimensionless":
+        if isinstance(value, str):
+            try:
+                if "/" in value:
+                    num, den = value.split("/", 1)
+                    return float(num) / float(den)
+                return float(value)
+            except ValueError:
+                raise InputError(f"{key}: {value!r} is not a number") from None
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise InputError(f"{key}: {value!r} is not a number")
+        return float(value)
+    return parse(value, dim, key)
+
+
+def apply_settings(design: Design, settings: list[str] | tuple[str, ...]) -> Design:
+    """Apply ``NAME=VALUE`` strings (units allowed) to a design."""
+    changes = {}
+    for item in settings:
+        if "=" not in item:
+            raise InputError(f"--set {item!r}: expected NAME=VALUE, e.g. r=2mm")
+        key, value = (s.strip() for s in item.split("=", 1))
+        changes[key] = coerce(key, value)
+    return design.replace(**changes) if changes else design
+
+
+def load(path: str | Path) -> Design:
+    """Read a design file (TOML).
+
+    The parameters sit in a ``[design]`` table or at the top level; values are SI numbers or
+    strings with units (``r = "2mm"``). A ``preset = "paper"`` key starts from a preset.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"--design {path}: no such file")
+    try:
+        data = tomllib.loads(p.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"--design {path}: not valid TOML ({exc})") from None
+    table = data.get("design", data)
+    if not isinstance(table, dict):
+        raise InputError(f"--design {path}: [design] must be a table")
+    table = dict(table)
+    preset = table.pop("preset", "paper")
+    if preset not in PRESETS:
+        raise InputError(f"--design {path}: unknown preset {preset!r} (known: {', '.join(PRESETS)})")
+    base = PRESETS[preset]()
+    changes = {}
+    for key, value in table.items():
+        if key == "name":
+            changes["name"] = str(value)
+            continue
+        if isinstance(value, dict):
+            if table is data:
+                continue  # other tables of a study file, not ours
+            raise InputError(f"--design {path}: design.{key} must be a value, not a table")
+        try:
+            changes[key] = coerce(key, value)
+        except InputError as exc:
+            raise InputError(f"--design {path}: {exc}") from None
+    try:
+        return base.replace(**changes)
+    except InputError as exc:
+        raise InputError(f"--design {path}: {exc}") from None

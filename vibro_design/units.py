@@ -1,0 +1,149 @@
+"""Quantities with units at the edges, SI floats inside.
+
+A small parser, so that start-up stays fast (no pint). A bare number is taken as SI.
+
+Examples
+--------
+>>> parse("2mm", "length")
+0.002
+>>> round(parse("2250rpm", "angular_speed"), 4)
+235.6194
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+from .errors import InputError
+
+#: unit -> (dimension, factor to SI)
+UNITS: dict[str, tuple[str, float]] = {
+    # length [m]
+    "m": ("length", 1.0),
+    "cm": ("length", 1e-2),
+    "mm": ("length", 1e-3),
+    "um": ("length", 1e-6),
+    "µm": ("length", 1e-6),
+    "nm": ("length", 1e-9),
+    # mass [kg]
+    "kg": ("mass", 1.0),
+    "g": ("mass", 1e-3),
+    "mg": ("mass", 1e-6),
+    # angle [rad]
+    "rad": ("angle", 1.0),
+    "mrad": ("angle", 1e-3),
+    "urad": ("angle", 1e-6),
+    "deg": ("angle", math.pi / 180.0),
+    # angular speed [rad/s]
+    "rad/s": ("angular_speed", 1.0),
+    "rpm": ("angular_speed", 2.0 * math.pi / 60.0),
+    "Hz": ("angular_speed", 2.0 * math.pi),
+    # time [s]
+    "s": ("time", 1.0),
+    "ms": ("time", 1e-3),
+    # velocity [m/s]
+    "m/s": ("velocity", 1.0),
+    "mm/s": ("velocity", 1e-3),
+    "um/s": ("velocity", 1e-6),
+    # voltage [V]
+    "V": ("voltage", 1.0),
+    "mV": ("voltage", 1e-3),
+    # moment of inertia [kg m^2]
+    "kg*m^2": ("inertia", 1.0),
+    "g*cm^2": ("inertia", 1e-7),
+    "g*mm^2": ("inertia", 1e-9),
+    # acceleration [m/s^2]
+    "m/s^2": ("acceleration", 1.0),
+    # area [m^2]
+    "m^2": ("area", 1.0),
+    "cm^2": ("area", 1e-4),
+    "mm^2": ("area", 1e-6),
+}
+
+#: dimension -> SI unit name (for messages and tables)
+SI_UNIT = {
+    "length": "m",
+    "mass": "kg",
+    "angle": "rad",
+    "angular_speed": "rad/s",
+    "time": "s",
+    "velocity": "m/s",
+    "voltage": "V",
+    "inertia": "kg*m^2",
+    "acceleration": "m/s^2",
+    "area": "m^2",
+    "dimensionless": "1",
+}
+
+_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+
+
+def parse(value: str | float | int, dimension: str, name: str = "value") -> float:
+    """Convert a quantity to SI.
+
+    Parameters
+    ----------
+    value : str or float
+        ``"2mm"``, ``"2250 rpm"``, ``"0.2mrad"`` or a bare number (taken as SI).
+    dimension : str
+        Expected dimension, one of the keys of :data:`SI_UNIT`.
+    name : str
+        Name of the input, used in error messages.
+
+    Returns
+    -------
+    float
+        The value in SI units.
+
+    Raises
+    ------
+    InputError
+        Unknown unit, a unit of another dimension, or text that is not a number.
+    """
+    if isinstance(value, bool):
+        raise InputError(f"{name}: expected a number, got {value!r}")
+    if isinstance(value, int | float):
+        x = float(value)
+    else:
+        match = _NUMBER.match(str(value))
+        if not match:
+            raise InputError(f"{name}: {value!r} is not a number with an optional unit")
+        number, unit = match.groups()
+        x = float(number)
+        if unit:
+            if unit not in UNITS:
+                known = ", ".join(u for u, (d, _) in UNITS.items() if d == dimension)
+                raise InputError(
+                    f"{name}: unknown unit {unit!r} in {value!r}"
+                    + (f" (use one of: {known})" if known else "")
+                )
+            unit_dim, factor = UNITS[unit]
+            if unit_dim != dimension:
+                raise InputError(
+                    f"{name}: unit {unit!r} is a {unit_dim.replace('_', ' ')}, "
+                    f"but {name} is a {dimension.replace('_', ' ')} "
+                    f"[{SI_UNIT[dimension]}]"
+                )
+            x *= factor
+    if not math.isfinite(x):
+        raise InputError(f"{name}: {value!r} is not finite")
+    return x
+
+
+def fmt(x: float, unit: str, digits: int = 4) -> str:
+    """Format an SI value in a display unit, e.g. ``fmt(0.002, "mm") == "2 mm"``."""
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "—"
+    _, factor = UNITS[unit]
+    return f"{x / factor:.{digits}g} {unit}"
+
+
+def rpm(omega: float) -> float:
+    """Angular speed [rad/s] -> [rpm]."""
+    return omega * 60.0 / (2.0 * math.pi)
+
+
+def from_rpm(n: float) -> float:
+    """Angular speed [rpm] -> [rad/s]."""
+    return n * 2.0 * math.pi / 60.0
