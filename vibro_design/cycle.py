@@ -79,7 +79,9 @@ class Cycle:
 # ------------------------------------------------------------------------- phase integrals
 def _G(s, th0, th, A, B, muW, mu):
     """mass*omega * s*velocity at theta, slip in direction s from rest at th0 [N rad]."""
-    return s * A * (np.cos(th0) - np.cos(th)) - muW * (th - th0) - mu * B * (np.sin(th) - np.sin(th0))
+    return (
+        s * A * (np.cos(th0) - np.cos(th)) - muW * (th - th0) - mu * B * (np.sin(th) - np.sin(th0))
+    )
 
 
 def _X(s, th0, th, A, B, muW, mu):
@@ -249,7 +251,11 @@ def solve(
         raise InputError("omega: must be finite and >= 0 [rad/s]")
     sign = 1.0 if red.kA >= 0 else -1.0
     # the reversed command is the mirror image: solve it as forward and mirror the result
-    red_f = red if sign > 0 else Reduced(-red.kA, red.nB, red.W, red.mu, red.mr, red.mass, red.L, red.mode)
+    red_f = (
+        red
+        if sign > 0
+        else Reduced(-red.kA, red.nB, red.W, red.mu, red.mr, red.mass, red.L, red.mode)
+    )
     n = omega.size
     nan = np.full(n, np.nan)
     th1, th2, th3, thr = nan.copy(), nan.copy(), nan.copy(), nan.copy()
@@ -259,7 +265,9 @@ def solve(
     res = _phases(red_f, np.where(ok, omega, 0.0))
     for j in range(n):
         if not ok[j]:
-            pattern[j] = "lift-off" if omega[j] >= omega_hop and omega_hop <= omega_tip else "tipping"
+            pattern[j] = (
+                "lift-off" if omega[j] >= omega_hop and omega_hop <= omega_tip else "tipping"
+            )
             fwd[j] = rev[j] = step[j] = np.nan
             continue
         ph, n_rev, conv = res[j]

@@ -145,7 +145,7 @@ class Design:
         """Design file text that :func:`load` reads back (SI numbers)."""
         lines = ["# vibro-design design file (SI units)", "[design]"]
         if self.name:
-            lines.insert(1, f'# {self.name}')
+            lines.insert(1, f"# {self.name}")
         for key in PARAMETERS:
             value = getattr(self, key)
             if value is None:
@@ -173,7 +173,9 @@ def validate(d: Design) -> None:
     if not (math.isfinite(d.omega_motor_max) and d.omega_motor_max > 0):
         raise InputError(f"omega_motor_max: must be > 0 [rad/s] (got {d.omega_motor_max!r})")
     if d.mass_model not in MASS_MODELS:
-        raise InputError(f"mass_model: must be one of {', '.join(MASS_MODELS)} (got {d.mass_model!r})")
+        raise InputError(
+            f"mass_model: must be one of {', '.join(MASS_MODELS)} (got {d.mass_model!r})"
+        )
 
 
 # ---------------------------------------------------------------------------------- presets
@@ -248,7 +250,9 @@ def load(path: str | Path) -> Design:
     table = dict(table)
     preset = table.pop("preset", "paper")
     if preset not in PRESETS:
-        raise InputError(f"--design {path}: unknown preset {preset!r} (known: {', '.join(PRESETS)})")
+        raise InputError(
+            f"--design {path}: unknown preset {preset!r} (known: {', '.join(PRESETS)})"
+        )
     base = PRESETS[preset]()
     changes = {}
     for key, value in table.items():

@@ -30,6 +30,8 @@ def omega_sl_min(d: Design, mode: str = "translation") -> float:
     whose maximum over theta is m r omega^2 sqrt(kA^2 + mu^2 nB^2) - mu W.
     """
     red = reduce(d, mode)
+    if abs(red.kA) < 1e-12:
+        return math.inf  # no drive (rotation with a = 0): the platform lifts before it slips
     return math.sqrt(red.mu * red.W / (red.mr * math.hypot(red.kA, red.mu * red.nB)))
 
 
@@ -68,6 +70,8 @@ def omega_onset(d: Design, mode: str = "translation") -> float:
 
     red = reduce(d, mode)
     lo = omega_sl_min(d, mode) * (1.0 + 1e-9)
+    if not math.isfinite(lo):
+        return math.inf
     if _onset_gap(red, lo) >= 0:
         return lo
     hi = lo
@@ -111,15 +115,35 @@ class Tip:
         return "".join(rest) if rest else "-"
 
 
-def _omega2_zero(d: Design, s: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """omega^2 at which each reaction reaches zero at each theta (inf where it cannot)."""
-    th = theta[:, None] * s[None, :]
+def reaction_harmonics(
+    d: Design, mode: str = "translation", direction: float = 0, reverse: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Coefficients of the reactions over a cycle: N_k = c0 + cs sin(theta) + cc cos(theta).
+
+    With the masses in phase (theta_i = s_i theta) every load is affine in sin(theta) and
+    cos(theta), and so is every reaction. The coefficients are affine in omega^2:
+    c0 (static), cs = as_ + bs omega^2 (as_ from the motor moments n_i), cc = bc omega^2.
+
+    Returns
+    -------
+    c0, as_, bs, bc : arrays, shape (3,)
+        [N], [N], [N s^2], [N s^2] for supports A, B, C.
+    s : array, shape (3,)
+        The senses used.
+    """
+    s = senses(mode, direction, reverse)
     act = np.abs(s)
+    th = np.array([0.0, math.pi / 2.0, math.pi])[:, None] * s[None, :]
+    # evaluate at a reference speed where the centrifugal loads are of the order of the
+    # weight, so that the differences below keep their precision
+    w_ref = d.W / (d.m * d.r)
     N0 = reactions(d, th, 0.0, act)
-    N2 = reactions(d, th, 1.0, act) - N0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        w2 = np.where(N2 < -1e-300, -N0 / N2, np.inf)
-    return np.where(w2 > 0, w2, np.inf)
+    N1 = reactions(d, th, math.sqrt(w_ref), act)
+    c0 = 0.5 * (N0[0] + N0[2])
+    as_ = N0[1] - c0
+    bc = 0.5 * ((N1[0] - N1[2]) - (N0[0] - N0[2])) / w_ref
+    bs = ((N1[1] - 0.5 * (N1[0] + N1[2])) - as_) / w_ref
+    return c0, as_, bs, bc, s
 
 
 def omega_tip(
@@ -127,36 +151,29 @@ def omega_tip(
 ) -> Tip:
     """Lowest speed at which any support unloads, over the whole cycle [rad/s].
 
-    The reactions are affine in omega^2 at each theta, N = N0 + omega^2 N2, so each support
-    unloads at omega^2 = -N0/N2 where N2 < 0. The minimum over theta is found on a grid of
-    4096 angles and refined by golden-section search to 1e-13 rad.
+    The minimum of N_k over a cycle is c0 - sqrt(cs^2 + cc^2) (see
+    :func:`reaction_harmonics`); it reaches zero where
+    (bs^2 + bc^2) w^2 + 2 as_ bs w + as_^2 - c0^2 = 0, w = omega^2, a quadratic with exactly
+    one positive root (as_^2 < c0^2: the platform stands at rest). Tipping is the smallest of
+    the three supports' roots; supports whose roots tie (to 1e-9) lift together.
     """
-    s = senses(mode, direction, reverse)
-    grid = np.linspace(0.0, TWO_PI, 4096, endpoint=False)
-    w2 = _omega2_zero(d, s, grid)
-    i, k = np.unravel_index(np.argmin(w2), w2.shape)
-    if not np.isfinite(w2[i, k]):
+    c0, as_, bs, bc, _ = reaction_harmonics(d, mode, direction, reverse)
+    qa = bs**2 + bc**2
+    qb = 2.0 * as_ * bs
+    qc = as_**2 - c0**2
+    # the positive root, in the form free of cancellation: qc < 0 < qa, so the roots have
+    # opposite signs; q = -(qb + sign(qb) sqrt(disc)) / 2 gives them as q/qa and qc/q
+    disc = np.sqrt(np.maximum(qb**2 - 4.0 * qa * qc, 0.0))
+    q = -0.5 * (qb + np.where(qb >= 0, 1.0, -1.0) * disc)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r1, r2 = q / qa, qc / q
+        w = np.where(qa > 0, np.where(r1 > 0, r1, r2), np.inf)
+    k = int(np.argmin(w))
+    if not np.isfinite(w[k]):
         return Tip(math.inf, math.nan, ())
-    h = grid[1] - grid[0]
-    a, b = grid[i] - h, grid[i] + h
-    phi = (math.sqrt(5.0) - 1.0) / 2.0
-    f = lambda t: _omega2_zero(d, s, np.array([t]))[0, k]  # noqa: E731
-    c, e = b - phi * (b - a), a + phi * (b - a)
-    fc, fe = f(c), f(e)
-    while b - a > 1e-13:
-        if fc < fe:
-            b, e, fe = e, c, fc
-            c = b - phi * (b - a)
-            fc = f(c)
-        else:
-            a, c, fc = c, e, fe
-            e = a + phi * (b - a)
-            fe = f(e)
-    t = 0.5 * (a + b)
-    row = _omega2_zero(d, s, np.array([t]))[0]
-    w2min = row[k]
-    lifting = tuple(CONTACTS[j] for j in range(3) if row[j] <= w2min * (1 + 1e-6))
-    return Tip(math.sqrt(w2min), float(np.mod(t, TWO_PI)), lifting)
+    theta = math.atan2(-(as_[k] + bs[k] * w[k]), -(bc[k] * w[k]))
+    lifting = tuple(CONTACTS[j] for j in range(3) if w[j] <= w[k] * (1.0 + 1e-9))
+    return Tip(math.sqrt(w[k]), float(np.mod(theta, TWO_PI)), lifting)
 
 
 def omega_hop(d: Design, mode: str = "translation") -> float:
@@ -216,14 +233,14 @@ class OperatingRange:
 def omega_validity(d: Design, mode: str, upper: float) -> float:
     """Lowest speed below ``upper`` at which the cycle model finds no steady pattern [rad/s].
 
-    Scanned on 200 speeds between omega_sl_min and ``upper``, refined by bisection; inf when
+    Scanned on 64 speeds between omega_sl_min and ``upper``, refined by bisection; inf when
     the model holds over the whole interval.
     """
     lo0 = omega_sl_min(d, mode)
     if not math.isfinite(upper) or upper <= lo0:
         return math.inf
     red = reduce(d, mode)
-    grid = np.linspace(lo0, upper, 200)
+    grid = np.linspace(lo0, upper, 64)
     c = _cycle.solve(red, grid)
     bad = ~c.valid
     if not np.any(bad):

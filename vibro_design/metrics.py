@@ -43,5 +43,7 @@ def performance(
     c = cycle(d, rng.omega_max, mode, check_limits=False)
     step_max, speed = float(c.step[0]), float(c.velocity[0])
     w_res = rng.omega_onset + delta_omega
-    res = float(cycle(d, w_res, mode, check_limits=False).step[0]) if w_res <= rng.omega_max else nan
+    res = (
+        float(cycle(d, w_res, mode, check_limits=False).step[0]) if w_res <= rng.omega_max else nan
+    )
     return Performance(rng, delta_omega, step_max, speed, res)

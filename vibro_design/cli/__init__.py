@@ -12,8 +12,16 @@ import click
 
 #: command name -> (module:function, one-line help). Add new commands here.
 COMMANDS: dict[str, tuple[str, str]] = {
-    "range": ("vibro_design.cli.range_cmd:range_", "Operating range: slip, onset, tipping, lift-off."),
+    "range": (
+        "vibro_design.cli.range_cmd:range_",
+        "Operating range: slip, onset, tipping, lift-off.",
+    ),
     "cycle": ("vibro_design.cli.cycle_cmd:cycle_", "Steady per-cycle motion at one speed."),
+    "inverse": ("vibro_design.cli.inverse_cmd:inverse", "Motor speed for a desired step (eq. 22)."),
+    "plan": (
+        "vibro_design.cli.plan_cmd:plan",
+        "Run a path plan: schedule, simulation, pose error.",
+    ),
 }
 
 

@@ -33,7 +33,9 @@ class Quantity(click.ParamType):
 
 def design_options(f):
     """--design FILE, --set NAME=VALUE (repeatable), --json."""
-    f = click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout (SI keys).")(f)
+    f = click.option(
+        "--json", "as_json", is_flag=True, help="One JSON object on stdout (SI keys)."
+    )(f)
     f = click.option(
         "--set",
         "sets",

@@ -11,12 +11,25 @@ from .common import Quantity, design_options, emit_json, get_design, rpm_str, ta
 
 @click.command("cycle")
 @design_options
-@click.option("--omega", type=Quantity("angular_speed"), required=True,
-              help="Spin speed of the active motors, e.g. 2250rpm or 235.6rad/s.")
-@click.option("--mode", type=click.Choice(["translation", "rotation"]), default="translation",
-              show_default=True)
-@click.option("--direction", type=click.Choice(["0", "120", "240"]), default="0",
-              show_default=True, help="Translation direction [deg].")
+@click.option(
+    "--omega",
+    type=Quantity("angular_speed"),
+    required=True,
+    help="Spin speed of the active motors, e.g. 2250rpm or 235.6rad/s.",
+)
+@click.option(
+    "--mode",
+    type=click.Choice(["translation", "rotation"]),
+    default="translation",
+    show_default=True,
+)
+@click.option(
+    "--direction",
+    type=click.Choice(["0", "120", "240"]),
+    default="0",
+    show_default=True,
+    help="Translation direction [deg].",
+)
 @click.option("--reverse", is_flag=True, help="Reverse the senses (backwards / clockwise).")
 def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
     """Steady per-cycle motion: theta1-3, forward, reverse and net step, velocity, pattern."""
@@ -48,13 +61,15 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
     }
     if lin:
         ax = axis_vector(int(direction))
-        out.update({
-            "direction_deg": int(direction),
-            "reverse_command": reverse,
-            "velocity_m_s": c.velocity[0],
-            "step_x_m": c.step[0] * ax[0],
-            "step_y_m": c.step[0] * ax[1],
-        })
+        out.update(
+            {
+                "direction_deg": int(direction),
+                "reverse_command": reverse,
+                "velocity_m_s": c.velocity[0],
+                "step_x_m": c.step[0] * ax[0],
+                "step_y_m": c.step[0] * ax[1],
+            }
+        )
     else:
         out.update({"reverse_command": reverse, "angular_velocity_rad_s": c.velocity[0]})
     if as_json:
@@ -71,10 +86,18 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
             ("forward", f(c.forward[0]) if valid else "—"),
             ("reverse", f(c.reverse[0]) if valid else "—"),
             ("net step per cycle", f(c.step[0]) if valid else "—"),
-            ("average velocity", (f"{c.velocity[0] * 1e3:.4f} mm/s" if lin
-                                  else f"{c.velocity[0] * 1e3:.4f} mrad/s") if valid else "—"),
+            (
+                "average velocity",
+                (f"{c.velocity[0] * 1e3:.4f} mm/s" if lin else f"{c.velocity[0] * 1e3:.4f} mrad/s")
+                if valid
+                else "—",
+            ),
         ]
-        title = f"{mode}" + (f" along {direction} deg" if lin else "") + (" (reversed)" if reverse else "")
+        title = (
+            f"{mode}"
+            + (f" along {direction} deg" if lin else "")
+            + (" (reversed)" if reverse else "")
+        )
         table(title, rows)
     if not valid:
         raise ValidityError(

@@ -1,0 +1,32 @@
+"""Run the command line as a user would: a separate process."""
+
+import json
+import subprocess
+import sys
+
+
+def run(*args, check=None, timeout=120):
+    proc = subprocess.run(
+        [sys.executable, "-m", "vibro_design", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+    if check is not None:
+        assert proc.returncode == check, (proc.returncode, proc.stdout, proc.stderr)
+    return proc
+
+
+def run_json(*args):
+    proc = run(*args, "--json", check=0)
+    return json.loads(proc.stdout)
+
+
+def assert_one_line_error(proc, *words, status=2):
+    assert proc.returncode == status, (proc.returncode, proc.stdout, proc.stderr)
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, proc.stderr
+    assert "Traceback" not in proc.stderr
+    for w in words:
+        assert w in lines[0], lines[0]
+    return lines[0]

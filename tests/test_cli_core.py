@@ -1,0 +1,118 @@
+"""`vibro-design range` and `cycle` through the command line."""
+
+import math
+import subprocess
+import sys
+
+import pytest
+from cli_util import assert_one_line_error, run, run_json
+
+from vibro_design.cycle import cycle
+from vibro_design.limits import operating_range
+from vibro_design.metrics import performance
+
+RANGE_KEYS = [
+    "omega_sl_min_rad_s",
+    "omega_onset_rad_s",
+    "omega_tip_min_rad_s",
+    "omega_hop_rad_s",
+    "omega_max_rad_s",
+]
+
+
+def test_range_json_matches_the_library(paper):
+    out = run_json("range")
+    for prefix, mode in (("", "translation"), ("rotation_", "rotation")):
+        for key in RANGE_KEYS:
+            assert prefix + key in out
+        rng = operating_range(paper, mode)
+        assert out[prefix + "omega_sl_min_rad_s"] == pytest.approx(rng.omega_sl_min, rel=1e-12)
+        assert out[prefix + "omega_onset_rad_s"] == pytest.approx(rng.omega_onset, rel=1e-12)
+        assert out[prefix + "omega_tip_min_rad_s"] == pytest.approx(rng.omega_tip, rel=1e-12)
+        assert out[prefix + "omega_hop_rad_s"] == pytest.approx(rng.omega_hop, rel=1e-12)
+    assert out["omega_max_rad_s"] == pytest.approx(operating_range(paper).omega_max, rel=1e-12)
+    assert out["velocity_max_m_s"] == pytest.approx(performance(paper).speed, rel=1e-12)
+    assert out["limited_by"] == "tipping" and out["tip_lifting"] == ["B"]
+    # the paper's rotation has no range with a 5 % margin: reported, not a number
+    assert out["rotation_feasible"] is False and out["rotation_omega_max_rad_s"] is None
+
+
+def test_range_with_set_and_design_file(tmp_path, paper):
+    p = tmp_path / "d.toml"
+    p.write_text('[design]\nr = "4mm"\n')
+    a = run_json("range", "--design", str(p))
+    b = run_json("range", "--set", "r=4mm")
+    assert a == b
+    assert a["omega_tip_min_rad_s"] == pytest.approx(
+        operating_range(paper.replace(r=0.004)).omega_tip, rel=1e-12
+    )
+
+
+def test_cycle_json_keys_and_values(paper):
+    out = run_json("cycle", "--omega", "2250rpm")
+    for key in [
+        "omega_rad_s",
+        "theta1_rad",
+        "theta2_rad",
+        "theta3_rad",
+        "forward_m",
+        "reverse_m",
+        "step_m",
+        "velocity_m_s",
+        "pattern",
+    ]:
+        assert key in out
+    c = cycle(paper, 2250 * 2 * math.pi / 60)
+    assert out["step_m"] == pytest.approx(c.step[0], rel=1e-12)
+    assert out["pattern"] == "forward-reverse"
+    assert out["forward_m"] + out["reverse_m"] == pytest.approx(out["step_m"], rel=1e-12)
+    rot = run_json("cycle", "--omega", "2210rpm", "--mode", "rotation")
+    for key in ["step_rad", "angular_velocity_rad_s", "forward_rad", "reverse_rad"]:
+        assert key in rot
+    d120 = run_json("cycle", "--omega", "235.62rad/s", "--direction", "120")
+    assert d120["step_x_m"] == pytest.approx(-0.5 * d120["step_m"], rel=1e-12)
+    assert d120["step_y_m"] == pytest.approx(math.sqrt(3) / 2 * d120["step_m"], rel=1e-12)
+
+
+def test_cycle_beyond_tipping_is_reported_not_returned():
+    proc = run("cycle", "--omega", "3000rpm", "--json")
+    assert proc.returncode == 3
+    import json
+
+    out = json.loads(proc.stdout)
+    assert out["pattern"] == "tipping" and out["valid"] is False and out["step_m"] is None
+    assert "tipping" in proc.stderr and "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["range", "--set", "q=1"], ["unknown parameter 'q'"]),
+        (["range", "--set", "M=-30g"], ["M: must be a positive number"]),
+        (["range", "--set", "mu=0"], ["mu: the friction coefficient must be > 0"]),
+        (["range", "--set", "a=0.5"], ["a: must lie in [0, 1/3]"]),
+        (["range", "--set", "r=2parsecs"], ["unknown unit 'parsecs'"]),
+        (["range", "--design", "missing.toml"], ["--design missing.toml: no such file"]),
+        (["cycle", "--omega", "2parsecs"], ["--omega", "unknown unit 'parsecs'"]),
+        (["cycle", "--omega", "2250mm"], ["--omega", "is a length"]),
+        (["cycle"], ["--omega"]),
+        (["cycle", "--omega", "2250rpm", "--direction", "45"], ["--direction"]),
+        (["nosuchcommand"], ["nosuchcommand"]),
+    ],
+)
+def test_bad_input_one_line_exit_2(args, words):
+    assert_one_line_error(run(*args), *words)
+
+
+def test_help_imports_no_heavy_library():
+    code = (
+        "import sys, vibro_design.cli as c\n"
+        "heavy = [m for m in ('numpy', 'scipy', 'sympy', 'casadi', 'pandas', 'matplotlib', 'rich')"
+        " if m in sys.modules]\n"
+        "print(','.join(heavy))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
+    proc = run("--help", check=0)
+    for name in ("range", "cycle"):
+        assert name in proc.stdout

@@ -1,0 +1,5 @@
+"""``python -m vibro_design`` is ``vibro-design``."""
+
+from .cli import main
+
+main()
