@@ -71,9 +71,9 @@ def _show(d, perf, margin, delta_omega) -> None:
             f"ω_max (margin {margin:.0%})",
             both(
                 lambda p, _: (
-                    f"{rpm_str(p.range.omega_max)} [{p.range.limited_by}]"
+                    f"{rpm_str(p.range.omega_max)}, by {p.range.limited_by}"
                     if p.range.feasible
-                    else "no operating range"
+                    else f"no operating range ({p.range.limited_by} first)"
                 )
             ),
         ),
