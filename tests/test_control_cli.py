@@ -1,0 +1,63 @@
+"""CLI: `vibro-design inverse` (and the plan command's input errors)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from vibro_design.cycle import cycle
+from vibro_design.design import paper_design
+
+
+def run(*args):
+    return subprocess.run(
+        [sys.executable, "-c", "from vibro_design.cli import main; main()", *args],
+        capture_output=True,
+        text=True,
+    )
+
+
+def test_inverse_step_json():
+    p = run("inverse", "--step", "5um", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert abs(out["omega_rpm"] - 2256.0) < 2.0
+    assert out["omega_rad_s"] == pytest.approx(out["omega_rpm"] * 2 * 3.141592653589793 / 60)
+    assert out["step_m"] == pytest.approx(5e-6, rel=1e-6)
+    # the forward model at the printed speed gives the step back
+    assert cycle(paper_design(), out["omega_rad_s"]).step[0] == pytest.approx(5e-6, rel=1e-6)
+
+
+def test_inverse_rotation_margin_json():
+    p = run("inverse", "--rotation", "0.2mrad", "--margin", "0.005", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert abs(out["omega_rpm"] - 2196.0) < 1.0
+    assert out["step_rad"] == pytest.approx(0.2e-3, rel=1e-6)
+
+
+def test_inverse_table():
+    p = run("inverse", "--step", "5um", "--set", "r=2mm")
+    assert p.returncode == 0, p.stderr
+    assert "2256.0" in p.stdout
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["inverse", "--rotation", "0.2mrad"], "2196.4 rpm"),
+        (["inverse", "--step", "50um"], "achievable translation steps"),
+        (["inverse", "--step", "5kg"], "--step"),
+        (["inverse"], "exactly one of"),
+        (["inverse", "--step", "5um", "--rotation", "1mrad"], "exactly one of"),
+        (["inverse", "--step", "5um", "--margin", "2"], "--margin"),
+        (["inverse", "--step", "-5um"], "positive"),
+    ],
+)
+def test_inverse_bad_input(args, match):
+    p = run(*args)
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and match in lines[0], p.stderr
+    assert "Traceback" not in p.stderr and p.stdout == ""

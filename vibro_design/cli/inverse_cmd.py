@@ -1,0 +1,95 @@
+"""``vibro-design inverse``: the motor speed for a desired step (eq. 22)."""
+
+from __future__ import annotations
+
+import click
+
+from .common import Quantity, design_options, emit_json, get_design, rpm_str, table
+
+
+@click.command("inverse")
+@design_options
+@click.option(
+    "--step",
+    type=Quantity("length"),
+    default=None,
+    help="Desired translation step per motor revolution, e.g. 5um.",
+)
+@click.option(
+    "--rotation",
+    type=Quantity("angle"),
+    default=None,
+    help="Desired rotation step per motor revolution, e.g. 0.2mrad.",
+)
+@click.option(
+    "--margin",
+    type=float,
+    default=0.05,
+    show_default=True,
+    help="Safety margin below the first limit: omega_max = (1 - margin) * limit.",
+)
+@click.option(
+    "--delta-omega",
+    type=Quantity("angular_speed"),
+    default="5rpm",
+    show_default=True,
+    help="Speed-control precision; the smallest commandable step is the step at "
+    "omega_onset + delta_omega.",
+)
+def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
+    """Motor speed that gives a desired net step per revolution: solves the paper's system
+    (22) (theta1, theta2, theta3, omega), consistent with `vibro-design cycle`."""
+    from ..control.inverse import inverse as solve_inverse
+    from ..errors import InputError
+
+    if (step is None) == (rotation is None):
+        raise InputError("give exactly one of --step (translation) or --rotation")
+    mode = "translation" if step is not None else "rotation"
+    target = step if step is not None else rotation
+    d = get_design(design_file, sets)
+    inv = solve_inverse(d, target, mode, margin=margin, delta_omega=delta_omega)
+    lim = inv.limits
+    u = "m" if mode == "translation" else "rad"
+    out = {
+        "mode": mode,
+        f"target_step_{u}": inv.target,
+        "omega_rad_s": inv.omega,
+        "omega_rpm": inv.omega_rpm,
+        f"step_{u}": inv.step,
+        "relative_error": inv.rel_error,
+        "theta1_rad": inv.theta1,
+        "theta2_rad": inv.theta2,
+        "theta3_rad": inv.theta3,
+        "residual_22": inv.residual,
+        "polished": inv.polished,
+        f"step_min_{u}": lim.step_min,
+        f"step_max_{u}": lim.step_max,
+        "omega_onset_rad_s": lim.range.omega_onset,
+        "omega_max_rad_s": lim.omega_max,
+        "limited_by": lim.range.limited_by,
+        "margin": margin,
+        "delta_omega_rad_s": delta_omega,
+    }
+    if as_json:
+        emit_json(out)
+        return
+    if mode == "translation":
+        f = lambda x: f"{x * 1e6:.6g} um"  # noqa: E731
+    else:
+        f = lambda x: f"{x * 1e3:.6g} mrad"  # noqa: E731
+    rows = [
+        ("target step", f(inv.target)),
+        ("omega", f"{inv.omega_rpm:.3f} rpm ({inv.omega:.4f} rad/s)"),
+        ("step at omega (cycle model)", f"{f(inv.step)} (relative error {inv.rel_error:.1e})"),
+        (
+            "theta1, theta2, theta3",
+            ", ".join(f"{t:.6f} rad" for t in (inv.theta1, inv.theta2, inv.theta3)),
+        ),
+        ("achievable steps", f"{f(lim.step_min)} .. {f(lim.step_max)}"),
+        (
+            "omega range",
+            f"{rpm_str(lim.omega_min)} .. {rpm_str(lim.omega_max)} "
+            f"({lim.range.limited_by}, margin {margin:g})",
+        ),
+    ]
+    table(f"inverse map (eq. 22), {mode}", rows)

@@ -1,0 +1,371 @@
+"""The inverse map omega = f^-1(step): the motor speed for a desired step (eq. 22).
+
+The paper's system (22) in the unknowns theta1, theta2, theta3 and omega, for the steady
+``forward-reverse`` pattern (Fig. 5), written with the closed forms of
+:mod:`vibro_design.cycle` (A = kA m r omega^2, B = nB m r omega^2):
+
+    f1 = excess_+(theta1)          = kA' sin theta1 - mu W - mu nB' cos theta1  = 0   (eq. 7)
+    f2 = G_+(theta1, theta2)       = mass omega v_forward(theta2)              = 0   (eq. 16)
+    f3 = G_-(theta2, theta3)       = mass omega v_reverse(theta3)              = 0   (eq. 18)
+    f4 = step(theta1, theta2, theta3, omega) - target                          = 0   (eq. 20)
+
+with step = (X_+(theta1, theta2) - X_-(theta2, theta3)) / (mass omega^2) (/ L for rotation).
+
+Solution method (two stages, so that the answer is consistent with
+:func:`vibro_design.cycle.cycle`):
+
+1. the net step is continuous and strictly increasing in omega from omega_onset (step 0) to
+   omega_max (the design's largest step; checked numerically by :func:`monotonic`, and by
+   the tests for the paper preset, on 2000 speeds in each mode): a bracketed root (Brent) of
+   ``cycle.solve(omega).step - target`` on [omega_onset, omega_max] gives omega;
+2. Newton polishing of the 4x4 system (scipy ``root``, ``hybr``) from that point, with the
+   equations scaled to O(1). The polished point is accepted only if its residual is below
+   1e-10 and the event-driven cycle model reproduces the target at its omega to 1e-9
+   relative; otherwise the stage-1 answer is kept (``polished`` False).
+
+The achievable range: the smallest step commandable reliably is the design's resolution (the
+net step at omega_onset + delta_omega, :mod:`vibro_design.metrics`); the largest is the
+step at omega_max (:func:`vibro_design.limits.operating_range`). A request outside raises
+:class:`~vibro_design.errors.InputError` stating that range (and, when the step exists only
+above omega_max, the speed it would need).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..cycle import _G, _X, _excess, solve
+from ..design import Design
+from ..errors import InputError
+from ..limits import MARGIN, OperatingRange, operating_range
+from ..metrics import DELTA_OMEGA
+from ..reduced import Reduced, reduce
+from ..units import rpm
+
+MODES = ("translation", "rotation")
+#: relative agreement with the cycle model required of the polished solution [-]; the
+#: contract is 1e-6, the two stages reach ~1e-12 (machine precision of the closed forms)
+POLISH_RTOL = 1e-9
+#: scaled residual of (22) accepted as a root [-] (the equations are O(1) after scaling)
+RESIDUAL_TOL = 1e-10
+
+
+def _unit(mode: str) -> tuple[str, float]:
+    """Display unit and factor of a step: ('um', 1e-6) or ('mrad', 1e-3)."""
+    return ("um", 1e-6) if mode == "translation" else ("mrad", 1e-3)
+
+
+def _fmt(x: float, mode: str, digits: int = 4) -> str:
+    u, f = _unit(mode)
+    return f"{x / f:.{digits}g} {u}"
+
+
+@dataclass(frozen=True)
+class StepRange:
+    """What a design can command in one mode.
+
+    Attributes
+    ----------
+    mode : str
+    step_min : float
+        The resolution: net step at omega_onset + delta_omega [m] or [rad] (NaN: no range).
+    step_max : float
+        Net step at omega_max [m] or [rad] (NaN: no range).
+    omega_min : float
+        omega_onset + delta_omega [rad/s].
+    omega_max : float
+        Upper end of the operating range [rad/s].
+    range : OperatingRange
+    delta_omega : float
+        Speed-control precision [rad/s].
+    """
+
+    mode: str
+    step_min: float
+    step_max: float
+    omega_min: float
+    omega_max: float
+    range: OperatingRange
+    delta_omega: float
+
+    @property
+    def feasible(self) -> bool:
+        """True when some step can be commanded (omega_onset + delta_omega <= omega_max)."""
+        return bool(self.range.feasible and self.omega_min <= self.omega_max)
+
+    def describe(self) -> str:
+        """The range in words, e.g. '0.02749 um (resolution, ...) to 11.95 um (...)'."""
+        r = self.range
+        lim = r.limits[r.limited_by]
+        if not self.feasible:
+            return (
+                f"the design has no {self.mode} operating range with a {r.margin:.1%} margin: "
+                f"net {self.mode} starts at {rpm(r.omega_onset):.1f} rpm (plus "
+                f"{rpm(self.delta_omega):.3g} rpm speed precision), not below omega_max = "
+                f"{rpm(r.omega_max):.1f} rpm ({1 - r.margin:.1%} of {r.limited_by} at "
+                f"{rpm(lim):.1f} rpm)"
+            )
+        return (
+            f"achievable {self.mode} steps: {_fmt(self.step_min, self.mode)} (resolution, at "
+            f"omega_onset + {rpm(self.delta_omega):.3g} rpm = {rpm(self.omega_min):.1f} rpm) to "
+            f"{_fmt(self.step_max, self.mode)} (at omega_max = {rpm(self.omega_max):.1f} rpm, "
+            f"{1 - r.margin:.1%} of {r.limited_by} at {rpm(lim):.1f} rpm)"
+        )
+
+
+def _check_mode(mode: str) -> None:
+    if mode not in MODES:
+        raise InputError(f"mode {mode!r}: must be one of {', '.join(MODES)}")
+
+
+def _check_settings(margin: float, delta_omega: float) -> None:
+    if not (math.isfinite(margin) and 0.0 <= margin < 1.0):
+        raise InputError(f"--margin {margin}: must lie in [0, 1)")
+    if not (math.isfinite(delta_omega) and delta_omega > 0):
+        raise InputError(f"--delta-omega {delta_omega}: must be > 0 [rad/s]")
+
+
+def _step(red: Reduced, omega) -> np.ndarray:
+    """Net step of the reduced model at omega [m] or [rad] (limits not checked)."""
+    return solve(red, omega).step
+
+
+def step_range(
+    d: Design,
+    mode: str = "translation",
+    margin: float = MARGIN,
+    delta_omega: float = DELTA_OMEGA,
+    rng: OperatingRange | None = None,
+) -> StepRange:
+    """The steps a design can command in one mode (see module docstring)."""
+    _check_mode(mode)
+    _check_settings(margin, delta_omega)
+    rng = rng or operating_range(d, mode, margin)
+    red = reduce(d, mode)
+    w_lo = rng.omega_onset + delta_omega
+    w_hi = rng.omega_max
+    nan = math.nan
+    lo = hi = nan
+    if rng.feasible:
+        hi = float(_step(red, w_hi)[0])
+        if w_lo <= w_hi:
+            lo = float(_step(red, w_lo)[0])
+    return StepRange(mode, lo, hi, w_lo, w_hi, rng, delta_omega)
+
+
+def monotonic(d: Design, mode: str = "translation", margin: float = MARGIN, n: int = 400) -> bool:
+    """True when the net step increases strictly with omega on (omega_onset, omega_max]
+    and the pattern there is the paper's ``forward-reverse`` (n speeds checked)."""
+    rng = operating_range(d, mode, margin)
+    if not rng.feasible:
+        return False
+    w = np.linspace(rng.omega_onset, rng.omega_max, n)[1:]
+    c = solve(reduce(d, mode), w)
+    return bool(np.all(c.pattern == "forward-reverse") and np.all(np.diff(c.step) > 0))
+
+
+# --------------------------------------------------------------------------- system (22)
+def system22(red: Reduced, target: float):
+    """The residual of system (22) for the reduced model, scaled to O(1).
+
+    Parameters
+    ----------
+    red : Reduced
+        Reduced model of a forward command (kA > 0).
+    target : float
+        Desired net step [m] (translation) or [rad] (rotation), > 0.
+
+    Returns
+    -------
+    callable
+        ``F(x)`` with x = (theta1, theta2, theta3, omega) [rad, rad, rad, rad/s], returning
+        (f1, f2, f3) / (m r omega^2) [-, rad, rad] and f4 / target [-].
+    """
+    mu, muW = red.mu, red.mu * red.W
+    scale = 1.0 if red.mode == "translation" else 1.0 / red.L
+
+    def F(x):
+        th1, th2, th3, w = x
+        w2 = w * w
+        A, B = red.kA * red.mr * w2, red.nB * red.mr * w2
+        f1 = _excess(1.0, th1, A, B, muW, mu)
+        f2 = _G(1.0, th1, th2, A, B, muW, mu)
+        f3 = _G(-1.0, th2, th3, A, B, muW, mu)
+        fwd = _X(1.0, th1, th2, A, B, muW, mu)
+        rev = -_X(-1.0, th2, th3, A, B, muW, mu)
+        step = (fwd + rev) / (red.mass * w2) * scale
+        k = red.mr * w2
+        return np.array([f1 / k, f2 / k, f3 / k, step / target - 1.0])
+
+    return F
+
+
+@dataclass(frozen=True)
+class Inverse:
+    """The speed that gives a desired step, and the solution of system (22).
+
+    Attributes
+    ----------
+    mode : str
+    target : float
+        The desired net step [m] or [rad].
+    omega : float
+        The motor speed that produces it [rad/s].
+    theta1, theta2, theta3 : float
+        Solution angles of (22) [rad].
+    step : float
+        The net step the event-driven cycle model gives at ``omega`` [m] or [rad].
+    residual : float
+        max |f_i| of the scaled system (22) at the solution [-].
+    polished : bool
+        True when the Newton polish of (22) was accepted.
+    limits : StepRange
+        The achievable range used for the check.
+    """
+
+    mode: str
+    target: float
+    omega: float
+    theta1: float
+    theta2: float
+    theta3: float
+    step: float
+    residual: float
+    polished: bool
+    limits: StepRange
+
+    @property
+    def omega_rpm(self) -> float:
+        """The speed [rpm]."""
+        return rpm(self.omega)
+
+    @property
+    def rel_error(self) -> float:
+        """|step - target| / target [-]."""
+        return abs(self.step - self.target) / self.target
+
+
+def _above_range_note(d: Design, mode: str, target: float, lim: StepRange) -> str:
+    """Where a step above omega_max would be, without margin (for the error message)."""
+    if lim.range.margin == 0.0:
+        return ""
+    raw = operating_range(d, mode, 0.0)
+    if not raw.feasible:
+        return ""
+    red = reduce(d, mode)
+    top = float(_step(red, raw.omega_max)[0])
+    first = raw.limited_by
+    if target >= top:
+        return (
+            f"; even without margin the step exceeds {_fmt(top, mode)} (the step at "
+            f"{first}, {rpm(raw.omega_max):.1f} rpm)"
+        )
+    w = _bracket(red, target, raw.omega_onset, raw.omega_max)
+    below = 1.0 - w / raw.omega_max
+    return (
+        f"; the step needs {rpm(w):.1f} rpm, {below:.1%} below {first} at "
+        f"{rpm(raw.omega_max):.1f} rpm: ask with a smaller margin (e.g. --margin "
+        f"{_margin_hint(below)}) to get it"
+    )
+
+
+def _margin_hint(below: float) -> str:
+    """A round margin smaller than the relative distance to the limit."""
+    for m in (0.04, 0.03, 0.02, 0.01, 0.005, 0.002, 0.001):
+        if m < below:
+            return f"{m:g}"
+    return "0"
+
+
+def _bracket(red: Reduced, target: float, w_lo: float, w_hi: float) -> float:
+    """Stage 1: Brent's method on cycle.solve(omega).step - target in [w_lo, w_hi]."""
+    from scipy.optimize import brentq
+
+    f = lambda w: float(_step(red, w)[0]) - target  # noqa: E731
+    return brentq(f, w_lo, w_hi, xtol=1e-13, rtol=4.0 * np.finfo(float).eps, maxiter=200)
+
+
+def inverse(
+    d: Design,
+    step: float,
+    mode: str = "translation",
+    margin: float = MARGIN,
+    delta_omega: float = DELTA_OMEGA,
+    limits: StepRange | None = None,
+) -> Inverse:
+    """Motor speed for a desired net step per cycle (eq. 22).
+
+    Parameters
+    ----------
+    d : Design
+    step : float
+        Desired net step per motor revolution, > 0: [m] for translation (any of the six
+        directions 0, 60, ..., 300 deg: they are equivalent by symmetry), [rad] for rotation
+        (either sense).
+    mode : {"translation", "rotation"}
+    margin : float
+        Safety margin below the first limit, omega_max = (1 - margin) * limit [-].
+    delta_omega : float
+        Speed-control precision that sets the smallest commandable step [rad/s].
+    limits : StepRange, optional
+        Precomputed :func:`step_range` (same mode, margin and delta_omega).
+
+    Returns
+    -------
+    Inverse
+
+    Raises
+    ------
+    InputError
+        The step is not a positive number, or lies outside the achievable range (the
+        message states the range).
+    """
+    _check_mode(mode)
+    name = "--step" if mode == "translation" else "--rotation"
+    if not (isinstance(step, int | float) and math.isfinite(step) and step > 0):
+        unit = "m" if mode == "translation" else "rad"
+        raise InputError(
+            f"{name} {step!r}: must be a positive number [{unit}]"
+            " (the sense is chosen by the command, not by the sign)"
+        )
+    lim = limits or step_range(d, mode, margin, delta_omega)
+    what = f"{mode} step {_fmt(step, mode)}"
+    if not lim.feasible:
+        raise InputError(f"{what}: {lim.describe()}{_above_range_note(d, mode, step, lim)}")
+    if step < lim.step_min:
+        raise InputError(f"{what} is below the design's resolution: {lim.describe()}")
+    if step > lim.step_max:
+        raise InputError(
+            f"{what} is above the step at omega_max: {lim.describe()}"
+            f"{_above_range_note(d, mode, step, lim)}"
+        )
+    red = reduce(d, mode)
+    w0 = _bracket(red, step, lim.range.omega_onset, lim.omega_max)
+    c0 = solve(red, w0)
+    x0 = np.array([c0.theta1[0], c0.theta2[0], c0.theta3[0], w0])
+    F = system22(red, step)
+    polished = False
+    x = x0
+    if str(c0.pattern[0]) == "forward-reverse":
+        from scipy.optimize import root
+
+        sol = root(F, x0, method="hybr", options={"xtol": 1e-14})
+        r0 = float(np.max(np.abs(F(x0))))
+        r1 = float(np.max(np.abs(F(sol.x)))) if np.all(np.isfinite(sol.x)) else math.inf
+        # hybr may stop with "no further improvement" when x0 is already a root to machine
+        # precision: judge by the residual, not by the flag
+        if r1 <= max(r0, RESIDUAL_TOL):
+            w1 = float(sol.x[3])
+            s1 = float(_step(red, w1)[0])
+            # accept only a root on the same branch that the cycle model confirms
+            if abs(s1 - step) <= POLISH_RTOL * step and abs(w1 - w0) <= 1e-6 * w0:
+                x, polished = sol.x, True
+    w = float(x[3])
+    achieved = float(_step(red, w)[0])
+    res = float(np.max(np.abs(F(x))))
+    return Inverse(
+        mode, float(step), w, float(x[0]), float(x[1]), float(x[2]), achieved, res, polished, lim
+    )
