@@ -17,6 +17,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "Operating range: slip, onset, tipping, lift-off.",
     ),
     "cycle": ("vibro_design.cli.cycle_cmd:cycle_", "Steady per-cycle motion at one speed."),
+    "study": (
+        "vibro_design.cli.study_cmd:study",
+        "Run a study file: Pareto front of speed vs resolution.",
+    ),
     "inverse": ("vibro_design.cli.inverse_cmd:inverse", "Motor speed for a desired step (eq. 22)."),
     "plan": (
         "vibro_design.cli.plan_cmd:plan",

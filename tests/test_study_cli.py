@@ -1,0 +1,175 @@
+"""`vibro-design study`: study-file validation (exit 2 naming the key's path), the shipped
+study files, and the baseline study checked against direct integration."""
+
+import json
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from cli_util import assert_one_line_error, run
+
+from vibro_design.cli import main
+from vibro_design.study.schema import load_study
+
+STUDIES = Path(__file__).resolve().parents[1] / "studies"
+
+TINY = """
+[study]
+name = "t"
+[space]
+base = "paper"
+bounds = { r = ["1mm", "3mm"] }
+[front]
+points = 3
+"""
+
+
+def call(capsys, *args):
+    """Run the CLI in this process; (exit status, stdout, stderr)."""
+    with pytest.raises(SystemExit) as exc:
+        main(list(args))
+    out, err = capsys.readouterr()
+    return exc.value.code, out, err
+
+
+def bad(tmp_path, capsys, text, *words):
+    f = tmp_path / "s.toml"
+    f.write_text(text)
+    code, out, err = call(capsys, "study", str(f), "--out", str(tmp_path / "res"))
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert code == 2, (code, out, err)
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for w in words:
+        assert w in lines[0], lines[0]
+    assert not (tmp_path / "res").exists()  # nothing written on bad input
+    return lines[0]
+
+
+def test_unknown_key_names_its_path(tmp_path, capsys):
+    bad(
+        tmp_path,
+        capsys,
+        TINY.replace("points = 3", "points = 3\npionts = 4"),
+        "front.pionts",
+        "unknown key",
+        str(tmp_path / "s.toml"),
+    )
+    bad(
+        tmp_path,
+        capsys,
+        TINY + "\n[solver]\nmultistarts = 2\n",
+        "solver.multistarts",
+        "unknown key",
+    )
+    bad(tmp_path, capsys, TINY + "\n[extra]\nx = 1\n", "extra", "unknown key")
+
+
+def test_wrong_type_names_its_path(tmp_path, capsys):
+    bad(tmp_path, capsys, TINY.replace("points = 3", 'points = "ten"'), "front.points", "integer")
+    bad(
+        tmp_path,
+        capsys,
+        TINY.replace('["1mm", "3mm"]', '["1kg", "3kg"]'),
+        "space.bounds",
+        "r",
+        "length",
+    )
+    bad(tmp_path, capsys, TINY + '\n[model]\ndelta_omega = "5mm"\n', "model.delta_omega")
+    bad(tmp_path, capsys, TINY + '\n[executor]\nkind = "gpu"\n', "executor.kind")
+    bad(
+        tmp_path,
+        capsys,
+        TINY.replace("kind", "x") + '\n[sweep]\nparameter = "q"\nvalues = [1]\n',
+        "sweep",
+        "unknown design variable 'q'",
+    )
+
+
+def test_empty_design_space_is_an_error(tmp_path, capsys):
+    bad(
+        tmp_path,
+        capsys,
+        TINY.replace('{ r = ["1mm", "3mm"] }', "{}"),
+        "space.bounds",
+        "empty design space",
+    )
+    bad(
+        tmp_path,
+        capsys,
+        TINY.replace('["1mm", "3mm"]', '["3mm", "1mm"]'),
+        "space.bounds",
+        "lower bound must be below the upper",
+    )
+    # every variable fixed by [space.fixed]
+    bad(tmp_path, capsys, TINY + '[space.fixed]\nr = "2mm"\n', "space", "empty design space")
+    # the sweep fixes the only free variable
+    bad(
+        tmp_path,
+        capsys,
+        TINY + '\n[sweep]\nparameter = "r"\nvalues = ["2mm"]\n',
+        "sweep.parameter",
+        "no free variable",
+    )
+
+
+def test_missing_file_and_bad_toml(tmp_path, capsys):
+    code, _, err = call(capsys, "study", str(tmp_path / "none.toml"))
+    assert code == 2 and "no such file" in err
+    bad(tmp_path, capsys, "[study\nname=", "not valid TOML")
+
+
+def test_error_from_a_real_process_is_one_line(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text(TINY.replace("points = 3", "points = 3\nbogus = 1"))
+    proc = run("study", str(f), "--out", str(tmp_path / "r"))
+    assert_one_line_error(proc, "front.bogus", "unknown key")
+
+
+@pytest.mark.parametrize("name", ["speed_vs_resolution", "paper_baseline", "mu_sweep"])
+def test_shipped_study_files_validate(name):
+    st = load_study(STUDIES / f"{name}.toml")
+    assert st.study.name == name
+
+
+def test_paper_baseline_matches_direct_integration(tmp_path, capsys):
+    from vibro_design import paper_design
+    from vibro_design.integrate import integrate
+    from vibro_design.limits import operating_range
+    from vibro_design.reduced import reduce
+
+    out = tmp_path / "bl"
+    code, stdout, _ = call(
+        capsys, "study", str(STUDIES / "paper_baseline.toml"), "--out", str(out), "--json"
+    )
+    assert code == 0
+    summary = json.loads(stdout)
+    df = pd.read_csv(out / "baseline.csv")
+    assert {"baseline.csv", "baseline.png", "baseline.svg", "study.json"} <= {
+        p.name for p in out.iterdir()
+    }
+    d = paper_design()
+    rng = operating_range(d)
+    lim = summary["limits"]
+    assert lim["omega_onset_rad_s"] == pytest.approx(rng.omega_onset, rel=1e-12)
+    assert lim["omega_tip_rad_s"] == pytest.approx(rng.omega_tip, rel=1e-12)
+    # the README's figures for the paper's design (rpm, rounded to 0.1 rpm)
+    rpm = 30 / math.pi
+    assert lim["omega_sl_min_rad_s"] * rpm == pytest.approx(1921.0, abs=0.1)
+    assert lim["omega_onset_rad_s"] * rpm == pytest.approx(2183.9, abs=0.1)
+    assert lim["omega_tip_rad_s"] * rpm == pytest.approx(2421.2, abs=0.1)
+    # a second method: the step by direct time integration (DOP853, rtol 1e-12) at three
+    # rows in the operating range; 1e-7 relative covers the integrator's tolerance
+    red = reduce(d, "translation")
+    rows = df[df["in_range"]].iloc[[1, len(df[df["in_range"]]) // 2, -1]]
+    for _, row in rows.iterrows():
+        want = integrate(red, row["omega_rad_s"]).step
+        assert row["step_m"] == pytest.approx(want, rel=1e-7)
+        assert row["velocity_m_s"] == pytest.approx(
+            want * row["omega_rad_s"] / (2 * math.pi), rel=1e-7
+        )
+    # below the onset the platform goes nowhere; beyond tipping the model reports no number
+    assert (df[df["omega_rad_s"] < rng.omega_onset]["step_m"].abs() < 1e-15).all()
+    beyond = df[df["omega_rad_s"] > rng.omega_tip * 1.001]
+    assert len(beyond) and beyond["step_m"].isna().all()
+    assert set(beyond["pattern"]) <= {"tipping", "lift-off"}

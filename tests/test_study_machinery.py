@@ -1,0 +1,307 @@
+"""Study runner machinery (storage, resume, executors, planner, front, hypervolume) with a
+closed-form stand-in for the optimiser, so that these tests check the machinery alone.
+The real optimiser is exercised by tests/test_study_front.py."""
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from vibro_design.study import store as store_mod
+from vibro_design.study.executors import make_executor
+from vibro_design.study.front import hypervolume, nondominated
+from vibro_design.study.runner import bisection_levels, front_tasks_total, run
+from vibro_design.study.schema import Study
+
+R_LO, R_HI = 1e-3, 3e-3
+
+
+def standin(task):
+    """A closed-form 'optimiser' over r in [R_LO, R_HI]: speed = 1e-3 (0.1 + x),
+    resolution = 1e-8 (1 + 9 x^2), x = (r - R_LO) / (R_HI - R_LO). Maximising speed with
+    resolution <= eps gives x = sqrt((eps / 1e-8 - 1) / 9)."""
+    eps = task["max_resolution"]
+    if task["objective"] == "resolution":
+        x = 0.0
+    elif eps is None:
+        x = 1.0
+    else:
+        x = min(1.0, math.sqrt(max(eps / 1e-8 - 1.0, 0.0) / 9.0))
+    r = R_LO + x * (R_HI - R_LO)
+    speed, res = 1e-3 * (0.1 + x), 1e-8 * (1.0 + 9.0 * x * x)
+    warm = task.get("warm_start")
+    d = {
+        "r": r,
+        "m": 1e-3,
+        "M": 0.03,
+        "l": 0.05,
+        "h_o": 0.004,
+        "a": 0.078,
+        "mu": task["fixed"]["mu"],
+    }
+    return {
+        "objective": task["objective"],
+        "max_resolution": eps,
+        "status": "Solve_Succeeded",
+        "success": True,
+        "objective_value": speed,
+        "design": d,
+        "omega_rad_s": 240.0,
+        "step_m": speed * 2 * math.pi / 240.0,
+        "velocity_m_s": speed,
+        "speed_m_s": speed,
+        "resolution_m": res,
+        "bounds": task["bounds"],
+        "active": [],
+        "stats": {"iterations": 3, "warm_r": warm["design"]["r"] if warm else -1.0},
+        "solve_time_s": 0.0,
+        "check": {"ok": True, "speed_m_s": speed, "resolution_m": res, "reason": ""},
+    }
+
+
+def tiny(points=5, **extra) -> Study:
+    data = {
+        "study": {"name": "tiny"},
+        "space": {"base": "paper", "bounds": {"r": ["1mm", "3mm"]}},
+        "front": {
+            "points": points,
+            "spacing": "linear",
+            "hypervolume": "linear",
+            "reference": {"speed": 0.0, "resolution": "0.2um"},
+        },
+        **extra,
+    }
+    return Study.model_validate(data)
+
+
+def run_tiny(tmp_path, name, study=None, kind="serial", workers=1, force=False, plots=False):
+    with make_executor(kind, workers) as ex:
+        return run(
+            study or tiny(), None, tmp_path / name, ex, force=force, solve=standin, plots=plots
+        )
+
+
+def read_front(folder):
+    import pandas as pd
+
+    return pd.read_csv(folder / "front.csv")
+
+
+# ------------------------------------------------------------------------------ planner
+@pytest.mark.parametrize("n", [3, 4, 5, 8, 15, 16])
+def test_bisection_levels_cover_each_point_once_after_its_warm_start(n):
+    solved = {-1, n - 1}
+    seen = []
+    for level in bisection_levels(n):
+        for idx, parent in level:
+            assert parent in solved, (idx, parent)
+            assert abs(idx - parent) <= n  # a neighbour, not an arbitrary point
+        solved.update(i for i, _ in level)
+        seen += [i for i, _ in level]
+    assert sorted(seen) == list(range(n - 1))
+
+
+# ------------------------------------------------------------------------ front and HV
+def _dominated_brute(s, r):
+    n = len(s)
+    return [
+        any(s[j] >= s[i] and r[j] <= r[i] and (s[j] > s[i] or r[j] < r[i]) for j in range(n))
+        for i in range(n)
+    ]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 20), st.integers(1, 20)), min_size=1, max_size=25))
+def test_nondominated_matches_brute_force(pts):
+    s = np.array([p[0] for p in pts], float)
+    r = np.array([p[1] for p in pts], float)
+    idx = nondominated(s, r)
+    dom = _dominated_brute(s, r)
+    # every kept point is non-dominated, every non-dominated value pair is kept once
+    assert not any(dom[i] for i in idx)
+    want = {(s[i], r[i]) for i in range(len(s)) if not dom[i]}
+    assert {(s[i], r[i]) for i in idx} == want and len(idx) == len(want)
+    # monotone: resolution and speed both strictly increase along the front
+    assert np.all(np.diff(r[idx]) > 0) and np.all(np.diff(s[idx]) > 0)
+
+
+def _hv_by_speed_slabs(s, r, s_ref, r_ref):
+    """Independent hypervolume: horizontal slabs between sorted speed levels; each slab's
+    width is r_ref minus the smallest resolution among the points at least that fast."""
+    pts = [(a, b) for a, b in zip(s, r, strict=True) if a > s_ref and b < r_ref]
+    levels = sorted({s_ref, *[a for a, _ in pts]})
+    hv = 0.0
+    for lo, hi in zip(levels, levels[1:], strict=False):
+        rmin = min(b for a, b in pts if a >= hi)
+        hv += (hi - lo) * (r_ref - rmin)
+    return hv
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(0, 5), st.floats(0.1, 5)), min_size=1, max_size=20))
+def test_hypervolume_matches_slab_sum(pts):
+    s = [p[0] for p in pts]
+    r = [p[1] for p in pts]
+    hv = hypervolume(s, r, 0.5, 4.0, scale="linear")
+    # tolerance: float summation order only
+    assert hv == pytest.approx(_hv_by_speed_slabs(s, r, 0.5, 4.0), rel=1e-12, abs=1e-12)
+    hv_log = hypervolume(s, r, 0.5, 4.0, scale="log")
+    want = _hv_by_speed_slabs(s, list(np.log10(r)), 0.5, math.log10(4.0))
+    assert hv_log == pytest.approx(want, rel=1e-12, abs=1e-12)
+
+
+def test_hypervolume_of_one_point_is_its_rectangle():
+    assert hypervolume([2.0], [1.0], 0.0, 3.0, "linear") == 4.0
+    assert hypervolume([2.0], [1e-9], 0.0, 1e-6, "log") == pytest.approx(6.0)
+    assert hypervolume([2.0], [5.0], 0.0, 3.0, "linear") == 0.0  # outside the reference
+
+
+# ------------------------------------------------------------------------------ storage
+def test_atomic_write_replaces_whole_file_and_leaves_no_tmp(tmp_path):
+    p = tmp_path / "a" / "x.json"
+    store_mod.atomic_write_text(p, "old")
+    store_mod.atomic_write_text(p, "new")
+    assert p.read_text() == "new"
+    assert [q.name for q in p.parent.iterdir()] == ["x.json"]
+
+    class Boom(Exception):
+        pass
+
+    def fail(tmp):
+        tmp.write_text("half")
+        raise Boom
+
+    with pytest.raises(Boom):
+        store_mod.atomic_save(p, fail)
+    assert p.read_text() == "new"
+    assert [q.name for q in p.parent.iterdir()] == ["x.json"]
+
+
+def test_store_round_trips_floats_exactly_and_ignores_foreign_files(tmp_path):
+    s = store_mod.PointStore(tmp_path)
+    rec = {"x": 0.1 + 0.2, "y": float("nan"), "z": [1e-300, 2.5]}
+    s.put("k1", rec)
+    got = s.get("k1")
+    assert got["x"] == 0.1 + 0.2 and got["y"] is None and got["z"] == [1e-300, 2.5]
+    (s.dir / "k2.json").write_text("{not json")
+    assert s.get("k2") is None  # unreadable: recomputed
+    (s.dir / "k3.json").write_text(json.dumps({"key": "other"}))
+    assert s.get("k3") is None  # a file under the wrong name is not trusted
+    assert s.keys() == {"k1", "k2", "k3"}
+
+
+# ------------------------------------------------------------------------- run, resume
+def test_front_of_standin_is_its_closed_form(tmp_path):
+    summary = run_tiny(tmp_path, "a")
+    front = read_front(tmp_path / "a")
+    x = (front["r_m"] - R_LO) / (R_HI - R_LO)
+    np.testing.assert_allclose(front["velocity_m_s"], 1e-3 * (0.1 + x), rtol=1e-12)
+    np.testing.assert_allclose(front["resolution_m"], 1e-8 * (1 + 9 * x**2), rtol=1e-12)
+    # anchors (2) + epsilon points 0..n-2; the last epsilon point is the speed anchor
+    assert summary["evaluated_points"] == front_tasks_total(tiny()) == 6
+    # the epsilon-0 point and the resolution anchor differ (headroom 1e-3): both on the front
+    assert summary["front_points"] == 6
+    assert np.all(np.diff(front["resolution_m"]) > 0) and np.all(np.diff(front["velocity_m_s"]) > 0)
+    # hypervolume from the file equals the exact value of the stored front
+    hv = summary["hypervolume"]["value"]
+    assert hv == pytest.approx(
+        _hv_by_speed_slabs(list(front["velocity_m_s"]), list(front["resolution_m"]), 0.0, 2e-7),
+        rel=1e-12,
+    )
+
+
+def test_warm_starts_follow_the_bisection(tmp_path):
+    run_tiny(tmp_path, "w", study=tiny(points=5))
+    import pandas as pd
+
+    pts = pd.read_csv(tmp_path / "w" / "points.csv")
+    recs = {
+        r["key"]: r
+        for r in (json.loads(p.read_text()) for p in (tmp_path / "w" / "points").glob("*.json"))
+    }
+    by_index = {
+        int(row["index"]): recs[row["key"]] for _, row in pts.iterrows() if row["role"] == "epsilon"
+    }
+    anchor_res = next(recs[k] for k in pts[pts.role == "anchor-resolution"]["key"])
+    anchor_speed = next(recs[k] for k in pts[pts.role == "anchor-speed"]["key"])
+    # point 0 from the resolution anchor; 2 (midpoint of 0..4) from 0; 1 from 0; 3 from 2
+    assert by_index[0]["stats"]["warm_r"] == anchor_res["design"]["r"]
+    assert by_index[2]["stats"]["warm_r"] == by_index[0]["design"]["r"]
+    assert by_index[1]["stats"]["warm_r"] == by_index[0]["design"]["r"]
+    assert by_index[3]["stats"]["warm_r"] == by_index[2]["design"]["r"]
+    assert 4 not in by_index and anchor_speed["stats"]["warm_r"] == -1.0
+
+
+def test_resume_computes_only_missing_points_and_force_recomputes_all(tmp_path):
+    first = run_tiny(tmp_path, "r")
+    folder = tmp_path / "r"
+    ref = (folder / "front.csv").read_bytes()
+    files = sorted((folder / "points").glob("*.json"))
+    for p in files[:2]:
+        p.unlink()
+    again = run_tiny(tmp_path, "r")
+    assert again["timings"]["computed_points"] == 2
+    assert again["timings"]["reused_points"] == first["evaluated_points"] - 2
+    assert (folder / "front.csv").read_bytes() == ref
+    forced = run_tiny(tmp_path, "r", force=True)
+    assert forced["timings"]["computed_points"] == first["evaluated_points"]
+    assert forced["timings"]["reused_points"] == 0
+    assert (folder / "front.csv").read_bytes() == ref
+
+
+def test_changed_settings_do_not_reuse_points(tmp_path):
+    run_tiny(tmp_path, "c")
+    other = tiny(model={"margin": 0.1})
+    s = run_tiny(tmp_path, "c", study=other)
+    assert s["timings"]["reused_points"] == 0
+
+
+def test_process_pool_gives_the_same_results_as_serial(tmp_path):
+    run_tiny(tmp_path, "serial")
+    run_tiny(tmp_path, "proc", kind="processes", workers=2)
+    assert (tmp_path / "serial" / "front.csv").read_bytes() == (
+        tmp_path / "proc" / "front.csv"
+    ).read_bytes()
+    assert (tmp_path / "serial" / "points.csv").read_bytes() == (
+        tmp_path / "proc" / "points.csv"
+    ).read_bytes()
+
+
+def test_sweep_gives_one_front_per_value(tmp_path):
+    study = tiny(points=3, sweep={"parameter": "mu", "values": [0.4, 0.6]})
+    s = run_tiny(tmp_path, "sw", study=study)
+    front = read_front(tmp_path / "sw")
+    assert sorted(front["sweep_mu"].unique()) == [0.4, 0.6]
+    assert set(s["hypervolume"]["values"]) == {"0.4", "0.6"}
+    np.testing.assert_array_equal(front["mu"], front["sweep_mu"])
+    assert s["evaluated_points"] == front_tasks_total(study) == 8
+
+
+def test_results_folder_has_every_file_and_no_tmp(tmp_path):
+    run_tiny(tmp_path, "f", plots=True)
+    folder = tmp_path / "f"
+    names = {p.name for p in folder.iterdir()}
+    assert {
+        "front.csv",
+        "front.parquet",
+        "points.csv",
+        "study.json",
+        "front.png",
+        "front.svg",
+        "points",
+    } <= names
+    assert not [p for p in folder.rglob("*") if p.name.startswith(store_mod.TMP_PREFIX)]
+    import pandas as pd
+
+    pd.testing.assert_frame_equal(
+        pd.read_parquet(folder / "front.parquet"),
+        pd.read_csv(folder / "front.csv"),
+        check_dtype=False,
+    )
+    meta = json.loads((folder / "study.json").read_text())
+    assert meta["seed"] == 0 and meta["versions"]["numpy"] == np.__version__
+    assert os.path.getsize(folder / "front.png") > 10_000

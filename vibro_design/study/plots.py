@@ -1,0 +1,214 @@
+"""Figures of a study: the front with the paper's design marked and the design variables
+along it; a baseline's step and velocity against omega with its limits."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from ..design import DESIGN_VARIABLES, PARAMETERS
+from . import store as _store
+
+#: display unit and factor per dimension
+_DISPLAY = {"length": ("mm", 1e3), "mass": ("g", 1e3), "dimensionless": ("", 1.0)}
+_LABEL = {"h_o": "h_o", "mu": "μ"}
+
+
+def _mpl():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save(fig, stem: Path) -> None:
+    """``stem.png`` and ``stem.svg``, each written atomically; the figure is closed."""
+    plt = _mpl()
+    for ext in ("png", "svg"):
+        _store.atomic_save(
+            stem.with_name(f"{stem.name}.{ext}"),
+            lambda p, ext=ext: fig.savefig(p, format=ext, dpi=150, bbox_inches="tight"),
+        )
+    plt.close(fig)
+
+
+def _var_label(var: str) -> tuple[str, float]:
+    unit, f = _DISPLAY.get(PARAMETERS[var][0], ("", 1.0))
+    name = _LABEL.get(var, var)
+    return (f"{name} [{unit}]" if unit else f"{name} [-]"), f
+
+
+def front_figure(study, front, points, bounds: dict):
+    """The front (speed against resolution, the paper's design marked) and, beside it, each
+    free design variable along the front with its bounds (dotted)."""
+    from ..design import paper_design
+    from ..metrics import performance
+
+    plt = _mpl()
+    free = [v for v in DESIGN_VARIABLES if v in bounds]
+    from .runner import column
+
+    sweep = study.sweep
+    gcol = f"sweep_{column(sweep.parameter)}" if sweep else None
+    nrow = max(len(free), 1)
+    fig = plt.figure(figsize=(11, max(4.8, 1.45 * nrow + 0.8)), layout="constrained")
+    gs = fig.add_gridspec(nrow, 2, width_ratios=[1.35, 1])
+    ax = fig.add_subplot(gs[:, 0])
+    log = study.front.spacing == "log" or study.front.hypervolume == "log"
+
+    groups = list(front.groupby(gcol, sort=False)) if gcol else [(None, front)]
+    pts_groups = list(points.groupby(gcol, sort=False)) if gcol else [(None, points)]
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, (val, grp) in enumerate(groups):
+        c = colors[i % len(colors)]
+        lab = (
+            "front"
+            if val is None
+            else f"front, {_LABEL.get(sweep.parameter, sweep.parameter)} = {val:g}"
+        )
+        ax.step(
+            grp["resolution_m"] * 1e9,
+            grp["velocity_m_s"] * 1e3,
+            where="post",
+            color=c,
+            alpha=0.35,
+            lw=1,
+        )
+        ax.plot(
+            grp["resolution_m"] * 1e9, grp["velocity_m_s"] * 1e3, "o-", color=c, ms=4, label=lab
+        )
+    for i, (_, grp) in enumerate(pts_groups):
+        off = grp[~grp["on_front"] & (grp["excluded"] == "")]
+        if len(off):
+            ax.plot(
+                off["resolution_m"] * 1e9,
+                off["velocity_m_s"] * 1e3,
+                "x",
+                color=colors[i % len(colors)],
+                ms=5,
+                alpha=0.6,
+                label="dominated point" if i == 0 else None,
+            )
+    p = performance(paper_design(), "translation", study.model.delta_omega, study.model.margin)
+    if math.isfinite(p.speed) and math.isfinite(p.resolution):
+        ax.plot(
+            p.resolution * 1e9,
+            p.speed * 1e3,
+            "*",
+            color="k",
+            ms=13,
+            zorder=5,
+            label=f"paper's design ({p.resolution * 1e9:.1f} nm, {p.speed * 1e3:.3f} mm/s)",
+        )
+    if log:
+        ax.set_xscale("log")
+    ax.set_xlabel(
+        f"resolution: step at ω_onset + {study.model.delta_omega * 30 / math.pi:g} rpm [nm]"
+    )
+    ax.set_ylabel(f"speed: velocity at ω_max (margin {study.model.margin:.0%}) [mm/s]")
+    ax.set_title(f"Pareto front — {study.study.name}")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+
+    first = None
+    for k, var in enumerate(free):
+        a = fig.add_subplot(gs[k, 1], sharex=first)
+        first = first or a
+        label, f = _var_label(var)
+        for i, (_, grp) in enumerate(groups):
+            a.plot(
+                grp["resolution_m"] * 1e9,
+                grp[column(var)] * f,
+                "o-",
+                ms=3,
+                color=colors[i % len(colors)],
+            )
+        lo, hi = bounds[var]
+        for b in (lo, hi):
+            a.axhline(b * f, ls=":", color="0.5", lw=1)
+        pad = 0.08 * (hi - lo) * f
+        a.set_ylim(lo * f - pad, hi * f + pad)
+        a.set_ylabel(label)
+        a.grid(True, which="both", alpha=0.3)
+        if log:
+            a.set_xscale("log")
+        if k < len(free) - 1:
+            a.tick_params(labelbottom=False)
+        else:
+            a.set_xlabel("resolution [nm]")
+        if k == 0:
+            a.set_title("design variables along the front (dotted: bounds)", fontsize=10)
+    return fig
+
+
+def baseline_figure(df, rng, design):
+    """Step and velocity against omega [rpm], with omega_sl_min, omega_onset, omega_tip,
+    omega_hop and omega_max marked; the speeds where the model does not hold hatched."""
+    plt = _mpl()
+    rpm = 60.0 / (2.0 * math.pi)
+    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(8.5, 6.8), layout="constrained")
+    a1.plot(df["omega_rpm"], df["step_m"] * 1e6, color="C0")
+    a2.plot(df["omega_rpm"], df["velocity_m_s"] * 1e3, color="C1")
+    a1.set_ylabel("net step per revolution [µm]")
+    a2.set_ylabel("average velocity [mm/s]")
+    a2.set_xlabel(r"motor speed $\omega$ [rpm]")
+    lo, hi = df["omega_rpm"].iloc[0], df["omega_rpm"].iloc[-1]
+    marks = [
+        (r"$\omega_{sl,min}$", rng.omega_sl_min, "C2", "--"),
+        (r"$\omega_{onset}$", rng.omega_onset, "C3", "--"),
+        (rf"$\omega_{{max}}$ ({rng.margin:.0%} margin)", rng.omega_max, "k", ":"),
+        (r"$\omega_{tip}$ (tipping)", rng.omega_tip, "C4", "-."),
+        (r"$\omega_{hop}$ (lift-off)", rng.omega_hop, "C5", "-."),
+    ]
+    k = 0
+    for name, w, c, ls in marks:
+        if not (math.isfinite(w) and lo <= w * rpm <= hi):
+            continue
+        for a in (a1, a2):
+            a.axvline(w * rpm, color=c, ls=ls, lw=1.2)
+        a1.annotate(
+            f"{name}\n{w * rpm:.0f} rpm",
+            xy=(w * rpm, 0.97 - 0.16 * (k % 2)),
+            xycoords=("data", "axes fraction"),
+            xytext=(-3, 0),
+            textcoords="offset points",
+            va="top",
+            ha="right",
+            fontsize=8,
+            color=c,
+            bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1},
+        )
+        k += 1
+    first = min(rng.omega_tip, rng.omega_hop) * rpm
+    for a in (a1, a2):
+        a.axvspan(
+            rng.omega_onset * rpm,
+            rng.omega_max * rpm,
+            color="C0",
+            alpha=0.08,
+            label="operating range" if a is a2 else None,
+        )
+        a.axvspan(
+            rng.omega_sl_min * rpm,
+            rng.omega_onset * rpm,
+            color="0.5",
+            alpha=0.08,
+            label="slides back and forth, no net step" if a is a2 else None,
+        )
+        if first < hi:
+            a.axvspan(
+                first,
+                hi,
+                facecolor="none",
+                edgecolor="0.6",
+                hatch="//",
+                lw=0,
+                label="a support unloads: model not valid" if a is a2 else None,
+            )
+        a.grid(True, alpha=0.3)
+        a.set_xlim(lo, hi)
+    a2.legend(loc="center left", fontsize=8)
+    a1.set_title(f"{design.name or 'design'}: step and velocity against motor speed", fontsize=10)
+    return fig

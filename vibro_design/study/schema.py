@@ -1,0 +1,271 @@
+"""Study files (``studies/*.toml``): the schema, validated with pydantic.
+
+A study file names what to compute and where to write it. Two kinds:
+
+- ``kind = "front"``: the Pareto front of speed (maximise) against resolution (minimise) over
+  a design space, by an epsilon-constraint sweep (:mod:`vibro_design.study.runner`); an
+  optional ``[sweep]`` repeats the front for several values of one parameter.
+- ``kind = "baseline"``: one design's operating range, step and velocity against omega
+  (no optimiser).
+
+Numbers are SI; strings may carry units (``"2mm"``, ``"5rpm"``, ``"0.5um"``). Unknown keys,
+wrong types and empty design spaces are errors naming the key's path
+(:func:`load_study` raises :class:`~vibro_design.errors.InputError`).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from ..design import DESIGN_VARIABLES, PARAMETERS
+from ..errors import InputError
+from ..units import parse
+
+
+def _si(value: Any, dimension: str, name: str) -> float:
+    """A number (SI) or a string with a unit, to SI; ValueError naming ``name`` otherwise."""
+    if isinstance(value, bool):
+        raise ValueError(f"{name}: expected a number or a quantity with a unit, got {value!r}")
+    if dimension == "dimensionless":
+        if isinstance(value, int | float):
+            return float(value)
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name}: {value!r} is not a number") from None
+    if not isinstance(value, int | float | str):
+        raise ValueError(f"{name}: expected a number or a quantity with a unit, got {value!r}")
+    try:
+        return parse(value, dimension, name)
+    except InputError as exc:
+        raise ValueError(str(exc)) from None
+
+
+def _variable_si(key: str, value: Any) -> float:
+    if key not in DESIGN_VARIABLES:
+        raise ValueError(f"unknown design variable {key!r} (known: {', '.join(DESIGN_VARIABLES)})")
+    return _si(value, PARAMETERS[key][0], key)
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class StudyInfo(_Strict):
+    """``[study]``: name, kind, output folder, seed."""
+
+    name: str = Field(min_length=1)
+    kind: Literal["front", "baseline"] = "front"
+    description: str = ""
+    output: str = Field(default="", description="results folder, relative to the current directory")
+    seed: int = Field(default=0, ge=0)
+
+
+class Space(_Strict):
+    """``[space]``: the design space.
+
+    ``base = "default"`` starts from the optimiser's default space
+    (``studies/design_space.toml``); a path starts from another space file (relative to the
+    study file). ``bounds``, when given, replaces the set of free variables: exactly these are
+    free, ``[lower, upper]`` each; ``fixed`` fixes variables (it wins over ``bounds`` and the
+    base). ``design``: a design file (relative to the study file) whose values the variables
+    that are not free take (below ``fixed``, above the base's fixed values).
+    """
+
+    base: str = "default"
+    design: str | None = None
+    bounds: dict[str, tuple[Any, Any]] | None = None
+    fixed: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("bounds")
+    @classmethod
+    def _bounds_si(cls, v):
+        if v is None:
+            return None
+        out = {}
+        for key, (lo, hi) in v.items():
+            lo_si, hi_si = _variable_si(key, lo), _variable_si(key, hi)
+            if not (math.isfinite(lo_si) and math.isfinite(hi_si) and lo_si < hi_si):
+                raise ValueError(f"{key}: the lower bound must be below the upper ({lo!r}, {hi!r})")
+            out[key] = (lo_si, hi_si)
+        if not out:
+            raise ValueError("empty design space: give at least one free variable")
+        return out
+
+    @field_validator("fixed")
+    @classmethod
+    def _fixed_si(cls, v):
+        return {key: _variable_si(key, value) for key, value in v.items()}
+
+
+class Objectives(_Strict):
+    """``[objectives]``: speed is maximised, resolution minimised (the product's front)."""
+
+    maximise: Literal["speed"] = "speed"
+    minimise: Literal["resolution"] = "resolution"
+
+
+class Reference(_Strict):
+    """Hypervolume reference point: the worst speed and the worst resolution counted."""
+
+    speed: float = 0.0  #: [m/s]
+    resolution: float = 1e-6  #: [m]
+
+    @field_validator("speed", mode="before")
+    @classmethod
+    def _speed(cls, v):
+        return _si(v, "velocity", "speed")
+
+    @field_validator("resolution", mode="before")
+    @classmethod
+    def _res(cls, v):
+        r = _si(v, "length", "resolution")
+        if not r > 0:
+            raise ValueError("resolution: the reference resolution must be > 0")
+        return r
+
+
+class Front(_Strict):
+    """``[front]``: how the front is computed.
+
+    ``method = "epsilon"``: maximise speed subject to resolution <= epsilon for ``points``
+    values of epsilon between the two anchors (minimum resolution, maximum speed), spaced
+    ``log`` or ``linear`` in resolution. ``hypervolume``: the area dominated by the front in
+    the plane (log10 resolution, speed) (``log``) or (resolution, speed) (``linear``), up to
+    the reference point.
+    """
+
+    method: Literal["epsilon"] = "epsilon"
+    points: int = Field(default=15, ge=3, le=500)
+    spacing: Literal["log", "linear"] = "log"
+    hypervolume: Literal["log", "linear"] = "log"
+    reference: Reference = Field(default_factory=Reference)
+
+
+class Model(_Strict):
+    """``[model]``: the definitions of speed and resolution."""
+
+    delta_omega: float = Field(default=5.0 * 2.0 * math.pi / 60.0)
+    margin: float = 0.05
+
+    @field_validator("delta_omega", mode="before")
+    @classmethod
+    def _dw(cls, v):
+        w = _si(v, "angular_speed", "delta_omega")
+        if not w > 0:
+            raise ValueError("delta_omega: must be > 0")
+        return w
+
+    @field_validator("margin")
+    @classmethod
+    def _margin(cls, v):
+        if not 0.0 <= v < 1.0:
+            raise ValueError("margin: must lie in [0, 1)")
+        return v
+
+
+class Solver(_Strict):
+    """``[solver]``: options passed to :func:`vibro_design.optimise.optimise`.
+
+    ``multistart``: starts of the two anchors (the box centre, then seeded random points);
+    ``multistart_warm``: starts of each epsilon point (its warm start first, then the box
+    centre, then seeded random points).
+    """
+
+    multistart: int = Field(default=4, ge=1, le=256)  #: starts of the two anchors
+    #: starts of each epsilon point: its warm start, then the box centre, then random points
+    multistart_warm: int = Field(default=2, ge=1, le=256)
+    size_rule: Literal["side", "area", "both"] | None = None
+
+
+class Executor(_Strict):
+    """``[executor]``: where the points run (the CLI's ``--executor``/``--workers`` win)."""
+
+    kind: Literal["serial", "processes", "dask"] = "serial"
+    workers: int = Field(default=2, ge=1, le=1024)
+    address: str = Field(default="", description="dask scheduler address; empty: LocalCluster")
+
+
+class Sweep(_Strict):
+    """``[sweep]``: repeat the front with ``parameter`` fixed at each of ``values``."""
+
+    parameter: str
+    values: list[Any] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _si_values(self):
+        vals = [_variable_si(self.parameter, v) for v in self.values]
+        object.__setattr__(self, "values", vals)
+        return self
+
+
+class Baseline(_Strict):
+    """``[baseline]``: one design, step and velocity against omega."""
+
+    design: str = "paper"  #: ``"paper"`` or a design file (relative to the study file)
+    omega_min: float | None = None  #: [rad/s]; default 0.9 omega_sl_min
+    omega_max: float | None = None  #: [rad/s]; default 1.05 x the first limit
+    points: int = Field(default=301, ge=3, le=100_000)
+
+    @field_validator("omega_min", "omega_max", mode="before")
+    @classmethod
+    def _w(cls, v, info):
+        return None if v is None else _si(v, "angular_speed", info.field_name)
+
+
+class Study(_Strict):
+    """A whole study file."""
+
+    study: StudyInfo
+    space: Space = Field(default_factory=Space)
+    objectives: Objectives = Field(default_factory=Objectives)
+    front: Front = Field(default_factory=Front)
+    model: Model = Field(default_factory=Model)
+    solver: Solver = Field(default_factory=Solver)
+    executor: Executor = Field(default_factory=Executor)
+    sweep: Sweep | None = None
+    baseline: Baseline | None = None
+
+    @model_validator(mode="after")
+    def _kind(self):
+        if self.study.kind == "baseline" and self.sweep is not None:
+            raise ValueError("sweep: only for kind = 'front'")
+        if self.study.kind == "front" and self.baseline is not None:
+            raise ValueError("baseline: only for kind = 'baseline'")
+        return self
+
+
+def _where(loc: tuple) -> str:
+    return ".".join(str(p) for p in loc if not (isinstance(p, str) and p.startswith("function-")))
+
+
+def format_error(path: str | Path, exc: ValidationError) -> str:
+    """One line naming the file, each failing key's path and the rule."""
+    parts = []
+    for err in exc.errors():
+        loc = _where(tuple(p for p in err["loc"] if p not in ("tuple[any,any]",)))
+        msg = err["msg"].removeprefix("Value error, ")
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        parts.append(f"{loc}: {msg}" if loc else msg)
+    return f"study file {path}: " + "; ".join(parts)
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and validate a study file; :class:`InputError` naming the key's path otherwise."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"study file {path}: no such file")
+    try:
+        data = tomllib.loads(p.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"study file {path}: not valid TOML ({exc})") from None
+    try:
+        return Study.model_validate(data)
+    except ValidationError as exc:
+        raise InputError(format_error(path, exc)) from None

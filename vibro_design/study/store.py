@@ -1,0 +1,139 @@
+"""Per-point storage of a study: one JSON file per finished point, written atomically.
+
+Every point is stored under a key that hashes everything its result depends on (the task's
+inputs, including its warm start's key), so a study started again reuses exactly the points
+whose inputs have not changed and computes the rest. A file is written to a temporary name
+in the same folder, flushed to disk, then renamed over the target (``os.replace`` is atomic
+on POSIX and Windows): a study killed at any instant leaves either the whole file or none.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from pathlib import Path
+
+TMP_PREFIX = ".tmp-"
+
+
+def _json_default(x):
+    if hasattr(x, "item"):
+        return x.item()
+    if isinstance(x, tuple):
+        return list(x)
+    raise TypeError(f"not JSON serialisable: {type(x).__name__}")
+
+
+def dumps(obj) -> str:
+    """Canonical JSON: sorted keys, floats by repr (they round-trip exactly), NaN as null."""
+    return json.dumps(_nan_to_none(obj), sort_keys=True, default=_json_default, allow_nan=False)
+
+
+def _nan_to_none(x):
+    if isinstance(x, dict):
+        return {str(k): _nan_to_none(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_nan_to_none(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if hasattr(x, "item") and not isinstance(x, str):
+        return _nan_to_none(x.item())
+    return x
+
+
+def key_of(obj) -> str:
+    """A short stable hash of a JSON-able object (16 hex digits of SHA-256)."""
+    return hashlib.sha256(dumps(obj).encode()).hexdigest()[:16]
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (temporary file, fsync, rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{TMP_PREFIX}{os.getpid()}-{path.name}")
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_save(path: str | Path, write) -> None:
+    """Atomically create ``path`` with ``write(tmp_path)`` (for writers that need a path:
+    matplotlib, pyarrow)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{TMP_PREFIX}{os.getpid()}-{path.name}")
+    try:
+        write(tmp)
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def clean_tmp(folder: str | Path) -> int:
+    """Remove temporary files left by a killed run in ``folder`` and below; their count."""
+    folder = Path(folder)
+    n = 0
+    if folder.is_dir():
+        for p in folder.rglob(f"{TMP_PREFIX}*"):
+            p.unlink(missing_ok=True)
+            n += 1
+    return n
+
+
+class PointStore:
+    """The finished points of a study, one file ``points/<key>.json`` each.
+
+    Parameters
+    ----------
+    folder : Path
+        The study's results folder; points go to ``folder / "points"``.
+    """
+
+    def __init__(self, folder: str | Path):
+        self.dir = Path(folder) / "points"
+
+    def path(self, key: str) -> Path:
+        return self.dir / f"{key}.json"
+
+    def get(self, key: str) -> dict | None:
+        """The stored record of ``key``, or None (also for an unreadable file, which is then
+        recomputed: it cannot be a half-written one, see the module docstring)."""
+        p = self.path(key)
+        try:
+            rec = json.loads(p.read_text())
+        except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+            return None
+        return rec if isinstance(rec, dict) and rec.get("key") == key else None
+
+    def put(self, key: str, record: dict) -> None:
+        """Store a finished point atomically."""
+        atomic_write_text(self.path(key), dumps({**record, "key": key}))
+
+    def keys(self) -> set[str]:
+        """Keys of the stored points."""
+        if not self.dir.is_dir():
+            return set()
+        return {p.stem for p in self.dir.glob("*.json") if not p.name.startswith(TMP_PREFIX)}
+
+    def clear(self) -> None:
+        """Forget every stored point (``--force``)."""
+        if self.dir.is_dir():
+            for p in self.dir.iterdir():
+                if p.is_file():
+                    p.unlink()
