@@ -1,0 +1,63 @@
+"""Infeasibility diagnosis: which constraints cannot be met together in a design space.
+
+When no start reaches a feasible point, the elastic problem is solved: every inequality family
+c (tipping, the size rule, the phase pattern, ...) gets a slack eps_c >= 0 that relaxes it
+(relatively, see :mod:`vibro_design.optimise.problem`), and sum(eps_c) is minimised over the
+space, with the cycle equations and the bounds kept hard. The families with a non-zero slack
+at the minimum are the ones that cannot hold together; the slack says by how much the nearest
+design misses each.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import VibroError
+from .problem import FAMILIES, Built, Settings, build, g_bounds, parameters, run, x_bounds
+
+SLACK_TOL = 1e-6  #: a family needs relaxing when its slack exceeds this
+
+
+class InfeasibleError(VibroError):
+    """No design in the space meets the constraints; the message names those in conflict."""
+
+    def __init__(self, message: str, conflicts: dict[str, float] | None = None):
+        super().__init__(message)
+        self.conflicts = conflicts or {}
+
+
+def elastic_solve(space, st: Settings, b: Built, x_normal: np.ndarray):
+    """Solve the elastic problem from a point of the normal one; return (built, run)."""
+    be = build(space.free, st.main, st.res, elastic=True)
+    p = parameters(be, space, st)
+    lbx, ubx = x_bounds(be, space, st)
+    lbg, ubg = g_bounds(be, st)
+    x0 = np.zeros(be.n_x)
+    for name, i in b.x_index.items():
+        if name in be.x_index:
+            x0[be.x_index[name]] = x_normal[i]
+    for i in be.eps_index.values():
+        x0[i] = 0.1
+    return be, run(be, x0, p, lbx, ubx, lbg, ubg), (lbx, ubx, lbg, ubg)
+
+
+def conflicts(be: Built, r) -> dict[str, float]:
+    """Families whose slack is needed, with the slack (largest first)."""
+    out = {fam: float(r.x[i]) for fam, i in be.eps_index.items() if r.x[i] > SLACK_TOL}
+    return dict(sorted(out.items(), key=lambda kv: -kv[1]))
+
+
+def describe(conf: dict[str, float]) -> str:
+    """One line naming the constraints that cannot hold together."""
+    parts = []
+    for fam, s in conf.items():
+        if fam.startswith("pattern"):
+            amount = f"misses by {s:.3g} rad"
+        elif fam.startswith("tipping") or fam == "slip_before_tip":
+            amount = f"needs the tipping speed {100 * (math.exp(s) - 1):.3g} % higher"
+        else:
+            amount = f"misses by {100 * s:.3g} %"
+        parts.append(f"{FAMILIES[fam]} ({amount})")
+    return "; ".join(parts)

@@ -1,0 +1,241 @@
+"""Design spaces: which of r, m, M, l, h_o, a, mu are free (within bounds) and which fixed.
+
+A design-space file (TOML) has a ``[bounds]`` table (``name = [lo, hi]``, units allowed), a
+``[fixed]`` table (``name = value``: design variables held fixed and the other design
+parameters, omega_motor_max, g, mass_model, I) and a ``[constraints]`` table (the size rule and
+the motor's dimensions). A design variable named in neither table is fixed at the paper
+preset's value (Table 2, r = 2 mm, a = 0.078). ``studies/design_space.toml`` is the default
+space; a copy ships as package data.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from ..design import DESIGN_VARIABLES, PARAMETERS, Design, coerce, paper_design
+from ..errors import InputError
+from ..units import parse
+from .model import MOTOR_DIAMETER, MOTOR_LENGTH
+
+SIZE_RULES = ("side", "area", "both")
+#: The default size rule. The paper asks for a side of at most 5 cm (Sec. IV.4, the workspace
+#: limit on H) and, earlier, for "less than 5 cm^2" (Sec. III); its own Table 2 design has
+#: l = 5 cm, an area of 10.8 cm^2, so it meets the first and breaks the second. The side rule
+#: is the one the paper's design satisfies, so it is the default; "area" and "both" are options.
+DEFAULT_SIZE_RULE = "side"
+
+#: constraint settings -> (dimension, default [SI], description)
+CONSTRAINTS: dict[str, tuple[str, float | str, str]] = {
+    "size_rule": ("choice", DEFAULT_SIZE_RULE, "side: l <= max_side; area: base area <= max_area"),
+    "max_side": ("length", 0.05, "largest side of the base (Sec. IV.4: 5 cm)"),
+    "max_area": ("area", 5e-4, "largest base area (Sec. III: 5 cm^2)"),
+    "motor_length": ("length", MOTOR_LENGTH, "motor length (Table 1: 14.4 mm)"),
+    "motor_diameter": ("length", MOTOR_DIAMETER, "motor diameter (Table 1: 4 mm)"),
+    "base_clearance": (
+        "length",
+        1e-3,
+        "height of the base plate's top above the ground (supports + plate): "
+        "h_o >= motor radius + base_clearance",
+    ),
+    "ground_clearance": (
+        "length",
+        0.0,
+        "the imbalance mass clears the ground: h_o >= r + ground_clearance",
+    ),
+}
+
+_EXTRA_FIXED = ("I", "omega_motor_max", "g", "mass_model")
+
+
+def default_space_path() -> Path:
+    """The shipped default design space (package data)."""
+    return Path(__file__).resolve().parent.parent / "data" / "design_space.toml"
+
+
+@dataclass(frozen=True)
+class DesignSpace:
+    """Bounds of the free design variables and values of the fixed ones (SI).
+
+    Attributes
+    ----------
+    bounds : dict
+        name -> (lo, hi) for the free variables among r, m, M, l, h_o, a, mu [SI].
+    fixed : dict
+        name -> value for the fixed design variables (every one not in ``bounds``) and the
+        other design parameters (I, omega_motor_max, g, mass_model) [SI].
+    constraints : dict
+        Size rule and motor dimensions (see :data:`CONSTRAINTS`), SI.
+    name : str
+    """
+
+    bounds: dict[str, tuple[float, float]]
+    fixed: dict[str, float | str] = field(default_factory=dict)
+    constraints: dict[str, float | str] = field(default_factory=dict)
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        bounds = {k: (float(v[0]), float(v[1])) for k, v in self.bounds.items()}
+        fixed = dict(self.fixed)
+        for k in bounds:
+            if k not in DESIGN_VARIABLES:
+                raise InputError(
+                    f"bounds.{k}: not a design variable (free variables: "
+                    f"{', '.join(DESIGN_VARIABLES)})"
+                )
+            fixed.pop(k, None)
+        for k in fixed:
+            if k not in DESIGN_VARIABLES and k not in _EXTRA_FIXED:
+                raise InputError(f"fixed.{k}: unknown parameter (known: {', '.join(PARAMETERS)})")
+        preset = paper_design()
+        for k in DESIGN_VARIABLES:
+            if k not in bounds and k not in fixed:
+                fixed[k] = getattr(preset, k)
+        for k, (lo, hi) in bounds.items():
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                raise InputError(f"bounds.{k}: must be finite (got [{lo}, {hi}])")
+            if lo > hi:
+                raise InputError(f"bounds.{k}: lower bound {lo} exceeds upper bound {hi}")
+            if k == "a":
+                if lo < 0 or hi > 1.0 / 3.0 + 1e-12:
+                    raise InputError(f"bounds.a: must lie within [0, 1/3] (got [{lo}, {hi}])")
+            elif lo <= 0:
+                raise InputError(f"bounds.{k}: must be positive (got [{lo}, {hi}])")
+        cons = {k: v[1] for k, v in CONSTRAINTS.items()}
+        for k, v in self.constraints.items():
+            if k not in CONSTRAINTS:
+                raise InputError(f"constraints.{k}: unknown (known: {', '.join(CONSTRAINTS)})")
+            cons[k] = v
+        if cons["size_rule"] not in SIZE_RULES:
+            raise InputError(
+                f"constraints.size_rule: must be one of {', '.join(SIZE_RULES)} "
+                f"(got {cons['size_rule']!r})"
+            )
+        for k, v in cons.items():
+            if k == "size_rule":
+                continue
+            ok = isinstance(v, int | float) and math.isfinite(v) and v >= 0
+            if not ok or (v == 0 and k not in ("base_clearance", "ground_clearance")):
+                raise InputError(f"constraints.{k}: must be a positive number (got {v!r})")
+        object.__setattr__(self, "bounds", bounds)
+        object.__setattr__(self, "fixed", fixed)
+        object.__setattr__(self, "constraints", cons)
+        # validates the fixed values (and a mid-box point) as a design
+        self.design(
+            {k: math.sqrt(lo * hi) if lo > 0 else 0.5 * hi for k, (lo, hi) in bounds.items()}
+        )
+
+    # ------------------------------------------------------------------------ constructors
+    @classmethod
+    def default(cls) -> DesignSpace:
+        """The default design space (studies/design_space.toml, shipped as package data)."""
+        return cls.from_toml(default_space_path())
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> DesignSpace:
+        """Read a design-space file; :class:`InputError` names the key on bad content."""
+        p = Path(path)
+        if not p.is_file():
+            raise InputError(f"--space {path}: no such file")
+        try:
+            data = tomllib.loads(p.read_text())
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise InputError(f"--space {path}: not valid TOML ({exc})") from None
+        try:
+            return cls.from_dict(data, name=p.stem)
+        except InputError as exc:
+            raise InputError(f"--space {path}: {exc}") from None
+
+    @classmethod
+    def from_dict(cls, data: dict, name: str = "") -> DesignSpace:
+        """Build a space from the tables of a design-space file (units allowed)."""
+        for key in data:
+            if key not in ("bounds", "fixed", "constraints", "name", "description"):
+                raise InputError(f"{key}: unknown table (known: bounds, fixed, constraints, name)")
+        bounds = {}
+        for k, v in _table(data, "bounds").items():
+            if not (isinstance(v, list) and len(v) == 2):
+                raise InputError(f"bounds.{k}: expected [lo, hi] (got {v!r})")
+            if k not in DESIGN_VARIABLES:
+                raise InputError(
+                    f"bounds.{k}: not a design variable (free variables: "
+                    f"{', '.join(DESIGN_VARIABLES)})"
+                )
+            bounds[k] = (_value(k, v[0], "bounds"), _value(k, v[1], "bounds"))
+        fixed = {k: _value(k, v, "fixed") for k, v in _table(data, "fixed").items()}
+        both = sorted(set(bounds) & set(fixed))
+        if both:
+            raise InputError(f"{both[0]}: both free ([bounds]) and fixed ([fixed])")
+        cons = {}
+        for k, v in _table(data, "constraints").items():
+            if k not in CONSTRAINTS:
+                raise InputError(f"constraints.{k}: unknown (known: {', '.join(CONSTRAINTS)})")
+            dim = CONSTRAINTS[k][0]
+            if dim == "choice":
+                cons[k] = str(v)
+            elif isinstance(v, bool) or not isinstance(v, int | float | str):
+                raise InputError(f"constraints.{k}: {v!r} is not a quantity")
+            else:
+                cons[k] = parse(v, dim, f"constraints.{k}")
+        return cls(bounds, fixed, cons, str(data.get("name", name)))
+
+    # ------------------------------------------------------------------------ operations
+    def replace(self, bounds=None, fixed=None, constraints=None, name=None) -> DesignSpace:
+        """A copy with some variables freed (``bounds``) or fixed (``fixed``), merged in.
+
+        A name in ``bounds`` becomes free within the given bounds; a name in ``fixed`` becomes
+        fixed at the given value; the others keep their status.
+        """
+        b = {k: v for k, v in self.bounds.items() if k not in (fixed or {})}
+        b.update(bounds or {})
+        f = {k: v for k, v in self.fixed.items() if k not in (bounds or {})}
+        f.update(fixed or {})
+        c = {**self.constraints, **(constraints or {})}
+        return replace(
+            self, bounds=b, fixed=f, constraints=c, name=self.name if name is None else name
+        )
+
+    @property
+    def free(self) -> tuple[str, ...]:
+        """Free variables, in the order of DESIGN_VARIABLES."""
+        return tuple(k for k in DESIGN_VARIABLES if k in self.bounds)
+
+    def design(self, values: dict[str, float] | None = None, name: str = "") -> Design:
+        """The design at given values of the free variables (others fixed)."""
+        params = dict(self.fixed)
+        params.update(values or {})
+        return Design(**params, name=name)
+
+    def contains(self, d: Design, rtol: float = 1e-9) -> bool:
+        """True when a design's free variables lie within the bounds."""
+        for k, (lo, hi) in self.bounds.items():
+            v = getattr(d, k)
+            tol = rtol * max(abs(lo), abs(hi))
+            if not lo - tol <= v <= hi + tol:
+                return False
+        return True
+
+    def as_dict(self) -> dict:
+        """Plain data (SI) for JSON and reports."""
+        return {
+            "name": self.name,
+            "bounds": {k: list(v) for k, v in self.bounds.items()},
+            "fixed": dict(self.fixed),
+            "constraints": dict(self.constraints),
+        }
+
+
+def _table(data: dict, key: str) -> dict:
+    t = data.get(key, {})
+    if not isinstance(t, dict):
+        raise InputError(f"[{key}] must be a table")
+    return t
+
+
+def _value(key: str, value, table: str):
+    try:
+        return coerce(key, value)
+    except InputError as exc:
+        raise InputError(f"{table}.{key}: {exc}") from None
