@@ -17,6 +17,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "Operating range: slip, onset, tipping, lift-off.",
     ),
     "cycle": ("vibro_design.cli.cycle_cmd:cycle_", "Steady per-cycle motion at one speed."),
+    "optimise": (
+        "vibro_design.cli.optimise_cmd:optimise_",
+        "Optimal design by NLP (CasADi + IPOPT): the main job.",
+    ),
     "study": (
         "vibro_design.cli.study_cmd:study",
         "Run a study file: Pareto front of speed vs resolution.",
