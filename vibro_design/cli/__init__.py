@@ -12,6 +12,7 @@ import click
 
 #: command name -> (module:function, one-line help). Add new commands here.
 COMMANDS: dict[str, tuple[str, str]] = {
+    "derive": ("vibro_design.cli.derive_cmd:derive", "Derived equations and the errata table."),
     "range": (
         "vibro_design.cli.range_cmd:range_",
         "Operating range: slip, onset, tipping, lift-off.",

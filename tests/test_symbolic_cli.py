@@ -1,0 +1,63 @@
+"""`vibro-design derive` through the installed entry point (subprocess)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def run(*args):
+    return subprocess.run(
+        [sys.executable, "-c", "from vibro_design.cli import main; main()", "derive", *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
+def test_json_lists_every_equation_and_claim():
+    p = run("--json")
+    assert p.returncode == 0, p.stderr
+    items = json.loads(p.stdout)
+    assert isinstance(items, list)
+    for it in items:
+        assert {"equation", "verdict", "derived", "printed", "note"} <= set(it)
+    eqs = {it["equation"]: it["verdict"] for it in items if not it["equation"].startswith("C")}
+    assert eqs["10"] == "differs" and eqs["12"] == "reproduced" and eqs["9"] == "reproduced"
+    claims = {it["equation"]: it for it in items if it["equation"].startswith("C")}
+    assert claims["C1"]["verdict"] == "inconsistent"  # 10.8 cm^2 is not < 5 cm^2
+    assert claims["C6"]["verdict"] == "consistent"  # 5 um at 2256 rpm
+
+
+def test_one_equation_latex_and_design_options():
+    p = run("--equation", "14", "--json", "--set", "a=0.1")
+    assert p.returncode == 0, p.stderr
+    items = json.loads(p.stdout)
+    assert [it["part"] for it in items] == ["omega_sl", "omega_tip"]
+    assert "derived_latex" in items[0] and "\\" in items[0]["printed_latex"]
+    p = run("--equation", "8", "--latex")
+    assert p.returncode == 0 and "\\operatorname{atan}" in p.stdout
+
+
+@pytest.mark.parametrize("args", [("--equation", "99"), ("--set", "a=2")])
+def test_bad_input_is_one_line_exit_2(args):
+    p = run(*args)
+    assert p.returncode == 2
+    assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr
+
+
+def test_cli_start_up_and_cached_derive_do_not_import_sympy():
+    code = (
+        "import sys, io, contextlib\n"
+        "from vibro_design.cli import main\n"
+        "buf = io.StringIO()\n"
+        "with contextlib.redirect_stdout(buf):\n"
+        "    try:\n"
+        "        main(['derive', '--json', '--equation', '12'])\n"
+        "    except SystemExit as e:\n"
+        "        assert e.code in (0, None), e.code\n"
+        "assert 'sympy' not in sys.modules, 'sympy imported'\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr

@@ -1,0 +1,92 @@
+"""``vibro-design derive``: the derived equations and the errata table."""
+
+from __future__ import annotations
+
+import click
+
+from .common import design_options, get_design
+
+
+@click.command("derive")
+@design_options
+@click.option(
+    "--equation",
+    "equation",
+    default=None,
+    metavar="N",
+    help="Only equation N (3-22; 16-19 are separate; 14 has two parts).",
+)
+@click.option("--latex", is_flag=True, help="Print the derived and printed forms as LaTeX.")
+@click.option(
+    "--fresh", is_flag=True, help="Derive now with sympy instead of reading the cached table."
+)
+def derive(design_file, sets, as_json, equation, latex, fresh):
+    """Derived equations (sympy, adopted geometry) against the paper's printed forms, with
+    computed verdicts, and the paper's claims checked against the model (with the design)."""
+    import json
+    import sys
+
+    from ..errors import InputError
+    from ..symbolic.claims import numeric_claims
+    from ..symbolic.codegen import errata_cached
+
+    d = get_design(design_file, sets)
+    data = errata_cached(fresh)
+    rows = data["equations"]
+    claims = sorted(
+        [c.as_dict() for c in numeric_claims(d)] + data["symbolic_claims"],
+        key=lambda c: int(c["equation"][1:]),
+    )
+    if equation is not None:
+        key = str(equation).strip().lstrip("(").rstrip(")")
+        known = [r["equation"] for r in rows] + [c["equation"] for c in claims]
+        if key not in known:
+            eqs = ", ".join(dict.fromkeys(r["equation"] for r in rows))
+            raise InputError(
+                f"--equation {equation}: no such equation (known: {eqs}; claims C1-C{len(claims)})"
+            )
+        rows = [r for r in rows if r["equation"] == key]
+        claims = [c for c in claims if c["equation"] == key]
+    items = rows + claims
+    if as_json:
+        sys.stdout.write(json.dumps(items, indent=2) + "\n")
+        return
+    _print(rows, claims, latex)
+
+
+def _print(rows, claims, latex):
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console(soft_wrap=True)
+    if rows:
+        t = Table(title="Errata: derived vs printed (verdicts computed)", title_justify="left")
+        for col in ("eq.", "verdict", "what"):
+            t.add_column(col)
+        for r in rows:
+            eq = r["equation"] + (f" {r['part']}" if r["part"] else "")
+            t.add_row(eq, r["verdict"], r["title"])
+        console.print(t)
+        for r in rows:
+            eq = r["equation"] + (f" ({r['part']})" if r["part"] else "")
+            console.print(f"\n[bold]({eq}) {r['title']}: {r['verdict']}[/bold]", highlight=False)
+            key = "_latex" if latex else ""
+            console.print(f"  derived: {r['derived' + key]}", highlight=False, markup=False)
+            console.print(f"  printed: {r['printed' + key]}", highlight=False, markup=False)
+            if r.get("difference") not in (None, "0"):
+                console.print(f"  difference: {r['difference']}", highlight=False, markup=False)
+            if r.get("assumption"):
+                console.print(f"  assumed: {r['assumption']}", highlight=False, markup=False)
+            console.print(f"  note: {r['note']}", highlight=False, markup=False)
+            for c in r.get("checks", []):
+                mark = "yes" if c["holds"] else "no"
+                console.print(f"  check: {c['check']}: {mark}", highlight=False, markup=False)
+    if claims:
+        t = Table(title="The paper's claims against the model", title_justify="left")
+        for col in ("id", "verdict", "claim", "model"):
+            t.add_column(col)
+        for c in claims:
+            t.add_row(c["equation"], c["verdict"], c["printed"], c["derived"])
+        console.print(t)
+        for c in claims:
+            console.print(f"  {c['equation']}: {c['note']}", highlight=False, markup=False)

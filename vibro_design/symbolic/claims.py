@@ -1,0 +1,278 @@
+"""The paper's numeric claims and design objectives, checked against each other and against
+the model (the numeric core: :mod:`vibro_design.cycle`, :mod:`vibro_design.limits`) and the
+derived closed forms. Every verdict is computed from numbers with the tolerance stated in
+its note; ``undetermined`` where the model cannot decide.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+RPM = 2.0 * math.pi / 60.0
+
+
+@dataclass
+class Claim:
+    """One checked claim."""
+
+    id: str
+    where: str
+    printed: str
+    model: str
+    verdict: str  #: consistent, inconsistent or undetermined
+    note: str
+
+    def as_dict(self) -> dict:
+        return {
+            "equation": self.id,
+            "part": self.where,
+            "title": self.printed,
+            "verdict": self.verdict,
+            "derived": self.model,
+            "printed": self.printed,
+            "note": self.note,
+        }
+
+
+def _v(ok: bool | None) -> str:
+    return "undetermined" if ok is None else ("consistent" if ok else "inconsistent")
+
+
+def _omega_for_step(d, target, mode):
+    """Speed [rad/s] whose steady net step is ``target`` (bisection on the cycle model)."""
+    from scipy.optimize import brentq
+
+    from ..cycle import cycle
+    from ..limits import omega_onset, omega_tip
+
+    lo = omega_onset(d, mode) * (1 + 1e-9)
+    hi = omega_tip(d, mode).omega * (1 - 1e-9)
+    f = lambda w: float(cycle(d, w, mode, check_limits=False).step[0]) - target  # noqa: E731
+    if f(hi) < 0:
+        return math.nan
+    return brentq(f, lo, hi, xtol=1e-10)
+
+
+def claims(design=None) -> list[Claim]:
+    """All checks: the numeric ones with the design (Table 2, r = 2 mm by default) and the
+    symbolic ones (design guidelines against the closed forms)."""
+    out = numeric_claims(design) + symbolic_claims()
+    return sorted(out, key=lambda c: int(c.id[1:]))
+
+
+def numeric_claims(design=None) -> list[Claim]:
+    """Claims checked with the numeric core (no sympy)."""
+    from ..cycle import cycle
+    from ..design import paper_design
+    from ..limits import omega_onset, omega_sl_min, operating_range
+    from ..metrics import performance
+
+    d = design or paper_design()
+    out = []
+    area = d.area
+    l_max = math.sqrt(4 * 5e-4 / math.sqrt(3))
+    out.append(
+        Claim(
+            "C1",
+            "Sec. III",
+            "size less than 5 cm^2",
+            f"area of l = {d.l * 100:g} cm: {area * 1e4:.2f} cm^2",
+            _v(area < 5e-4),
+            f"Table 2 gives l = {d.l:g} m; an equilateral base of 5 cm^2 has l = "
+            f"{l_max * 100:.2f} cm. The objective holds only if 'size' means something else"
+            " (e.g. side < 5 cm).",
+        )
+    )
+    out.append(
+        Claim(
+            "C2",
+            "Sec. IV.4",
+            "side length at most 5 cm",
+            f"l = {d.l * 100:g} cm",
+            _v(d.l <= 0.05 + 1e-12),
+            "Holds at the limit; it contradicts C1 (a 5 cm side is a 10.8 cm^2 base).",
+        )
+    )
+    rng = operating_range(d, "translation", 0.0)
+    w_top = rng.omega_max * (1 - 1e-9)
+    top = cycle(d, w_top)
+    v_top, s_top = float(top.velocity[0]), float(top.step[0])
+    d4 = d.replace(r=0.004)
+    w4 = operating_range(d4, "translation", 0.0).omega_max * (1 - 1e-9)
+    v4 = float(cycle(d4, w4).velocity[0])
+    out.append(
+        Claim(
+            "C3",
+            "Sec. III vs abstract",
+            "objective 'speeds of several mm/s'; achieved 'up to 1.5 mm/s'",
+            f"model, just below {rng.limited_by} ({w_top / RPM:.0f} rpm): "
+            f"{v_top * 1e3:.2f} mm/s (r = 2 mm); {v4 * 1e3:.2f} mm/s (r = 4 mm, Table 2's upper r)",
+            _v(1.5e-3 >= 2e-3),
+            "Taking 'several' as at least 2 mm/s, the paper's own 1.5 mm/s misses its objective;"
+            " the model agrees that r = 2 mm cannot reach 2 mm/s before tipping.",
+        )
+    )
+    c = cycle(d, 2250 * RPM)
+    step, vel = float(c.step[0]), float(c.velocity[0])
+    out.append(
+        Claim(
+            "C4",
+            "Sec. V.2",
+            "4 um per cycle at 2250 rpm (120 deg translation)",
+            f"{step * 1e6:.3f} um ({c.pattern[0]})",
+            _v(round(step * 1e6) == 4),
+            "The print gives one significant digit; the model's step rounds to it. The three"
+            " translation directions are equivalent by symmetry.",
+        )
+    )
+    lo, hi = 3.5e-6 * 37.5, 4.5e-6 * 37.5
+    out.append(
+        Claim(
+            "C5",
+            "Sec. V.2",
+            "average velocity 0.15 mm/s at 2250 rpm",
+            f"{vel * 1e3:.4f} mm/s; the print's 4 um x 37.5 Hz = 0.150 mm/s",
+            _v(abs(4e-6 * 37.5 - 0.15e-3) < 1e-12 and lo <= vel <= hi),
+            "Consistent with the printed step times the frequency, and with the model within the"
+            " rounding of the 4 um (3.5-4.5 um: 0.131-0.169 mm/s).",
+        )
+    )
+    w5 = _omega_for_step(d, 5e-6, "translation")
+    out.append(
+        Claim(
+            "C6",
+            "Sec. VI",
+            "a 5 um step needs 2256 rpm",
+            f"{w5 / RPM:.2f} rpm",
+            _v(abs(w5 / RPM - 2256) <= 0.5),
+            "Solved with the cycle model (bisection on the net step); tolerance 0.5 rpm, the"
+            " print's precision.",
+        )
+    )
+    w02 = _omega_for_step(d, 0.2e-3, "rotation")
+    out.append(
+        Claim(
+            "C7",
+            "Sec. VI",
+            "a 0.2 mrad rotation step needs 2196 rpm",
+            f"{w02 / RPM:.2f} rpm with a = {d.a:g}",
+            "undetermined",
+            "The paper gives no a; the preset's a = 0.078 is calibrated on this very figure, so it"
+            " is not an independent check.",
+        )
+    )
+    out.append(
+        Claim(
+            "C8",
+            "Sec. VII",
+            "maximum step about 40 um, maximum average velocity about 1.5 mm/s",
+            f"just below {rng.limited_by} ({w_top / RPM:.0f} rpm): {s_top * 1e6:.1f} um, "
+            f"{v_top * 1e3:.2f} mm/s",
+            _v(abs(s_top / 40e-6 - 1) < 0.1 and abs(v_top / 1.5e-3 - 1) < 0.1),
+            "'About' taken as within 10 %. The printed pair implies 1.5 mm/s / 40 um = 37.5 Hz ="
+            " 2250 rpm, the speed of the 4 um example, not of a 40 um step: the two maxima are"
+            " rounded (the model's pair implies its tipping speed).",
+        )
+    )
+    perf = performance(d, "translation")
+    out.append(
+        Claim(
+            "C9",
+            "abstract",
+            "sub-micrometre positioning accuracy",
+            f"step at the onset + 5 rpm: {perf.resolution * 1e6:.3f} um",
+            _v(perf.resolution < 1e-6),
+            "The net step grows continuously from zero at the onset of net motion; with a 5 rpm"
+            " speed control (metrics.performance) the smallest reliable step is below 1 um.",
+        )
+    )
+    w_sl, w_on = omega_sl_min(d), omega_onset(d)
+    out.append(
+        Claim(
+            "C10",
+            "Sec. IV.2",
+            "operating range [omega_sl, omega_tip]: above omega_sl motion is induced",
+            f"slip from {w_sl / RPM:.1f} rpm, net motion only from {w_on / RPM:.1f} rpm",
+            _v(w_on <= w_sl * (1 + 1e-9)),
+            "Between omega_sl_min and the onset the forward and reverse slips cancel exactly (the"
+            " symmetric pattern): the platform slides but goes nowhere.",
+        )
+    )
+    out.append(
+        Claim(
+            "C11",
+            "Sec. V.2",
+            "the motion principle holds for phase differences up to 15 deg",
+            "not modelled by the cycle model (motors in phase)",
+            "undetermined",
+            "Needs the simulator with phase offsets (vibro_design.integrate).",
+        )
+    )
+    lhs = (math.sqrt(3) / (2 * d.mu)) ** 2 + 1
+    rhs = (3 * math.sqrt(3) * d.h_o / (2 * d.H)) ** 2 + (1 + 3 * d.a) ** 2
+    out.append(
+        Claim(
+            "C15",
+            "eq. (13)",
+            "the design condition (13) is met by the design of Table 2",
+            f"lhs {lhs:.3f} >= rhs {rhs:.3f}",
+            _v(lhs >= rhs),
+            f"With the preset a = {d.a:g}; slip before tipping: omega_sl_min "
+            f"{w_sl / RPM:.1f} rpm < omega_tip {rng.tip.omega / RPM:.1f} rpm.",
+        )
+    )
+    return out
+
+
+def symbolic_claims() -> list[Claim]:
+    """The design guidelines of Sec. IV.4 against the derived closed forms (sympy)."""
+    import sympy as sp
+
+    from . import derive as D
+    from .model import H, a, h_o, r
+
+    out = []
+    wt2 = D.eq12()["omega_tip_min2"]
+    wr2 = D.eq14()["omega_tip2"]
+    wsr2 = D.eq14()["omega_sl_min2"]
+    dtr = sp.simplify(sp.diff(wt2, a))
+    drot = sp.simplify(sp.diff(wr2, a))
+    dslr = sp.simplify(sp.diff(wsr2, a))
+    out.append(
+        Claim(
+            "C12",
+            "Sec. IV.4",
+            "increasing a decreases omega_tip translational but increases omega_tip rotational",
+            f"d(omega_tip^2)/da translation: {'< 0' if dtr.is_negative else dtr}; rotation: "
+            f"{drot}; d(omega_sl_min^2)/da rotation: {'< 0' if dslr.is_negative else dslr}",
+            _v(bool(dtr.is_negative) and bool(drot.is_positive)),
+            "The rotational omega_tip of (14) is a lift-off and does not depend on a; what a"
+            " improves in rotation is the slip threshold (lower omega_sl, a wider range).",
+        )
+    )
+    dH = sp.diff(wt2, H)
+    dho = sp.diff(wt2, h_o)
+    okH = bool(sp.simplify(dH).is_positive) and bool(sp.simplify(dho).is_negative)
+    out.append(
+        Claim(
+            "C13",
+            "Sec. IV.4",
+            "to increase omega_tip, maximise H and minimise h_o",
+            "translation (12): d/dH > 0, d/dh_o < 0; rotation (14): independent of H and h_o",
+            _v(okH),
+            "Holds for translation; the rotational limit is the lift-off, set by r, m and M alone.",
+        )
+    )
+    pr = sp.simplify(wt2 * r).has(r) is False and sp.simplify(wr2 * r).has(r) is False
+    out.append(
+        Claim(
+            "C14",
+            "Sec. IV.4",
+            "omega_tip is inversely proportional to the square root of r",
+            "omega_tip^2 * r is independent of r in (12) and (14)" if pr else "not so",
+            _v(pr),
+            "Exact in the closed forms (the motor moments n_i add a small r dependence).",
+        )
+    )
+    return out
