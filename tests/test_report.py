@@ -1,0 +1,208 @@
+"""Design report: the one-cycle trace against the cycle model, the PDF of the paper preset and
+of a small study with an optimisation result (text read back with pypdf), and bad inputs."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from vibro_design.cli import main
+from vibro_design.cycle import cycle
+from vibro_design.design import paper_design
+from vibro_design.limits import operating_range
+from vibro_design.plots import RPM, one_cycle
+from vibro_design.report.data import fmt_rpm
+
+TINY_STUDY = """
+[study]
+name = "tiny"
+description = "a three-point front for the report test"
+[space]
+base = "default"
+bounds = { r = ["2mm", "4mm"], mu = [0.3, 0.8] }
+[front]
+points = 3
+refine = 0
+[solver]
+multistart = 2
+[executor]
+kind = "serial"
+"""
+
+SECTIONS = (
+    "Definitions",
+    "Design parameters and geometry",
+    "Operating range",
+    "One cycle",
+    "Optimisation result",
+    "Pareto front",
+    "Open-loop control",
+    "Errata of the paper",
+    "Assumptions",
+    "How to reproduce",
+)
+
+
+def call(capsys, *args):
+    """Run the CLI in this process; (exit status, stdout, stderr)."""
+    with pytest.raises(SystemExit) as exc:
+        main(list(args))
+    out, err = capsys.readouterr()
+    return exc.value.code, out, err
+
+
+def pdf_text(path) -> tuple[int, str]:
+    """(page count, text with whitespace collapsed) of a PDF, by pypdf."""
+    from pypdf import PdfReader
+
+    reader = PdfReader(str(path))
+    text = " ".join(page.extract_text() or "" for page in reader.pages)
+    return len(reader.pages), " ".join(text.split())
+
+
+# ------------------------------------------------------------------------- one cycle trace
+@pytest.mark.parametrize(
+    "mode, n_rpm, pattern",
+    [
+        ("translation", 2250.0, "forward-reverse"),  # the paper's Fig. 7
+        ("translation", 2100.0, "symmetric"),  # slips that cancel: zero net step
+        ("translation", 2400.0, "forward-reverse"),
+        ("rotation", 2196.0, "forward-reverse"),
+    ],
+)
+def test_one_cycle_velocity_integrates_to_the_cycle_step(mode, n_rpm, pattern):
+    d = paper_design()
+    w = n_rpm / RPM
+    tr = one_cycle(d, w, mode, n=40001)
+    assert tr["pattern"] == pattern
+    # second method: the displacement of the drawn velocity, by the trapezoidal rule, against
+    # the cycle model's closed-form displacements. The velocity has kinks (slip starts and
+    # ends) but no jumps, so the rule's error is O(h^2) ~ (2pi/40000)^2 of the peak step.
+    disp = np.trapezoid(tr["velocity"], tr["theta"]) / w
+    step = float(cycle(d, w, mode).step[0])
+    fwd = float(cycle(d, w, mode).forward[0])
+    assert abs(disp - step) <= 1e-6 * abs(fwd), (disp, step)
+    # the friction never exceeds the Coulomb limit; it saturates while sliding
+    assert np.all(np.abs(tr["friction"]) <= tr["limit"] * (1 + 1e-12))
+    moving = np.abs(tr["velocity"]) > 0
+    assert np.allclose(np.abs(tr["friction"][moving]), tr["limit"][moving])
+    # at rest the friction balances the drive
+    assert np.allclose(tr["friction"][~moving], -tr["drive"][~moving])
+
+
+# --------------------------------------------------------------------------------- reports
+def test_report_of_the_paper_preset(tmp_path, capsys):
+    out = tmp_path / "paper.pdf"
+    code, stdout, err = call(capsys, "report", "-o", str(out), "--json")
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["sections"]["optimisation"] is False and summary["sections"]["study"] is False
+    pages, text = pdf_text(out)
+    assert 4 <= pages <= 8, pages
+    for title in SECTIONS:
+        assert title in text, title
+    d = paper_design()
+    tr = operating_range(d)
+    # the design's values and the model's limits, as the report prints them
+    for s in ("2 mm", "30 g", "50 mm", "0.078", "0.5", "9000 rpm"):
+        assert s in text, s
+    for w in (tr.omega_sl_min, tr.omega_onset, tr.omega_tip, tr.omega_hop, tr.omega_max):
+        assert fmt_rpm(w) in text, fmt_rpm(w)
+    assert f"{tr.omega_onset * RPM:.1f} rpm" == "2183.9 rpm"  # README's figure
+    # the optional sections without input say so; nothing is invented
+    assert text.count("Section unavailable") >= 2
+    assert "no optimisation result was given" in text and "no study was given" in text
+    # the paper's Fig. 7 point: 4.249 um per cycle at 2250 rpm
+    assert "2250.0 rpm" in text and "4.249" in text
+    # how to reproduce
+    assert "vibro-design report" in text and "numpy" in text and "casadi" in text
+    assert not [p for p in tmp_path.iterdir() if p.name != "paper.pdf"]  # no temp file left
+
+
+def test_report_of_a_small_study_with_an_optimum(tmp_path, capsys):
+    study = tmp_path / "tiny.toml"
+    study.write_text(TINY_STUDY)
+    res = tmp_path / "res"
+    code, _, err = call(capsys, "study", str(study), "--out", str(res), "--json")
+    assert code == 0, err
+    code, stdout, err = call(capsys, "optimise", "--json", "--multistart", "2")
+    assert code == 0, err
+    opt = tmp_path / "opt.json"
+    opt.write_text(stdout)
+    result = json.loads(stdout)
+    out = tmp_path / "study.pdf"
+    code, stdout, err = call(
+        capsys, "report", "--study", str(res), "--result", str(opt), "-o", str(out), "--json"
+    )
+    assert code == 0, err
+    assert json.loads(stdout)["sections"]["study"] is True
+    pages, text = pdf_text(out)
+    assert 5 <= pages <= 10, pages
+    for title in SECTIONS:
+        assert title in text, title
+    assert "Section unavailable" not in text.split("Errata of the paper")[0]
+    # the optimum's values
+    des = result["design"]
+    assert f"{des['r'] * 1e3:.4g} mm" in text and f"{des['M'] * 1e3:.4g} g" in text
+    assert f"{result['omega_rpm']:.1f} rpm" in text
+    for a in result["active"]:
+        assert a["name"] in text, a["name"]
+    # the front: every point's resolution and speed, as front.csv has them
+    import pandas as pd
+
+    front = pd.read_csv(res / "front.csv")
+    assert f"{len(front)} points on the front" in text
+    for _, row in front.iterrows():
+        assert f"{row['resolution_m'] * 1e6:.4g}" in text
+        assert f"{row['velocity_m_s'] * 1e3:.4g}" in text
+    # the optimum is re-checked by the cycle model: the two speeds agree to the printed digits
+    speed = f"{result['speed_m_s'] * 1e3:.4g} mm/s"
+    assert text.count(speed) >= 2
+
+
+# ------------------------------------------------------------------------------ bad input
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--design", "{tmp}/none.toml"], ["--design", "no such file"]),
+        (["--study", "{tmp}/nothing"], ["--study", "no such folder"]),
+        (["--study", "{tmp}"], ["--study", "front.csv is missing"]),
+        (["--result", "{tmp}/none.json"], ["--result", "no such file"]),
+        (["--result", "{tmp}/bad.json"], ["--result", "not valid JSON"]),
+        (["--result", "{tmp}/empty.json"], ["--result", "not an optimisation result"]),
+        (["-o", "{tmp}/no/such/dir/r.pdf"], ["-o", "does not exist"]),
+        (["-o", "{tmp}/r.txt"], ["-o", ".pdf"]),
+        (["-o", "{tmp}/bad.json/r.pdf"], ["-o", "does not exist"]),  # parent is a file
+        (["-o", "{tmp}/dir.pdf"], ["-o", "is a directory"]),
+        (["--margin", "1.5"], ["--margin"]),
+        (["--result", "{tmp}/empty.json", "--optimise", "speed"], ["--optimise"]),
+    ],
+)
+def test_bad_input_exits_2_with_one_line_and_no_file(tmp_path, capsys, args, words):
+    (tmp_path / "bad.json").write_text("{not json")
+    (tmp_path / "empty.json").write_text("{}")
+    (tmp_path / "dir.pdf").mkdir()
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    out = tmp_path / "r.pdf"
+    if "-o" not in args:
+        args += ["-o", str(out)]
+    code, _, err = call(capsys, "report", *args)
+    assert code == 2, err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for w in words:
+        assert w in lines[0], lines[0]
+    assert not [p for p in tmp_path.glob("*.pdf") if p.is_file()]
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_phase_speed_is_below_the_limits():
+    """The phase plot of a design without a range is drawn where the model holds."""
+    from vibro_design.report.data import phase_omega, range_section
+
+    d = paper_design().replace(mu=0.3, h_o=0.008, name="")  # some other design
+    rng = range_section(d, 0.05, 5 / RPM)
+    w, why = phase_omega(d, rng["translation"], None)
+    tr = operating_range(d)
+    assert w < min(tr.omega_tip, tr.omega_hop) and math.isfinite(w), why

@@ -1,0 +1,164 @@
+"""``vibro-design report``: the design report (PDF, Typst)."""
+
+from __future__ import annotations
+
+import json
+import shlex
+from pathlib import Path
+
+import click
+
+from .common import Quantity, design_options, emit_json, get_design
+
+
+@click.command("report")
+@design_options
+@click.option(
+    "-o",
+    "--out",
+    "out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=Path("report.pdf"),
+    show_default=True,
+    help="The PDF to write.",
+)
+@click.option(
+    "--study",
+    "study_dir",
+    type=click.Path(path_type=Path),
+    default=None,
+    metavar="RESULTS_DIR",
+    help="A study results folder (front.csv, study.json): adds the Pareto front.",
+)
+@click.option(
+    "--result",
+    "result_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE.json",
+    help="An optimisation result (`vibro-design optimise --json`): report its optimum.",
+)
+@click.option(
+    "--optimise",
+    "objective",
+    type=click.Choice(["speed", "resolution", "step"]),
+    default=None,
+    help="Run the optimiser on the default design space and report its optimum.",
+)
+@click.option(
+    "--margin",
+    type=float,
+    default=0.05,
+    show_default=True,
+    help="Safety margin below the first limit: omega_max = (1 - margin) * limit.",
+)
+@click.option(
+    "--delta-omega",
+    type=Quantity("angular_speed"),
+    default="5rpm",
+    show_default=True,
+    help="Speed-control precision used for the resolution.",
+)
+@click.option(
+    "--sources",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Also keep the Typst sources (template, data.json, figures) in this folder.",
+)
+def report(
+    design_file, sets, as_json, out, study_dir, result_file, objective, margin, delta_omega, sources
+):
+    """Design report PDF: parameters and geometry, operating range, step and velocity against
+    omega, one cycle (Fig. 7), the optimisation result, the Pareto front of a study, the
+    errata, the assumptions and how to reproduce it. Built with Typst, no network."""
+    from ..errors import InputError
+    from ..report import build_report
+    from ..report.build import check_output
+    from ..report.data import design_from_result
+
+    check_output(out)
+    if result_file is not None and objective is not None:
+        raise InputError("--result and --optimise: give one of them")
+    result = None
+    if result_file is not None:
+        if not result_file.is_file():
+            raise InputError(f"--result {result_file}: no such file")
+        try:
+            result = json.loads(result_file.read_text())
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise InputError(f"--result {result_file}: not valid JSON ({exc})") from None
+    elif objective is not None:
+        from ..optimise import DesignSpace, optimise
+
+        result = optimise(
+            DesignSpace.default(), objective, delta_omega=delta_omega, margin=margin
+        ).to_json()
+    if result is not None:
+        if design_file is not None or sets:
+            raise InputError(
+                "--design/--set with --result or --optimise: the report describes the optimum;"
+                " change the design space instead"
+            )
+        d = design_from_result(result)
+        source = f"optimum of `vibro-design optimise --objective {result.get('objective')}`"
+    else:
+        d = get_design(design_file, sets)
+        source = str(design_file) if design_file else "the paper preset (Table 2, r = 2 mm)"
+        if sets:
+            source += " with " + ", ".join(sets)
+    command = _reconstruct(
+        design_file, sets, out, study_dir, result_file, objective, margin, delta_omega
+    )
+    data = build_report(
+        out,
+        d,
+        result=result,
+        study_dir=study_dir,
+        margin=margin,
+        delta_omega=delta_omega,
+        command=command,
+        design_source=source,
+        keep_sources=sources,
+    )
+    summary = {
+        "report": str(out),
+        "design": data["design"]["si"],
+        "sections": {
+            k: bool(data[k].get("available", True))
+            for k in ("optimisation", "study", "errata", "control", "paper")
+        },
+        "omega_max_rad_s": data["range"]["translation"]["omega_max_rad_s"],
+        "speed_m_s": data["range"]["translation"]["speed"],
+        "resolution_m": data["range"]["translation"]["resolution"],
+    }
+    if as_json:
+        emit_json(summary)
+    else:
+        missing = [k for k, v in summary["sections"].items() if not v and k != "paper"]
+        note = f" (sections unavailable: {', '.join(missing)})" if missing else ""
+        click.echo(f"wrote {out}{note}")
+
+
+def _reconstruct(
+    design_file, sets, out, study_dir, result_file, objective, margin, delta_omega
+) -> str:
+    """The command line equivalent to the options (when not run from the console script)."""
+    import math
+
+    parts = ["vibro-design", "report"]
+    if design_file:
+        parts += ["--design", str(design_file)]
+    for s in sets:
+        parts += ["--set", s]
+    if study_dir:
+        parts += ["--study", str(study_dir)]
+    if result_file:
+        parts += ["--result", str(result_file)]
+    if objective:
+        parts += ["--optimise", objective]
+    if margin != 0.05:
+        parts += ["--margin", f"{margin:g}"]
+    if abs(delta_omega - 5 * 2 * math.pi / 60) > 1e-12:
+        parts += ["--delta-omega", f"{delta_omega * 60 / (2 * math.pi):g}rpm"]
+    parts += ["-o", str(out)]
+    return " ".join(shlex.quote(p) for p in parts)

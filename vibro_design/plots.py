@@ -1,0 +1,363 @@
+"""Shared matplotlib figures: every plot function takes ``ax=`` and returns the figure.
+
+Axes carry units (rpm, um, mm/s, mrad, mm, N); the paper's design is marked where it
+applies. matplotlib is imported inside the functions (the CLI starts without it).
+
+- :func:`one_cycle`            the forces and the velocity over one steady cycle (data)
+- :func:`phase_plot`           that cycle drawn as in the paper's Fig. 7 (plot 3)
+- :func:`step_velocity_plot`   step or average velocity against omega, limits marked
+- :func:`base_plot`            the adopted geometry: base, contacts, motor tips and axes
+- :func:`front_plot`           a Pareto front, speed against resolution
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .cycle import TWO_PI, cycle
+from .design import Design
+from .geometry import (
+    CONTACTS,
+    MOTORS,
+    contact_positions,
+    force_directions,
+    motor_axes,
+    motor_tips,
+)
+from .limits import OperatingRange, operating_range
+from .reduced import reduce
+
+RPM = 60.0 / TWO_PI  #: rad/s -> rpm
+#: the paper's published points for its design (Sect. V-VI), drawn as references only
+PAPER_TRANSLATION_POINTS = (
+    (2250.0, 4e-6, "paper: ~4 µm at 2250 rpm"),
+    (2256.0, 5e-6, "paper: 5 µm at 2256 rpm"),
+)
+PAPER_ROTATION_POINTS = ((2196.0, 0.2e-3, "paper: 0.2 mrad at 2196 rpm"),)
+
+
+def _axes(ax, figsize=(6.0, 3.6)):
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=figsize, layout="constrained")
+    return ax.figure, ax
+
+
+def is_paper_design(d: Design) -> bool:
+    """True when ``d`` is the paper preset (Table 2, r = 2 mm, a = 0.078)."""
+    from .design import paper_design
+
+    return d == paper_design()
+
+
+# ------------------------------------------------------------------------------ one cycle
+def one_cycle(
+    d: Design, omega: float, mode: str = "translation", n: int = 1441
+) -> dict[str, np.ndarray | float | str]:
+    """Forces and velocity over one steady cycle, from the closed-form slip phases.
+
+    The reduced model (:mod:`vibro_design.reduced`) along the command's axis: drive
+    F = kA m r omega^2 sin(theta), Coulomb limit +/- mu N(theta) with N = W + nB m r omega^2
+    cos(theta), friction = -F while the platform sticks and -/+ mu N while it slides, and the
+    velocity of each slip phase from rest, v = s G_s(theta_start, theta) / (mass omega)
+    (the closed forms of :mod:`vibro_design.cycle`).
+
+    Parameters
+    ----------
+    d : Design
+    omega : float
+        Spin speed [rad/s]; must lie below tipping and lift-off.
+    mode : {"translation", "rotation"}
+        A forward command (translation along 0 deg or anticlockwise rotation).
+    n : int
+        Number of angles over the cycle.
+
+    Returns
+    -------
+    dict
+        ``theta`` [rad] in [0, 2 pi], ``drive``, ``limit`` (mu N), ``friction`` [N]
+        (rotation: forces at the supports' radius L), ``velocity`` [m/s] (rotation [rad/s]),
+        ``pattern``, ``theta1``, ``theta2``, ``theta_reverse_start``, ``theta3`` [rad] and
+        ``step`` [m] or [rad] from :func:`vibro_design.cycle.cycle`.
+    """
+    c = cycle(d, omega, mode)
+    pattern = str(c.pattern[0])
+    red = reduce(d, mode)
+    w2 = omega**2
+    A, B = red.kA * red.mr * w2, red.nB * red.mr * w2
+    mu, muW = red.mu, red.mu * red.W
+    th = np.linspace(0.0, TWO_PI, n)
+    drive = A * np.sin(th)
+    limit = mu * (red.W + B * np.cos(th))
+    friction = -drive.copy()
+    velocity = np.zeros_like(th)
+    if pattern not in ("rest", "symmetric", "forward-reverse", "forward-only"):
+        velocity[:] = np.nan  # no closed-form phase sequence from rest drawn for this pattern
+        friction[:] = np.nan
+    elif pattern != "rest":
+        t1, t2 = float(c.theta1[0]), float(c.theta2[0])
+        tr, t3 = float(c.theta_reverse_start[0]), float(c.theta3[0])
+        phi = t1 + np.mod(th - t1, TWO_PI)  # the same angles, unwrapped from theta1
+
+        def G(s, t0, t):
+            return (
+                s * A * (np.cos(t0) - np.cos(t))
+                - muW * (t - t0)
+                - mu * B * (np.sin(t) - np.sin(t0))
+            )
+
+        fwd = phi <= t2
+        velocity[fwd] = G(1.0, t1, phi[fwd]) / (red.mass * omega)
+        friction[fwd] = -limit[fwd]
+        if math.isfinite(tr):
+            rev = (phi >= tr) & (phi <= t3)
+            velocity[rev] = -G(-1.0, tr, phi[rev]) / (red.mass * omega)
+            friction[rev] = limit[rev]
+    scale = 1.0 if mode == "translation" else 1.0 / red.L
+    return {
+        "theta": th,
+        "drive": drive,
+        "limit": limit,
+        "friction": friction,
+        "velocity": velocity * scale,
+        "pattern": pattern,
+        "theta1": float(c.theta1[0]),
+        "theta2": float(c.theta2[0]),
+        "theta_reverse_start": float(c.theta_reverse_start[0]),
+        "theta3": float(c.theta3[0]),
+        "step": float(c.step[0]),
+        "omega": float(omega),
+        "mode": mode,
+    }
+
+
+def phase_plot(d: Design, omega: float, mode: str = "translation", ax=None):
+    """One steady cycle as in the paper's Fig. 7 (plot 3): drive and friction forces against
+    the Coulomb limit, and the velocity on a second axis. Returns the figure."""
+    fig, ax = _axes(ax, (6.4, 3.6))
+    tr = one_cycle(d, omega, mode)
+    deg = np.degrees(tr["theta"])
+    ax.plot(deg, tr["drive"], color="C0", label="drive $k_A m r \\omega^2 \\sin\\theta$")
+    ax.plot(deg, tr["friction"], color="C3", label="friction")
+    ax.plot(deg, tr["limit"], "k--", lw=0.9, label="Coulomb limit $\\pm\\mu N(\\theta)$")
+    ax.plot(deg, -tr["limit"], "k--", lw=0.9)
+    ax.axhline(0.0, color="0.6", lw=0.5)
+    force = "force along the axis [N]" if mode == "translation" else "force at the supports [N]"
+    ax.set_xlabel("angle of the masses θ = ωt [deg]")
+    ax.set_ylabel(force)
+    ax.set_xlim(0, 360)
+    ax.set_xticks(range(0, 361, 60))
+    ax2 = ax.twinx()
+    if mode == "translation":
+        ax2.plot(deg, tr["velocity"] * 1e3, color="C2", lw=1.6, label="velocity")
+        ax2.set_ylabel("velocity [mm/s]", color="C2")
+    else:
+        ax2.plot(deg, tr["velocity"] * 1e3, color="C2", lw=1.6, label="angular velocity")
+        ax2.set_ylabel("angular velocity [mrad/s]", color="C2")
+    ax2.tick_params(axis="y", colors="C2")
+    vmax = np.nanmax(np.abs(tr["velocity"])) * 1e3 if np.any(np.isfinite(tr["velocity"])) else 0
+    fmax = float(np.max(np.abs(tr["limit"])) * 1.25)
+    ax.set_ylim(-fmax, fmax)
+    if vmax > 0:
+        ax2.set_ylim(-1.25 * vmax * 1.0, 1.25 * vmax * 1.0)
+    for key, name in (("theta1", "θ₁"), ("theta2", "θ₂"), ("theta3", "θ₃")):
+        t = tr[key]
+        if math.isfinite(t):
+            x = math.degrees(math.fmod(t, TWO_PI))
+            ax.axvline(x, color="0.5", lw=0.6, ls=":")
+            ax.text(x, fmax * 0.93, name, ha="center", va="top", fontsize=8, color="0.3")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(
+        h1 + h2,
+        l1 + l2,
+        fontsize=7,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.2),
+        ncol=4,
+        frameon=False,
+    )
+    unit, f = ("µm", 1e6) if mode == "translation" else ("mrad", 1e3)
+    ax.set_title(
+        f"{mode}, {omega * RPM:.0f} rpm: {tr['pattern']}, net step {tr['step'] * f:.3g} {unit}",
+        fontsize=9,
+    )
+    return fig
+
+
+# ------------------------------------------------------------------- step against omega
+def step_velocity_plot(
+    d: Design,
+    mode: str = "translation",
+    quantity: str = "step",
+    rng: OperatingRange | None = None,
+    n: int = 400,
+    ax=None,
+):
+    """Net step (``quantity="step"``) or average velocity (``"velocity"``) against omega,
+    with omega_sl_min, omega_onset, omega_max and the first limit marked, the operating
+    range shaded, and the paper's published points when ``d`` is the paper preset."""
+    fig, ax = _axes(ax)
+    rng = rng or operating_range(d, mode)
+    first = min(rng.limits.values())
+    lo = 0.95 * rng.omega_sl_min
+    hi = min(first, rng.omega_hop) * 1.0
+    w = np.linspace(lo, hi, n, endpoint=False)
+    c = cycle(d, w, mode)
+    lin = mode == "translation"
+    if quantity == "step":
+        y, (unit, f) = c.step, (("µm", 1e6) if lin else ("mrad", 1e3))
+        label = "net step per cycle" if lin else "net rotation per cycle"
+    elif quantity == "velocity":
+        y, (unit, f) = c.velocity, (("mm/s", 1e3) if lin else ("mrad/s", 1e3))
+        label = "average velocity" if lin else "average angular velocity"
+    else:
+        raise ValueError(f"quantity {quantity!r}: 'step' or 'velocity'")
+    ax.plot(w * RPM, y * f, color="C0", lw=1.6)
+    if rng.feasible:
+        ax.axvspan(
+            rng.omega_onset * RPM,
+            rng.omega_max * RPM,
+            color="C2",
+            alpha=0.12,
+            label=f"operating range (margin {rng.margin:.0%})",
+        )
+    marks = [
+        (rng.omega_sl_min, "ω_sl,min (slip)", "0.55", ":"),
+        (rng.omega_onset, "ω_onset (net motion)", "C1", "--"),
+        (rng.omega_max, "ω_max", "C2", "-"),
+        (first, f"{rng.limited_by}", "C3", "-."),
+    ]
+    for wv, name, color, ls in marks:
+        if math.isfinite(wv) and lo <= wv <= hi * 1.0001:
+            ax.axvline(wv * RPM, color=color, ls=ls, lw=1.0, label=f"{name}: {wv * RPM:.0f} rpm")
+    if is_paper_design(d):
+        pts = PAPER_TRANSLATION_POINTS if lin else PAPER_ROTATION_POINTS
+        for k, (n_rpm, step, _text) in enumerate(pts):
+            yy = step if quantity == "step" else step * n_rpm / RPM / TWO_PI
+            ax.plot(
+                n_rpm,
+                yy * f,
+                "s",
+                mfc="none",
+                mec="k",
+                ms=6,
+                label="paper's published points" if k == 0 else None,
+            )
+    ax.set_xlabel("motor speed ω [rpm]")
+    ax.set_ylabel(f"{label} [{unit}]")
+    ax.set_xlim(lo * RPM, hi * RPM)
+    ax.set_ylim(bottom=0.0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    return fig
+
+
+# ------------------------------------------------------------------------------- geometry
+def base_plot(d: Design, ax=None):
+    """The adopted geometry (top view): base, supports A, B, C, motor tips D, E, F with their
+    axes e_i and force directions u_i, frame B. Dimensions in mm. Returns the figure."""
+    fig, ax = _axes(ax, (4.2, 4.0))
+    P = contact_positions(d) * 1e3
+    tri = np.vstack([P, P[:1]])
+    ax.fill(tri[:, 0], tri[:, 1], color="0.93", zorder=0)
+    ax.plot(tri[:, 0], tri[:, 1], color="0.3", lw=1.2)
+    for name, p in zip(CONTACTS, P):
+        ax.plot(*p, "o", color="k", ms=6)
+        off = p / np.linalg.norm(p) * 0.07 * d.l * 1e3
+        ax.text(*(p + off), name, ha="center", va="center", fontsize=10, weight="bold")
+    pad = 0.12 * d.l * 1e3
+    ax.set_xlim(P[:, 0].min() - pad, P[:, 0].max() + pad)
+    ax.set_ylim(P[:, 1].min() - pad, P[:, 1].max() + pad)
+    T = motor_tips(d) * 1e3
+    E = motor_axes(d)
+    U = force_directions(d)
+    arrow = 0.16 * d.l * 1e3
+    for k, (name, p, e, u) in enumerate(zip(MOTORS, T, E, U)):
+        ax.plot(*p, "s", color="C0", ms=7)
+        ax.annotate("", p + arrow * e, p, arrowprops=dict(arrowstyle="->", color="C0", lw=1.2))
+        ax.annotate(
+            "",
+            p + 0.7 * arrow * u,
+            p,
+            arrowprops=dict(arrowstyle="->", color="C3", lw=1.0, ls="--"),
+        )
+        ax.text(
+            *(p - 0.3 * arrow * e + 0.25 * arrow * u),
+            name,
+            ha="center",
+            va="center",
+            fontsize=9,
+            color="C0",
+        )
+        if k == 0:
+            ax.plot([], [], "s", color="C0", label="motor tip $p_i$ (D, E, F)")
+            ax.plot([], [], color="C0", label="motor axis $e_i$")
+            ax.plot([], [], color="C3", ls="--", label="force direction $u_i$")
+    # frame B: a small triad in the upper-left corner, away from the motors
+    L = d.l * 1e3
+    o = np.array([-0.55 * L, 0.42 * L])
+    for v, name in (((1, 0), "x"), ((0, 1), "y")):
+        tip = o + 0.12 * L * np.array(v)
+        ax.annotate("", tip, o, arrowprops=dict(arrowstyle="->", lw=0.8, color="0.2"))
+        ax.text(*(tip + 0.03 * L * np.array(v)), name, ha="center", va="center", fontsize=8)
+    ax.text(*(o - 0.04 * L), "frame B", fontsize=7, ha="left", va="top", color="0.3")
+    ax.plot(0, 0, "+", color="0.3", ms=6)
+    ax.plot([], [], "o", color="k", label="support (A, B, C)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
+    ax.set_title(f"base, side l = {d.l * 1e3:.3g} mm, a = {d.a:.3g}", fontsize=9)
+    return fig
+
+
+# ---------------------------------------------------------------------------------- front
+def front_plot(
+    speed,
+    resolution,
+    ax=None,
+    paper: tuple[float, float] | None = None,
+    label: str = "Pareto front",
+):
+    """Speed [m/s] against resolution [m], both log scales, drawn in mm/s and um; the
+    paper's design (speed, resolution) marked when given. Returns the figure."""
+    fig, ax = _axes(ax)
+    s = np.asarray(speed, float)
+    r = np.asarray(resolution, float)
+    o = np.argsort(r)
+    ax.plot(r[o] * 1e6, s[o] * 1e3, "o-", ms=4, label=label)
+    if paper is not None and all(math.isfinite(v) for v in paper):
+        ax.plot(
+            paper[1] * 1e6,
+            paper[0] * 1e3,
+            "*",
+            color="C3",
+            ms=12,
+            label="paper's design (Table 2, r = 2 mm)",
+        )
+    from matplotlib.ticker import FuncFormatter
+
+    def plain(v, _pos):
+        return f"{v:g}"
+
+    def minor(v, _pos):
+        mantissa = v / 10 ** math.floor(math.log10(v) + 1e-9)
+        return f"{v:g}" if round(mantissa) in (2, 3, 5) else ""
+
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(FuncFormatter(plain))
+        axis.set_minor_formatter(FuncFormatter(minor))
+    ax.set_xlabel("resolution: step at ω_onset + Δω [µm]")
+    ax.set_ylabel("speed: velocity at ω_max [mm/s]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    return fig

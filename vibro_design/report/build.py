@@ -1,0 +1,135 @@
+"""Compile the design report: data + figures + the Typst template -> one PDF, written atomically.
+
+Typst runs in-process (the ``typst`` Python package) with its embedded fonts only
+(``ignore_system_fonts=True``: Libertinus Serif, New Computer Modern, DejaVu Sans Mono) and
+no package import, so the build needs no network and gives the same layout on every machine.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from importlib import resources
+from pathlib import Path
+
+from ..design import Design
+from ..errors import InputError
+from ..metrics import DELTA_OMEGA
+
+
+def _clean(x):
+    """JSON-able copy: numpy scalars to Python, non-finite floats to None."""
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_clean(v) for v in x]
+    if hasattr(x, "item") and not isinstance(x, str):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def template_text() -> str:
+    """The Typst template shipped with the package."""
+    return resources.files("vibro_design.report").joinpath("template.typ").read_text()
+
+
+def check_output(out: str | Path) -> Path:
+    """The output path, or InputError when it cannot be written."""
+    out = Path(out)
+    if out.suffix.lower() != ".pdf":
+        raise InputError(f"-o {out}: the report is a PDF, the file name must end in .pdf")
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"-o {out}: folder {parent} does not exist")
+    if out.is_dir():
+        raise InputError(f"-o {out}: is a folder")
+    if not os.access(parent, os.W_OK):
+        raise InputError(f"-o {out}: folder {parent} is not writable")
+    return out
+
+
+def compile_pdf(data: dict, folder: Path) -> bytes:
+    """Compile the template with ``data`` (figures already in ``folder``) to PDF bytes."""
+    import typst
+
+    (folder / "data.json").write_text(json.dumps(_clean(data), indent=1, allow_nan=False))
+    main = folder / "report.typ"
+    main.write_text(template_text())
+    try:
+        return typst.compile(str(main), root=str(folder), ignore_system_fonts=True)
+    except Exception as exc:  # typst raises its own error types with the diagnostics
+        raise RuntimeError(
+            f"typst could not compile the report: {getattr(exc, 'diagnostic', '') or exc}"
+        ) from exc
+
+
+def build_report(
+    out: str | Path,
+    d: Design,
+    *,
+    result: dict | None = None,
+    study_dir: str | Path | None = None,
+    margin: float = 0.05,
+    delta_omega: float = DELTA_OMEGA,
+    command: str = "",
+    design_source: str = "",
+    keep_sources: str | Path | None = None,
+) -> dict:
+    """Write the design report of ``d`` to ``out`` (PDF) and return the data it shows.
+
+    Parameters
+    ----------
+    out : path
+        The PDF to write (atomically: a temporary file in the same folder, then os.replace).
+    d : Design
+    result : dict, optional
+        An optimisation result (``OptResult.to_json()``) for ``d``.
+    study_dir : path, optional
+        A study results folder (``front.csv``, ``study.json``).
+    margin, delta_omega : float
+        Safety margin [-] and speed-control precision [rad/s].
+    command, design_source : str
+        Shown under "How to reproduce" and on the title.
+    keep_sources : path, optional
+        Also copy the Typst sources (template, data.json, figures) into this folder.
+
+    Raises
+    ------
+    InputError
+        Unwritable output, a missing or malformed study folder or result.
+    """
+    from .data import collect
+    from .figures import make_figures
+
+    out = check_output(out)
+    data = collect(
+        d,
+        result=result,
+        study_dir=study_dir,
+        margin=margin,
+        delta_omega=delta_omega,
+        command=command,
+        design_source=design_source,
+    )
+    with tempfile.TemporaryDirectory(prefix="vibro-report-") as tmp:
+        folder = Path(tmp)
+        data["figures"] = make_figures(d, data, folder)
+        pdf = compile_pdf(data, folder)
+        if keep_sources is not None:
+            import shutil
+
+            shutil.copytree(folder, keep_sources, dirs_exist_ok=True)
+    fd, tmp_out = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent or ".")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(pdf)
+        os.replace(tmp_out, out)
+    except BaseException:
+        if os.path.exists(tmp_out):
+            os.unlink(tmp_out)
+        raise
+    return data
