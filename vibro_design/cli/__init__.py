@@ -31,6 +31,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "vibro_design.cli.plan_cmd:plan",
         "Run a path plan: schedule, simulation, pose error.",
     ),
+    "report": ("vibro_design.cli.report_cmd:report", "Design report PDF (Typst)."),
 }
 
 
