@@ -240,7 +240,7 @@ def omega_validity(d: Design, mode: str, upper: float) -> float:
     if not math.isfinite(upper) or upper <= lo0:
         return math.inf
     red = reduce(d, mode)
-    grid = np.linspace(lo0, upper, 64)
+    grid = np.linspace(lo0 * (1.0 + 1e-9), upper, 64)  # at lo0 the force only touches the limit
     c = _cycle.solve(red, grid)
     bad = ~c.valid
     if not np.any(bad):
