@@ -59,7 +59,15 @@ def standin(task):
         "active": [],
         "stats": {"iterations": 3, "warm_r": warm["design"]["r"] if warm else -1.0},
         "solve_time_s": 0.0,
-        "check": {"ok": True, "speed_m_s": speed, "resolution_m": res, "reason": ""},
+        "check": {
+            "ok": True,
+            "speed_m_s": speed,
+            "resolution_m": res,
+            "reason": "",
+            "omega_max_rad_s": 240.0,
+            "step_max_m": speed * 2 * math.pi / 240.0,
+            "limited_by": "tipping",
+        },
     }
 
 

@@ -34,6 +34,16 @@ def save(fig, stem: Path) -> None:
     plt.close(fig)
 
 
+def _log_nm_axis(ax) -> None:
+    """A log axis in nm with plain-number labels at 1, 2, 5 x 10^k."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    ax.set_xscale("log")
+    ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
 def _var_label(var: str) -> tuple[str, float]:
     unit, f = _DISPLAY.get(PARAMETERS[var][0], ("", 1.0))
     name = _LABEL.get(var, var)
@@ -75,6 +85,7 @@ def front_figure(study, front, points, bounds: dict):
             color=c,
             alpha=0.35,
             lw=1,
+            label="edge of the dominated region" if i == 0 else None,
         )
         ax.plot(
             grp["resolution_m"] * 1e9, grp["velocity_m_s"] * 1e3, "o-", color=c, ms=4, label=lab
@@ -103,7 +114,7 @@ def front_figure(study, front, points, bounds: dict):
             label=f"paper's design ({p.resolution * 1e9:.1f} nm, {p.speed * 1e3:.3f} mm/s)",
         )
     if log:
-        ax.set_xscale("log")
+        _log_nm_axis(ax)
     ax.set_xlabel(
         f"resolution: step at ω_onset + {study.model.delta_omega * 30 / math.pi:g} rpm [nm]"
     )
@@ -133,7 +144,7 @@ def front_figure(study, front, points, bounds: dict):
         a.set_ylabel(label)
         a.grid(True, which="both", alpha=0.3)
         if log:
-            a.set_xscale("log")
+            _log_nm_axis(a)
         if k < len(free) - 1:
             a.tick_params(labelbottom=False)
         else:

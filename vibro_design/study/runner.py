@@ -13,6 +13,9 @@ resolution (minimise) by an epsilon-constraint sweep with CasADi/IPOPT
    points, warm-started from the nearer solved neighbour. A level's points are independent
    tasks, run in parallel; each is a deterministic function of its inputs (the epsilon, the
    space, the settings, its warm start), so the front is the same whichever executor ran it.
+   Then ``refine`` rounds: each adds ``refine_points`` points at the middle of the gaps of
+   the front that lose the most hypervolume, warm-started from the gap's finer end (a
+   deterministic function of the results so far: the same whichever executor).
 4. Each finished point is stored at once (:class:`~vibro_design.study.store.PointStore`) under
    a key hashing those inputs (including the warm start's key): a study started again
    computes only the missing points.
@@ -112,38 +115,37 @@ def resolve_space(study: Study, study_path: str | Path | None) -> tuple[dict, di
 
 # ----------------------------------------------------------------------- one point's solve
 def _warm_start(record: dict | None):
-    """An OptResult rebuilt from a stored record, for ``optimise(..., warm_start=...)``."""
+    """The design of a stored record, for ``optimise(..., warm_start=...)`` (None when the
+    warm start's own solve failed)."""
     if not record or not record.get("success"):
         return None
-    import dataclasses
-
     from ..design import Design
-    from ..optimise import OptResult
 
-    d = Design(**record["design"], **record.get("design_extra", {}))
-    values = {
-        "status": record["status"],
-        "success": True,
-        "objective": record["objective"],
-        "objective_value": record["objective_value"],
-        "design": d,
-        "omega": record["omega_rad_s"],
-        "step": record["step_m"],
-        "velocity": record["velocity_m_s"],
-        "speed": record["speed_m_s"],
-        "resolution": record["resolution_m"],
-        "bounds": {k: tuple(v) for k, v in record["bounds"].items()},
-        "active": [],
-        "stats": {},
-        "solve_time_s": 0.0,
-    }
-    names = {f.name for f in dataclasses.fields(OptResult)}
-    kwargs = {k: v for k, v in values.items() if k in names}
-    return OptResult(**kwargs)
+    return Design(**record["design"], **record.get("design_extra", {}))
 
 
-def check(design: dict, delta_omega: float, margin: float, speed: float, resolution: float) -> dict:
-    """Re-evaluate a design by the cycle model and compare with the optimiser's numbers."""
+def check(design: dict, delta_omega: float, margin: float, nlp: dict, eps: float | None) -> dict:
+    """Re-evaluate an optimum by the cycle model and compare it with the NLP's own numbers.
+
+    Parameters
+    ----------
+    design : dict
+        The optimal design's parameters [SI].
+    delta_omega, margin : float
+        The study's definitions of resolution [rad/s] and speed [-].
+    nlp : dict
+        The NLP's values: ``velocity_m_s`` (objective speed) or ``resolution_m`` (objective
+        resolution).
+    eps : float or None
+        The epsilon constraint, resolution <= eps [m].
+
+    Returns
+    -------
+    dict
+        The cycle model's speed, resolution, omega_max, step there; the relative differences;
+        ``ok`` when the NLP agrees within :data:`CHECK_RTOL` and the constraint holds in the
+        cycle model within the same tolerance.
+    """
     from ..design import Design
     from ..metrics import performance
 
@@ -160,11 +162,18 @@ def check(design: dict, delta_omega: float, margin: float, speed: float, resolut
     }
     if not (math.isfinite(p.speed) and math.isfinite(p.resolution)):
         return {**out, "ok": False, "reason": "cycle model: no operating range"}
-    es = abs(speed - p.speed) / abs(p.speed)
-    er = abs(resolution - p.resolution) / abs(p.resolution)
-    ok = es <= CHECK_RTOL and er <= CHECK_RTOL
-    reason = "" if ok else f"optimiser and cycle model differ: speed {es:.2%}, resolution {er:.2%}"
-    return {**out, "rel_err_speed": es, "rel_err_resolution": er, "ok": ok, "reason": reason}
+    reasons = []
+    for name, ref in (("velocity_m_s", p.speed), ("resolution_m", p.resolution)):
+        v = nlp.get(name)
+        if v is None:
+            continue
+        err = abs(v - ref) / abs(ref)
+        out[f"rel_err_{name}"] = err
+        if not err <= CHECK_RTOL:
+            reasons.append(f"NLP and cycle model differ in {name.split('_')[0]} by {err:.2%}")
+    if eps is not None and not p.resolution <= eps * (1.0 + CHECK_RTOL):
+        reasons.append(f"resolution {p.resolution:.4g} m above epsilon {eps:.4g} m")
+    return {**out, "ok": not reasons, "reason": "; ".join(reasons)}
 
 
 def solve_point(task: dict) -> dict:
@@ -225,8 +234,14 @@ def solve_point(task: dict) -> dict:
         "stats": {k: v for k, v in res.stats.items() if isinstance(v, int | float | str | bool)},
         "solve_time_s": time.perf_counter() - t0,
     }
+    nlp = (
+        {"velocity_m_s": float(res.objective_value)}
+        if task["objective"] == "speed"
+        else {"resolution_m": float(res.objective_value)}
+    )
+    rec["nlp"] = nlp
     rec["check"] = check(
-        {**design, **extra}, task["delta_omega"], task["margin"], res.speed, res.resolution
+        {**design, **extra}, task["delta_omega"], task["margin"], nlp, task["max_resolution"]
     )
     return rec
 
@@ -327,9 +342,48 @@ def _group_fixed(study: Study, bounds: dict, fixed: dict, g: int) -> tuple[dict,
 
 
 def front_tasks_total(study: Study) -> int:
-    """Number of solves of a front study (anchors and epsilon points, every sweep value)."""
+    """Number of solves of a front study at most (anchors, epsilon points, refinements, every
+    sweep value)."""
     groups = len(study.sweep.values) if study.sweep else 1
-    return groups * (2 + study.front.points - 1)
+    f = study.front
+    return groups * (2 + f.points - 1 + f.refine * f.refine_points)
+
+
+def usable(rec: dict) -> bool:
+    """A record that may stand on the front: solved, and checked by the cycle model."""
+    return bool(rec.get("success")) and bool(rec.get("check", {}).get("ok"))
+
+
+def refine_gaps(study: Study, tasks: list[Task], records: dict, k: int) -> list[tuple]:
+    """The ``k`` gaps of the current front that lose the most hypervolume, as (epsilon at
+    the gap's midpoint, key of the gap's finer end, the warm start).
+
+    The loss of a gap between consecutive front points (x_i, y_i), (x_i+1, y_i+1) (x the
+    resolution, log10 with a log hypervolume; y the speed) is (x_i+1 - x_i)(y_i+1 - y_i):
+    the area between the staircase and the chord. Gaps narrower than 1e-3 relative in
+    resolution are left alone. A deterministic function of the stored results.
+    """
+    import numpy as np
+
+    cand = [t for t in tasks if usable(records[t.key])]
+    if len(cand) < 2:
+        return []
+    s = np.array([records[t.key]["check"]["speed_m_s"] for t in cand])
+    r = np.array([records[t.key]["check"]["resolution_m"] for t in cand])
+    idx = nondominated(s, r)
+    log = study.front.hypervolume == "log"
+    x = np.log10(r[idx]) if log else r[idx]
+    y = s[idx]
+    gaps = []
+    for i in range(len(idx) - 1):
+        r0, r1 = r[idx[i]], r[idx[i + 1]]
+        if r1 <= r0 * (1.0 + 1e-3):
+            continue
+        loss = (x[i + 1] - x[i]) * (y[i + 1] - y[i])
+        mid = math.sqrt(r0 * r1) if study.front.spacing == "log" else 0.5 * (r0 + r1)
+        gaps.append((-loss, i, mid, cand[idx[i]].key))
+    gaps.sort()
+    return [(mid, key) for _, _, mid, key in gaps[:k]]
 
 
 def run_front(study: Study, study_path, executor, store, solve=solve_point, progress=None):
@@ -392,6 +446,20 @@ def run_front(study: Study, study_path, executor, store, solve=solve_point, prog
                 batch.append(t)
         runner.run(batch)
         tasks += batch
+    group_tasks = {g: [t for t in tasks if t.group == g] for g in grids}
+    for rnd in range(study.front.refine):
+        batch = []
+        for g in grids:
+            new = refine_gaps(study, group_tasks[g], runner.records, study.front.refine_points)
+            for j, (eps, parent) in enumerate(new):
+                idx = n + rnd * study.front.refine_points + j
+                t = make("refine", g, idx, "speed", eps, parent)
+                batch.append(t)
+                group_tasks[g].append(t)
+        if not batch:
+            break
+        runner.run(batch)
+        tasks += batch
     # points that were never needed (anchors failed / no conflict) still count as done
     missing = front_tasks_total(study) - len(tasks)
     if progress is not None and missing > 0:
@@ -419,24 +487,25 @@ def points_table(study: Study, records: dict, tasks: list[Task]):
         rec = records[t.key]
         d = rec.get("design", {})
         chk = rec.get("check", {})
+        nlp = rec.get("nlp", {})
         row = {}
         if sweep is not None:
             row[f"sweep_{column(sweep.parameter)}"] = sweep.values[t.group]
-        obj_speed = rec.get("objective") == "speed"
         row.update(
             {
                 "role": t.role,
                 "index": t.index,
                 "max_resolution_m": t.inputs["max_resolution"],
                 **{column(k): d.get(k, math.nan) for k in DESIGN_VARIABLES},
-                "omega_rad_s": rec.get("omega_rad_s") if obj_speed else chk.get("omega_max_rad_s"),
-                "velocity_m_s": rec.get("speed_m_s", math.nan),
-                "resolution_m": rec.get("resolution_m", math.nan),
-                "step_m": rec.get("step_m") if obj_speed else chk.get("step_max_m"),
+                "omega_rad_s": chk.get("omega_max_rad_s", math.nan),
+                "velocity_m_s": chk.get("speed_m_s", math.nan),
+                "resolution_m": chk.get("resolution_m", math.nan),
+                "step_m": chk.get("step_max_m", math.nan),
+                "limited_by": chk.get("limited_by", ""),
+                "nlp_velocity_m_s": nlp.get("velocity_m_s", math.nan),
+                "nlp_resolution_m": nlp.get("resolution_m", math.nan),
                 "status": rec.get("status"),
                 "success": bool(rec.get("success")),
-                "check_velocity_m_s": chk.get("speed_m_s", math.nan),
-                "check_resolution_m": chk.get("resolution_m", math.nan),
                 "check_ok": bool(chk.get("ok", False)),
                 "excluded": _reason(rec),
                 "solve_time_s": rec.get("solve_time_s", math.nan),
@@ -463,7 +532,8 @@ def front_table(study: Study, points):
         idx = nondominated(grp["velocity_m_s"].to_numpy(), grp["resolution_m"].to_numpy())
         parts.append(grp.iloc[idx])
     front = pd.concat(parts) if parts else ok.iloc[:0]
-    front = front.drop(columns=["excluded", "success"]).reset_index(drop=True)
+    # no timings in front.csv: the same study gives the same file, byte for byte
+    front = front.drop(columns=["excluded", "success", "solve_time_s"]).reset_index(drop=True)
     points["on_front"] = points["key"].isin(front["key"]) & np.asarray(points["excluded"] == "")
     return front
 
@@ -479,15 +549,18 @@ def hypervolumes(study: Study, front) -> dict:
     }
     if study.sweep:
         gcol = f"sweep_{column(study.sweep.parameter)}"
+        got = {v: g for v, g in front.groupby(gcol, sort=False)}
         out["values"] = {
-            str(v): hypervolume(
-                g["velocity_m_s"],
-                g["resolution_m"],
+            f"{v:g}": hypervolume(
+                got[v]["velocity_m_s"],
+                got[v]["resolution_m"],
                 ref.speed,
                 ref.resolution,
                 study.front.hypervolume,
             )
-            for v, g in front.groupby(gcol, sort=False)
+            if v in got
+            else 0.0  # no feasible design: an empty front
+            for v in study.sweep.values
         }
     else:
         out["value"] = hypervolume(

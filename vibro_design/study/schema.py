@@ -135,13 +135,18 @@ class Front(_Strict):
 
     ``method = "epsilon"``: maximise speed subject to resolution <= epsilon for ``points``
     values of epsilon between the two anchors (minimum resolution, maximum speed), spaced
-    ``log`` or ``linear`` in resolution. ``hypervolume``: the area dominated by the front in
-    the plane (log10 resolution, speed) (``log``) or (resolution, speed) (``linear``), up to
-    the reference point.
+    ``log`` or ``linear`` in resolution; then ``refine`` rounds of ``refine_points`` points
+    each, placed in the gaps of the front that lose the most hypervolume. ``hypervolume``:
+    the area dominated by the front in the plane (log10 resolution, speed) (``log``) or
+    (resolution, speed) (``linear``), up to the reference point.
     """
 
     method: Literal["epsilon"] = "epsilon"
     points: int = Field(default=15, ge=3, le=500)
+    #: rounds of refinement after the grid, each adding ``refine_points`` points in the gaps
+    #: of the front that lose the most hypervolume (see runner.refine_gaps)
+    refine: int = Field(default=0, ge=0, le=100)
+    refine_points: int = Field(default=2, ge=1, le=100)
     spacing: Literal["log", "linear"] = "log"
     hypervolume: Literal["log", "linear"] = "log"
     reference: Reference = Field(default_factory=Reference)
