@@ -132,3 +132,15 @@ def test_cycle_agrees_with_direct_integration(p, frac, mode):
     # both are exact up to the integrator's tolerance (rtol 1e-12): 1e-7 relative is ample
     assert c.valid[0]
     assert c.step[0] == pytest.approx(ref, rel=1e-7, abs=1e-14)
+
+
+def test_continuous_sliding_against_direct_integration(paper):
+    """Low friction: no stick in the cycle; the periodic state is found by iteration."""
+    d = paper.replace(mu=0.1, a=0.0)
+    w = 200.0
+    c = cycle(d, w)
+    assert c.pattern[0] == "continuous"
+    # from rest, the direct integration settles onto the same periodic state; after 40
+    # revolutions the transient has decayed below 1e-9 of the step
+    ref = integrate(reduce(d), w, n_cycles=40).step
+    assert c.step[0] == pytest.approx(ref, rel=1e-7)

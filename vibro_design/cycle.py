@@ -222,14 +222,20 @@ def _classify(ph, n_rev) -> str:
         return "rest"
     if n_rev != 1:
         return "other"
-    signs = [p[0] for p in ph]
+    # stick after phase i: the next phase starts later than phase i ends (the tolerance
+    # covers the convergence tolerance of the continuous-sliding iteration)
     sticks = []
     for i, p in enumerate(ph):
         nxt = ph[(i + 1) % len(ph)]
         start_next = nxt[1] + (TWO_PI if i + 1 == len(ph) else 0.0)
-        sticks.append(start_next - p[2] > 1e-12)
+        sticks.append(start_next - p[2] > 1e-9)
     if not any(sticks):
         return "continuous"
+    first = next((i for i, p in enumerate(ph) if p[0] > 0), None)
+    if first is None:
+        return "other"
+    signs = [p[0] for p in ph[first:] + ph[:first]]
+    sticks = sticks[first:] + sticks[:first]
     if signs == [1.0]:
         return "forward-only"
     if signs == [1.0, -1.0]:

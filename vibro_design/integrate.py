@@ -107,6 +107,8 @@ def integrate(red: Reduced, omega: float, n_cycles: int = 4, rtol: float = 1e-12
             ts.append(t_stop)
             qs.append(q)
             t = t_stop
+            if t >= t_end:
+                break
             if excess(-s, t) > 0:
                 s = -s
                 continue
