@@ -97,7 +97,7 @@ def optimise(
     b, best, runs, p, (lbx, ubx, lbg, ubg) = problem.solve_space(space, st, multistart, seed, warm)
     diagnosis = None
     if not best.feasible:
-        be, er, _ = explain.elastic_solve(space, st, b, best.x)
+        be, er, ebounds = explain.elastic_solve(space, st, b, best.x)
         conf = explain.conflicts(be, er)
         if not conf:
             # the elastic problem found a feasible point that the starts missed: restart there
@@ -112,7 +112,8 @@ def optimise(
         if not best.feasible:
             if conf:
                 raise InfeasibleError(
-                    f"infeasible design space: no design meets together {explain.describe(conf)}",
+                    "infeasible design space: no design meets "
+                    + explain.describe(conf, explain.partners(be, er, ebounds[2], conf)),
                     conf,
                 )
             raise InfeasibleError(

@@ -17,7 +17,16 @@ import numpy as np
 from ..errors import VibroError
 from .problem import FAMILIES, Built, Settings, build, g_bounds, parameters, run, x_bounds
 
-SLACK_TOL = 1e-6  #: a family needs relaxing when its slack exceeds this
+SLACK_TOL = 1e-6
+_LOG_FAMILIES = (
+    "lift-off",
+    "motor",
+    "lift-off_res",
+    "motor_res",
+    "min_speed",
+    "min_step",
+    "max_resolution",
+)  #: a family needs relaxing when its slack exceeds this
 
 
 class InfeasibleError(VibroError):
@@ -49,7 +58,31 @@ def conflicts(be: Built, r) -> dict[str, float]:
     return dict(sorted(out.items(), key=lambda kv: -kv[1]))
 
 
-def describe(conf: dict[str, float]) -> str:
+def partners(be: Built, r, lbg, conf: dict[str, float]) -> list[str]:
+    """Families (and bounds) that bind at the elastic optimum without being relaxed: the
+    constraints the relaxed ones conflict with."""
+    from .problem import _rows
+
+    out = []
+    for fam in FAMILIES:
+        if fam in conf or fam not in be.g_slices:
+            continue
+        rows = _rows(be.g_slices[fam])
+        if np.all(np.isinf(lbg[rows])):
+            continue
+        if (
+            float(np.min(r.g[rows] - lbg[rows])) < 1e-7
+            and float(np.max(np.abs(r.lam_g[rows]))) > 1e-9
+        ):
+            out.append(FAMILIES[fam])
+    for k in be.free:
+        i = be.x_index[k]
+        if abs(r.lam_x[i]) > 1e-9:
+            out.append(f"the {'upper' if r.lam_x[i] > 0 else 'lower'} bound of {k}")
+    return out
+
+
+def describe(conf: dict[str, float], with_: list[str] | None = None) -> str:
     """One line naming the constraints that cannot hold together."""
     parts = []
     for fam, s in conf.items():
@@ -57,7 +90,12 @@ def describe(conf: dict[str, float]) -> str:
             amount = f"misses by {s:.3g} rad"
         elif fam.startswith("tipping") or fam == "slip_before_tip":
             amount = f"needs the tipping speed {100 * (math.exp(s) - 1):.3g} % higher"
+        elif fam in _LOG_FAMILIES:  # relaxed in log form: the limit is missed by a factor
+            amount = f"misses by a factor {math.exp(s):.3g}"
         else:
             amount = f"misses by {100 * s:.3g} %"
         parts.append(f"{FAMILIES[fam]} ({amount})")
-    return "; ".join(parts)
+    text = "; ".join(parts)
+    if with_:
+        text += " together with " + ", ".join(with_)
+    return text
