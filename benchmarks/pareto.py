@@ -137,9 +137,33 @@ def excess_over_front(s_front, r_front, s, r) -> float:
     x, y = np.log10(r_front[o]), s_front[o]
     inside = (r >= r_front.min()) & (r <= r_front.max())
     if not inside.any():
-        return -math.inf
+        return -math.inf, None
     yi = np.interp(np.log10(r[inside]), x, y)
-    return float(np.max(s[inside] / yi - 1.0))
+    ex = s[inside] / yi - 1.0
+    k = int(np.argmax(ex))
+    return float(ex[k]), int(np.flatnonzero(inside)[k])
+
+
+def epsilon_solve(study, study_path, eps: float) -> float:
+    """The runner's epsilon-constraint solve at one resolution, cold: the best speed [m/s]."""
+    from vibro_design.study.runner import base_path, resolve_space, solve_point
+
+    bounds, fixed = resolve_space(study, study_path)
+    task = {
+        "objective": "speed",
+        "max_resolution": float(eps),
+        "bounds": bounds,
+        "fixed": fixed,
+        "delta_omega": study.model.delta_omega,
+        "margin": study.model.margin,
+        "multistart": study.solver.multistart,
+        "size_rule": study.solver.size_rule,
+        "seed": study.study.seed,
+        "base": base_path(study, study_path),
+        "warm_start": None,
+    }
+    rec = solve_point(task)
+    return rec["check"]["speed_m_s"] if rec.get("check", {}).get("ok") else math.nan
 
 
 def main(argv=None) -> int:
@@ -193,11 +217,18 @@ def main(argv=None) -> int:
         f"{c_ga / c_run:.2f}"
     )
     print(f"NSGA-II front points weakly dominated by the runner's front: {dom.sum()} / {len(dom)}")
-    above = excess_over_front(s_run, r_run, s_ga, r_ga)
+    above, i_above = excess_over_front(s_run, r_run, s_ga, r_ga)
     print(
         f"largest speed of an NSGA-II point above the runner's front (log-linear between its "
         f"points): {above * 100:+.2f} % (negative: every NSGA-II point lies below it)"
     )
+    if i_above is not None:
+        s_eps = epsilon_solve(study, a.study, r_ga[i_above])
+        print(
+            f"  that point: {r_ga[i_above] * 1e9:.3f} nm, {s_ga[i_above] * 1e3:.4f} mm/s; the "
+            f"runner's epsilon solve at its resolution: {s_eps * 1e3:.4f} mm/s "
+            f"({(s_eps / s_ga[i_above] - 1) * 100:+.2f} %)"
+        )
     print(
         f"speed range: runner {s_run.min() * 1e3:.4f}-{s_run.max() * 1e3:.4f} mm/s, NSGA-II "
         f"{s_ga.min() * 1e3:.4f}-{s_ga.max() * 1e3:.4f} mm/s"

@@ -42,8 +42,8 @@ def study(file, out, executor, workers, address, force, design_file, sets, as_js
     by an epsilon-constraint sweep, or a baseline table of one design.
 
     Finished points are stored as they finish: a study stopped and started again computes
-    only the missing ones. --design FILE and --set NAME=VALUE fix design variables (they
-    leave the free set).
+    only the missing ones. --design FILE gives the values of the design variables that are
+    not free; --set NAME=VALUE fixes NAME (it leaves the free set).
     """
     import sys
 
