@@ -1,0 +1,171 @@
+"""Simulator: basic behaviour, API, CLI and bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from vibro_design.cli import main
+from vibro_design.cycle import cycle
+from vibro_design.design import paper_design
+from vibro_design.errors import InputError
+from vibro_design.limits import omega_onset, omega_sl_min
+from vibro_design.simulate import Segment, identify_table1, segment, simulate
+
+RPM = 2.0 * math.pi / 60.0
+W2250 = 2250 * RPM
+
+
+def _run(d, mode, w, n_cycles, direction=0, **kw):
+    return simulate(
+        d, [segment(None, mode, w, n_cycles * 2 * math.pi / w, direction=direction)], **kw
+    )
+
+
+def test_translation_2250_matches_cycle_model():
+    d = paper_design()
+    res = _run(d, "translation", W2250, 4, record=False)
+    ref = cycle(d, W2250).step[0]
+    assert ref == pytest.approx(4.2493e-6, abs=1e-10)
+    steps = res.cycles["step"].to_numpy()
+    # after the first stick the motion is periodic; the first cycle starts at rest at
+    # theta = 0, which is inside the steady cycle's stick phase, so it is steady too.
+    # Tolerance: the integration tolerance (rtol 1e-10) propagated to a step is ~1e-9.
+    np.testing.assert_allclose(steps, ref, rtol=1e-7)
+    assert abs(res.cycles["dy"]).max() < 1e-15  # no lateral motion
+    assert abs(res.pose[2]) < 1e-15  # no yaw (N_A = N_C exactly: the n_i are symmetric)
+
+
+def test_translation_120_same_step_along_120():
+    d = paper_design()
+    res = _run(d, "translation", W2250, 3, direction=120, record=False)
+    ref = cycle(d, W2250).step[0]
+    c = res.cycles
+    np.testing.assert_allclose(c["step"], ref, rtol=1e-7)
+    # the displacement lies along 120 deg
+    ang = np.degrees(np.arctan2(c["dy"], c["dx"]))
+    np.testing.assert_allclose(ang, 120.0, atol=1e-6)
+    assert list(c.columns) == ["cycle", "segment", "t_start", "t_end", "dx", "dy", "dpsi", "step"]
+
+
+def test_rotation_2196_step():
+    d = paper_design()
+    w = 2196 * RPM
+    res = _run(d, "rotation", w, 3, record=False)
+    ref = cycle(d, w, "rotation").step[0]
+    np.testing.assert_allclose(res.cycles["step"], ref, rtol=1e-7)
+    assert ref == pytest.approx(0.2e-3, rel=0.02)  # the paper's 0.2 mrad at 2196 rpm
+    # pure rotation: the centre does not move
+    assert np.hypot(*res.pose[:2]) < 1e-15
+
+
+def test_no_creep_below_threshold():
+    """Below omega_sl_min the platform never slips; between it and the onset it slides back
+    and forth but goes nowhere: less than 1 nm over 100 cycles (issue requirement)."""
+    d = paper_design()
+    w_sl, w_on = omega_sl_min(d), omega_onset(d)
+    for w, n in ((0.95 * w_sl, 100), (0.5 * (w_sl + w_on), 100)):
+        res = _run(d, "translation", w, n, record=False)
+        assert len(res.cycles) == n
+        assert np.hypot(*res.pose[:2]) < 1e-9, w / RPM
+        assert abs(res.pose[2]) < 1e-12
+
+
+def test_trace_columns_and_consistency():
+    d = paper_design()
+    res = _run(d, "translation", W2250, 2)
+    tr = res.trace
+    for col in (
+        "t",
+        "x",
+        "y",
+        "psi",
+        "vx",
+        "vy",
+        "psi_dot",
+        "theta_D",
+        "omega_F",
+        "N_A",
+        "Fx_B",
+        "Fy_C",
+        "slip_A",
+    ):
+        assert col in tr.columns
+    # the reactions carry the whole vertical load: sum N = W + sum m r w^2 cos theta
+    th = tr[["theta_D", "theta_E", "theta_F"]].to_numpy()
+    om = tr[["omega_D", "omega_E", "omega_F"]].to_numpy()
+    Nsum = tr[["N_A", "N_B", "N_C"]].sum(axis=1).to_numpy()
+    np.testing.assert_allclose(Nsum, d.W + (d.m * d.r * om**2 * np.cos(th)).sum(1), rtol=1e-12)
+    # while sliding, |friction| = mu N at every support; while stuck, |friction| <= mu N
+    f = np.hypot(tr[["Fx_A", "Fx_B", "Fx_C"]].to_numpy(), tr[["Fy_A", "Fy_B", "Fy_C"]].to_numpy())
+    N = tr[["N_A", "N_B", "N_C"]].to_numpy()
+    sl = tr[["slip_A", "slip_B", "slip_C"]].to_numpy()
+    np.testing.assert_allclose(f[sl], d.mu * N[sl], rtol=1e-9)
+    assert np.all(f[~sl] <= d.mu * N[~sl] * (1 + 1e-9))
+    # position is the integral of velocity: trapezoid rule on 100 samples per cycle, whose
+    # error (h^2/12 * |a| per step, kinks at stick/slip) stays below 1 % of the excursion
+    from scipy.integrate import cumulative_trapezoid
+
+    t = tr["t"].to_numpy()
+    x = tr["x"].to_numpy()
+    xi = cumulative_trapezoid(tr["vx"].to_numpy(), t, initial=0.0)
+    assert np.max(np.abs(xi - (x - x[0]))) < 0.01 * np.ptp(x)
+
+
+def test_tipping_reported_and_stop_or_continue():
+    d = paper_design()
+    w = 2500 * RPM  # above the tipping speed 2421 rpm
+    res = _run(d, "translation", w, 3, record=False)
+    assert res.stopped
+    assert res.events and res.events[0].kind == "tipping"
+    assert res.events[0].supports == ("B",)  # B lifts, pivot edge AC (see limits)
+    assert res.stats["t_end_s"] == pytest.approx(res.events[0].t)
+    res2 = _run(d, "translation", w, 3, record=False, on_event="continue")
+    assert not res2.stopped
+    assert len(res2.events) >= 3  # once per cycle
+    assert all(e.supports == ("B",) for e in res2.events)
+
+
+def test_bad_input():
+    with pytest.raises(InputError):
+        Segment(duration=-1.0, omega=(1.0, 0, -1.0))
+    with pytest.raises(InputError):
+        simulate(paper_design(), [Segment(0.1, voltage=(2.0, 0, -2.0))], motor=identify_table1())
+    with pytest.raises(InputError):
+        simulate(paper_design(), [Segment(0.1, voltage=(1.0, 0, -1.0))])  # no DC motor
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--duration", "-0.5s", "--omega", "2250rpm"],
+        ["--mode", "sideways", "--omega", "2250rpm"],
+        ["--voltage", "2V"],
+        ["--omega", "2250rpm", "--out", "x.txt"],
+        ["--omega", "fast"],
+    ],
+)
+def test_cli_bad_input_exit_2(args, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", *args])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "error" in err and "Traceback" not in err
+
+
+def test_cli_json(tmp_path, capsys):
+    out = tmp_path / "trace.csv"
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", "--omega", "2250rpm", "--duration", "0.1s", "--json", "--out", str(out)])
+    assert exc.value.code == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("cycles", "mean_step_m", "mean_velocity_m_s", "events"):
+        assert key in data
+    assert data["mean_step_m"] == pytest.approx(cycle(paper_design(), W2250).step[0], rel=1e-6)
+    assert data["mean_velocity_m_s"] == pytest.approx(0.1593e-3, rel=1e-3)
+    import pandas as pd
+
+    assert len(pd.read_csv(out)) > 100

@@ -1,0 +1,264 @@
+"""``vibro-design simulate``: time-domain simulation of the 3-DOF platform."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from .common import design_options, emit_json, get_design, rpm_str, table
+
+RPM = 2.0 * math.pi / 60.0
+
+
+def _triple(text: str, dim: str, name: str) -> list[float]:
+    """'2250rpm' or '2250rpm,-2250rpm,0' -> list of SI floats (1 or 3 values)."""
+    from ..errors import InputError
+    from ..units import parse
+
+    parts = [p.strip() for p in str(text).split(",")]
+    if len(parts) not in (1, 3) or any(not p for p in parts):
+        raise InputError(f"{name} {text!r}: give one value or three comma-separated values (D,E,F)")
+    return [parse(p, dim, name) for p in parts]
+
+
+@click.command("simulate")
+@design_options
+@click.option(
+    "--mode",
+    default="translation",
+    show_default=True,
+    metavar="MODE",
+    help="translation | rotation | custom (custom: --omega or --voltage per motor).",
+)
+@click.option(
+    "--omega",
+    default=None,
+    metavar="SPEED[,SPEED,SPEED]",
+    help="Speed of the active motors (2250rpm); custom: three signed speeds D,E,F.",
+)
+@click.option(
+    "--direction",
+    default="0",
+    show_default=True,
+    help="Translation direction [deg]: 0, 120 or 240.",
+)
+@click.option("--reverse", is_flag=True, help="Reverse the senses (backwards / clockwise).")
+@click.option("--duration", default="0.5s", show_default=True, help="Simulated time (0.5s, 200ms).")
+@click.option(
+    "--voltage",
+    default=None,
+    metavar="V[,V,V]",
+    help="Drive the DC motor model (Table 1) with this voltage instead of a speed.",
+)
+@click.option(
+    "--phase",
+    default=None,
+    metavar="DEG[,DEG,DEG]",
+    help="Phase offsets of the masses D,E,F (one value: applied to the second active motor).",
+)
+@click.option(
+    "--on-event",
+    type=click.Choice(["stop", "continue"]),
+    default="stop",
+    show_default=True,
+    help="At tipping or lift-off: stop the run, or record and go on.",
+)
+@click.option(
+    "--out",
+    "out",
+    default=None,
+    metavar="FILE.csv|FILE.parquet",
+    help="Write the trace (CSV or Parquet by suffix).",
+)
+@click.option(
+    "--plot",
+    "plot",
+    default=None,
+    metavar="FILE.png|FILE.svg",
+    help="Write a Fig. 7-style plot (displacements, velocities, forces over a cycle).",
+)
+def simulate_(
+    design_file,
+    sets,
+    as_json,
+    mode,
+    omega,
+    direction,
+    reverse,
+    duration,
+    voltage,
+    phase,
+    on_event,
+    out,
+    plot,
+):
+    """Simulate the platform in time: stick-slip at three supports, tipping/lift-off events."""
+    from pathlib import Path
+
+    from ..errors import InputError
+    from ..geometry import senses
+    from ..simulate import Segment, identify_table1, simulate
+    from ..units import parse
+
+    modes = ("translation", "rotation", "custom")
+    if mode not in modes:
+        raise InputError(f"--mode {mode!r}: must be one of {', '.join(modes)}")
+    T = parse(duration, "time", "--duration")
+    if not (math.isfinite(T) and T > 0):
+        raise InputError(f"--duration {duration}: must be a positive time (e.g. 0.5s)")
+    if T > 60.0:
+        raise InputError(f"--duration {duration}: at most 60 s per run")
+    for path, sfx, opt in (
+        (out, (".csv", ".parquet", ".pq"), "--out"),
+        (plot, (".png", ".svg", ".pdf"), "--plot"),
+    ):
+        if path is not None:
+            p = Path(path)
+            if p.suffix.lower() not in sfx:
+                raise InputError(f"{opt} {path}: the suffix must be one of {', '.join(sfx)}")
+            if not (p.parent if str(p.parent) else Path(".")).is_dir():
+                raise InputError(f"{opt} {path}: no such directory")
+    d = get_design(design_file, sets)
+    if mode == "custom":
+        s = None
+        if omega is None and voltage is None:
+            raise InputError("--mode custom: give --omega D,E,F or --voltage D,E,F")
+    else:
+        try:
+            direc = float(direction)
+        except ValueError:
+            raise InputError(f"--direction {direction!r}: must be 0, 120 or 240") from None
+        s = senses(mode, direc, reverse)
+        if omega is None and voltage is None:
+            raise InputError("--omega: required (or --voltage)")
+    motor = "ideal"
+    w3 = v3 = None
+    if voltage is not None:
+        motor = identify_table1(m=d.m, g=d.g)
+        vals = _triple(voltage, "voltage", "--voltage")
+        if mode == "custom" and len(vals) != 3:
+            raise InputError("--voltage: --mode custom needs three voltages D,E,F")
+        v3 = vals if len(vals) == 3 else list(vals[0] * s)
+        if len(vals) == 1 and vals[0] < 0:
+            raise InputError("--voltage: give a magnitude >= 0 (the senses come from --mode)")
+        motor.check(v3)
+    if omega is not None:
+        vals = _triple(omega, "angular_speed", "--omega")
+        if mode == "custom" and len(vals) != 3:
+            raise InputError("--omega: --mode custom needs three signed speeds D,E,F")
+        if len(vals) == 1 and vals[0] <= 0:
+            raise InputError(f"--omega: must be > 0 (got {vals[0]} rad/s)")
+        w3 = vals if len(vals) == 3 else list(vals[0] * s)
+        if max(abs(x) for x in w3) > d.omega_motor_max:
+            raise InputError(
+                f"--omega: beyond the motor's speed limit {rpm_str(d.omega_motor_max)}"
+            )
+    ph = [0.0, 0.0, 0.0]
+    if phase is not None:
+        vals = (
+            _triple(phase, "angle", "--phase")
+            if any(c.isalpha() for c in phase)
+            else [math.radians(float(x)) for x in _split_numbers(phase)]
+        )
+        if len(vals) == 3:
+            ph = vals
+        else:
+            act = [i for i in range(3) if (s[i] if s is not None else (w3 or v3)[i]) != 0]
+            if len(act) < 2:
+                raise InputError("--phase: one value needs two active motors; give D,E,F")
+            ph[act[1]] = vals[0]
+    mode_ax = None if mode == "custom" else mode
+    seg = Segment(
+        duration=T,
+        omega=tuple(w3) if w3 else (0.0, 0.0, 0.0),
+        phase=tuple(ph),
+        voltage=tuple(v3) if v3 else None,
+        mode=mode_ax,
+        direction=(float(direction) + (180.0 if reverse else 0.0)) % 360.0
+        if mode == "translation"
+        else 0.0,
+    )
+    res = simulate(d, [seg], motor=motor, on_event=on_event, record=bool(out or plot) or True)
+    summ = res.summary(skip=1)
+    lin = mode != "rotation"
+    key = "mean_step_m" if lin else "mean_step_rad"
+    c = res.cycles
+    out_json = {
+        "mode": mode,
+        "duration_s": T,
+        "t_end_s": res.stats["t_end_s"],
+        "omega_rad_s": list(w3) if w3 else None,
+        "voltage_V": list(v3) if v3 else None,
+        "phase_rad": ph,
+        "cycles": summ["cycles"],
+        key: summ.get("mean_step", math.nan),
+        "first_cycle_step": float(c["step"].iloc[0]) if len(c) else math.nan,
+        "final_pose": {"x_m": res.pose[0], "y_m": res.pose[1], "psi_rad": res.pose[2]},
+        "events": summ["events"],
+        "stopped": res.stopped,
+        "wall_s": res.stats["wall_s"],
+    }
+    dur = res.stats["t_end_s"]
+    if lin:
+        out_json["mean_velocity_m_s"] = summ.get("mean_rate", math.nan)
+        out_json["mean_velocity_x_m_s"] = res.pose[0] / dur if dur > 0 else math.nan
+        out_json["mean_velocity_y_m_s"] = res.pose[1] / dur if dur > 0 else math.nan
+        out_json["yaw_per_cycle_rad"] = summ.get("mean_dpsi_rad", math.nan)
+    else:
+        out_json["mean_angular_velocity_rad_s"] = summ.get("mean_rate", math.nan)
+    if out:
+        res.write(out)
+        out_json["out"] = str(out)
+    if plot:
+        from ..simulate.plots import fig7, save_figure
+
+        fig = fig7(res, d)
+        save_figure(fig, plot)
+        out_json["plot"] = str(plot)
+    if as_json:
+        emit_json(out_json)
+        return
+    u = (lambda x: f"{x * 1e6:.4f} um") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
+    rows = [
+        ("mode", mode),
+        ("speeds", ", ".join(rpm_str(w) for w in w3) if w3 else "DC motors"),
+        ("voltage", ", ".join(f"{v:g} V" for v in v3) if v3 else "—"),
+        ("simulated", f"{dur:.4g} s, {summ['cycles']} cycles"),
+        (
+            "mean step (after the first cycle)",
+            u(summ.get("mean_step", math.nan)) if summ["cycles"] > 1 else "—",
+        ),
+        (
+            "final pose",
+            f"x {res.pose[0] * 1e6:.3f} um, y {res.pose[1] * 1e6:.3f} um, "
+            f"psi {res.pose[2] * 1e3:.5f} mrad",
+        ),
+        (
+            "events",
+            "; ".join(
+                f"{e.kind} of {''.join(e.supports)} at {e.t * 1e3:.3f} ms" for e in res.events
+            )
+            or "none",
+        ),
+        ("wall time", f"{res.stats['wall_s']:.2f} s"),
+    ]
+    if lin:
+        rows.insert(5, ("mean velocity", f"{out_json['mean_velocity_m_s'] * 1e3:.4f} mm/s"))
+    table(
+        "simulation",
+        rows,
+        ["stopped at the event (use --on-event continue to go on)"] if res.stopped else None,
+    )
+
+
+def _split_numbers(text):
+    from ..errors import InputError
+
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) not in (1, 3):
+        raise InputError(f"--phase {text!r}: give one value or three comma-separated values [deg]")
+    try:
+        return [float(p) for p in parts]
+    except ValueError:
+        raise InputError(f"--phase {text!r}: not a number [deg]") from None

@@ -1,0 +1,189 @@
+"""Time-domain simulation of the 3-DOF platform (the paper's Section V).
+
+Planar rigid-body motion x, y, psi of the base under the three actuators (eq. 3), normal
+reactions from :mod:`vibro_design.statics` at every instant, Coulomb friction with true stick
+and slip at each support (:mod:`.integrator`), ideal or DC motors (:mod:`.motor`).
+
+>>> from vibro_design.design import paper_design
+>>> from vibro_design.simulate import simulate, segment
+>>> res = simulate(paper_design(), [segment(None, "translation", 235.62, 0.1)])
+>>> round(res.steady()["step"].mean() * 1e6, 2)  # um per cycle at 2250 rpm
+4.25
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..errors import InputError
+from .motor import DCKinematics, DCMotor, IdealKinematics, identify_table1
+from .result import Event, SimResult, build_cycles, build_trace
+from .schedule import Segment, segment, speed_profile
+
+__all__ = [
+    "simulate",
+    "Segment",
+    "segment",
+    "speed_profile",
+    "DCMotor",
+    "identify_table1",
+    "SimResult",
+    "Event",
+]
+
+TWO_PI = 2.0 * math.pi
+
+
+def _revolutions(kin, t0, t1, i_ref, n_fine=64):
+    """Times at which motor i_ref has turned by whole revolutions since t0."""
+    th0 = kin.scalar(t0)[0][i_ref]
+    if isinstance(kin, IdealKinematics) and not kin.ramp:
+        w = abs(kin.w0[i_ref])
+        n = int(math.floor((t1 - t0) * w / TWO_PI + 1e-9))
+        return [t0 + k * TWO_PI / w for k in range(1, n + 1)]
+    from scipy.optimize import brentq
+
+    ts = np.linspace(t0, t1, max(2, n_fine * 64))
+    turned = np.abs(kin(ts)[0][:, i_ref] - th0) / TWO_PI
+    out = []
+    for k in range(1, int(turned.max() + 1e-12) + 1):
+        j = int(np.argmax(turned >= k))
+        if j == 0:
+            continue
+        out.append(
+            brentq(
+                lambda t, k=k: abs(kin.scalar(t)[0][i_ref] - th0) / TWO_PI - k,
+                ts[j - 1],
+                ts[j],
+                xtol=1e-15,
+            )
+        )
+    return out
+
+
+def simulate(
+    design,
+    schedule,
+    *,
+    motor="ideal",
+    on_event: str = "stop",
+    pose0=(0.0, 0.0, 0.0),
+    record: bool = True,
+    rtol: float = 1e-10,
+    samples_per_cycle: int = 100,
+    samples_per_rev: int = 96,
+) -> SimResult:
+    """Simulate the platform under a motor schedule.
+
+    Parameters
+    ----------
+    design : Design
+    schedule : list of Segment
+        Run one after the other (a single Segment is accepted too).
+    motor : "ideal" or DCMotor
+        ``"ideal"``: the speeds follow the schedule instantly. A :class:`DCMotor`: the shaft
+        speeds follow the motor dynamics from rest; a segment without ``voltage`` is driven
+        at the steady voltage of its speeds (:meth:`DCMotor.voltage_for`).
+    on_event : {"stop", "continue"}
+        What to do when a normal reaction reaches zero (tipping, lift-off): stop the run, or
+        record the event and go on (with the lifted supports carrying no load).
+    pose0 : (x [m], y [m], psi [rad])
+    record : bool
+        Build the trace DataFrame (``samples_per_cycle`` rows per revolution).
+    rtol : float
+        Relative tolerance of the slip and pivot phases (DOP853).
+    samples_per_rev : int
+        Stick phases: samples of the friction utilisation per revolution.
+
+    Returns
+    -------
+    SimResult
+    """
+    from .dynamics import PlatformModel
+    from .integrator import Integrator, State
+
+    if isinstance(schedule, Segment):
+        schedule = [schedule]
+    if not schedule:
+        raise InputError("schedule: needs at least one segment")
+    if on_event not in ("stop", "continue"):
+        raise InputError(f"on_event: must be 'stop' or 'continue' (got {on_event!r})")
+    if not (motor == "ideal" or isinstance(motor, DCMotor)):
+        raise InputError("motor: must be 'ideal' or a DCMotor")
+    pose0 = np.asarray(pose0, float)
+    if pose0.shape != (3,) or not np.all(np.isfinite(pose0)):
+        raise InputError("pose0: needs three finite numbers x [m], y [m], psi [rad]")
+    for seg in schedule:
+        if seg.voltage is not None:
+            if not isinstance(motor, DCMotor):
+                raise InputError("voltage: a voltage input needs motor=DCMotor(...)")
+            motor.check(seg.voltage)
+
+    wall = time.perf_counter()
+    model = PlatformModel(design)
+    integ = Integrator(model, on_event=on_event, rtol=rtol, samples_per_rev=samples_per_rev)
+    state = State("stick", np.r_[pose0, 0.0, 0.0, 0.0])
+    t = 0.0
+    theta = np.zeros(3)
+    omega = np.zeros(3)
+    bounds = []
+    sample_t = []
+    for iseg, seg in enumerate(schedule):
+        t1 = t + seg.duration
+        if isinstance(motor, DCMotor):
+            V = seg.voltage
+            if V is None:
+                V = tuple(motor.voltage_for(w) if w != 0 else 0.0 for w in seg.omega)
+                motor.check(V)
+            th0 = np.asarray(seg.phase, float) if iseg == 0 else theta
+            kin = DCKinematics(motor, design, t, seg.duration, th0, omega, V)
+            wref = np.array([abs(motor.steady_speed(v)) for v in V])
+            i_ref = int(np.argmax(np.abs(V)))
+            w_per = max(wref.max(), np.abs(omega).max())
+        else:
+            th0 = theta if seg.continuous else np.asarray(seg.phase, float)
+            kin = IdealKinematics(t, seg.duration, th0, seg.omega, seg.omega_end)
+            wmax = np.maximum(np.abs(kin.w0), np.abs(kin.w1))
+            i_ref = int(np.argmax(wmax))
+            w_per = wmax.max()
+        period = TWO_PI / w_per if w_per > 0 else seg.duration
+        period = min(period, seg.duration) if w_per == 0 else period
+        state = integ.run_segment(kin, t, t1, state, period)
+        t_end = integ.phases[-1].t1 if integ.stopped else t1
+        if w_per > 0:
+            revs = [t] + [tr for tr in _revolutions(kin, t, t1, i_ref) if tr <= t_end + 1e-15]
+            axis = seg.axis()
+            for a, b in zip(revs[:-1], revs[1:]):
+                bounds.append((iseg, a, b, axis))
+        if record:
+            n = max(2, int(math.ceil((t_end - t) / period * samples_per_cycle)) + 1)
+            sample_t.append(np.linspace(t, t_end, n))
+        th_end, om_end = kin.scalar(t_end)
+        theta, omega = np.array(th_end), np.array(om_end)
+        t = t_end
+        if integ.stopped:
+            break
+    trace = None
+    if record:
+        ts = np.unique(np.concatenate(sample_t))
+        trace = build_trace(integ, ts)
+    cycles = build_cycles(integ, bounds)
+    y_end = state.y
+    events = [Event(e.t, e.kind, e.supports, e.theta) for e in integ.events]
+    stats = {
+        "phases": len(integ.phases),
+        "rhs_evaluations": integ.n_rhs,
+        "wall_s": time.perf_counter() - wall,
+        "t_end_s": t,
+    }
+    return SimResult(
+        trace=trace,
+        events=events,
+        cycles=cycles,
+        pose=(float(y_end[0]), float(y_end[1]), float(y_end[2])),
+        stopped=integ.stopped,
+        stats=stats,
+    )

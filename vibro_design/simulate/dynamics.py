@@ -1,0 +1,221 @@
+"""Forces on the 3-DOF platform at one instant: drive, reactions, friction, stick margin.
+
+Everything comes from the core (:mod:`vibro_design.geometry`, :mod:`vibro_design.statics`):
+
+- the horizontal actuation force of motor i (eq. 3) is m r omega_i^2 sin(theta_i) u_i,
+  applied at the motor tip p_i; its yaw moment about the centre is p_i x f_i;
+- the normal reactions N_A, N_B, N_C come from :func:`vibro_design.statics.reactions`
+  (vertical force and tilt-moment balance, the motor moments n_i of eq. (3) included). They
+  are affine in the per-motor features omega_i^2 cos(theta_i), omega_i^2 sin(theta_i) and
+  sin(theta_i); :class:`PlatformModel` *identifies* that affine map once by probing
+  ``reactions`` (no formula is copied) and checks it at random inputs;
+- Coulomb friction at each support, -mu N_k c_k / |c_k| while support k slips with the
+  inertial-frame contact velocity c_k = v + psi_dot z x (R r_k).
+
+Stick test (full stick of the rigid body on its three supports). The body stays at rest
+while some friction distribution with |f_k| <= mu N_k balances the drive wrench w = (F, M_z).
+The friction set is convex and symmetric with support function
+D(xi) = sum_k mu N_k |c_k(xi)| for a twist xi = (v, omega), so the body sticks iff
+w . xi <= D(xi) for every twist, i.e. iff the *friction utilisation*
+
+    lambda* = max_xi (w . xi) / D(xi)  <=  1.
+
+lambda* = 1 / min{ D(xi) : w . xi = 1 }, a convex minimisation on a plane (a weighted sum of
+Euclidean norms), solved here by iteratively reweighted least squares, vectorised over time.
+Its minimiser xi* is the twist in which the body starts to slip (maximum-power principle).
+For a pure translation or rotation state xi* is the commanded motion and lambda* is exactly
+the reduced model's drive / (mu sum N), so the stick test is exact there.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..design import Design
+from ..geometry import contact_positions, cross2, force_directions, motor_tips
+from ..statics import reactions
+
+
+class PlatformModel:
+    """Constant geometry and mass data of a design, with fast per-instant force evaluation.
+
+    Parameters
+    ----------
+    d : Design
+        The design (SI). The accelerated mass and yaw inertia are ``d.mass_eff`` [kg] and
+        ``d.inertia_eff`` [kg m^2] (the ``mass_model`` option).
+    """
+
+    def __init__(self, d: Design):
+        self.design = d
+        self.rc = contact_positions(d)  # (3, 2) supports A, B, C in frame B [m]
+        self.p = motor_tips(d)  # (3, 2) motor tips [m]
+        self.u = force_directions(d)  # (3, 2) force directions
+        self.mr = d.m * d.r  # [kg m]
+        self.mu = d.mu
+        self.mass = d.mass_eff  # [kg]
+        self.inertia = d.inertia_eff  # [kg m^2]
+        self.L = float(np.hypot(*self.rc[0]))  # distance of each support from the centre [m]
+        self.yaw_arm = cross2(self.p, self.u)  # (3,) yaw moment per unit force [m]
+        self._identify_reactions()
+
+    # ------------------------------------------------------------------ reactions (statics)
+    def _identify_reactions(self) -> None:
+        """Affine map of :func:`statics.reactions` in the per-motor features (probed)."""
+        d = self.design
+        ones = np.ones(3)
+        z = np.zeros(3)
+        self.N0 = reactions(d, z, z, ones)
+        Kc, Ks, Kg = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, 3))
+        w_ref = math.sqrt(d.W / self.mr)  # centrifugal load of the order of the weight
+        for i in range(3):
+            th, om = z.copy(), z.copy()
+            om[i] = w_ref
+            Kc[:, i] = (reactions(d, th, om, ones) - self.N0) / w_ref**2
+            th[i] = math.pi / 2.0
+            sg = reactions(d, th, z, ones) - self.N0
+            Kg[:, i] = sg
+            Ks[:, i] = (reactions(d, th, om, ones) - self.N0 - sg) / w_ref**2
+        self.Kc, self.Ks, self.Kg = Kc, Ks, Kg
+        # check the identified map against statics at random states (it must be exact)
+        rng = np.random.default_rng(0)
+        th = rng.uniform(-10, 10, (8, 3))
+        om = rng.uniform(-1.5, 1.5, (8, 3)) * w_ref
+        ref = reactions(d, th, om, ones)
+        got = self.normals(th, om)
+        if not np.allclose(got, ref, rtol=1e-9, atol=1e-12 * d.W):
+            raise RuntimeError("statics.reactions is not affine in the motor features")
+
+    def normals(self, theta: np.ndarray, omega: np.ndarray) -> np.ndarray:
+        """Normal reactions N_A, N_B, N_C [N], shape (..., 3).
+
+        ``theta``, ``omega``: mass angles [rad] and signed speeds [rad/s], shape (..., 3); a
+        motor at rest has omega = 0 (and its mass hangs at theta = 0).
+        """
+        w2 = omega * omega
+        return (
+            self.N0
+            + (w2 * np.cos(theta)) @ self.Kc.T
+            + (w2 * np.sin(theta)) @ self.Ks.T
+            + np.sin(theta) @ self.Kg.T
+        )
+
+    # ------------------------------------------------------------------------------ drive
+    def drive(self, theta: np.ndarray, omega: np.ndarray):
+        """Drive force in frame B [N], its yaw moment about the centre [N m] and N [N].
+
+        Returns
+        -------
+        F : array (..., 2), Mz : array (...), N : array (..., 3)
+        """
+        fh = self.mr * omega * omega * np.sin(theta)  # (..., 3) along u_i
+        F = fh @ self.u
+        Mz = fh @ self.yaw_arm
+        return F, Mz, self.normals(theta, omega)
+
+    # ---------------------------------------------------------------------- stick margin
+    def utilisation(
+        self, F: np.ndarray, Mz: np.ndarray, N: np.ndarray, iters: int = 200, tol: float = 1e-14
+    ):
+        """Friction utilisation lambda* of a body at rest, and the slip twist xi*.
+
+        Parameters
+        ----------
+        F : array (n, 2)  drive force in frame B [N]
+        Mz : array (n,)  drive yaw moment [N m]
+        N : array (n, 3)  normal reactions [N] (negative values are taken as 0)
+
+        Returns
+        -------
+        lam : array (n,)
+            max over twists of drive power / friction capacity [-]; the body sticks iff <= 1.
+        xi : array (n, 3)
+            Maximising twist (vx [m/s], vy [m/s], omega L [m/s]), scaled so that w . xi = 1.
+        """
+        F = np.atleast_2d(F)
+        n = F.shape[0]
+        Mz = np.reshape(Mz, (n,))
+        muN = self.mu * np.maximum(np.reshape(N, (n, 3)), 0.0)
+        L = self.L
+        w = np.column_stack([F, Mz / L])  # (n, 3): power per (vx, vy, omega L)
+        ww = np.einsum("ij,ij->i", w, w)
+        lam = np.zeros(n)
+        xi = np.zeros((n, 3))
+        ok = ww > (1e-13 * muN.sum(1)) ** 2  # a drive below 1e-13 of the capacity is none
+        if not np.any(ok):
+            return lam, xi
+        w, ww, muN = w[ok], ww[ok], muN[ok]
+        m = w.shape[0]
+        xi0 = w / ww[:, None]
+        # orthonormal basis B (m, 3, 2) of the plane w . xi = 0
+        e = np.zeros((m, 3))
+        e[np.arange(m), np.argmin(np.abs(w), axis=1)] = 1.0
+        b1 = np.cross(w, e)
+        b1 /= np.linalg.norm(b1, axis=1)[:, None]
+        b2 = np.cross(w, b1)
+        b2 /= np.linalg.norm(b2, axis=1)[:, None]
+        B = np.stack([b1, b2], axis=2)
+        # contact velocity of support k for twist xi: A_k xi, A_k = [[1, 0, -y_k/L], [0, 1, x_k/L]]
+        rc = self.rc / L
+        A = np.zeros((3, 2, 3))
+        A[:, 0, 0] = 1.0
+        A[:, 1, 1] = 1.0
+        A[:, 0, 2] = -rc[:, 1]
+        A[:, 1, 2] = rc[:, 0]
+        c0 = np.einsum("kab,mb->mka", A, xi0)  # (m, 3, 2)
+        AB = np.einsum("kab,mbc->mkac", A, B)  # (m, 3, 2, 2)
+        z = np.zeros((m, 2))
+        scale = np.sqrt(1.0 / ww)  # velocity scale of xi0
+        D_old = np.full(m, np.inf)
+        for _ in range(iters):
+            res = c0 + np.einsum("mkac,mc->mka", AB, z)
+            nr = np.linalg.norm(res, axis=2)  # (m, 3)
+            D = (muN * nr).sum(1)
+            if np.all(np.abs(D_old - D) <= tol * D):
+                break
+            D_old = D
+            q = muN / np.maximum(nr, 1e-13 * scale[:, None])
+            H = np.einsum("mk,mkac,mkad->mcd", q, AB, AB)
+            g = np.einsum("mk,mkac,mka->mc", q, AB, c0)
+            H = H + 1e-300 * np.eye(2)
+            z = -np.linalg.solve(H, g[..., None])[..., 0]
+        res = c0 + np.einsum("mkac,mc->mka", AB, z)
+        D = (muN * np.linalg.norm(res, axis=2)).sum(1)
+        with np.errstate(divide="ignore"):
+            lam[ok] = np.where(D > 0, 1.0 / D, np.inf)
+        xi[ok] = xi0 + np.einsum("mbc,mc->mb", B, z)
+        return lam, xi
+
+    def stick_friction(self, F: np.ndarray, Mz: np.ndarray, N: np.ndarray) -> np.ndarray:
+        """One admissible friction distribution that holds the body at rest [N], (n, 3, 2).
+
+        The three-support problem is statically indeterminate (six unknowns, three
+        equations); this returns the distribution that minimises sum |f_k|^2 / (mu N_k),
+        which spreads the load like the normal reactions (the paper's assumption (vii) for
+        equal N_k). Frame B.
+        """
+        F = np.atleast_2d(F)
+        n = F.shape[0]
+        Mz = np.reshape(Mz, (n,))
+        q = self.mu * np.maximum(np.reshape(N, (n, 3)), 1e-30)
+        G = np.zeros((3, 6))  # (Fx, Fy, Mz) of the six friction components
+        for k in range(3):
+            G[0, 2 * k] = 1.0
+            G[1, 2 * k + 1] = 1.0
+            G[2, 2 * k] = -self.rc[k, 1]
+            G[2, 2 * k + 1] = self.rc[k, 0]
+        Q = np.repeat(q, 2, axis=1)  # (n, 6)
+        GQ = G[None] * Q[:, None, :]  # (n, 3, 6)
+        S = np.einsum("nij,kj->nik", GQ, G)
+        rhs = -np.column_stack([F, Mz])
+        lamb = np.linalg.solve(S, rhs[..., None])[..., 0]
+        f = np.einsum("nij,ni->nj", GQ, lamb)
+        return f.reshape(n, 3, 2)
+
+
+def rot(psi: float) -> np.ndarray:
+    """Rotation matrix from frame B to the inertial frame for the yaw angle psi [rad]."""
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([[c, -s], [s, c]])

@@ -1,0 +1,615 @@
+"""Event-driven stick-slip integration of the planar platform (x, y, psi).
+
+The motion is a sequence of phases, each smooth, integrated by
+:func:`scipy.integrate.solve_ivp` (DOP853, rtol 1e-10 by default):
+
+``slip``
+    All three supports slide: Newton-Euler (eqs. 4-5) with the friction -mu N_k c_k/|c_k|.
+    Within a phase each support keeps a reference direction d_k (its sliding direction at
+    the phase start) and the friction direction is written as (d + q d_perp)/sqrt(1 + q^2),
+    q = (c.d_perp)/(c.d): that is c/|c| while c.d > 0 and its smooth continuation beyond,
+    so the right-hand side stays smooth up to and through the instant a support stops, which
+    is then found as the root of c_k . d_k (an exact event, no chattering). A phase is
+    restarted with fresh references when a sliding direction turns by 60 deg.
+``pivot``
+    One support sticks and the body turns about it (1 DOF, I_P = I + M |r_k|^2), the two
+    others slide; the stuck support carries the friction the constraint needs. Ends when
+    that friction reaches mu N_k (the support slips again) or the rotation stops.
+``stick``
+    The body is at rest; it stays while the friction utilisation lambda*(t) <= 1
+    (:meth:`PlatformModel.utilisation`: the exact test for three supports). lambda* is
+    sampled 96 times per motor revolution (local maxima between samples are refined), and
+    the re-slip instant is the root of lambda* - 1 (Brent). The body starts to slide in the
+    maximising twist xi* (maximum-power principle), from a velocity of 1e-13 m/s.
+
+When a support stops in a slip phase: if the whole body is (to 1e-10 m/s) at rest, it
+sticks when lambda* <= 1 and re-slips at once otherwise; else the stopped support becomes a
+pivot if the friction it needs is within its cone, and keeps sliding (turning its
+direction) otherwise. For a pure translation or rotation command all supports stop at the
+same instant and only slip and stick phases occur: the reduced 1-DOF model, exactly.
+
+Reactions reaching zero (tipping; all three: lift-off) are events in every phase.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..geometry import CONTACTS
+from .dynamics import PlatformModel
+
+SQ3 = math.sqrt(3.0)
+V_START = 1e-13  # [m/s] initial speed of a slip phase started from rest
+V_SNAP = 1e-10  # [m/s] contact speeds below this count as stopped
+V_TURN = 1e-9  # [m/s] slack of the direction-turn event (directions of slower contacts are noise)
+
+
+@dataclass
+class Phase:
+    """One smooth piece of the motion."""
+
+    t0: float
+    t1: float
+    kind: str  # "slip", "pivot", "stick"
+    kin: object
+    y0: np.ndarray  # state at t0 (x, y, psi, vx, vy, psi_dot)
+    sol: object = None  # dense output (slip: 6 states; pivot: psi, psi_dot)
+    dref: np.ndarray | None = None
+    k: int = -1  # pivot support
+    P: np.ndarray | None = None  # pivot point (inertial frame)
+    xi: np.ndarray | None = None  # glide twist direction
+
+
+@dataclass
+class RawEvent:
+    t: float
+    kind: str
+    supports: tuple
+    theta: tuple
+
+
+@dataclass
+class State:
+    mode: str  # "stick", "slip", "pivot"
+    y: np.ndarray
+    dref: np.ndarray | None = None
+    k: int = -1
+    P: np.ndarray | None = None
+    lifted: np.ndarray = field(default_factory=lambda: np.zeros(3, bool))
+    xi: np.ndarray | None = None  # glide: body twist direction (vx, vy, omega), |(v, omega L)| = 1
+
+
+class Integrator:
+    """Runs the phases of one simulation (see the module docstring)."""
+
+    def __init__(
+        self,
+        model: PlatformModel,
+        on_event: str = "stop",
+        rtol: float = 1e-10,
+        atol_pos: float = 1e-15,
+        samples_per_rev: int = 96,
+    ):
+        self.P = model
+        self.on_event = on_event
+        self.rtol = rtol
+        L = model.L
+        self.atol = np.array(
+            [atol_pos, atol_pos, atol_pos / L, 1e3 * atol_pos, 1e3 * atol_pos, 1e3 * atol_pos / L]
+        )
+        self.samples_per_rev = samples_per_rev
+        self.phases: list[Phase] = []
+        self.events: list[RawEvent] = []
+        self.stopped = False
+        self.n_rhs = 0
+
+    # ----------------------------------------------------------------- kinematics helpers
+    def _contact_vel(self, y):
+        c, s = math.cos(y[2]), math.sin(y[2])
+        rc = self.P.rc
+        rx = c * rc[:, 0] - s * rc[:, 1]
+        ry = s * rc[:, 0] + c * rc[:, 1]
+        cv = np.column_stack([y[3] - y[5] * ry, y[4] + y[5] * rx])
+        return cv, rx, ry
+
+    # ----------------------------------------------------------------------- right sides
+    def _slip_rhs(self, kin, dref):
+        Pm = self.P
+        mu, mass, inertia = Pm.mu, Pm.mass, Pm.inertia
+        dperp = np.column_stack([-dref[:, 1], dref[:, 0]])
+
+        def rhs(t, y):
+            self.n_rhs += 1
+            th, om = kin.scalar(t)
+            F, Mz, N = Pm.drive(th, om)
+            N = np.maximum(N, 0.0)
+            c, s = math.cos(y[2]), math.sin(y[2])
+            cv, rx, ry = self._contact_vel(y)
+            sk = (cv * dref).sum(1)
+            pk = (cv * dperp).sum(1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                q = np.where(np.abs(sk) > 1e-300, pk / sk, 0.0)
+            nrm = np.sqrt(1.0 + q * q)
+            fx = -mu * N * (dref[:, 0] + q * dperp[:, 0]) / nrm
+            fy = -mu * N * (dref[:, 1] + q * dperp[:, 1]) / nrm
+            Fx = c * F[0] - s * F[1] + fx.sum()
+            Fy = s * F[0] + c * F[1] + fy.sum()
+            Mt = Mz + (rx * fy - ry * fx).sum()
+            return np.array([y[3], y[4], y[5], Fx / mass, Fy / mass, Mt / inertia])
+
+        return rhs
+
+    def _pivot_parts(self, kin, k, t, z):
+        """Pivot dynamics about support k: (psi_ddot, required friction at k, N)."""
+        Pm = self.P
+        th, om = kin.scalar(t)
+        F, Mz, N = Pm.drive(th, om)
+        N = np.maximum(N, 0.0)
+        c, s = math.cos(z[0]), math.sin(z[0])
+        w = z[1]
+        rc = Pm.rc
+        rx = c * rc[:, 0] - s * rc[:, 1]
+        ry = s * rc[:, 0] + c * rc[:, 1]
+        Fw = np.array([c * F[0] - s * F[1], s * F[0] + c * F[1]])
+        relx, rely = rx - rx[k], ry - ry[k]
+        nrel = np.hypot(relx, rely)
+        nrel[k] = 1.0
+        sg = 1.0 if w >= 0 else -1.0
+        fx = -Pm.mu * N * sg * (-rely) / nrel
+        fy = -Pm.mu * N * sg * relx / nrel
+        fx[k] = fy[k] = 0.0
+        MP = Mz + (-rx[k] * Fw[1] + ry[k] * Fw[0]) + (relx * fy - rely * fx).sum()
+        IP = Pm.inertia + Pm.mass * (rx[k] ** 2 + ry[k] ** 2)
+        wd = MP / IP
+        # centre acceleration: d^2/dt^2 (P - R r_k)
+        ax = wd * ry[k] + w * w * rx[k]
+        ay = -wd * rx[k] + w * w * ry[k]
+        fkx = Pm.mass * ax - Fw[0] - fx.sum()
+        fky = Pm.mass * ay - Fw[1] - fy.sum()
+        return wd, np.array([fkx, fky]), N, np.column_stack([fx, fy])
+
+    # ---------------------------------------------------------------------------- events
+    def _normal_events(self, kin, state, y_of=None):
+        evs = []
+        for j in range(3):
+
+            def ev(t, y, j=j):
+                th, om = kin.scalar(t)
+                return self.P.normals(th, om)[j]
+
+            ev.terminal = True
+            ev.direction = 1.0 if state.lifted[j] else -1.0
+            evs.append(ev)
+        return evs
+
+    def _on_normal_event(self, t, kin, state, j):
+        """Record a support unloading (or reloading); return True when the run stops."""
+        if state.lifted[j]:
+            state.lifted[j] = False  # reloaded
+            return False
+        th, om = kin.scalar(t)
+        N = self.P.normals(th, om)
+        tol = 1e-9 * self.P.design.W
+        low = tuple(CONTACTS[i] for i in range(3) if N[i] <= tol or i == j or state.lifted[i])
+        kind = "lift-off" if len(low) == 3 else "tipping"
+        self.events.append(RawEvent(t, kind, low, tuple(float(x) for x in th)))
+        state.lifted[j] = True
+        if self.on_event == "stop":
+            self.stopped = True
+            return True
+        return False
+
+    # ------------------------------------------------------------------------ run phases
+    def run_segment(self, kin, t0: float, t1: float, state: State, period: float) -> State:
+        """Advance the state from t0 to t1 under the motor kinematics ``kin``."""
+        t = t0
+        zero_len = 0
+        while t < t1 and not self.stopped:
+            t_prev = t
+            if state.mode == "stick":
+                t, state = self._stick(kin, t, t1, state, period)
+            elif state.mode == "slip":
+                t, state = self._slip(kin, t, t1, state, period)
+            elif state.mode == "glide":
+                t, state = self._glide(kin, t, t1, state, period)
+            else:
+                t, state = self._pivot(kin, t, t1, state, period)
+            if t - t_prev <= 1e-12 * period:
+                zero_len += 1
+                if zero_len > 200:
+                    raise RuntimeError(f"stick-slip integration stalled at t = {t:.9g} s")
+            else:
+                zero_len = 0
+        return state
+
+    def _start_from_rest(self, kin, t, state, xi=None) -> State:
+        """Leave a stick: glide along the maximising twist xi* (or pivot about a support)."""
+        y = state.y.copy()
+        y[3:] = 0.0
+        if xi is None:
+            th, om = kin.scalar(t)
+            F, Mz, N = self.P.drive(th, om)
+            _, xis = self.P.utilisation(F[None], np.array([Mz]), N[None])
+            xi = xis[0]
+        L = self.P.L
+        xi = np.array([xi[0], xi[1], xi[2] / L]) / np.linalg.norm(xi)
+        cb = self._body_contact(xi)
+        sp = np.linalg.norm(cb, axis=1)
+        k = int(np.argmin(sp))
+        if sp[k] < 1e-6 * sp.max():
+            # the body turns about support k
+            c, s = math.cos(y[2]), math.sin(y[2])
+            rk = self.P.rc[k]
+            P = y[:2] + np.array([c * rk[0] - s * rk[1], s * rk[0] + c * rk[1]])
+            y[5] = math.copysign(1e-300, xi[2])
+            return State("pivot", y, None, k, P, state.lifted)
+        return State("glide", y, None, -1, None, state.lifted, xi)
+
+    def _body_contact(self, xi):
+        rc = self.P.rc
+        return np.column_stack([xi[0] - xi[2] * rc[:, 1], xi[1] + xi[2] * rc[:, 0]])
+
+    def _glide(self, kin, t0, t1, state, period):
+        """Slide along a fixed body twist direction xi (all supports stop together)."""
+        from scipy.integrate import solve_ivp
+
+        Pm = self.P
+        xi = state.xi
+        cb = self._body_contact(xi)
+        sp = np.linalg.norm(cb, axis=1)  # contact speed per unit sigma
+        ch = cb / sp[:, None]
+        g = np.column_stack([ch, -ch[:, 0] * Pm.rc[:, 1] + ch[:, 1] * Pm.rc[:, 0]])  # (3, 3)
+        Mx = np.array([Pm.mass, Pm.mass, Pm.inertia]) * xi
+        m_xi = float(Mx @ xi)
+        L = Pm.L
+        scl = np.array([1.0, 1.0, 1.0 / L])
+        mu = Pm.mu
+
+        def parts(t):
+            th, om = kin.scalar(t)
+            F, Mz, N = Pm.drive(th, om)
+            N = np.maximum(N, 0.0)
+            w = np.array([F[0], F[1], Mz]) - mu * (N @ g)
+            return w, N
+
+        def rhs(t, z):
+            self.n_rhs += 1
+            w, _ = parts(t)
+            c, s = math.cos(z[2]), math.sin(z[2])
+            sg = z[3]
+            return np.array(
+                [
+                    sg * (c * xi[0] - s * xi[1]),
+                    sg * (s * xi[0] + c * xi[1]),
+                    sg * xi[2],
+                    (w @ xi) / m_xi,
+                ]
+            )
+
+        def stop(t, z):
+            return z[3]
+
+        def drift(t, z):
+            w, N = parts(t)
+            e = (w - Mx * (w @ xi) / m_xi) * scl
+            return math.sqrt(e @ e) - 1e-9 * mu * N.sum()
+
+        stop.terminal = True
+        stop.direction = -1.0
+        drift.terminal = True
+        drift.direction = 1.0
+        evs = [stop, drift] + self._normal_events(kin, state)
+        y = state.y
+        z0 = np.r_[y[:3], self._sigma(y, xi)]
+        sol = solve_ivp(
+            rhs,
+            (t0, t1),
+            z0,
+            method="DOP853",
+            rtol=self.rtol,
+            atol=self.atol[[0, 1, 2, 3]],
+            events=evs,
+            dense_output=True,
+        )
+        if sol.status < 0:
+            raise RuntimeError(f"glide phase failed at t = {t0:.9g} s: {sol.message}")
+        t_end = float(sol.t[-1])
+        z = sol.y[:, -1]
+        self.phases.append(Phase(t0, t_end, "glide", kin, y.copy(), sol.sol, xi=xi))
+        yn = self._glide_state(z, xi)
+        if sol.status == 0:
+            return t_end, State("glide", yn, None, -1, None, state.lifted, xi)
+        fired = [i for i, te in enumerate(sol.t_events) if te.size and te[-1] >= t_end - 1e-18]
+        i = fired[0]
+        if i == 0:
+            return t_end, self._contact_stopped_all(kin, t_end, yn, state)
+        if i == 1:
+            cv, _, _ = self._contact_vel(yn)
+            return t_end, State(
+                "slip", yn, cv / np.linalg.norm(cv, axis=1)[:, None], lifted=state.lifted
+            )
+        self._on_normal_event(t_end, kin, state, i - 2)
+        return t_end, State("glide", yn, None, -1, None, state.lifted, xi)
+
+    def _sigma(self, y, xi):
+        c, s = math.cos(y[2]), math.sin(y[2])
+        vb = np.array([c * y[3] + s * y[4], -s * y[3] + c * y[4], y[5]])
+        L = self.P.L
+        return float((vb * np.array([1, 1, L * L])) @ xi / (xi @ (xi * np.array([1, 1, L * L]))))
+
+    def _glide_state(self, z, xi):
+        c, s = math.cos(z[2]), math.sin(z[2])
+        sg = z[3]
+        return np.array(
+            [
+                z[0],
+                z[1],
+                z[2],
+                sg * (c * xi[0] - s * xi[1]),
+                sg * (s * xi[0] + c * xi[1]),
+                sg * xi[2],
+            ]
+        )
+
+    def _stick(self, kin, t0, t1, state, period):
+        from scipy.optimize import brentq, minimize_scalar
+
+        Pm = self.P
+        y = state.y.copy()
+        y[3:] = 0.0
+
+        def lam_of(t):
+            th, om = kin(np.atleast_1d(t))
+            F, Mz, N = Pm.drive(th, om)
+            return Pm.utilisation(F, Mz, N)[0], N
+
+        h = period / self.samples_per_rev
+        lam0, _ = lam_of(t0)
+        if lam0[0] > 1.0:
+            self.phases.append(Phase(t0, t0, "stick", kin, y))
+            return t0, self._start_from_rest(kin, t0, State("stick", y, lifted=state.lifted))
+        ta = t0
+        while ta < t1:
+            tb = min(t1, ta + 32 * h)
+            ts = np.linspace(ta, tb, max(2, int(round((tb - ta) / h)) + 1))
+            lam, N = lam_of(ts)
+            lam = np.where(np.isfinite(lam), lam, 1e300)
+            t_hit, why = None, None
+            # reactions reaching zero
+            for j in range(3):
+                sgn = 1.0 if state.lifted[j] else -1.0
+                g = N[:, j] * -sgn  # positive before the crossing
+                idx = np.nonzero((g[:-1] > 0) & (g[1:] <= 0))[0]
+                if idx.size:
+                    i = idx[0]
+                    tj = brentq(
+                        lambda tt, j=j: Pm.normals(*kin.scalar(tt))[j], ts[i], ts[i + 1], xtol=1e-15
+                    )
+                    if t_hit is None or tj < t_hit:
+                        t_hit, why = tj, ("N", j)
+            # slip: first sample above 1, or a local maximum between samples above 1
+            above = np.nonzero(lam > 1.0)[0]
+            i_slip = above[0] if above.size else None
+            cand = (
+                np.nonzero((lam[1:-1] >= lam[:-2]) & (lam[1:-1] >= lam[2:]) & (lam[1:-1] > 0.97))[0]
+                + 1
+            )
+            for i in cand:
+                if i_slip is not None and i >= i_slip:
+                    break
+                r = minimize_scalar(
+                    lambda tt: -lam_of(tt)[0][0],
+                    bounds=(ts[i - 1], ts[i + 1]),
+                    method="bounded",
+                    options={"xatol": 1e-14 * period},
+                )
+                if -r.fun > 1.0:
+                    # crossing between ts[i-1] and the peak
+                    ts_peak = r.x
+                    tc = brentq(lambda tt: lam_of(tt)[0][0] - 1.0, ts[i - 1], ts_peak, xtol=1e-15)
+                    if t_hit is None or tc < t_hit:
+                        t_hit, why = tc, ("slip", None)
+                    break
+            if i_slip is not None and i_slip > 0:
+                tc = brentq(
+                    lambda tt: lam_of(tt)[0][0] - 1.0,
+                    ts[i_slip - 1],
+                    ts[i_slip],
+                    xtol=1e-15,
+                    rtol=1e-15,
+                )
+                if t_hit is None or tc < t_hit:
+                    t_hit, why = tc, ("slip", None)
+            if t_hit is not None:
+                self.phases.append(Phase(t0, t_hit, "stick", kin, y))
+                if why[0] == "N":
+                    if self._on_normal_event(t_hit, kin, state, why[1]):
+                        return t_hit, State("stick", y, lifted=state.lifted)
+                    return t_hit, State("stick", y, lifted=state.lifted)
+                return t_hit, self._start_from_rest(
+                    kin, t_hit, State("stick", y, lifted=state.lifted)
+                )
+            ta = tb
+        self.phases.append(Phase(t0, t1, "stick", kin, y))
+        return t1, State("stick", y, lifted=state.lifted)
+
+    def _slip(self, kin, t0, t1, state, period):
+        from scipy.integrate import solve_ivp
+
+        dref = state.dref
+        dperp = np.column_stack([-dref[:, 1], dref[:, 0]])
+        rhs = self._slip_rhs(kin, dref)
+        evs = []
+        for j in range(3):
+
+            def stop(t, y, j=j):
+                cv, _, _ = self._contact_vel(y)
+                return cv[j] @ dref[j]
+
+            def turn(t, y, j=j):
+                cv, _, _ = self._contact_vel(y)
+                return abs(cv[j] @ dperp[j]) - SQ3 * (cv[j] @ dref[j]) - V_TURN
+
+            stop.terminal = True
+            stop.direction = -1.0
+            turn.terminal = True
+            turn.direction = 1.0
+            evs += [stop, turn]
+        evs += self._normal_events(kin, state)
+        sol = solve_ivp(
+            rhs,
+            (t0, t1),
+            state.y,
+            method="DOP853",
+            rtol=self.rtol,
+            atol=self.atol,
+            events=evs,
+            dense_output=True,
+        )
+        if sol.status < 0:
+            raise RuntimeError(f"slip phase failed at t = {t0:.9g} s: {sol.message}")
+        t_end = float(sol.t[-1])
+        y = sol.y[:, -1].copy()
+        self.phases.append(Phase(t0, t_end, "slip", kin, state.y.copy(), sol.sol, dref))
+        if sol.status == 0:
+            return t_end, State("slip", y, dref, lifted=state.lifted)
+        fired = [i for i, te in enumerate(sol.t_events) if te.size and te[-1] >= t_end - 1e-18]
+        i = fired[0]
+        if i >= 6:
+            j = i - 6
+            self._on_normal_event(t_end, kin, state, j)
+            cv, _, _ = self._contact_vel(y)
+            sp = np.linalg.norm(cv, axis=1)
+            dnew = np.where(sp[:, None] > 0, cv / np.maximum(sp, 1e-300)[:, None], dref)
+            return t_end, State("slip", y, dnew, lifted=state.lifted)
+        k = i // 2
+        cv, rx, ry = self._contact_vel(y)
+        sp = np.linalg.norm(cv, axis=1)
+        if i % 2 == 1 and sp[k] > V_SNAP:
+            # the sliding direction turned: fresh references
+            return t_end, State("slip", y, cv / sp[:, None], lifted=state.lifted)
+        return t_end, self._contact_stopped(kin, t_end, y, k, state)
+
+    def _contact_stopped(self, kin, t, y, k, state) -> State:
+        cv, rx, ry = self._contact_vel(y)
+        sp = np.linalg.norm(cv, axis=1)
+        if sp.max() <= V_SNAP:
+            th, om = kin.scalar(t)
+            F, Mz, N = self.P.drive(th, om)
+            lam, xi = self.P.utilisation(F[None], np.array([Mz]), N[None])
+            y = y.copy()
+            y[3:] = 0.0
+            if lam[0] <= 1.0:
+                return State("stick", y, lifted=state.lifted)
+            return self._start_from_rest(kin, t, State("stick", y, lifted=state.lifted), xi[0])
+        # pivot about k if the friction it needs is within its cone
+        z = np.array([y[2], y[5]])
+        _, fk, N, _ = self._pivot_parts(kin, k, t, z)
+        if np.hypot(*fk) <= self.P.mu * N[k]:
+            P = y[:2] + np.array([rx[k], ry[k]])
+            return State("pivot", y, None, k, P, state.lifted)
+        # support k keeps sliding, in the direction of the force it cannot hold
+        dref = np.where(sp[:, None] > 0, cv / np.maximum(sp, 1e-300)[:, None], 0.0)
+        dref[k] = -fk / np.hypot(*fk)
+        y = y.copy()
+        y[3:5] += V_START * dref[k]
+        return State("slip", y, dref, lifted=state.lifted)
+
+    def _pivot(self, kin, t0, t1, state, period):
+        from scipy.integrate import solve_ivp
+
+        k, P = state.k, state.P
+        mu = self.P.mu
+
+        def rhs(t, z):
+            self.n_rhs += 1
+            return np.array([z[1], self._pivot_parts(kin, k, t, z)[0]])
+
+        def stop(t, z):
+            return z[1]
+
+        def slip(t, z):
+            _, fk, N, _ = self._pivot_parts(kin, k, t, z)
+            return math.hypot(*fk) - mu * N[k]
+
+        stop.terminal = True
+        slip.terminal = True
+        slip.direction = 1.0
+        evs = [stop, slip]
+        for j in range(3):
+            if j == k:
+                continue
+
+            def ev(t, z, j=j):
+                return self.P.normals(*kin.scalar(t))[j]
+
+            ev.terminal = True
+            ev.direction = 1.0 if state.lifted[j] else -1.0
+            evs.append(ev)
+        z0 = np.array([state.y[2], state.y[5]])
+        sol = solve_ivp(
+            rhs,
+            (t0, t1),
+            z0,
+            method="DOP853",
+            rtol=self.rtol,
+            atol=self.atol[[2, 5]],
+            events=evs,
+            dense_output=True,
+        )
+        t_end = float(sol.t[-1])
+        z = sol.y[:, -1]
+        self.phases.append(Phase(t0, t_end, "pivot", kin, state.y.copy(), sol.sol, None, k, P))
+        y = self._pivot_state(P, k, z)
+        if sol.status == 0:
+            return t_end, State("pivot", y, None, k, P, state.lifted)
+        fired = [i for i, te in enumerate(sol.t_events) if te.size and te[-1] >= t_end - 1e-18]
+        i = fired[0]
+        if i == 0:
+            return t_end, self._contact_stopped_all(kin, t_end, y, state)
+        if i == 1:
+            _, fk, _, _ = self._pivot_parts(kin, k, t_end, z)
+            cv, _, _ = self._contact_vel(y)
+            sp = np.linalg.norm(cv, axis=1)
+            dref = np.where(sp[:, None] > 0, cv / np.maximum(sp, 1e-300)[:, None], 0.0)
+            dref[k] = -fk / np.hypot(*fk)
+            y[3:5] += V_START * dref[k]
+            return t_end, State("slip", y, dref, lifted=state.lifted)
+        j = [jj for jj in range(3) if jj != k][i - 2]
+        self._on_normal_event(t_end, kin, state, j)
+        return t_end, State("pivot", y, None, k, P, state.lifted)
+
+    def _contact_stopped_all(self, kin, t, y, state):
+        y = y.copy()
+        y[3:] = 0.0
+        th, om = kin.scalar(t)
+        F, Mz, N = self.P.drive(th, om)
+        lam, xi = self.P.utilisation(F[None], np.array([Mz]), N[None])
+        if lam[0] <= 1.0:
+            return State("stick", y, lifted=state.lifted)
+        return self._start_from_rest(kin, t, State("stick", y, lifted=state.lifted), xi[0])
+
+    def _pivot_state(self, P, k, z):
+        psi, w = z
+        c, s = math.cos(psi), math.sin(psi)
+        rk = self.P.rc[k]
+        rx, ry = c * rk[0] - s * rk[1], s * rk[0] + c * rk[1]
+        return np.array([P[0] - rx, P[1] - ry, psi, w * ry, -w * rx, w])
+
+    # -------------------------------------------------------------------- dense sampling
+    def sample(self, ph: Phase, t: np.ndarray) -> np.ndarray:
+        """States (n, 6) of a phase at the times t."""
+        if ph.kind == "stick" or ph.sol is None:
+            y = np.repeat(ph.y0[None], t.size, 0)
+            y[:, 3:] = 0.0
+            return y
+        if ph.kind == "slip":
+            return ph.sol(t).T
+        if ph.kind == "glide":
+            z = ph.sol(t)
+            return np.array([self._glide_state(z[:, i], ph.xi) for i in range(t.size)])
+        z = ph.sol(t)
+        return np.array([self._pivot_state(ph.P, ph.k, z[:, i]) for i in range(t.size)])

@@ -1,0 +1,203 @@
+"""Motor models: ideal speed sources and a DC motor identified from Table 1 of the paper.
+
+Table 1 (SHICOH SE-S4E): rated 1.3 V, operating 0.9-1.6 V, rated speed 9000 min^-1,
+starting voltage 0.8 V, starting current 120 mA, armature resistance 12 ohm, weight 1.1 g,
+unbalanced-mass radius 2 mm, diameter 4 mm, length 14.4 mm.
+
+DC motor model (armature inductance neglected: L/R is microseconds for a coreless motor)::
+
+    i = (V - k omega) / R_a
+    J theta'' = k i - T_f sign(omega) - m g r sin(theta)
+
+with J = J_rotor + m r^2 (the eccentric mass of the design rides on the shaft) and the gravity
+torque of the eccentric as load. The motor does not feel the platform's motion (the base
+accelerations are ~1e-3 g). Identification (:func:`identify_table1`):
+
+1. R_a = 12 ohm (Table 1).
+2. 9000 min^-1 is the no-load speed at the rated 1.3 V (a vibration motor's only load is its
+   eccentric): k (1.3 V - k omega_0) / R_a = T_f (mean gravity torque over a turn is zero).
+3. The starting voltage 0.8 V is the lowest voltage that turns the shaft from rest against
+   friction plus the largest gravity torque of the eccentric (m g r with Table 1's 2 mm and the
+   design's m = 1 g): k 0.8 V / R_a = T_f + m g r.
+   Eliminating T_f: k^2 omega_0 - 0.5 V k - R_a m g r = 0, one positive root.
+4. The starting current 120 mA is read as the locked-rotor current at the rated voltage; the
+   model gives 1.3 V / 12 ohm = 108 mA, 10 % below: consistent with the 12 ohm (brush
+   resistance varies); it is a check, not a fit.
+5. Rotor inertia: a coreless (bell) winding of 3.2 mm diameter, 0.2 g, J_rotor = m R^2 =
+   0.2 g (1.5 mm)^2 = 4.5e-10 kg m^2, a tenth of the eccentric's m r^2 = 4e-9 kg m^2.
+
+Result: k = 8.31e-4 V s/rad (= N m/A), T_f = 3.58e-5 N m, mechanical time constant
+J R_a / k^2 ~ 80 ms. A consequence worth knowing: the paper's operating speeds (~2200 rpm,
+230 rad/s) need only ~0.71 V in steady state, below the starting voltage and the 0.9 V
+operating minimum; at 0.9 V the motor runs at ~4400 rpm, past the platform's tipping speed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+TABLE1 = {
+    "rated_voltage_V": 1.3,
+    "operating_voltage_V": (0.9, 1.6),
+    "rated_speed_rpm": 9000.0,
+    "starting_voltage_V": 0.8,
+    "starting_current_A": 0.120,
+    "armature_resistance_ohm": 12.0,
+    "motor_weight_kg": 1.1e-3,
+    "unbalanced_radius_m": 2e-3,
+    "diameter_m": 4e-3,
+    "length_m": 14.4e-3,
+}
+
+
+@dataclass(frozen=True)
+class DCMotor:
+    """A permanent-magnet DC motor driving one eccentric mass.
+
+    Parameters
+    ----------
+    R : float
+        Armature resistance [ohm].
+    k : float
+        Torque constant = back-EMF constant [N m / A] = [V s / rad].
+    T_f : float
+        Coulomb friction torque [N m].
+    J_rotor : float
+        Rotor inertia without the eccentric [kg m^2] (the design's m r^2 is added).
+    V_max : float
+        Largest admissible |voltage| [V] (Table 1: 1.6 V, the top of the operating range).
+    """
+
+    R: float = 12.0
+    k: float = 8.31e-4
+    T_f: float = 3.58e-5
+    J_rotor: float = 4.5e-10
+    V_max: float = 1.6
+
+    def inertia(self, d) -> float:
+        """Rotor plus eccentric inertia J [kg m^2] for a design."""
+        return self.J_rotor + d.m * d.r**2
+
+    def check(self, voltage) -> None:
+        """Raise InputError for a voltage beyond the motor's range."""
+        for v in voltage:
+            if not math.isfinite(v) or abs(v) > self.V_max + 1e-12:
+                raise InputError(
+                    f"--voltage {v:g} V: beyond the motor's range, |V| <= {self.V_max:g} V"
+                    " (Table 1 operating range 0.9-1.6 V)"
+                )
+
+    def steady_speed(self, V: float) -> float:
+        """No-load steady speed at voltage V, gravity averaged out [rad/s] (0 if stalled)."""
+        w = (abs(V) - self.R * self.T_f / self.k) / self.k
+        return math.copysign(max(w, 0.0), V)
+
+    def voltage_for(self, omega: float) -> float:
+        """Steady voltage that gives the speed omega (gravity averaged out) [V]."""
+        return math.copysign(self.k * abs(omega) + self.R * self.T_f / self.k, omega)
+
+    def rhs(self, d, V: np.ndarray, theta: np.ndarray, omega: np.ndarray) -> np.ndarray:
+        """Angular accelerations of the three shafts [rad/s^2]."""
+        J = self.inertia(d)
+        torque = self.k * (V - self.k * omega) / self.R
+        # Coulomb friction: opposes motion; at rest it holds up to T_f
+        drive = torque - d.m * d.g * d.r * np.sin(theta)
+        fric = np.where(
+            np.abs(omega) > 1e-9, self.T_f * np.sign(omega), np.clip(drive, -self.T_f, self.T_f)
+        )
+        return (drive - fric) / J
+
+
+def identify_table1(m: float = 1e-3, g: float = 9.81, J_rotor: float = 4.5e-10) -> DCMotor:
+    """Identify the DC motor parameters from Table 1 (see the module docstring).
+
+    Parameters
+    ----------
+    m : float
+        Eccentric mass [kg] (Table 2: 1 g) used for the starting condition.
+    g : float
+        [m/s^2]
+    J_rotor : float
+        Estimated rotor inertia [kg m^2].
+    """
+    t = TABLE1
+    R = t["armature_resistance_ohm"]
+    w0 = t["rated_speed_rpm"] * 2.0 * math.pi / 60.0
+    Vr, Vs = t["rated_voltage_V"], t["starting_voltage_V"]
+    Tg = m * g * t["unbalanced_radius_m"]
+    # k (Vr - k w0)/R = T_f ; k Vs / R = T_f + Tg  ->  k^2 w0 - (Vr - Vs) k - R Tg = 0
+    b = Vr - Vs
+    k = (b + math.sqrt(b * b + 4.0 * w0 * R * Tg)) / (2.0 * w0)
+    T_f = k * Vs / R - Tg
+    return DCMotor(R=R, k=k, T_f=T_f, J_rotor=J_rotor, V_max=t["operating_voltage_V"][1])
+
+
+# ------------------------------------------------------------------------ kinematics
+class IdealKinematics:
+    """Ideal speed sources: theta_i(t) = theta0_i + omega_i t' + (omega1_i - omega_i) t'^2/(2T)."""
+
+    def __init__(self, t0: float, T: float, theta0, omega0, omega1=None):
+        self.t0, self.T = float(t0), float(T)
+        self.theta0 = np.asarray(theta0, float)
+        self.w0 = np.asarray(omega0, float)
+        self.w1 = self.w0 if omega1 is None else np.asarray(omega1, float)
+        self.ramp = not np.array_equal(self.w0, self.w1)
+
+    def __call__(self, t):
+        tp = np.asarray(t, float) - self.t0
+        tp = tp[..., None]
+        if not self.ramp:
+            return self.theta0 + self.w0 * tp, np.broadcast_to(self.w0, tp.shape[:-1] + (3,))
+        a = (self.w1 - self.w0) / self.T
+        return self.theta0 + self.w0 * tp + 0.5 * a * tp * tp, self.w0 + a * tp
+
+    def scalar(self, t: float):
+        tp = t - self.t0
+        if not self.ramp:
+            return self.theta0 + self.w0 * tp, self.w0
+        a = (self.w1 - self.w0) / self.T
+        return self.theta0 + self.w0 * tp + 0.5 * a * tp * tp, self.w0 + a * tp
+
+
+class DCKinematics:
+    """Shaft angles and speeds of three DC motors over a segment (dense ODE solution)."""
+
+    def __init__(
+        self, motor: DCMotor, d, t0: float, T: float, theta0, omega0, voltage, rtol: float = 1e-11
+    ):
+        from scipy.integrate import solve_ivp
+
+        V = np.asarray(voltage, float)
+        self.V = V
+
+        def rhs(t, y):
+            return np.concatenate([y[3:], motor.rhs(d, V, y[:3], y[3:])])
+
+        y0 = np.concatenate([np.asarray(theta0, float), np.asarray(omega0, float)])
+        span = max(abs(np.max(np.abs(omega0))), motor.steady_speed(np.max(np.abs(V))), 1.0)
+        self.sol = solve_ivp(
+            rhs,
+            (t0, t0 + T),
+            y0,
+            method="DOP853",
+            rtol=rtol,
+            atol=np.r_[1e-12 * np.ones(3), 1e-10 * span * np.ones(3)],
+            dense_output=True,
+            max_step=T / 8 if T > 0 else np.inf,
+        )
+        self.t0, self.T = t0, T
+
+    def __call__(self, t):
+        t = np.asarray(t, float)
+        y = self.sol.sol(np.clip(t, self.t0, self.t0 + self.T).ravel())
+        y = y.T.reshape(t.shape + (6,))
+        return y[..., :3], y[..., 3:]
+
+    def scalar(self, t: float):
+        y = self.sol.sol(min(max(t, self.t0), self.t0 + self.T))
+        return y[:3], y[3:]

@@ -1,0 +1,167 @@
+"""Figures of the simulator: the paper's Fig. 2 (1-DOF platform) and Fig. 7 (translation).
+
+matplotlib is imported inside the functions; every function takes ``ax=`` (or ``axes=``)
+and returns the figure.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..geometry import CONTACTS, axis_vector, force_directions
+
+
+def _axes(n, axes, figsize):
+    import matplotlib
+
+    if axes is None:
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(n, 1, figsize=figsize, constrained_layout=True)
+        return fig, list(np.atleast_1d(axes))
+    axes = list(np.atleast_1d(axes))
+    return axes[0].figure, axes
+
+
+def _command_axis(res):
+    """Unit vector of the motion: the command's axis, else the net displacement's."""
+    tr = res.trace
+    dx, dy = tr["x"].iloc[-1] - tr["x"].iloc[0], tr["y"].iloc[-1] - tr["y"].iloc[0]
+    n = math.hypot(dx, dy)
+    return np.array([dx / n, dy / n]) if n > 0 else np.array([1.0, 0.0])
+
+
+def fig7(res, design, axes=None, direction: float | None = None):
+    """The paper's Fig. 7 from a translation run.
+
+    Panel 1: displacements x, y [um] against time; panel 2: velocities vx, vy [mm/s];
+    panel 3, over the last complete cycle: the lateral actuation force along the motion
+    axis, the total friction force along it, the static friction limit (Coulomb level,
+    +/- mu sum N) [N], and the centre-of-mass velocity along the axis [mm/s] (right axis).
+
+    Parameters
+    ----------
+    res : SimResult (with a trace)
+    design : Design
+    axes : three matplotlib axes, optional
+    direction : float, optional
+        Motion axis [deg]; default: the direction of the net displacement.
+    """
+    if res.trace is None:
+        raise InputError("fig7: the run has no trace (record=False)")
+    fig, ax = _axes(3, axes, (7.5, 9.0))
+    tr = res.trace
+    t_ms = tr["t"].to_numpy() * 1e3
+    ax[0].plot(t_ms, tr["x"] * 1e6, label="x")
+    ax[0].plot(t_ms, tr["y"] * 1e6, label="y")
+    ax[0].set_xlabel("time t [ms]")
+    ax[0].set_ylabel("displacement [µm]")
+    ax[0].set_title("Platform displacement")
+    ax[0].legend(loc="best")
+    ax[1].plot(t_ms, tr["vx"] * 1e3, label="$v_x$", lw=0.9)
+    ax[1].plot(t_ms, tr["vy"] * 1e3, label="$v_y$", lw=0.9)
+    ax[1].set_xlabel("time t [ms]")
+    ax[1].set_ylabel("velocity [mm/s]")
+    ax[1].set_title("Platform velocity")
+    ax[1].legend(loc="best")
+    # one cycle: the last complete one
+    e = axis_vector(direction) if direction is not None else _command_axis(res)
+    c = res.cycles
+    if len(c):
+        t0, t1 = c["t_start"].iloc[-1], c["t_end"].iloc[-1]
+    else:
+        t0, t1 = tr["t"].iloc[0], tr["t"].iloc[-1]
+    one = tr[(tr["t"] >= t0) & (tr["t"] <= t1)]
+    tc = (one["t"].to_numpy() - t0) * 1e3
+    th = one[["theta_D", "theta_E", "theta_F"]].to_numpy()
+    om = one[["omega_D", "omega_E", "omega_F"]].to_numpy()
+    fh = design.m * design.r * om**2 * np.sin(th)
+    Fb = fh @ force_directions(design)
+    psi = one["psi"].to_numpy()
+    Fx = np.cos(psi) * Fb[:, 0] - np.sin(psi) * Fb[:, 1]
+    Fy = np.sin(psi) * Fb[:, 0] + np.cos(psi) * Fb[:, 1]
+    drive = Fx * e[0] + Fy * e[1]
+    fric = sum(one[f"Fx_{k}"] * e[0] + one[f"Fy_{k}"] * e[1] for k in CONTACTS).to_numpy()
+    lim = design.mu * sum(one[f"N_{k}"] for k in CONTACTS).to_numpy()
+    a3 = ax[2]
+    a3.plot(tc, drive, label="actuation force", color="C0")
+    a3.plot(tc, fric, label="friction force", color="C3")
+    a3.plot(tc, lim, "--", color="0.4", lw=0.9, label="Coulomb level ±µΣN")
+    a3.plot(tc, -lim, "--", color="0.4", lw=0.9)
+    a3.set_xlabel("time within the cycle [ms]")
+    a3.set_ylabel("force along the motion axis [N]")
+    a3.set_title("One cycle: actuation against friction")
+    v = (one["vx"] * e[0] + one["vy"] * e[1]).to_numpy() * 1e3
+    a4 = a3.twinx()
+    a4.plot(tc, v, color="C2", label="CM velocity")
+    a4.set_ylabel("CM velocity along the axis [mm/s]", color="C2")
+    vm = max(np.abs(v).max(), 1e-12) * 1.1
+    a4.set_ylim(-vm, vm)
+    h1, l1 = a3.get_legend_handles_labels()
+    h2, l2 = a4.get_legend_handles_labels()
+    a3.legend(h1 + h2, l1 + l2, loc="lower left", fontsize="small")
+    return fig
+
+
+def fig2(run, axes=None):
+    """The paper's Fig. 2: forces and displacement of the 1-DOF platform.
+
+    Panel 1: the lateral force f_oy and the vertical reaction f_az + f_bz [N]; panel 2: the
+    friction force and its Coulomb level [N] with the velocity [mm/s] on the right axis;
+    panel 3: the displacement y [um].
+
+    Parameters
+    ----------
+    run : OneDofRun from :func:`vibro_design.simulate.onedof.simulate_1dof`
+    """
+    fig, ax = _axes(3, axes, (7.5, 8.0))
+    t = run.t * 1e3
+    ax[0].plot(t, run.f_oy, label="lateral force $f_{oy}$")
+    ax[0].plot(t, run.N, label="vertical reaction $f_{az}+f_{bz}$")
+    ax[0].axhline(0, color="0.6", lw=0.6)
+    ax[0].set_xlabel("time t [ms]")
+    ax[0].set_ylabel("force [N]")
+    ax[0].set_title(f"1-DOF platform, ω = {run.omega * 60 / (2 * math.pi):.0f} rpm")
+    ax[0].legend(loc="upper right", fontsize="small")
+    ax[1].plot(t, run.friction, label="friction force", color="C3")
+    ax[1].plot(t, run.mu * run.N, "--", color="0.4", lw=0.9, label="Coulomb level ±µN")
+    ax[1].plot(t, -run.mu * run.N, "--", color="0.4", lw=0.9)
+    ax[1].set_xlabel("time t [ms]")
+    ax[1].set_ylabel("force [N]")
+    a2 = ax[1].twinx()
+    a2.plot(t, run.v * 1e3, color="C2", label="velocity")
+    a2.set_ylabel("velocity [mm/s]", color="C2")
+    h1, l1 = ax[1].get_legend_handles_labels()
+    h2, l2 = a2.get_legend_handles_labels()
+    ax[1].legend(h1 + h2, l1 + l2, loc="upper right", fontsize="small")
+    ax[2].plot(t, run.y * 1e6, color="C0")
+    ax[2].set_xlabel("time t [ms]")
+    ax[2].set_ylabel("displacement y [µm]")
+    ax[2].set_title("Net displacement: forward slips longer than reverse slips")
+    return fig
+
+
+def save_figure(fig, path) -> Path:
+    """Save a figure (PNG, SVG or PDF by suffix) atomically."""
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix not in (".png", ".svg", ".pdf"):
+        raise InputError(f"--plot {path}: the suffix must be .png, .svg or .pdf")
+    parent = p.parent if str(p.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=p.name + ".", suffix=suffix, dir=parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=130)
+        os.replace(tmp, p)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return p

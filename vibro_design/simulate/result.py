@@ -1,0 +1,260 @@
+"""Simulation results: the trace, the per-cycle summary, the events."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..geometry import CONTACTS, MOTORS
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class Event:
+    """A support unloading.
+
+    Attributes
+    ----------
+    t : float
+        Time [s].
+    kind : {"tipping", "lift-off"}
+    supports : tuple of str
+        Supports whose normal reaction reached zero.
+    theta : tuple of 3 floats
+        Mass angles of D, E, F at that instant [rad].
+    """
+
+    t: float
+    kind: str
+    supports: tuple
+    theta: tuple
+
+    def as_dict(self) -> dict:
+        return {
+            "t_s": self.t,
+            "kind": self.kind,
+            "supports": list(self.supports),
+            "theta_rad": list(self.theta),
+        }
+
+
+@dataclass
+class SimResult:
+    """Outcome of :func:`vibro_design.simulate.simulate`.
+
+    Attributes
+    ----------
+    trace : pandas.DataFrame or None
+        Columns t [s]; x, y [m]; psi [rad]; vx, vy [m/s]; psi_dot [rad/s]; theta_D/E/F [rad];
+        omega_D/E/F [rad/s]; N_A/B/C [N]; Fx_A/B/C, Fy_A/B/C friction on the base, inertial
+        frame [N]; slip_A/B/C (bool); phase ("slip", "pivot", "stick"). None if not recorded.
+    events : list of Event
+    cycles : pandas.DataFrame
+        One row per revolution of the fastest motor: cycle, segment, t_start, t_end [s],
+        dx, dy [m], dpsi [rad], step (along the command's axis in frame B at the cycle start
+        [m]; rotation [rad]; NaN when the segment has no axis).
+    pose : tuple
+        Final x [m], y [m], psi [rad].
+    stopped : bool
+        True when the run stopped at an event.
+    stats : dict
+        Solver figures (phases, right-hand-side evaluations, wall time [s]).
+    """
+
+    trace: object
+    events: list
+    cycles: object
+    pose: tuple
+    stopped: bool
+    stats: dict = field(default_factory=dict)
+
+    def write(self, path) -> Path:
+        """Write the trace as CSV or Parquet (by suffix), atomically."""
+        return write_trace(self.trace, path)
+
+    def steady(self, skip: int = 1):
+        """Cycles after the first ``skip`` ones (the start-up transient)."""
+        return self.cycles.iloc[skip:]
+
+    def summary(self, skip: int = 1) -> dict:
+        """Mean step and velocity over the cycles after the first ``skip`` [SI]."""
+        c = self.cycles
+        steady = c.iloc[skip:] if len(c) > skip else c
+        out = {
+            "cycles": int(len(c)),
+            "events": [e.as_dict() for e in self.events],
+            "stopped": self.stopped,
+        }
+        if len(steady):
+            dur = float(steady["t_end"].iloc[-1] - steady["t_start"].iloc[0])
+            out["mean_step"] = float(steady["step"].mean())
+            out["mean_dx_m"] = float(steady["dx"].mean())
+            out["mean_dy_m"] = float(steady["dy"].mean())
+            out["mean_dpsi_rad"] = float(steady["dpsi"].mean())
+            out["mean_rate"] = float(steady["step"].sum() / dur) if dur > 0 else math.nan
+        return out
+
+
+def write_trace(df, path) -> Path:
+    """Write a DataFrame to CSV or Parquet by the file suffix, atomically (tmp + replace)."""
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix not in (".csv", ".parquet", ".pq"):
+        raise InputError(f"--out {path}: the suffix must be .csv or .parquet")
+    if df is None:
+        raise InputError(f"--out {path}: the trace was not recorded (record=False)")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"--out {path}: no such directory {parent}")
+    fd, tmp = tempfile.mkstemp(prefix=p.name + ".", suffix=".tmp", dir=parent)
+    os.close(fd)
+    try:
+        if suffix == ".csv":
+            df.to_csv(tmp, index=False)
+        else:
+            df.to_parquet(tmp, index=False)
+        os.replace(tmp, p)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return p
+
+
+def build_trace(integ, t: np.ndarray):
+    """The trace DataFrame at the times t [s] (sorted) from the recorded phases."""
+    import pandas as pd
+
+    P = integ.P
+    phases = [ph for ph in integ.phases if ph.t1 >= ph.t0]
+    starts = np.array([ph.t0 for ph in phases])
+    idx = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(phases) - 1)
+    n = t.size
+    Y = np.zeros((n, 6))
+    TH = np.zeros((n, 3))
+    OM = np.zeros((n, 3))
+    N = np.zeros((n, 3))
+    Fr = np.zeros((n, 3, 2))
+    SL = np.zeros((n, 3), bool)
+    kind = np.empty(n, dtype=object)
+    for j in np.unique(idx):
+        ph = phases[j]
+        sel = np.nonzero(idx == j)[0]
+        ts = np.clip(t[sel], ph.t0, ph.t1)
+        y = integ.sample(ph, ts)
+        th, om = ph.kin(ts)
+        F, Mz, Nn = P.drive(th, om)
+        Nn = np.maximum(Nn, 0.0)
+        c, s = np.cos(y[:, 2]), np.sin(y[:, 2])
+        rx = c[:, None] * P.rc[:, 0] - s[:, None] * P.rc[:, 1]
+        ry = s[:, None] * P.rc[:, 0] + c[:, None] * P.rc[:, 1]
+        cvx = y[:, 3:4] - y[:, 5:6] * ry
+        cvy = y[:, 4:5] + y[:, 5:6] * rx
+        sp = np.hypot(cvx, cvy)
+        if ph.kind == "stick":
+            fb = P.stick_friction(F, Mz, Nn)
+            fx = c[:, None] * fb[..., 0] - s[:, None] * fb[..., 1]
+            fy = s[:, None] * fb[..., 0] + c[:, None] * fb[..., 1]
+            sl = np.zeros((sel.size, 3), bool)
+        else:
+            if ph.dref is not None:
+                dx = np.where(sp > 1e-10, cvx / np.maximum(sp, 1e-300), ph.dref[:, 0])
+                dy = np.where(sp > 1e-10, cvy / np.maximum(sp, 1e-300), ph.dref[:, 1])
+            else:
+                dx = np.where(sp > 0, cvx / np.maximum(sp, 1e-300), 0.0)
+                dy = np.where(sp > 0, cvy / np.maximum(sp, 1e-300), 0.0)
+            fx = -P.mu * Nn * dx
+            fy = -P.mu * Nn * dy
+            sl = np.ones((sel.size, 3), bool)
+            if ph.kind == "pivot":
+                sl[:, ph.k] = False
+                for i, tt in enumerate(ts):
+                    z = np.array([y[i, 2], y[i, 5]])
+                    _, fk, _, _ = integ._pivot_parts(ph.kin, ph.k, tt, z)
+                    fx[i, ph.k], fy[i, ph.k] = fk
+        Y[sel], TH[sel], OM[sel], N[sel] = y, th, om, Nn
+        Fr[sel, :, 0], Fr[sel, :, 1] = fx, fy
+        SL[sel] = sl
+        kind[sel] = ph.kind
+    cols = {
+        "t": t,
+        "x": Y[:, 0],
+        "y": Y[:, 1],
+        "psi": Y[:, 2],
+        "vx": Y[:, 3],
+        "vy": Y[:, 4],
+        "psi_dot": Y[:, 5],
+    }
+    for i, m in enumerate(MOTORS):
+        cols[f"theta_{m}"] = TH[:, i]
+    for i, m in enumerate(MOTORS):
+        cols[f"omega_{m}"] = OM[:, i]
+    for k, name in enumerate(CONTACTS):
+        cols[f"N_{name}"] = N[:, k]
+    for k, name in enumerate(CONTACTS):
+        cols[f"Fx_{name}"] = Fr[:, k, 0]
+    for k, name in enumerate(CONTACTS):
+        cols[f"Fy_{name}"] = Fr[:, k, 1]
+    for k, name in enumerate(CONTACTS):
+        cols[f"slip_{name}"] = SL[:, k]
+    cols["phase"] = kind
+    return pd.DataFrame(cols)
+
+
+def pose_at(integ, t: np.ndarray) -> np.ndarray:
+    """Poses (n, 3) at the times t from the recorded phases."""
+    phases = [ph for ph in integ.phases if ph.t1 >= ph.t0]
+    starts = np.array([ph.t0 for ph in phases])
+    t = np.atleast_1d(np.asarray(t, float))
+    idx = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(phases) - 1)
+    out = np.zeros((t.size, 3))
+    for j in np.unique(idx):
+        sel = np.nonzero(idx == j)[0]
+        ph = phases[j]
+        out[sel] = integ.sample(ph, np.clip(t[sel], ph.t0, ph.t1))[:, :3]
+    return out
+
+
+def build_cycles(integ, bounds: list):
+    """Per-cycle table from the revolution boundaries [(segment, t_start, t_end, axis)]."""
+    import pandas as pd
+
+    rows = []
+    if bounds:
+        ts = np.array([b[1] for b in bounds] + [b[2] for b in bounds])
+        poses = pose_at(integ, ts)
+        nb = len(bounds)
+        for i, (seg, t0, t1, axis) in enumerate(bounds):
+            p0, p1 = poses[i], poses[nb + i]
+            dx, dy, dpsi = p1 - p0
+            mode, direction = axis
+            if mode == "translation":
+                # along the command's axis in frame B at the cycle start
+                ang = math.radians(direction) + p0[2]
+                step = dx * math.cos(ang) + dy * math.sin(ang)
+            elif mode == "rotation":
+                step = dpsi
+            else:
+                step = math.nan
+            rows.append(
+                {
+                    "cycle": i,
+                    "segment": seg,
+                    "t_start": t0,
+                    "t_end": t1,
+                    "dx": dx,
+                    "dy": dy,
+                    "dpsi": dpsi,
+                    "step": step,
+                }
+            )
+    return pd.DataFrame(
+        rows, columns=["cycle", "segment", "t_start", "t_end", "dx", "dy", "dpsi", "step"]
+    )
