@@ -138,7 +138,7 @@ def _phases(red: Reduced, omega: np.ndarray, max_events: int = 400, tol: float =
     B = red.nB * red.mr * w2
     mu, muW = red.mu, red.mu * red.W
     R = np.sqrt(A**2 + (mu * B) ** 2)
-    moving = R > muW
+    moving = R > muW * (1.0 + 1e-13)  # at the threshold itself the force only touches the limit
     n = omega.size
     out = [([], 1, True) for _ in range(n)]
     if not np.any(moving):
