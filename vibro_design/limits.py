@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import cycle as _cycle
+from . import phases as _cycle
 from .design import Design
 from .geometry import CONTACTS, senses
 from .reduced import Reduced, reduce
