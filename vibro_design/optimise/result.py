@@ -19,7 +19,6 @@ from ..design import DESIGN_VARIABLES, Design
 from .problem import A_SCALE, FAMILIES, Built, Run, _rows, disabled_families
 
 ACTIVE_TOL = 1e-7  #: a constraint (scaled to O(1)) within this of its bound is active
-LAM_TOL = 1e-9  #: multipliers below this count as zero
 
 _UNITS = {
     "speed": "m/s",
@@ -96,9 +95,9 @@ def active_set(b: Built, r: Run, lbx, ubx, lbg, ubg, space, st) -> list[dict]:
         z = float(r.x[i])
         at_lo = abs(z - lbx[i]) <= 1e-7 * max(1.0, abs(lbx[i]))
         at_hi = abs(z - ubx[i]) <= 1e-7 * max(1.0, abs(ubx[i]))
-        if not (at_lo or at_hi) and abs(lam) <= LAM_TOL:
+        if not (at_lo or at_hi):
             continue
-        side = "upper" if (at_hi or lam > LAM_TOL) and not at_lo else "lower"
+        side = "upper" if at_hi else "lower"
         bound = hi if side == "upper" else lo
         entry = {"name": k, "kind": side, "bound": bound}
         if k == "a":
@@ -117,8 +116,7 @@ def active_set(b: Built, r: Run, lbx, ubx, lbg, ubg, space, st) -> list[dict]:
             continue
         rows = _rows(b.g_slices[fam])
         slack = float(np.min(r.g[rows] - lbg[rows]))
-        lam = float(np.max(np.abs(r.lam_g[rows])))
-        if slack > ACTIVE_TOL and lam <= LAM_TOL:
+        if slack > ACTIVE_TOL:
             continue
         gain = float(r.lam_p[b.eps_index[fam]])  # lam_p = -d f / d eps (checked by FD)
         entry = {
