@@ -285,3 +285,23 @@ def test_to_json_keys(speed_opt):
         assert k in j
     assert set(j["design"]) == {"r", "m", "M", "l", "h_o", "a", "mu"}
     assert np.isfinite(j["solve_time_s"])
+
+
+# --------------------------------------------------------------------------- the simulator
+def test_optimum_through_the_time_domain_simulator(speed_opt):
+    """The optimal design, simulated in the time domain (3-DOF platform, per-support
+    Coulomb stick-slip, reactions from the statics) at the optimum's omega, reaches the
+    claimed velocity within 1 % and neither tips nor lifts off (no event over 6 cycles, the
+    first one being the start-up transient)."""
+    from vibro_design.simulate import segment, simulate
+
+    r = speed_opt
+    d = r.design
+    n = 6
+    res = simulate(d, [segment(d, "translation", r.omega, n * 2 * math.pi / r.omega)], record=False)
+    assert not res.events and not res.stopped
+    s = res.summary(skip=1)
+    assert s["cycles"] == n
+    assert s["mean_step"] == pytest.approx(r.step, rel=1e-2)
+    assert s["mean_rate"] == pytest.approx(r.velocity, rel=1e-2)
+    assert abs(s["mean_dy_m"]) < 1e-6 * r.step  # straight along +x
