@@ -173,3 +173,27 @@ def test_paper_baseline_matches_direct_integration(tmp_path, capsys):
     beyond = df[df["omega_rad_s"] > rng.omega_tip * 1.001]
     assert len(beyond) and beyond["step_m"].isna().all()
     assert set(beyond["pattern"]) <= {"tipping", "lift-off"}
+
+
+def test_design_and_set_fix_variables(tmp_path):
+    from vibro_design.cli.study_cmd import _fix
+    from vibro_design.study.runner import resolve_space
+
+    f = tmp_path / "s.toml"
+    f.write_text(TINY.replace('{ r = ["1mm", "3mm"] }', '{ r = ["1mm", "3mm"], mu = [0.3, 0.8] }'))
+    st = load_study(f)
+    design = tmp_path / "d.toml"
+    design.write_text('[design]\nM = "40g"\nh_o = "5mm"\n')
+    bounds, fixed = resolve_space(_fix(st, design, ("mu=0.4",)), f)
+    assert set(bounds) == {"r"}  # --set mu leaves the free set
+    assert fixed["mu"] == 0.4
+    assert fixed["M"] == pytest.approx(0.040) and fixed["h_o"] == pytest.approx(0.005)
+    assert fixed["l"] == 0.05  # from the paper's design through the design file's preset
+
+
+def test_set_of_a_non_design_variable_is_an_error(tmp_path, capsys):
+    f = tmp_path / "s.toml"
+    f.write_text(TINY)
+    code, _, err = call(capsys, "study", str(f), "--out", str(tmp_path / "r"), "--set", "g=9.7")
+    assert code == 2 and "--set g" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "r").exists()

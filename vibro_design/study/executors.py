@@ -120,9 +120,10 @@ class DaskExecutor(Executor):
             yield keys[fut.key], fut.result()
 
     def describe(self):
+        workers = len(self._client.scheduler_info().get("workers", {})) or self.workers
         return {
             "kind": self.kind,
-            "workers": self.workers,
+            "workers": workers,
             "address": self.address or "LocalCluster",
         }
 
