@@ -305,3 +305,29 @@ def test_optimum_through_the_time_domain_simulator(speed_opt):
     assert s["mean_step"] == pytest.approx(r.step, rel=1e-2)
     assert s["mean_rate"] == pytest.approx(r.velocity, rel=1e-2)
     assert abs(s["mean_dy_m"]) < 1e-6 * r.step  # straight along +x
+
+
+def test_pattern_edge_binds_at_low_friction(default_space):
+    """With mu allowed down to 0.1 the speed optimum sits where the paper's forward-reverse
+    pattern ends (the reverse slip reaches the next cycle: no stick); the pattern constraint
+    is reported active and the numeric model confirms the speed there (1e-6)."""
+    r = optimise(default_space.replace(bounds={"mu": (0.1, 0.8)}), multistart=2)
+    assert r.success
+    assert "pattern" in {a["name"] for a in r.active}
+    assert 0.1 < r.design.mu < 0.3
+    assert r.velocity == pytest.approx(performance(r.design).speed, rel=1e-6)
+
+
+def test_size_rule_both_is_the_tighter_rule():
+    space = DesignSpace(
+        bounds={"l": (0.03, 0.06), "mu": (0.3, 0.8)},
+        fixed={"r": 0.003, "M": 0.03, "h_o": 0.004, "a": 0.07},
+        constraints={"motor_length": 0.006, "motor_diameter": 0.003},
+    )
+    both = optimise(space, size_rule="both", multistart=2)
+    area = optimise(space, size_rule="area", multistart=2)
+    side = optimise(space, size_rule="side", multistart=2)
+    assert both.design.l == pytest.approx(area.design.l, rel=1e-8)
+    assert both.design.area == pytest.approx(5e-4, rel=1e-8)
+    assert side.design.l == pytest.approx(0.05, rel=1e-8)
+    assert side.velocity > both.velocity
