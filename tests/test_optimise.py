@@ -331,3 +331,13 @@ def test_size_rule_both_is_the_tighter_rule():
     assert both.design.area == pytest.approx(5e-4, rel=1e-8)
     assert side.design.l == pytest.approx(0.05, rel=1e-8)
     assert side.velocity > both.velocity
+
+
+def test_rigid_mass_model(default_space, speed_opt):
+    """mass_model = rigid (M + 3m accelerates): the phase angles do not change, so the same
+    design is optimal and the speed scales by M / (M + 3m)."""
+    r = optimise(default_space.replace(fixed={"mass_model": "rigid"}), multistart=2)
+    assert r.design.mass_model == "rigid"
+    d = speed_opt.design
+    assert r.velocity == pytest.approx(speed_opt.velocity * d.M / (d.M + 3 * d.m), rel=1e-6)
+    assert r.velocity == pytest.approx(performance(r.design).speed, rel=1e-6)

@@ -154,3 +154,19 @@ def test_cli_space_file(tmp_path):
     assert j["design"]["r"] == pytest.approx(0.003, rel=1e-6)
     assert math.isfinite(j["velocity_m_s"])
     json.dumps(j)
+
+
+def test_cli_design_file_supplies_fixed_parameters(tmp_path, capsys):
+    """--design FILE: its omega_motor_max (a fixed parameter) makes the motor limit bind."""
+    from vibro_design.cli import main
+
+    f = tmp_path / "slow_motor.toml"
+    f.write_text('[design]\nomega_motor_max = "1300rpm"\nm = "1.2g"\n')
+    with pytest.raises(SystemExit) as exc:
+        main(["optimise", "--design", str(f), "--multistart", "2", "--json"])
+    assert exc.value.code == 0
+    j = json.loads(capsys.readouterr().out)
+    assert j["omega_rpm"] == pytest.approx(0.95 * 1300, rel=1e-8)
+    assert j["design"]["m"] == pytest.approx(0.0012)
+    assert j["limited_by"] == "motor"
+    assert "motor" in {a["name"] for a in j["active"]}
