@@ -341,3 +341,35 @@ def test_rigid_mass_model(default_space, speed_opt):
     d = speed_opt.design
     assert r.velocity == pytest.approx(speed_opt.velocity * d.M / (d.M + 3 * d.m), rel=1e-6)
     assert r.velocity == pytest.approx(performance(r.design).speed, rel=1e-6)
+
+
+def test_fixed_designs_reproduce_the_numeric_model():
+    """With every variable fixed the NLP only finds omega_max and the cycle: over random
+    designs of the default box it reproduces metrics.performance (1e-6) where the paper's
+    pattern holds at omega_max, and reports tipping where the design has no operating range."""
+    from vibro_design.cycle import cycle
+
+    base = DesignSpace.default()
+    rng = np.random.default_rng(5)
+    lenient = {"motor_length": 1e-3, "motor_diameter": 1e-3, "base_clearance": 0.0}
+    seen = {"agree": 0, "no range": 0}
+    for _ in range(8):
+        vals = {k: lo + rng.uniform() * (hi - lo) for k, (lo, hi) in base.bounds.items()}
+        vals["l"] = min(vals["l"], 0.05)
+        vals["h_o"] = max(vals["h_o"], vals["r"])
+        vals["a"] = min(max(vals["a"], 0.03), 0.15)  # the motors (1 mm) fit
+        space = DesignSpace(bounds={}, fixed={**base.fixed, **vals}, constraints=lenient)
+        d = space.design()
+        p = performance(d)
+        if not p.range.feasible:
+            with pytest.raises(InfeasibleError, match="tipping"):
+                optimise(space, multistart=1)
+            seen["no range"] += 1
+            continue
+        if cycle(d, p.range.omega_max, check_limits=False).pattern[0] != "forward-reverse":
+            continue
+        r = optimise(space, multistart=1)
+        assert r.velocity == pytest.approx(p.speed, rel=1e-6)
+        assert r.omega == pytest.approx(p.range.omega_max, rel=1e-6)
+        seen["agree"] += 1
+    assert seen["agree"] >= 3 and seen["no range"] >= 1

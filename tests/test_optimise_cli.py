@@ -67,7 +67,19 @@ def test_cli_json_and_out_roundtrip(tmp_path):
     """--json has the documented keys; --out writes a design that `range --design` accepts
     and for which the numeric model gives the same speed (1e-6)."""
     out = tmp_path / "best.toml"
-    j = run_json("optimise", "--objective", "speed", "--multistart", "2", "--out", str(out))
+    proc = run(
+        "optimise",
+        "--objective",
+        "speed",
+        "--multistart",
+        "2",
+        "--out",
+        str(out),
+        "--json",
+        check=0,
+    )
+    assert proc.stderr == ""  # IPOPT and CasADi stay quiet
+    j = json.loads(proc.stdout)
     for k in (
         "status",
         "objective",
