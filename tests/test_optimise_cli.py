@@ -182,3 +182,17 @@ def test_cli_design_file_supplies_fixed_parameters(tmp_path, capsys):
     assert j["design"]["m"] == pytest.approx(0.0012)
     assert j["limited_by"] == "motor"
     assert "motor" in {a["name"] for a in j["active"]}
+
+
+def test_cli_infeasible_metric_limit_is_named(capsys):
+    """A speed nobody can reach with the best resolution: exit 2 naming the limit."""
+    from vibro_design.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(
+            ["optimise", "--objective", "resolution", "--min-speed", "30mm/s", "--multistart", "2"]
+        )
+    err = capsys.readouterr().err
+    assert exc.value.code == 2
+    assert len(err.strip().splitlines()) == 1
+    assert "infeasible" in err and "speed >= min_speed" in err

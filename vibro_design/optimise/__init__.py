@@ -97,9 +97,12 @@ def optimise(
     b, best, runs, p, (lbx, ubx, lbg, ubg) = problem.solve_space(space, st, multistart, seed, warm)
     diagnosis = None
     if not best.feasible:
-        be, er, ebounds = explain.elastic_solve(space, st, b, best.x)
-        conf = explain.conflicts(be, er)
-        if not conf:
+        order = sorted(runs, key=lambda r: (r.violation, r.f))[:3]
+        # start the diagnosis from the initial guesses (valid cycles from the numeric model)
+        be, er, ebounds = explain.elastic_solve(space, st, b, [r.x0 for r in order])
+        elastic_ok = er.converged and er.feasible
+        conf = explain.conflicts(be, er) if elastic_ok else {}
+        if elastic_ok and not conf:
             # the elastic problem found a feasible point that the starts missed: restart there
             import numpy as np
 
@@ -118,7 +121,8 @@ def optimise(
                 )
             raise InfeasibleError(
                 f"no feasible design found from {len(runs)} starts (IPOPT: {best.status}, "
-                f"largest violation {best.violation:.3g}); try --multistart with more starts"
+                f"largest violation {best.violation:.3g}; the diagnosis by the elastic problem "
+                f"ended with {er.status}); try more starts (--multistart) or a wider space"
             )
         diagnosis = "recovered from the elastic problem"
 

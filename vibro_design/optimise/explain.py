@@ -37,19 +37,30 @@ class InfeasibleError(VibroError):
         self.conflicts = conflicts or {}
 
 
-def elastic_solve(space, st: Settings, b: Built, x_normal: np.ndarray):
-    """Solve the elastic problem from a point of the normal one; return (built, run)."""
+def elastic_solve(space, st: Settings, b: Built, starts: list[np.ndarray]):
+    """Solve the elastic problem from points of the normal one (the best few starts) and
+    keep the best converged run; return (built, run, bounds)."""
     be = build(space.free, st.main, st.res, elastic=True)
     p = parameters(be, space, st)
     lbx, ubx = x_bounds(be, space, st)
     lbg, ubg = g_bounds(be, st)
-    x0 = np.zeros(be.n_x)
-    for name, i in b.x_index.items():
-        if name in be.x_index:
-            x0[be.x_index[name]] = x_normal[i]
-    for i in be.eps_index.values():
-        x0[i] = 0.1
-    return be, run(be, x0, p, lbx, ubx, lbg, ubg), (lbx, ubx, lbg, ubg)
+    runs = []
+    for k, x_normal in enumerate(starts):
+        for eps0 in (0.01, 0.3):
+            x0 = np.zeros(be.n_x)
+            for name, i in b.x_index.items():
+                if name in be.x_index:
+                    x0[be.x_index[name]] = x_normal[i]
+            for i in be.eps_index.values():
+                x0[i] = eps0
+            r = run(be, x0, p, lbx, ubx, lbg, ubg, start=k)
+            runs.append(r)
+            if r.converged and r.feasible:
+                break
+        if runs[-1].converged and runs[-1].feasible:
+            break
+    best = min(runs, key=lambda r: (not (r.converged and r.feasible), r.f))
+    return be, best, (lbx, ubx, lbg, ubg)
 
 
 def conflicts(be: Built, r) -> dict[str, float]:

@@ -573,6 +573,7 @@ class Run:
     iterations: int
     time_s: float
     start: int
+    x0: np.ndarray | None = None
 
 
 def violation(b: Built, g, x, lbg, ubg, lbx, ubx) -> float:
@@ -612,6 +613,7 @@ def run(b: Built, x0, p, lbx, ubx, lbg, ubg, start: int = 0) -> Run:
         iterations=int(st.get("iter_count", 0)),
         time_s=time.perf_counter() - t0,
         start=start,
+        x0=x0,
     )
 
 
