@@ -283,16 +283,16 @@ def _build(free, main, res, elastic) -> Built:
         "family",
     )
 
+    # objectives: one solver per objective would triple the cache; instead the objective is
+    # a weighted sum selected by parameters w_speed, w_step, w_res (exactly one is 1). The
+    # elastic problem minimises the sum of the slacks.
+    wsp, wst, wre = par("w_speed"), par("w_step"), par("w_res")
     x = ca.vertcat(*xs)
     p = ca.vertcat(*ps)
     g = ca.vertcat(*gs)
     if elastic:
         f = sum(eps[fam] for fam in FAMILIES)
-    # objectives: one solver per objective would triple the cache; instead the objective is
-    # a weighted sum selected by parameters w_speed, w_step, w_res (exactly one is 1).
-    wsp, wst, wre = par("w_speed"), par("w_step"), par("w_res")
-    p = ca.vertcat(*ps)
-    if not elastic:
+    else:
         f = 0
         if main:
             f = f - wsp * ca.log(outs["velocity"]) - wst * ca.log(outs["step"])
