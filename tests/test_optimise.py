@@ -373,3 +373,18 @@ def test_fixed_designs_reproduce_the_numeric_model():
         assert r.omega == pytest.approx(p.range.omega_max, rel=1e-6)
         seen["agree"] += 1
     assert seen["agree"] >= 3 and seen["no range"] >= 1
+
+
+def test_resolution_sensitivity_matches_finite_difference(default_space):
+    """The resolution optimum's r lower bound: multiplier against a 0.1 % relaxed re-solve."""
+    r0 = optimise(default_space, "resolution", multistart=2)
+    lo, hi = default_space.bounds["r"]
+    h = 1e-3
+    r1 = optimise(
+        default_space.replace(bounds={"r": (lo / (1 + h), hi)}),
+        "resolution",
+        multistart=1,
+        warm_start=r0,
+    )
+    fd = -math.log(r1.objective_value / r0.objective_value) / math.log(1 + h)
+    assert _sens(r0, "r") == pytest.approx(fd, rel=5e-3)
