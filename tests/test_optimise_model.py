@@ -131,8 +131,8 @@ def test_casadi_expressions_match_core_at_random_points():
 
 def test_matches_symbolic_casadi_functions_at_random_points():
     """These hand-written expressions against the ones generated from the sympy derivation
-    (vibro_design.symbolic.casadi_functions): phase integrals, tipping speed, net step
-    (1e-12 relative, floating-point agreement of two algebraically equal forms)."""
+    (vibro_design.symbolic.casadi_functions): phase integrals and tipping speed to 1e-12
+    relative (floating-point agreement of two algebraically equal forms), net step to 1e-10."""
     from vibro_design import symbolic
 
     fns = symbolic.casadi_functions()
@@ -167,6 +167,8 @@ def test_matches_symbolic_casadi_functions_at_random_points():
         qd = d.W / (d.m * d.r * w * w)
         mine = float(model.net_step_normalised(d.mu, qd, t1, t2, t3)) * d.m * d.r / d.M
         ref = float(fns["x_total"](d.r, d.m, d.M, d.mu, d.g, w, t1, t2, t3))
+        # the net step is a difference of terms ~100x larger than itself (forward minus
+        # reverse), so two algebraically equal forms agree to ~1e-13 * 100: 1e-10 relative
         assert mine == pytest.approx(ref, rel=1e-10, abs=1e-18)
 
 
