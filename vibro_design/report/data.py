@@ -232,8 +232,8 @@ def phase_section(d: Design, omega: float, why: str) -> dict:
     from ..plots import one_cycle
 
     tr = one_cycle(d, omega, "translation", n=3)
-    deg = {
-        k: (math.degrees(tr[k]) if math.isfinite(tr[k]) else None)
+    deg = {  # angles within the cycle, [0, 360) deg
+        k: (math.degrees(tr[k]) % 360.0 if math.isfinite(tr[k]) else None)
         for k in ("theta1", "theta2", "theta_reverse_start", "theta3")
     }
     return {
@@ -248,6 +248,10 @@ def phase_section(d: Design, omega: float, why: str) -> dict:
             if v is not None
         )
         or "no slip",
+        "note": ""
+        if tr["pattern"] in ("rest", "symmetric", "forward-reverse", "forward-only")
+        else f"The {tr['pattern']} pattern has no slip phases that start from rest: the figure "
+        "shows the forces only, not the friction and the velocity.",
         "step_m": tr["step"],
         "step": fmt_step(tr["step"], "translation"),
         "velocity": fmt_speed(tr["step"] * omega / (2 * math.pi), "translation"),

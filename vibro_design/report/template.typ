@@ -110,14 +110,14 @@ A motor with sense s turns its mass as θ#sub[i] = s ω t; reversing a command n
 #figure(image(figs.step_velocity, width: 100%),
   caption: [Net step and average velocity against the motor speed, translation (top) and
     rotation (bottom), from the per-cycle model. Shaded: the operating range
-    ω#sub[onset] … ω#sub[max]; the curves end at the first limit
-    #if d.design.is_paper [; squares: the paper's published points (Sect. V–VI)].])
+    ω#sub[onset] … ω#sub[max]; the curves end at the first limit#if d.design.is_paper [;
+    squares: the paper's published points (Sect. V–VI)].])
 
 // --------------------------------------------------------------------------- one cycle
 = One cycle
 #let ph = d.phase
 At ω = #ph.omega (#ph.why), translation along +x: pattern *#ph.pattern*, #ph.theta_text;
-net step #ph.step per cycle, average velocity #ph.velocity.
+net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
 #figure(image(figs.phase, width: 92%),
   caption: [One steady cycle, as in the paper's Fig. 7 (plot 3): the drive along the axis
     against the Coulomb limit ±μN(θ), the friction (equal and opposite to the drive while the
