@@ -94,7 +94,9 @@ def test_one_cycle_velocity_integrates_to_the_cycle_step(mode, n_rpm, pattern):
 # --------------------------------------------------------------------------------- reports
 def test_report_of_the_paper_preset(tmp_path, capsys):
     out = tmp_path / "paper.pdf"
-    code, stdout, err = call(capsys, "report", "-o", str(out), "--json")
+    design = tmp_path / "paper.toml"
+    design.write_text(paper_design().to_toml())  # the preset, read back from a design file
+    code, stdout, err = call(capsys, "report", "--design", str(design), "-o", str(out), "--json")
     assert code == 0, err
     summary = json.loads(stdout)
     assert summary["sections"]["optimisation"] is False and summary["sections"]["study"] is False
@@ -117,7 +119,8 @@ def test_report_of_the_paper_preset(tmp_path, capsys):
     assert "2250.0 rpm" in text and "4.249" in text
     # how to reproduce
     assert "vibro-design report" in text and "numpy" in text and "casadi" in text
-    assert not [p for p in tmp_path.iterdir() if p.name != "paper.pdf"]  # no temp file left
+    assert "paper.toml" in text  # the design's source
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["paper.pdf", "paper.toml"]  # no temp
 
 
 def test_report_of_a_small_study_with_an_optimum(tmp_path, capsys):
@@ -159,6 +162,23 @@ def test_report_of_a_small_study_with_an_optimum(tmp_path, capsys):
     # the optimum is re-checked by the cycle model: the two speeds agree to the printed digits
     speed = f"{result['speed_m_s'] * 1e3:.4g} mm/s"
     assert text.count(speed) >= 2
+
+
+def test_report_optimise_flag_describes_the_optimum(tmp_path, capsys):
+    from vibro_design.optimise import DesignSpace, optimise
+
+    out = tmp_path / "opt.pdf"
+    code, stdout, err = call(capsys, "report", "--optimise", "speed", "-o", str(out), "--json")
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["sections"]["optimisation"] is True
+    best = optimise(DesignSpace.default(), "speed")  # the same problem, solved again
+    for k in ("r", "M", "l", "h_o", "a", "mu"):
+        assert math.isclose(summary["design"][k], getattr(best.design, k), rel_tol=1e-9), k
+    # the report's speed is the cycle model's re-evaluation of the optimum
+    assert math.isclose(summary["speed_m_s"], best.speed, rel_tol=1e-9)
+    _, text = pdf_text(out)
+    assert "optimum (speed)" in text and "Solve_Succeeded" in text
 
 
 # ------------------------------------------------------------------------------ bad input

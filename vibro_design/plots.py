@@ -39,9 +39,8 @@ PAPER_ROTATION_POINTS = ((2196.0, 0.2e-3, "paper: 0.2 mrad at 2196 rpm"),)
 
 
 def _axes(ax, figsize=(6.0, 3.6)):
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
+    # no matplotlib.use() here: a notebook keeps its inline backend (headless runs fall back
+    # to Agg by themselves; the report selects Agg in vibro_design.report.figures)
     import matplotlib.pyplot as plt
 
     if ax is None:
