@@ -94,6 +94,18 @@ def report(
             DesignSpace.default(), objective, delta_omega=delta_omega, margin=margin
         ).to_json()
     if result is not None:
+        # an optimum is reported with the optimiser's margin and speed precision, unless the
+        # command line sets them
+        settings = result.get("settings") or {}
+        ctx = click.get_current_context()
+        default = click.core.ParameterSource.DEFAULT
+        if ctx.get_parameter_source("margin") == default and settings.get("margin") is not None:
+            margin = float(settings["margin"])
+        if (
+            ctx.get_parameter_source("delta_omega") == default
+            and settings.get("delta_omega_rad_s") is not None
+        ):
+            delta_omega = float(settings["delta_omega_rad_s"])
         if design_file is not None or sets:
             raise InputError(
                 "--design/--set with --result or --optimise: the report describes the optimum;"

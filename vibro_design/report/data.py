@@ -538,9 +538,22 @@ def control_section(d: Design, margin: float, delta_omega: float) -> dict:
         if not sr.feasible:
             continue
         lo, hi = sr.step_min, sr.step_max
-        for frac in (0.0, 0.25, 0.5, 1.0):
-            target = lo * (hi / lo) ** frac if lo > 0 else hi * max(frac, 0.05)
-            t = mod.inverse(d, target, mode, margin, delta_omega, limits=sr)
+        # steps spread over the achievable range (log-spaced), inside its ends: the ends
+        # themselves sit on the rounding edge of the range check
+        for frac in (0.02, 0.35, 0.7, 0.98):
+            target = lo * (hi / lo) ** frac
+            try:
+                t = mod.inverse(d, target, mode, margin, delta_omega, limits=sr)
+            except InputError as exc:
+                rows.append(
+                    {
+                        "mode": mode,
+                        "step": fmt_step(target, mode),
+                        "omega": "—",
+                        "check": f"not solved: {exc}",
+                    }
+                )
+                continue
             rows.append(
                 {
                     "mode": mode,
