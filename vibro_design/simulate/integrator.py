@@ -43,8 +43,8 @@ from .dynamics import PlatformModel
 
 SQ3 = math.sqrt(3.0)
 V_START = 1e-13  # [m/s] initial speed of a slip phase started from rest
-V_SNAP = 1e-10  # [m/s] contact speeds below this count as stopped
-V_TURN = 1e-9  # [m/s] slack of the direction-turn event (directions of slower contacts are noise)
+V_REG = 1e-11  # [m/s] general slip: friction direction c / sqrt(|c|^2 + V_REG^2)
+V_LOW = 1e-10  # [m/s] general slip: a support slower than this has stopped
 
 
 @dataclass
@@ -101,6 +101,9 @@ class Integrator:
             [atol_pos, atol_pos, atol_pos / L, 1e3 * atol_pos, 1e3 * atol_pos, 1e3 * atol_pos / L]
         )
         self.samples_per_rev = samples_per_rev
+        self.slip_method = "LSODA"  # the general slip is stiff at low speeds (see docstring)
+        self.rtol_slip = max(rtol, 1e-9)
+        self.general = False  # True: never glide (tests the general slip on symmetric cases)
         self.phases: list[Phase] = []
         self.events: list[RawEvent] = []
         self.stopped = False
@@ -116,10 +119,10 @@ class Integrator:
         return cv, rx, ry
 
     # ----------------------------------------------------------------------- right sides
-    def _slip_rhs(self, kin, dref):
+    def _slip_rhs(self, kin):
         Pm = self.P
         mu, mass, inertia = Pm.mu, Pm.mass, Pm.inertia
-        dperp = np.column_stack([-dref[:, 1], dref[:, 0]])
+        vr2 = V_REG * V_REG
 
         def rhs(t, y):
             self.n_rhs += 1
@@ -128,13 +131,8 @@ class Integrator:
             N = np.maximum(N, 0.0)
             c, s = math.cos(y[2]), math.sin(y[2])
             cv, rx, ry = self._contact_vel(y)
-            sk = (cv * dref).sum(1)
-            pk = (cv * dperp).sum(1)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                q = np.where(np.abs(sk) > 1e-300, pk / sk, 0.0)
-            nrm = np.sqrt(1.0 + q * q)
-            fx = -mu * N * (dref[:, 0] + q * dperp[:, 0]) / nrm
-            fy = -mu * N * (dref[:, 1] + q * dperp[:, 1]) / nrm
+            k = -mu * N / np.sqrt((cv * cv).sum(1) + vr2)
+            fx, fy = k * cv[:, 0], k * cv[:, 1]
             Fx = c * F[0] - s * F[1] + fx.sum()
             Fy = s * F[0] + c * F[1] + fy.sum()
             Mt = Mz + (rx * fy - ry * fx).sum()
@@ -239,13 +237,6 @@ class Integrator:
         cb = self._body_contact(xi)
         sp = np.linalg.norm(cb, axis=1)
         k = int(np.argmin(sp))
-        if sp[k] < 1e-6 * sp.max():
-            # the body turns about support k
-            c, s = math.cos(y[2]), math.sin(y[2])
-            rk = self.P.rc[k]
-            P = y[:2] + np.array([c * rk[0] - s * rk[1], s * rk[0] + c * rk[1]])
-            y[5] = math.copysign(1e-300, xi[2])
-            return State("pivot", y, None, k, P, state.lifted)
         return State("glide", y, None, -1, None, state.lifted, xi)
 
     def _body_contact(self, xi):
@@ -304,13 +295,26 @@ class Integrator:
         evs = [stop, drift] + self._normal_events(kin, state)
         y = state.y
         z0 = np.r_[y[:3], self._sigma(y, xi)]
+        if self.general or drift(t0, z0) > 0.0:
+            # not a consistent glide (the body does not keep this twist): general slip
+            cv, _, _ = self._contact_vel(y)
+            sp = np.linalg.norm(cv, axis=1)
+            if sp.min() <= 0.0:
+                y = y.copy()
+                c, s = math.cos(y[2]), math.sin(y[2])
+                vb = V_START * xi[:2] / np.linalg.norm(xi * np.array([1, 1, L]))
+                y[3:5] = [c * vb[0] - s * vb[1], s * vb[0] + c * vb[1]]
+                y[5] = V_START * xi[2] / np.linalg.norm(xi * np.array([1, 1, L]))
+                cv, _, _ = self._contact_vel(y)
+                sp = np.linalg.norm(cv, axis=1)
+            return t0, State("slip", y, lifted=state.lifted)
         sol = solve_ivp(
             rhs,
             (t0, t1),
             z0,
             method="DOP853",
             rtol=self.rtol,
-            atol=self.atol[[0, 1, 2, 3]],
+            atol=self.atol[[0, 1, 2, 3]] * np.array([1.0, 1.0, 1.0, 1e3]),
             events=evs,
             dense_output=True,
         )
@@ -327,10 +331,7 @@ class Integrator:
         if i == 0:
             return t_end, self._contact_stopped_all(kin, t_end, yn, state)
         if i == 1:
-            cv, _, _ = self._contact_vel(yn)
-            return t_end, State(
-                "slip", yn, cv / np.linalg.norm(cv, axis=1)[:, None], lifted=state.lifted
-            )
+            return t_end, State("slip", yn, lifted=state.lifted)
         self._on_normal_event(t_end, kin, state, i - 2)
         return t_end, State("glide", yn, None, -1, None, state.lifted, xi)
 
@@ -437,34 +438,25 @@ class Integrator:
         return t1, State("stick", y, lifted=state.lifted)
 
     def _slip(self, kin, t0, t1, state, period):
+        """General slip (all supports sliding, no common twist): LSODA, regularised direction."""
         from scipy.integrate import solve_ivp
 
-        dref = state.dref
-        dperp = np.column_stack([-dref[:, 1], dref[:, 0]])
-        rhs = self._slip_rhs(kin, dref)
-        evs = []
-        for j in range(3):
+        rhs = self._slip_rhs(kin)
 
-            def stop(t, y, j=j):
-                cv, _, _ = self._contact_vel(y)
-                return cv[j] @ dref[j]
+        def stop(t, y):
+            cv, _, _ = self._contact_vel(y)
+            return math.sqrt((cv * cv).sum(1).max()) - V_LOW
 
-            def turn(t, y, j=j):
-                cv, _, _ = self._contact_vel(y)
-                return abs(cv[j] @ dperp[j]) - SQ3 * (cv[j] @ dref[j]) - V_TURN
-
-            stop.terminal = True
-            stop.direction = -1.0
-            turn.terminal = True
-            turn.direction = 1.0
-            evs += [stop, turn]
+        stop.terminal = True
+        stop.direction = -1.0
+        evs = [stop]
         evs += self._normal_events(kin, state)
         sol = solve_ivp(
             rhs,
             (t0, t1),
             state.y,
-            method="DOP853",
-            rtol=self.rtol,
+            method=self.slip_method,
+            rtol=self.rtol_slip,
             atol=self.atol,
             events=evs,
             dense_output=True,
@@ -473,50 +465,31 @@ class Integrator:
             raise RuntimeError(f"slip phase failed at t = {t0:.9g} s: {sol.message}")
         t_end = float(sol.t[-1])
         y = sol.y[:, -1].copy()
-        self.phases.append(Phase(t0, t_end, "slip", kin, state.y.copy(), sol.sol, dref))
+        self.phases.append(Phase(t0, t_end, "slip", kin, state.y.copy(), sol.sol))
         if sol.status == 0:
-            return t_end, State("slip", y, dref, lifted=state.lifted)
+            return t_end, State("slip", y, lifted=state.lifted)
         fired = [i for i, te in enumerate(sol.t_events) if te.size and te[-1] >= t_end - 1e-18]
         i = fired[0]
-        if i >= 6:
-            j = i - 6
-            self._on_normal_event(t_end, kin, state, j)
-            cv, _, _ = self._contact_vel(y)
-            sp = np.linalg.norm(cv, axis=1)
-            dnew = np.where(sp[:, None] > 0, cv / np.maximum(sp, 1e-300)[:, None], dref)
-            return t_end, State("slip", y, dnew, lifted=state.lifted)
-        k = i // 2
-        cv, rx, ry = self._contact_vel(y)
-        sp = np.linalg.norm(cv, axis=1)
-        if i % 2 == 1 and sp[k] > V_SNAP:
-            # the sliding direction turned: fresh references
-            return t_end, State("slip", y, cv / sp[:, None], lifted=state.lifted)
-        return t_end, self._contact_stopped(kin, t_end, y, k, state)
+        if i >= 1:
+            self._on_normal_event(t_end, kin, state, i - 1)
+            return t_end, State("slip", y, lifted=state.lifted)
+        return t_end, self._contact_stopped_all(kin, t_end, y, state)
 
     def _contact_stopped(self, kin, t, y, k, state) -> State:
         cv, rx, ry = self._contact_vel(y)
         sp = np.linalg.norm(cv, axis=1)
-        if sp.max() <= V_SNAP:
-            th, om = kin.scalar(t)
-            F, Mz, N = self.P.drive(th, om)
-            lam, xi = self.P.utilisation(F[None], np.array([Mz]), N[None])
-            y = y.copy()
-            y[3:] = 0.0
-            if lam[0] <= 1.0:
-                return State("stick", y, lifted=state.lifted)
-            return self._start_from_rest(kin, t, State("stick", y, lifted=state.lifted), xi[0])
+        if sp.max() <= V_LOW * (1.0 + 1e-6):
+            return self._contact_stopped_all(kin, t, y, state)
         # pivot about k if the friction it needs is within its cone
         z = np.array([y[2], y[5]])
         _, fk, N, _ = self._pivot_parts(kin, k, t, z)
         if np.hypot(*fk) <= self.P.mu * N[k]:
             P = y[:2] + np.array([rx[k], ry[k]])
-            return State("pivot", y, None, k, P, state.lifted)
-        # support k keeps sliding, in the direction of the force it cannot hold
-        dref = np.where(sp[:, None] > 0, cv / np.maximum(sp, 1e-300)[:, None], 0.0)
-        dref[k] = -fk / np.hypot(*fk)
+            return State("pivot", self._pivot_state(P, k, z), None, k, P, state.lifted)
+        # support k keeps sliding (the slip phase resumes; its stop event re-arms above V_LOW)
         y = y.copy()
-        y[3:5] += V_START * dref[k]
-        return State("slip", y, dref, lifted=state.lifted)
+        y[3:5] += 2.0 * V_LOW * (-fk / np.hypot(*fk))
+        return State("slip", y, lifted=state.lifted)
 
     def _pivot(self, kin, t0, t1, state, period):
         from scipy.integrate import solve_ivp
@@ -574,10 +547,8 @@ class Integrator:
             _, fk, _, _ = self._pivot_parts(kin, k, t_end, z)
             cv, _, _ = self._contact_vel(y)
             sp = np.linalg.norm(cv, axis=1)
-            dref = np.where(sp[:, None] > 0, cv / np.maximum(sp, 1e-300)[:, None], 0.0)
-            dref[k] = -fk / np.hypot(*fk)
-            y[3:5] += V_START * dref[k]
-            return t_end, State("slip", y, dref, lifted=state.lifted)
+            y[3:5] += 2.0 * V_LOW * (-fk / np.hypot(*fk))
+            return t_end, State("slip", y, lifted=state.lifted)
         j = [jj for jj in range(3) if jj != k][i - 2]
         self._on_normal_event(t_end, kin, state, j)
         return t_end, State("pivot", y, None, k, P, state.lifted)
