@@ -196,7 +196,7 @@ def range_section(d: Design, margin: float, delta_omega: float) -> dict:
                 f"{fmt_step(p.resolution, mode)}, largest step {fmt_step(p.step_max, mode)}"
             )
         else:
-            summary = f"no operating range ({wmax})"
+            summary = f"no operating range: {wmax.removeprefix('none: ')}"
         out[mode] = {
             "summary": summary,
             "rows": rows,
@@ -219,7 +219,7 @@ def phase_omega(d: Design, rng_tr: dict, result: dict | None) -> tuple[float, st
     if result is not None and result.get("omega_rad_s"):
         return float(result["omega_rad_s"]), "the optimiser's operating point"
     if d == paper_design():
-        return 2250.0 * 2.0 * math.pi / 60.0, "2250 rpm, the paper's Fig. 7"
+        return 2250.0 * 2.0 * math.pi / 60.0, "the speed of the paper's Fig. 7"
     if rng_tr["feasible"]:
         return rng_tr["omega_max_rad_s"], "ω_max, the design's fastest operating point"
     lo = rng_tr["omega_sl_min_rad_s"]
@@ -347,8 +347,8 @@ def optimisation_section(d: Design, result: dict | None, margin: float, delta_om
     """The optimisation result (an ``OptResult.to_json()`` dict), re-checked by the model."""
     if result is None:
         return unavailable(
-            "no optimisation result was given (`vibro-design report --optimise`, or "
-            "`--result FILE` with the JSON of `vibro-design optimise --json`)"
+            "no optimisation result was given (vibro-design report --optimise OBJECTIVE, or "
+            "--result FILE with the JSON of vibro-design optimise --json)"
         )
     try:
         objective = str(result["objective"])
@@ -411,7 +411,7 @@ def optimisation_section(d: Design, result: dict | None, margin: float, delta_om
 def study_section(study_dir: Path | None) -> dict:
     """The Pareto front of a study results folder (``front.csv``, ``study.json``)."""
     if study_dir is None:
-        return unavailable("no study was given (`--study RESULTS_DIR`, from `vibro-design study`)")
+        return unavailable("no study was given (--study RESULTS_DIR, from vibro-design study)")
     study_dir = Path(study_dir)
     if not study_dir.is_dir():
         raise InputError(f"--study {study_dir}: no such folder")
