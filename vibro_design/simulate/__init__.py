@@ -94,7 +94,7 @@ def simulate(
     record : bool
         Build the trace DataFrame (``samples_per_cycle`` rows per revolution).
     rtol : float
-        Relative tolerance of the slip and pivot phases (DOP853).
+        Relative tolerance of the glide phases (DOP853; the general slip uses max(rtol, 1e-9)).
     samples_per_rev : int
         Stick phases: samples of the friction utilisation per revolution.
 

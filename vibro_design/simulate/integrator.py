@@ -1,34 +1,37 @@
 """Event-driven stick-slip integration of the planar platform (x, y, psi).
 
 The motion is a sequence of phases, each smooth, integrated by
-:func:`scipy.integrate.solve_ivp` (DOP853, rtol 1e-10 by default):
+:func:`scipy.integrate.solve_ivp`:
 
-``slip``
-    All three supports slide: Newton-Euler (eqs. 4-5) with the friction -mu N_k c_k/|c_k|.
-    Within a phase each support keeps a reference direction d_k (its sliding direction at
-    the phase start) and the friction direction is written as (d + q d_perp)/sqrt(1 + q^2),
-    q = (c.d_perp)/(c.d): that is c/|c| while c.d > 0 and its smooth continuation beyond,
-    so the right-hand side stays smooth up to and through the instant a support stops, which
-    is then found as the root of c_k . d_k (an exact event, no chattering). A phase is
-    restarted with fresh references when a sliding direction turns by 60 deg.
-``pivot``
-    One support sticks and the body turns about it (1 DOF, I_P = I + M |r_k|^2), the two
-    others slide; the stuck support carries the friction the constraint needs. Ends when
-    that friction reaches mu N_k (the support slips again) or the rotation stops.
 ``stick``
     The body is at rest; it stays while the friction utilisation lambda*(t) <= 1
-    (:meth:`PlatformModel.utilisation`: the exact test for three supports). lambda* is
-    sampled 96 times per motor revolution (local maxima between samples are refined), and
-    the re-slip instant is the root of lambda* - 1 (Brent). The body starts to slide in the
-    maximising twist xi* (maximum-power principle), from a velocity of 1e-13 m/s.
+    (:meth:`PlatformModel.utilisation`, the exact three-support test: some friction
+    distribution within the three cones |f_k| <= mu N_k balances the drive). lambda* is
+    sampled ``samples_per_rev`` (96) times per revolution, local maxima between samples are
+    refined, and the re-slip instant is the root of lambda* - 1 (Brent, 1e-15 s). No motion
+    at all is integrated while stuck: no creep.
+``glide``
+    The body leaves the stick in the maximising twist xi* (maximum-power principle) and, as
+    long as the net wrench stays parallel to M xi (to 1e-9 of mu sum N), keeps that body-frame
+    twist: a 1-DOF motion sigma(t) along xi, all supports sliding with fixed directions and
+    stopping at the same instant (the event sigma = 0). This is every pure translation and
+    pure rotation command, where it is exactly the reduced model of
+    :mod:`vibro_design.reduced`; DOP853, rtol 1e-10.
+``slip``
+    Any other sliding (unequal speeds, phase offsets, yaw): the full 3-DOF Newton-Euler
+    equations (eqs. 4-5) with Coulomb friction whose direction is regularised only below
+    V_REG = 1e-11 m/s, c / sqrt(|c|^2 + V_REG^2), integrated by LSODA (the sliding direction
+    of a slow support is stiff: its time constant is ~ m |c| / (mu N)). The phase ends when
+    every support is slower than V_LOW = 1e-10 m/s, and the stick test decides between stick
+    and a new slip.
 
-When a support stops in a slip phase: if the whole body is (to 1e-10 m/s) at rest, it
-sticks when lambda* <= 1 and re-slips at once otherwise; else the stopped support becomes a
-pivot if the friction it needs is within its cone, and keeps sliding (turning its
-direction) otherwise. For a pure translation or rotation command all supports stop at the
-same instant and only slip and stick phases occur: the reduced 1-DOF model, exactly.
+Partial stick (one support held while the others slide, the body pivoting about it) is
+carried by the regularised slip: the held support creeps at speeds below ~V_REG, i.e. less
+than 1e-13 m over a 10 ms pivot. Checked on symmetric commands forced through the general
+slip (``Integrator.general = True``): steps within 3e-6 of the exact glide.
 
-Reactions reaching zero (tipping; all three: lift-off) are events in every phase.
+Reactions reaching zero (tipping; all three: lift-off) are events in every phase; the base's
+inertial force is taken in the ground plane, as in :mod:`vibro_design.statics`.
 """
 
 from __future__ import annotations
@@ -53,13 +56,10 @@ class Phase:
 
     t0: float
     t1: float
-    kind: str  # "slip", "pivot", "stick"
+    kind: str  # "glide", "slip", "stick"
     kin: object
     y0: np.ndarray  # state at t0 (x, y, psi, vx, vy, psi_dot)
-    sol: object = None  # dense output (slip: 6 states; pivot: psi, psi_dot)
-    dref: np.ndarray | None = None
-    k: int = -1  # pivot support
-    P: np.ndarray | None = None  # pivot point (inertial frame)
+    sol: object = None  # dense output (slip: 6 states; glide: x, y, psi, sigma)
     xi: np.ndarray | None = None  # glide twist direction
 
 
@@ -73,11 +73,8 @@ class RawEvent:
 
 @dataclass
 class State:
-    mode: str  # "stick", "slip", "pivot"
+    mode: str  # "stick", "glide", "slip"
     y: np.ndarray
-    dref: np.ndarray | None = None
-    k: int = -1
-    P: np.ndarray | None = None
     lifted: np.ndarray = field(default_factory=lambda: np.zeros(3, bool))
     xi: np.ndarray | None = None  # glide: body twist direction (vx, vy, omega), |(v, omega L)| = 1
 
@@ -140,35 +137,6 @@ class Integrator:
 
         return rhs
 
-    def _pivot_parts(self, kin, k, t, z):
-        """Pivot dynamics about support k: (psi_ddot, required friction at k, N)."""
-        Pm = self.P
-        th, om = kin.scalar(t)
-        F, Mz, N = Pm.drive(th, om)
-        N = np.maximum(N, 0.0)
-        c, s = math.cos(z[0]), math.sin(z[0])
-        w = z[1]
-        rc = Pm.rc
-        rx = c * rc[:, 0] - s * rc[:, 1]
-        ry = s * rc[:, 0] + c * rc[:, 1]
-        Fw = np.array([c * F[0] - s * F[1], s * F[0] + c * F[1]])
-        relx, rely = rx - rx[k], ry - ry[k]
-        nrel = np.hypot(relx, rely)
-        nrel[k] = 1.0
-        sg = 1.0 if w >= 0 else -1.0
-        fx = -Pm.mu * N * sg * (-rely) / nrel
-        fy = -Pm.mu * N * sg * relx / nrel
-        fx[k] = fy[k] = 0.0
-        MP = Mz + (-rx[k] * Fw[1] + ry[k] * Fw[0]) + (relx * fy - rely * fx).sum()
-        IP = Pm.inertia + Pm.mass * (rx[k] ** 2 + ry[k] ** 2)
-        wd = MP / IP
-        # centre acceleration: d^2/dt^2 (P - R r_k)
-        ax = wd * ry[k] + w * w * rx[k]
-        ay = -wd * rx[k] + w * w * ry[k]
-        fkx = Pm.mass * ax - Fw[0] - fx.sum()
-        fky = Pm.mass * ay - Fw[1] - fy.sum()
-        return wd, np.array([fkx, fky]), N, np.column_stack([fx, fy])
-
     # ---------------------------------------------------------------------------- events
     def _normal_events(self, kin, state, y_of=None):
         evs = []
@@ -214,7 +182,7 @@ class Integrator:
             elif state.mode == "glide":
                 t, state = self._glide(kin, t, t1, state, period)
             else:
-                t, state = self._pivot(kin, t, t1, state, period)
+                raise RuntimeError(f"unknown phase {state.mode!r}")
             if t - t_prev <= 1e-12 * period:
                 zero_len += 1
                 if zero_len > 200:
@@ -224,7 +192,7 @@ class Integrator:
         return state
 
     def _start_from_rest(self, kin, t, state, xi=None) -> State:
-        """Leave a stick: glide along the maximising twist xi* (or pivot about a support)."""
+        """Leave a stick: glide along the maximising twist xi*."""
         y = state.y.copy()
         y[3:] = 0.0
         if xi is None:
@@ -234,10 +202,7 @@ class Integrator:
             xi = xis[0]
         L = self.P.L
         xi = np.array([xi[0], xi[1], xi[2] / L]) / np.linalg.norm(xi)
-        cb = self._body_contact(xi)
-        sp = np.linalg.norm(cb, axis=1)
-        k = int(np.argmin(sp))
-        return State("glide", y, None, -1, None, state.lifted, xi)
+        return State("glide", y, state.lifted, xi)
 
     def _body_contact(self, xi):
         rc = self.P.rc
@@ -325,7 +290,7 @@ class Integrator:
         self.phases.append(Phase(t0, t_end, "glide", kin, y.copy(), sol.sol, xi=xi))
         yn = self._glide_state(z, xi)
         if sol.status == 0:
-            return t_end, State("glide", yn, None, -1, None, state.lifted, xi)
+            return t_end, State("glide", yn, state.lifted, xi)
         fired = [i for i, te in enumerate(sol.t_events) if te.size and te[-1] >= t_end - 1e-18]
         i = fired[0]
         if i == 0:
@@ -333,7 +298,7 @@ class Integrator:
         if i == 1:
             return t_end, State("slip", yn, lifted=state.lifted)
         self._on_normal_event(t_end, kin, state, i - 2)
-        return t_end, State("glide", yn, None, -1, None, state.lifted, xi)
+        return t_end, State("glide", yn, state.lifted, xi)
 
     def _sigma(self, y, xi):
         c, s = math.cos(y[2]), math.sin(y[2])
@@ -475,84 +440,6 @@ class Integrator:
             return t_end, State("slip", y, lifted=state.lifted)
         return t_end, self._contact_stopped_all(kin, t_end, y, state)
 
-    def _contact_stopped(self, kin, t, y, k, state) -> State:
-        cv, rx, ry = self._contact_vel(y)
-        sp = np.linalg.norm(cv, axis=1)
-        if sp.max() <= V_LOW * (1.0 + 1e-6):
-            return self._contact_stopped_all(kin, t, y, state)
-        # pivot about k if the friction it needs is within its cone
-        z = np.array([y[2], y[5]])
-        _, fk, N, _ = self._pivot_parts(kin, k, t, z)
-        if np.hypot(*fk) <= self.P.mu * N[k]:
-            P = y[:2] + np.array([rx[k], ry[k]])
-            return State("pivot", self._pivot_state(P, k, z), None, k, P, state.lifted)
-        # support k keeps sliding (the slip phase resumes; its stop event re-arms above V_LOW)
-        y = y.copy()
-        y[3:5] += 2.0 * V_LOW * (-fk / np.hypot(*fk))
-        return State("slip", y, lifted=state.lifted)
-
-    def _pivot(self, kin, t0, t1, state, period):
-        from scipy.integrate import solve_ivp
-
-        k, P = state.k, state.P
-        mu = self.P.mu
-
-        def rhs(t, z):
-            self.n_rhs += 1
-            return np.array([z[1], self._pivot_parts(kin, k, t, z)[0]])
-
-        def stop(t, z):
-            return z[1]
-
-        def slip(t, z):
-            _, fk, N, _ = self._pivot_parts(kin, k, t, z)
-            return math.hypot(*fk) - mu * N[k]
-
-        stop.terminal = True
-        slip.terminal = True
-        slip.direction = 1.0
-        evs = [stop, slip]
-        for j in range(3):
-            if j == k:
-                continue
-
-            def ev(t, z, j=j):
-                return self.P.normals(*kin.scalar(t))[j]
-
-            ev.terminal = True
-            ev.direction = 1.0 if state.lifted[j] else -1.0
-            evs.append(ev)
-        z0 = np.array([state.y[2], state.y[5]])
-        sol = solve_ivp(
-            rhs,
-            (t0, t1),
-            z0,
-            method="DOP853",
-            rtol=self.rtol,
-            atol=self.atol[[2, 5]],
-            events=evs,
-            dense_output=True,
-        )
-        t_end = float(sol.t[-1])
-        z = sol.y[:, -1]
-        self.phases.append(Phase(t0, t_end, "pivot", kin, state.y.copy(), sol.sol, None, k, P))
-        y = self._pivot_state(P, k, z)
-        if sol.status == 0:
-            return t_end, State("pivot", y, None, k, P, state.lifted)
-        fired = [i for i, te in enumerate(sol.t_events) if te.size and te[-1] >= t_end - 1e-18]
-        i = fired[0]
-        if i == 0:
-            return t_end, self._contact_stopped_all(kin, t_end, y, state)
-        if i == 1:
-            _, fk, _, _ = self._pivot_parts(kin, k, t_end, z)
-            cv, _, _ = self._contact_vel(y)
-            sp = np.linalg.norm(cv, axis=1)
-            y[3:5] += 2.0 * V_LOW * (-fk / np.hypot(*fk))
-            return t_end, State("slip", y, lifted=state.lifted)
-        j = [jj for jj in range(3) if jj != k][i - 2]
-        self._on_normal_event(t_end, kin, state, j)
-        return t_end, State("pivot", y, None, k, P, state.lifted)
-
     def _contact_stopped_all(self, kin, t, y, state):
         y = y.copy()
         y[3:] = 0.0
@@ -562,13 +449,6 @@ class Integrator:
         if lam[0] <= 1.0:
             return State("stick", y, lifted=state.lifted)
         return self._start_from_rest(kin, t, State("stick", y, lifted=state.lifted), xi[0])
-
-    def _pivot_state(self, P, k, z):
-        psi, w = z
-        c, s = math.cos(psi), math.sin(psi)
-        rk = self.P.rc[k]
-        rx, ry = c * rk[0] - s * rk[1], s * rk[0] + c * rk[1]
-        return np.array([P[0] - rx, P[1] - ry, psi, w * ry, -w * rx, w])
 
     # -------------------------------------------------------------------- dense sampling
     def sample(self, ph: Phase, t: np.ndarray) -> np.ndarray:
@@ -582,5 +462,4 @@ class Integrator:
         if ph.kind == "glide":
             z = ph.sol(t)
             return np.array([self._glide_state(z[:, i], ph.xi) for i in range(t.size)])
-        z = ph.sol(t)
-        return np.array([self._pivot_state(ph.P, ph.k, z[:, i]) for i in range(t.size)])
+        raise RuntimeError(f"unknown phase {ph.kind!r}")

@@ -54,7 +54,7 @@ class SimResult:
     trace : pandas.DataFrame or None
         Columns t [s]; x, y [m]; psi [rad]; vx, vy [m/s]; psi_dot [rad/s]; theta_D/E/F [rad];
         omega_D/E/F [rad/s]; N_A/B/C [N]; Fx_A/B/C, Fy_A/B/C friction on the base, inertial
-        frame [N]; slip_A/B/C (bool); phase ("slip", "pivot", "stick"). None if not recorded.
+        frame [N]; slip_A/B/C (bool); phase ("glide", "slip", "stick"). None if not recorded.
     events : list of Event
     cycles : pandas.DataFrame
         One row per revolution of the fastest motor: cycle, segment, t_start, t_end [s],
@@ -164,21 +164,20 @@ def build_trace(integ, t: np.ndarray):
             fy = s[:, None] * fb[..., 0] + c[:, None] * fb[..., 1]
             sl = np.zeros((sel.size, 3), bool)
         else:
-            if ph.dref is not None:
-                dx = np.where(sp > 1e-10, cvx / np.maximum(sp, 1e-300), ph.dref[:, 0])
-                dy = np.where(sp > 1e-10, cvy / np.maximum(sp, 1e-300), ph.dref[:, 1])
-            else:
-                dx = np.where(sp > 0, cvx / np.maximum(sp, 1e-300), 0.0)
-                dy = np.where(sp > 0, cvy / np.maximum(sp, 1e-300), 0.0)
+            if ph.kind == "glide":
+                cb = integ._body_contact(ph.xi)
+                ch = cb / np.linalg.norm(cb, axis=1)[:, None]
+                dx = c[:, None] * ch[:, 0] - s[:, None] * ch[:, 1]
+                dy = s[:, None] * ch[:, 0] + c[:, None] * ch[:, 1]
+                sl = np.ones((sel.size, 3), bool)
+            else:  # general slip: the regularised direction the model integrates
+                from .integrator import V_LOW, V_REG
+
+                den = np.sqrt(sp * sp + V_REG * V_REG)
+                dx, dy = cvx / den, cvy / den
+                sl = sp > V_LOW
             fx = -P.mu * Nn * dx
             fy = -P.mu * Nn * dy
-            sl = np.ones((sel.size, 3), bool)
-            if ph.kind == "pivot":
-                sl[:, ph.k] = False
-                for i, tt in enumerate(ts):
-                    z = np.array([y[i, 2], y[i, 5]])
-                    _, fk, _, _ = integ._pivot_parts(ph.kin, ph.k, tt, z)
-                    fx[i, ph.k], fy[i, ph.k] = fk
         Y[sel], TH[sel], OM[sel], N[sel] = y, th, om, Nn
         Fr[sel, :, 0], Fr[sel, :, 1] = fx, fy
         SL[sel] = sl
