@@ -106,7 +106,15 @@ def fig7(res, design, axes=None, direction: float | None = None):
     a4.set_ylim(-vm, vm)
     h1, l1 = a3.get_legend_handles_labels()
     h2, l2 = a4.get_legend_handles_labels()
-    a3.legend(h1 + h2, l1 + l2, loc="lower left", fontsize="small")
+    a3.legend(
+        h1 + h2,
+        l1 + l2,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.2),
+        ncol=4,
+        fontsize="small",
+        frameon=False,
+    )
     return fig
 
 
@@ -129,7 +137,9 @@ def fig2(run, axes=None):
     ax[0].set_xlabel("time t [ms]")
     ax[0].set_ylabel("force [N]")
     ax[0].set_title(f"1-DOF platform, ω = {run.omega * 60 / (2 * math.pi):.0f} rpm")
-    ax[0].legend(loc="upper right", fontsize="small")
+    ax[0].legend(
+        loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2, fontsize="small", frameon=False
+    )
     ax[1].plot(t, run.friction, label="friction force", color="C3")
     ax[1].plot(t, run.mu * run.N, "--", color="0.4", lw=0.9, label="Coulomb level ±µN")
     ax[1].plot(t, -run.mu * run.N, "--", color="0.4", lw=0.9)
@@ -140,7 +150,15 @@ def fig2(run, axes=None):
     a2.set_ylabel("velocity [mm/s]", color="C2")
     h1, l1 = ax[1].get_legend_handles_labels()
     h2, l2 = a2.get_legend_handles_labels()
-    ax[1].legend(h1 + h2, l1 + l2, loc="upper right", fontsize="small")
+    ax[1].legend(
+        h1 + h2,
+        l1 + l2,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.22),
+        ncol=3,
+        fontsize="small",
+        frameon=False,
+    )
     ax[2].plot(t, run.y * 1e6, color="C0")
     ax[2].set_xlabel("time t [ms]")
     ax[2].set_ylabel("displacement y [µm]")

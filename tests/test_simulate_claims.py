@@ -1,0 +1,148 @@
+"""The paper's claims on phase offsets and unequal speeds, and the DC motor model."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vibro_design.cycle import cycle
+from vibro_design.design import paper_design
+from vibro_design.simulate import Segment, identify_table1, segment, simulate
+from vibro_design.simulate.motor import TABLE1, DCKinematics
+from vibro_design.simulate.onedof import simulate_1dof
+
+RPM = math.pi / 30.0
+W = 2250 * RPM
+
+
+def _last(d, phase, n=3):
+    res = simulate(
+        d, [segment(None, "translation", W, n * 2 * math.pi / W, phase=phase)], record=False
+    )
+    return res.cycles.iloc[-1]
+
+
+def test_phase_offset_general_slip_limits_and_symmetries():
+    """A phase offset leaves the exact glide path: the general 3-DOF slip takes over.
+
+    - a vanishing offset (0.01 deg) gives the in-phase step (second integration path, the
+      regularised LSODA slip, against the exact glide): within 1e-5;
+    - offsetting F by +phi equals offsetting D by +phi (a time shift of the same cycle);
+    - offsetting F by -phi is the mirror image about the x axis (dy and dpsi flip).
+    """
+    d = paper_design()
+    ref = cycle(d, W).step[0]
+    c0 = _last(d, (0.0, 0.0, math.radians(0.01)))
+    assert c0["dx"] == pytest.approx(ref, rel=1e-5)
+    phi = math.radians(10.0)
+    f_plus = _last(d, (0.0, 0.0, phi))
+    d_plus = _last(d, (phi, 0.0, 0.0))
+    f_minus = _last(d, (0.0, 0.0, -phi))
+    scale = abs(f_plus["dx"]) + abs(f_plus["dy"])
+    for key in ("dx", "dy"):
+        assert d_plus[key] == pytest.approx(f_plus[key], abs=1e-6 * scale)
+    assert f_minus["dx"] == pytest.approx(f_plus["dx"], abs=1e-6 * scale)
+    assert f_minus["dy"] == pytest.approx(-f_plus["dy"], abs=1e-6 * scale)
+    assert f_minus["dpsi"] == pytest.approx(-f_plus["dpsi"], rel=1e-6)
+
+
+def test_phase_offset_up_to_15_deg_still_moves():
+    """The paper: 'the motion principle holds even for phase differences up to 15 deg'.
+
+    The simulator agrees that the platform still steps forward, but not along the axis: the
+    forward step shrinks and a lateral step and a yaw appear (README, 'Simulator')."""
+    d = paper_design()
+    ref = cycle(d, W).step[0]
+    prev = ref
+    for deg in (5.0, 10.0, 15.0):
+        c = _last(d, (0.0, 0.0, math.radians(deg)))
+        assert 0.0 < c["dx"] < prev  # forward, less and less
+        assert c["dy"] < 0.0 and c["dpsi"] > 0.0  # drift sideways and yaw
+        prev = c["dx"]
+    assert prev > 0.25 * ref  # at 15 deg still more than a quarter of the in-phase step
+
+
+def test_unequal_speeds_beat_and_drift():
+    """Unequal speeds: the phase difference grows as (omega_F - omega_D) t, so the motion
+    beats with the period of the phase difference (26 revolutions of F for a 4 % mismatch),
+    reverses within a beat, and drifts sideways and in yaw over a beat."""
+    d = paper_design()
+    delta = 0.04
+    n = 26  # F turns 26 times while D turns 25
+    T_F = 2 * math.pi / (W * (1 + delta))
+    res = simulate(
+        d,
+        [Segment(duration=(n + 1) * T_F * (1 + 1e-9), omega=(-W, 0.0, W * (1 + delta)))],
+        record=False,
+    )
+    c = res.cycles
+    assert len(c) == n + 1
+    big = np.abs(c[["dx", "dy"]].to_numpy()).max()
+    # periodic with the beat: cycle n repeats cycle 0 (to the yaw turned in between)
+    assert c["dx"].iloc[n] == pytest.approx(c["dx"].iloc[0], abs=2e-3 * big)
+    assert c["dy"].iloc[n] == pytest.approx(c["dy"].iloc[0], abs=2e-3 * big)
+    assert c["dx"].min() < 0.0 < c["dx"].max()  # it reverses within a beat
+    beat = c.iloc[:n]
+    assert abs(beat["dy"].sum()) > 1e-7 or abs(beat["dpsi"].sum()) > 1e-5  # drift
+
+
+def test_one_dof_platform_matches_cycle_model():
+    """Fig. 2's 1-DOF platform: the time simulation against the cycle model's closed forms
+    for the same reduced equation (kA = 1, nB = 1, W = (M + m) g, mass M)."""
+    from vibro_design.cycle import solve
+    from vibro_design.reduced import Reduced
+
+    w = 3000 * RPM
+    run = simulate_1dof(0.03, 0.001, 0.002, 0.5, w, 4 * 2 * math.pi / w)
+    red = Reduced(1.0, 1.0, 0.031 * 9.81, 0.5, 2e-6, 0.03, 1.0, "translation")
+    ref = solve(red, w).step[0]
+    np.testing.assert_allclose(run.steps[1:], ref, rtol=1e-8)
+
+
+# ------------------------------------------------------------------------------ DC motor
+def test_dc_motor_identification_reproduces_table1():
+    m = identify_table1()
+    w_rated = TABLE1["rated_speed_rpm"] * RPM
+    # 9000 rpm no-load at the rated 1.3 V (assumption 2)
+    assert m.steady_speed(TABLE1["rated_voltage_V"]) == pytest.approx(w_rated, rel=1e-12)
+    # 0.8 V just turns the shaft against friction plus the eccentric's m g r (assumption 3)
+    Tg = 1e-3 * 9.81 * TABLE1["unbalanced_radius_m"]
+    assert m.k * TABLE1["starting_voltage_V"] / m.R == pytest.approx(m.T_f + Tg, rel=1e-12)
+    # the starting current as the locked-rotor current at 1.3 V: 108 mA vs 120 mA (10 %)
+    assert 1.3 / m.R == pytest.approx(TABLE1["starting_current_A"], rel=0.15)
+    assert m.V_max == 1.6
+
+
+def test_dc_motor_spin_up_and_mean_speed():
+    """The shaft dynamics against the first-order closed form at 1.3 V (the gravity ripple is
+    ~1 % of the speed there): speed at t = tau within 2 %, final speed within 1 %."""
+    d = paper_design()
+    m = identify_table1()
+    J = m.inertia(d)
+    tau = J * m.R / m.k**2
+    kin = DCKinematics(m, d, 0.0, 6 * tau, np.zeros(3), np.zeros(3), (1.3, 0.0, -1.3))
+    w_inf = m.steady_speed(1.3)
+    assert kin.scalar(tau)[1][0] == pytest.approx(w_inf * (1 - math.exp(-1)), rel=0.02)
+    ts = np.linspace(5 * tau, 6 * tau, 2000)
+    assert kin(ts)[1][:, 0].mean() == pytest.approx(w_inf * (1 - math.exp(-5.5)), rel=0.01)
+    assert kin(ts)[1][:, 2].mean() == pytest.approx(-kin(ts)[1][:, 0].mean(), rel=1e-9)
+    assert np.all(kin(ts)[1][:, 1] == 0.0)  # an unpowered motor stays at rest
+
+
+def test_dc_motor_drives_the_platform_and_tips():
+    """At 0.8 V (the starting voltage) the motors spin up past the tipping speed (2421 rpm):
+    the run reports the tipping of support B while the speed passes it."""
+    d = paper_design()
+    m = identify_table1(m=d.m, g=d.g)
+    res = simulate(d, [segment(None, "translation", 0.0, 0.5, voltage=0.8)], motor=m, record=False)
+    assert res.stopped and res.events[0].kind == "tipping"
+    assert res.events[0].supports == ("B",)
+    from vibro_design.limits import omega_tip
+
+    # the speed of the last revolution is near the tipping speed of ideal motors; the
+    # gravity ripple of the shaft speed (about +-8 % at these speeds) shifts the instant
+    kin_w = abs(res.cycles["t_end"].diff().iloc[-1])
+    w_cycle = 2 * math.pi / kin_w
+    assert w_cycle == pytest.approx(omega_tip(d).omega, rel=0.15)

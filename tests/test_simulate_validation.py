@@ -1,0 +1,77 @@
+"""Validation of the simulator against the cycle model (issue 4, deliverable 6).
+
+The simulator integrates the full planar model (three supports, reactions from statics,
+friction per support, stick test over the three friction cones) and knows nothing of the
+reduced 1-DOF model; the cycle model (:mod:`vibro_design.cycle`) integrates the reduced model
+in closed form. For pure translation and rotation they must agree.
+
+Tolerance (the issue's): per-cycle step within 0.5 %, or 1 nm where the step is near zero
+(rotation: 1 nm of arc at the supports). Observed agreement is ~1e-9 relative.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vibro_design.cycle import cycle
+from vibro_design.design import paper_design
+from vibro_design.limits import omega_hop, omega_sl_min, omega_tip
+from vibro_design.simulate import segment, simulate
+
+N_SPEEDS = 20
+N_CYCLES = 3  # after the first stick the motion is periodic (each cycle is checked)
+
+
+def _speeds(d, mode):
+    lo = 0.9 * omega_sl_min(d, mode)  # from below the slip threshold (rest) ...
+    hi = 0.995 * min(omega_tip(d, mode).omega, omega_hop(d, mode))  # ... to tipping/lift-off
+    return np.linspace(lo, hi, N_SPEEDS)
+
+
+@pytest.mark.parametrize("r", [0.002, 0.004])
+@pytest.mark.parametrize("mode", ["translation", "rotation"])
+def test_simulator_matches_cycle_model(mode, r):
+    d = paper_design(r)
+    speeds = _speeds(d, mode)
+    ref = cycle(d, speeds, mode)
+    assert np.all(ref.valid)
+    L = 2.0 * d.H / 3.0  # support distance from the centre: 1 nm of arc = 1e-9 / L rad
+    tol_abs = 1e-9 if mode == "translation" else 1e-9 / L
+    worst = 0.0
+    patterns = set()
+    for w, step, pat in zip(speeds, ref.step, ref.pattern):
+        res = simulate(d, [segment(None, mode, w, N_CYCLES * 2 * math.pi / w)], record=False)
+        assert not res.events
+        steps = res.cycles["step"].to_numpy()
+        assert steps.size == N_CYCLES
+        # the steady cycles (the first one starts at rest at theta = 0)
+        for s in steps[1:]:
+            err = abs(s - step)
+            assert err <= max(5e-3 * abs(step), tol_abs), (w * 30 / math.pi, s, step, pat)
+            if abs(step) > tol_abs:
+                worst = max(worst, err / abs(step))
+        patterns.add(str(pat))
+        # the motion stays on the command's axis: no lateral drift, no yaw in translation
+        c = res.cycles
+        if mode == "translation":
+            assert np.abs(c["dy"]).max() < 1e-12 + 1e-9 * np.abs(c["dx"]).max()
+            assert np.abs(c["dpsi"]).max() < 1e-12
+        else:
+            assert np.hypot(c["dx"], c["dy"]).max() < 1e-12
+    # the sweep covers rest, the zero-net-step regime and the paper's pattern
+    assert {"rest", "forward-reverse"} <= patterns
+    assert worst < 1e-6  # far inside the issue's 0.5 %
+
+
+def test_zero_net_motion_between_sl_min_and_onset():
+    """omega_sl_min (1921 rpm) < omega < omega_onset (2183.9 rpm): back and forth, no net step."""
+    d = paper_design()
+    for rpm in (1925.0, 2050.0, 2180.0):
+        w = rpm * math.pi / 30
+        res = simulate(d, [segment(None, "translation", w, 5 * 2 * math.pi / w)], record=True)
+        tr = res.trace
+        assert tr["x"].abs().max() > 1e-9 or rpm < 1930  # it does slide (except at the edge)
+        assert np.abs(res.cycles["step"]).max() < 1e-12
