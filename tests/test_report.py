@@ -217,12 +217,19 @@ def test_bad_input_exits_2_with_one_line_and_no_file(tmp_path, capsys, args, wor
     assert not list(tmp_path.glob(".*.tmp"))
 
 
-def test_phase_speed_is_below_the_limits():
-    """The phase plot of a design without a range is drawn where the model holds."""
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"a": 0.3, "mu": 0.9},  # tips (1962 rpm) before it slips (2306 rpm)
+        {"a": 0.2, "mu": 0.6},  # slips (215 rad/s) before it tips (224), no net motion before
+    ],
+)
+def test_phase_speed_of_a_design_without_a_range_is_where_the_model_holds(changes):
     from vibro_design.report.data import phase_omega, range_section
 
-    d = paper_design().replace(mu=0.3, h_o=0.008, name="")  # some other design
+    d = paper_design().replace(**changes)
     rng = range_section(d, 0.05, 5 / RPM)
     w, why = phase_omega(d, rng["translation"], None)
     tr = operating_range(d)
     assert w < min(tr.omega_tip, tr.omega_hop) and math.isfinite(w), why
+    assert one_cycle(d, w, n=5)["pattern"] in ("rest", "symmetric", "forward-reverse"), why

@@ -183,10 +183,8 @@ def phase_plot(d: Design, omega: float, mode: str = "translation", ax=None):
         frameon=False,
     )
     unit, f = ("µm", 1e6) if mode == "translation" else ("mrad", 1e3)
-    ax.set_title(
-        f"{mode}, {omega * RPM:.0f} rpm: {tr['pattern']}, net step {tr['step'] * f:.3g} {unit}",
-        fontsize=9,
-    )
+    step = f"net step {tr['step'] * f:.3g} {unit}" if math.isfinite(tr["step"]) else "no step"
+    ax.set_title(f"{mode}, {omega * RPM:.0f} rpm: {tr['pattern']}, {step}", fontsize=9)
     return fig
 
 
@@ -206,7 +204,21 @@ def step_velocity_plot(
     rng = rng or operating_range(d, mode)
     first = min(rng.limits.values())
     lo = 0.95 * rng.omega_sl_min
-    hi = min(first, rng.omega_hop) * 1.0
+    hi = min(first, rng.omega_hop)
+    no_slip = not (math.isfinite(lo) and lo < hi)
+    if no_slip:  # the first limit comes before any slip: show the speeds up to it
+        lo = 0.5 * hi
+        ax.text(
+            0.5,
+            0.5,
+            f"no slip below the first limit ({rng.limited_by}, "
+            f"{first * RPM:.0f} rpm):\nthe platform does not move",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="C3",
+        )
     w = np.linspace(lo, hi, n, endpoint=False)
     c = cycle(d, w, mode)
     lin = mode == "translation"
@@ -254,7 +266,8 @@ def step_velocity_plot(
     ax.set_xlim(lo * RPM, hi * RPM)
     ax.set_ylim(bottom=0.0)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="upper left")
     return fig
 
 

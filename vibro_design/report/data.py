@@ -224,7 +224,9 @@ def phase_omega(d: Design, rng_tr: dict, result: dict | None) -> tuple[float, st
         return rng_tr["omega_max_rad_s"], "ω_max, the design's fastest operating point"
     lo = rng_tr["omega_sl_min_rad_s"]
     hi = min(rng_tr["omega_tip_rad_s"], rng_tr["omega_hop_rad_s"])
-    return 0.5 * (lo + hi), "midway between slip onset and the first limit (no range)"
+    if lo < hi:
+        return 0.5 * (lo + hi), "midway between the slip onset and the first limit: no range"
+    return 0.95 * hi, "95 % of the first limit, which comes before any slip: no range"
 
 
 def phase_section(d: Design, omega: float, why: str) -> dict:
