@@ -188,6 +188,18 @@ class PlatformModel:
         xi[ok] = xi0 + np.einsum("mbc,mc->mb", B, z)
         return lam, xi
 
+    def ratio(self, F, Mz, N, xi) -> float:
+        """Drive power over friction capacity for one twist xi = (vx, vy, omega L) [-].
+
+        A lower bound of :meth:`utilisation`'s lambda*, equal to it at the maximiser.
+        """
+        rc = self.rc / self.L
+        cx = xi[0] - xi[2] * rc[:, 1]
+        cy = xi[1] + xi[2] * rc[:, 0]
+        D = self.mu * float(np.maximum(N, 0.0) @ np.sqrt(cx * cx + cy * cy))
+        P = F[0] * xi[0] + F[1] * xi[1] + Mz / self.L * xi[2]
+        return P / D if D > 0 else math.inf
+
     def stick_friction(self, F: np.ndarray, Mz: np.ndarray, N: np.ndarray) -> np.ndarray:
         """One admissible friction distribution that holds the body at rest [N], (n, 3, 2).
 

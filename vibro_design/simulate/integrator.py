@@ -231,9 +231,25 @@ class Integrator:
             w = np.array([F[0], F[1], Mz]) - mu * (N @ g)
             return w, N
 
+        # w . xi is affine in the motor features while no support is lifted (no clipping):
+        # w . xi = c0 + A . (w^2 sin) + B . (w^2 cos) + C . sin
+        gx = g @ xi
+        A = Pm.mr * (Pm.u @ xi[:2] + Pm.yaw_arm * xi[2]) - mu * (Pm.Ks.T @ gx)
+        B = -mu * (Pm.Kc.T @ gx)
+        C = -mu * (Pm.Kg.T @ gx)
+        c0 = -mu * float(Pm.N0 @ gx)
+        fast = not np.any(state.lifted)
+
+        def accel(t):
+            if not fast:
+                return float(parts(t)[0] @ xi) / m_xi
+            th, om = kin.scalar(t)
+            sn = np.sin(th)
+            w2 = om * om
+            return (c0 + A @ (w2 * sn) + B @ (w2 * np.cos(th)) + C @ sn) / m_xi
+
         def rhs(t, z):
             self.n_rhs += 1
-            w, _ = parts(t)
             c, s = math.cos(z[2]), math.sin(z[2])
             sg = z[3]
             return np.array(
@@ -241,7 +257,7 @@ class Integrator:
                     sg * (c * xi[0] - s * xi[1]),
                     sg * (s * xi[0] + c * xi[1]),
                     sg * xi[2],
-                    (w @ xi) / m_xi,
+                    accel(t),
                 ]
             )
 
@@ -320,6 +336,40 @@ class Integrator:
             ]
         )
 
+    def _onset(self, kin, a: float, b: float) -> float:
+        """Re-slip instant in (a, b] where lambda*(a) <= 1 < lambda*(b) [s].
+
+        Brent's method on the power ratio of a fixed twist (the maximiser at the upper end),
+        a lower bound of lambda* that is exact at its maximiser; repeated with the maximiser
+        at the root until lambda* - 1 <= 1e-13 there (one round for a fixed slip twist).
+        """
+        from scipy.optimize import brentq
+
+        Pm = self.P
+
+        def util(t):
+            th, om = kin(np.atleast_1d(t))
+            F, Mz, N = Pm.drive(th, om)
+            lam, xi = Pm.utilisation(F, Mz, N)
+            return lam[0], xi[0]
+
+        lam_b, xi = util(b)
+        for _ in range(8):
+
+            def g(t, xi=xi):
+                th, om = kin.scalar(t)
+                F, Mz, N = Pm.drive(th, om)
+                return Pm.ratio(F, Mz, N, xi) - 1.0
+
+            if g(a) >= 0.0:
+                return a
+            t_r = brentq(g, a, b, xtol=1e-15, rtol=1e-15)
+            lam_r, xi_r = util(t_r)
+            if lam_r - 1.0 <= 1e-13:
+                return t_r
+            b, xi = t_r, xi_r
+        return b
+
     def _stick(self, kin, t0, t1, state, period):
         from scipy.optimize import brentq, minimize_scalar
 
@@ -375,18 +425,12 @@ class Integrator:
                 if -r.fun > 1.0:
                     # crossing between ts[i-1] and the peak
                     ts_peak = r.x
-                    tc = brentq(lambda tt: lam_of(tt)[0][0] - 1.0, ts[i - 1], ts_peak, xtol=1e-15)
+                    tc = self._onset(kin, ts[i - 1], ts_peak)
                     if t_hit is None or tc < t_hit:
                         t_hit, why = tc, ("slip", None)
                     break
             if i_slip is not None and i_slip > 0:
-                tc = brentq(
-                    lambda tt: lam_of(tt)[0][0] - 1.0,
-                    ts[i_slip - 1],
-                    ts[i_slip],
-                    xtol=1e-15,
-                    rtol=1e-15,
-                )
+                tc = self._onset(kin, ts[i_slip - 1], ts[i_slip])
                 if t_hit is None or tc < t_hit:
                     t_hit, why = tc, ("slip", None)
             if t_hit is not None:
