@@ -117,6 +117,8 @@ def test_report_of_the_paper_preset(tmp_path, capsys):
     assert "no optimisation result was given" in text and "no study was given" in text
     # the paper's Fig. 7 point: 4.249 um per cycle at 2250 rpm
     assert "2250.0 rpm" in text and "4.249" in text
+    # the phase-plot speed re-run in the time-domain simulator
+    assert "Checked by the time-domain simulator" in text
     # how to reproduce
     assert "vibro-design report" in text and "numpy" in text and "casadi" in text
     assert "paper.toml" in text  # the design's source
@@ -233,3 +235,17 @@ def test_phase_speed_of_a_design_without_a_range_is_where_the_model_holds(change
     tr = operating_range(d)
     assert w < min(tr.omega_tip, tr.omega_hop) and math.isfinite(w), why
     assert one_cycle(d, w, n=5)["pattern"] in ("rest", "symmetric", "forward-reverse"), why
+
+
+def test_simulator_check_agrees_with_the_cycle_model():
+    from vibro_design.report.data import simulator_check
+
+    d = paper_design()
+    w = 2250.0 / RPM
+    step = float(cycle(d, w).step[0])
+    chk = simulator_check(d, w, step)
+    # two independent methods (event-driven 1-DOF closed forms vs the 3-DOF integrator with
+    # stick-slip per support); they agree to ~1e-9 here, 1e-4 leaves room for the
+    # integrator's event tolerances
+    assert chk["available"] and abs(chk["step_m"] / step - 1) < 1e-4
+    assert not simulator_check(d, 2000.0 / RPM, 0.0)["available"]  # no net step to compare

@@ -254,9 +254,34 @@ def phase_section(d: Design, omega: float, why: str) -> dict:
         if tr["pattern"] in ("rest", "symmetric", "forward-reverse", "forward-only")
         else f"The {tr['pattern']} pattern has no slip phases that start from rest: the figure "
         "shows the forces only, not the friction and the velocity.",
+        "simulator": simulator_check(d, omega, tr["step"]),
         "step_m": tr["step"],
         "step": fmt_step(tr["step"], "translation"),
         "velocity": fmt_speed(tr["step"] * omega / (2 * math.pi), "translation"),
+    }
+
+
+def simulator_check(d: Design, omega: float, step: float, cycles: int = 4) -> dict:
+    """The same operating point in the time-domain simulator (a second, independent method):
+    the mean step of the cycles after the first, against the cycle model's steady step."""
+    mod = _import("vibro_design.simulate")
+    if mod is None or not hasattr(mod, "simulate"):
+        return unavailable("the simulator (vibro_design.simulate) is not installed")
+    if not (math.isfinite(step) and step > 0):
+        return unavailable("no net step at this speed to compare")
+    res = mod.simulate(d, [mod.segment(None, "translation", omega, cycles * 2 * math.pi / omega)])
+    summary = res.summary(skip=1)
+    if res.stopped or "mean_step" not in summary:
+        return unavailable(
+            "the simulation stopped at an event: " + ", ".join(e.kind for e in res.events)
+        )
+    sim = summary["mean_step"]
+    return {
+        "available": True,
+        "text": f"time-domain simulator (3-DOF, stick-slip at each support): "
+        f"{fmt_step(sim, 'translation')} per cycle over cycles 2-{cycles}, "
+        f"{abs(sim / step - 1):.1e} relative to the cycle model",
+        "step_m": sim,
     }
 
 

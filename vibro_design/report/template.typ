@@ -118,6 +118,7 @@ A motor with sense s turns its mass as θ#sub[i] = s ω t; reversing a command n
 #let ph = d.phase
 At ω = #ph.omega (#ph.why), translation along +x: pattern *#ph.pattern*, #(ph.theta_text);
 net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
+#if ph.simulator.available [Checked by the #ph.simulator.text.]
 #figure(image(figs.phase, width: 92%),
   caption: [One steady cycle, as in the paper's Fig. 7 (plot 3): the drive along the axis
     against the Coulomb limit ±μN(θ), the friction (equal and opposite to the drive while the
