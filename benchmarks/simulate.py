@@ -111,7 +111,7 @@ def main():
     ref = cycle(d, w).step[0]
     T = args.duration
     ours(d, w, 0.05)  # warm-up: imports and caches outside the timings
-    baseline(d, w, 0.01, 1e-3)
+    baseline(d, w, 0.06, 1e-3)
     rows = []
     wall, n, step, _ = ours(d, w, T)
     _, _, _, creep = ours(d, w_low, T)

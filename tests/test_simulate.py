@@ -169,3 +169,16 @@ def test_cli_json(tmp_path, capsys):
     import pandas as pd
 
     assert len(pd.read_csv(out)) > 100
+
+
+def test_paper_figures(tmp_path):
+    from vibro_design.simulate.plots import fig7, paper_figures
+
+    paths = paper_figures(tmp_path)
+    assert [p.name for p in paths] == ["fig2.png", "fig7.png"]
+    assert all(p.stat().st_size > 10_000 for p in paths)
+    d = paper_design()
+    res = _run(d, "translation", W2250, 2, direction=120)
+    fig = fig7(res, d, direction=120)
+    labels = [a.get_ylabel() for a in fig.axes]
+    assert all("[" in lab and "]" in lab for lab in labels)  # units on every axis

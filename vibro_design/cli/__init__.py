@@ -32,7 +32,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "Run a path plan: schedule, simulation, pose error.",
     ),
     "report": ("vibro_design.cli.report_cmd:report", "Design report PDF (Typst)."),
-    "simulate": ("vibro_design.cli.simulate_cmd:simulate_", "Time-domain simulation of the 3-DOF platform."),
+    "simulate": (
+        "vibro_design.cli.simulate_cmd:simulate_",
+        "Time-domain simulation of the 3-DOF platform.",
+    ),
 }
 
 

@@ -168,7 +168,9 @@ def simulate(
             break
     trace = None
     if record:
-        ts = np.unique(np.concatenate(sample_t))
+        # uniform samples plus every phase boundary (so stick-slip switches show sharply)
+        edges = [ph.t1 for ph in integ.phases] + [ph.t0 for ph in integ.phases]
+        ts = np.unique(np.concatenate(sample_t + [np.asarray(edges, float)]))
         trace = build_trace(integ, ts)
     cycles = build_cycles(integ, bounds)
     y_end = state.y

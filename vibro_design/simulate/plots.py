@@ -183,3 +183,20 @@ def save_figure(fig, path) -> Path:
             os.unlink(tmp)
         raise
     return p
+
+
+def paper_figures(outdir, omega_fig2: float = 3000 * math.pi / 30) -> list[Path]:
+    """Write fig2.png (1-DOF platform, Section II) and fig7.png (translation at 120 deg,
+    D at +2250 rpm, E at -2250 rpm, paper design) into ``outdir``."""
+    from ..design import paper_design
+    from . import segment, simulate
+    from .onedof import simulate_1dof
+
+    out = Path(outdir)
+    d = paper_design()
+    run = simulate_1dof(d.M, d.m, d.r, d.mu, omega_fig2, 4 * 2 * math.pi / omega_fig2, g=d.g)
+    p2 = save_figure(fig2(run), out / "fig2.png")
+    w = 2250 * math.pi / 30
+    res = simulate(d, [segment(None, "translation", w, 0.2, direction=120)])
+    p7 = save_figure(fig7(res, d, direction=120), out / "fig7.png")
+    return [p2, p7]
