@@ -127,6 +127,9 @@ def build_report(
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(pdf)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp_out, 0o666 & ~umask)  # mkstemp makes 0600; a report is for sharing
         os.replace(tmp_out, out)
     except BaseException:
         if os.path.exists(tmp_out):
