@@ -88,7 +88,7 @@ class DCMotor:
         for v in voltage:
             if not math.isfinite(v) or abs(v) > self.V_max + 1e-12:
                 raise InputError(
-                    f"--voltage {v:g} V: beyond the motor's range, |V| <= {self.V_max:g} V"
+                    f"--voltage {abs(v):g} V: beyond the motor's range, |V| <= {self.V_max:g} V"
                     " (Table 1 operating range 0.9-1.6 V)"
                 )
 
