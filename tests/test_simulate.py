@@ -182,3 +182,29 @@ def test_paper_figures(tmp_path):
     fig = fig7(res, d, direction=120)
     labels = [a.get_ylabel() for a in fig.axes]
     assert all("[" in lab and "]" in lab for lab in labels)  # units on every axis
+
+
+def test_tipping_threshold_matches_limits():
+    """Just above omega_tip the reaction of B dips below zero for an instant only; the event
+    must still be found (local minima of N are refined), and not just below it."""
+    from vibro_design.limits import omega_tip
+
+    d = paper_design()
+    tip = omega_tip(d)
+    above = _run(d, "translation", tip.omega * 1.0005, 2, record=False)
+    assert above.events and above.events[0].supports == tuple(tip.lifting)
+    assert above.events[0].t < 2 * math.pi / tip.omega  # in the first revolution
+    below = _run(d, "translation", tip.omega * 0.9995, 4, record=False)
+    assert not below.events
+
+
+def test_dc_tipping_time_independent_of_segment_length():
+    d = paper_design()
+    m = identify_table1(m=d.m, g=d.g)
+    t = [
+        simulate(d, [segment(None, "translation", 0.0, T, voltage=0.8)], motor=m, record=False)
+        .events[0]
+        .t
+        for T in (0.3, 0.6)
+    ]
+    assert t[0] == pytest.approx(t[1], abs=1e-9)

@@ -138,19 +138,6 @@ class Integrator:
         return rhs
 
     # ---------------------------------------------------------------------------- events
-    def _normal_events(self, kin, state, y_of=None):
-        evs = []
-        for j in range(3):
-
-            def ev(t, y, j=j):
-                th, om = kin.scalar(t)
-                return self.P.normals(th, om)[j]
-
-            ev.terminal = True
-            ev.direction = 1.0 if state.lifted[j] else -1.0
-            evs.append(ev)
-        return evs
-
     def _on_normal_event(self, t, kin, state, j):
         """Record a support unloading (or reloading); return True when the run stops."""
         if state.lifted[j]:
@@ -273,7 +260,7 @@ class Integrator:
         stop.direction = -1.0
         drift.terminal = True
         drift.direction = 1.0
-        evs = [stop, drift] + self._normal_events(kin, state)
+        evs = [stop, drift]
         y = state.y
         z0 = np.r_[y[:3], self._sigma(y, xi)]
         if self.general or drift(t0, z0) > 0.0:
@@ -302,19 +289,23 @@ class Integrator:
         if sol.status < 0:
             raise RuntimeError(f"glide phase failed at t = {t0:.9g} s: {sol.message}")
         t_end = float(sol.t[-1])
+        hit = self._first_unload(kin, t0, t_end, state.lifted, period)
+        if hit is not None and hit[0] < t_end:
+            # a support unloads (or reloads) within the phase: cut it there
+            t_end = hit[0]
+            yn = self._glide_state(sol.sol(t_end), xi)
+            self.phases.append(Phase(t0, t_end, "glide", kin, y.copy(), sol.sol, xi=xi))
+            self._on_normal_event(t_end, kin, state, hit[1])
+            return t_end, State("glide", yn, state.lifted, xi)
         z = sol.y[:, -1]
         self.phases.append(Phase(t0, t_end, "glide", kin, y.copy(), sol.sol, xi=xi))
         yn = self._glide_state(z, xi)
         if sol.status == 0:
             return t_end, State("glide", yn, state.lifted, xi)
         fired = [i for i, te in enumerate(sol.t_events) if te.size and te[-1] >= t_end - 1e-18]
-        i = fired[0]
-        if i == 0:
+        if fired[0] == 0:
             return t_end, self._contact_stopped_all(kin, t_end, yn, state)
-        if i == 1:
-            return t_end, State("slip", yn, lifted=state.lifted)
-        self._on_normal_event(t_end, kin, state, i - 2)
-        return t_end, State("glide", yn, state.lifted, xi)
+        return t_end, State("slip", yn, lifted=state.lifted)
 
     def _sigma(self, y, xi):
         c, s = math.cos(y[2]), math.sin(y[2])
@@ -335,6 +326,62 @@ class Integrator:
                 sg * xi[2],
             ]
         )
+
+    def _first_unload(self, kin, a: float, b: float, lifted, period: float):
+        """First instant in (a, b] at which a support unloads (or a lifted one reloads).
+
+        The reactions are sampled 96 times per revolution; every local minimum below 5 % of
+        the weight is refined (bounded Brent), so brief dips below zero between samples are
+        found too; the crossing itself by Brent's method. Returns (t, j) or None.
+        """
+        from scipy.optimize import brentq, minimize_scalar
+
+        Pm = self.P
+        if b <= a:
+            return None
+        n = max(3, int(math.ceil((b - a) / (period / self.samples_per_rev))) + 1)
+        ts = np.linspace(a, b, n)
+        N = Pm.normals(*kin(ts))
+        small = 0.05 * Pm.design.W
+        best = None
+        for j in range(3):
+
+            def nj(t, j=j):
+                return Pm.normals(*kin.scalar(t))[j]
+
+            g = -N[:, j] if lifted[j] else N[:, j]  # positive before the crossing
+            idx = np.nonzero((g[:-1] > 0) & (g[1:] <= 0))[0]
+            lo = hi = None
+            if idx.size:
+                lo, hi = ts[idx[0]], ts[idx[0] + 1]
+            if not lifted[j]:
+                mins = (
+                    np.nonzero(
+                        (g[1:-1] <= g[:-2]) & (g[1:-1] <= g[2:]) & (g[1:-1] > 0) & (g[1:-1] < small)
+                    )[0]
+                    + 1
+                )
+                for i in mins:
+                    if lo is not None and ts[i] >= lo:
+                        break
+                    r = minimize_scalar(
+                        nj,
+                        bounds=(ts[i - 1], ts[i + 1]),
+                        method="bounded",
+                        options={"xatol": 1e-13 * period},
+                    )
+                    if r.fun <= 0.0:
+                        lo, hi = ts[i - 1], r.x
+                        break
+            if lo is None:
+                continue
+            f = (lambda t, nj=nj: -nj(t)) if lifted[j] else nj
+            tj = hi if f(hi) == 0.0 else brentq(f, lo, hi, xtol=1e-15)
+            if tj <= a:
+                continue
+            if best is None or tj < best[0]:
+                best = (tj, j)
+        return best
 
     def _onset(self, kin, a: float, b: float) -> float:
         """Re-slip instant in (a, b] where lambda*(a) <= 1 < lambda*(b) [s].
@@ -371,7 +418,7 @@ class Integrator:
         return b
 
     def _stick(self, kin, t0, t1, state, period):
-        from scipy.optimize import brentq, minimize_scalar
+        from scipy.optimize import minimize_scalar
 
         Pm = self.P
         y = state.y.copy()
@@ -395,17 +442,9 @@ class Integrator:
             lam = np.where(np.isfinite(lam), lam, 1e300)
             t_hit, why = None, None
             # reactions reaching zero
-            for j in range(3):
-                sgn = 1.0 if state.lifted[j] else -1.0
-                g = N[:, j] * -sgn  # positive before the crossing
-                idx = np.nonzero((g[:-1] > 0) & (g[1:] <= 0))[0]
-                if idx.size:
-                    i = idx[0]
-                    tj = brentq(
-                        lambda tt, j=j: Pm.normals(*kin.scalar(tt))[j], ts[i], ts[i + 1], xtol=1e-15
-                    )
-                    if t_hit is None or tj < t_hit:
-                        t_hit, why = tj, ("N", j)
+            hit = self._first_unload(kin, ta, tb, state.lifted, period)
+            if hit is not None:
+                t_hit, why = hit[0], ("N", hit[1])
             # slip: first sample above 1, or a local maximum between samples above 1
             above = np.nonzero(lam > 1.0)[0]
             i_slip = above[0] if above.size else None
@@ -459,7 +498,6 @@ class Integrator:
         stop.terminal = True
         stop.direction = -1.0
         evs = [stop]
-        evs += self._normal_events(kin, state)
         sol = solve_ivp(
             rhs,
             (t0, t1),
@@ -473,14 +511,15 @@ class Integrator:
         if sol.status < 0:
             raise RuntimeError(f"slip phase failed at t = {t0:.9g} s: {sol.message}")
         t_end = float(sol.t[-1])
+        hit = self._first_unload(kin, t0, t_end, state.lifted, period)
+        if hit is not None and hit[0] < t_end:
+            t_end = hit[0]
+            self.phases.append(Phase(t0, t_end, "slip", kin, state.y.copy(), sol.sol))
+            self._on_normal_event(t_end, kin, state, hit[1])
+            return t_end, State("slip", sol.sol(t_end), lifted=state.lifted)
         y = sol.y[:, -1].copy()
         self.phases.append(Phase(t0, t_end, "slip", kin, state.y.copy(), sol.sol))
         if sol.status == 0:
-            return t_end, State("slip", y, lifted=state.lifted)
-        fired = [i for i, te in enumerate(sol.t_events) if te.size and te[-1] >= t_end - 1e-18]
-        i = fired[0]
-        if i >= 1:
-            self._on_normal_event(t_end, kin, state, i - 1)
             return t_end, State("slip", y, lifted=state.lifted)
         return t_end, self._contact_stopped_all(kin, t_end, y, state)
 
