@@ -269,7 +269,14 @@ def simulator_check(d: Design, omega: float, step: float, cycles: int = 4) -> di
         return unavailable("the simulator (vibro_design.simulate) is not installed")
     if not (math.isfinite(step) and step > 0):
         return unavailable("no net step at this speed to compare")
-    res = mod.simulate(d, [mod.segment(None, "translation", omega, cycles * 2 * math.pi / omega)])
+    from ..errors import VibroError
+
+    try:
+        res = mod.simulate(
+            d, [mod.segment(None, "translation", omega, cycles * 2 * math.pi / omega)]
+        )
+    except VibroError as exc:
+        return unavailable(f"the simulator could not run this point ({exc})")
     summary = res.summary(skip=1)
     if res.stopped or "mean_step" not in summary:
         return unavailable(
