@@ -22,8 +22,8 @@ A plan file::
     steps = 5
 
     [simulation]           # optional: how `vibro-design plan` runs it
-    motor = "ideal"        # or "dc" (vibro_design.simulate.DCMotor)
-    compensate = false     # DC motors: compensate the spin-up / spin-down transients
+    motor = "ideal"        # "ramp": DC-motor spin-up/down; "dc": DC motor at steady voltage
+    compensate = false     # ramp: phase-aligned spin-up / spin-down (control.compensate)
 
 Quantities are text with a unit or bare SI numbers. Every unknown key raises
 :class:`~vibro_design.errors.InputError` naming its path (``segments[2].stpe``).
@@ -48,7 +48,7 @@ from ..errors import InputError
 from ..units import parse
 
 FRAMES = ("world", "body")
-MOTOR_MODELS = ("ideal", "dc")
+MOTOR_MODELS = ("ideal", "ramp", "dc")
 
 
 def _q(value, dimension: str, name: str) -> float:
@@ -170,7 +170,7 @@ class PlanSegment(_Model):
 class Simulation(_Model):
     """How the plan is simulated."""
 
-    motor: Literal["ideal", "dc"] = "ideal"
+    motor: Literal["ideal", "ramp", "dc"] = "ideal"
     compensate: bool = False
 
 

@@ -1,0 +1,124 @@
+"""Plans through the time-domain simulator: Fig. 8, motor transients and their compensation."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from vibro_design.control.compensate import ramp_times, run_plan
+from vibro_design.control.plan import build_schedule, load_plan
+from vibro_design.design import paper_design
+
+EXAMPLE = Path(__file__).parent.parent / "studies" / "open_loop_example.toml"
+
+
+@pytest.fixture(scope="module")
+def d():
+    return paper_design()
+
+
+@pytest.fixture(scope="module")
+def sched(d):
+    return build_schedule(d, load_plan(EXAMPLE))
+
+
+def test_paper_plan_ideal_motors(d, sched):
+    run = run_plan(d, sched, "ideal")
+    assert not run.events
+    # acceptance: within 2 % of the commanded pose. The simulator (an independent
+    # event-driven 3-DOF integration, rtol 1e-10) and the cycle model behind the inverse
+    # agree far better: 1e-6 relative per command leaves room for the integrator tolerance
+    assert run.error["position_rel"] < 0.02 and run.error["psi_rel"] < 0.02
+    for a in run.achieved:
+        assert a["rel_error"] == pytest.approx(0.0, abs=1e-6)
+    # the third segment moves at 1 mrad to the x-axis in the world frame
+    dx, dy = run.achieved[2]["dx_m"], run.achieved[2]["dy_m"]
+    assert math.atan2(dy, dx) == pytest.approx(1e-3, rel=1e-6)
+
+
+def test_transients_and_compensation(d, sched):
+    plain = run_plan(d, sched, "ramp", compensate=False)
+    comp = run_plan(d, sched, "ramp", compensate=True)
+    e_plain = [abs(a["rel_error"]) for a in plain.achieved]
+    e_comp = [abs(a["rel_error"]) for a in comp.achieved]
+    # the paper's timing with finite spin-up/down: the translations miss by tens of percent
+    # (measured +23 %: the ramp-down cuts the last reverse slip short)
+    assert e_plain[0] > 0.05 and e_plain[2] > 0.05
+    # phase-aligned transients fall in the stick: every command exact to the simulator's
+    # tolerance, and the pose within 2 %
+    assert max(e_comp) < 1e-6
+    assert comp.error["position_rel"] < 0.02 and comp.error["psi_rel"] < 0.02
+    assert plain.error["position_rel"] > 10 * comp.error["position_rel"]
+
+
+def test_ramp_times_match_closed_form(d):
+    # without the eccentric's weight the shaft equation is linear: J w' = k (V - k w)/R - T_f,
+    # w(t) = w_ss (1 - exp(-t / tau)), tau = J R / k^2 (closed form vs ODE integration)
+    from vibro_design.simulate import identify_table1
+
+    m = identify_table1()
+    light = d.replace(g=1e-9)
+    w = 236.25
+    r = ramp_times(light, w, motor=m)
+    tau = m.inertia(light) * m.R / m.k**2
+    up_ss = (m.V_max - m.R * m.T_f / m.k) / m.k
+    down_ss = (-m.V_max - m.R * m.T_f / m.k) / m.k
+    assert r.t_up == pytest.approx(tau * math.log(up_ss / (up_ss - w)), rel=1e-6)
+    assert r.t_down == pytest.approx(tau * math.log((down_ss - w) / down_ss), rel=1e-6)
+
+
+def test_plan_cli_outputs(tmp_path):
+    out = tmp_path / "res"
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from vibro_design.cli import main; main()",
+            "plan",
+            str(EXAMPLE),
+            "--out",
+            str(out),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert p.returncode == 0, p.stderr
+    data = json.loads(p.stdout)
+    assert data["schedule"]["n_commands"] == 3
+    assert data["simulation"]["pose_error"]["position_rel"] < 0.02
+    for name in ("schedule.csv", "schedule.json", "trajectory.csv", "summary.json", "fig8.png"):
+        assert (out / name).stat().st_size > 0
+    assert not list(out.glob(".*tmp"))
+    assert (out / "fig8.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["nope.toml"], "not found"),
+        ([str(EXAMPLE), "--compensate"], "--compensate"),
+        ([str(EXAMPLE), "--margin", "0.05", "--no-simulate"], "no rotation operating range"),
+    ],
+)
+def test_plan_cli_bad_input(tmp_path, args, match):
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from vibro_design.cli import main; main()",
+            "plan",
+            *args,
+            "--out",
+            str(tmp_path / "o"),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and match in lines[0], p.stderr
+    assert not (tmp_path / "o").exists()
