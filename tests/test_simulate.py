@@ -208,3 +208,27 @@ def test_dc_tipping_time_independent_of_segment_length():
         for T in (0.3, 0.6)
     ]
     assert t[0] == pytest.approx(t[1], abs=1e-9)
+
+
+def test_lift_off_in_rotation_reported():
+    """Rotation past eq. (14)'s omega_tip (2218 rpm, a lift-off): the three reactions vanish
+    together; the event says lift-off with all three supports."""
+    from vibro_design.limits import omega_hop
+
+    d = paper_design()
+    w = omega_hop(d, "rotation") * 1.01
+    res = _run(d, "rotation", w, 2, record=False)
+    assert res.stopped and res.events[0].kind == "lift-off"
+    assert res.events[0].supports == ("A", "B", "C")
+
+
+def test_speed_profile_segments_are_continuous():
+    """A flat two-knot profile split into two continuous segments is the constant-speed run."""
+    from vibro_design.simulate import speed_profile
+
+    d = paper_design()
+    T = 4 * 2 * math.pi / W2250
+    w3 = (-W2250, 0.0, W2250)
+    one = simulate(d, [Segment(T, omega=w3)], record=False)
+    two = simulate(d, speed_profile([0.0, T / 2.5, T], [w3, w3, w3]), record=False)
+    assert two.pose[0] == pytest.approx(one.pose[0], rel=1e-8)

@@ -179,7 +179,7 @@ def simulate_(
         if mode == "translation"
         else 0.0,
     )
-    res = simulate(d, [seg], motor=motor, on_event=on_event, record=bool(out or plot) or True)
+    res = simulate(d, [seg], motor=motor, on_event=on_event, record=bool(out or plot))
     summ = res.summary(skip=1)
     lin = mode != "rotation"
     key = "mean_step_m" if lin else "mean_step_rad"
@@ -207,6 +207,7 @@ def simulate_(
         out_json["yaw_per_cycle_rad"] = summ.get("mean_dpsi_rad", math.nan)
     else:
         out_json["mean_angular_velocity_rad_s"] = summ.get("mean_rate", math.nan)
+        out_json["mean_velocity_m_s"] = math.hypot(*res.pose[:2]) / dur if dur > 0 else math.nan
     if out:
         res.write(out)
         out_json["out"] = str(out)

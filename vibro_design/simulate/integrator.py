@@ -30,8 +30,10 @@ carried by the regularised slip: the held support creeps at speeds below ~V_REG,
 than 1e-13 m over a 10 ms pivot. Checked on symmetric commands forced through the general
 slip (``Integrator.general = True``): steps within 3e-6 of the exact glide.
 
-Reactions reaching zero (tipping; all three: lift-off) are events in every phase; the base's
-inertial force is taken in the ground plane, as in :mod:`vibro_design.statics`.
+Reactions reaching zero (tipping; all three: lift-off) are looked for in every phase: the
+reactions are sampled 96 times per revolution, each local minimum near zero is refined, so
+a brief dip just past the tipping speed is not missed, and the phase is cut at the crossing.
+The base's inertial force is taken in the ground plane, as in :mod:`vibro_design.statics`.
 """
 
 from __future__ import annotations
