@@ -232,3 +232,28 @@ def test_speed_profile_segments_are_continuous():
     one = simulate(d, [Segment(T, omega=w3)], record=False)
     two = simulate(d, speed_profile([0.0, T / 2.5, T], [w3, w3, w3]), record=False)
     assert two.pose[0] == pytest.approx(one.pose[0], rel=1e-8)
+
+
+def test_cli_rotation_plot(tmp_path, capsys):
+    png = tmp_path / "rot.png"
+    with pytest.raises(SystemExit) as exc:
+        main(
+            [
+                "simulate",
+                "--mode",
+                "rotation",
+                "--omega",
+                "2196rpm",
+                "--duration",
+                "0.06s",
+                "--plot",
+                str(png),
+                "--json",
+            ]
+        )
+    assert exc.value.code == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["mean_step_rad"] == pytest.approx(
+        cycle(paper_design(), 2196 * RPM, "rotation").step[0], rel=1e-6
+    )
+    assert png.stat().st_size > 10_000

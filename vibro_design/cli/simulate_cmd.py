@@ -212,9 +212,13 @@ def simulate_(
         res.write(out)
         out_json["out"] = str(out)
     if plot:
-        from ..simulate.plots import fig7, save_figure
+        from ..simulate.plots import fig7, fig_rotation, save_figure
 
-        fig = fig7(res, d)
+        if mode == "rotation":
+            fig = fig_rotation(res, d)
+        else:
+            ax_dir = seg.axis()[1] if mode == "translation" else None
+            fig = fig7(res, d, direction=ax_dir)
         save_figure(fig, plot)
         out_json["plot"] = str(plot)
     if as_json:

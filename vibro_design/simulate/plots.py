@@ -118,6 +118,70 @@ def fig7(res, design, axes=None, direction: float | None = None):
     return fig
 
 
+def fig_rotation(res, design, axes=None):
+    """Fig. 7's layout for a rotation run: psi [mrad], psi_dot [mrad/s], and over the last
+    complete cycle the drive yaw moment, the friction yaw moment and its Coulomb level
+    +/- mu L sum N [N m], with psi_dot on the right axis."""
+    from ..geometry import contact_positions, cross2, motor_tips
+
+    if res.trace is None:
+        raise InputError("fig_rotation: the run has no trace (record=False)")
+    fig, ax = _axes(3, axes, (7.5, 9.0))
+    tr = res.trace
+    t_ms = tr["t"].to_numpy() * 1e3
+    ax[0].plot(t_ms, tr["psi"] * 1e3)
+    ax[0].set_xlabel("time t [ms]")
+    ax[0].set_ylabel("yaw angle ψ [mrad]")
+    ax[0].set_title("Platform rotation")
+    ax[1].plot(t_ms, tr["psi_dot"] * 1e3, lw=0.9)
+    ax[1].set_xlabel("time t [ms]")
+    ax[1].set_ylabel("yaw rate dψ/dt [mrad/s]")
+    ax[1].set_title("Platform angular velocity")
+    c = res.cycles
+    t0, t1 = (c["t_start"].iloc[-1], c["t_end"].iloc[-1]) if len(c) else (t_ms[0], t_ms[-1])
+    one = tr[(tr["t"] >= t0) & (tr["t"] <= t1)]
+    tc = (one["t"].to_numpy() - t0) * 1e3
+    th = one[["theta_D", "theta_E", "theta_F"]].to_numpy()
+    om = one[["omega_D", "omega_E", "omega_F"]].to_numpy()
+    fh = design.m * design.r * om**2 * np.sin(th)
+    drive = fh @ cross2(motor_tips(design), force_directions(design))
+    rc = contact_positions(design)
+    psi = one["psi"].to_numpy()[:, None]
+    rx = np.cos(psi) * rc[:, 0] - np.sin(psi) * rc[:, 1]
+    ry = np.sin(psi) * rc[:, 0] + np.cos(psi) * rc[:, 1]
+    fx = one[[f"Fx_{k}" for k in CONTACTS]].to_numpy()
+    fy = one[[f"Fy_{k}" for k in CONTACTS]].to_numpy()
+    fric = (rx * fy - ry * fx).sum(1)
+    L = float(np.hypot(*rc[0]))
+    lim = design.mu * L * one[[f"N_{k}" for k in CONTACTS]].to_numpy().sum(1)
+    a3 = ax[2]
+    a3.plot(tc, drive * 1e3, label="actuation moment", color="C0")
+    a3.plot(tc, fric * 1e3, label="friction moment", color="C3")
+    a3.plot(tc, lim * 1e3, "--", color="0.4", lw=0.9, label="Coulomb level ±µLΣN")
+    a3.plot(tc, -lim * 1e3, "--", color="0.4", lw=0.9)
+    a3.set_xlabel("time within the cycle [ms]")
+    a3.set_ylabel("yaw moment [mN m]")
+    a3.set_title("One cycle: actuation against friction")
+    a4 = a3.twinx()
+    v = one["psi_dot"].to_numpy() * 1e3
+    a4.plot(tc, v, color="C2", label="yaw rate")
+    a4.set_ylabel("yaw rate [mrad/s]", color="C2")
+    vm = max(np.abs(v).max(), 1e-12) * 1.1
+    a4.set_ylim(-vm, vm)
+    h1, l1 = a3.get_legend_handles_labels()
+    h2, l2 = a4.get_legend_handles_labels()
+    a3.legend(
+        h1 + h2,
+        l1 + l2,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.2),
+        ncol=4,
+        fontsize="small",
+        frameon=False,
+    )
+    return fig
+
+
 def fig2(run, axes=None):
     """The paper's Fig. 2: forces and displacement of the 1-DOF platform.
 
