@@ -116,7 +116,7 @@ A motor with sense s turns its mass as θ#sub[i] = s ω t; reversing a command n
 // --------------------------------------------------------------------------- one cycle
 = One cycle
 #let ph = d.phase
-At ω = #ph.omega (#ph.why), translation along +x: pattern *#ph.pattern*, #(ph.theta_text);
+At ω = #ph.omega (#ph.why), translation along +x: pattern *#ph.pattern*, #(ph.theta_text + ";")
 net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
 #if ph.simulator.available [Checked by the #ph.simulator.text.]
 #figure(image(figs.phase, width: 92%),
