@@ -117,6 +117,9 @@ def test_report_of_the_paper_preset(tmp_path, capsys):
     assert "no optimisation result was given" in text and "no study was given" in text
     # the paper's Fig. 7 point: 4.249 um per cycle at 2250 rpm
     assert "2250.0 rpm" in text and "4.249" in text
+    c = cycle(d, 2250.0 / RPM)
+    th3 = math.degrees(c.theta3[0]) % 360.0
+    assert f"θ₃ = {th3:.1f}°; net step {c.step[0] * 1e6:.4g} µm" in text
     # the phase-plot speed re-run in the time-domain simulator
     assert "Checked by the time-domain simulator" in text
     # how to reproduce
