@@ -116,3 +116,41 @@ def test_help_imports_no_heavy_library():
     proc = run("--help", check=0)
     for name in ("range", "cycle"):
         assert name in proc.stdout
+
+
+def test_out_of_validity_speeds_are_not_printed_as_numbers():
+    # a = 0.3: the platform tips (1962 rpm) before net motion could start (2184 rpm)
+    proc = run("range", "--set", "a=0.3", "--json", check=0)
+    import json
+
+    out = json.loads(proc.stdout)
+    assert out["omega_onset_rad_s"] is None and out["feasible"] is False
+    assert out["slips_before_limit"] is True
+    # mu = 5: it tips before it even slips (eq. 13 fails)
+    proc = run("range", "--set", "mu=5", "--json", check=0)
+    out = json.loads(proc.stdout)
+    assert out["omega_sl_min_rad_s"] is None and out["slips_before_limit"] is False
+    assert "slip-before-tip" in proc.stderr
+
+
+def test_motor_limit_and_absurd_designs_are_reported():
+    proc = run("cycle", "--omega", "2250rpm", "--set", "omega_motor_max=1000rpm")
+    assert proc.returncode == 3 and "motor's limit" in proc.stderr
+    # r = 1 m: the motor moments m g r tip the base at any speed; reported, no traceback
+    proc = run("range", "--set", "r=1", "--json", check=0)
+    import json
+
+    out = json.loads(proc.stdout)
+    assert out["omega_tip_min_rad_s"] == 0.0 and out["feasible"] is False
+    assert "imbalance mass would hit the ground" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_no_arguments_prints_the_help():
+    proc = run()
+    assert proc.returncode == 0 and "Commands:" in proc.stdout
+    assert_one_line_error(run("range", "--set", "r=3mm", "--set", "r=2mm"), "given twice")
+    assert_one_line_error(
+        run("cycle", "--omega", "2250rpm", "--mode", "rotation", "--direction", "120"),
+        "translation only",
+    )

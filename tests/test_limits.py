@@ -152,7 +152,9 @@ def test_onset_is_where_net_motion_starts(paper, mode, r):
     below = w_on * (1 - 1e-4)
     c = cycle(d, [omega_sl_min(d, mode) * 1.01, below], mode, check_limits=False)
     assert set(c.pattern) == {"symmetric"}
-    assert np.all(np.abs(c.step) < 1e-15)
+    # the computed slips cancel to rounding (the reported step is then exactly zero)
+    assert np.all(np.abs(c.forward + c.reverse) < 1e-9 * np.abs(c.forward))
+    assert np.all(c.step == 0.0) and np.all(c.forward > 0)
     assert abs(integrate(red, below).step) < 1e-13
     # just above, it moves forward
     above = w_on * (1 + 1e-3)

@@ -35,7 +35,7 @@ def test_parse_to_si(text, dim, si):
     [
         ("2parsecs", "length", "unknown unit 'parsecs'"),
         ("2kg", "length", "is a mass"),
-        ("2250rpm", "length", "is a angular speed"),
+        ("2250rpm", "length", "is an angular speed"),
         ("abc", "length", "not a number"),
         ("nan", "length", "not a number"),
         ("1e999", "length", "not finite"),

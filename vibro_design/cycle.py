@@ -39,7 +39,8 @@ def cycle(
     reverse : bool
         Reverse the senses (translation backwards, rotation clockwise).
     check_limits : bool
-        Flag speeds at or beyond tipping or lift-off (pattern ``tipping`` / ``lift-off``).
+        Flag speeds at or beyond tipping, lift-off or the motor's limit (pattern ``tipping``,
+        ``lift-off``, ``motor-limit``: NaN numbers).
 
     Returns
     -------
@@ -48,8 +49,9 @@ def cycle(
         rotation.
     """
     red = reduce(d, mode, direction, reverse)
-    tip = hop = math.inf
+    tip = hop = motor = math.inf
     if check_limits:
         tip = omega_tip(d, mode, direction, reverse).omega
         hop = omega_hop(d, mode)
-    return solve(red, omega, tip, hop)
+        motor = d.omega_motor_max
+    return solve(red, omega, tip, hop, motor)

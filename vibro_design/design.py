@@ -132,7 +132,13 @@ class Design:
 
     # ----------------------------------------------------------------------- conversions
     def replace(self, **changes) -> Design:
-        """A copy with some parameters changed (validated)."""
+        """A copy with some parameters changed (validated).
+
+        A named design whose parameters change loses its name (a modified preset is no longer
+        the preset) unless a new ``name`` is given.
+        """
+        if "name" not in changes and any(getattr(self, k) != v for k, v in changes.items()):
+            changes["name"] = ""
         return dataclasses.replace(self, **changes)
 
     def as_dict(self) -> dict:
@@ -176,6 +182,17 @@ def validate(d: Design) -> None:
         raise InputError(
             f"mass_model: must be one of {', '.join(MASS_MODELS)} (got {d.mass_model!r})"
         )
+
+
+def physical_warnings(d: Design) -> list[str]:
+    """Designs that the model accepts but a builder should think twice about."""
+    out = []
+    if d.h_o < d.r:
+        out.append(
+            f"h_o = {d.h_o * 1e3:.3g} mm is below r = {d.r * 1e3:.3g} mm: the imbalance mass "
+            "would hit the ground"
+        )
+    return out
 
 
 # ---------------------------------------------------------------------------------- presets
@@ -227,8 +244,16 @@ def apply_settings(design: Design, settings: list[str] | tuple[str, ...]) -> Des
         if "=" not in item:
             raise InputError(f"--set {item!r}: expected NAME=VALUE, e.g. r=2mm")
         key, value = (s.strip() for s in item.split("=", 1))
+        if key in changes:
+            raise InputError(f"--set {key}: given twice")
         changes[key] = coerce(key, value)
-    return design.replace(**changes) if changes else design
+    if not changes:
+        return design
+    label = ", ".join(s.strip() for s in settings)
+    changed = design.replace(**changes)
+    if changed.name == "" and design.name:
+        changed = dataclasses.replace(changed, name=f"{design.name} with {label}")
+    return changed
 
 
 def load(path: str | Path) -> Design:
@@ -267,6 +292,7 @@ def load(path: str | Path) -> Design:
             changes[key] = coerce(key, value)
         except InputError as exc:
             raise InputError(f"--design {path}: {exc}") from None
+    changes.setdefault("name", p.name)
     try:
         return base.replace(**changes)
     except InputError as exc:

@@ -166,11 +166,17 @@ def omega_tip(
     disc = np.sqrt(np.maximum(qb**2 - 4.0 * qa * qc, 0.0))
     q = -0.5 * (qb + np.where(qb >= 0, 1.0, -1.0) * disc)
     with np.errstate(divide="ignore", invalid="ignore"):
-        r1, r2 = q / qa, qc / q
-        w = np.where(qa > 0, np.where(r1 > 0, r1, r2), np.inf)
+        roots = np.stack([q / qa, qc / q])
+    roots = np.where(np.isfinite(roots) & (roots > 0), roots, np.inf)
+    w = np.where(qa > 0, roots.min(0), np.inf)
+    # a support already unloaded at the slowest speed (as_^2 >= c0^2: the motor moments
+    # m g r alone tip the base, e.g. a huge r): it tips at any speed
+    w = np.where(as_**2 >= c0**2, 0.0, w)
     k = int(np.argmin(w))
     if not np.isfinite(w[k]):
         return Tip(math.inf, math.nan, ())
+    if w[k] == 0.0:
+        return Tip(0.0, math.nan, tuple(CONTACTS[j] for j in range(3) if w[j] == 0.0))
     theta = math.atan2(-(as_[k] + bs[k] * w[k]), -(bc[k] * w[k]))
     lifting = tuple(CONTACTS[j] for j in range(3) if w[j] <= w[k] * (1.0 + 1e-9))
     return Tip(math.sqrt(w[k]), float(np.mod(theta, TWO_PI)), lifting)
@@ -211,7 +217,7 @@ class OperatingRange:
     @property
     def limits(self) -> dict[str, float]:
         lim = {"lift-off": self.omega_hop}
-        if self.tip.kind != "lift-off":
+        if self.tip.kind != "lift-off" or self.tip.omega < self.omega_hop * (1 - 1e-9):
             lim = {"tipping": self.tip.omega, **lim}
         return {**lim, "motor": self.omega_motor, "validity": self.omega_validity}
 

@@ -247,8 +247,13 @@ def solve(
     omega,
     omega_tip: float = math.inf,
     omega_hop: float = math.inf,
+    omega_motor: float = math.inf,
 ) -> Cycle:
-    """Steady cycle of a reduced model at each omega [rad/s] (vectorised)."""
+    """Steady cycle of a reduced model at each omega [rad/s] (vectorised).
+
+    Speeds at or beyond ``omega_tip``, ``omega_hop`` or above ``omega_motor`` get the pattern
+    ``tipping``, ``lift-off`` or ``motor-limit`` and NaN numbers.
+    """
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     if np.any(~np.isfinite(omega)) or np.any(omega < 0):
         from .errors import InputError
@@ -266,13 +271,14 @@ def solve(
     th1, th2, th3, thr = nan.copy(), nan.copy(), nan.copy(), nan.copy()
     fwd, rev, step = np.zeros(n), np.zeros(n), np.zeros(n)
     pattern = np.empty(n, dtype=object)
-    ok = (omega < omega_tip) & (omega < omega_hop)
+    ok = (omega < omega_tip) & (omega < omega_hop) & (omega <= omega_motor)
     res = _phases(red_f, np.where(ok, omega, 0.0))
     for j in range(n):
         if not ok[j]:
-            pattern[j] = (
-                "lift-off" if omega[j] >= omega_hop and omega_hop <= omega_tip else "tipping"
-            )
+            if omega[j] >= min(omega_tip, omega_hop):
+                pattern[j] = "lift-off" if omega_hop <= omega_tip else "tipping"
+            else:
+                pattern[j] = "motor-limit"
             fwd[j] = rev[j] = step[j] = np.nan
             continue
         ph, n_rev, conv = res[j]
@@ -282,7 +288,10 @@ def solve(
             continue
         f = sum(p[3] for p in ph if p[0] > 0) / n_rev
         r = sum(p[3] for p in ph if p[0] < 0) / n_rev
-        fwd[j], rev[j], step[j] = f, r, f + r
+        net = f + r
+        if pat == "symmetric" and abs(net) <= 1e-9 * abs(f):
+            net = 0.0  # the two slips are one profile shifted: they cancel (rounding left)
+        fwd[j], rev[j], step[j] = f, r, net
         first = next(i for i, p in enumerate(ph) if p[0] > 0)
         th1[j] = np.mod(ph[first][1], TWO_PI)
         th2[j] = th1[j] + ph[first][2] - ph[first][1]

@@ -121,14 +121,19 @@ def parse(value: str | float | int, dimension: str, name: str = "value") -> floa
             unit_dim, factor = UNITS[unit]
             if unit_dim != dimension:
                 raise InputError(
-                    f"{name}: unit {unit!r} is a {unit_dim.replace('_', ' ')}, "
-                    f"but {name} is a {dimension.replace('_', ' ')} "
-                    f"[{SI_UNIT[dimension]}]"
+                    f"{name}: unit {unit!r} is {_article(unit_dim)}, "
+                    f"but {name} is {_article(dimension)} [{SI_UNIT[dimension]}]"
                 )
             x *= factor
     if not math.isfinite(x):
         raise InputError(f"{name}: {value!r} is not finite")
     return x
+
+
+def _article(dimension: str) -> str:
+    """'a length', 'an angular speed'."""
+    words = dimension.replace("_", " ")
+    return ("an " if words[0] in "aeiou" else "a ") + words
 
 
 def fmt(x: float, unit: str, digits: int = 4) -> str:

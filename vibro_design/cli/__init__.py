@@ -79,6 +79,9 @@ def main(argv: list[str] | None = None) -> None:
         rv = cli.main(args=argv, prog_name="vibro-design", standalone_mode=False)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
+    except click.exceptions.NoArgsIsHelpError as exc:  # `vibro-design` alone: the help
+        click.echo(exc.ctx.get_help())
+        sys.exit(0)
     except click.exceptions.Abort:
         click.echo("vibro-design: aborted", err=True)
         sys.exit(130)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from ..design import Design, apply_settings, load, paper_design
+from ..design import Design, apply_settings, load, paper_design, physical_warnings
 from ..errors import InputError
 from ..units import parse
 
@@ -57,7 +57,10 @@ def design_options(f):
 def get_design(design_file: Path | None, sets) -> Design:
     """The design from --design and --set (the paper preset when no file is given)."""
     d = load(design_file) if design_file is not None else paper_design()
-    return apply_settings(d, list(sets))
+    d = apply_settings(d, list(sets))
+    for w in physical_warnings(d):
+        warn(w)
+    return d
 
 
 def _clean(x):
@@ -69,6 +72,8 @@ def _clean(x):
         x = x.item()
     if isinstance(x, float) and not math.isfinite(x):
         return None
+    if isinstance(x, float) and x == 0.0:
+        return 0.0  # no negative zero
     return x
 
 

@@ -15,20 +15,20 @@ from .common import Quantity, design_options, emit_json, get_design, rpm_str, ta
     "--omega",
     type=Quantity("angular_speed"),
     required=True,
-    help="Spin speed of the active motors, e.g. 2250rpm or 235.6rad/s.",
+    help="Spin speed of the active motors, e.g. 2250rpm or 235.6rad/s (a bare number is rad/s).",
 )
 @click.option(
     "--mode",
     type=click.Choice(["translation", "rotation"]),
     default="translation",
     show_default=True,
+    help="Pure translation (two motors in opposite senses) or rotation (all three).",
 )
 @click.option(
     "--direction",
     type=click.Choice(["0", "120", "240"]),
-    default="0",
-    show_default=True,
-    help="Translation direction [deg].",
+    default=None,
+    help="Translation direction [deg] (default 0; translation only).",
 )
 @click.option("--reverse", is_flag=True, help="Reverse the senses (backwards / clockwise).")
 def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
@@ -38,7 +38,10 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
     from ..geometry import axis_vector
 
     if omega <= 0:
-        raise InputError(f"--omega: must be > 0 (got {omega} rad/s)")
+        raise InputError(f"--omega: must be > 0 (got {omega:.6g} rad/s)")
+    if direction is not None and mode == "rotation":
+        raise InputError("--direction: applies to translation only, not to --mode rotation")
+    direction = direction or "0"
     d = get_design(design_file, sets)
     c = cycle(d, omega, mode, int(direction), reverse)
     pat = str(c.pattern[0])
@@ -100,8 +103,12 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
         )
         table(title, rows)
     if not valid:
+        why = {
+            "tipping": "past tipping (a support unloads)",
+            "lift-off": "past lift-off (the platform leaves the ground)",
+            "motor-limit": f"above the motor's limit ({rpm_str(d.omega_motor_max)})",
+        }.get(pat, f"in a pattern the model does not cover ({pat})")
         raise ValidityError(
-            f"at {rpm_str(omega)} the platform is past {pat} "
-            f"({'a support unloads' if pat == 'tipping' else 'it leaves the ground'}); "
+            f"at {rpm_str(omega)} the platform is {why}; "
             "see `vibro-design range` for the operating range"
         )

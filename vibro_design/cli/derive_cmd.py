@@ -26,15 +26,27 @@ def derive(design_file, sets, as_json, equation, latex, fresh):
     import json
     import sys
 
+    from ..design import paper_design
     from ..errors import InputError
     from ..symbolic.claims import numeric_claims
     from ..symbolic.codegen import errata_cached
+    from .common import warn
 
     d = get_design(design_file, sets)
     data = errata_cached(fresh)
     rows = data["equations"]
+    try:
+        numeric = numeric_claims(d)
+    except (ValueError, ArithmeticError):
+        # the paper's examples (2250 rpm, 5 um, 0.2 mrad...) do not run on this design
+        # (it tips or lifts off there): check the claims on the paper's own design
+        warn(
+            "the paper's examples do not run on this design (it tips or lifts off first); "
+            "the claims are checked on the paper's design"
+        )
+        numeric = numeric_claims(paper_design())
     claims = sorted(
-        [c.as_dict() for c in numeric_claims(d)] + data["symbolic_claims"],
+        [c.as_dict() for c in numeric] + data["symbolic_claims"],
         key=lambda c: int(c["equation"][1:]),
     )
     if equation is not None:

@@ -11,14 +11,24 @@ from .common import Quantity, design_options, emit_json, get_design, rpm_str, wa
 MODES = (("translation", ""), ("rotation", "rotation_"))
 
 
+def _first_limit(r) -> float:
+    return min(r.limits.values())
+
+
+def _below_limit(x: float, r) -> float | None:
+    """A speed the platform reaches before its first limit; None (null) beyond it."""
+    return x if x < _first_limit(r) else None
+
+
 def _keys(p, prefix: str, lin: bool) -> dict:
     r = p.range
     u = "m" if lin else "rad"
     speed_key = "velocity_max_m_s" if lin else "angular_velocity_max_rad_s"
     return {
-        f"{prefix}omega_sl_min_rad_s": r.omega_sl_min,
-        f"{prefix}theta_sl_min_rad": r.theta_sl_min,
-        f"{prefix}omega_onset_rad_s": r.omega_onset,
+        f"{prefix}omega_sl_min_rad_s": _below_limit(r.omega_sl_min, r),
+        f"{prefix}theta_sl_min_rad": r.theta_sl_min if r.omega_sl_min < _first_limit(r) else None,
+        f"{prefix}omega_onset_rad_s": _below_limit(r.omega_onset, r),
+        f"{prefix}slips_before_limit": bool(r.omega_sl_min < _first_limit(r)),
         f"{prefix}omega_tip_min_rad_s": r.omega_tip,
         f"{prefix}tip_lifting": list(r.tip.lifting),
         f"{prefix}tip_pivot": r.tip.pivot,
@@ -41,6 +51,14 @@ def _tip_note(r) -> str:
     return f"{', '.join(r.tip.lifting)} lifts, pivot {r.tip.pivot}"
 
 
+def _design_line(d) -> str:
+    return (
+        f"r = {d.r * 1e3:.4g} mm, m = {d.m * 1e3:.4g} g, M = {d.M * 1e3:.4g} g, "
+        f"l = {d.l * 1e3:.4g} mm, h_o = {d.h_o * 1e3:.4g} mm, a = {d.a:.4g}, mu = {d.mu:.4g}, "
+        f"I = {d.inertia * 1e9:.4g} g mm², mass model {d.mass_model}"
+    )
+
+
 def _show(d, perf, margin, delta_omega) -> None:
     from rich.console import Console
     from rich.table import Table
@@ -60,9 +78,14 @@ def _show(d, perf, margin, delta_omega) -> None:
             return "—"
         return f"{x * 1e3:.4g} mm/s" if lin else f"{x * 1e3:.4g} mrad/s"
 
+    def reached(x, r):
+        if x < _first_limit(r):
+            return rpm_str(x)
+        return f"— ({r.limited_by} first)"
+
     rows = [
-        ("slip onset ω_sl_min", both(lambda p, _: rpm_str(p.range.omega_sl_min))),
-        ("net-motion onset ω_onset", both(lambda p, _: rpm_str(p.range.omega_onset))),
+        ("slip onset ω_sl_min", both(lambda p, _: reached(p.range.omega_sl_min, p.range))),
+        ("net-motion onset ω_onset", both(lambda p, _: reached(p.range.omega_onset, p.range))),
         ("tipping ω_tip", both(lambda p, _: rpm_str(p.range.omega_tip))),
         ("  which supports", both(lambda p, _: _tip_note(p.range))),
         ("lift-off ω_hop", both(lambda p, _: rpm_str(p.range.omega_hop))),
@@ -73,7 +96,7 @@ def _show(d, perf, margin, delta_omega) -> None:
                 lambda p, _: (
                     f"{rpm_str(p.range.omega_max)}, by {p.range.limited_by}"
                     if p.range.feasible
-                    else f"no operating range ({p.range.limited_by} first)"
+                    else "no operating range"
                 )
             ),
         ),
@@ -84,7 +107,12 @@ def _show(d, perf, margin, delta_omega) -> None:
             both(lambda p, lin: step(p.resolution, lin)),
         ),
     ]
-    t = Table(title=f"Operating range — {d.name or 'design'}", title_justify="left")
+    t = Table(
+        title=f"Operating range — {d.name or 'design'}",
+        title_justify="left",
+        caption=_design_line(d),
+        caption_justify="left",
+    )
     t.add_column("", style="bold")
     t.add_column("translation (0/120/240°)")
     t.add_column("rotation")
@@ -127,7 +155,13 @@ def range_(design_file, sets, as_json, margin, delta_omega):
     out["margin"] = margin
     out["delta_omega_rad_s"] = delta_omega
     for mode, p in perf.items():
-        if not p.range.feasible:
+        r = p.range
+        if r.omega_sl_min >= _first_limit(r):
+            warn(
+                f"{mode}: the platform reaches {r.limited_by} ({rpm_str(_first_limit(r))}) before "
+                f"it slips ({rpm_str(r.omega_sl_min)}): slip-before-tip (eq. 13) fails"
+            )
+        elif not p.range.feasible:
             warn(
                 f"{mode}: no operating range with a {margin:.0%} margin: net motion starts at "
                 f"{rpm_str(p.range.omega_onset)}, above omega_max = {rpm_str(p.range.omega_max)} "
