@@ -197,3 +197,16 @@ def test_set_of_a_non_design_variable_is_an_error(tmp_path, capsys):
     code, _, err = call(capsys, "study", str(f), "--out", str(tmp_path / "r"), "--set", "g=9.7")
     assert code == 2 and "--set g" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "r").exists()
+
+
+def test_infeasible_study_exits_2_with_the_reason(tmp_path):
+    from cli_util import assert_one_line_error, run
+
+    f = tmp_path / "inf.toml"
+    f.write_text(
+        f'[study]\nname = "inf"\noutput = "{tmp_path / "out"}"\n'
+        '[space]\nbase = "default"\nfixed = { mu = 3 }\n'
+        "[front]\npoints = 3\nrefine = 0\n[executor]\nkind = \"serial\"\n"
+    )
+    line = assert_one_line_error(run("study", str(f)), "no feasible design", "tipping")
+    assert "points.csv" in line

@@ -33,10 +33,13 @@ def _space(space_file, design_file, sets, bounds):
         changed = apply_settings(base if warm is None else warm, list(sets))
         keys = [s.split("=", 1)[0].strip() for s in sets]
         space = space.replace(fixed={k: getattr(changed, k) for k in keys})
+    set_keys = {s.split("=", 1)[0].strip() for s in sets}
     for item in bounds:
         if "=" not in item or ":" not in item.split("=", 1)[1]:
             raise InputError(f"--bound {item!r}: expected NAME=LO:HI, e.g. mu=0.2:0.6")
         key, rng = (s.strip() for s in item.split("=", 1))
+        if key in set_keys:
+            raise InputError(f"--bound {key}: {key} is also fixed by --set; give one of the two")
         if key not in DESIGN_VARIABLES:
             known = ", ".join(DESIGN_VARIABLES)
             if key in PARAMETERS:
@@ -146,7 +149,16 @@ def optimise_(
 
     if multistart < 1:
         raise InputError(f"--multistart {multistart}: must be >= 1")
+    if out_file is not None and not out_file.parent.is_dir():
+        raise InputError(f"--out {out_file}: no such folder {out_file.parent}")
+    if out_file is not None and out_file.suffix.lower() != ".toml":
+        raise InputError(f"--out {out_file}: a design file ends in .toml")
     space, warm = _space(space_file, design_file, sets, bounds)
+    if not space.bounds:
+        raise InputError(
+            "the design space has no free variable: free one with --bound NAME=LO:HI, or use "
+            "`vibro-design range` to analyse a fixed design"
+        )
     res = optimise(
         space,
         objective,

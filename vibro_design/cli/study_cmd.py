@@ -69,6 +69,16 @@ def study(file, out, executor, workers, address, force, design_file, sets, as_js
         summary = run(
             st, file, folder, ex, force=force, progress=advance, study_text=file.read_text()
         )
+    if st.study.kind == "front" and summary.get("front_points", 1) == 0:
+        import csv
+
+        with open(folder / "points.csv", newline="") as fh:
+            reasons = [r.get("excluded", "") for r in csv.DictReader(fh)]
+        reason = next((r for r in reasons if r), "no point could be solved")
+        raise InputError(
+            f"study {file}: no feasible design, the front is empty ({reason}); "
+            f"the evaluated points are in {folder}/points.csv"
+        )
     if as_json:
         emit_json(
             {
