@@ -86,3 +86,15 @@ def test_design_is_immutable_and_hashable():
         d.r = 1.0  # type: ignore[misc]
     assert isinstance(hash(d), int)
     assert Design(**{k: getattr(d, k) for k in ("r", "m", "M", "l", "h_o", "a", "mu")}) == d
+
+
+def test_the_readme_design_file_example_loads(tmp_path):
+    from pathlib import Path
+
+    text = (Path(__file__).parent.parent / "README.md").read_text()
+    block = text.split("```toml\n[design]", 1)[1].split("```", 1)[0]
+    p = tmp_path / "readme.toml"
+    p.write_text("[design]" + block)
+    d = load(p)
+    assert (d.r, d.M, d.l, d.a) == pytest.approx((0.003, 0.030, 0.05, 0.078))
+    assert d.name == "my platform"
