@@ -118,7 +118,6 @@ def report(
         source = str(design_file) if design_file else "the paper preset (Table 2, r = 2 mm)"
         if sets:
             source += " with " + ", ".join(sets)
-            d = d.replace(name=f"{d.name or 'design'}, with {', '.join(sets)}")
     command = _reconstruct(
         design_file, sets, out, study_dir, result_file, objective, margin, delta_omega
     )

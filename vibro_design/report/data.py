@@ -370,6 +370,8 @@ def design_from_result(result: dict) -> Design:
         inertia = extra.get("I_kg_m2")
         if inertia and abs(inertia / (d.M * d.l**2 / 12.0) - 1.0) > 1e-9:
             d = d.replace(I=float(inertia))
+        # named last: a changed design loses its name (Design.replace)
+        d = d.replace(name=f"optimum ({result.get('objective', '?')})")
     except (TypeError, ValueError) as exc:
         raise InputError(f"--result: bad design values ({exc})") from None
     except InputError as exc:
