@@ -122,3 +122,26 @@ def test_plan_cli_bad_input(tmp_path, args, match):
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and match in lines[0], p.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_dc_motor_at_steady_voltage_misses(d):
+    # quantified in the README: the eccentric's weight makes the shaft speed ripple by ~10 %,
+    # more than the design's window, and the translation goes backwards (-5.7 um of 25 um)
+    from vibro_design.control.plan import parse_plan
+
+    plan = parse_plan(
+        {
+            "plan": {"margin": 0.005},
+            "segments": [{"kind": "translate", "distance": "25um", "steps": 5}],
+        }
+    )
+    run = run_plan(d, build_schedule(d, plan), "dc")
+    (a,) = run.achieved
+    assert a["achieved"] < 0.5 * a["commanded"]
+    w = run.trace["omega_D"].abs().to_numpy()
+    t = run.trace["t"].to_numpy()
+    late = w[t > 0.06]
+    # ripple (max - min) / mean above 10 %; energy balance over half a turn (2 m g r of
+    # potential energy) gives dw / w ~ 2 m g r / (J w^2) ~ 16 % at 236 rad/s
+    # (without the motor torque): same order
+    assert (late.max() - late.min()) / late.mean() > 0.10

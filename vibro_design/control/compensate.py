@@ -228,8 +228,13 @@ def _run_segments(d, schedule, segs, bounds, label, motor="ideal", **options):
     )
 
 
-def dc_run(d, schedule, kick: float = 0.015, settle: float = 0.05, dc_motor=None, **options):
+def dc_run(d, schedule, kick: float = 0.015, dc_motor=None, **options):
     """Simulate a schedule with DC motors: a full-voltage kick, then the steady voltage.
+
+    Each command is simulated from rest (motors stopped, masses at theta = 0) at the pose
+    the previous one reached, as if the motors had come to rest between commands. The
+    simulator's DC motor is not run through a change of sense or a spin-down to rest: its
+    shaft friction switches at zero speed, which the integrator handles very slowly.
 
     Parameters
     ----------
@@ -238,8 +243,6 @@ def dc_run(d, schedule, kick: float = 0.015, settle: float = 0.05, dc_motor=None
     kick : float
         Full-voltage start at the beginning of each command [s] (the steady voltage is
         below the starting voltage), included in the command's duration.
-    settle : float
-        Motors off at the end [s].
     dc_motor : DCMotor, optional
         Default :func:`vibro_design.simulate.identify_table1`.
 
@@ -247,10 +250,14 @@ def dc_run(d, schedule, kick: float = 0.015, settle: float = 0.05, dc_motor=None
     -------
     PlanRun
     """
-    from ..simulate import Segment, identify_table1
+    import pandas as pd
+
+    from ..simulate import Segment, identify_table1, simulate
+    from .run import PlanRun, achieved_per_command, pose_error, scales
 
     m = dc_motor or identify_table1(m=d.m, g=d.g)
-    segs, bounds, t = [], [0.0], 0.0
+    pose = tuple(schedule.start)
+    traces, bounds, events, t0, stopped = [], [0.0], [], 0.0, False
     for c in schedule.commands:
         s = np.asarray(c.senses, dtype=float)
         V = m.voltage_for(c.omega)
@@ -258,11 +265,30 @@ def dc_run(d, schedule, kick: float = 0.015, settle: float = 0.05, dc_motor=None
         parts = [Segment(duration=k, voltage=tuple(s * m.V_max))]
         if c.duration > k:
             parts.append(Segment(duration=c.duration - k, voltage=tuple(s * V)))
-        if c.pause > 0:
-            parts.append(Segment(duration=c.pause, voltage=(0.0, 0.0, 0.0)))
-        segs += parts
-        t += sum(p.duration for p in parts)
-        bounds.append(t)
-    if settle > 0:
-        segs.append(Segment(duration=settle, voltage=(0.0, 0.0, 0.0)))
-    return _run_segments(d, schedule, segs, bounds, "dc", motor=m, **options)
+        res = simulate(d, parts, motor=m, pose0=pose, **options)
+        tr = res.trace.copy()
+        tr["t"] = tr["t"] + t0
+        traces.append(tr)
+        events += list(res.events)
+        pose = tuple(float(v) for v in res.pose)
+        t0 += c.duration
+        bounds.append(t0)
+        if res.stopped:
+            stopped = True
+            break
+    trace = pd.concat(traces, ignore_index=True)
+    while len(bounds) < len(schedule.commands) + 1:
+        bounds.append(bounds[-1])
+    achieved = achieved_per_command(schedule, trace, bounds)
+    L, A = scales(schedule)
+    return PlanRun(
+        schedule=schedule,
+        trace=trace,
+        pose=pose,
+        achieved=achieved,
+        error=pose_error(pose, schedule.target, L, A),
+        events=events,
+        stopped=stopped,
+        motor="dc",
+        durations=[c.duration for c in schedule.commands],
+    )
