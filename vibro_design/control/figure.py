@@ -39,22 +39,21 @@ def plot_plan(run, ax=None, title: str | None = None):
         label = r.motor + (" (compensated)" if getattr(r, "compensated", False) else "")
         for a, k in zip(ax, ("x", "y", "psi")):
             a.plot(tr["t"].to_numpy(), tr[k].to_numpy() * scale[k], lw=1.2, label=label)
-    # the plan: planned pose at each command end, as steps of the ideal schedule
-    t = [0.0]
-    poses = [np.asarray(sched.start, dtype=float)]
+    # the plan: planned pose after every step (ideal timing), command ends emphasised
+    t_step, p_step, t_end, p_end = [0.0], [np.asarray(sched.start, float)], [0.0], []
+    p_end.append(p_step[0])
     for c in sched.commands:
-        t.append(c.t_start + c.duration + c.pause)
-        poses.append(np.asarray(c.pose_end, dtype=float))
-    poses = np.array(poses)
+        p0 = np.asarray(c.pose_end, float) - np.asarray(c.displacement, float)
+        for j in range(1, c.steps + 1):
+            t_step.append(c.t_start + j * c.duration / c.steps)
+            p_step.append(p0 + j / c.steps * np.asarray(c.displacement, float))
+        t_end.append(c.t_start + c.duration + c.pause)
+        p_end.append(np.asarray(c.pose_end, float))
+    p_step, p_end = np.array(p_step), np.array(p_end)
     for j, (a, k) in enumerate(zip(ax, ("x", "y", "psi"))):
+        a.plot(t_step, p_step[:, j] * scale[k], "+", ms=6, color="k", label="planned steps")
         a.plot(
-            t,
-            poses[:, j] * scale[k],
-            "o",
-            ms=5,
-            mfc="none",
-            color="k",
-            label="plan target (ideal timing)",
+            t_end, p_end[:, j] * scale[k], "o", ms=6, mfc="none", color="k", label="plan targets"
         )
         a.set_ylabel(labels[k])
         a.grid(True, lw=0.3)
