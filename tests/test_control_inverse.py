@@ -78,8 +78,8 @@ def test_system22_vanishes_at_cycle_solution(d):
 
 def test_step_is_monotonic_in_range(d):
     # the bracketed root is unique: step strictly increasing from omega_onset to omega_max
-    assert monotonic(d, "translation")
-    assert monotonic(d, "rotation", margin=0.0)
+    assert monotonic(d, "translation", n=2000)
+    assert monotonic(d, "rotation", margin=0.0, n=2000)
 
 
 def test_rotation_paper_speed_needs_small_margin(d):
