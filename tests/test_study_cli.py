@@ -206,7 +206,7 @@ def test_infeasible_study_exits_2_with_the_reason(tmp_path):
     f.write_text(
         f'[study]\nname = "inf"\noutput = "{tmp_path / "out"}"\n'
         '[space]\nbase = "default"\nfixed = { mu = 3 }\n'
-        "[front]\npoints = 3\nrefine = 0\n[executor]\nkind = \"serial\"\n"
+        '[front]\npoints = 3\nrefine = 0\n[executor]\nkind = "serial"\n'
     )
     line = assert_one_line_error(run("study", str(f)), "no feasible design", "tipping")
     assert "points.csv" in line
