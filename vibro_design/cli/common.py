@@ -54,6 +54,42 @@ def design_options(f):
     return f
 
 
+def _check_margin(ctx, param, value):
+    if value is not None and not 0.0 <= value < 1.0:
+        raise InputError(f"--margin {value:g}: must lie in [0, 1)")
+    return value
+
+
+def _check_delta_omega(ctx, param, value):
+    if value is not None and value <= 0:
+        raise InputError(f"--delta-omega {value:g} rad/s: must be > 0")
+    return value
+
+
+def margin_option(default: float | None = 0.05, help: str | None = None):
+    """--margin: omega_max = (1 - margin) x the first limit; checked to lie in [0, 1)."""
+    return click.option(
+        "--margin",
+        type=float,
+        default=default,
+        show_default=default is not None,
+        callback=_check_margin,
+        help=help or "Safety margin below the first limit: omega_max = (1 - margin) * limit.",
+    )
+
+
+def delta_omega_option(help: str | None = None):
+    """--delta-omega: the speed-control precision (5 rpm), checked to be > 0."""
+    return click.option(
+        "--delta-omega",
+        type=Quantity("angular_speed"),
+        default="5rpm",
+        show_default=True,
+        callback=_check_delta_omega,
+        help=help or "Speed-control precision used for the resolution.",
+    )
+
+
 def get_design(design_file: Path | None, sets) -> Design:
     """The design from --design and --set (the paper preset when no file is given)."""
     d = load(design_file) if design_file is not None else paper_design()

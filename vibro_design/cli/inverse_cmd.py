@@ -4,7 +4,16 @@ from __future__ import annotations
 
 import click
 
-from .common import Quantity, design_options, emit_json, get_design, rpm_str, table
+from .common import (
+    Quantity,
+    delta_omega_option,
+    design_options,
+    emit_json,
+    get_design,
+    margin_option,
+    rpm_str,
+    table,
+)
 
 
 @click.command("inverse")
@@ -21,20 +30,10 @@ from .common import Quantity, design_options, emit_json, get_design, rpm_str, ta
     default=None,
     help="Desired rotation step per motor revolution, e.g. 0.2mrad.",
 )
-@click.option(
-    "--margin",
-    type=float,
-    default=0.05,
-    show_default=True,
-    help="Safety margin below the first limit: omega_max = (1 - margin) * limit.",
-)
-@click.option(
-    "--delta-omega",
-    type=Quantity("angular_speed"),
-    default="5rpm",
-    show_default=True,
+@margin_option()
+@delta_omega_option(
     help="Speed-control precision; the smallest commandable step is the step at "
-    "omega_onset + delta_omega.",
+    "omega_onset + delta_omega."
 )
 def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
     """Motor speed that gives a desired net step per revolution: solves the paper's system

@@ -8,7 +8,16 @@ from pathlib import Path
 
 import click
 
-from .common import Quantity, design_options, emit_json, rpm_str, table, warn
+from .common import (
+    Quantity,
+    delta_omega_option,
+    design_options,
+    emit_json,
+    margin_option,
+    rpm_str,
+    table,
+    warn,
+)
 
 
 def _space(space_file, design_file, sets, bounds):
@@ -89,20 +98,8 @@ def _fmt(k: str, v: float) -> str:
 @click.option("--min-speed", type=Quantity("velocity"), default=None, help="e.g. 1mm/s.")
 @click.option("--max-resolution", type=Quantity("length"), default=None, help="e.g. 0.5um.")
 @click.option("--min-step", type=Quantity("length"), default=None, help="e.g. 10um.")
-@click.option(
-    "--delta-omega",
-    type=Quantity("angular_speed"),
-    default="5rpm",
-    show_default=True,
-    help="Speed-control precision used for the resolution.",
-)
-@click.option(
-    "--margin",
-    type=float,
-    default=0.05,
-    show_default=True,
-    help="omega_max = (1 - margin) * the first limit.",
-)
+@delta_omega_option()
+@margin_option()
 @click.option(
     "--size-rule",
     type=click.Choice(["side", "area", "both"]),

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from .common import design_options, emit_json, get_design, table, warn
+from .common import design_options, emit_json, get_design, margin_option, table, warn
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -40,11 +40,8 @@ def _write_atomic(path: Path, text: str) -> None:
     default=None,
     help="With --motor ramp: phase-aligned spin-up / spin-down (default: the plan's setting).",
 )
-@click.option(
-    "--margin",
-    type=float,
-    default=None,
-    help="Override the plan's margin of the operating range (omega_max = (1 - margin) limit).",
+@margin_option(
+    None, "Override the plan's margin of the operating range (omega_max = (1 - margin) limit)."
 )
 @click.option("--no-simulate", is_flag=True, help="Only build the schedule.")
 def plan(design_file, sets, as_json, plan_file, out_dir, motor, compensate, margin, no_simulate):
@@ -55,8 +52,6 @@ def plan(design_file, sets, as_json, plan_file, out_dir, motor, compensate, marg
 
     p = load_plan(plan_file)
     if margin is not None:
-        if not 0.0 <= margin < 1.0:
-            raise InputError(f"--margin {margin}: must lie in [0, 1)")
         p = p.model_copy(update={"plan": p.plan.model_copy(update={"margin": margin})})
     motor = motor or p.simulation.motor
     compensate = p.simulation.compensate if compensate is None else compensate

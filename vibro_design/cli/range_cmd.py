@@ -6,7 +6,15 @@ import math
 
 import click
 
-from .common import Quantity, design_options, emit_json, get_design, rpm_str, warn
+from .common import (
+    delta_omega_option,
+    design_options,
+    emit_json,
+    get_design,
+    margin_option,
+    rpm_str,
+    warn,
+)
 
 MODES = (("translation", ""), ("rotation", "rotation_"))
 
@@ -123,30 +131,13 @@ def _show(d, perf, margin, delta_omega) -> None:
 
 @click.command("range")
 @design_options
-@click.option(
-    "--margin",
-    type=float,
-    default=0.05,
-    show_default=True,
-    help="Safety margin below the first limit: omega_max = (1 - margin) * limit.",
-)
-@click.option(
-    "--delta-omega",
-    type=Quantity("angular_speed"),
-    default="5rpm",
-    show_default=True,
-    help="Speed-control precision used for the resolution.",
-)
+@margin_option()
+@delta_omega_option()
 def range_(design_file, sets, as_json, margin, delta_omega):
     """Operating range: slip onset (eq. 9), net-motion onset, tipping (eq. 12, derived from the
     reactions), lift-off, the motor limit; speed and resolution of the design."""
-    from ..errors import InputError
     from ..metrics import performance
 
-    if not 0.0 <= margin < 1.0:
-        raise InputError(f"--margin {margin}: must lie in [0, 1)")
-    if delta_omega <= 0:
-        raise InputError("--delta-omega: must be > 0")
     d = get_design(design_file, sets)
     perf = {mode: performance(d, mode, delta_omega, margin) for mode, _ in MODES}
     out = {}

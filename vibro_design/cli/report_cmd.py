@@ -8,7 +8,13 @@ from pathlib import Path
 
 import click
 
-from .common import Quantity, design_options, emit_json, get_design
+from .common import (
+    delta_omega_option,
+    design_options,
+    emit_json,
+    get_design,
+    margin_option,
+)
 
 
 @click.command("report")
@@ -45,20 +51,8 @@ from .common import Quantity, design_options, emit_json, get_design
     default=None,
     help="Run the optimiser on the default design space and report its optimum.",
 )
-@click.option(
-    "--margin",
-    type=float,
-    default=0.05,
-    show_default=True,
-    help="Safety margin below the first limit: omega_max = (1 - margin) * limit.",
-)
-@click.option(
-    "--delta-omega",
-    type=Quantity("angular_speed"),
-    default="5rpm",
-    show_default=True,
-    help="Speed-control precision used for the resolution.",
-)
+@margin_option()
+@delta_omega_option()
 @click.option(
     "--sources",
     type=click.Path(file_okay=False, path_type=Path),
