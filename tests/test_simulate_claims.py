@@ -146,3 +146,20 @@ def test_dc_motor_drives_the_platform_and_tips():
     kin_w = abs(res.cycles["t_end"].diff().iloc[-1])
     w_cycle = 2 * math.pi / kin_w
     assert w_cycle == pytest.approx(omega_tip(d).omega, rel=0.15)
+
+
+def test_dc_motor_stalls_below_starting_voltage():
+    """From rest at 0.7 V (< 0.8 V) the shaft swings up past its static equilibrium
+    sin(theta_s) = (k V / R - T_f) / (m g r) and stops where the net torque is within the
+    friction torque (true stiction): then it stays put."""
+    d = paper_design()
+    m = identify_table1(m=d.m, g=d.g)
+    V = 0.7
+    kin = DCKinematics(m, d, 0.0, 0.5, np.zeros(3), np.zeros(3), (V, 0.0, -V))
+    th, w = kin(np.array([0.4, 0.5]))
+    theta_s = math.asin((m.k * V / m.R - m.T_f) / (d.m * d.g * d.r))
+    assert theta_s < th[1, 0] < math.pi / 2  # overshoot, but it never goes over the top
+    net = m.k * V / m.R - d.m * d.g * d.r * math.sin(th[1, 0])
+    assert abs(net) <= m.T_f
+    assert th[0, 0] == th[1, 0] and w[1, 0] == 0.0  # stuck
+    assert th[1, 2] == pytest.approx(-th[1, 0], rel=1e-9)  # the mirror motor

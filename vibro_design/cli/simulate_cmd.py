@@ -181,6 +181,14 @@ def simulate_(
     )
     res = simulate(d, [seg], motor=motor, on_event=on_event, record=bool(out or plot))
     summ = res.summary(skip=1)
+    if v3 is not None and not len(res.cycles) and not res.events:
+        from .common import warn
+
+        warn(
+            "the motors did not complete a revolution: below the starting voltage "
+            "(0.8 V in Table 1) a shaft stalls against friction "
+            "and the eccentric's weight"
+        )
     lin = mode != "rotation"
     key = "mean_step_m" if lin else "mean_step_rad"
     c = res.cycles

@@ -101,17 +101,6 @@ class DCMotor:
         """Steady voltage that gives the speed omega (gravity averaged out) [V]."""
         return math.copysign(self.k * abs(omega) + self.R * self.T_f / self.k, omega)
 
-    def rhs(self, d, V: np.ndarray, theta: np.ndarray, omega: np.ndarray) -> np.ndarray:
-        """Angular accelerations of the three shafts [rad/s^2]."""
-        J = self.inertia(d)
-        torque = self.k * (V - self.k * omega) / self.R
-        # Coulomb friction: opposes motion; at rest it holds up to T_f
-        drive = torque - d.m * d.g * d.r * np.sin(theta)
-        fric = np.where(
-            np.abs(omega) > 1e-9, self.T_f * np.sign(omega), np.clip(drive, -self.T_f, self.T_f)
-        )
-        return (drive - fric) / J
-
 
 def identify_table1(m: float = 1e-3, g: float = 9.81, J_rotor: float = 4.5e-10) -> DCMotor:
     """Identify the DC motor parameters from Table 1 (see the module docstring).
@@ -164,40 +153,96 @@ class IdealKinematics:
         return self.theta0 + self.w0 * tp + 0.5 * a * tp * tp, self.w0 + a * tp
 
 
+class _Shaft:
+    """One shaft over a segment: slide pieces (dense ODE) and stuck pieces (constant angle).
+
+    Coulomb friction with true stiction: a piece turns in a fixed sense s (friction s T_f)
+    until the speed reaches zero (event); the shaft then stays put while the net torque
+    k V / R - m g r sin(theta) is within +-T_f (the voltage is constant over a segment, so it
+    stays put to the segment's end) or starts the other way.
+    """
+
+    def __init__(self, motor, d, t0, T, theta0, omega0, V, rtol):
+        from scipy.integrate import solve_ivp
+
+        J = motor.inertia(d)
+        mgr = d.m * d.g * d.r
+        self.pieces = []  # (t_start, t_end, sol or None, theta, omega)
+        t, th, w = t0, float(theta0), float(omega0)
+        t1 = t0 + T
+        span = max(abs(w), motor.steady_speed(abs(V)), 1.0)
+        for _ in range(1000):
+            if t >= t1:
+                break
+            net = motor.k * (V - motor.k * w) / motor.R - mgr * math.sin(th)
+            if w == 0.0 and abs(net) <= motor.T_f:
+                self.pieces.append((t, t1, None, th, 0.0))
+                break
+            sense = math.copysign(1.0, w) if w != 0.0 else math.copysign(1.0, net)
+
+            def rhs(tt, y, sense=sense):
+                tq = motor.k * (V - motor.k * y[1]) / motor.R
+                return [y[1], (tq - mgr * math.sin(y[0]) - sense * motor.T_f) / J]
+
+            def stop(tt, y, sense=sense):
+                return sense * y[1]
+
+            stop.terminal = True
+            stop.direction = -1.0
+            sol = solve_ivp(
+                rhs,
+                (t, t1),
+                [th, w],
+                method="DOP853",
+                rtol=rtol,
+                atol=[1e-12, 1e-10 * span],
+                events=stop,
+                dense_output=True,
+                max_step=T / 8,
+            )
+            self.pieces.append((t, float(sol.t[-1]), sol.sol, th, w))
+            t, th, w = float(sol.t[-1]), float(sol.y[0, -1]), float(sol.y[1, -1])
+            if sol.status == 1:
+                w = 0.0
+        self.starts = np.array([p[0] for p in self.pieces])
+
+    def __call__(self, t: np.ndarray):
+        t = np.atleast_1d(t)
+        th = np.empty(t.size)
+        w = np.empty(t.size)
+        idx = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.pieces) - 1)
+        for j in np.unique(idx):
+            sel = idx == j
+            t0, t1, sol, th0, w0 = self.pieces[j]
+            if sol is None:
+                th[sel], w[sel] = th0, 0.0
+            else:
+                y = sol(np.clip(t[sel], t0, t1))
+                th[sel], w[sel] = y[0], y[1]
+        return th, w
+
+
 class DCKinematics:
-    """Shaft angles and speeds of three DC motors over a segment (dense ODE solution)."""
+    """Shaft angles and speeds of three DC motors over a segment (constant voltages)."""
 
     def __init__(
         self, motor: DCMotor, d, t0: float, T: float, theta0, omega0, voltage, rtol: float = 1e-11
     ):
-        from scipy.integrate import solve_ivp
-
         V = np.asarray(voltage, float)
         self.V = V
-
-        def rhs(t, y):
-            return np.concatenate([y[3:], motor.rhs(d, V, y[:3], y[3:])])
-
-        y0 = np.concatenate([np.asarray(theta0, float), np.asarray(omega0, float)])
-        span = max(abs(np.max(np.abs(omega0))), motor.steady_speed(np.max(np.abs(V))), 1.0)
-        self.sol = solve_ivp(
-            rhs,
-            (t0, t0 + T),
-            y0,
-            method="DOP853",
-            rtol=rtol,
-            atol=np.r_[1e-12 * np.ones(3), 1e-10 * span * np.ones(3)],
-            dense_output=True,
-            max_step=T / 8 if T > 0 else np.inf,
-        )
         self.t0, self.T = t0, T
+        th0 = np.asarray(theta0, float)
+        w0 = np.asarray(omega0, float)
+        self.shafts = [_Shaft(motor, d, t0, T, th0[i], w0[i], V[i], rtol) for i in range(3)]
 
     def __call__(self, t):
         t = np.asarray(t, float)
-        y = self.sol.sol(np.clip(t, self.t0, self.t0 + self.T).ravel())
-        y = y.T.reshape(t.shape + (6,))
-        return y[..., :3], y[..., 3:]
+        tt = np.clip(t, self.t0, self.t0 + self.T).ravel()
+        out = [sh(tt) for sh in self.shafts]
+        th = np.stack([o[0] for o in out], axis=-1).reshape(t.shape + (3,))
+        w = np.stack([o[1] for o in out], axis=-1).reshape(t.shape + (3,))
+        return th, w
 
     def scalar(self, t: float):
-        y = self.sol.sol(min(max(t, self.t0), self.t0 + self.T))
-        return y[:3], y[3:]
+        th, w = self(np.array([t]))
+        return th[0], w[0]
