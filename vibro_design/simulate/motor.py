@@ -9,8 +9,9 @@ DC motor model (armature inductance neglected: L/R is microseconds for a coreles
     i = (V - k omega) / R_a
     J theta'' = k i - T_f sign(omega) - m g r sin(theta)
 
-with J = J_rotor + m r^2 (the eccentric mass of the design rides on the shaft) and the gravity
-torque of the eccentric as load. The motor does not feel the platform's motion (the base
+with J = J_rotor + m r^2 (the eccentric mass of the design rides on the shaft), the gravity
+torque of the eccentric as load and true stiction (a stopped shaft stays put while
+|k V / R - m g r sin(theta)| <= T_f; see :class:`_Shaft`). The motor does not feel the platform's motion (the base
 accelerations are ~1e-3 g). Identification (:func:`identify_table1`):
 
 1. R_a = 12 ohm (Table 1).
