@@ -11,8 +11,8 @@ DC motor model (armature inductance neglected: L/R is microseconds for a coreles
 
 with J = J_rotor + m r^2 (the eccentric mass of the design rides on the shaft), the gravity
 torque of the eccentric as load and true stiction (a stopped shaft stays put while
-|k V / R - m g r sin(theta)| <= T_f; see :class:`_Shaft`). The motor does not feel the platform's motion (the base
-accelerations are ~1e-3 g). Identification (:func:`identify_table1`):
+|k V / R - m g r sin(theta)| <= T_f; see :class:`_Shaft`). The motor does not feel the
+platform's motion (the base accelerations are ~1e-3 g). Identification (:func:`identify_table1`):
 
 1. R_a = 12 ohm (Table 1).
 2. 9000 min^-1 is the no-load speed at the rated 1.3 V (a vibration motor's only load is its
@@ -101,6 +101,18 @@ class DCMotor:
     def voltage_for(self, omega: float) -> float:
         """Steady voltage that gives the speed omega (gravity averaged out) [V]."""
         return math.copysign(self.k * abs(omega) + self.R * self.T_f / self.k, omega)
+
+    def rhs(self, d, V: np.ndarray, theta: np.ndarray, omega: np.ndarray) -> np.ndarray:
+        """Angular accelerations of the shafts [rad/s^2] (vectorised; at omega = 0 the
+        friction holds up to T_f). The simulator integrates the same equation with the
+        stick phases as events (:class:`_Shaft`)."""
+        J = self.inertia(d)
+        torque = self.k * (V - self.k * omega) / self.R
+        drive = torque - d.m * d.g * d.r * np.sin(theta)
+        fric = np.where(
+            np.abs(omega) > 1e-9, self.T_f * np.sign(omega), np.clip(drive, -self.T_f, self.T_f)
+        )
+        return (drive - fric) / J
 
 
 def identify_table1(m: float = 1e-3, g: float = 9.81, J_rotor: float = 4.5e-10) -> DCMotor:
