@@ -44,7 +44,12 @@ def _triple(text: str, dim: str, name: str) -> list[float]:
     help="Translation direction [deg]: 0, 120 or 240.",
 )
 @click.option("--reverse", is_flag=True, help="Reverse the senses (backwards / clockwise).")
-@click.option("--duration", default="0.5s", show_default=True, help="Simulated time (0.5s, 200ms).")
+@click.option(
+    "--duration",
+    default="0.5s",
+    show_default=True,
+    help="Simulated time (0.5s, 200ms; at most 60 s).",
+)
 @click.option(
     "--voltage",
     default=None,
