@@ -31,21 +31,9 @@ RPM = math.pi / 30.0
 
 
 def ours(d, w, duration, general=False):
-    from vibro_design.simulate import integrator
-
-    orig = integrator.Integrator.__init__
-
-    def init(self, *a, **k):
-        orig(self, *a, **k)
-        self.general = general
-
-    integrator.Integrator.__init__ = init
-    try:
-        t0 = time.perf_counter()
-        res = simulate(d, [segment(None, "translation", w, duration)], record=False)
-        wall = time.perf_counter() - t0
-    finally:
-        integrator.Integrator.__init__ = orig
+    t0 = time.perf_counter()
+    res = simulate(d, [segment(None, "translation", w, duration)], record=False, glide=not general)
+    wall = time.perf_counter() - t0
     c = res.cycles
     return wall, len(c), c["step"].iloc[1:].mean(), math.hypot(*res.pose[:2])
 

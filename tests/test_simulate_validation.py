@@ -75,3 +75,21 @@ def test_zero_net_motion_between_sl_min_and_onset():
         tr = res.trace
         assert tr["x"].abs().max() > 1e-9 or rpm < 1930  # it does slide (except at the edge)
         assert np.abs(res.cycles["step"]).max() < 1e-12
+
+
+@pytest.mark.parametrize("mode", ["translation", "rotation"])
+def test_general_3dof_slip_matches_cycle_model(mode):
+    """The same check through the general 3-DOF slip (no glide phases): LSODA on the full
+    planar equations with the friction direction regularised below 1e-11 m/s. Every third
+    speed of the upper half of the sweep at r = 2 mm (where the platform moves); same
+    tolerance (observed: 1e-6 in translation, 3e-4 in rotation)."""
+    d = paper_design()
+    speeds = _speeds(d, mode)[8::3]
+    ref = cycle(d, speeds, mode)
+    tol_abs = 1e-9 if mode == "translation" else 1e-9 / (2.0 * d.H / 3.0)
+    for w, step in zip(speeds, ref.step):
+        res = simulate(
+            d, [segment(None, mode, w, N_CYCLES * 2 * math.pi / w)], record=False, glide=False
+        )
+        for s in res.cycles["step"].to_numpy()[1:]:
+            assert abs(s - step) <= max(5e-3 * abs(step), tol_abs), (w * 30 / math.pi, s, step)

@@ -75,6 +75,7 @@ def simulate(
     rtol: float = 1e-10,
     samples_per_cycle: int = 100,
     samples_per_rev: int = 96,
+    glide: bool = True,
 ) -> SimResult:
     """Simulate the platform under a motor schedule.
 
@@ -97,6 +98,9 @@ def simulate(
         Relative tolerance of the glide phases (DOP853; the general slip uses max(rtol, 1e-9)).
     samples_per_rev : int
         Stick phases: samples of the friction utilisation per revolution.
+    glide : bool
+        Allow the exact 1-DOF glide phases (default). False sends every slip through the
+        general 3-DOF integration (slower; for cross-checks and benchmarks).
 
     Returns
     -------
@@ -125,6 +129,7 @@ def simulate(
     wall = time.perf_counter()
     model = PlatformModel(design)
     integ = Integrator(model, on_event=on_event, rtol=rtol, samples_per_rev=samples_per_rev)
+    integ.general = not glide
     state = State("stick", np.r_[pose0, 0.0, 0.0, 0.0])
     t = 0.0
     theta = np.zeros(3)
