@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import click
@@ -170,12 +169,11 @@ def optimise_(
         warm_start=warm,
     )
     if out_file is not None:
-        tmp = out_file.with_name(f".{out_file.name}.tmp{os.getpid()}")
+        from ..atomic import atomic_write_text
+
         try:
-            tmp.write_text(res.design.to_toml())
-            os.replace(tmp, out_file)
+            atomic_write_text(out_file, res.design.to_toml())
         except OSError as exc:
-            tmp.unlink(missing_ok=True)
             raise InputError(f"--out {out_file}: cannot write ({exc.strerror})") from None
     if not res.success:
         warn(f"IPOPT did not converge ({res.status}); the best feasible start is reported")

@@ -11,11 +11,9 @@ from .common import design_options, emit_json, get_design, margin_option, table,
 
 
 def _write_atomic(path: Path, text: str) -> None:
-    import os
+    from ..atomic import atomic_write_text
 
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+    atomic_write_text(path, text)
 
 
 @click.command("plan")

@@ -206,7 +206,9 @@ def simulate_(
         "phase_rad": ph,
         "cycles": summ["cycles"],
         key: summ.get("mean_step", math.nan),
-        "first_cycle_step": float(c["step"].iloc[0]) if len(c) else math.nan,
+        f"first_cycle_step_{'m' if lin else 'rad'}": float(c["step"].iloc[0])
+        if len(c)
+        else math.nan,
         "final_pose": {"x_m": res.pose[0], "y_m": res.pose[1], "psi_rad": res.pose[2]},
         "events": summ["events"],
         "stopped": res.stopped,
@@ -221,6 +223,11 @@ def simulate_(
     else:
         out_json["mean_angular_velocity_rad_s"] = summ.get("mean_rate", math.nan)
         out_json["mean_velocity_m_s"] = math.hypot(*res.pose[:2]) / dur if dur > 0 else math.nan
+    if res.events:
+        # past tipping or lift-off the model no longer holds: no rates from such a run
+        for k in list(out_json):
+            if "velocity" in k or k.startswith("mean_") or k == "yaw_per_cycle_rad":
+                out_json[k] = None
     if out:
         res.write(out)
         out_json["out"] = str(out)
@@ -236,6 +243,7 @@ def simulate_(
         out_json["plot"] = str(plot)
     if as_json:
         emit_json(out_json)
+        _check_events(res)
         return
     u = (lambda x: f"{x * 1e6:.4f} um") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
     rows = [
@@ -262,12 +270,30 @@ def simulate_(
         ("wall time", f"{res.stats['wall_s']:.2f} s"),
     ]
     if lin:
-        rows.insert(5, ("mean velocity", f"{out_json['mean_velocity_m_s'] * 1e3:.4f} mm/s"))
+        v = out_json["mean_velocity_m_s"]
+        rows.insert(
+            5,
+            ("mean velocity", f"{v * 1e3:.4f} mm/s" if v is not None and math.isfinite(v) else "—"),
+        )
     table(
         "simulation",
         rows,
         ["stopped at the event (use --on-event continue to go on)"] if res.stopped else None,
     )
+    _check_events(res)
+
+
+def _check_events(res) -> None:
+    """Exit status 3 when the platform tipped or lifted off during the run."""
+    from ..errors import ValidityError
+
+    if res.events:
+        e = res.events[0]
+        raise ValidityError(
+            f"{e.kind} of {''.join(e.supports)} at t = {e.t * 1e3:.3f} ms"
+            + ("; the run stopped there" if res.stopped else "; the run went on past it")
+            + " (see `vibro-design range` for the operating range)"
+        )
 
 
 def _split_numbers(text):

@@ -65,10 +65,6 @@ def plot_plan(run, ax=None, title: str | None = None):
 
 def save_figure(fig, path) -> None:
     """Write a figure as PNG atomically (tmp file + os.replace)."""
-    import os
-    from pathlib import Path
+    from ..atomic import atomic_save
 
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    fig.savefig(tmp, dpi=130, format="png")
-    os.replace(tmp, path)
+    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))

@@ -14,6 +14,7 @@ import tempfile
 from importlib import resources
 from pathlib import Path
 
+from ..atomic import atomic_write_bytes
 from ..design import Design
 from ..errors import InputError
 from ..metrics import DELTA_OMEGA
@@ -123,16 +124,5 @@ def build_report(
             import shutil
 
             shutil.copytree(folder, keep_sources, dirs_exist_ok=True)
-    fd, tmp_out = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent or ".")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(pdf)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp_out, 0o666 & ~umask)  # mkstemp makes 0600; a report is for sharing
-        os.replace(tmp_out, out)
-    except BaseException:
-        if os.path.exists(tmp_out):
-            os.unlink(tmp_out)
-        raise
+    atomic_write_bytes(out, pdf)
     return data

@@ -7,12 +7,11 @@ and returns the figure.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_save
 from ..errors import InputError
 from ..geometry import CONTACTS, axis_vector, force_directions
 
@@ -236,16 +235,9 @@ def save_figure(fig, path) -> Path:
     suffix = p.suffix.lower()
     if suffix not in (".png", ".svg", ".pdf"):
         raise InputError(f"--plot {path}: the suffix must be .png, .svg or .pdf")
-    parent = p.parent if str(p.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=p.name + ".", suffix=suffix, dir=parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=130)
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    if not p.parent.is_dir():
+        raise InputError(f"--plot {path}: no such directory {p.parent}")
+    atomic_save(p, lambda tmp: fig.savefig(tmp, dpi=130))
     return p
 
 

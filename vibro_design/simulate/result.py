@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_save
 from ..errors import InputError
 from ..geometry import CONTACTS, MOTORS
 
@@ -113,18 +112,10 @@ def write_trace(df, path) -> Path:
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(f"--out {path}: no such directory {parent}")
-    fd, tmp = tempfile.mkstemp(prefix=p.name + ".", suffix=".tmp", dir=parent)
-    os.close(fd)
-    try:
-        if suffix == ".csv":
-            df.to_csv(tmp, index=False)
-        else:
-            df.to_parquet(tmp, index=False)
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    if suffix == ".csv":
+        atomic_save(p, lambda tmp: df.to_csv(tmp, index=False))
+    else:
+        atomic_save(p, lambda tmp: df.to_parquet(tmp, index=False))
     return p
 
 

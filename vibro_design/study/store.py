@@ -12,10 +12,9 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 from pathlib import Path
 
-TMP_PREFIX = ".tmp-"
+from ..atomic import TMP_PREFIX, atomic_save, atomic_write_bytes, atomic_write_text  # noqa: F401
 
 
 def _json_default(x):
@@ -46,43 +45,6 @@ def _nan_to_none(x):
 def key_of(obj) -> str:
     """A short stable hash of a JSON-able object (16 hex digits of SHA-256)."""
     return hashlib.sha256(dumps(obj).encode()).hexdigest()[:16]
-
-
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temporary file, fsync, rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{TMP_PREFIX}{os.getpid()}-{path.name}")
-    try:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
-def atomic_write_text(path: str | Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` atomically."""
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def atomic_save(path: str | Path, write) -> None:
-    """Atomically create ``path`` with ``write(tmp_path)`` (for writers that need a path:
-    matplotlib, pyarrow)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{TMP_PREFIX}{os.getpid()}-{path.name}")
-    try:
-        write(tmp)
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def clean_tmp(folder: str | Path) -> int:
