@@ -58,7 +58,7 @@ def front_figure(study, front, points, bounds: dict):
 
     plt = _mpl()
     free = [v for v in DESIGN_VARIABLES if v in bounds]
-    from .runner import column
+    from .schema import column
 
     sweep = study.sweep
     gcol = f"sweep_{column(sweep.parameter)}" if sweep else None

@@ -37,12 +37,11 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..design import DESIGN_VARIABLES, PARAMETERS, paper_design
+from ..design import DESIGN_VARIABLES, paper_design
 from ..errors import InputError
-from ..units import SI_UNIT
 from . import store as _store
 from .front import hypervolume, nondominated
-from .schema import Study
+from .schema import Study, column
 
 #: relative agreement required between the optimiser's speed/resolution and the cycle
 #: model's re-evaluation of the same design (issue 6 acceptance: 0.5 %)
@@ -50,12 +49,6 @@ CHECK_RTOL = 5e-3
 #: epsilon of the first front point, relative to the minimum resolution: headroom so that the
 #: constraint resolution <= epsilon stays feasible within IPOPT's tolerance
 EPS_HEADROOM = 1e-3
-
-
-def column(var: str) -> str:
-    """Column name of a design variable with its SI unit suffix (``r_m``, ``M_kg``, ``mu``)."""
-    unit = SI_UNIT.get(PARAMETERS[var][0], "")
-    return f"{var}_{unit}" if unit and unit not in ("-", "1") else var
 
 
 # ----------------------------------------------------------------------------- the space

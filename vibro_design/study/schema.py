@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from ..design import DESIGN_VARIABLES, PARAMETERS
 from ..errors import InputError
-from ..units import parse
+from ..units import SI_UNIT, parse
 
 
 def _si(value: Any, dimension: str, name: str) -> float:
@@ -274,3 +274,9 @@ def load_study(path: str | Path) -> Study:
         return Study.model_validate(data)
     except ValidationError as exc:
         raise InputError(format_error(path, exc)) from None
+
+
+def column(var: str) -> str:
+    """Column name of a design variable with its SI unit suffix (``r_m``, ``M_kg``, ``mu``)."""
+    unit = SI_UNIT.get(PARAMETERS[var][0], "")
+    return f"{var}_{unit}" if unit and unit not in ("-", "1") else var
