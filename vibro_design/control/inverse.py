@@ -41,7 +41,7 @@ from ..cycle import _G, _X, _excess, solve
 from ..design import Design
 from ..errors import InputError
 from ..limits import MARGIN, OperatingRange, operating_range
-from ..metrics import DELTA_OMEGA
+from ..metrics import DELTA_OMEGA, performance
 from ..reduced import Reduced, reduce
 from ..units import rpm
 
@@ -143,17 +143,10 @@ def step_range(
     """The steps a design can command in one mode (see module docstring)."""
     _check_mode(mode)
     _check_settings(margin, delta_omega)
-    rng = rng or operating_range(d, mode, margin)
-    red = reduce(d, mode)
-    w_lo = rng.omega_onset + delta_omega
-    w_hi = rng.omega_max
-    nan = math.nan
-    lo = hi = nan
-    if rng.feasible:
-        hi = float(_step(red, w_hi)[0])
-        if w_lo <= w_hi:
-            lo = float(_step(red, w_lo)[0])
-    return StepRange(mode, lo, hi, w_lo, w_hi, rng, delta_omega)
+    perf = performance(d, mode, delta_omega, margin, rng)
+    rng = perf.range
+    w_lo, w_hi = rng.omega_onset + delta_omega, rng.omega_max
+    return StepRange(mode, perf.resolution, perf.step_max, w_lo, w_hi, rng, delta_omega)
 
 
 def monotonic(d: Design, mode: str = "translation", margin: float = MARGIN, n: int = 400) -> bool:

@@ -98,14 +98,20 @@ def fig7(res, design, axes=None, direction: float | None = None):
     a3.set_ylabel("force along the motion axis [N]")
     a3.set_title("One cycle: actuation against friction")
     v = (one["vx"] * e[0] + one["vy"] * e[1]).to_numpy() * 1e3
-    a4 = a3.twinx()
-    a4.plot(tc, v, color="C2", label="CM velocity")
-    a4.set_ylabel("CM velocity along the axis [mm/s]", color="C2")
+    _rate_axis(a3, tc, v, "CM velocity", "CM velocity along the axis [mm/s]")
+    return fig
+
+
+def _rate_axis(ax, t, v, label, ylabel) -> None:
+    """A velocity on a twin axis, symmetric about zero, with one legend below both."""
+    twin = ax.twinx()
+    twin.plot(t, v, color="C2", label=label)
+    twin.set_ylabel(ylabel, color="C2")
     vm = max(np.abs(v).max(), 1e-12) * 1.1
-    a4.set_ylim(-vm, vm)
-    h1, l1 = a3.get_legend_handles_labels()
-    h2, l2 = a4.get_legend_handles_labels()
-    a3.legend(
+    twin.set_ylim(-vm, vm)
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = twin.get_legend_handles_labels()
+    ax.legend(
         h1 + h2,
         l1 + l2,
         loc="upper center",
@@ -114,7 +120,6 @@ def fig7(res, design, axes=None, direction: float | None = None):
         fontsize="small",
         frameon=False,
     )
-    return fig
 
 
 def fig_rotation(res, design, axes=None):
@@ -161,23 +166,8 @@ def fig_rotation(res, design, axes=None):
     a3.set_xlabel("time within the cycle [ms]")
     a3.set_ylabel("yaw moment [mN m]")
     a3.set_title("One cycle: actuation against friction")
-    a4 = a3.twinx()
     v = one["psi_dot"].to_numpy() * 1e3
-    a4.plot(tc, v, color="C2", label="yaw rate")
-    a4.set_ylabel("yaw rate [mrad/s]", color="C2")
-    vm = max(np.abs(v).max(), 1e-12) * 1.1
-    a4.set_ylim(-vm, vm)
-    h1, l1 = a3.get_legend_handles_labels()
-    h2, l2 = a4.get_legend_handles_labels()
-    a3.legend(
-        h1 + h2,
-        l1 + l2,
-        loc="upper center",
-        bbox_to_anchor=(0.5, -0.2),
-        ncol=4,
-        fontsize="small",
-        frameon=False,
-    )
+    _rate_axis(a3, tc, v, "yaw rate", "yaw rate [mrad/s]")
     return fig
 
 
