@@ -98,3 +98,13 @@ def test_the_readme_design_file_example_loads(tmp_path):
     d = load(p)
     assert (d.r, d.M, d.l, d.a) == pytest.approx((0.003, 0.030, 0.05, 0.078))
     assert d.name == "my platform"
+
+
+def test_design_file_typos_are_named(tmp_path):
+    p = tmp_path / "d.toml"
+    p.write_text("[desing]\nr = 0.003\n")
+    with pytest.raises(InputError, match=r"unknown table \[desing\]"):
+        load(p)
+    p.write_text("")
+    with pytest.raises(InputError, match="empty file"):
+        load(p)

@@ -269,6 +269,14 @@ def load(path: str | Path) -> Design:
         data = tomllib.loads(p.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"--design {path}: not valid TOML ({exc})") from None
+    if "design" not in data:
+        tables = [k for k, v in data.items() if isinstance(v, dict)]
+        if tables:
+            raise InputError(
+                f"--design {path}: unknown table [{tables[0]}] (a design file has a [design] table)"
+            )
+        if not data:
+            raise InputError(f"--design {path}: empty file (expected a [design] table)")
     table = data.get("design", data)
     if not isinstance(table, dict):
         raise InputError(f"--design {path}: [design] must be a table")
