@@ -83,10 +83,16 @@ def _print(rows, claims, latex):
             eq = r["equation"] + (f" ({r['part']})" if r["part"] else "")
             console.print(f"\n[bold]({eq}) {r['title']}: {r['verdict']}[/bold]", highlight=False)
             key = "_latex" if latex else ""
-            console.print(f"  derived: {r['derived' + key]}", highlight=False, markup=False)
-            console.print(f"  printed: {r['printed' + key]}", highlight=False, markup=False)
+            console.print(
+                f"  derived: {_one_line(r['derived' + key])}", highlight=False, markup=False
+            )
+            console.print(
+                f"  printed: {_one_line(r['printed' + key])}", highlight=False, markup=False
+            )
             if r.get("difference") not in (None, "0"):
-                console.print(f"  difference: {r['difference']}", highlight=False, markup=False)
+                console.print(
+                    f"  difference: {_one_line(r['difference'])}", highlight=False, markup=False
+                )
             if r.get("assumption"):
                 console.print(f"  assumed: {r['assumption']}", highlight=False, markup=False)
             console.print(f"  note: {r['note']}", highlight=False, markup=False)
@@ -102,3 +108,8 @@ def _print(rows, claims, latex):
         console.print(t)
         for c in claims:
             console.print(f"  {c['equation']}: {c['note']}", highlight=False, markup=False)
+
+
+def _one_line(text: str) -> str:
+    """sympy's multi-line Matrix([...]) printed on one line."""
+    return " ".join(str(text).split())
