@@ -35,16 +35,18 @@ def main() -> None:
     from vibro_design.symbolic import _generated as G
 
     rng = np.random.default_rng(0)
-    n = 100_000
-    a = (rng.choice([-1.0, 1.0], n), rng.uniform(-5, 5, n), rng.uniform(-5, 5, n),
-         rng.uniform(-5, 5, n), rng.uniform(0, 5, n), rng.uniform(0, 3, n), 0.5)  # fmt: skip
-    for name, hand, generated in (("G", _G, G.G), ("X", _X, G.X)):
-        th = min(timeit.repeat(lambda h=hand: h(*a), number=20, repeat=3))
-        tg = min(timeit.repeat(lambda f=generated: f(*a), number=20, repeat=3))
-        print(
-            f"{name}: hand-written {th / 20 * 1e3:.2f} ms, generated {tg / 20 * 1e3:.2f} ms per"
-            f" {n} points; generated/hand = {tg / th:.2f}"
-        )
+    # 64 points: the size of the cycle model's vectors (a sweep of speeds); 100 000: a large grid
+    for n in (64, 100_000):
+        a = (rng.choice([-1.0, 1.0], n), rng.uniform(-5, 5, n), rng.uniform(-5, 5, n),
+             rng.uniform(-5, 5, n), rng.uniform(0, 5, n), rng.uniform(0, 3, n), 0.5)  # fmt: skip
+        reps = 2000 if n < 1000 else 20
+        for name, hand, generated in (("G", _G, G.G), ("X", _X, G.X)):
+            th = min(timeit.repeat(lambda h=hand, a=a: h(*a), number=reps, repeat=3))
+            tg = min(timeit.repeat(lambda f=generated, a=a: f(*a), number=reps, repeat=3))
+            print(
+                f"{name}: hand-written {th / reps * 1e6:.1f} us, generated {tg / reps * 1e6:.1f} us"
+                f" per {n} points; generated/hand = {tg / th:.2f}"
+            )
 
 
 if __name__ == "__main__":
