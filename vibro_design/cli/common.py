@@ -121,17 +121,18 @@ def emit_json(data: dict) -> None:
 def table(title: str, rows: list[tuple[str, str]], notes: list[str] | None = None) -> None:
     """A readable two-column table on stdout (rich)."""
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
     t = Table(title=title, show_header=False, title_justify="left", box=None, pad_edge=False)
     t.add_column(style="bold")
     t.add_column()
     for k, v in rows:
-        t.add_row(k, v)
+        t.add_row(escape(str(k)), escape(str(v)))  # text, not markup: "[tipping]" stays
     console = Console(soft_wrap=True)
     console.print(t)
     for n in notes or []:
-        console.print(n)
+        console.print(escape(str(n)))
 
 
 def warn(msg: str) -> None:

@@ -211,7 +211,7 @@ def optimise_(
             val = f"{a['sensitivity_per_unit']:+.3g} per unit"
         else:
             val = f"{s:+.3g}" + (" per rad" if a.get("sensitivity_unit") else "")
-        act.append((f"{a['name']} ({a['kind']})", f"{val}   {a['description']}"))
+        act.append((f"{a['name']} ({a['kind']})", f"{val:<9}  {a['description']}"))
     table(
         "active bounds and constraints — relative gain of the objective per relative relaxation",
         act or [("none", "")],

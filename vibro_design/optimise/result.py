@@ -85,6 +85,17 @@ class OptResult:
         }
 
 
+#: the geometric rules and the only design variables they involve
+GEOMETRY_VARS = {
+    "size_side": ("l",),
+    "size_area": ("l",),
+    "motors_on_base": ("a", "l"),
+    "motors_clear": ("a", "l"),
+    "motor_height": ("h_o",),
+    "imbalance_clearance": ("h_o", "r"),
+}
+
+
 def active_set(b: Built, r: Run, lbx, ubx, lbg, ubg, space, st) -> list[dict]:
     """Active bounds and constraint families with their relative sensitivities."""
     out = []
@@ -114,6 +125,8 @@ def active_set(b: Built, r: Run, lbx, ubx, lbg, ubg, space, st) -> list[dict]:
     for fam in FAMILIES:
         if fam not in b.g_slices or fam in off:
             continue
+        if fam in GEOMETRY_VARS and not set(GEOMETRY_VARS[fam]) & set(b.free):
+            continue  # a rule on fixed parameters only: relaxing it changes nothing
         rows = _rows(b.g_slices[fam])
         slack = float(np.min(r.g[rows] - lbg[rows]))
         if slack > ACTIVE_TOL:
