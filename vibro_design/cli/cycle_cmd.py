@@ -78,7 +78,7 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
     if as_json:
         emit_json(out)
     else:
-        f = (lambda x: f"{x * 1e6:.4f} um") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
+        f = (lambda x: f"{x * 1e6:.4f} µm") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
         deg = lambda t: "—" if not math.isfinite(t) else f"{math.degrees(t):.2f} deg"  # noqa: E731
         rows = [
             ("omega", rpm_str(omega)),

@@ -73,7 +73,7 @@ def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
         emit_json(out)
         return
     if mode == "translation":
-        f = lambda x: f"{x * 1e6:.6g} um"  # noqa: E731
+        f = lambda x: f"{x * 1e6:.6g} µm"  # noqa: E731
     else:
         f = lambda x: f"{x * 1e3:.6g} mrad"  # noqa: E731
     rows = [

@@ -194,10 +194,10 @@ def optimise_(
     table(f"optimal design — objective {objective} [{res.status}]", rows)
     op = [
         ("operating speed omega", rpm_str(res.omega)),
-        ("step per cycle", f"{res.step * 1e6:.4g} um"),
+        ("step per cycle", f"{res.step * 1e6:.4g} µm"),
         ("average velocity", f"{res.velocity * 1e3:.4g} mm/s"),
         ("speed (velocity at omega_max)", f"{res.speed * 1e3:.4g} mm/s"),
-        ("resolution (step at onset + delta_omega)", f"{res.resolution * 1e6:.4g} um"),
+        ("resolution (step at onset + delta_omega)", f"{res.resolution * 1e6:.4g} µm"),
         ("omega_onset", rpm_str(res.omega_onset)),
         ("omega_max", rpm_str(res.omega_max) + f"  [{res.limited_by}]"),
         ("pattern at omega", res.checks["pattern_at_omega"]),

@@ -127,7 +127,7 @@ def _print(sched, run, files) -> None:
     for c in sched.commands:
         if c.mode == "translation":
             what = (
-                f"translate {c.steps} x {c.step * 1e6:.4g} um "
+                f"translate {c.steps} x {c.step * 1e6:.4g} µm "
                 f"along body {c.body_direction_deg:g} deg"
             )
         else:
@@ -141,7 +141,7 @@ def _print(sched, run, files) -> None:
         )
     tx, ty, tpsi = sched.target
     rows.append(
-        ("target pose", f"x {tx * 1e6:.4f} um, y {ty * 1e6:.4f} um, psi {tpsi * 1e3:.4f} mrad")
+        ("target pose", f"x {tx * 1e6:.4f} µm, y {ty * 1e6:.4f} µm, psi {tpsi * 1e3:.4f} mrad")
     )
     notes = list(sched.notes)
     if run is not None:
@@ -150,14 +150,14 @@ def _print(sched, run, files) -> None:
         rows.append(
             (
                 f"final pose ({run.motor})",
-                f"x {x * 1e6:.4f} um, y {y * 1e6:.4f} um, psi {psi * 1e3:.4f} mrad",
+                f"x {x * 1e6:.4f} µm, y {y * 1e6:.4f} µm, psi {psi * 1e3:.4f} mrad",
             )
         )
         rel = lambda v: "—" if not math.isfinite(v) else f"{v:.2%}"  # noqa: E731
         rows.append(
             (
                 "pose error",
-                f"position {e['position_m'] * 1e6:.4f} um "
+                f"position {e['position_m'] * 1e6:.4f} µm "
                 f"({rel(e['position_rel'])} of the path), psi {e['dpsi_rad'] * 1e3:.4f} mrad "
                 f"({rel(e['psi_rel'])} of the rotation)",
             )

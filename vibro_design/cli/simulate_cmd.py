@@ -245,7 +245,7 @@ def simulate_(
         emit_json(out_json)
         _check_events(res)
         return
-    u = (lambda x: f"{x * 1e6:.4f} um") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
+    u = (lambda x: f"{x * 1e6:.4f} µm") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
     rows = [
         ("mode", mode),
         ("speeds", ", ".join(rpm_str(w) for w in w3) if w3 else "DC motors"),
@@ -257,7 +257,7 @@ def simulate_(
         ),
         (
             "final pose",
-            f"x {res.pose[0] * 1e6:.3f} um, y {res.pose[1] * 1e6:.3f} um, "
+            f"x {res.pose[0] * 1e6:.3f} µm, y {res.pose[1] * 1e6:.3f} µm, "
             f"psi {res.pose[2] * 1e3:.5f} mrad",
         ),
         (
