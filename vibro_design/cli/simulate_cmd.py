@@ -35,13 +35,13 @@ def _triple(text: str, dim: str, name: str) -> list[float]:
     "--omega",
     default=None,
     metavar="SPEED[,SPEED,SPEED]",
-    help="Speed of the active motors (2250rpm); custom: three signed speeds D,E,F.",
+    help="Speed of the active motors (2250rpm; a bare number is rad/s); custom: three signed "
+    "speeds D,E,F.",
 )
 @click.option(
     "--direction",
-    default="0",
-    show_default=True,
-    help="Translation direction [deg]: 0, 120 or 240.",
+    default=None,
+    help="Translation direction [deg]: 0, 120 or 240 (default 0; translation only).",
 )
 @click.option("--reverse", is_flag=True, help="Reverse the senses (backwards / clockwise).")
 @click.option(
@@ -125,6 +125,13 @@ def simulate_(
             if not (p.parent if str(p.parent) else Path(".")).is_dir():
                 raise InputError(f"{opt} {path}: no such directory")
     d = get_design(design_file, sets)
+    if omega is not None and voltage is not None:
+        raise InputError(
+            "--omega and --voltage: give one (speeds, or voltages through the DC motor)"
+        )
+    if direction is not None and mode != "translation":
+        raise InputError(f"--direction: applies to --mode translation only, not to {mode}")
+    direction = "0" if direction is None else direction
     if mode == "custom":
         s = None
         if omega is None and voltage is None:
@@ -217,17 +224,21 @@ def simulate_(
     dur = res.stats["t_end_s"]
     if lin:
         out_json["mean_velocity_m_s"] = summ.get("mean_rate", math.nan)
-        out_json["mean_velocity_x_m_s"] = res.pose[0] / dur if dur > 0 else math.nan
-        out_json["mean_velocity_y_m_s"] = res.pose[1] / dur if dur > 0 else math.nan
+        # final pose / time, the start-up transient and a partial last cycle included
+        out_json["net_velocity_x_m_s"] = res.pose[0] / dur if dur > 0 else math.nan
+        out_json["net_velocity_y_m_s"] = res.pose[1] / dur if dur > 0 else math.nan
         out_json["yaw_per_cycle_rad"] = summ.get("mean_dpsi_rad", math.nan)
     else:
         out_json["mean_angular_velocity_rad_s"] = summ.get("mean_rate", math.nan)
         out_json["mean_velocity_m_s"] = math.hypot(*res.pose[:2]) / dur if dur > 0 else math.nan
     if res.events:
-        # past tipping or lift-off the model no longer holds: no rates from such a run
+        # past tipping or lift-off the model no longer holds: no rates from such a run, and
+        # no final pose when it went on past the event (the trace up to it stays valid)
         for k in list(out_json):
             if "velocity" in k or k.startswith("mean_") or k == "yaw_per_cycle_rad":
                 out_json[k] = None
+        if not res.stopped:
+            out_json["final_pose"] = None
     if out:
         res.write(out)
         out_json["out"] = str(out)
@@ -253,12 +264,14 @@ def simulate_(
         ("simulated", f"{dur:.4g} s, {summ['cycles']} cycles"),
         (
             "mean step (after the first cycle)",
-            u(summ.get("mean_step", math.nan)) if summ["cycles"] > 1 else "—",
+            u(summ.get("mean_step", math.nan)) if summ["cycles"] > 1 and not res.events else "—",
         ),
         (
-            "final pose",
+            "final pose" if not res.events else "pose at the end (past the event: not valid)",
             f"x {res.pose[0] * 1e6:.3f} µm, y {res.pose[1] * 1e6:.3f} µm, "
-            f"psi {res.pose[2] * 1e3:.5f} mrad",
+            f"psi {res.pose[2] * 1e3:.5f} mrad"
+            if not (res.events and not res.stopped)
+            else "—",
         ),
         (
             "events",
