@@ -61,3 +61,18 @@ def test_inverse_bad_input(args, match):
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and match in lines[0], p.stderr
     assert "Traceback" not in p.stderr and p.stdout == ""
+
+
+def test_plan_refuses_a_step_below_the_resolution_and_a_missing_out_folder(tmp_path):
+    from pathlib import Path
+
+    from cli_util import assert_one_line_error, run
+
+    text = (Path(__file__).parent.parent / "studies" / "open_loop_example.toml").read_text()
+    assert 'step = "5um"' in text
+    f = tmp_path / "fine.toml"
+    f.write_text(text.replace('step = "5um"', 'step = "0.001um"', 1))
+    assert_one_line_error(run("plan", str(f), "--no-simulate"), "below the design's resolution")
+    out = tmp_path / "missing" / "dir"
+    assert_one_line_error(run("plan", str(f), "--out", str(out)), "no such folder")
+    assert not out.parent.exists()

@@ -48,6 +48,10 @@ def plan(design_file, sets, as_json, plan_file, out_dir, motor, compensate, marg
     from ..control.plan import build_schedule, load_plan
     from ..errors import InputError
 
+    if out_dir is not None and not out_dir.absolute().parent.is_dir():
+        raise InputError(f"--out {out_dir}: no such folder {out_dir.absolute().parent}")
+    if out_dir is not None and out_dir.exists() and not out_dir.is_dir():
+        raise InputError(f"--out {out_dir}: exists and is not a folder")
     p = load_plan(plan_file)
     if margin is not None:
         p = p.model_copy(update={"plan": p.plan.model_copy(update={"margin": margin})})
@@ -68,7 +72,7 @@ def plan(design_file, sets, as_json, plan_file, out_dir, motor, compensate, marg
     if out_dir is not None:
         files = _outputs(sched, run, out)
     if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
+        out_dir.mkdir(exist_ok=True)
         for name, content in files.items():
             if name.endswith(".png"):
                 from ..control.figure import save_figure

@@ -383,6 +383,14 @@ def build_schedule(d, plan: Plan):
     t = 0.0
     for i, seg in enumerate(plan.segments):
         parts = []  # (mode, body_dir_deg, direction, reverse, steps, step, world displacement)
+        mode = "rotation" if seg.kind == "rotate" else "translation"
+        res = lim(mode).step_min
+        if seg.nominal_step < res * (1 - 1e-9):
+            unit, f = ("mrad", 1e3) if mode == "rotation" else ("um", 1e6)
+            raise InputError(
+                f"segments[{i}]: a step of {seg.nominal_step * f:.4g} {unit} is below the "
+                f"design's resolution ({res * f:.4g} {unit}): use fewer, larger steps"
+            )
         if seg.kind == "rotate":
             step_min = lim("rotation").step_min
             n = _n_steps(seg.amount, seg.nominal_step, step_min)
