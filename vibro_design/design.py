@@ -187,7 +187,7 @@ def validate(d: Design) -> None:
 def physical_warnings(d: Design) -> list[str]:
     """Designs that the model accepts but a builder should think twice about."""
     out = []
-    if d.h_o < d.r:
+    if d.h_o < d.r * (1.0 - 1e-9):  # (not for a solver's h_o = r to rounding)
         out.append(
             f"h_o = {d.h_o * 1e3:.3g} mm is below r = {d.r * 1e3:.3g} mm: the imbalance mass "
             "would hit the ground"

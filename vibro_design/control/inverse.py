@@ -327,7 +327,13 @@ def inverse(
     lim = limits or step_range(d, mode, margin, delta_omega)
     what = f"{mode} step {_fmt(step, mode)}"
     if not lim.feasible:
-        raise InputError(f"{what}: {lim.describe()}{_above_range_note(d, mode, step, lim)}")
+        hint = (
+            f"; --delta-omega {rpm(delta_omega):.3g} rpm is wider than the whole range "
+            f"({rpm(lim.range.omega_max - lim.range.omega_onset):.3g} rpm): ask with a finer one"
+            if lim.range.feasible
+            else _above_range_note(d, mode, step, lim)
+        )
+        raise InputError(f"{what}: {lim.describe()}{hint}")
     if step < lim.step_min:
         raise InputError(f"{what} is below the design's resolution: {lim.describe()}")
     if step > lim.step_max:
