@@ -61,6 +61,16 @@ def _space(space_file, design_file, sets, bounds):
     return space, warm
 
 
+def _rotation_note(res, margin: float) -> str:
+    """The optimum is a translation optimum: say what its rotation range is."""
+    from ..limits import operating_range
+
+    r = operating_range(res.design, "rotation", margin)
+    if r.feasible:
+        return f"{rpm_str(r.omega_onset)} to {rpm_str(r.omega_max)}"
+    return f"no operating range (net rotation starts above omega_max, {r.limited_by})"
+
+
 def _fmt(k: str, v: float) -> str:
     if k in ("r", "l", "h_o"):
         return f"{v * 1e3:.4g} mm"
@@ -202,6 +212,7 @@ def optimise_(
         ("omega_max", rpm_str(res.omega_max) + f"  [{res.limited_by}]"),
         ("pattern at omega", res.checks["pattern_at_omega"]),
         ("paper's printed (13)", "holds" if res.checks["paper_eq13_holds"] else "violated"),
+        ("rotation at this design (not optimised)", _rotation_note(res, margin)),
     ]
     table("operating point", op)
     act = []
