@@ -125,6 +125,8 @@ class PlanSegment(_Model):
     @classmethod
     def _step(cls, data):
         # the dimension of step follows the kind: a length to translate, an angle to rotate
+        if isinstance(data, dict) and data.get("kind") not in ("translate", "rotate"):
+            return data  # the kind itself is wrong: let its own check name it
         if isinstance(data, dict) and data.get("step") is not None:
             dim = "angle" if data.get("kind") == "rotate" else "length"
             data = {**data, "step": _q(data["step"], dim, "step")}
