@@ -166,7 +166,7 @@ def test_bad_plans(data, match):
 
 
 def test_bad_files(tmp_path):
-    with pytest.raises(InputError, match="not found"):
+    with pytest.raises(InputError, match="no such file"):
         load_plan(tmp_path / "nope.toml")
     bad = tmp_path / "bad.toml"
     bad.write_text("[plan\n")

@@ -99,7 +99,7 @@ def test_plan_cli_outputs(tmp_path):
 @pytest.mark.parametrize(
     "args, match",
     [
-        (["nope.toml"], "not found"),
+        (["nope.toml"], "no such file"),
         ([str(EXAMPLE), "--compensate"], "--compensate"),
         ([str(EXAMPLE), "--margin", "0.05", "--no-simulate"], "no rotation operating range"),
     ],

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -262,13 +261,10 @@ def load(path: str | Path) -> Design:
     The parameters sit in a ``[design]`` table or at the top level; values are SI numbers or
     strings with units (``r = "2mm"``). A ``preset = "paper"`` key starts from a preset.
     """
+    from .tomlfile import read_toml
+
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"--design {path}: no such file")
-    try:
-        data = tomllib.loads(p.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"--design {path}: not valid TOML ({exc})") from None
+    data = read_toml(p, f"--design {path}")
     if "design" not in data:
         tables = [k for k, v in data.items() if isinstance(v, dict)]
         if tables:

@@ -38,13 +38,13 @@ the body direction 0 deg in the world frame: a pure (D, F) command.
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
 
 from ..errors import InputError
+from ..tomlfile import read_toml
 from ..units import parse
 
 FRAMES = ("world", "body")
@@ -261,16 +261,7 @@ def parse_plan(data: dict, source: str = "plan") -> Plan:
 def load_plan(path: str | Path) -> Plan:
     """Read and validate a plan file (TOML)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"plan file {str(path)!r}: not found") from None
-    except OSError as exc:
-        raise InputError(f"plan file {str(path)!r}: cannot be read ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"plan file {str(path)!r}: not valid TOML ({exc})") from None
+    data = read_toml(path, f"plan file {path}")
     return parse_plan(data, path.name)
 
 

@@ -11,12 +11,12 @@ space; a copy ships as package data.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..design import DESIGN_VARIABLES, PARAMETERS, Design, coerce, paper_design
 from ..errors import InputError
+from ..tomlfile import read_toml
 from ..units import parse
 from .model import MOTOR_DIAMETER, MOTOR_LENGTH
 
@@ -137,12 +137,7 @@ class DesignSpace:
     def from_toml(cls, path: str | Path) -> DesignSpace:
         """Read a design-space file; :class:`InputError` names the key on bad content."""
         p = Path(path)
-        if not p.is_file():
-            raise InputError(f"--space {path}: no such file")
-        try:
-            data = tomllib.loads(p.read_text())
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise InputError(f"--space {path}: not valid TOML ({exc})") from None
+        data = read_toml(p, f"--space {path}")
         try:
             return cls.from_dict(data, name=p.stem)
         except InputError as exc:

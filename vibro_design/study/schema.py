@@ -16,7 +16,6 @@ wrong types and empty design spaces are errors naming the key's path
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 from typing import Any, Literal
 
@@ -24,6 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from ..design import DESIGN_VARIABLES, PARAMETERS
 from ..errors import InputError
+from ..tomlfile import read_toml
 from ..units import SI_UNIT, parse
 
 
@@ -264,12 +264,7 @@ def format_error(path: str | Path, exc: ValidationError) -> str:
 def load_study(path: str | Path) -> Study:
     """Read and validate a study file; :class:`InputError` naming the key's path otherwise."""
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"study file {path}: no such file")
-    try:
-        data = tomllib.loads(p.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"study file {path}: not valid TOML ({exc})") from None
+    data = read_toml(p, f"study file {path}")
     try:
         return Study.model_validate(data)
     except ValidationError as exc:
