@@ -92,7 +92,7 @@ def test_cycle_beyond_tipping_is_reported_not_returned():
         (["range", "--set", "mu=0"], ["mu: the friction coefficient must be > 0"]),
         (["range", "--set", "a=0.5"], ["a: must lie in [0, 1/3]"]),
         (["range", "--set", "r=2parsecs"], ["unknown unit 'parsecs'"]),
-        (["range", "--design", "missing.toml"], ["--design missing.toml: no such file"]),
+        (["range", "--design", "missing.toml"], ["design file missing.toml: no such file"]),
         (["cycle", "--omega", "2parsecs"], ["--omega", "unknown unit 'parsecs'"]),
         (["cycle", "--omega", "2250mm"], ["--omega", "is a length"]),
         (["cycle"], ["--omega"]),

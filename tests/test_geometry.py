@@ -77,5 +77,5 @@ def test_fig7_command_is_d_plus_e_minus():
 def test_bad_direction_and_mode():
     with pytest.raises(InputError, match="0, 120 or 240"):
         senses("translation", 45)
-    with pytest.raises(InputError, match="--mode"):
+    with pytest.raises(InputError, match="mode"):
         senses("spin")

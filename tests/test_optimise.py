@@ -8,9 +8,10 @@ import pytest
 
 from vibro_design.cycle import solve as cycle_solve
 from vibro_design.limits import omega_hop, omega_onset, omega_tip
-from vibro_design.metrics import DELTA_OMEGA, performance
+from vibro_design.metrics import performance
 from vibro_design.optimise import DesignSpace, InfeasibleError, optimise
 from vibro_design.reduced import reduce
+from vibro_design.settings import DELTA_OMEGA
 
 MARGIN = 0.05
 SIN120 = math.sin(2 * math.pi / 3)
@@ -264,7 +265,7 @@ def test_bad_settings(default_space):
         optimise(default_space, margin=1.5)
     with pytest.raises(InputError, match="multistart"):
         optimise(default_space, multistart=0)
-    with pytest.raises(InputError, match="min-speed"):
+    with pytest.raises(InputError, match="min_speed"):
         optimise(default_space, min_speed=-1.0)
 
 

@@ -190,7 +190,7 @@ def test_report_optimise_flag_describes_the_optimum(tmp_path, capsys):
 @pytest.mark.parametrize(
     "args, words",
     [
-        (["--design", "{tmp}/none.toml"], ["--design", "no such file"]),
+        (["--design", "{tmp}/none.toml"], ["design file", "no such file"]),
         (["--study", "{tmp}/nothing"], ["--study", "no such folder"]),
         (["--study", "{tmp}"], ["--study", "front.csv is missing"]),
         (["--result", "{tmp}/none.json"], ["--result", "no such file"]),

@@ -168,15 +168,17 @@ def validate(d: Design) -> None:
     for key, unit in positive.items():
         v = getattr(d, key)
         if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
-            raise InputError(f"{key}: must be a positive number [{unit}] (got {v!r})")
+            raise InputError(f"{key}: must be a positive number [{unit}] (got {v!r})", key)
     if not (math.isfinite(d.mu) and d.mu > 0):
-        raise InputError(f"mu: the friction coefficient must be > 0 (got {d.mu!r})")
+        raise InputError(f"mu: the friction coefficient must be > 0 (got {d.mu!r})", "mu")
     if not (math.isfinite(d.a) and 0.0 <= d.a <= 1.0 / 3.0 + 1e-12):
-        raise InputError(f"a: must lie in [0, 1/3] (got {d.a!r})")
+        raise InputError(f"a: must lie in [0, 1/3] (got {d.a!r})", "a")
     if d.I is not None and not (math.isfinite(d.I) and d.I > 0):
-        raise InputError(f"I: must be a positive inertia [kg*m^2] (got {d.I!r})")
+        raise InputError(f"I: must be a positive inertia [kg*m^2] (got {d.I!r})", "I")
     if not (math.isfinite(d.omega_motor_max) and d.omega_motor_max > 0):
-        raise InputError(f"omega_motor_max: must be > 0 [rad/s] (got {d.omega_motor_max!r})")
+        raise InputError(
+            f"omega_motor_max: must be > 0 [rad/s] (got {d.omega_motor_max!r})", "omega_motor_max"
+        )
     if d.mass_model not in MASS_MODELS:
         raise InputError(
             f"mass_model: must be one of {', '.join(MASS_MODELS)} (got {d.mass_model!r})"
@@ -241,10 +243,10 @@ def apply_settings(design: Design, settings: list[str] | tuple[str, ...]) -> Des
     changes = {}
     for item in settings:
         if "=" not in item:
-            raise InputError(f"--set {item!r}: expected NAME=VALUE, e.g. r=2mm")
+            raise InputError(f"setting {item!r}: expected NAME=VALUE, e.g. r=2mm", "setting")
         key, value = (s.strip() for s in item.split("=", 1))
         if key in changes:
-            raise InputError(f"--set {key}: given twice")
+            raise InputError(f"{key}: given twice", key)
         changes[key] = coerce(key, value)
     if not changes:
         return design
@@ -264,23 +266,24 @@ def load(path: str | Path) -> Design:
     from .tomlfile import read_toml
 
     p = Path(path)
-    data = read_toml(p, f"--design {path}")
+    data = read_toml(p, f"design file {path}")
     if "design" not in data:
         tables = [k for k, v in data.items() if isinstance(v, dict)]
         if tables:
             raise InputError(
-                f"--design {path}: unknown table [{tables[0]}] (a design file has a [design] table)"
+                f"design file {path}: unknown table [{tables[0]}]"
+                " (a design file has a [design] table)"
             )
         if not data:
-            raise InputError(f"--design {path}: empty file (expected a [design] table)")
+            raise InputError(f"design file {path}: empty file (expected a [design] table)")
     table = data.get("design", data)
     if not isinstance(table, dict):
-        raise InputError(f"--design {path}: [design] must be a table")
+        raise InputError(f"design file {path}: [design] must be a table")
     table = dict(table)
     preset = table.pop("preset", "paper")
     if preset not in PRESETS:
         raise InputError(
-            f"--design {path}: unknown preset {preset!r} (known: {', '.join(PRESETS)})"
+            f"design file {path}: unknown preset {preset!r} (known: {', '.join(PRESETS)})"
         )
     base = PRESETS[preset]()
     changes = {}
@@ -291,13 +294,13 @@ def load(path: str | Path) -> Design:
         if isinstance(value, dict):
             if table is data:
                 continue  # other tables of a study file, not ours
-            raise InputError(f"--design {path}: design.{key} must be a value, not a table")
+            raise InputError(f"design file {path}: design.{key} must be a value, not a table")
         try:
             changes[key] = coerce(key, value)
         except InputError as exc:
-            raise InputError(f"--design {path}: {exc}") from None
+            raise InputError(f"design file {path}: {exc}") from None
     changes.setdefault("name", p.name)
     try:
         return base.replace(**changes)
     except InputError as exc:
-        raise InputError(f"--design {path}: {exc}") from None
+        raise InputError(f"design file {path}: {exc}") from None

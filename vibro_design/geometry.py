@@ -88,14 +88,15 @@ def senses(mode: str = "translation", direction: float = 0, reverse: bool = Fals
         key = int(round(float(direction))) % 360
         if key not in _TRANSLATION_SENSES or abs(float(direction) % 360 - key) > 1e-9:
             raise InputError(
-                f"--direction {direction}: a translation command runs along 0, 120 or 240 deg"
-                " (other directions are planned as combinations, see `vibro-design plan`)"
+                f"direction {direction}: a translation command runs along 0, 120 or 240 deg"
+                " (other directions are planned as combinations, see `vibro-design plan`)",
+                "direction",
             )
         s = np.array(_TRANSLATION_SENSES[key], dtype=float)
     elif mode == "rotation":
         s = -np.ones(3)
     else:
-        raise InputError(f"--mode {mode!r}: must be one of {', '.join(MODES)}")
+        raise InputError(f"mode {mode!r}: must be one of {', '.join(MODES)}", "mode")
     return -s if reverse else s
 
 

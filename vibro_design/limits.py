@@ -17,10 +17,10 @@ from . import phases as _cycle
 from .design import Design
 from .geometry import CONTACTS, senses
 from .reduced import Reduced, reduce
+from .settings import MARGIN
 from .statics import reactions
 
 TWO_PI = 2.0 * math.pi
-MARGIN = 0.05
 
 
 def omega_sl_min(d: Design, mode: str = "translation") -> float:

@@ -12,9 +12,8 @@ from dataclasses import dataclass
 
 from .cycle import cycle
 from .design import Design
-from .limits import MARGIN, OperatingRange, operating_range
-
-DELTA_OMEGA = 5.0 * 2.0 * math.pi / 60.0  #: default speed-control precision, 5 rpm [rad/s]
+from .limits import OperatingRange, operating_range
+from .settings import DELTA_OMEGA, MARGIN
 
 
 @dataclass(frozen=True)

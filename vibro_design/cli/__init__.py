@@ -39,8 +39,17 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+#: the subcommand being run (set when click resolves it), for naming its options in errors
+_RUNNING: dict = {}
+
+
 class LazyGroup(click.Group):
     """A click group whose commands are imported on first use."""
+
+    def resolve_command(self, ctx, args):
+        name, cmd, rest = super().resolve_command(ctx, args)
+        _RUNNING["command"] = cmd
+        return name, cmd, rest
 
     def list_commands(self, ctx):
         return sorted(COMMANDS)
@@ -70,6 +79,31 @@ def cli():
     """
 
 
+def flag_for(param: str) -> str:
+    """How the user wrote a library parameter on this command line: the running command's
+    option of that name (``delta_omega`` -> ``--delta-omega``), ``--set NAME`` for a design
+    parameter, else the name itself."""
+    cmd = _RUNNING.get("command")
+    for p in getattr(cmd, "params", ()):
+        if p.name == param and isinstance(p, click.Option):
+            longs = [o for o in p.opts if o.startswith("--")]
+            return (longs or p.opts)[0]
+    from ..design import PARAMETERS
+
+    if param in PARAMETERS:
+        return f"--set {param}"
+    return param
+
+
+def message(exc: Exception) -> str:
+    """The one-line text of an error, with a library parameter shown as its option."""
+    text = str(exc).replace("\n", " ")
+    param = getattr(exc, "param", None)
+    if param and text.startswith(param):
+        text = flag_for(param) + text[len(param) :]
+    return text
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: one line on stderr and exit status 2 for bad input, 3 for a result
     outside the model's validity; no traceback."""
@@ -92,7 +126,7 @@ def main(argv: list[str] | None = None) -> None:
         click.echo(f"vibro-design{where}: error: {msg}", err=True)
         sys.exit(2)
     except InputError as exc:
-        click.echo(f"vibro-design: error: {exc}", err=True)
+        click.echo(f"vibro-design: error: {message(exc)}", err=True)
         sys.exit(2)
     except ValidityError as exc:
         click.echo(f"vibro-design: outside the model's validity: {exc}", err=True)

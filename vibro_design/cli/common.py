@@ -55,15 +55,15 @@ def design_options(f):
 
 
 def _check_margin(ctx, param, value):
-    if value is not None and not 0.0 <= value < 1.0:
-        raise InputError(f"--margin {value:g}: must lie in [0, 1)")
-    return value
+    from ..settings import check_margin
+
+    return None if value is None else check_margin(value)
 
 
 def _check_delta_omega(ctx, param, value):
-    if value is not None and value <= 0:
-        raise InputError(f"--delta-omega {value:g} rad/s: must be > 0")
-    return value
+    from ..settings import check_delta_omega
+
+    return None if value is None else check_delta_omega(value)
 
 
 def margin_option(default: float | None = 0.05, help: str | None = None):

@@ -40,9 +40,10 @@ import numpy as np
 from ..cycle import _G, _X, _excess, solve
 from ..design import Design
 from ..errors import InputError
-from ..limits import MARGIN, OperatingRange, operating_range
-from ..metrics import DELTA_OMEGA, performance
+from ..limits import OperatingRange, operating_range
+from ..metrics import performance
 from ..reduced import Reduced, reduce
+from ..settings import DELTA_OMEGA, MARGIN, check_delta_omega, check_margin
 from ..units import rpm
 
 MODES = ("translation", "rotation")
@@ -118,14 +119,12 @@ class StepRange:
 
 def _check_mode(mode: str) -> None:
     if mode not in MODES:
-        raise InputError(f"mode {mode!r}: must be one of {', '.join(MODES)}")
+        raise InputError(f"mode {mode!r}: must be one of {', '.join(MODES)}", "mode")
 
 
 def _check_settings(margin: float, delta_omega: float) -> None:
-    if not (math.isfinite(margin) and 0.0 <= margin < 1.0):
-        raise InputError(f"--margin {margin}: must lie in [0, 1)")
-    if not (math.isfinite(delta_omega) and delta_omega > 0):
-        raise InputError(f"--delta-omega {delta_omega}: must be > 0 [rad/s]")
+    check_margin(margin)
+    check_delta_omega(delta_omega)
 
 
 def _step(red: Reduced, omega) -> np.ndarray:

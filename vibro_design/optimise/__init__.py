@@ -14,7 +14,7 @@ import time
 
 from ..design import Design
 from ..errors import InputError
-from ..metrics import DELTA_OMEGA
+from ..settings import DELTA_OMEGA
 from .explain import InfeasibleError
 from .result import OptResult
 from .space import DEFAULT_SIZE_RULE, DesignSpace
@@ -83,7 +83,7 @@ def optimise(
     if not isinstance(space, DesignSpace):
         raise InputError("space: expected a DesignSpace")
     if not (isinstance(multistart, int) and multistart >= 1):
-        raise InputError(f"--multistart {multistart!r}: must be an integer >= 1")
+        raise InputError(f"multistart {multistart!r}: must be an integer >= 1", "multistart")
     st = problem.Settings(
         objective=objective,
         min_speed=min_speed,

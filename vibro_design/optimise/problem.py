@@ -33,7 +33,7 @@ import numpy as np
 
 from ..design import DESIGN_VARIABLES, Design
 from ..errors import InputError
-from ..metrics import DELTA_OMEGA
+from ..settings import DELTA_OMEGA, check_delta_omega, check_margin
 from . import model as mdl
 from .space import DesignSpace
 
@@ -357,18 +357,19 @@ class Settings:
     def __post_init__(self):
         if self.objective not in OBJECTIVES:
             raise InputError(
-                f"--objective {self.objective!r}: must be one of {', '.join(OBJECTIVES)}"
+                f"objective {self.objective!r}: must be one of {', '.join(OBJECTIVES)}",
+                "objective",
             )
         for name in ("min_speed", "max_resolution", "min_step"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v > 0):
-                raise InputError(f"--{name.replace('_', '-')}: must be > 0 (got {v!r})")
-        if not (math.isfinite(self.delta_omega) and self.delta_omega > 0):
-            raise InputError(f"--delta-omega: must be > 0 (got {self.delta_omega!r})")
-        if not 0.0 <= self.margin < 1.0:
-            raise InputError(f"--margin {self.margin}: must lie in [0, 1)")
+                raise InputError(f"{name}: must be > 0 (got {v!r})", name)
+        check_delta_omega(self.delta_omega)
+        check_margin(self.margin)
         if self.size_rule not in ("side", "area", "both"):
-            raise InputError(f"--size-rule {self.size_rule!r}: must be side, area or both")
+            raise InputError(
+                f"size_rule {self.size_rule!r}: must be side, area or both", "size_rule"
+            )
 
     @property
     def main(self) -> bool:

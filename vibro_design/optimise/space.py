@@ -137,11 +137,11 @@ class DesignSpace:
     def from_toml(cls, path: str | Path) -> DesignSpace:
         """Read a design-space file; :class:`InputError` names the key on bad content."""
         p = Path(path)
-        data = read_toml(p, f"--space {path}")
+        data = read_toml(p, f"space file {path}")
         try:
             return cls.from_dict(data, name=p.stem)
         except InputError as exc:
-            raise InputError(f"--space {path}: {exc}") from None
+            raise InputError(f"space file {path}: {exc}") from None
 
     @classmethod
     def from_dict(cls, data: dict, name: str = "") -> DesignSpace:

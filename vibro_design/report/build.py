@@ -17,7 +17,7 @@ from pathlib import Path
 from ..atomic import atomic_write_bytes
 from ..design import Design
 from ..errors import InputError
-from ..metrics import DELTA_OMEGA
+from ..settings import DELTA_OMEGA
 
 
 def _clean(x):

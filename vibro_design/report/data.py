@@ -17,7 +17,8 @@ from pathlib import Path
 
 from ..design import PARAMETERS, Design, paper_design
 from ..errors import InputError
-from ..metrics import DELTA_OMEGA, performance
+from ..metrics import performance
+from ..settings import DELTA_OMEGA, check_delta_omega, check_margin
 from ..units import rpm
 
 #: display unit and factor per parameter
@@ -353,7 +354,9 @@ def design_from_result(result: dict) -> Design:
     """The optimum of an ``OptResult.to_json()`` dict as a :class:`Design` (InputError when
     the dict is not one)."""
     if not isinstance(result, dict) or not isinstance(result.get("design"), dict):
-        raise InputError("--result: not an optimisation result (no 'design' table)")
+        raise InputError(
+            "result_file: not an optimisation result (no 'design' table)", "result_file"
+        )
     extra = result.get("design_extra") or {}
     values = dict(result["design"])
     try:
@@ -373,9 +376,9 @@ def design_from_result(result: dict) -> Design:
         # named last: a changed design loses its name (Design.replace)
         d = d.replace(name=f"optimum ({result.get('objective', '?')})")
     except (TypeError, ValueError) as exc:
-        raise InputError(f"--result: bad design values ({exc})") from None
+        raise InputError(f"result_file: bad design values ({exc})", "result_file") from None
     except InputError as exc:
-        raise InputError(f"--result: {exc}") from None
+        raise InputError(f"result_file: {exc}", "result_file") from None
     return d
 
 
@@ -390,7 +393,9 @@ def optimisation_section(d: Design, result: dict | None, margin: float, delta_om
         objective = str(result["objective"])
         status = str(result.get("status", "?"))
     except (KeyError, TypeError):
-        raise InputError("--result: not an optimisation result (no 'objective' key)") from None
+        raise InputError(
+            "result_file: not an optimisation result (no 'objective' key)", "result_file"
+        ) from None
     active = []
     for a in result.get("active", []) or []:
         s = a.get("sensitivity")
@@ -450,7 +455,7 @@ def study_section(study_dir: Path | None) -> dict:
         return unavailable("no study was given (--study RESULTS_DIR, from vibro-design study)")
     study_dir = Path(study_dir)
     if not study_dir.is_dir():
-        raise InputError(f"--study {study_dir}: no such folder")
+        raise InputError(f"study_dir {study_dir}: no such folder", "study_dir")
     front_csv, summary_json = study_dir / "front.csv", study_dir / "study.json"
     for p in (front_csv, summary_json):
         if not p.is_file():
@@ -463,10 +468,12 @@ def study_section(study_dir: Path | None) -> dict:
         summary = json.loads(summary_json.read_text())
         front = pd.read_csv(front_csv)
     except (ValueError, pd.errors.ParserError) as exc:
-        raise InputError(f"--study {study_dir}: cannot read the results ({exc})") from None
+        raise InputError(
+            f"study_dir {study_dir}: cannot read the results ({exc})", "study_dir"
+        ) from None
     for col in ("velocity_m_s", "resolution_m"):
         if col not in front.columns:
-            raise InputError(f"--study {study_dir}: front.csv has no column {col!r}")
+            raise InputError(f"study_dir {study_dir}: front.csv has no column {col!r}", "study_dir")
     study = summary.get("study", {}) or {}
     info = study.get("study", {}) if isinstance(study, dict) else {}
     sweep = next((c for c in front.columns if c.startswith("sweep_")), None)
@@ -681,10 +688,8 @@ def collect(
     design_source : str
         Where the design came from (a file, the paper preset, an optimisation).
     """
-    if not (math.isfinite(margin) and 0.0 <= margin < 1.0):
-        raise InputError(f"--margin {margin}: must lie in [0, 1)")
-    if not (math.isfinite(delta_omega) and delta_omega > 0):
-        raise InputError(f"--delta-omega {delta_omega}: must be > 0 [rad/s]")
+    check_margin(margin)
+    check_delta_omega(delta_omega)
     study = study_section(Path(study_dir) if study_dir is not None else None)
     rng = range_section(d, margin, delta_omega)
     w, why = phase_omega(d, rng["translation"], result)

@@ -224,9 +224,9 @@ def save_figure(fig, path) -> Path:
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix not in (".png", ".svg", ".pdf"):
-        raise InputError(f"--plot {path}: the suffix must be .png, .svg or .pdf")
+        raise InputError(f"plot {path}: the suffix must be .png, .svg or .pdf", "plot")
     if not p.parent.is_dir():
-        raise InputError(f"--plot {path}: no such directory {p.parent}")
+        raise InputError(f"plot {path}: no such directory {p.parent}", "plot")
     atomic_save(p, lambda tmp: fig.savefig(tmp, dpi=130))
     return p
 

@@ -106,12 +106,12 @@ def write_trace(df, path) -> Path:
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix not in (".csv", ".parquet", ".pq"):
-        raise InputError(f"--out {path}: the suffix must be .csv or .parquet")
+        raise InputError(f"out {path}: the suffix must be .csv or .parquet", "out")
     if df is None:
-        raise InputError(f"--out {path}: the trace was not recorded (record=False)")
+        raise InputError(f"out {path}: the trace was not recorded (record=False)", "out")
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
-        raise InputError(f"--out {path}: no such directory {parent}")
+        raise InputError(f"out {path}: no such directory {parent}", "out")
     if suffix == ".csv":
         atomic_save(p, lambda tmp: df.to_csv(tmp, index=False))
     else:

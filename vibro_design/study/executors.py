@@ -138,9 +138,9 @@ def make_executor(
 ) -> Executor:
     """The executor called ``kind`` (``serial``, ``processes`` or ``dask``)."""
     if kind not in KINDS:
-        raise InputError(f"--executor {kind!r}: must be one of {', '.join(KINDS)}")
+        raise InputError(f"executor {kind!r}: must be one of {', '.join(KINDS)}", "executor")
     if workers < 1:
-        raise InputError(f"--workers {workers}: must be >= 1")
+        raise InputError(f"workers {workers}: must be >= 1", "workers")
     if kind == "serial":
         return SerialExecutor()
     if kind == "processes":
