@@ -107,8 +107,10 @@ def message(exc: Exception) -> str:
 def main(argv: list[str] | None = None) -> None:
     """Entry point: one line on stderr and exit status 2 for bad input, 3 for a result
     outside the model's validity; no traceback."""
+    from .. import provenance
     from ..errors import InputError, ValidityError, VibroError
 
+    provenance.set_command(["vibro-design", *(sys.argv[1:] if argv is None else argv)])
     try:
         rv = cli.main(args=argv, prog_name="vibro-design", standalone_mode=False)
     except click.exceptions.Exit as exc:
