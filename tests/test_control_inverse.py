@@ -89,7 +89,7 @@ def test_rotation_paper_speed_needs_small_margin(d):
         inverse(d, 0.2e-3, "rotation")
     msg = str(err.value)
     assert "no rotation operating range" in msg
-    assert "2196.4 rpm" in msg and "--margin" in msg
+    assert "2196.4 rpm" in msg and "`margin`" in msg  # the CLI shows it as --margin
     inv = inverse(d, 0.2e-3, "rotation", margin=0.005)
     # the paper: 2196 rpm; the preset's a was calibrated to it (README), so this checks the
     # inverse against that calibration, not the physics

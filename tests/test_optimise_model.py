@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from vibro_design import cycle as core_cycle
+from vibro_design import kernel
 from vibro_design.design import paper_design
 from vibro_design.limits import omega_onset, omega_tip
 from vibro_design.optimise import model
@@ -89,7 +90,7 @@ def test_pattern_constraints_fail_outside_the_pattern():
     th1 = float(c.theta1[0])
     th2 = float(c.theta2[0])  # end of the forward slip, before the reverse window
     assert float(model.G(1.0, d.mu, q, th1, th2)) == pytest.approx(0.0, abs=1e-9)
-    assert core_cycle._G(1.0, th1, th2, A, B, d.mu * d.W, d.mu) == pytest.approx(0.0, abs=1e-12)
+    assert kernel.G(1.0, th1, th2, A, d.mu * B, d.mu * d.W) == pytest.approx(0.0, abs=1e-12)
     cons = model.cycle_constraints(d.mu, q, th1, th2, th2 + 1.0, n_path=0)
     assert float(cons["reverse_start"][0]) < 0
 
@@ -116,9 +117,9 @@ def test_casadi_expressions_match_core_at_random_points():
         for s in (1.0, -1.0):
             # core in unnormalised form: A = kA, B = nB, muW = mu q (m r omega^2 = 1)
             refs = (
-                core_cycle._G(s, th0, th, model.KA, model.NB, mu * q, mu),
-                core_cycle._X(s, th0, th, model.KA, model.NB, mu * q, mu),
-                core_cycle._excess(s, th, model.KA, model.NB, mu * q, mu),
+                kernel.G(s, th0, th, model.KA, mu * model.NB, mu * q),
+                kernel.X(s, th0, th, model.KA, mu * model.NB, mu * q),
+                kernel.excess(s, th, model.KA, mu * model.NB, mu * q),
             )
             mine = (
                 model.G(s, mu, q, th0, th),

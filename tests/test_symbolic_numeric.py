@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from vibro_design import limits
-from vibro_design.cycle import _G, _X, _excess, cycle
+from vibro_design import kernel, limits
+from vibro_design.cycle import cycle
 from vibro_design.design import Design
 from vibro_design.geometry import senses
 from vibro_design.reduced import reduce
@@ -146,13 +146,17 @@ def test_onset_condition_matches_limits():
         w0 = limits.omega_sl_min(d)
         for w in w0 * rng.uniform(1.001, 1.5, 3):
             got = G.onset_gap(abs(red.kA), red.nB, red.W, red.mu, red.mr, w)
-            want = limits._onset_gap(red, w)
+            kA = abs(red.kA)
+            al = kernel.alpha(kA, red.nB, red.mu)
+            beta = math.asin(kernel.sin_beta(kA, red.nB, red.mu, red.W, red.mr, w))
+            # the kernel's gap is normalised by R = m r omega^2 |(kA, mu nB)|
+            want = kernel.onset_gap(al, beta) * math.hypot(kA, red.mu * red.nB)
             scale = (abs(red.kA) + red.mu * red.nB) * 2 * math.pi + red.mu * red.W / (red.mr * w**2)
             assert abs(got - want) <= 1e-12 * scale
 
 
-@pytest.mark.parametrize("name,hand", [("excess", _excess), ("G", _G), ("X", _X)])
-def test_hand_written_phase_integrals_match_the_generated(name, hand):
+@pytest.mark.parametrize("name", ["excess", "G", "X"])
+def test_kernel_phase_integrals_match_the_generated(name):
     rng = np.random.default_rng(3)
     n = 20000
     s = rng.choice([-1.0, 1.0], n)
@@ -160,10 +164,11 @@ def test_hand_written_phase_integrals_match_the_generated(name, hand):
     A, B = rng.uniform(-5, 5, n), rng.uniform(0, 5, n)
     muW, mu = rng.uniform(0, 3, n), rng.uniform(0.05, 1, n)
     if name == "excess":
-        got, want = G.excess(s, th, A, B, muW, mu), hand(s, th, A, B, muW, mu)
+        got, want = G.excess(s, th, A, B, muW, mu), kernel.excess(s, th, A, mu * B, muW)
         scale = np.abs(A) + mu * B + muW
     else:
-        got, want = getattr(G, name)(s, th0, th, A, B, muW, mu), hand(s, th0, th, A, B, muW, mu)
+        got = getattr(G, name)(s, th0, th, A, B, muW, mu)
+        want = getattr(kernel, name)(s, th0, th, A, mu * B, muW)
         dt = np.abs(th - th0)
         k = 1 if name == "G" else 2
         scale = (np.abs(A) + mu * B) * (1 + dt) ** k + muW * dt**k

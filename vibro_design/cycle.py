@@ -1,27 +1,26 @@
 """Steady per-cycle motion of a design at a given spin speed (eqs. 15-21, generalised).
 
-The design-level entry point: builds the reduced model of a command
+The design-level entry point: builds the reduced model of a command once
 (:mod:`vibro_design.reduced`), flags the speeds beyond tipping or lift-off
-(:mod:`vibro_design.limits`) and solves the phases exactly (:mod:`vibro_design.phases`,
-where the patterns are described).
+(:mod:`vibro_design.limits`, on the same reduced model) and solves the phases exactly
+(:mod:`vibro_design.phases`, where the patterns are described).
 """
 
 from __future__ import annotations
 
-import math
-
 from .design import Design
+from .geometry import Command
 from .limits import omega_hop, omega_tip
-from .phases import _G, _X, PATTERNS, TWO_PI, Cycle, _excess, solve
+from .phases import PATTERNS, Cycle, solve
 from .reduced import reduce
 
-__all__ = ["Cycle", "PATTERNS", "TWO_PI", "cycle", "solve", "_G", "_X", "_excess"]
+__all__ = ["Cycle", "PATTERNS", "cycle", "solve"]
 
 
 def cycle(
     d: Design,
     omega,
-    mode: str = "translation",
+    mode: str | Command = "translation",
     direction: float = 0,
     reverse: bool = False,
     check_limits: bool = True,
@@ -30,10 +29,12 @@ def cycle(
 
     Parameters
     ----------
-    d : Design
+    d : Design or Params
+        A design, or a batch of designs (:class:`~vibro_design.design.Params` of arrays;
+        ``omega`` broadcasts against them).
     omega : float or array
         Spin speed of the active motors [rad/s].
-    mode : {"translation", "rotation"}
+    mode : {"translation", "rotation"} or Command
     direction : {0, 120, 240}
         Translation direction [deg].
     reverse : bool
@@ -49,9 +50,6 @@ def cycle(
         rotation.
     """
     red = reduce(d, mode, direction, reverse)
-    tip = hop = motor = math.inf
-    if check_limits:
-        tip = omega_tip(d, mode, direction, reverse).omega
-        hop = omega_hop(d, mode)
-        motor = d.omega_motor_max
-    return solve(red, omega, tip, hop, motor)
+    if not check_limits:
+        return solve(red, omega)
+    return solve(red, omega, omega_tip(red).omega, omega_hop(red), red.omega_motor)

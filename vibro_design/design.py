@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import kernel
 from .errors import InputError
 from .units import SI_UNIT, parse
 
@@ -86,48 +87,52 @@ class Design:
     @property
     def H(self) -> float:
         """Height of the triangular base [m]."""
-        return math.sqrt(3.0) / 2.0 * self.l
+        return kernel.height(self.l)
 
     @property
     def W(self) -> float:
         """Static normal load (M + 3m) g [N]."""
-        return (self.M + 3.0 * self.m) * self.g
+        return kernel.static_load(self.M, self.m, self.g)
 
     @property
     def d2(self) -> float:
         """Offset of the motor tips along the translation axis, d2 = a H [m]."""
-        return self.a * self.H
+        return kernel.tip_radius(self.a, self.l) / 2.0
 
     @property
     def d1(self) -> float:
         """Lateral offset of the motor tips, d1 = sqrt(3) d2 [m] (adopted geometry)."""
-        return math.sqrt(3.0) * self.d2
+        return kernel.SQRT3 * self.d2
 
     @property
     def rho(self) -> float:
         """Distance of each motor tip from the centre, 2 a H [m]."""
-        return 2.0 * self.a * self.H
+        return kernel.tip_radius(self.a, self.l)
 
     @property
     def inertia(self) -> float:
         """Yaw inertia of the base about its centre [kg m^2] (I, or M l^2/12)."""
-        return self.I if self.I is not None else self.M * self.l**2 / 12.0
+        return self.I if self.I is not None else kernel.plate_inertia(self.M, self.l)
+
+    @property
+    def rigid(self) -> float:
+        """1.0 when the imbalance masses ride with the base (``mass_model = "rigid"``)."""
+        return 1.0 if self.mass_model == "rigid" else 0.0
 
     @property
     def mass_eff(self) -> float:
         """Mass that accelerates in translation [kg]."""
-        return self.M if self.mass_model == "paper" else self.M + 3.0 * self.m
+        return kernel.accelerated_mass(self.M, self.m, self.rigid)
 
     @property
     def inertia_eff(self) -> float:
         """Yaw inertia that accelerates in rotation [kg m^2]."""
-        extra = 0.0 if self.mass_model == "paper" else 3.0 * self.m * self.rho**2
-        return self.inertia + extra
+        return kernel.accelerated_inertia(self.inertia, self.m, self.a, self.l, self.rigid)
 
     @property
     def area(self) -> float:
         """Area of the base [m^2]."""
-        return math.sqrt(3.0) / 4.0 * self.l**2
+        return kernel.area(self.l)
 
     # ----------------------------------------------------------------------- conversions
     def replace(self, **changes) -> Design:
@@ -145,6 +150,30 @@ class Design:
         d = {k: getattr(self, k) for k in PARAMETERS}
         d["I"] = self.inertia
         return d
+
+    def to_dict(self) -> dict:
+        """Plain data (SI, JSON-ready) that :meth:`from_dict` reads back: the seven design
+        variables, I (``None``: the plate default M l^2/12), omega_motor_max, g, mass_model
+        and the name."""
+        out = {k: getattr(self, k) for k in PARAMETERS}
+        out["name"] = self.name
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Design:
+        """A design from :meth:`to_dict`'s data (numbers SI or strings with units); a key left
+        out takes the paper preset's value."""
+        if not isinstance(data, dict):
+            raise InputError(f"design: expected a table of parameters (got {data!r})")
+        changes = {}
+        for key, value in data.items():
+            if key == "name":
+                changes["name"] = "" if value is None else str(value)
+            elif value is None and key == "I":
+                changes["I"] = None
+            else:
+                changes[key] = coerce(key, value)
+        return paper_design().replace(**{"name": "", **changes})
 
     def to_toml(self) -> str:
         """Design file text that :func:`load` reads back (SI numbers)."""
@@ -194,6 +223,55 @@ def physical_warnings(d: Design) -> list[str]:
             "would hit the ground"
         )
     return out
+
+
+# ----------------------------------------------------------------------- kernel inputs
+@dataclass(frozen=True)
+class Params:
+    """What the physics kernel takes: the parameters of one design, of a batch of designs
+    (numpy arrays, one entry per design) or CasADi symbols. SI units.
+
+    ``I`` is resolved (the plate default filled in) and ``rigid`` is 1.0 for
+    ``mass_model = "rigid"``, 0.0 for ``"paper"``.
+    """
+
+    r: object
+    m: object
+    M: object
+    l: object
+    h_o: object
+    a: object
+    mu: object
+    g: object
+    I: object
+    rigid: object
+    omega_motor_max: object
+
+    @classmethod
+    def of(cls, designs) -> Params:
+        """The parameters of a design (floats) or of a sequence of designs (arrays)."""
+        import numpy as np
+
+        if isinstance(designs, Design):
+            d = designs
+            return cls(
+                d.r, d.m, d.M, d.l, d.h_o, d.a, d.mu, d.g, d.inertia, d.rigid, d.omega_motor_max
+            )
+        ds = list(designs)
+        cols = {
+            "r": [d.r for d in ds],
+            "m": [d.m for d in ds],
+            "M": [d.M for d in ds],
+            "l": [d.l for d in ds],
+            "h_o": [d.h_o for d in ds],
+            "a": [d.a for d in ds],
+            "mu": [d.mu for d in ds],
+            "g": [d.g for d in ds],
+            "I": [d.inertia for d in ds],
+            "rigid": [d.rigid for d in ds],
+            "omega_motor_max": [d.omega_motor_max for d in ds],
+        }
+        return cls(**{k: np.asarray(v, dtype=float) for k, v in cols.items()})
 
 
 # ---------------------------------------------------------------------------------- presets

@@ -4,7 +4,8 @@ The library speaks of *parameters*, not of command-line flags: an :class:`InputE
 one parameter starts its message with the parameter's name as the library spells it
 (``delta_omega: must be > 0 [rad/s]``) and carries that name in ``param``. The command line
 (:mod:`vibro_design.cli`) shows it as the option the user typed (``--delta-omega: ...``,
-``--set mu: ...``); a message about a file names the file and the key path itself.
+``--set mu: ...``); a parameter named inside the text is quoted `` `margin` `` and shown
+the same way. A message about a file names the file and the key path itself.
 """
 
 

@@ -28,10 +28,12 @@ Senses
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
-from .design import Design
+from . import kernel
 from .errors import InputError
 
 CONTACTS = ("A", "B", "C")
@@ -43,29 +45,40 @@ MODES = ("translation", "rotation")
 
 _TRANSLATION_SENSES = {0: (-1, 0, 1), 120: (1, -1, 0), 240: (0, 1, -1)}
 
+#: unit vectors of the supports A, B, C seen from the centre, shape (3, 2)
+CONTACT_DIRECTIONS = np.column_stack(
+    [np.cos(np.radians(CONTACT_ANGLES_DEG)), np.sin(np.radians(CONTACT_ANGLES_DEG))]
+)
+#: motor axes e_i of D, E, F, shape (3, 2)
+AXES = np.column_stack([np.cos(np.radians(PHI_DEG)), np.sin(np.radians(PHI_DEG))])
+#: directions u_i of the horizontal actuation forces (eq. 3), e_i turned by +90 deg
+FORCES = np.column_stack([-AXES[:, 1], AXES[:, 0]])
+#: directions of the motor tips from the centre: p_i = -2 a H e_i
+TIP_DIRECTIONS = -AXES
+#: inverse of the vertical balance matrix [1; y_k; -x_k] for supports at unit distance
+CONTACTS_INVERSE = np.linalg.inv(
+    np.vstack([np.ones(3), CONTACT_DIRECTIONS[:, 1], -CONTACT_DIRECTIONS[:, 0]])
+)
 
-def contact_positions(d: Design) -> np.ndarray:
+
+def contact_positions(d) -> np.ndarray:
     """Positions of the supports A, B, C in frame B [m], shape (3, 2)."""
-    R = 2.0 * d.H / 3.0
-    ang = np.radians(CONTACT_ANGLES_DEG)
-    return R * np.column_stack([np.cos(ang), np.sin(ang)])
+    return kernel.contact_radius(d.l) * CONTACT_DIRECTIONS
 
 
-def motor_axes(d: Design | None = None) -> np.ndarray:
+def motor_axes(d=None) -> np.ndarray:
     """Unit axis vectors e_i of motors D, E, F, shape (3, 2)."""
-    phi = np.radians(PHI_DEG)
-    return np.column_stack([np.cos(phi), np.sin(phi)])
+    return AXES.copy()
 
 
-def force_directions(d: Design | None = None) -> np.ndarray:
+def force_directions(d=None) -> np.ndarray:
     """Unit directions u_i of the horizontal actuation forces (eq. 3), shape (3, 2)."""
-    phi = np.radians(PHI_DEG)
-    return np.column_stack([-np.sin(phi), np.cos(phi)])
+    return FORCES.copy()
 
 
-def motor_tips(d: Design) -> np.ndarray:
+def motor_tips(d) -> np.ndarray:
     """Positions p_i of the motor tips (where the imbalance force acts) [m], shape (3, 2)."""
-    return -2.0 * d.a * d.H * motor_axes(d)
+    return kernel.tip_radius(d.a, d.l) * TIP_DIRECTIONS
 
 
 def senses(mode: str = "translation", direction: float = 0, reverse: bool = False) -> np.ndarray:
@@ -85,11 +98,25 @@ def senses(mode: str = "translation", direction: float = 0, reverse: bool = Fals
         Integer senses in {-1, 0, +1}, shape (3,).
     """
     if mode == "translation":
-        key = int(round(float(direction))) % 360
-        if key not in _TRANSLATION_SENSES or abs(float(direction) % 360 - key) > 1e-9:
+        try:
+            value = float(direction)
+        except (TypeError, ValueError):
+            value = math.nan
+        if not math.isfinite(value):
+            raise InputError(
+                f"direction {direction}: a translation command runs along 0, 120 or 240 deg",
+                "direction",
+            )
+        key = int(round(value)) % 360
+        if key not in _TRANSLATION_SENSES or abs(value % 360 - key) > 1e-9:
+            hint = (
+                f"; {value % 360:g} deg is {(key + 180) % 360} deg reversed (add reverse)"
+                if key in (60, 180, 300) and abs(value % 360 - key) <= 1e-9
+                else ""
+            )
             raise InputError(
                 f"direction {direction}: a translation command runs along 0, 120 or 240 deg"
-                " (other directions are planned as combinations, see `vibro-design plan`)",
+                f"{hint} (other directions are planned as combinations, see `vibro-design plan`)",
                 "direction",
             )
         s = np.array(_TRANSLATION_SENSES[key], dtype=float)
@@ -98,6 +125,60 @@ def senses(mode: str = "translation", direction: float = 0, reverse: bool = Fals
     else:
         raise InputError(f"mode {mode!r}: must be one of {', '.join(MODES)}", "mode")
     return -s if reverse else s
+
+
+@dataclass(frozen=True)
+class Command:
+    """An actuation command and the geometric constants of its reduced model.
+
+    Parameters
+    ----------
+    mode : {"translation", "rotation"}
+    direction : {0, 120, 240}
+        Translation direction [deg] (0 for rotation).
+    reverse : bool
+        Backwards (translation) or clockwise (rotation).
+    """
+
+    mode: str = "translation"
+    direction: float = 0
+    reverse: bool = False
+
+    def __post_init__(self) -> None:
+        senses(self.mode, self.direction, self.reverse)  # validates
+        if self.mode == "rotation":
+            object.__setattr__(self, "direction", 0)
+
+    @cached_property
+    def senses(self) -> np.ndarray:
+        """Senses (D, E, F) in {-1, 0, +1}."""
+        return senses(self.mode, self.direction, self.reverse)
+
+    @property
+    def nB(self) -> float:
+        """Number of spinning motors: their vertical forces add up in phase [-]."""
+        return float(np.abs(self.senses).sum())
+
+    @cached_property
+    def drive(self) -> tuple[float, float]:
+        """(kA0, kA1): the drive per m r omega^2 along the nominal axis is kA0 + kA1 a.
+
+        Translation: the senses' force directions projected on the direction's axis.
+        Rotation: their moment about +z at the tips (radius 2 a H), over the supports'
+        radius 2H/3, so that q = (2H/3) psi; signed, a reversed command gives kA < 0.
+        """
+        s = self.senses
+        if self.mode == "translation":
+            return float((s[:, None] * FORCES).sum(0) @ axis_vector(self.direction)), 0.0
+        arm = kernel.tip_radius(1.0, 1.0) / kernel.contact_radius(1.0)  # per unit a
+        return 0.0, float((s * cross2(TIP_DIRECTIONS, FORCES)).sum()) * arm
+
+    @property
+    def label(self) -> str:
+        """E.g. ``translation 120 deg``, ``rotation clockwise``."""
+        if self.mode == "rotation":
+            return "rotation " + ("clockwise" if self.reverse else "anticlockwise")
+        return f"translation {int(self.direction)} deg" + (" reversed" if self.reverse else "")
 
 
 def axis_vector(direction_deg: float) -> np.ndarray:
@@ -111,12 +192,12 @@ def cross2(p: np.ndarray, f: np.ndarray) -> np.ndarray:
     return p[..., 0] * f[..., 1] - p[..., 1] * f[..., 0]
 
 
-def fits_on_base(d: Design) -> bool:
+def fits_on_base(d) -> bool:
     """True when every motor tip lies on the base (a <= 1/6 in the adopted layout)."""
-    return 2.0 * d.a * d.H <= d.H / 3.0 + 1e-15
+    return kernel.tip_radius(d.a, d.l) <= kernel.height(d.l) / 3.0 + 1e-15
 
 
-def describe(d: Design) -> dict:
+def describe(d) -> dict:
     """Geometry as plain data (SI), for reports and JSON."""
     return {
         "H_m": d.H,

@@ -1,280 +1,351 @@
 """Operating limits: slip (eqs. 7-9, 14), net-motion onset, tipping (10-12), lift-off.
 
-All speeds in [rad/s]. The closed forms come from the reduced model
-(:mod:`vibro_design.reduced`); tipping comes from the reactions at the three supports
-(:mod:`vibro_design.statics`), minimised over the cycle, so every support, edge and vertex
-is considered, with the motor moments n_i of eq. (3) included.
+All speeds in [rad/s]. Every limit is computed on the reduced model of a command
+(:mod:`vibro_design.reduced`), built once, with the formulas of :mod:`vibro_design.kernel`;
+tipping comes from the harmonics of the three support reactions, minimised over the cycle in
+closed form, so every support, edge and vertex is considered, with the motor moments n_i of
+eq. (3) included. The functions take a design and a command, or a reduced model whose
+fields may be arrays (a batch of designs): they are vectorised.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import phases as _cycle
+from . import kernel
+from . import phases as _phases
 from .design import Design
-from .geometry import CONTACTS, senses
+from .geometry import CONTACTS, Command
+from .kernel import PI
 from .reduced import Reduced, reduce
-from .settings import MARGIN
-from .statics import reactions
+from .settings import MARGIN, check_margin
 
-TWO_PI = 2.0 * math.pi
+#: supports whose tipping speeds agree to this (relative) lift together [-]
+TIE_RTOL = 1e-9
 
 
-def omega_sl_min(d: Design, mode: str = "translation") -> float:
+def _red(d, mode="translation", direction=0, reverse=False) -> Reduced:
+    return d if isinstance(d, Reduced) else reduce(d, mode, direction, reverse)
+
+
+def _out(x):
+    """A Python float for a single value, else the array."""
+    x = np.asarray(x, dtype=float)
+    return float(x) if x.ndim == 0 else x
+
+
+# ------------------------------------------------------------------------------- slip
+def omega_sl_min(d: Design | Reduced, mode: str = "translation"):
     """Lowest speed at which the platform slips at all [rad/s] (eq. 9; rotation eq. 14).
 
-    The drive beyond the Coulomb limit is m r omega^2 (kA sin theta - mu nB cos theta) - mu W,
-    whose maximum over theta is m r omega^2 sqrt(kA^2 + mu^2 nB^2) - mu W.
+    The excess force m r omega^2 (kA sin theta - mu nB cos theta) - mu W peaks at
+    m r omega^2 sqrt(kA^2 + mu^2 nB^2) - mu W. Infinite without drive (rotation with a = 0).
     """
-    red = reduce(d, mode)
-    if abs(red.kA) < 1e-12:
-        return math.inf  # no drive (rotation with a = 0): the platform lifts before it slips
-    return math.sqrt(red.mu * red.W / (red.mr * math.hypot(red.kA, red.mu * red.nB)))
+    red = _red(d, mode)
+    kA = np.abs(np.asarray(red.kA, dtype=float))
+    with np.errstate(divide="ignore"):
+        w = kernel.omega_sl_min(kA, red.nB, red.mu, red.W, red.mr)
+    return _out(np.where(kA > 0, w, np.inf))
 
 
-def theta_sl_min(d: Design, mode: str = "translation") -> float:
+def theta_sl_min(d: Design | Reduced, mode: str = "translation"):
     """Angle at which slip first occurs, alpha + pi/2 [rad] (eq. 8, second quadrant)."""
-    return reduce(d, mode).alpha + math.pi / 2.0
+    red = _red(d, mode)
+    return _out(kernel.theta_sl_min(np.abs(red.kA), red.nB, red.mu))
 
 
-def _onset_gap(red: Reduced, omega: float) -> float:
-    """Forward velocity (times mass omega / (m r omega^2)) when the reverse window opens.
-
-    Negative: the forward slip has ended before the reverse window (zero net step).
-    Positive: the forward slip runs into the reverse window and the net step is forward.
-    """
-    w2 = omega**2
-    A, B = abs(red.kA) * red.mr * w2, red.nB * red.mr * w2
-    R = math.hypot(A, red.mu * B)
-    if R <= red.mu * red.W:
-        return -1.0
-    alpha = math.atan2(red.mu * B, A)
-    th1 = alpha + math.asin(red.mu * red.W / R)
-    th_rev = th1 + math.pi - 2.0 * alpha
-    G = _cycle._G(1.0, th1, th_rev, A, B, red.mu * red.W, red.mu)
-    return float(G / (red.mr * w2))
-
-
-def omega_onset(d: Design, mode: str = "translation") -> float:
+def omega_onset(d: Design | Reduced, mode: str = "translation"):
     """Lowest speed with a non-zero net step [rad/s].
 
     Between omega_sl_min and this speed the forward and reverse slips are separated by sticks
-    and cancel exactly (see :mod:`vibro_design.cycle`); net motion starts where the forward
-    slip still runs when the reverse window opens, theta2 = theta1 + pi - 2 alpha. Found by
-    bracketing and Brent's method on that condition.
+    and cancel exactly (see :mod:`vibro_design.phases`); net motion starts where the forward
+    slip still runs when the reverse window opens. That condition depends on alpha (fixed by
+    the design) and beta alone: :func:`vibro_design.kernel.onset_gap` decreases strictly in
+    beta on (alpha, pi/2), from > 0 at lift-off (beta = alpha) to < 0 at the slip onset
+    (beta = pi/2), so it has exactly one root beta_on, found by Newton steps kept inside the
+    bracket. Then sin(beta_on) = mu W / (m r omega^2 |(kA, mu nB)|) gives the speed. The onset
+    therefore always lies below lift-off.
     """
-    from scipy.optimize import brentq
-
-    red = reduce(d, mode)
-    lo = omega_sl_min(d, mode) * (1.0 + 1e-9)
-    if not math.isfinite(lo):
-        return math.inf
-    if _onset_gap(red, lo) >= 0:
-        return lo
-    hi = lo
-    for _ in range(200):
-        hi *= 1.05
-        if _onset_gap(red, hi) > 0:
+    red = _red(d, mode)
+    kA = np.abs(np.asarray(red.kA, dtype=float))
+    al = np.asarray(kernel.alpha(kA, red.nB, red.mu), dtype=float)
+    lo, hi = al.copy(), np.full_like(al, PI / 2.0)
+    b = 0.5 * (lo + hi)
+    for _ in range(100):
+        g = kernel.onset_gap(al, b)
+        lo, hi = np.where(g > 0, b, lo), np.where(g > 0, hi, b)
+        slope = kernel.onset_gap_slope(al, b)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bn = b - g / slope
+        ok = (slope < 0) & (bn >= lo) & (bn <= hi)
+        b_new = np.where(ok, bn, 0.5 * (lo + hi))
+        if np.all(np.abs(b_new - b) <= 4e-16 * np.abs(b)):
+            b = b_new
             break
-    else:
-        return math.inf
-    return brentq(lambda w: _onset_gap(red, w), hi / 1.05, hi, xtol=1e-12, rtol=1e-14)
+        b = b_new
+    with np.errstate(divide="ignore", invalid="ignore"):
+        R1 = red.mr * np.sqrt(kA**2 + (red.mu * red.nB) ** 2)  # drive amplitude per omega^2
+        w = np.sqrt(red.mu * red.W / (R1 * np.sin(b)))
+    return _out(np.where((kA > 0) & (al < PI / 2.0), w, np.inf))
 
 
+# ---------------------------------------------------------------------------- tipping
 @dataclass(frozen=True)
 class Tip:
     """Where and how the platform first loses a support.
 
     Attributes
     ----------
-    omega : float
+    omega : float or array
         Lowest speed at which a normal reaction reaches zero [rad/s].
-    theta : float
+    theta : float or array
         Angle of the imbalance masses (motor sense +1) at which it happens [rad].
-    lifting : tuple of str
-        The supports whose reaction reaches zero ("B": tipping about edge AC; "A", "C":
-        about vertex B; all three: lift-off).
+    lifts : array of bool, shape (..., 3)
+        Which of the supports A, B, C reach zero together (within 1e-9).
     """
 
-    omega: float
-    theta: float
-    lifting: tuple[str, ...]
+    omega: object
+    theta: object
+    lifts: np.ndarray
+
+    @property
+    def lifting(self) -> tuple[str, ...]:
+        """The supports whose reaction reaches zero ("B": tipping about edge AC; "A", "C":
+        about vertex B; all three: lift-off); one design only."""
+        return tuple(c for c, lift in zip(CONTACTS, np.asarray(self.lifts)) if lift)
 
     @property
     def kind(self) -> str:
         """``edge`` (one support lifts), ``vertex`` (two) or ``lift-off`` (three)."""
-        return {1: "edge", 2: "vertex", 3: "lift-off"}[len(self.lifting)]
+        return {0: "none", 1: "edge", 2: "vertex", 3: "lift-off"}[len(self.lifting)]
 
     @property
-    def pivot(self) -> str:
-        """The edge or vertex the platform pivots about (``-`` for lift-off)."""
+    def pivot(self) -> str | None:
+        """The edge or vertex the platform pivots about (None for lift-off or no tipping)."""
         rest = [c for c in CONTACTS if c not in self.lifting]
-        return "".join(rest) if rest else "-"
+        return "".join(rest) if rest and len(rest) < 3 else None
+
+    def to_dict(self) -> dict:
+        return {
+            "omega_rad_s": self.omega,
+            "theta_rad": self.theta,
+            "lifting": list(self.lifting),
+            "pivot": self.pivot,
+        }
 
 
 def reaction_harmonics(
     d: Design, mode: str = "translation", direction: float = 0, reverse: bool = False
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Coefficients of the reactions over a cycle: N_k = c0 + cs sin(theta) + cc cos(theta).
-
-    With the masses in phase (theta_i = s_i theta) every load is affine in sin(theta) and
-    cos(theta), and so is every reaction. The coefficients are affine in omega^2:
-    c0 (static), cs = as_ + bs omega^2 (as_ from the motor moments n_i), cc = bc omega^2.
-
-    Returns
-    -------
-    c0, as_, bs, bc : arrays, shape (3,)
-        [N], [N], [N s^2], [N s^2] for supports A, B, C.
-    s : array, shape (3,)
-        The senses used.
-    """
-    s = senses(mode, direction, reverse)
-    act = np.abs(s)
-    th = np.array([0.0, math.pi / 2.0, math.pi])[:, None] * s[None, :]
-    # evaluate at a reference speed where the centrifugal loads are of the order of the
-    # weight, so that the differences below keep their precision
-    w_ref = d.W / (d.m * d.r)
-    N0 = reactions(d, th, 0.0, act)
-    N1 = reactions(d, th, math.sqrt(w_ref), act)
-    c0 = 0.5 * (N0[0] + N0[2])
-    as_ = N0[1] - c0
-    bc = 0.5 * ((N1[0] - N1[2]) - (N0[0] - N0[2])) / w_ref
-    bs = ((N1[1] - 0.5 * (N1[0] + N1[2])) - as_) / w_ref
-    return c0, as_, bs, bc, s
+):
+    """Coefficients of the reactions over a cycle: N_k = c0 + (as_ + bs omega^2) sin(theta)
+    + bc omega^2 cos(theta), as arrays of shape (3,) for A, B, C, and the senses used."""
+    red = _red(d, mode, direction, reverse)
+    return (
+        *(np.array(v, dtype=float) for v in (red.c0, red.as_, red.bs, red.bc)),
+        red.command.senses,
+    )
 
 
 def omega_tip(
-    d: Design, mode: str = "translation", direction: float = 0, reverse: bool = False
+    d: Design | Reduced, mode: str = "translation", direction: float = 0, reverse: bool = False
 ) -> Tip:
     """Lowest speed at which any support unloads, over the whole cycle [rad/s].
 
-    The minimum of N_k over a cycle is c0 - sqrt(cs^2 + cc^2) (see
-    :func:`reaction_harmonics`); it reaches zero where
-    (bs^2 + bc^2) w^2 + 2 as_ bs w + as_^2 - c0^2 = 0, w = omega^2, a quadratic with exactly
-    one positive root (as_^2 < c0^2: the platform stands at rest). Tipping is the smallest of
-    the three supports' roots; supports whose roots tie (to 1e-9) lift together.
+    Each support's speed is the positive root of a quadratic in omega^2
+    (:func:`vibro_design.kernel.tip_speed_squared`); tipping is the smallest of the three,
+    and supports whose roots tie (to 1e-9) lift together.
     """
-    c0, as_, bs, bc, _ = reaction_harmonics(d, mode, direction, reverse)
-    qa = bs**2 + bc**2
-    qb = 2.0 * as_ * bs
-    qc = as_**2 - c0**2
-    # the positive root, in the form free of cancellation: qc < 0 < qa, so the roots have
-    # opposite signs; q = -(qb + sign(qb) sqrt(disc)) / 2 gives them as q/qa and qc/q
-    disc = np.sqrt(np.maximum(qb**2 - 4.0 * qa * qc, 0.0))
-    q = -0.5 * (qb + np.where(qb >= 0, 1.0, -1.0) * disc)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        roots = np.stack([q / qa, qc / q])
-    roots = np.where(np.isfinite(roots) & (roots > 0), roots, np.inf)
-    w = np.where(qa > 0, roots.min(0), np.inf)
-    # a support already unloaded at the slowest speed (as_^2 >= c0^2: the motor moments
-    # m g r alone tip the base, e.g. a huge r): it tips at any speed
-    w = np.where(as_**2 >= c0**2, 0.0, w)
-    k = int(np.argmin(w))
-    if not np.isfinite(w[k]):
-        return Tip(math.inf, math.nan, ())
-    if w[k] == 0.0:
-        return Tip(0.0, math.nan, tuple(CONTACTS[j] for j in range(3) if w[j] == 0.0))
-    theta = math.atan2(-(as_[k] + bs[k] * w[k]), -(bc[k] * w[k]))
-    lifting = tuple(CONTACTS[j] for j in range(3) if w[j] <= w[k] * (1.0 + 1e-9))
-    return Tip(math.sqrt(w[k]), float(np.mod(theta, TWO_PI)), lifting)
+    red = _red(d, mode, direction, reverse)
+    c0, as_, bs, bc = (
+        np.stack(np.broadcast_arrays(*v), -1) for v in (red.c0, red.as_, red.bs, red.bc)
+    )
+    w = kernel.tip_speed_squared(c0, as_, bs, bc)
+    wmin = w.min(-1)
+    k = np.argmin(w, -1)
+    take = lambda v: np.take_along_axis(v, k[..., None], -1)[..., 0]  # noqa: E731
+    finite = np.isfinite(wmin)
+    with np.errstate(invalid="ignore"):
+        theta = np.where(
+            finite & (wmin > 0),
+            np.mod(
+                kernel.tip_angle(take(as_), take(bs), take(bc), np.where(finite, wmin, 0)), 2.0 * PI
+            ),
+            np.nan,
+        )
+        lifts = finite[..., None] & (w <= wmin[..., None] * (1.0 + TIE_RTOL))
+    return Tip(_out(np.sqrt(wmin)), _out(theta), lifts)
 
 
-def omega_hop(d: Design, mode: str = "translation") -> float:
+def omega_hop(d: Design | Reduced, mode: str = "translation"):
     """Speed at which the whole platform leaves the ground [rad/s]: W = nB m r omega^2.
 
     With nB motors in phase the total normal load is W + nB m r omega^2 cos theta.
     Rotation (nB = 3): the paper's omega_tip of eq. (14).
     """
-    red = reduce(d, mode)
-    return math.sqrt(red.W / (red.nB * red.mr))
+    red = _red(d, mode)
+    return _out(kernel.omega_hop(red.W, red.nB, red.mr))
+
+
+# ----------------------------------------------------------------------------- validity
+def omega_validity(d: Design | Reduced, mode: str, upper, lower=None):
+    """Lowest speed below ``upper`` at which the cycle model finds no steady cycle [rad/s].
+
+    Only a continuous cycle is found iteratively (every other pattern is exact from its
+    first revolution), and along omega the patterns run rest, symmetric, forward-reverse,
+    continuous (tests/test_phases.py): so the model can fail only at the top of the range.
+    When the pattern just below ``upper`` is not continuous it holds throughout (inf);
+    otherwise 32 speeds from ``lower`` (default omega_sl_min) to ``upper`` are checked and
+    the first failure is refined by bisection.
+    """
+    red = _red(d, mode)
+    upper = np.asarray(upper, dtype=float)
+    lo0 = np.asarray(omega_sl_min(red) if lower is None else lower, dtype=float)
+    shape = np.broadcast(upper, lo0, np.asarray(red.kA)).shape
+    upper = np.broadcast_to(upper, shape).ravel()
+    lo0 = np.broadcast_to(lo0, shape).ravel()
+    out = np.full(upper.shape, np.inf)
+    flat = _subset(red, shape, slice(None))
+    top = np.where(np.isfinite(upper) & (upper > lo0), upper * (1.0 - 1e-9), 0.0)
+    check = (top > 0) & (_phases.solve(flat, top).code >= _phases.CONTINUOUS)
+    if np.any(check):
+        idx = np.nonzero(check)[0]
+        sub = _subset(red, shape, idx)
+        grid = np.linspace(lo0[idx] * (1.0 + 1e-9), top[idx], 32)  # (32, k)
+        bad = _phases.solve(sub, grid).code == _phases.UNCONVERGED
+        anyb = bad.any(0)
+        j = np.argmax(bad, 0)
+        cols = np.arange(idx.size)
+        lo, hi = grid[np.maximum(j - 1, 0), cols], grid[j, cols]
+        for _ in range(40 if np.any(anyb) else 0):
+            mid = 0.5 * (lo + hi)
+            ok = _phases.solve(sub, mid).code != _phases.UNCONVERGED
+            lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+        out[idx] = np.where(anyb, hi, np.inf)
+    return _out(out.reshape(shape))
+
+
+def _subset(red: Reduced, shape, idx) -> Reduced:
+    """The reduced model of the designs at flat indices ``idx`` of a batch of ``shape``."""
+    import dataclasses
+
+    def pick(v):
+        return np.broadcast_to(np.asarray(v, dtype=float), shape).ravel()[idx]
+
+    return dataclasses.replace(
+        red,
+        kA=pick(red.kA),
+        W=pick(red.W),
+        mu=pick(red.mu),
+        mr=pick(red.mr),
+        mass=pick(red.mass),
+        L=pick(red.L),
+        c0=tuple(pick(v) for v in red.c0),
+        as_=tuple(pick(v) for v in red.as_),
+        bs=tuple(pick(v) for v in red.bs),
+        bc=tuple(pick(v) for v in red.bc),
+        omega_motor=pick(red.omega_motor),
+    )
+
+
+# ------------------------------------------------------------------------ the range
+LIMIT_NAMES = ("tipping", "lift-off", "motor", "validity")
 
 
 @dataclass(frozen=True)
 class OperatingRange:
-    """Operating range of one motion mode. Speeds [rad/s].
+    """Operating range of one motion mode. Speeds [rad/s]; numbers, or arrays for a batch.
 
     ``omega_max`` is the smallest of tipping, lift-off, the motor limit and the end of the
     cycle model's validity, times (1 - margin); ``limited_by`` names which.
     """
 
     mode: str
-    omega_sl_min: float
-    theta_sl_min: float
-    omega_onset: float
+    omega_sl_min: object
+    theta_sl_min: object
+    omega_onset: object
     tip: Tip
-    omega_hop: float
-    omega_motor: float
-    omega_validity: float
+    omega_hop: object
+    omega_motor: object
+    omega_validity: object
     margin: float
 
     @property
-    def omega_tip(self) -> float:
+    def omega_tip(self):
         return self.tip.omega
 
     @property
-    def limits(self) -> dict[str, float]:
-        lim = {"lift-off": self.omega_hop}
-        if self.tip.kind != "lift-off" or self.tip.omega < self.omega_hop * (1 - 1e-9):
-            lim = {"tipping": self.tip.omega, **lim}
-        return {**lim, "motor": self.omega_motor, "validity": self.omega_validity}
+    def _tip_limit(self):
+        """Tipping as a limit of its own: not when it is the lift-off (all three at once)."""
+        lifts_all = np.all(np.asarray(self.tip.lifts), -1)
+        same = lifts_all & (np.asarray(self.tip.omega) >= np.asarray(self.omega_hop) * (1 - 1e-9))
+        return np.where(same, np.inf, self.tip.omega)
 
     @property
-    def limited_by(self) -> str:
+    def limits(self) -> dict:
+        """Limit name -> speed [rad/s] (tipping left out when it is the lift-off)."""
+        return {
+            "tipping": _out(self._tip_limit),
+            "lift-off": self.omega_hop,
+            "motor": self.omega_motor,
+            "validity": self.omega_validity,
+        }
+
+    @property
+    def first_limit(self):
+        """The smallest of the limits, before the margin [rad/s]."""
         lim = self.limits
-        return min(lim, key=lim.get)
+        return _out(np.minimum.reduce([np.asarray(lim[k], dtype=float) for k in LIMIT_NAMES]))
 
     @property
-    def omega_max(self) -> float:
-        return min(self.limits.values()) * (1.0 - self.margin)
+    def limited_by(self):
+        lim = np.stack(
+            np.broadcast_arrays(*(np.asarray(self.limits[k], float) for k in LIMIT_NAMES)), -1
+        )
+        names = np.asarray(LIMIT_NAMES)[np.argmin(lim, -1)]
+        return str(names) if names.ndim == 0 else names
 
     @property
-    def feasible(self) -> bool:
+    def omega_max(self):
+        return _out(np.asarray(self.first_limit) * (1.0 - self.margin))
+
+    @property
+    def feasible(self):
         """True when the platform moves somewhere in the range: omega_onset < omega_max."""
-        return self.omega_onset < self.omega_max
+        f = np.asarray(self.omega_onset) < np.asarray(self.omega_max)
+        return bool(f) if f.ndim == 0 else f
+
+    @property
+    def slips_before_limit(self):
+        """The platform slips before its first limit (eq. 13)."""
+        f = np.asarray(self.omega_sl_min) < np.asarray(self.first_limit)
+        return bool(f) if f.ndim == 0 else f
 
 
-def omega_validity(d: Design, mode: str, upper: float) -> float:
-    """Lowest speed below ``upper`` at which the cycle model finds no steady pattern [rad/s].
-
-    Scanned on 64 speeds between omega_sl_min and ``upper``, refined by bisection; inf when
-    the model holds over the whole interval.
-    """
-    lo0 = omega_sl_min(d, mode)
-    if not math.isfinite(upper) or upper <= lo0:
-        return math.inf
-    red = reduce(d, mode)
-    grid = np.linspace(lo0 * (1.0 + 1e-9), upper, 64)  # at lo0 the force only touches the limit
-    c = _cycle.solve(red, grid)
-    bad = ~c.valid
-    if not np.any(bad):
-        return math.inf
-    j = int(np.argmax(bad))
-    lo, hi = grid[max(j - 1, 0)], grid[j]
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        if _cycle.solve(red, [mid]).valid[0]:
-            lo = mid
-        else:
-            hi = mid
-    return hi
-
-
-def operating_range(d: Design, mode: str = "translation", margin: float = MARGIN) -> OperatingRange:
-    """Operating range of a design for translation (any of the three directions) or rotation."""
-    tip = omega_tip(d, mode)
-    hop = omega_hop(d, mode)
-    upper = min(tip.omega, hop, d.omega_motor_max)
+def range_of(red: Reduced, margin: float = MARGIN) -> OperatingRange:
+    """Operating range on a reduced model (arrays for a batch)."""
+    check_margin(margin)
+    tip = omega_tip(red)
+    hop = omega_hop(red)
+    motor = _out(red.omega_motor)
+    upper = np.minimum(np.minimum(np.asarray(tip.omega), np.asarray(hop)), np.asarray(motor))
+    sl = omega_sl_min(red)
     return OperatingRange(
-        mode=mode,
-        omega_sl_min=omega_sl_min(d, mode),
-        theta_sl_min=theta_sl_min(d, mode),
-        omega_onset=omega_onset(d, mode),
+        mode=red.mode,
+        omega_sl_min=sl,
+        theta_sl_min=theta_sl_min(red),
+        omega_onset=omega_onset(red),
         tip=tip,
         omega_hop=hop,
-        omega_motor=d.omega_motor_max,
-        omega_validity=omega_validity(d, mode, upper),
+        omega_motor=motor,
+        omega_validity=omega_validity(red, red.mode, upper, lower=sl),
         margin=margin,
     )
+
+
+def operating_range(
+    d: Design, mode: str | Command = "translation", margin: float = MARGIN
+) -> OperatingRange:
+    """Operating range of a design for translation (any of the three directions) or rotation."""
+    return range_of(reduce(d, mode), margin)

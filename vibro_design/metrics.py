@@ -3,17 +3,25 @@
 - Speed: the average velocity at omega_max [m/s] (rotation [rad/s]).
 - Resolution: the net step at omega_onset + delta_omega [m] (rotation [rad]): the smallest
   step that a speed control of precision delta_omega can command reliably.
+
+:func:`performance` takes a design, or a batch of designs (:class:`~vibro_design.design.Params`
+of arrays): the reduced model, the limits and both cycles are computed once, vectorised.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from .cycle import cycle
-from .design import Design
-from .limits import OperatingRange, operating_range
-from .settings import DELTA_OMEGA, MARGIN
+import numpy as np
+
+from .design import Design, Params
+from .geometry import Command
+from .limits import OperatingRange, range_of
+from .phases import solve
+from .reduced import reduce
+from .settings import DELTA_OMEGA, MARGIN, check_delta_omega
+
+UNITS = {"translation": ("m", "m_s"), "rotation": ("rad", "rad_s")}
 
 
 @dataclass(frozen=True)
@@ -22,27 +30,33 @@ class Performance:
 
     range: OperatingRange
     delta_omega: float
-    step_max: float  #: net step at omega_max [m] or [rad]
-    speed: float  #: average velocity at omega_max [m/s] or [rad/s]
-    resolution: float  #: net step at omega_onset + delta_omega [m] or [rad]
+    step_max: object  #: net step at omega_max [m] or [rad]
+    speed: object  #: average velocity at omega_max [m/s] or [rad/s]
+    resolution: object  #: net step at omega_onset + delta_omega [m] or [rad]
+
+    @property
+    def mode(self) -> str:
+        return self.range.mode
 
 
 def performance(
-    d: Design,
-    mode: str = "translation",
+    d: Design | Params,
+    mode: str | Command = "translation",
     delta_omega: float = DELTA_OMEGA,
     margin: float = MARGIN,
     rng: OperatingRange | None = None,
 ) -> Performance:
-    """Speed and resolution of a design (see module docstring)."""
-    rng = rng or operating_range(d, mode, margin)
-    nan = math.nan
-    if not rng.feasible:
-        return Performance(rng, delta_omega, nan, nan, nan)
-    c = cycle(d, rng.omega_max, mode, check_limits=False)
-    step_max, speed = float(c.step[0]), float(c.velocity[0])
-    w_res = rng.omega_onset + delta_omega
-    res = (
-        float(cycle(d, w_res, mode, check_limits=False).step[0]) if w_res <= rng.omega_max else nan
-    )
-    return Performance(rng, delta_omega, step_max, speed, res)
+    """Speed and resolution of a design or a batch of designs (see module docstring)."""
+    check_delta_omega(delta_omega)
+    red = reduce(d, mode)
+    rng = rng or range_of(red, margin)
+    feasible = np.asarray(rng.feasible)
+    w_max = np.where(feasible, rng.omega_max, 0.0)
+    w_res = np.asarray(rng.omega_onset) + delta_omega
+    res_ok = feasible & (w_res <= np.asarray(rng.omega_max))
+    both = solve(red, np.stack(np.broadcast_arrays(w_max, np.where(res_ok, w_res, 0.0))))
+    step_max = np.where(feasible, both.step[0], np.nan)
+    speed = np.where(feasible, both.velocity[0], np.nan)
+    resolution = np.where(res_ok, both.step[1], np.nan)
+    f = float if step_max.ndim == 0 else np.asarray
+    return Performance(rng, float(delta_omega), f(step_max), f(speed), f(resolution))

@@ -16,7 +16,8 @@ import math
 
 import numpy as np
 
-from .cycle import TWO_PI, cycle
+from . import kernel
+from .cycle import cycle
 from .design import Design
 from .geometry import (
     CONTACTS,
@@ -26,6 +27,7 @@ from .geometry import (
     motor_axes,
     motor_tips,
 )
+from .kernel import TWO_PI
 from .limits import OperatingRange, operating_range
 from .reduced import reduce
 
@@ -65,7 +67,7 @@ def one_cycle(
     F = kA m r omega^2 sin(theta), Coulomb limit +/- mu N(theta) with N = W + nB m r omega^2
     cos(theta), friction = -F while the platform sticks and -/+ mu N while it slides, and the
     velocity of each slip phase from rest, v = s G_s(theta_start, theta) / (mass omega)
-    (the closed forms of :mod:`vibro_design.cycle`).
+    (the closed forms of :mod:`vibro_design.kernel`).
 
     Parameters
     ----------
@@ -85,40 +87,31 @@ def one_cycle(
         ``pattern``, ``theta1``, ``theta2``, ``theta_reverse_start``, ``theta3`` [rad] and
         ``step`` [m] or [rad] from :func:`vibro_design.cycle.cycle`.
     """
+    red = reduce(d, mode)
     c = cycle(d, omega, mode)
     pattern = str(c.pattern[0])
-    red = reduce(d, mode)
-    w2 = omega**2
-    A, B = red.kA * red.mr * w2, red.nB * red.mr * w2
-    mu, muW = red.mu, red.mu * red.W
+    k = red.mr * omega**2
+    A, muB, muW = red.kA * k, red.mu * red.nB * k, red.mu * red.W
     th = np.linspace(0.0, TWO_PI, n)
-    drive = A * np.sin(th)
-    limit = mu * (red.W + B * np.cos(th))
+    drive = kernel.excess(1.0, th, A, 0.0, 0.0)  # the drive alone: no friction terms
+    limit = drive - kernel.excess(1.0, th, A, muB, muW)  # mu N(theta)
     friction = -drive.copy()
     velocity = np.zeros_like(th)
-    if pattern not in ("rest", "symmetric", "forward-reverse", "forward-only"):
-        velocity[:] = np.nan  # no closed-form phase sequence from rest drawn for this pattern
+    if pattern not in ("rest", "symmetric", "forward-reverse", "forward-only", "continuous"):
+        velocity[:] = np.nan  # tipping, lift-off: no steady cycle to draw
         friction[:] = np.nan
     elif pattern != "rest":
         t1, t2 = float(c.theta1[0]), float(c.theta2[0])
         tr, t3 = float(c.theta_reverse_start[0]), float(c.theta3[0])
         phi = t1 + np.mod(th - t1, TWO_PI)  # the same angles, unwrapped from theta1
-
-        def G(s, t0, t):
-            return (
-                s * A * (np.cos(t0) - np.cos(t))
-                - muW * (t - t0)
-                - mu * B * (np.sin(t) - np.sin(t0))
-            )
-
         fwd = phi <= t2
-        velocity[fwd] = G(1.0, t1, phi[fwd]) / (red.mass * omega)
+        velocity[fwd] = kernel.G(1.0, t1, phi[fwd], A, muB, muW) / (red.mass * omega)
         friction[fwd] = -limit[fwd]
         if math.isfinite(tr):
-            rev = (phi >= tr) & (phi <= t3)
-            velocity[rev] = -G(-1.0, tr, phi[rev]) / (red.mass * omega)
+            rev = (phi >= tr) & (phi <= t3)  # continuous: t3 = t1 + 2 pi
+            velocity[rev] = -kernel.G(-1.0, tr, phi[rev], A, muB, muW) / (red.mass * omega)
             friction[rev] = limit[rev]
-    scale = 1.0 if mode == "translation" else 1.0 / red.L
+    scale = 1.0 / red.L
     return {
         "theta": th,
         "drive": drive,

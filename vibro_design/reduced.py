@@ -7,60 +7,108 @@ distribution (assumption (vii) of the paper is not needed). The motion obeys
     mass * q'' = kA m r omega^2 sin(theta) - sign(q') mu (W + nB m r omega^2 cos theta)
 
 with theta = omega t, q the displacement along the axis [m] (translation) or the arc length
-L psi at the supports [m] (rotation, L the distance of each support from the centre), and
+L psi at the supports [m] (rotation, L = 2H/3 the distance of each support from the centre),
+and
 
-- kA: the drive along the axis per m r omega^2 (sqrt(3) for translation, 3 rho / L for
-  rotation; signed: a reversed command has kA < 0),
+- kA: the drive along the axis per m r omega^2 (sqrt(3) for translation, 3 a for rotation;
+  signed: a reversed command has kA < 0), from the command's geometry,
 - nB: the number of spinning motors (their vertical forces add up in phase),
-- mass: M (or M + 3m) for translation, I / L^2 for rotation.
+- mass: M (or M + 3m) for translation, I / L^2 (or (I + 3 m (2aH)^2) / L^2) for rotation.
+
+The reduced model also carries the harmonics of the three support reactions over a cycle
+(tipping), so that a command is reduced once and every limit and cycle is computed on it.
+Built by :func:`reduce` from a :class:`~vibro_design.design.Design`, a batch of designs
+(:class:`~vibro_design.design.Params` of arrays) or CasADi symbols: every coefficient comes
+from :mod:`vibro_design.kernel`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-import numpy as np
-
-from .design import Design
-from .geometry import axis_vector, contact_positions, cross2, force_directions, motor_tips, senses
+from . import kernel
+from .design import Design, Params
+from .geometry import AXES, CONTACTS_INVERSE, FORCES, Command
 
 
 @dataclass(frozen=True)
 class Reduced:
-    """Coefficients of the reduced 1-DOF model (see module docstring). SI units."""
+    """Coefficients of the reduced 1-DOF model of one command (see module docstring).
 
-    kA: float  #: drive per m r omega^2 along the axis [-]
+    Every field is a number, an array (one entry per design of a batch) or a CasADi
+    expression. SI units.
+    """
+
+    kA: object  #: drive per m r omega^2 along the axis [-]
     nB: float  #: normal-load modulation per m r omega^2 [-]
-    W: float  #: static normal load [N]
-    mu: float  #: friction coefficient [-]
-    mr: float  #: m r [kg m]
-    mass: float  #: reduced mass [kg]
-    L: float  #: q = L * psi for rotation [m]; 1 for translation
+    W: object  #: static normal load [N]
+    mu: object  #: friction coefficient [-]
+    mr: object  #: m r [kg m]
+    mass: object  #: reduced mass [kg]
+    L: object  #: q = L * psi for rotation [m]; 1 for translation
     mode: str  #: "translation" or "rotation"
+    c0: tuple = ()  #: static reactions of A, B, C [N]
+    as_: tuple = ()  #: reaction harmonics from the motor moments, sin term [N]
+    bs: tuple = ()  #: sin term per omega^2 [N s^2]
+    bc: tuple = ()  #: cos term per omega^2 [N s^2]
+    omega_motor: object = float("inf")  #: the motor's speed limit [rad/s]
+    command: Command | None = None
 
     @property
-    def alpha(self) -> float:
-        """Phase of the forward excess force, atan2(mu nB, kA) [rad]."""
-        return math.atan2(self.mu * self.nB, self.kA)
+    def alpha(self):
+        """Phase of the forward excess force, atan2(mu nB, |kA|) [rad]."""
+        return kernel.alpha(abs(self.kA), self.nB, self.mu)
+
+    @property
+    def scale(self):
+        """Step per normalised displacement integral [m/rad^2] (rotation: of arc length)."""
+        return kernel.step_scale(self.kA, self.nB, self.mu, self.mr, self.mass)
 
 
 def reduce(
-    d: Design, mode: str = "translation", direction: float = 0, reverse: bool = False
+    d: Design | Params,
+    mode: str | Command = "translation",
+    direction: float = 0,
+    reverse: bool = False,
 ) -> Reduced:
-    """Build the reduced model of a design for an actuation command.
+    """Reduce a design (or a batch, or symbols) for an actuation command.
 
-    The drive kA is computed from the geometry (senses, force directions, motor tips), as a
-    signed projection on the nominal axis of the command (the direction for translation, +z
-    for rotation), so a reversed command gives kA < 0.
+    Parameters
+    ----------
+    d : Design or Params
+    mode : {"translation", "rotation"} or Command
+    direction : {0, 120, 240}
+        Translation direction [deg].
+    reverse : bool
+        Backwards (translation) or clockwise (rotation).
     """
-    s = senses(mode, direction, reverse)
-    u = force_directions(d)
-    nB = float(np.abs(s).sum())
-    if mode == "translation":
-        kA = float((s[:, None] * u).sum(0) @ axis_vector(direction))
-        return Reduced(kA, nB, d.W, d.mu, d.m * d.r, d.mass_eff, 1.0, mode)
-    p = motor_tips(d)
-    L = float(np.hypot(*contact_positions(d)[0]))
-    kA = float((s * cross2(p, u)).sum()) / L
-    return Reduced(kA, nB, d.W, d.mu, d.m * d.r, d.inertia_eff / L**2, L, mode)
+    cmd = mode if isinstance(mode, Command) else Command(mode, direction, reverse)
+    p = Params.of(d) if isinstance(d, Design) else d
+    kA0, kA1 = cmd.drive
+    kA = kernel.drive_coefficient(p.a, kA0, kA1)
+    W = kernel.static_load(p.M, p.m, p.g)
+    if cmd.mode == "translation":
+        L = 1.0
+        mass = kernel.accelerated_mass(p.M, p.m, p.rigid)
+    else:
+        L = kernel.contact_radius(p.l)
+        mass = kernel.accelerated_inertia(p.I, p.m, p.a, p.l, p.rigid) / L**2
+    c0, as_, bs, bc = kernel.reaction_harmonics(
+        cmd.senses, p.m, p.M, p.r, p.l, p.h_o, p.a, p.g, AXES, FORCES, CONTACTS_INVERSE
+    )
+    return Reduced(
+        kA=kA,
+        nB=cmd.nB,
+        W=W,
+        mu=p.mu,
+        mr=p.m * p.r,
+        mass=mass,
+        L=L,
+        mode=cmd.mode,
+        c0=tuple(c0),
+        as_=tuple(as_),
+        bs=tuple(bs),
+        bc=tuple(bc),
+        omega_motor=p.omega_motor_max,
+        command=cmd,
+    )

@@ -17,14 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import kernel
 from .design import Design
-from .geometry import contact_positions, force_directions, motor_axes, motor_tips
-
-
-def _inverse(d: Design) -> np.ndarray:
-    c = contact_positions(d)
-    A = np.vstack([np.ones(3), c[:, 1], -c[:, 0]])
-    return np.linalg.inv(A)
+from .geometry import AXES, CONTACTS_INVERSE, FORCES
 
 
 def loads(
@@ -46,31 +41,36 @@ def loads(
     -------
     Fz, Mx, My : arrays, shape (...)
         Downward force [N] and the moments about x and y [N m] of everything but the
-        reactions, about the centre of the ground plane.
+        reactions, about the centre of the ground plane (:func:`vibro_design.kernel.loads`).
     """
     theta = np.asarray(theta, dtype=float)
     w2 = np.asarray(omega, dtype=float) ** 2
     if w2.ndim == theta.ndim - 1 or w2.ndim == 0:
         w2 = np.expand_dims(w2, -1) if w2.ndim else w2
+    w2 = np.broadcast_to(w2, theta.shape)
     act = np.asarray(active, dtype=float)
-    mr = d.m * d.r
     s, c = np.sin(theta), np.cos(theta)
-    u, e, p = force_directions(d), motor_axes(d), motor_tips(d)
-    fh = act * mr * w2 * s  # horizontal force magnitude along u_i
-    fx, fy = fh * u[:, 0], fh * u[:, 1]
-    fz = -d.m * d.g - act * mr * w2 * c
-    n = -act * d.m * d.g * d.r * s  # along e_i
-    nx, ny = n * e[:, 0], n * e[:, 1]
-    Fz = d.M * d.g - fz.sum(-1)
-    Mx = (p[:, 1] * fz - d.h_o * fy + nx).sum(-1)
-    My = (d.h_o * fx - p[:, 0] * fz + ny).sum(-1)
-    return Fz, Mx, My
+    cols = range(3)
+    return kernel.loads(
+        [s[..., i] for i in cols],
+        [c[..., i] for i in cols],
+        [w2[..., i] for i in cols],
+        [act[i] for i in cols],
+        d.m,
+        d.M,
+        d.r,
+        d.l,
+        d.h_o,
+        d.a,
+        d.g,
+        AXES,
+        FORCES,
+    )
 
 
 def reactions(
     d: Design, theta: np.ndarray, omega: np.ndarray | float, active: np.ndarray
 ) -> np.ndarray:
     """Normal reactions N_A, N_B, N_C [N], shape (..., 3). See :func:`loads`."""
-    Fz, Mx, My = loads(d, theta, omega, active)
-    rhs = np.stack([Fz, -Mx, -My], axis=-1)
-    return rhs @ _inverse(d).T
+    N = kernel.reactions(*loads(d, theta, omega, active), d.l, CONTACTS_INVERSE)
+    return np.stack(np.broadcast_arrays(*N), axis=-1)

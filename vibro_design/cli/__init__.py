@@ -96,12 +96,16 @@ def flag_for(param: str) -> str:
 
 
 def message(exc: Exception) -> str:
-    """The one-line text of an error, with a library parameter shown as its option."""
+    """The one-line text of an error, with library parameters shown as options: the leading
+    parameter of an :class:`InputError`, and every parameter quoted as `` `name` `` in the
+    text (``ask with a smaller `margin` `` -> ``ask with a smaller --margin``)."""
+    import re
+
     text = str(exc).replace("\n", " ")
     param = getattr(exc, "param", None)
     if param and text.startswith(param):
         text = flag_for(param) + text[len(param) :]
-    return text
+    return re.sub(r"`([A-Za-z_][A-Za-z0-9_]*)`", lambda m: flag_for(m.group(1)), text)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -2,9 +2,9 @@
 
 The paper's system (22) in the unknowns theta1, theta2, theta3 and omega, for the steady
 ``forward-reverse`` pattern (Fig. 5), written with the closed forms of
-:mod:`vibro_design.cycle` (A = kA m r omega^2, B = nB m r omega^2):
+:mod:`vibro_design.kernel` (A = kA m r omega^2, muB = mu nB m r omega^2):
 
-    f1 = excess_+(theta1)          = kA' sin theta1 - mu W - mu nB' cos theta1  = 0   (eq. 7)
+    f1 = excess_+(theta1)          = A sin theta1 - muB cos theta1 - mu W       = 0   (eq. 7)
     f2 = G_+(theta1, theta2)       = mass omega v_forward(theta2)              = 0   (eq. 16)
     f3 = G_-(theta2, theta3)       = mass omega v_reverse(theta3)              = 0   (eq. 18)
     f4 = step(theta1, theta2, theta3, omega) - target                          = 0   (eq. 20)
@@ -16,12 +16,13 @@ Solution method (two stages, so that the answer is consistent with
 
 1. the net step is continuous and strictly increasing in omega from omega_onset (step 0) to
    omega_max (the design's largest step; checked numerically by :func:`monotonic`, and by
-   the tests for the paper preset, on 2000 speeds in each mode): a bracketed root (Brent) of
-   ``cycle.solve(omega).step - target`` on [omega_onset, omega_max] gives omega;
-2. Newton polishing of the 4x4 system (scipy ``root``, ``hybr``) from that point, with the
-   equations scaled to O(1). The polished point is accepted only if its residual is below
-   1e-10 and the event-driven cycle model reproduces the target at its omega to 1e-9
-   relative; otherwise the stage-1 answer is kept (``polished`` False).
+   the tests for the paper preset, on 2000 speeds in each mode): a bracketed root (Brent,
+   :func:`vibro_design.roots.brent`) of ``phases.solve(omega).step - target`` on
+   [omega_onset, omega_max] gives omega;
+2. Newton polishing of the 4x4 system from that point (Jacobian by central differences),
+   with the equations scaled to O(1). The polished point is accepted only if its residual is
+   below 1e-10 and the cycle model reproduces the target at its omega to 1e-9 relative;
+   otherwise the stage-1 answer is kept (``polished`` False).
 
 The achievable range: the smallest step commandable reliably is the design's resolution (the
 net step at omega_onset + delta_omega, :mod:`vibro_design.metrics`); the largest is the
@@ -37,12 +38,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..cycle import _G, _X, _excess, solve
+from .. import kernel
 from ..design import Design
 from ..errors import InputError
 from ..limits import OperatingRange, operating_range
 from ..metrics import performance
+from ..phases import solve
 from ..reduced import Reduced, reduce
+from ..roots import brent
 from ..settings import DELTA_OMEGA, MARGIN, check_delta_omega, check_margin
 from ..units import rpm
 
@@ -176,20 +179,18 @@ def system22(red: Reduced, target: float):
         ``F(x)`` with x = (theta1, theta2, theta3, omega) [rad, rad, rad, rad/s], returning
         (f1, f2, f3) / (m r omega^2) [-, rad, rad] and f4 / target [-].
     """
-    mu, muW = red.mu, red.mu * red.W
-    scale = 1.0 if red.mode == "translation" else 1.0 / red.L
+    muW = red.mu * red.W
 
     def F(x):
         th1, th2, th3, w = x
-        w2 = w * w
-        A, B = red.kA * red.mr * w2, red.nB * red.mr * w2
-        f1 = _excess(1.0, th1, A, B, muW, mu)
-        f2 = _G(1.0, th1, th2, A, B, muW, mu)
-        f3 = _G(-1.0, th2, th3, A, B, muW, mu)
-        fwd = _X(1.0, th1, th2, A, B, muW, mu)
-        rev = -_X(-1.0, th2, th3, A, B, muW, mu)
-        step = (fwd + rev) / (red.mass * w2) * scale
-        k = red.mr * w2
+        k = red.mr * w * w
+        A, muB = red.kA * k, red.mu * red.nB * k
+        f1 = kernel.excess(1.0, th1, A, muB, muW)
+        f2 = kernel.G(1.0, th1, th2, A, muB, muW)
+        f3 = kernel.G(-1.0, th2, th3, A, muB, muW)
+        fwd = kernel.X(1.0, th1, th2, A, muB, muW)
+        rev = -kernel.X(-1.0, th2, th3, A, muB, muW)
+        step = (fwd + rev) / (red.mass * w * w) / red.L
         return np.array([f1 / k, f2 / k, f3 / k, step / target - 1.0])
 
     return F
@@ -259,7 +260,7 @@ def _above_range_note(d: Design, mode: str, target: float, lim: StepRange) -> st
     below = 1.0 - w / raw.omega_max
     return (
         f"; the step needs {rpm(w):.1f} rpm, {below:.1%} below {first} at "
-        f"{rpm(raw.omega_max):.1f} rpm: ask with a smaller margin (e.g. --margin "
+        f"{rpm(raw.omega_max):.1f} rpm: ask with a smaller `margin` (e.g. "
         f"{_margin_hint(below)}) to get it"
     )
 
@@ -273,11 +274,27 @@ def _margin_hint(below: float) -> str:
 
 
 def _bracket(red: Reduced, target: float, w_lo: float, w_hi: float) -> float:
-    """Stage 1: Brent's method on cycle.solve(omega).step - target in [w_lo, w_hi]."""
-    from scipy.optimize import brentq
-
+    """Stage 1: Brent's method on phases.solve(omega).step - target in [w_lo, w_hi]."""
     f = lambda w: float(_step(red, w)[0]) - target  # noqa: E731
-    return brentq(f, w_lo, w_hi, xtol=1e-13, rtol=4.0 * np.finfo(float).eps, maxiter=200)
+    return brent(f, w_lo, w_hi, xtol=1e-13, rtol=4.0 * np.finfo(float).eps, maxiter=200)
+
+
+def _newton(F, x0: np.ndarray, iters: int = 8) -> np.ndarray:
+    """Newton steps on F(x) = 0 with a central-difference Jacobian (scaled system)."""
+    x = np.array(x0, dtype=float)
+    for _ in range(iters):
+        f = F(x)
+        if not np.all(np.isfinite(f)) or np.max(np.abs(f)) < 1e-15:
+            break
+        h = 1e-7 * np.maximum(np.abs(x), 1.0)
+        J = np.column_stack(
+            [(F(x + hi * e) - F(x - hi * e)) / (2.0 * hi) for hi, e in zip(h, np.eye(x.size))]
+        )
+        try:
+            x = x - np.linalg.solve(J, f)
+        except np.linalg.LinAlgError:
+            break
+    return x
 
 
 def inverse(
@@ -316,18 +333,19 @@ def inverse(
         message states the range).
     """
     _check_mode(mode)
-    name = "--step" if mode == "translation" else "--rotation"
+    name = "step" if mode == "translation" else "rotation"
     if not (isinstance(step, int | float) and math.isfinite(step) and step > 0):
         unit = "m" if mode == "translation" else "rad"
         raise InputError(
             f"{name} {step!r}: must be a positive number [{unit}]"
-            " (the sense is chosen by the command, not by the sign)"
+            " (the sense is chosen by the command, not by the sign)",
+            name,
         )
     lim = limits or step_range(d, mode, margin, delta_omega)
     what = f"{mode} step {_fmt(step, mode)}"
     if not lim.feasible:
         hint = (
-            f"; --delta-omega {rpm(delta_omega):.3g} rpm is wider than the whole range "
+            f"; `delta_omega` {rpm(delta_omega):.3g} rpm is wider than the whole range "
             f"({rpm(lim.range.omega_max - lim.range.omega_onset):.3g} rpm): ask with a finer one"
             if lim.range.feasible
             else _above_range_note(d, mode, step, lim)
@@ -348,19 +366,16 @@ def inverse(
     polished = False
     x = x0
     if str(c0.pattern[0]) == "forward-reverse":
-        from scipy.optimize import root
-
-        sol = root(F, x0, method="hybr", options={"xtol": 1e-14})
+        x1 = _newton(F, x0)
         r0 = float(np.max(np.abs(F(x0))))
-        r1 = float(np.max(np.abs(F(sol.x)))) if np.all(np.isfinite(sol.x)) else math.inf
-        # hybr may stop with "no further improvement" when x0 is already a root to machine
-        # precision: judge by the residual, not by the flag
+        r1 = float(np.max(np.abs(F(x1)))) if np.all(np.isfinite(x1)) else math.inf
+        # x0 may already be a root to machine precision: judge by the residual
         if r1 <= max(r0, RESIDUAL_TOL):
-            w1 = float(sol.x[3])
+            w1 = float(x1[3])
             s1 = float(_step(red, w1)[0])
             # accept only a root on the same branch that the cycle model confirms
             if abs(s1 - step) <= POLISH_RTOL * step and abs(w1 - w0) <= 1e-6 * w0:
-                x, polished = sol.x, True
+                x, polished = x1, True
     w = float(x[3])
     achieved = float(_step(red, w)[0])
     res = float(np.max(np.abs(F(x))))
