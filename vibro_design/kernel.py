@@ -130,7 +130,8 @@ def drive_coefficient(a, kA0, kA1):
     """Drive kA along the command's axis per m r omega^2 [-]: kA0 + kA1 a.
 
     Translation: kA1 = 0 (kA0 = sqrt(3) for two motors at 60 deg to the axis); rotation:
-    kA0 = 0 (the moment arm is the tip radius 2 a H, divided by the support radius 2H/3).
+    kA0 = 0 (each motor's moment arm is the tip radius 2 a H, over the support radius 2H/3:
+    3 a per motor, kA1 = 9 for three).
     """
     return kA0 + kA1 * a
 

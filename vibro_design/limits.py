@@ -10,6 +10,7 @@ fields may be arrays (a batch of designs): they are vectorised.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -126,14 +127,6 @@ class Tip:
         """The edge or vertex the platform pivots about (None for lift-off or no tipping)."""
         rest = [c for c in CONTACTS if c not in self.lifting]
         return "".join(rest) if rest and len(rest) < 3 else None
-
-    def to_dict(self) -> dict:
-        return {
-            "omega_rad_s": self.omega,
-            "theta_rad": self.theta,
-            "lifting": list(self.lifting),
-            "pivot": self.pivot,
-        }
 
 
 def reaction_harmonics(
@@ -321,6 +314,61 @@ class OperatingRange:
         """The platform slips before its first limit (eq. 13)."""
         f = np.asarray(self.omega_sl_min) < np.asarray(self.first_limit)
         return bool(f) if f.ndim == 0 else f
+
+    # ------------------------------------------------------------------ serialisation
+    def to_dict(self, prefix: str = "") -> dict:
+        """Plain data (SI keys, JSON-ready; one design). A speed the platform does not reach
+        before its first limit (the slip onset, the net-motion onset) is ``None``, and so is
+        ``omega_max`` when there is no range. :meth:`from_dict` reads it back."""
+        first = self.first_limit
+
+        def reached(x):
+            return float(x) if x < first else None
+
+        p = prefix
+        return {
+            f"{p}mode": self.mode,
+            f"{p}omega_sl_min_rad_s": reached(self.omega_sl_min),
+            f"{p}theta_sl_min_rad": float(self.theta_sl_min) if self.slips_before_limit else None,
+            f"{p}omega_onset_rad_s": reached(self.omega_onset),
+            f"{p}slips_before_limit": self.slips_before_limit,
+            f"{p}omega_tip_min_rad_s": float(self.tip.omega),
+            f"{p}tip_lifting": list(self.tip.lifting),
+            f"{p}tip_pivot": self.tip.pivot,
+            f"{p}tip_theta_rad": float(self.tip.theta),
+            f"{p}omega_hop_rad_s": float(self.omega_hop),
+            f"{p}omega_motor_rad_s": float(self.omega_motor),
+            f"{p}omega_validity_rad_s": float(self.omega_validity),
+            f"{p}omega_max_rad_s": float(self.omega_max) if self.feasible else None,
+            f"{p}limited_by": self.limited_by,
+            f"{p}feasible": self.feasible,
+            f"{p}margin": float(self.margin),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict, prefix: str = "") -> OperatingRange:
+        """The range from :meth:`to_dict`'s data (``None`` speeds read as never reached)."""
+
+        def num(key, missing=math.inf):
+            v = data.get(prefix + key)
+            return missing if v is None else float(v)
+
+        lifting = data.get(prefix + "tip_lifting") or []
+        return cls(
+            mode=str(data.get(prefix + "mode", "translation")),
+            omega_sl_min=num("omega_sl_min_rad_s"),
+            theta_sl_min=num("theta_sl_min_rad", math.nan),
+            omega_onset=num("omega_onset_rad_s"),
+            tip=Tip(
+                num("omega_tip_min_rad_s"),
+                num("tip_theta_rad", math.nan),
+                np.array([c in lifting for c in CONTACTS]),
+            ),
+            omega_hop=num("omega_hop_rad_s"),
+            omega_motor=num("omega_motor_rad_s"),
+            omega_validity=num("omega_validity_rad_s"),
+            margin=num("margin", MARGIN),
+        )
 
 
 def range_of(red: Reduced, margin: float = MARGIN) -> OperatingRange:

@@ -10,6 +10,7 @@ of arrays): the reduced model, the limits and both cycles are computed once, vec
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +38,44 @@ class Performance:
     @property
     def mode(self) -> str:
         return self.range.mode
+
+    def to_dict(self, prefix: str = "") -> dict:
+        """Plain data (SI keys, JSON-ready; one design): the range's keys
+        (:meth:`OperatingRange.to_dict`), the step at omega_max, the speed, the resolution and
+        delta_omega; ``None`` where the range is empty. :meth:`from_dict` reads it back."""
+        step_u, speed_u = UNITS[self.mode]
+        speed_key = "velocity_max" if self.mode == "translation" else "angular_velocity_max"
+        return {
+            **self.range.to_dict(prefix),
+            f"{prefix}step_max_{step_u}": _num(self.step_max),
+            f"{prefix}{speed_key}_{speed_u}": _num(self.speed),
+            f"{prefix}resolution_{step_u}": _num(self.resolution),
+            f"{prefix}delta_omega_rad_s": float(self.delta_omega),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict, prefix: str = "") -> Performance:
+        """The performance from :meth:`to_dict`'s data."""
+        rng = OperatingRange.from_dict(data, prefix)
+        step_u, speed_u = UNITS[rng.mode]
+        speed_key = "velocity_max" if rng.mode == "translation" else "angular_velocity_max"
+
+        def num(key):
+            v = data.get(prefix + key)
+            return math.nan if v is None else float(v)
+
+        return cls(
+            rng,
+            num("delta_omega_rad_s"),
+            num(f"step_max_{step_u}"),
+            num(f"{speed_key}_{speed_u}"),
+            num(f"resolution_{step_u}"),
+        )
+
+
+def _num(x) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
 
 
 def performance(

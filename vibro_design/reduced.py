@@ -10,7 +10,7 @@ with theta = omega t, q the displacement along the axis [m] (translation) or the
 L psi at the supports [m] (rotation, L = 2H/3 the distance of each support from the centre),
 and
 
-- kA: the drive along the axis per m r omega^2 (sqrt(3) for translation, 3 a for rotation;
+- kA: the drive along the axis per m r omega^2 (sqrt(3) for translation, 9 a for rotation;
   signed: a reversed command has kA < 0), from the command's geometry,
 - nB: the number of spinning motors (their vertical forces add up in phase),
 - mass: M (or M + 3m) for translation, I / L^2 (or (I + 3 m (2aH)^2) / L^2) for rotation.

@@ -9,6 +9,30 @@ import click
 from .common import Quantity, design_options, emit_json, get_design, rpm_str, table
 
 
+def _direction(text: str) -> int:
+    """The --direction value: 0, 120 or 240; a reversed one names --reverse."""
+    from ..errors import InputError
+
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not math.isfinite(v) or v != round(v):
+        raise InputError(f"--direction {text!r}: must be 0, 120 or 240 [deg]")
+    v = int(v) % 360
+    if v in (60, 180, 300):
+        raise InputError(
+            f"--direction {text}: the commands run along 0, 120 and 240 deg; {v} deg is "
+            f"--direction {(v + 180) % 360} --reverse"
+        )
+    if v not in (0, 120, 240):
+        raise InputError(
+            f"--direction {text}: must be 0, 120 or 240 [deg] (other directions are planned "
+            "as combinations: see `vibro-design plan`)"
+        )
+    return v
+
+
 @click.command("cycle")
 @design_options
 @click.option(
@@ -26,9 +50,10 @@ from .common import Quantity, design_options, emit_json, get_design, rpm_str, ta
 )
 @click.option(
     "--direction",
-    type=click.Choice(["0", "120", "240"]),
+    type=str,
     default=None,
-    help="Translation direction [deg] (default 0; translation only).",
+    help="Translation direction [deg]: 0, 120 or 240 (default 0; 60, 180, 300 are these "
+    "reversed: add --reverse; translation only).",
 )
 @click.option("--reverse", is_flag=True, help="Reverse the senses (backwards / clockwise).")
 def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
@@ -41,9 +66,9 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
         raise InputError(f"--omega: must be > 0 (got {omega:.6g} rad/s)")
     if direction is not None and mode == "rotation":
         raise InputError("--direction: applies to translation only, not to --mode rotation")
-    direction = direction or "0"
+    direction = _direction(direction or "0")
     d = get_design(design_file, sets)
-    c = cycle(d, omega, mode, int(direction), reverse)
+    c = cycle(d, omega, mode, direction, reverse)
     pat = str(c.pattern[0])
     valid = bool(c.valid[0])
     lin = mode == "translation"

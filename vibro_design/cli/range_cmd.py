@@ -19,40 +19,6 @@ from .common import (
 MODES = (("translation", ""), ("rotation", "rotation_"))
 
 
-def _first_limit(r) -> float:
-    return min(r.limits.values())
-
-
-def _below_limit(x: float, r) -> float | None:
-    """A speed the platform reaches before its first limit; None (null) beyond it."""
-    return x if x < _first_limit(r) else None
-
-
-def _keys(p, prefix: str, lin: bool) -> dict:
-    r = p.range
-    u = "m" if lin else "rad"
-    speed_key = "velocity_max_m_s" if lin else "angular_velocity_max_rad_s"
-    return {
-        f"{prefix}omega_sl_min_rad_s": _below_limit(r.omega_sl_min, r),
-        f"{prefix}theta_sl_min_rad": r.theta_sl_min if r.omega_sl_min < _first_limit(r) else None,
-        f"{prefix}omega_onset_rad_s": _below_limit(r.omega_onset, r),
-        f"{prefix}slips_before_limit": bool(r.omega_sl_min < _first_limit(r)),
-        f"{prefix}omega_tip_min_rad_s": r.omega_tip,
-        f"{prefix}tip_lifting": list(r.tip.lifting),
-        f"{prefix}tip_pivot": r.tip.pivot,
-        f"{prefix}tip_theta_rad": r.tip.theta,
-        f"{prefix}omega_hop_rad_s": r.omega_hop,
-        f"{prefix}omega_motor_rad_s": r.omega_motor,
-        f"{prefix}omega_validity_rad_s": r.omega_validity,
-        f"{prefix}omega_max_rad_s": r.omega_max if r.feasible else None,
-        f"{prefix}limited_by": r.limited_by,
-        f"{prefix}feasible": r.feasible,
-        f"{prefix}step_max_{u}": p.step_max,
-        f"{prefix}{speed_key}": p.speed,
-        f"{prefix}resolution_{u}": p.resolution,
-    }
-
-
 def _tip_note(r) -> str:
     if r.tip.kind == "lift-off":
         return "all supports at once (lift-off)"
@@ -87,7 +53,7 @@ def _show(d, perf, margin, delta_omega) -> None:
         return f"{x * 1e3:.4g} mm/s" if lin else f"{x * 1e3:.4g} mrad/s"
 
     def reached(x, r):
-        if x < _first_limit(r):
+        if x < r.first_limit:
             return rpm_str(x)
         return f"— ({r.limited_by} first)"
 
@@ -142,14 +108,12 @@ def range_(design_file, sets, as_json, margin, delta_omega):
     perf = {mode: performance(d, mode, delta_omega, margin) for mode, _ in MODES}
     out = {}
     for mode, prefix in MODES:
-        out.update(_keys(perf[mode], prefix, mode == "translation"))
-    out["margin"] = margin
-    out["delta_omega_rad_s"] = delta_omega
+        out.update(perf[mode].to_dict(prefix))
     for mode, p in perf.items():
         r = p.range
-        if r.omega_sl_min >= _first_limit(r):
+        if not r.slips_before_limit:
             warn(
-                f"{mode}: the platform reaches {r.limited_by} ({rpm_str(_first_limit(r))}) before "
+                f"{mode}: the platform reaches {r.limited_by} ({rpm_str(r.first_limit)}) before "
                 f"it slips ({rpm_str(r.omega_sl_min)}): slip-before-tip (eq. 13) fails"
             )
         elif not p.range.feasible:
