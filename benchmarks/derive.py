@@ -4,7 +4,7 @@
 
 Printed: wall time of `vibro-design derive --json` from the cache and with --fresh (sympy
 derivation on the spot), the wall time of regenerating the functions, and the speed ratio of
-the generated numpy phase integrals to the hand-written ones of vibro_design.cycle.
+the generated numpy phase integrals to the hand-written ones of vibro_design.kernel.
 """
 
 from __future__ import annotations
@@ -31,8 +31,14 @@ def main() -> None:
     gen = [py, "-c", "from vibro_design.symbolic.codegen import generate_source as g; g()"]
     print(f"generate the functions:  {wall(gen):.2f} s")
 
-    from vibro_design.cycle import _G, _X
+    from vibro_design import kernel
     from vibro_design.symbolic import _generated as G
+
+    def _G(s, th0, th, A, B, muW, mu):
+        return kernel.G(s, th0, th, A, mu * B, muW)
+
+    def _X(s, th0, th, A, B, muW, mu):
+        return kernel.X(s, th0, th, A, mu * B, muW)
 
     rng = np.random.default_rng(0)
     # 64 points: the size of the cycle model's vectors (a sweep of speeds); 100 000: a large grid

@@ -1,6 +1,7 @@
 """Direct numerical integration of the reduced stick-slip model: a check on :mod:`cycle`.
 
-Independent of the closed forms: the equation of motion is integrated in time by
+Independent of the closed-form integrals and of the phase logic: the equation of motion
+(its force from :func:`vibro_design.kernel.excess`, the one formula) is integrated in time by
 :func:`scipy.integrate.solve_ivp` (DOP853), the ends of the slip phases are found as events
 (velocity reaching zero), and slip onsets are found by bracketing the Coulomb condition on a
 grid of the cycle and Brent's method. Slow; for tests and for users who want a second opinion.
@@ -13,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernel
 from .reduced import Reduced
 
 
@@ -43,19 +45,18 @@ def integrate(red: Reduced, omega: float, n_cycles: int = 4, rtol: float = 1e-12
     from scipy.optimize import brentq
 
     A = red.kA * red.mr * omega**2
-    B = red.nB * red.mr * omega**2
-    mu, W, mass = red.mu, red.W, red.mass
+    muB = red.mu * red.nB * red.mr * omega**2
+    muW, mass = red.mu * red.W, red.mass
     period = 2.0 * math.pi / omega
     t_end = n_cycles * period
 
     def excess(s, t):
-        th = omega * t
-        return s * A * math.sin(th) - mu * (W + B * math.cos(th))
+        return float(kernel.excess(s, omega * t, A, muB, muW))
 
     def rhs(s):
+        # sliding in direction s the force along +q is s * excess_s
         def f(t, y):
-            th = omega * t
-            return [y[1], (A * math.sin(th) - s * mu * (W + B * math.cos(th))) / mass]
+            return [y[1], s * excess(s, t) / mass]
 
         return f
 

@@ -27,7 +27,7 @@ SOURCES = ("model.py", "derive.py", "printed.py", "errata.py", "claims.py", "cod
 
 #: design arguments of the generated design functions, in this order (SI units)
 DESIGN_ARGS = ("r", "m", "M", "l", "h_o", "a", "mu", "g")
-#: arguments of the phase integrals (as vibro_design.cycle._G, _X, _excess)
+#: arguments of the generated phase integrals (vibro_design.kernel's take A, mu*B, muW)
 PHASE_ARGS = ("s", "th0", "th", "A", "B", "muW", "mu")
 
 
@@ -107,7 +107,7 @@ def expressions() -> dict:
             "mass*omega^2 * s*displacement from th0 to th [N rad^2].",
         ),
     }
-    # onset of net motion: forward velocity when the reverse window opens (limits._onset_gap)
+    # onset of net motion: forward velocity when the reverse window opens (kernel.onset_gap)
     kA, nB, Wn, mr = sp.symbols("kA nB W mr", positive=True)
     Aw, Bw = kA * mr * omega**2, nB * mr * omega**2
     alpha = sp.atan2(mu * Bw, Aw)
