@@ -26,7 +26,13 @@ def test_paper_preset_is_table_2():
         ({"mu": -0.1}, "mu: the friction coefficient must be > 0"),
         ({"a": 0.5}, "a: must lie in [0, 1/3]"),
         ({"a": -0.01}, "a: must lie in [0, 1/3]"),
-        ({"I": -1.0}, "I: must be a positive inertia"),
+        ({"I": -1.0}, "I: must be a positive number [kg*m^2]"),
+        # the domain where the model's arithmetic holds (no overflow): far outside any design
+        ({"M": 1e300}, "M: must lie in [1e-06, 1000] kg"),
+        ({"r": 1e-300}, "r: must lie in [1e-06, 1] m"),
+        ({"l": 1e300}, "l: must lie in [0.0001, 10] m"),
+        ({"mu": 1e300}, "mu: must lie in [1e-12, 100]"),
+        ({"omega_motor_max": 1e30}, "omega_motor_max: must lie in"),
         ({"mass_model": "magic"}, "mass_model: must be one of"),
     ],
 )

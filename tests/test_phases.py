@@ -136,3 +136,24 @@ def test_batch_of_designs_equals_one_at_a_time():
                 a, b = float(np.asarray(getattr(batch, k))[j]), getattr(one, k)
                 assert (math.isnan(a) and math.isnan(b)) or a == pytest.approx(b, rel=1e-12)
             assert batch.range.limited_by[j] == one.range.limited_by
+
+
+def test_the_corners_of_the_parameter_domain_evaluate_cleanly():
+    """Every corner of design.DOMAIN (r, m, M, l, h_o, mu at their extremes, 64 designs, two
+    modes): the model returns numbers or an empty range, with no floating-point warning
+    (overflow, invalid value) raised as an error."""
+    import itertools
+    import warnings
+
+    from vibro_design.design import DOMAIN
+    from vibro_design.metrics import performance
+
+    keys = ("r", "m", "M", "l", "h_o", "mu")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for combo in itertools.product(*[DOMAIN[k][:2] for k in keys]):
+            d = paper_design().replace(**dict(zip(keys, combo)))
+            for mode in ("translation", "rotation"):
+                p = performance(d, mode)
+                assert p.range.feasible in (True, False)
+                assert math.isnan(p.speed) or math.isfinite(p.speed)

@@ -191,26 +191,49 @@ class Design:
         return "\n".join(lines) + "\n"
 
 
+#: the domain of each parameter [SI]: far wider than any vibration-motor platform, narrow
+#: enough that the model's arithmetic holds (no overflow of omega^4 terms, no underflow)
+DOMAIN: dict[str, tuple[float, float, str]] = {
+    "r": (1e-6, 1.0, "m"),
+    "m": (1e-9, 100.0, "kg"),
+    "M": (1e-6, 1000.0, "kg"),
+    "l": (1e-4, 10.0, "m"),
+    "h_o": (1e-6, 10.0, "m"),
+    "g": (1e-3, 1000.0, "m/s^2"),
+    "mu": (1e-12, 100.0, ""),
+    "I": (1e-15, 1e3, "kg*m^2"),
+    "omega_motor_max": (1e-3, 1e6, "rad/s"),
+}
+
+
+def _in_domain(key: str, v) -> None:
+    lo, hi, unit = DOMAIN[key]
+    u = f" {unit}" if unit else ""
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        raise InputError(f"{key}: must be a finite number{f' [{unit}]' if unit else ''} "
+                         f"(got {v!r})", key)  # fmt: skip
+    if key == "mu" and v <= 0:
+        raise InputError(f"mu: the friction coefficient must be > 0 (got {v:g})", "mu")
+    if v <= 0:
+        raise InputError(f"{key}: must be a positive number [{unit}] (got {v:g})", key)
+    if not lo <= v <= hi:
+        raise InputError(f"{key}: must lie in [{lo:g}, {hi:g}]{u} (got {v:g}{u})", key)
+
+
 def validate(d: Design) -> None:
     """Check each parameter against its rule; raise :class:`InputError` naming it."""
-    positive = {"r": "m", "m": "kg", "M": "kg", "l": "m", "h_o": "m", "g": "m/s^2"}
-    for key, unit in positive.items():
-        v = getattr(d, key)
-        if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
-            raise InputError(f"{key}: must be a positive number [{unit}] (got {v!r})", key)
-    if not (math.isfinite(d.mu) and d.mu > 0):
-        raise InputError(f"mu: the friction coefficient must be > 0 (got {d.mu!r})", "mu")
-    if not (math.isfinite(d.a) and 0.0 <= d.a <= 1.0 / 3.0 + 1e-12):
+    for key in ("r", "m", "M", "l", "h_o", "g", "mu", "omega_motor_max"):
+        _in_domain(key, getattr(d, key))
+    if d.I is not None:
+        _in_domain("I", d.I)
+    if not (
+        isinstance(d.a, int | float) and math.isfinite(d.a) and 0.0 <= d.a <= 1.0 / 3.0 + 1e-12
+    ):
         raise InputError(f"a: must lie in [0, 1/3] (got {d.a!r})", "a")
-    if d.I is not None and not (math.isfinite(d.I) and d.I > 0):
-        raise InputError(f"I: must be a positive inertia [kg*m^2] (got {d.I!r})", "I")
-    if not (math.isfinite(d.omega_motor_max) and d.omega_motor_max > 0):
-        raise InputError(
-            f"omega_motor_max: must be > 0 [rad/s] (got {d.omega_motor_max!r})", "omega_motor_max"
-        )
     if d.mass_model not in MASS_MODELS:
         raise InputError(
-            f"mass_model: must be one of {', '.join(MASS_MODELS)} (got {d.mass_model!r})"
+            f"mass_model: must be one of {', '.join(MASS_MODELS)} (got {d.mass_model!r})",
+            "mass_model",
         )
 
 
