@@ -12,6 +12,10 @@ import click
 
 #: command name -> (module:function, one-line help). Add new commands here.
 COMMANDS: dict[str, tuple[str, str]] = {
+    "check": (
+        "vibro_design.cli.check_cmd:check",
+        "Monte Carlo check of a design under tolerances.",
+    ),
     "derive": ("vibro_design.cli.derive_cmd:derive", "Derived equations and the errata table."),
     "range": (
         "vibro_design.cli.range_cmd:range_",

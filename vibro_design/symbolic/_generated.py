@@ -7,7 +7,7 @@ subexpressions eliminated. Each function takes an optional back end `_f` (defaul
 numpy; pass the casadi module for symbolic CasADi evaluation).
 """
 
-SOURCE_HASH = "037c4d6819f08384"
+SOURCE_HASH = "dd2340cfb18476e6"
 ARGS = {
     'excess': ('s', 'th', 'A', 'B', 'muW', 'mu'),
     'G': ('s', 'th0', 'th', 'A', 'B', 'muW', 'mu'),

@@ -1,0 +1,204 @@
+"""``vibro-design check``: a design under tolerances, by Monte Carlo."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from .common import (
+    Quantity,
+    delta_omega_option,
+    design_options,
+    emit_json,
+    get_design,
+    margin_option,
+    rpm_str,
+)
+
+
+def _operating_points(design_file) -> dict:
+    """Commanded speeds stored in a design file's ``[operating]`` table, if any
+    (``translation_omega``, ``rotation_omega``; units allowed)."""
+    if design_file is None:
+        return {}
+    from ..errors import InputError
+    from ..tomlfile import read_toml
+    from ..units import parse
+
+    data = read_toml(design_file, f"design file {design_file}")
+    table = data.get("operating", {})
+    if not isinstance(table, dict):
+        raise InputError(f"design file {design_file}: [operating] must be a table")
+    out = {}
+    for mode in ("translation", "rotation"):
+        key = f"{mode}_omega"
+        if key in table:
+            out[mode] = parse(table[key], "angular_speed", f"design file {design_file}: {key}")
+    return out
+
+
+def _fmt(x, mode, kind):
+    if x is None or not math.isfinite(x):
+        return "—"
+    if mode == "translation":
+        if kind == "speed":
+            return f"{x * 1e3:.4g} mm/s"
+        return f"{x * 1e9:.4g} nm" if abs(x) < 1e-6 else f"{x * 1e6:.4g} µm"
+    return f"{x * 1e3:.4g} mrad/s" if kind == "speed" else f"{x * 1e3:.4g} mrad"
+
+
+def _show(d, results, unc, samples, seed) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(
+        title=f"Monte Carlo check — {d.name or 'design'} ({samples} samples, seed {seed})",
+        title_justify="left",
+    )
+    t.add_column("", style="bold")
+    modes = [m for m, r in results.items() if r is not None]
+    for m in modes:
+        t.add_column(m)
+    rows = [
+        ("commanded speed", lambda r: rpm_str(r.omega)),
+        ("feasible fraction", lambda r: f"{r.feasible_fraction:.1%}"),
+        ("speed p05 / p50 / p95", lambda r: " / ".join(
+            _fmt(r.percentile(r.speed, q), r.mode, "speed") for q in (5, 50, 95))),
+        ("nominal speed", lambda r: _fmt(r.nominal_speed, r.mode, "speed")),
+        ("resolution p95", lambda r: _fmt(r.percentile(r.resolution, 95), r.mode, "step")),
+        ("nominal resolution", lambda r: _fmt(r.nominal_resolution, r.mode, "step")),
+        ("failures", lambda r: ", ".join(
+            f"{c} {n}" for c, n in r.to_dict()[
+                ("" if r.mode == "translation" else "rotation_") + "failures"].items() if n)
+         or "none"),
+    ]  # fmt: skip
+    for label, f in rows:
+        t.add_row(label, *(f(results[m]) for m in modes))
+    sim = [results[m].simulated for m in modes]
+    if any(sim):
+        t.add_row(
+            "3-DOF simulator",
+            *(
+                f"{s['samples']} draws, phase offsets ±{math.degrees(s['phase_error_rad']):.3g}°, "
+                f"{s['stopped_by_event']} stopped by an event"
+                if s
+                else "—"
+                for s in sim
+            ),
+        )
+        t.add_row(
+            "  step p05 / p50 (simulated)",
+            *(
+                " / ".join(
+                    _fmt(s.get(f"step_p{q}_{'m' if m == 'translation' else 'rad'}"), m, "step")
+                    for q in ("05", "50")
+                )
+                if s
+                else "—"
+                for m, s in zip(modes, sim)
+            ),
+        )
+    tol = ", ".join(f"{k} {v.text()}" for k, v in unc.params.items()) or "none"
+    sp = unc.speed
+    speed = f"{100 * sp.value:.3g} %" if sp.relative else rpm_str(sp.value)
+    t.caption = f"tolerances: {tol}; speed error ±{speed} (uniform, independent)"
+    t.caption_justify = "left"
+    Console().print(t)
+    for m, r in results.items():
+        if r is None:
+            click.echo(f"{m}: the nominal design has no operating range: not checked")
+
+
+@click.command("check")
+@design_options
+@click.option(
+    "--uncertain",
+    "uncertain",
+    multiple=True,
+    metavar="NAME=TOL",
+    help="A tolerance: relative (mu=20%) or absolute (mu=0.1, M=2g); repeatable. "
+    "Parameters: r, m, M, l, h_o, a, mu, I.",
+)
+@click.option(
+    "--speed-error",
+    default=None,
+    metavar="E",
+    help="Motor speed error: relative (2%) or absolute (30rpm).",
+)
+@click.option(
+    "--samples", type=int, default=1000, show_default=True, help="Monte Carlo samples per mode."
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the draws.")
+@click.option(
+    "--mode",
+    type=click.Choice(["translation", "rotation", "both"]),
+    default="both",
+    show_default=True,
+)
+@click.option(
+    "--omega",
+    type=Quantity("angular_speed"),
+    default=None,
+    help="Commanded translation speed (default: the design file's [operating] "
+    "translation_omega, else omega_max).",
+)
+@click.option(
+    "--rotation-omega",
+    type=Quantity("angular_speed"),
+    default=None,
+    help="Commanded rotation speed (default: [operating] rotation_omega, else omega_max).",
+)
+@click.option(
+    "--simulate",
+    type=int,
+    default=4,
+    show_default=True,
+    help="Draws also run through the 3-DOF simulator with random phase offsets (0: none).",
+)
+@click.option(
+    "--phase-error",
+    type=Quantity("angle"),
+    default="5deg",
+    show_default=True,
+    help="Largest phase offset between motors in the simulated draws.",
+)
+@margin_option(help="Margin of the default commanded speed, omega_max = (1 - margin) limit.")
+@delta_omega_option()
+def check(
+    design_file, sets, as_json, uncertain, speed_error, samples, seed, mode, omega,
+    rotation_omega, simulate, phase_error, margin, delta_omega,
+):  # fmt: skip
+    """Monte Carlo check of a design under tolerances: feasible fraction, speed and resolution
+    percentiles through the cycle model, and a few draws through the 3-DOF simulator."""
+    from .. import provenance
+    from ..robust import Uncertainty
+    from ..robust.check import check as run_check
+
+    d = get_design(design_file, sets)
+    unc = Uncertainty.parse(uncertain, speed_error)
+    stored = _operating_points(design_file)
+    cmd = {**stored}
+    if omega is not None:
+        cmd["translation"] = omega
+    if rotation_omega is not None:
+        cmd["rotation"] = rotation_omega
+    modes = ("translation", "rotation") if mode == "both" else (mode,)
+    results = run_check(
+        d, unc, samples, seed, cmd, modes, delta_omega, margin, simulate, phase_error
+    )
+    if as_json:
+        out = {"design": d.to_dict(), "uncertainty": unc.describe(), "seed": seed,
+               "delta_omega_rad_s": delta_omega, "margin": margin}  # fmt: skip
+        for m in modes:
+            r = results[m]
+            if r is not None:
+                out.update(r.to_dict())
+            else:
+                p = "" if m == "translation" else "rotation_"
+                out[f"{p}samples"] = 0
+                out[f"{p}feasible_fraction"] = None
+        out["provenance"] = provenance.info(d.name)
+        emit_json(out)
+    else:
+        _show(d, results, unc, samples, seed)

@@ -1,0 +1,168 @@
+"""Tolerances of a design: which parameters are uncertain, by how much, and the speed error.
+
+An :class:`Uncertainty` is a box: each uncertain parameter lies anywhere within
+x (1 +/- p) (relative, ``mu=20%``) or x +/- dx (absolute, ``mu=0.1``, ``M=2g``), independently,
+and the motor runs at omega (1 +/- e) (``2%``) or omega +/- de (``30rpm``). Robust design takes
+the worst case over the box; :mod:`vibro_design.robust.check` samples it uniformly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..design import PARAMETERS, Design, Params, coerce
+from ..errors import InputError
+from ..units import parse
+
+#: the parameters that may be uncertain (the others are geometry choices or constants)
+UNCERTAIN = ("r", "m", "M", "l", "h_o", "a", "mu", "I")
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """One half-width: ``relative`` (a fraction of the nominal value) or absolute [SI]."""
+
+    value: float
+    relative: bool
+
+    def half_width(self, nominal: float) -> float:
+        """The half-width in SI for a nominal value."""
+        return self.value * abs(nominal) if self.relative else self.value
+
+    def text(self, unit: str = "") -> str:
+        if self.relative:
+            return f"±{100 * self.value:.4g} %"
+        return f"±{self.value:.4g}{(' ' + unit) if unit else ''}"
+
+
+def _tolerance(name: str, text: str, dimension: str) -> Tolerance:
+    t = str(text).strip()
+    if t.endswith("%"):
+        try:
+            v = float(t[:-1]) / 100.0
+        except ValueError:
+            raise InputError(f"{name}: {text!r} is not a percentage", name) from None
+        rel = True
+    else:
+        if dimension in ("dimensionless", "choice"):
+            try:
+                v = float(t)
+            except ValueError:
+                raise InputError(
+                    f"{name}: {text!r} is not a number or a percentage", name
+                ) from None
+        else:
+            v = parse(t, dimension, name)
+        rel = False
+    if not (math.isfinite(v) and v >= 0):
+        raise InputError(f"{name}: the tolerance must be >= 0 (got {text!r})", name)
+    if rel and v >= 1.0:
+        raise InputError(f"{name}: a relative tolerance must be below 100 % (got {text!r})", name)
+    return Tolerance(v, rel)
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """Tolerances of the uncertain parameters and of the motor speed.
+
+    Attributes
+    ----------
+    params : dict
+        Parameter name -> :class:`Tolerance`.
+    speed : Tolerance
+        Speed error: relative (a fraction of omega) or absolute [rad/s].
+    """
+
+    params: dict = field(default_factory=dict)
+    speed: Tolerance = Tolerance(0.0, True)
+
+    @classmethod
+    def parse(cls, items=(), speed_error: str | None = None) -> Uncertainty:
+        """From ``NAME=TOL`` strings (``mu=20%``, ``mu=0.1``, ``M=2g``) and a speed error
+        (``2%`` or ``30rpm``)."""
+        params = {}
+        for item in items:
+            if "=" not in str(item):
+                raise InputError(
+                    f"uncertain {item!r}: expected NAME=TOLERANCE, e.g. mu=20% or M=2g",
+                    "uncertain",
+                )
+            key, text = (s.strip() for s in str(item).split("=", 1))
+            if key not in UNCERTAIN:
+                raise InputError(
+                    f"uncertain {key!r}: not an uncertain parameter (one of "
+                    f"{', '.join(UNCERTAIN)})",
+                    "uncertain",
+                )
+            if key in params:
+                raise InputError(f"uncertain {key}: given twice", "uncertain")
+            params[key] = _tolerance(key, text, PARAMETERS[key][0])
+        speed = (
+            Tolerance(0.0, True)
+            if speed_error is None
+            else _tolerance("speed_error", speed_error, "angular_speed")
+        )
+        return cls(params, speed)
+
+    @property
+    def empty(self) -> bool:
+        return not self.params and self.speed.value == 0.0
+
+    def bounds(self, d: Design) -> dict[str, tuple[float, float]]:
+        """name -> (lo, hi) of each uncertain parameter around the design [SI]; checked to
+        stay a valid design (e.g. mu > 0, a in [0, 1/3])."""
+        out = {}
+        for k, tol in self.params.items():
+            x = d.inertia if k == "I" else getattr(d, k)
+            h = tol.half_width(x)
+            lo, hi = x - h, x + h
+            for v in (lo, hi):
+                try:
+                    d.replace(**{k: coerce(k, v)})
+                except InputError as exc:
+                    raise InputError(
+                        f"uncertain {k}: {tol.text()} around {x:.6g} leaves the parameter's "
+                        f"domain ({exc})",
+                        "uncertain",
+                    ) from None
+            out[k] = (lo, hi)
+        return out
+
+    def speed_range(self, omega: float) -> tuple[float, float]:
+        """(lowest, highest) actual speed for a commanded omega [rad/s]."""
+        h = self.speed.half_width(omega)
+        return max(omega - h, 0.0), omega + h
+
+    def sample(self, d: Design, n: int, rng: np.random.Generator):
+        """n designs drawn uniformly and independently from the box around d, as a batch.
+
+        Returns
+        -------
+        params : Params
+            Arrays of n designs (I follows M when I is not uncertain and the design uses the
+            plate default M l^2 / 12).
+        u_speed : array (n,)
+            Uniform in [-1, 1]: the actual speed is omega + u * half-width.
+        """
+        base = Params.of([d] * n)
+        vals = {f: np.array(getattr(base, f), dtype=float) for f in base.__dataclass_fields__}
+        for k, (lo, hi) in self.bounds(d).items():
+            vals[k] = rng.uniform(lo, hi, n)
+        if "I" not in self.params and d.I is None:
+            from .. import kernel
+
+            vals["I"] = kernel.plate_inertia(vals["M"], vals["l"])
+        u = rng.uniform(-1.0, 1.0, n)
+        return Params(**vals), u
+
+    def describe(self) -> dict:
+        """Plain data for JSON and reports."""
+        return {
+            "params": {
+                k: {"tolerance": t.value, "relative": t.relative} for k, t in self.params.items()
+            },
+            "speed_error": {"tolerance": self.speed.value, "relative": self.speed.relative},
+        }
