@@ -12,7 +12,7 @@ from vibro_design.cycle import cycle
 from vibro_design.design import paper_design
 from vibro_design.limits import operating_range
 from vibro_design.plots import RPM, one_cycle
-from vibro_design.report.data import fmt_rpm
+from vibro_design.report import fmt
 
 TINY_STUDY = """
 [study]
@@ -110,7 +110,7 @@ def test_report_of_the_paper_preset(tmp_path, capsys):
     for s in ("2 mm", "30 g", "50 mm", "0.078", "0.5", "9000 rpm"):
         assert s in text, s
     for w in (tr.omega_sl_min, tr.omega_onset, tr.omega_tip, tr.omega_hop, tr.omega_max):
-        assert fmt_rpm(w) in text, fmt_rpm(w)
+        assert fmt.rpm(w) in text, fmt.rpm(w)
     assert f"{tr.omega_onset * RPM:.1f} rpm" == "2183.9 rpm"  # README's figure
     # the optional sections without input say so; nothing is invented
     assert text.count("Section unavailable") >= 2
@@ -162,7 +162,7 @@ def test_report_of_a_small_study_with_an_optimum(tmp_path, capsys):
     front = pd.read_csv(res / "front.csv")
     assert f"{len(front)} points on the front" in text
     for _, row in front.iterrows():
-        assert f"{row['resolution_m'] * 1e6:.4g}" in text
+        assert f"{row['resolution_m'] * 1e9:.4g}" in text  # nm
         assert f"{row['velocity_m_s'] * 1e3:.4g}" in text
     # the optimum is re-checked by the cycle model: the two speeds agree to the printed digits
     speed = f"{result['speed_m_s'] * 1e3:.4g} mm/s"
@@ -179,7 +179,7 @@ def test_report_optimise_flag_describes_the_optimum(tmp_path, capsys):
     assert summary["sections"]["optimisation"] is True
     best = optimise(DesignSpace.default(), "speed")  # the same problem, solved again
     for k in ("r", "M", "l", "h_o", "a", "mu"):
-        assert math.isclose(summary["design"][k], getattr(best.design, k), rel_tol=1e-9), k
+        assert math.isclose(summary["design_si"][k], getattr(best.design, k), rel_tol=1e-9), k
     # the report's speed is the cycle model's re-evaluation of the optimum
     assert math.isclose(summary["speed_m_s"], best.speed, rel_tol=1e-9)
     _, text = pdf_text(out)
@@ -230,10 +230,10 @@ def test_bad_input_exits_2_with_one_line_and_no_file(tmp_path, capsys, args, wor
     ],
 )
 def test_phase_speed_of_a_design_without_a_range_is_where_the_model_holds(changes):
-    from vibro_design.report.data import phase_omega, range_section
+    from vibro_design.report.collect import phase_omega, range_numbers
 
     d = paper_design().replace(**changes)
-    rng = range_section(d, 0.05, 5 / RPM)
+    rng = range_numbers(d, 0.05, 5 / RPM)
     w, why = phase_omega(d, rng["translation"], None)
     tr = operating_range(d)
     assert w < min(tr.omega_tip, tr.omega_hop) and math.isfinite(w), why
@@ -241,7 +241,7 @@ def test_phase_speed_of_a_design_without_a_range_is_where_the_model_holds(change
 
 
 def test_simulator_check_agrees_with_the_cycle_model():
-    from vibro_design.report.data import simulator_check
+    from vibro_design.report.collect import simulator_check
 
     d = paper_design()
     w = 2250.0 / RPM

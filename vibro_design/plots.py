@@ -1,6 +1,6 @@
 """Shared matplotlib figures: every plot function takes ``ax=`` and returns the figure.
 
-Axes carry units (rpm, um, mm/s, mrad, mm, N); the paper's design is marked where it
+Axes carry units (rpm, µm, nm, mm/s, mrad, mm, N); the paper's design is marked where it
 applies. matplotlib is imported inside the functions (the CLI starts without it).
 
 - :func:`one_cycle`            the forces and the velocity over one steady cycle (data)
@@ -41,8 +41,9 @@ PAPER_ROTATION_POINTS = ((2196.0, 0.2e-3, "paper: 0.2 mrad at 2196 rpm"),)
 
 
 def _axes(ax, figsize=(6.0, 3.6)):
-    # no matplotlib.use() here: a notebook keeps its inline backend (headless runs fall back
-    # to Agg by themselves; the report selects Agg in vibro_design.report.figures)
+    # no matplotlib.use() here or anywhere in the library: a notebook keeps its inline
+    # backend (headless runs fall back to Agg by themselves; the report draws on
+    # matplotlib.figure.Figure objects and never touches pyplot)
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -154,7 +155,8 @@ def phase_plot(d: Design, omega: float, mode: str = "translation", ax=None):
         ax2.set_ylabel("angular velocity [mrad/s]", color="C2")
     ax2.tick_params(axis="y", colors="C2")
     vmax = np.nanmax(np.abs(tr["velocity"])) * 1e3 if np.any(np.isfinite(tr["velocity"])) else 0
-    fmax = float(np.max(np.abs(tr["limit"])) * 1.25)
+    # room for the largest of the drive and the Coulomb limit (either can be the larger)
+    fmax = float(max(np.max(np.abs(tr["limit"])), np.max(np.abs(tr["drive"]))) * 1.15)
     ax.set_ylim(-fmax, fmax)
     if vmax > 0:
         ax2.set_ylim(-1.25 * vmax * 1.0, 1.25 * vmax * 1.0)
@@ -182,6 +184,40 @@ def phase_plot(d: Design, omega: float, mode: str = "translation", ax=None):
 
 
 # ------------------------------------------------------------------- step against omega
+def _mark_limits(ax, rng: OperatingRange, first: float, lo: float, hi: float) -> None:
+    """Vertical lines at omega_sl_min, omega_onset, omega_max and the first limit; when there
+    is no operating range, omega_max is labelled as such and the panel says so."""
+    marks = [
+        (rng.omega_sl_min, "ω_sl,min (slip)", "0.55", ":"),
+        (rng.omega_onset, "ω_onset (net motion)", "C1", "--"),
+        (
+            rng.omega_max,
+            "ω_max" + ("" if rng.feasible else " (below the onset: no range)"),
+            "C2",
+            "-",
+        ),
+        (first, f"{rng.limited_by}", "C3", "-."),
+    ]
+    for wv, name, color, ls in marks:
+        if math.isfinite(wv) and lo <= wv <= hi:
+            ax.axvline(wv * RPM, color=color, ls=ls, lw=1.0, label=f"{name}: {wv * RPM:.0f} rpm")
+    if not rng.feasible and math.isfinite(rng.omega_onset):
+        ax.text(
+            0.03,
+            0.5,
+            f"no operating range:\nnet motion starts at {rng.omega_onset * RPM:.0f} rpm,\n"
+            f"above ω_max = {rng.omega_max * RPM:.0f} rpm\n"
+            f"({1 - rng.margin:.0%} of {rng.limited_by})",
+            transform=ax.transAxes,
+            ha="left",
+            va="center",
+            fontsize=7,
+            color="C3",
+            bbox=dict(facecolor="white", edgecolor="C3", lw=0.6, alpha=0.95),
+            zorder=10,
+        )
+
+
 def step_velocity_plot(
     d: Design,
     mode: str = "translation",
@@ -192,7 +228,13 @@ def step_velocity_plot(
 ):
     """Net step (``quantity="step"``) or average velocity (``"velocity"``) against omega,
     with omega_sl_min, omega_onset, omega_max and the first limit marked, the operating
-    range shaded, and the paper's published points when ``d`` is the paper preset."""
+    range shaded, and the paper's published points when ``d`` is the paper preset.
+
+    The curve ends at the first limit (tipping, lift-off, the motor or the model's validity);
+    the axis runs a little beyond it, shaded, so that the limit's line stays visible.
+    """
+    if quantity not in ("step", "velocity"):
+        raise ValueError(f"quantity {quantity!r}: 'step' or 'velocity'")
     fig, ax = _axes(ax)
     rng = rng or operating_range(d, mode)
     first = min(rng.limits.values())
@@ -212,17 +254,16 @@ def step_velocity_plot(
             fontsize=8,
             color="C3",
         )
+    end = hi + 0.04 * (hi - lo)  # room beyond the first limit for its line
     w = np.linspace(lo, hi, n, endpoint=False)
     c = cycle(d, w, mode)
     lin = mode == "translation"
     if quantity == "step":
         y, (unit, f) = c.step, (("µm", 1e6) if lin else ("mrad", 1e3))
         label = "net step per cycle" if lin else "net rotation per cycle"
-    elif quantity == "velocity":
+    else:
         y, (unit, f) = c.velocity, (("mm/s", 1e3) if lin else ("mrad/s", 1e3))
         label = "average velocity" if lin else "average angular velocity"
-    else:
-        raise ValueError(f"quantity {quantity!r}: 'step' or 'velocity'")
     ax.plot(w * RPM, y * f, color="C0", lw=1.6)
     if rng.feasible:
         ax.axvspan(
@@ -232,15 +273,8 @@ def step_velocity_plot(
             alpha=0.12,
             label=f"operating range (margin {rng.margin:.0%})",
         )
-    marks = [
-        (rng.omega_sl_min, "ω_sl,min (slip)", "0.55", ":"),
-        (rng.omega_onset, "ω_onset (net motion)", "C1", "--"),
-        (rng.omega_max, "ω_max", "C2", "-"),
-        (first, f"{rng.limited_by}", "C3", "-."),
-    ]
-    for wv, name, color, ls in marks:
-        if math.isfinite(wv) and lo <= wv <= hi * 1.0001:
-            ax.axvline(wv * RPM, color=color, ls=ls, lw=1.0, label=f"{name}: {wv * RPM:.0f} rpm")
+    ax.axvspan(hi * RPM, end * RPM, color="0.85", alpha=0.6, lw=0, label="beyond the first limit")
+    _mark_limits(ax, rng, first, lo, hi * 1.0001)
     if is_paper_design(d):
         pts = PAPER_TRANSLATION_POINTS if lin else PAPER_ROTATION_POINTS
         for k, (n_rpm, step, _text) in enumerate(pts):
@@ -256,7 +290,7 @@ def step_velocity_plot(
             )
     ax.set_xlabel("motor speed ω [rpm]")
     ax.set_ylabel(f"{label} [{unit}]")
-    ax.set_xlim(lo * RPM, hi * RPM)
+    ax.set_xlim(lo * RPM, end * RPM)
     ax.set_ylim(bottom=0.0)
     ax.grid(alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
@@ -330,23 +364,37 @@ def front_plot(
     ax=None,
     paper: tuple[float, float] | None = None,
     label: str = "Pareto front",
+    design: tuple[float, float] | None = None,
+    design_label: str = "this design",
 ):
-    """Speed [m/s] against resolution [m], both log scales, drawn in mm/s and um; the
-    paper's design (speed, resolution) marked when given. Returns the figure."""
+    """Speed [m/s] against resolution [m], both log scales, drawn in mm/s and nm.
+
+    ``paper`` and ``design`` are (speed, resolution) pairs [m/s, m]: the paper's design
+    (a star) and the design a report is about (a diamond), each marked when given and
+    finite. Returns the figure.
+    """
     fig, ax = _axes(ax)
     s = np.asarray(speed, float)
     r = np.asarray(resolution, float)
     o = np.argsort(r)
-    ax.plot(r[o] * 1e6, s[o] * 1e3, "o-", ms=4, label=label)
-    if paper is not None and all(math.isfinite(v) for v in paper):
-        ax.plot(
-            paper[1] * 1e6,
-            paper[0] * 1e3,
-            "*",
-            color="C3",
-            ms=12,
-            label="paper's design (Table 2, r = 2 mm)",
-        )
+    ax.plot(r[o] * 1e9, s[o] * 1e3, "o-", ms=4, label=label)
+    marks = (
+        (paper, "*", "C3", 12, "paper's design (Table 2, r = 2 mm)"),
+        (design, "D", "k", 7, design_label),
+    )
+    for point, marker, color, size, text in marks:
+        if point is not None and all(math.isfinite(v) for v in point):
+            ax.plot(
+                point[1] * 1e9,
+                point[0] * 1e3,
+                marker,
+                color=color,
+                mfc="none" if marker == "D" else color,
+                mew=1.4,
+                ms=size,
+                label=text,
+                zorder=5,
+            )
     from matplotlib.ticker import FuncFormatter
 
     def plain(v, _pos):
@@ -361,7 +409,7 @@ def front_plot(
     for axis in (ax.xaxis, ax.yaxis):
         axis.set_major_formatter(FuncFormatter(plain))
         axis.set_minor_formatter(FuncFormatter(minor))
-    ax.set_xlabel("resolution: step at ω_onset + Δω [µm]")
+    ax.set_xlabel("resolution: step at ω_onset + Δω [nm]")
     ax.set_ylabel("speed: velocity at ω_max [mm/s]")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)

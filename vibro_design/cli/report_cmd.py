@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import shlex
 from pathlib import Path
 
 import click
@@ -54,13 +53,29 @@ from .common import (
 @margin_option()
 @delta_omega_option()
 @click.option(
+    "--errata/--no-errata",
+    default=True,
+    show_default=True,
+    help="Append the paper's errata and its claims checked (an appendix).",
+)
+@click.option(
     "--sources",
     type=click.Path(file_okay=False, path_type=Path),
     default=None,
     help="Also keep the Typst sources (template, data.json, figures) in this folder.",
 )
 def report(
-    design_file, sets, as_json, out, study_dir, result_file, objective, margin, delta_omega, sources
+    design_file,
+    sets,
+    as_json,
+    out,
+    study_dir,
+    result_file,
+    objective,
+    margin,
+    delta_omega,
+    errata,
+    sources,
 ):
     """Design report PDF: parameters and geometry, operating range, step and velocity against
     omega, one cycle (Fig. 7), the optimisation result, the Pareto front of a study, the
@@ -68,7 +83,7 @@ def report(
     from ..errors import InputError
     from ..report import build_report
     from ..report.build import check_output
-    from ..report.data import design_from_result
+    from ..report.collect import design_from_result
 
     check_output(out)
     if result_file is not None and objective is not None:
@@ -112,59 +127,24 @@ def report(
         source = str(design_file) if design_file else "the paper preset (Table 2, r = 2 mm)"
         if sets:
             source += " with " + ", ".join(sets)
-    command = _reconstruct(
-        design_file, sets, out, study_dir, result_file, objective, margin, delta_omega
-    )
-    data = build_report(
+    summary = build_report(
         out,
         d,
         result=result,
         study_dir=study_dir,
         margin=margin,
         delta_omega=delta_omega,
-        command=command,
         design_source=source,
         keep_sources=sources,
+        errata=errata,
     )
-    summary = {
-        "report": str(out),
-        "design": data["design"]["si"],
-        "sections": {
-            k: bool(data[k].get("available", True))
-            for k in ("optimisation", "study", "errata", "control", "paper")
-        },
-        "omega_max_rad_s": data["range"]["translation"]["omega_max_rad_s"],
-        "speed_m_s": data["range"]["translation"]["speed"],
-        "resolution_m": data["range"]["translation"]["resolution"],
-    }
     if as_json:
         emit_json(summary)
     else:
-        missing = [k for k, v in summary["sections"].items() if not v and k != "paper"]
+        missing = [
+            k
+            for k, v in summary["sections"].items()
+            if not v and k != "paper" and (errata or k != "errata")
+        ]
         note = f" (sections unavailable: {', '.join(missing)})" if missing else ""
         click.echo(f"wrote {out}{note}")
-
-
-def _reconstruct(
-    design_file, sets, out, study_dir, result_file, objective, margin, delta_omega
-) -> str:
-    """The command line equivalent to the options (when not run from the console script)."""
-    import math
-
-    parts = ["vibro-design", "report"]
-    if design_file:
-        parts += ["--design", str(design_file)]
-    for s in sets:
-        parts += ["--set", s]
-    if study_dir:
-        parts += ["--study", str(study_dir)]
-    if result_file:
-        parts += ["--result", str(result_file)]
-    if objective:
-        parts += ["--optimise", objective]
-    if margin != 0.05:
-        parts += ["--margin", f"{margin:g}"]
-    if abs(delta_omega - 5 * 2 * math.pi / 60) > 1e-12:
-        parts += ["--delta-omega", f"{delta_omega * 60 / (2 * math.pi):g}rpm"]
-    parts += ["-o", str(out)]
-    return " ".join(shlex.quote(p) for p in parts)

@@ -1,9 +1,9 @@
-"""The design report (PDF, Typst): :func:`build_report` collects the design, its operating
-range, one cycle, the optimisation result, the Pareto front of a study, the errata and the
-assumptions (:mod:`.data`), draws the figures (:mod:`.figures`) and compiles the Typst
-template (:mod:`.build`, ``template.typ``)."""
+"""The design report (PDF, Typst): :func:`build_report` collects every number the report
+shows (:mod:`.collect`), renders them as text (:mod:`.present`, :mod:`.fmt`), draws the
+figures (:mod:`.figures`) and compiles the Typst template (:mod:`.build`, ``template.typ``).
+"""
 
 from .build import build_report
-from .data import collect
+from .collect import collect
 
 __all__ = ["build_report", "collect"]

@@ -39,25 +39,29 @@ def template_text() -> str:
 
 
 def check_output(out: str | Path) -> Path:
-    """The output path, or InputError when it cannot be written."""
+    """The output path, or InputError (naming the parameter ``out``) when it cannot be
+    written."""
     out = Path(out)
     if out.suffix.lower() != ".pdf":
-        raise InputError(f"-o {out}: the report is a PDF, the file name must end in .pdf")
+        raise InputError(f"out {out}: the report is a PDF, the file name must end in .pdf", "out")
     parent = out.parent if str(out.parent) else Path(".")
     if not parent.is_dir():
-        raise InputError(f"-o {out}: folder {parent} does not exist")
+        raise InputError(f"out {out}: folder {parent} does not exist", "out")
     if out.is_dir():
-        raise InputError(f"-o {out}: is a folder")
+        raise InputError(f"out {out}: is a folder", "out")
     if not os.access(parent, os.W_OK):
-        raise InputError(f"-o {out}: folder {parent} is not writable")
+        raise InputError(f"out {out}: folder {parent} is not writable", "out")
     return out
 
 
-def compile_pdf(data: dict, folder: Path) -> bytes:
-    """Compile the template with ``data`` (figures already in ``folder``) to PDF bytes."""
+def compile_pdf(page: dict, folder: Path) -> bytes:
+    """Compile the template with ``page`` (its ``data.json``; the figures already in
+    ``folder``) to PDF bytes."""
     import typst
 
-    (folder / "data.json").write_text(json.dumps(_clean(data), indent=1, allow_nan=False))
+    (folder / "data.json").write_text(
+        json.dumps(_clean(page), indent=1, allow_nan=False, ensure_ascii=False) + "\n"
+    )
     main = folder / "report.typ"
     main.write_text(template_text())
     try:
@@ -68,6 +72,24 @@ def compile_pdf(data: dict, folder: Path) -> bytes:
         ) from exc
 
 
+def summary(out: Path, n: dict) -> dict:
+    """What a report holds, in short: its file, the design, which sections are there, and
+    the design's translation range, speed and resolution [SI]."""
+    tr = n["range"]["translation"]
+    return {
+        "report": str(out),
+        "design": n["design"]["name"],
+        "design_si": n["design"]["si"],
+        "sections": {
+            k: bool(n[k].get("available", True))
+            for k in ("optimisation", "study", "errata", "control", "paper")
+        },
+        "omega_max_rad_s": tr["omega_max_rad_s"],
+        "speed_m_s": tr["speed"],
+        "resolution_m": tr["resolution"],
+    }
+
+
 def build_report(
     out: str | Path,
     d: Design,
@@ -76,11 +98,11 @@ def build_report(
     study_dir: str | Path | None = None,
     margin: float = 0.05,
     delta_omega: float = DELTA_OMEGA,
-    command: str = "",
     design_source: str = "",
     keep_sources: str | Path | None = None,
+    errata: bool = True,
 ) -> dict:
-    """Write the design report of ``d`` to ``out`` (PDF) and return the data it shows.
+    """Write the design report of ``d`` to ``out`` (PDF) and return a short summary.
 
     Parameters
     ----------
@@ -93,36 +115,46 @@ def build_report(
         A study results folder (``front.csv``, ``study.json``).
     margin, delta_omega : float
         Safety margin [-] and speed-control precision [rad/s].
-    command, design_source : str
-        Shown under "How to reproduce" and on the title.
+    design_source : str
+        Where the design came from, shown on the title page.
     keep_sources : path, optional
         Also copy the Typst sources (template, data.json, figures) into this folder.
+    errata : bool
+        Append the errata of the paper and its claims checked (an appendix).
+
+    Returns
+    -------
+    dict
+        :func:`summary`: ``report`` (the path), ``design``, ``sections`` (present or not),
+        ``omega_max_rad_s``, ``speed_m_s``, ``resolution_m``. The numbers themselves are
+        :func:`vibro_design.report.collect` (and ``data.json`` of ``keep_sources``).
 
     Raises
     ------
     InputError
         Unwritable output, a missing or malformed study folder or result.
     """
-    from .data import collect
+    from .collect import collect
     from .figures import make_figures
+    from .present import present
 
     out = check_output(out)
-    data = collect(
+    n = collect(
         d,
         result=result,
         study_dir=study_dir,
         margin=margin,
         delta_omega=delta_omega,
-        command=command,
-        design_source=design_source,
+        errata=errata,
     )
+    page = present(n, design_source or (d.name or "design"))
     with tempfile.TemporaryDirectory(prefix="vibro-report-") as tmp:
         folder = Path(tmp)
-        data["figures"] = make_figures(d, data, folder)
-        pdf = compile_pdf(data, folder)
+        page["figures"] = make_figures(d, n, folder)
+        pdf = compile_pdf({"provenance": n["provenance"], **page, "numbers": n}, folder)
         if keep_sources is not None:
             import shutil
 
             shutil.copytree(folder, keep_sources, dirs_exist_ok=True)
     atomic_write_bytes(out, pdf)
-    return data
+    return summary(out, n)

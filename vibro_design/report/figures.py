@@ -1,7 +1,10 @@
 """The report's figures, drawn with :mod:`vibro_design.plots` and saved as SVG into a folder.
 
-matplotlib is imported inside the functions. Text in the SVG files is converted to paths
-(``svg.fonttype = "path"``), so the PDF needs no font of matplotlib's.
+The figures are :class:`matplotlib.figure.Figure` objects, never pyplot's: no backend is
+selected or used, so a notebook that builds a report keeps its inline backend. Text in the
+SVG files is converted to paths (``svg.fonttype = "path"``), so the PDF needs no font of
+matplotlib's. Each file carries the command line, the version and the design's name
+(:func:`vibro_design.provenance.figure_metadata`).
 """
 
 from __future__ import annotations
@@ -11,71 +14,97 @@ from pathlib import Path
 from ..design import Design
 
 
-def _save(fig, folder: Path, name: str) -> str:
-    import matplotlib.pyplot as plt
+def _figure(figsize, rows: int = 1, cols: int = 1):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize, layout="constrained")
+    axs = fig.subplots(rows, cols, squeeze=False)
+    return fig, axs
+
+
+def _save(fig, folder: Path, name: str, design: str, title: str) -> str:
+    from ..provenance import figure_metadata
 
     path = folder / f"{name}.svg"
-    fig.savefig(path, format="svg", bbox_inches="tight")
-    plt.close(fig)
+    fig.savefig(
+        path,
+        format="svg",
+        bbox_inches="tight",
+        metadata=figure_metadata("svg", design, f"{title}: {design}"),
+    )
     return path.name
 
 
-def make_figures(d: Design, data: dict, folder: str | Path) -> dict[str, str]:
+def _front(d: Design, n: dict, ax) -> None:
+    """The study's front (one curve per sweep value), the paper's design and this one."""
+    import numpy as np
+
+    from .. import plots
+
+    st = n["study"]
+    pp = n["paper_point"]
+    paper = (pp["speed_m_s"], pp["resolution_m"])
+    tr = n["range"]["translation"]
+    this = (
+        (tr["speed"], tr["resolution"]) if tr["feasible"] and not n["design"]["is_paper"] else None
+    )
+    label = f"this design ({d.name})" if d.name else "this design"
+    if not st["sweep"]:
+        plots.front_plot(
+            st["speed_m_s"], st["resolution_m"], ax=ax, paper=paper, design=this, design_label=label
+        )
+        return
+    vals = np.asarray(st["sweep_values"], float)
+    for k, v in enumerate(dict.fromkeys(vals.tolist())):
+        sel = vals == v
+        plots.front_plot(
+            np.asarray(st["speed_m_s"])[sel],
+            np.asarray(st["resolution_m"])[sel],
+            ax=ax,
+            paper=paper if k == 0 else None,
+            design=this if k == 0 else None,
+            design_label=label,
+            label=f"{st['sweep'].removeprefix('sweep_')} = {v:.4g}",
+        )
+
+
+def make_figures(d: Design, n: dict, folder: str | Path) -> dict[str, str]:
     """Draw every figure the report uses into ``folder``; returns name -> file name.
 
     Parameters
     ----------
     d : Design
-    data : dict
-        The report data from :func:`vibro_design.report.data.collect`.
+    n : dict
+        The report's numbers, from :func:`vibro_design.report.collect.collect`.
     folder : path
         Where to write the SVG files (a temporary folder of the build).
     """
     import matplotlib
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
     from .. import plots
 
     folder = Path(folder)
+    name = d.name or "design"
     out = {}
     with matplotlib.rc_context({"svg.fonttype": "path", "font.size": 9}):
-        out["base"] = _save(plots.base_plot(d), folder, "base")
+        fig, axs = _figure((4.2, 4.0))
+        plots.base_plot(d, ax=axs[0, 0])
+        out["base"] = _save(fig, folder, "base", name, "adopted geometry")
 
-        fig, axs = plt.subplots(2, 2, figsize=(9.0, 6.4), layout="constrained")
+        fig, axs = _figure((9.0, 6.4), 2, 2)
         for row, mode in enumerate(("translation", "rotation")):
             for col, q in enumerate(("step", "velocity")):
                 plots.step_velocity_plot(d, mode, q, ax=axs[row, col])
-                axs[row, col].set_title(
-                    f"{mode}: {'net step' if q == 'step' else 'velocity'}", fontsize=9
-                )
-        out["step_velocity"] = _save(fig, folder, "step_velocity")
+                what = "net step" if q == "step" else "velocity"
+                axs[row, col].set_title(f"{mode}: {what}", fontsize=9)
+        out["step_velocity"] = _save(fig, folder, "step_velocity", name, "step and velocity")
 
-        ph = data["phase"]
-        fig = plots.phase_plot(d, ph["omega_rad_s"], "translation")
-        fig.set_size_inches(7.0, 3.8)
-        out["phase"] = _save(fig, folder, "phase")
+        fig, axs = _figure((7.0, 3.8))
+        plots.phase_plot(d, n["phase"]["omega_rad_s"], "translation", ax=axs[0, 0])
+        out["phase"] = _save(fig, folder, "phase", name, "one cycle")
 
-        st = data["study"]
-        if st.get("available"):
-            fig, ax = plt.subplots(figsize=(6.4, 3.8), layout="constrained")
-            pp = data["paper_point"]
-            paper = (pp["speed_m_s"], pp["resolution_m"])
-            if st["sweep"]:
-                import numpy as np
-
-                vals = np.asarray(st["sweep_values"], float)
-                for k, v in enumerate(dict.fromkeys(vals.tolist())):
-                    sel = vals == v
-                    plots.front_plot(
-                        np.asarray(st["speed_m_s"])[sel],
-                        np.asarray(st["resolution_m"])[sel],
-                        ax=ax,
-                        paper=paper if k == 0 else None,
-                        label=f"{st['sweep'].removeprefix('sweep_')} = {v:.4g}",
-                    )
-            else:
-                plots.front_plot(st["speed_m_s"], st["resolution_m"], ax=ax, paper=paper)
-            out["front"] = _save(fig, folder, "front")
+        if n["study"].get("available"):
+            fig, axs = _figure((6.4, 3.8))
+            _front(d, n, axs[0, 0])
+            out["front"] = _save(fig, folder, "front", name, "Pareto front")
     return out

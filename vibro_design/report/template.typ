@@ -5,7 +5,16 @@
 #let figs = d.figures
 #let meta = d.meta
 
-#set document(title: meta.title + " — " + meta.subtitle, author: "vibro-design")
+// PDF metadata: the design's name, the command line and the version (no date: the same
+// inputs give the same file)
+#set document(
+  title: meta.title + " — " + meta.subtitle,
+  author: "vibro-design " + meta.version,
+  description: "vibro-design " + meta.version + " (model " + meta.model_version + "): "
+    + meta.command + "; design: " + meta.subtitle,
+  keywords: ("vibro-design", meta.subtitle),
+  date: none,
+)
 #set page(
   paper: "a4",
   margin: (x: 2cm, top: 2cm, bottom: 2cm),
@@ -13,8 +22,7 @@
   header: context {
     if counter(page).get().first() > 1 [
       #set text(8pt, fill: luma(90))
-      vibro-design #meta.versions.at("vibro-design") — design report: #meta.subtitle
-      #h(1fr) #meta.generated
+      vibro-design #meta.version — design report: #meta.subtitle
     ]
   },
 )
@@ -45,8 +53,7 @@
   #text(13pt)[#meta.subtitle] \
   #v(2pt)
   #text(9pt, fill: luma(80))[
-    vibro-design #meta.versions.at("vibro-design") · generated #meta.generated ·
-    design: #meta.design_source
+    vibro-design #meta.version (model #meta.model_version) · design: #meta.design_source
   ]
 ]
 
@@ -68,9 +75,9 @@
   two the platform slides back and forth and goes nowhere (the forward and reverse slips cancel).
 / ω#sub[max]: (1 − margin) × the first of tipping, lift-off (a normal reaction reaching zero),
   the motor's speed limit and the end of the cycle model's validity; margin
-  #calc.round(meta.margin * 100, digits: 2) %.
+  #meta.margin.
 / Speed: the average velocity at ω#sub[max].
-/ Resolution: the net step at ω#sub[onset] + Δω, Δω = #calc.round(meta.delta_omega_rpm, digits: 3) rpm
+/ Resolution: the net step at ω#sub[onset] + Δω, Δω = #meta.delta_omega
   (the speed-control precision): the smallest step that can be commanded reliably.
 
 // ----------------------------------------------------------------- design & geometry
@@ -110,8 +117,10 @@ A motor with sense s turns its mass as θ#sub[i] = s ω t; reversing a command n
 #figure(image(figs.step_velocity, width: 100%),
   caption: [Net step and average velocity against the motor speed, translation (top) and
     rotation (bottom), from the per-cycle model. Shaded: the operating range
-    ω#sub[onset] … ω#sub[max]; the curves end at the first limit#if d.design.is_paper [;
-    squares: the paper's published points (Sect. V–VI)].])
+    ω#sub[onset] … ω#sub[max]\; grey: beyond the first limit, where the curves end (the
+    model does not hold there)#if d.design.is_paper [; squares: the paper's published points
+    (Sect. V–VI)]. Where there is no range, ω#sub[max] lies below ω#sub[onset] and the panel
+    says so.])
 
 // --------------------------------------------------------------------------- one cycle
 = One cycle
@@ -167,7 +176,7 @@ net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
   Study *#st.name* (#raw(st.folder)): #st.summary
   #figure(image(figs.front, width: 85%),
     caption: [Speed (maximise) against resolution (minimise) over the design space; the star
-      marks the paper's design (Table 2, r = 2 mm) evaluated by the same model.])
+      marks the paper's design (Table 2, r = 2 mm) evaluated by the same model#if not d.design.is_paper [, the diamond this report's design (#d.design.name)].])
   #set text(8pt)
   #table(
     columns: st.header.len(),
@@ -192,10 +201,28 @@ net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
   ]
 ] else [#unavailable(ctl)]
 
+// -------------------------------------------------------------------------- assumptions
+= Assumptions
+#for a in d.assumptions [- #a
+]
+
+// ---------------------------------------------------------------------------- reproduce
+= How to reproduce
+#let v = meta.versions
+Command: #raw(meta.command, lang: "bash")
+
+Versions: #v.pairs().map(p => p.at(0) + " " + p.at(1)).join(", ").
+
+The design file (`vibro-design report --design design.toml` reads it back):
+#block(breakable: false, raw(d.design.toml, block: true, lang: "toml"))
+
 // ------------------------------------------------------------------------------- errata
-= Errata of the paper
 #let er = d.errata
 #if er.available [
+  #pagebreak()
+  #set heading(numbering: "A.1", supplement: [Appendix])
+  #counter(heading).update(0)
+  = Errata of the paper
   Each of the paper's equations derived from first principles (sympy) and compared with the
   print, the verdict computed (the derived minus the printed form simplified to zero, or
   not): #er.counts.reproduced reproduced, #er.counts.differs differ,
@@ -216,19 +243,4 @@ net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
       ..er.claims.map(c => ([#c.claim], [#c.verdict], [#c.model. #text(fill: luma(70))[#c.note]])).flatten(),
     )
   ]
-] else [#unavailable(er)]
-
-// -------------------------------------------------------------------------- assumptions
-= Assumptions
-#for a in d.assumptions [- #a
 ]
-
-// ---------------------------------------------------------------------------- reproduce
-= How to reproduce
-#let v = meta.versions
-Command: #raw(meta.command, lang: "bash")
-
-Versions: #v.pairs().map(p => p.at(0) + " " + p.at(1)).join(", ").
-
-The design file (`vibro-design report --design design.toml` reads it back):
-#block(breakable: false, raw(d.design.toml, block: true, lang: "toml"))

@@ -1,0 +1,436 @@
+"""The numbers of the design report, collected from the public API (SI, JSON-able).
+
+Nothing here formats text (that is :mod:`.present`). An optional section whose module or
+input is missing is ``{"available": False, "reason": ...}``: the report then says so, it
+never shows made-up content.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import platform
+from pathlib import Path
+
+from ..design import Design, paper_design
+from ..errors import InputError, VibroError
+from ..metrics import performance
+from ..settings import DELTA_OMEGA, check_delta_omega, check_margin
+
+#: the speed of the paper's Fig. 7 [rad/s]
+FIG7_OMEGA = 2250.0 * 2.0 * math.pi / 60.0
+#: the commands of the senses table: (label, mode, direction [deg], reverse)
+COMMANDS = (
+    ("translation +x (0°)", "translation", 0, False),
+    ("translation 120°", "translation", 120, False),
+    ("translation 240°", "translation", 240, False),
+    ("rotation anticlockwise", "rotation", 0, False),
+)
+
+
+def unavailable(reason: str) -> dict:
+    """An optional section that the report lists as unavailable, with the reason."""
+    return {"available": False, "reason": reason}
+
+
+def _import(name: str):
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        return None
+
+
+# ------------------------------------------------------------------------------ the design
+def design_numbers(d: Design) -> dict:
+    """The design's parameters [SI], its design file and whether it is the paper preset."""
+    return {
+        "name": d.name or "design",
+        "si": d.as_dict(),
+        "inertia_kg_m2": d.inertia,
+        "inertia_given": d.I is not None,
+        "toml": d.to_toml(),
+        "is_paper": d == paper_design(),
+    }
+
+
+def geometry_numbers(d: Design) -> dict:
+    """The adopted geometry (:func:`vibro_design.geometry.describe`) and the motor senses."""
+    from ..geometry import describe, senses
+
+    cmds = [
+        {"command": label, "senses": [int(s) for s in senses(mode, direction, rev)]}
+        for label, mode, direction, rev in COMMANDS
+    ]
+    return {"describe": describe(d), "commands": cmds}
+
+
+def range_numbers(d: Design, margin: float, delta_omega: float) -> dict:
+    """Operating range, speed and resolution of translation and rotation [SI]."""
+    out = {}
+    for mode in ("translation", "rotation"):
+        p = performance(d, mode, delta_omega, margin)
+        r = p.range
+        out[mode] = {
+            "feasible": bool(r.feasible),
+            "limited_by": r.limited_by,
+            "omega_sl_min_rad_s": r.omega_sl_min,
+            "omega_onset_rad_s": r.omega_onset,
+            "omega_tip_rad_s": r.omega_tip,
+            "tip_kind": r.tip.kind,
+            "tip_lifting": list(r.tip.lifting),
+            "tip_pivot": r.tip.pivot,
+            "omega_hop_rad_s": r.omega_hop,
+            "omega_motor_rad_s": r.omega_motor,
+            "omega_validity_rad_s": r.omega_validity,
+            "omega_limit_rad_s": min(r.limits.values()),
+            "omega_max_bound_rad_s": r.omega_max,  #: (1 - margin) x the first limit
+            "omega_max_rad_s": r.omega_max if r.feasible else None,
+            "step_max": p.step_max,
+            "speed": p.speed,
+            "resolution": p.resolution,
+        }
+    return out
+
+
+# ------------------------------------------------------------------------------ one cycle
+def phase_omega(d: Design, rng_tr: dict, result: dict | None) -> tuple[float, str]:
+    """The speed of the one-cycle plot [rad/s] and why it was chosen."""
+    if result is not None and result.get("omega_rad_s"):
+        return float(result["omega_rad_s"]), "the optimiser's operating point"
+    if d == paper_design():
+        return FIG7_OMEGA, "the speed of the paper's Fig. 7"
+    if rng_tr["feasible"]:
+        return rng_tr["omega_max_rad_s"], "ω_max, the design's fastest operating point"
+    lo = rng_tr["omega_sl_min_rad_s"]
+    hi = min(rng_tr["omega_tip_rad_s"], rng_tr["omega_hop_rad_s"])
+    if lo < hi:
+        return 0.5 * (lo + hi), "midway between the slip onset and the first limit: no range"
+    return 0.95 * hi, "95 % of the first limit, which comes before any slip: no range"
+
+
+def phase_numbers(d: Design, omega: float, why: str) -> dict:
+    """The one-cycle phase angles [rad, within [0, 2 pi)] and the step at omega (+x)."""
+    from ..plots import one_cycle
+
+    tr = one_cycle(d, omega, "translation", n=3)
+    theta = {
+        k: (tr[k] % (2 * math.pi) if math.isfinite(tr[k]) else None)
+        for k in ("theta1", "theta2", "theta_reverse_start", "theta3")
+    }
+    return {
+        "omega_rad_s": omega,
+        "why": why,
+        "pattern": tr["pattern"],
+        "theta_rad": theta,
+        "step_m": tr["step"],
+        "velocity_m_s": tr["step"] * omega / (2 * math.pi),
+        "simulator": simulator_check(d, omega, tr["step"]),
+    }
+
+
+def simulator_check(d: Design, omega: float, step: float, cycles: int = 4) -> dict:
+    """The same operating point in the time-domain simulator (a second, independent method):
+    the mean step of the cycles after the first, against the cycle model's steady step."""
+    mod = _import("vibro_design.simulate")
+    if mod is None or not hasattr(mod, "simulate"):
+        return unavailable("the simulator (vibro_design.simulate) is not installed")
+    if not (math.isfinite(step) and step > 0):
+        return unavailable("no net step at this speed to compare")
+    try:
+        res = mod.simulate(
+            d, [mod.segment(None, "translation", omega, cycles * 2 * math.pi / omega)]
+        )
+    except VibroError as exc:
+        return unavailable(f"the simulator could not run this point ({exc})")
+    summary = res.summary(skip=1)
+    if res.stopped or "mean_step" not in summary:
+        return unavailable(
+            "the simulation stopped at an event: " + ", ".join(e.kind for e in res.events)
+        )
+    sim = summary["mean_step"]
+    return {
+        "available": True,
+        "cycles": cycles,
+        "step_m": sim,
+        "rel_diff": abs(sim / step - 1),
+    }
+
+
+def paper_numbers(d: Design) -> dict:
+    """The model's values of the paper's published numbers, for the paper preset only."""
+    if d != paper_design():
+        return unavailable("the design is not the paper preset (Table 2, r = 2 mm)")
+    from ..cycle import cycle
+    from ..limits import operating_range
+
+    c = cycle(d, FIG7_OMEGA)
+    raw = operating_range(d, "translation", 0.0)
+    top = cycle(d, raw.omega_max * (1 - 1e-9))
+    out = {
+        "available": True,
+        "fig7_step_m": float(c.step[0]),
+        "fig7_velocity_m_s": float(c.velocity[0]),
+        "top_step_m": float(top.step[0]),
+        "top_velocity_m_s": float(top.velocity[0]),
+        "top_limited_by": raw.limited_by,
+        "top_omega_rad_s": raw.omega_max,
+    }
+    control = _import("vibro_design.control")
+    if control is not None:
+        out["omega_5um_rad_s"] = control.inverse(d, 5e-6, "translation", margin=0.005).omega
+        out["omega_02mrad_rad_s"] = control.inverse(d, 0.2e-3, "rotation", margin=0.005).omega
+    return out
+
+
+# -------------------------------------------------------------------------- optimisation
+def design_from_result(result: dict) -> Design:
+    """The optimum of an ``OptResult.to_json()`` dict as a :class:`Design` (InputError when
+    the dict is not one)."""
+    if not isinstance(result, dict) or not isinstance(result.get("design"), dict):
+        raise InputError(
+            "result_file: not an optimisation result (no 'design' table)", "result_file"
+        )
+    extra = result.get("design_extra") or {}
+    name = f"optimum ({result.get('objective', '?')})"
+    try:
+        d = paper_design().replace(**{k: float(v) for k, v in result["design"].items()})
+        for key, attr in (("omega_motor_max_rad_s", "omega_motor_max"), ("g_m_s2", "g")):
+            if extra.get(key):
+                d = d.replace(**{attr: float(extra[key])})
+        if extra.get("mass_model"):
+            d = d.replace(mass_model=str(extra["mass_model"]))
+        inertia = extra.get("I_kg_m2")
+        if inertia and abs(inertia / (d.M * d.l**2 / 12.0) - 1.0) > 1e-9:
+            d = d.replace(I=float(inertia))
+        d = d.replace(name=name)  # named last: a changed design loses its name
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"result_file: bad design values ({exc})", "result_file") from None
+    except InputError as exc:
+        raise InputError(f"result_file: {exc}", "result_file") from None
+    return d
+
+
+def optimisation_numbers(d: Design, result: dict | None, margin: float, delta_omega: float):
+    """The optimisation result (an ``OptResult.to_json()`` dict), re-checked by the cycle
+    model."""
+    if result is None:
+        return unavailable(
+            "no optimisation result was given (vibro-design report --optimise OBJECTIVE, or "
+            "--result FILE with the JSON of vibro-design optimise --json)"
+        )
+    try:
+        objective = str(result["objective"])
+    except (KeyError, TypeError):
+        raise InputError(
+            "result_file: not an optimisation result (no 'objective' key)", "result_file"
+        ) from None
+    active = [
+        {
+            "name": str(a.get("name", "?")),
+            "kind": str(a.get("kind", "?")),
+            "description": str(a.get("description", "")),
+            "sensitivity": a.get("sensitivity")
+            if isinstance(a.get("sensitivity"), int | float)
+            else None,
+        }
+        for a in result.get("active", []) or []
+    ]
+    bounds = {
+        k: [float(b[0]), float(b[1])]
+        for k, b in (result.get("bounds") or {}).items()
+        if isinstance(b, list | tuple) and len(b) == 2
+    }
+    check = performance(d, "translation", delta_omega, margin)
+    return {
+        "available": True,
+        "objective": objective,
+        "status": str(result.get("status", "?")),
+        "success": bool(result.get("success", True)),
+        "omega_rad_s": result.get("omega_rad_s"),
+        "speed_m_s": result.get("speed_m_s", result.get("velocity_m_s")),
+        "resolution_m": result.get("resolution_m"),
+        "check_speed_m_s": check.speed,
+        "check_resolution_m": check.resolution,
+        "solve_time_s": result.get("solve_time_s"),
+        "active": active,
+        "bounds": bounds,
+    }
+
+
+# -------------------------------------------------------------------------------- a study
+def _read_study(study_dir: Path):
+    if not study_dir.is_dir():
+        raise InputError(f"study_dir {study_dir}: no such folder", "study_dir")
+    front_csv, summary_json = study_dir / "front.csv", study_dir / "study.json"
+    for p in (front_csv, summary_json):
+        if not p.is_file():
+            raise InputError(
+                f"study_dir {study_dir}: {p.name} is missing (not a study results folder)",
+                "study_dir",
+            )
+    import pandas as pd
+
+    try:
+        summary = json.loads(summary_json.read_text())
+        front = pd.read_csv(front_csv, comment="#")
+    except (ValueError, pd.errors.ParserError) as exc:
+        raise InputError(
+            f"study_dir {study_dir}: cannot read the results ({exc})", "study_dir"
+        ) from None
+    for col in ("velocity_m_s", "resolution_m"):
+        if col not in front.columns:
+            raise InputError(f"study_dir {study_dir}: front.csv has no column {col!r}", "study_dir")
+    return summary, front
+
+
+def study_numbers(study_dir: Path | None) -> dict:
+    """The Pareto front of a study results folder (``front.csv``, ``study.json``)."""
+    if study_dir is None:
+        return unavailable("no study was given (--study RESULTS_DIR, from vibro-design study)")
+    study_dir = Path(study_dir)
+    summary, front = _read_study(study_dir)
+    study = summary.get("study", {}) or {}
+    info = study.get("study", {}) if isinstance(study, dict) else {}
+    sweep = next((c for c in front.columns if c.startswith("sweep_")), None)
+    front = front.sort_values([c for c in (sweep, "resolution_m") if c])
+    variables = [c for c in ("r_m", "M_kg", "l_m", "h_o_m", "a", "mu") if c in front.columns]
+    hv = summary.get("hypervolume", {}) or {}
+    return {
+        "available": True,
+        "folder": str(study_dir),
+        "name": str(info.get("name", study_dir.name)),
+        "description": str(info.get("description", "")),
+        "front_points": int(summary.get("front_points", len(front))),
+        "evaluated_points": summary.get("evaluated_points"),
+        "free": sorted(((summary.get("space") or {}).get("bounds") or {}).keys()),
+        "hypervolume": hv.get("value") if isinstance(hv.get("value"), int | float) else None,
+        "hypervolume_unit": hv.get("unit", ""),
+        "speed_m_s": front["velocity_m_s"].tolist(),
+        "resolution_m": front["resolution_m"].tolist(),
+        "variables": {c: front[c].tolist() for c in variables},
+        "sweep": sweep,
+        "sweep_values": front[sweep].tolist() if sweep else None,
+    }
+
+
+# ------------------------------------------------------------------------ errata, control
+def errata_numbers(d: Design) -> dict:
+    """The errata table of :mod:`vibro_design.symbolic` (verdicts computed) and, for the
+    paper preset, the paper's claims checked."""
+    codegen = _import("vibro_design.symbolic.codegen")
+    claims_mod = _import("vibro_design.symbolic.claims")
+    if codegen is None or not hasattr(codegen, "errata_cached"):
+        return unavailable("the symbolic derivation (vibro_design.symbolic) is not installed")
+    payload = codegen.errata_cached()
+    claims = []
+    if claims_mod is not None and d == paper_design():
+        claims = [c.as_dict() for c in claims_mod.numeric_claims(d)]
+        claims += payload.get("symbolic_claims", [])
+        claims.sort(key=lambda c: int(str(c["equation"]).lstrip("C") or 0))
+    return {"available": True, "equations": payload["equations"], "claims": claims}
+
+
+def control_numbers(d: Design, margin: float, delta_omega: float) -> dict:
+    """The achievable steps and the speeds of a few of them (the inverse map, eq. 22)."""
+    mod = _import("vibro_design.control")
+    if mod is None:
+        return unavailable("the control module (vibro_design.control) is not installed")
+    rows, ranges = [], []
+    for mode in ("translation", "rotation"):
+        sr = mod.step_range(d, mode, margin, delta_omega)
+        r = sr.range
+        ranges.append(
+            {
+                "mode": mode,
+                "feasible": bool(sr.feasible),
+                "step_min": sr.step_min,
+                "step_max": sr.step_max,
+                "omega_min_rad_s": sr.omega_min,
+                "omega_max_rad_s": sr.omega_max,
+                "omega_onset_rad_s": r.omega_onset,
+                "limited_by": r.limited_by,
+                "omega_limit_rad_s": r.limits[r.limited_by],
+            }
+        )
+        if not sr.feasible:
+            continue
+        lo, hi = sr.step_min, sr.step_max
+        # steps spread over the achievable range (log-spaced), inside its ends: the ends
+        # themselves sit on the rounding edge of the range check
+        for frac in (0.02, 0.35, 0.7, 0.98):
+            target = lo * (hi / lo) ** frac
+            try:
+                t = mod.inverse(d, target, mode, margin, delta_omega, limits=sr)
+            except InputError as exc:
+                rows.append({"mode": mode, "step": target, "omega_rad_s": None, "error": str(exc)})
+                continue
+            rows.append(
+                {"mode": mode, "step": target, "omega_rad_s": t.omega, "rel_error": t.rel_error}
+            )
+    return {"available": True, "rows": rows, "ranges": ranges}
+
+
+def versions() -> dict:
+    """Versions of the software that computed the report."""
+    import importlib.metadata as md
+
+    out = {"python": platform.python_version()}
+    for pkg in ("vibro-design", "numpy", "scipy", "casadi", "sympy", "matplotlib", "typst"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+# ---------------------------------------------------------------------------------- collect
+def collect(
+    d: Design,
+    *,
+    result: dict | None = None,
+    study_dir: str | Path | None = None,
+    margin: float = 0.05,
+    delta_omega: float = DELTA_OMEGA,
+    errata: bool = True,
+) -> dict:
+    """Every number the report shows, as one JSON-able dict [SI].
+
+    Parameters
+    ----------
+    d : Design
+        The design the report describes.
+    result : dict, optional
+        An optimisation result (``OptResult.to_json()``) for ``d``.
+    study_dir : path, optional
+        A study results folder (``front.csv``, ``study.json``).
+    margin : float
+        Safety margin below the first limit [-].
+    delta_omega : float
+        Speed-control precision [rad/s].
+    errata : bool
+        Include the errata of the paper (the report's appendix).
+    """
+    from .. import provenance
+
+    check_margin(margin)
+    check_delta_omega(delta_omega)
+    study = study_numbers(Path(study_dir) if study_dir is not None else None)
+    rng = range_numbers(d, margin, delta_omega)
+    w, why = phase_omega(d, rng["translation"], result)
+    pp = performance(paper_design(), "translation", delta_omega, margin)
+    return {
+        "provenance": provenance.info(d.name or None),
+        "settings": {"margin": margin, "delta_omega_rad_s": delta_omega},
+        "versions": versions(),
+        "design": design_numbers(d),
+        "geometry": geometry_numbers(d),
+        "range": rng,
+        "phase": phase_numbers(d, w, why),
+        "paper": paper_numbers(d),
+        "paper_point": {"speed_m_s": pp.speed, "resolution_m": pp.resolution},
+        "optimisation": optimisation_numbers(d, result, margin, delta_omega),
+        "study": study,
+        "errata": errata_numbers(d) if errata else unavailable("left out (--no-errata)"),
+        "control": control_numbers(d, margin, delta_omega),
+    }

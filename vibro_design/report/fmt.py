@@ -1,0 +1,93 @@
+"""Display strings of the report's numbers: units for people (rpm, nm, µm, mm/s, g, mm).
+
+SI numbers in, text out; a missing or non-finite number prints as "—". Lengths below 1 µm
+print in nm, so that a resolution reads 7.22 nm and not 0.00722 µm. One spelling of the
+micro sign everywhere: µ.
+"""
+
+from __future__ import annotations
+
+import math
+
+RPM = 60.0 / (2.0 * math.pi)  #: rad/s -> rpm
+
+#: display unit and factor per design parameter
+DISPLAY = {
+    "r": ("mm", 1e3),
+    "m": ("g", 1e3),
+    "M": ("g", 1e3),
+    "l": ("mm", 1e3),
+    "h_o": ("mm", 1e3),
+    "a": ("", 1.0),
+    "mu": ("", 1.0),
+    "I": ("kg m²", 1.0),
+    "omega_motor_max": ("rpm", RPM),
+    "g": ("m/s²", 1.0),
+}
+#: how the report writes a parameter's symbol
+SYMBOL = {"h_o": "h_o", "mu": "μ", "omega_motor_max": "ω_motor,max"}
+
+
+def missing(x) -> bool:
+    """True for None and non-finite numbers."""
+    return x is None or not isinstance(x, int | float) or not math.isfinite(x)
+
+
+def num(x, digits: int = 4) -> str:
+    """A plain number with ``digits`` significant digits."""
+    return "—" if missing(x) else f"{x:.{digits}g}"
+
+
+def rpm(omega) -> str:
+    """'2250.0 rpm' [rad/s in]."""
+    return "—" if missing(omega) else f"{omega * RPM:.1f} rpm"
+
+
+def length(x, digits: int = 4) -> str:
+    """A length [m]: nm below 1 µm, µm below 1 mm, else mm."""
+    if missing(x):
+        return "—"
+    a = abs(x)
+    if a < 1e-6:
+        return f"{x * 1e9:.{digits}g} nm"
+    if a < 1e-3:
+        return f"{x * 1e6:.{digits}g} µm"
+    return f"{x * 1e3:.{digits}g} mm"
+
+
+def angle(x, digits: int = 4) -> str:
+    """A small angle [rad]: mrad, µrad below 1 mrad, nrad below 1 µrad."""
+    if missing(x):
+        return "—"
+    if abs(x) < 1e-6:
+        return f"{x * 1e9:.{digits}g} nrad"
+    if abs(x) < 1e-3:
+        return f"{x * 1e6:.{digits}g} µrad"
+    return f"{x * 1e3:.{digits}g} mrad"
+
+
+def step(x, mode: str) -> str:
+    """A step: a length (translation) or an angle (rotation)."""
+    return length(x) if mode == "translation" else angle(x)
+
+
+def speed(x, mode: str) -> str:
+    """A velocity in mm/s (translation) or mrad/s (rotation) [SI in]."""
+    if missing(x):
+        return "—"
+    return f"{x * 1e3:.4g} mm/s" if mode == "translation" else f"{x * 1e3:.4g} mrad/s"
+
+
+def param(key: str, value) -> str:
+    """A design parameter in its display unit."""
+    if isinstance(value, str):
+        return value
+    if missing(value):
+        return "—"
+    unit, f = DISPLAY.get(key, ("", 1.0))
+    return f"{value * f:.4g} {unit}".strip()
+
+
+def percent(x, digits: int = 2) -> str:
+    """0.05 -> '5%' (up to ``digits`` decimals, trailing zeros dropped)."""
+    return f"{round(x * 100, digits):g}%"

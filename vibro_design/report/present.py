@@ -1,0 +1,390 @@
+"""The report's text: the numbers of :mod:`.collect` rendered as the rows and sentences the
+Typst template lays out (the template does no arithmetic and no formatting)."""
+
+from __future__ import annotations
+
+import math
+
+from ..design import PARAMETERS
+from . import fmt
+from .fmt import SYMBOL
+
+
+def design_text(n: dict) -> dict:
+    """Parameters (Table 2 symbols) with their display values."""
+    rows = []
+    for key, (_, text) in PARAMETERS.items():
+        value = n["inertia_kg_m2"] if key == "I" else n["si"].get(key)
+        if key == "I":
+            given = " (given)" if n["inertia_given"] else " (not given: uniform plate M l²/12)"
+            text = "yaw inertia about the centre" + given
+        rows.append(
+            {"symbol": SYMBOL.get(key, key), "value": fmt.param(key, value), "description": text}
+        )
+    return {"name": n["name"], "rows": rows, "toml": n["toml"], "is_paper": n["is_paper"]}
+
+
+def geometry_text(n: dict) -> dict:
+    """The adopted geometry as (item, value) rows, and the motor senses of each command."""
+    g = n["describe"]
+
+    def mm(p):
+        x, y = (round(v * 1e3, 6) + 0.0 for v in p)  # + 0.0: no "-0.00"
+        return f"({x:.2f}, {y:.2f}) mm"
+
+    rows = [
+        {"item": "base height H = √3/2 l", "value": f"{g['H_m'] * 1e3:.3f} mm"},
+        {
+            "item": "tip offsets d2 = a H, d1 = √3 d2",
+            "value": f"d2 = {g['d2_m'] * 1e3:.3f} mm, d1 = {g['d1_m'] * 1e3:.3f} mm",
+        },
+        {"item": "tip distance from the centre 2aH", "value": f"{g['tip_radius_m'] * 1e3:.3f} mm"},
+    ]
+    rows += [{"item": f"support {k}", "value": mm(p)} for k, p in g["contacts_m"].items()]
+    rows += [
+        {"item": f"motor {k} tip, axis φ = {g['motor_axes_deg'][k]:g}°", "value": mm(p)}
+        for k, p in g["motor_tips_m"].items()
+    ]
+    rows.append({"item": "yaw inertia I", "value": f"{g['inertia_kg_m2']:.4g} kg m²"})
+    rows.append(
+        {
+            "item": "motor tips on the base (a ≤ 1/6)",
+            "value": "yes" if g["tips_on_base"] else "no: the tips overhang the edges",
+        }
+    )
+    cmds = [
+        {"command": c["command"], "senses": ", ".join(f"{s:+d}" if s else "0" for s in c["senses"])}
+        for c in n["commands"]
+    ]
+    return {"rows": rows, "commands": cmds}
+
+
+def _range_mode_text(r: dict, mode: str, margin: float, delta_omega: float) -> dict:
+    tip = (
+        "all supports at once (lift-off)"
+        if r["tip_kind"] == "lift-off"
+        else f"{', '.join(r['tip_lifting'])} lifts, pivot {r['tip_pivot']}"
+    )
+    keep = fmt.percent(1 - margin)
+    bound = fmt.rpm(r["omega_max_bound_rad_s"])
+    wmax = (
+        f"{bound} ({keep} of {r['limited_by']})"
+        if r["feasible"]
+        else f"none: net motion starts at {fmt.rpm(r['omega_onset_rad_s'])}, above "
+        f"{bound} = {keep} of {r['limited_by']}"
+    )
+    validity = r["omega_validity_rad_s"]
+    rows = [
+        ("slip onset ω_sl,min (eq. 9)", fmt.rpm(r["omega_sl_min_rad_s"])),
+        ("net-motion onset ω_onset", fmt.rpm(r["omega_onset_rad_s"])),
+        ("tipping ω_tip", f"{fmt.rpm(r['omega_tip_rad_s'])}: {tip}"),
+        ("lift-off ω_hop", fmt.rpm(r["omega_hop_rad_s"])),
+        ("motor limit", fmt.rpm(r["omega_motor_rad_s"])),
+        (
+            "end of the cycle model's validity",
+            fmt.rpm(validity) if math.isfinite(validity) else "beyond the other limits",
+        ),
+        (f"ω_max (margin {fmt.percent(margin)})", wmax),
+        ("step at ω_max", fmt.step(r["step_max"], mode)),
+        ("speed (velocity at ω_max)", fmt.speed(r["speed"], mode)),
+        (
+            f"resolution (step at ω_onset + {delta_omega * fmt.RPM:.3g} rpm)",
+            fmt.step(r["resolution"], mode),
+        ),
+    ]
+    if r["feasible"]:
+        summary = (
+            f"{fmt.rpm(r['omega_onset_rad_s'])} to {bound} (limited by {r['limited_by']}); "
+            f"speed {fmt.speed(r['speed'], mode)}, resolution "
+            f"{fmt.step(r['resolution'], mode)}, largest step {fmt.step(r['step_max'], mode)}"
+        )
+    else:
+        summary = f"no operating range: {wmax.removeprefix('none: ')}"
+    return {"summary": summary, "rows": [{"item": a, "value": b} for a, b in rows]}
+
+
+def range_text(n: dict, margin: float, delta_omega: float) -> dict:
+    """The operating range of both modes as rows and a one-line summary each."""
+    return {mode: _range_mode_text(n[mode], mode, margin, delta_omega) for mode in n}
+
+
+def phase_text(n: dict) -> dict:
+    """The one-cycle paragraph: speed, pattern, phase angles, step, the simulator's check."""
+    names = (("θ₁", "theta1"), ("θ₂", "theta2"), ("θ₃", "theta3"))
+    theta = ", ".join(
+        f"{name} = {math.degrees(n['theta_rad'][k]):.1f}°"
+        for name, k in names
+        if n["theta_rad"][k] is not None
+    )
+    note = ""
+    if n["pattern"] not in ("rest", "symmetric", "forward-reverse", "forward-only"):
+        note = (
+            f"The {n['pattern']} pattern has no slip phases that start from rest: the figure "
+            "shows the forces only, not the friction and the velocity."
+        )
+    sim = n["simulator"]
+    sim_text = (
+        f"time-domain simulator (3-DOF, stick-slip at each support): "
+        f"{fmt.length(sim['step_m'])} per cycle over cycles 2–{sim['cycles']}, "
+        f"{sim['rel_diff']:.1e} relative to the cycle model"
+        if sim.get("available")
+        else ""
+    )
+    return {
+        "omega": fmt.rpm(n["omega_rad_s"]),
+        "why": n["why"],
+        "pattern": n["pattern"],
+        "theta_text": theta or "no slip",
+        "step": fmt.length(n["step_m"]),
+        "velocity": fmt.speed(n["velocity_m_s"], "translation"),
+        "note": note,
+        "simulator": {"available": bool(sim_text), "text": sim_text},
+    }
+
+
+def paper_text(n: dict) -> dict:
+    """The paper's published numbers next to the model's (paper preset only)."""
+    if not n.get("available"):
+        return n
+    rows = [
+        (
+            "translation at 2250 rpm (Fig. 7)",
+            "~4 µm, 0.15 mm/s",
+            f"{fmt.length(n['fig7_step_m'])}, {fmt.speed(n['fig7_velocity_m_s'], 'translation')}",
+        ),
+        (
+            "maximum step and velocity",
+            "~40 µm, ~1.5 mm/s",
+            f"{fmt.length(n['top_step_m'])}, {fmt.speed(n['top_velocity_m_s'], 'translation')}"
+            f" at {n['top_limited_by']} ({fmt.rpm(n['top_omega_rad_s'])}, no margin)",
+        ),
+    ]
+    if "omega_5um_rad_s" in n:
+        rows.append(("speed for a 5 µm step (Sect. VI)", "2256 rpm", fmt.rpm(n["omega_5um_rad_s"])))
+        rows.append(
+            (
+                "speed for a 0.2 mrad rotation step",
+                "2196 rpm",
+                f"{fmt.rpm(n['omega_02mrad_rad_s'])} (a = 0.078 is calibrated to it)",
+            )
+        )
+    return {"available": True, "rows": [dict(zip(("claim", "paper", "model"), r)) for r in rows]}
+
+
+def optimisation_text(n: dict, design_si: dict) -> dict:
+    """The optimisation result: status, operating point, the re-check, the active set."""
+    if not n.get("available"):
+        return n
+    rows = [
+        ("objective", n["objective"]),
+        ("solver status", n["status"] + ("" if n["success"] else " (not converged)")),
+        ("operating point ω", fmt.rpm(n["omega_rad_s"])),
+        (
+            "speed: optimiser / cycle model re-check",
+            f"{fmt.speed(n['speed_m_s'], 'translation')} / "
+            f"{fmt.speed(n['check_speed_m_s'], 'translation')}",
+        ),
+        (
+            "resolution: optimiser / cycle model re-check",
+            f"{fmt.length(n['resolution_m'])} / {fmt.length(n['check_resolution_m'])}",
+        ),
+    ]
+    if n["solve_time_s"] is not None:
+        rows.append(("solve time", f"{float(n['solve_time_s']):.2f} s"))
+    active = [
+        {**a, "sensitivity": "—" if a["sensitivity"] is None else fmt.num(a["sensitivity"], 3)}
+        for a in n["active"]
+    ]
+    bounds = [
+        {
+            "name": SYMBOL.get(k, k),
+            "lower": fmt.param(k, b[0]),
+            "upper": fmt.param(k, b[1]),
+            "value": fmt.param(k, design_si.get(k)),
+        }
+        for k, b in n["bounds"].items()
+        if k in fmt.DISPLAY
+    ]
+    return {
+        "available": True,
+        "rows": [{"item": a, "value": b} for a, b in rows],
+        "active": active,
+        "bounds": bounds,
+        "success": n["success"],
+    }
+
+
+#: front table columns: (front.csv column, header, factor)
+_FRONT_COLUMNS = (
+    ("r_m", "r [mm]", 1e3),
+    ("M_kg", "M [g]", 1e3),
+    ("l_m", "l [mm]", 1e3),
+    ("h_o_m", "h_o [mm]", 1e3),
+    ("a", "a", 1.0),
+    ("mu", "μ", 1.0),
+)
+
+
+def study_text(n: dict) -> dict:
+    """The front's summary sentence and its table (resolution in nm, speed in mm/s)."""
+    if not n.get("available"):
+        return n
+    cols = [c for c in _FRONT_COLUMNS if c[0] in n["variables"]]
+    header = ["resolution [nm]", "speed [mm/s]"] + [h for _, h, _ in cols]
+    rows = []
+    for i, (res, spd) in enumerate(zip(n["resolution_m"], n["speed_m_s"])):
+        cells = [f"{res * 1e9:.4g}", f"{spd * 1e3:.4g}"]
+        cells += [f"{n['variables'][c][i] * f:.4g}" for c, _, f in cols]
+        if n["sweep"]:
+            cells.insert(0, f"{n['sweep_values'][i]:.4g}")
+        rows.append(cells)
+    if n["sweep"]:
+        header.insert(0, n["sweep"].removeprefix("sweep_"))
+    text = f"{len(rows)} points on the front"
+    if n["evaluated_points"] is not None:
+        text += f" of {n['evaluated_points']} evaluated"
+    if n["free"]:
+        text += f"; free variables: {', '.join(SYMBOL.get(k, k) for k in n['free'])}"
+    if n["hypervolume"] is not None:
+        text += f"; hypervolume {n['hypervolume']:.4g} {n['hypervolume_unit']}".rstrip()
+    return {
+        "available": True,
+        "name": n["name"],
+        "folder": n["folder"],
+        "summary": text + ".",
+        "header": header,
+        "rows": rows,
+    }
+
+
+def errata_text(n: dict) -> dict:
+    """The errata table (verdict counts, one row per equation) and the claims checked."""
+    if not n.get("available"):
+        return n
+    rows = [
+        {
+            "equation": f"({r['equation']})" + (f" {r['part']}" if r.get("part") else ""),
+            "title": str(r.get("title", "")),
+            "verdict": str(r["verdict"]),
+            "note": str(r.get("note", "")),
+        }
+        for r in n["equations"]
+    ]
+    counts = {
+        v: sum(r["verdict"] == v for r in rows) for v in ("reproduced", "differs", "undetermined")
+    }
+    claims = [
+        {
+            "claim": f"{c['equation']} ({c.get('part', '')}): {c['title']}",
+            "verdict": str(c["verdict"]),
+            "model": str(c.get("derived", "")),
+            "note": str(c.get("note", "")),
+        }
+        for c in n["claims"]
+    ]
+    return {"available": True, "rows": rows, "counts": counts, "claims": claims}
+
+
+def _step_range_text(r: dict, margin: float) -> str:
+    """What a design can command in one mode, in words."""
+    mode, keep = r["mode"], fmt.percent(1 - margin)
+    limit = f"{keep} of {r['limited_by']} at {fmt.rpm(r['omega_limit_rad_s'])}"
+    if not r["feasible"]:
+        return (
+            f"no {mode} range with a {fmt.percent(margin)} margin: net {mode} starts at "
+            f"{fmt.rpm(r['omega_onset_rad_s'])}, and with the speed precision not below "
+            f"ω_max = {fmt.rpm(r['omega_max_rad_s'])} ({limit})"
+        )
+    return (
+        f"steps from {fmt.step(r['step_min'], mode)} (the resolution, at "
+        f"{fmt.rpm(r['omega_min_rad_s'])}) to {fmt.step(r['step_max'], mode)} (at ω_max = "
+        f"{fmt.rpm(r['omega_max_rad_s'])}, {limit})"
+    )
+
+
+def control_text(n: dict, margin: float) -> dict:
+    """The achievable steps and the inverse map's speeds for a few of them."""
+    if not n.get("available"):
+        return n
+    rows = [
+        {
+            "mode": r["mode"],
+            "step": fmt.step(r["step"], r["mode"]),
+            "omega": fmt.rpm(r["omega_rad_s"]),
+            "check": f"not solved: {r['error']}" if "error" in r else f"{r['rel_error']:.1e}",
+        }
+        for r in n["rows"]
+    ]
+    return {
+        "available": True,
+        "rows": rows,
+        "ranges": [{"mode": r["mode"], "text": _step_range_text(r, margin)} for r in n["ranges"]],
+        "margin": fmt.percent(margin),
+    }
+
+
+def assumptions(design_si: dict, inertia_given: bool, margin: float, delta_omega: float):
+    """The modelling assumptions behind every number in the report."""
+    mass = (
+        '"paper": the base accelerates with M (and I), as eq. (4) is printed; the normal '
+        "load counts M + 3m"
+        if design_si["mass_model"] == "paper"
+        else '"rigid": the imbalance masses ride with the base (M + 3m, I + 3 m (2aH)²)'
+    )
+    a = design_si["a"]
+    return [
+        f"Mass model {mass}. The other choice scales every displacement by "
+        "M/(M + 3m) (rigid) or its inverse; the phase angles do not change.",
+        "Yaw inertia I = "
+        + (
+            f"{design_si['I']:.4g} kg m² (given)."
+            if inertia_given
+            else "M l²/12, a uniform triangular plate (the paper gives none)."
+        ),
+        f"Offset ratio a = {a:.4g}. "
+        + (
+            "The paper gives no a; the preset's 0.078 puts the paper's 0.2 mrad rotation step at "
+            "2196 rpm, and then reproduces its ~40 µm maximum step independently."
+            if abs(a - 0.078) < 1e-12
+            else "Set by the design file."
+        ),
+        "Geometry: the paper's Fig. 4 is lost; the adopted layout (Section 2) keeps the "
+        "threefold symmetry and agrees with eqs. (10)–(13) and (21).",
+        "Coulomb friction with one coefficient μ at the three supports; rigid base and ground; "
+        "the three masses in phase (θ_i = s_i ω t) at one common speed.",
+        "Pure translation or rotation: every support slides the same way, so the friction is μ "
+        "times the total normal load (the paper's assumption (vii) is not needed).",
+        f"Operating limits: ω_max = (1 − {margin:g}) × the first of tipping, lift-off, the "
+        f"motor limit and the end of the model's validity; speed-control precision "
+        f"Δω = {delta_omega * fmt.RPM:.3g} rpm sets the resolution.",
+    ]
+
+
+def present(n: dict, design_source: str = "") -> dict:
+    """The template's data: every section's text, from the numbers of :func:`collect`."""
+    s = n["settings"]
+    margin, dw = s["margin"], s["delta_omega_rad_s"]
+    prov = n["provenance"]
+    return {
+        "meta": {
+            "title": "Design report",
+            "subtitle": n["design"]["name"],
+            "version": prov["version"],
+            "model_version": prov["model_version"],
+            "command": prov["command"],
+            "design_source": design_source,
+            "versions": n["versions"],
+            "margin": fmt.percent(margin),
+            "delta_omega": f"{dw * fmt.RPM:.3g} rpm",
+        },
+        "design": design_text(n["design"]),
+        "geometry": geometry_text(n["geometry"]),
+        "range": range_text(n["range"], margin, dw),
+        "phase": phase_text(n["phase"]),
+        "paper": paper_text(n["paper"]),
+        "optimisation": optimisation_text(n["optimisation"], n["design"]["si"]),
+        "study": study_text(n["study"]),
+        "errata": errata_text(n["errata"]),
+        "control": control_text(n["control"], margin),
+        "assumptions": assumptions(n["design"]["si"], n["design"]["inertia_given"], margin, dw),
+    }
