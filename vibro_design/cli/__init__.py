@@ -32,6 +32,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "Run a path plan: schedule, simulation, pose error.",
     ),
     "report": ("vibro_design.cli.report_cmd:report", "Design report PDF (Typst)."),
+    "examples": ("vibro_design.cli.examples_cmd:examples", "The shipped example files."),
     "simulate": (
         "vibro_design.cli.simulate_cmd:simulate_",
         "Time-domain simulation of the 3-DOF platform.",

@@ -52,6 +52,9 @@ def plan(design_file, sets, as_json, plan_file, out_dir, motor, compensate, marg
         raise InputError(f"--out {out_dir}: no such folder {out_dir.absolute().parent}")
     if out_dir is not None and out_dir.exists() and not out_dir.is_dir():
         raise InputError(f"--out {out_dir}: exists and is not a folder")
+    from ..examples import resolve
+
+    plan_file = resolve(plan_file, "plan")  # a bare name: the shipped example of that name
     p = load_plan(plan_file)
     if margin is not None:
         p = p.model_copy(update={"plan": p.plan.model_copy(update={"margin": margin})})

@@ -48,10 +48,12 @@ def study(file, out, executor, workers, address, force, design_file, sets, as_js
     import sys
 
     from ..errors import InputError
+    from ..examples import resolve
     from ..study.executors import make_executor
     from ..study.runner import front_tasks_total, output_folder, run
     from ..study.schema import load_study
 
+    file = resolve(file, "study")  # a bare name: the shipped example of that name
     st = load_study(file)
     if design_file is not None or sets:
         st = _fix(st, design_file, sets)

@@ -1,0 +1,113 @@
+"""The shipped examples: the same files as the repository's studies/, found by bare name
+from any folder, listed and copied by `vibro-design examples`."""
+
+import json
+import tomllib
+from pathlib import Path
+
+import pytest
+from cli_util import assert_one_line_error, run
+
+from vibro_design import examples as ex
+from vibro_design.errors import InputError
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDIES = ROOT / "studies"
+
+
+def test_shipped_examples_are_the_studies_folder_byte_for_byte():
+    # one set of files: whatever is in studies/ ships, unchanged, and nothing else does
+    shipped = {e.path.name: e.path for e in ex.examples()}
+    repo = {p.name: p for p in STUDIES.glob("*.toml")}
+    assert sorted(shipped) == sorted(repo)
+    for name, p in repo.items():
+        assert shipped[name].read_bytes() == p.read_bytes(), (
+            f"studies/{name} and vibro_design/data/{name} differ: copy studies/{name} over it"
+        )
+
+
+def test_kinds_follow_the_tables_of_each_file():
+    for e in ex.examples():
+        data = tomllib.loads(e.path.read_text())
+        want = "study" if "study" in data else "plan" if "plan" in data else "space"
+        assert e.kind == want, e
+        assert want != "space" or "bounds" in data, e
+    kinds = {e.name: e.kind for e in ex.examples()}
+    assert kinds["speed_vs_resolution"] == "study" and kinds["open_loop_example"] == "plan"
+
+
+def test_resolve_prefers_an_existing_file_and_else_the_example(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert ex.resolve("speed_vs_resolution", "study") == ex.folder() / "speed_vs_resolution.toml"
+    assert ex.resolve("open_loop_example.toml", "plan").parent == ex.folder()
+    local = tmp_path / "speed_vs_resolution.toml"
+    local.write_text("[study]\n")
+    assert ex.resolve("speed_vs_resolution.toml", "study") == Path("speed_vs_resolution.toml")
+    assert ex.resolve("sub/none.toml", "study") == Path("sub/none.toml")  # the reader's message
+    with pytest.raises(InputError, match="no study example of that name.*speed_vs_resolution"):
+        ex.resolve("open_loop_example", "study")  # a plan, not a study
+
+
+def test_examples_lists_them_and_prints_one():
+    data = json.loads(run("examples", "--json", check=0).stdout)
+    names = {e["name"]: e for e in data["examples"]}
+    assert names["speed_vs_resolution"]["command"] == "vibro-design study speed_vs_resolution"
+    assert names["open_loop_example"]["command"] == "vibro-design plan open_loop_example"
+    text = run("examples", "paper_baseline", check=0).stdout
+    assert text == (STUDIES / "paper_baseline.toml").read_text()
+
+
+def test_examples_copy_writes_a_stamped_copy_and_never_overwrites(tmp_path):
+    proc = run("examples", "mu_sweep", "--copy", "--to", str(tmp_path), check=0)
+    out = tmp_path / "mu_sweep.toml"
+    assert str(out) in proc.stdout
+    text = out.read_text()
+    head, _, body = text.partition("\n# How the friction")
+    assert "vibro-design examples mu_sweep --copy" in head and "written by vibro-design" in head
+    assert "# How the friction" + body == (STUDIES / "mu_sweep.toml").read_text()
+    assert tomllib.loads(text) == tomllib.loads((STUDIES / "mu_sweep.toml").read_text())
+    out.write_text("edited\n")
+    assert_one_line_error(
+        run("examples", "mu_sweep", "--copy", "--to", str(tmp_path)), "exists", "--force"
+    )
+    assert out.read_text() == "edited\n"
+    run("examples", "mu_sweep", "--copy", "--to", str(tmp_path), "--force", check=0)
+    assert out.read_text().endswith(body) and "--force" in out.read_text().split("\n")[1]
+    assert_one_line_error(run("examples", "nothing_like_it"), "no such file", "speed_vs_resolution")
+    assert_one_line_error(run("examples", "mu_sweep", "--copy", "--to", str(tmp_path / "no")))
+
+
+def test_a_relative_space_file_is_read_from_the_study_s_folder(tmp_path):
+    # the study sits in one folder with its space file; it runs from another folder
+    src, cwd = tmp_path / "src", tmp_path / "cwd"
+    src.mkdir()
+    cwd.mkdir()
+    space = (STUDIES / "design_space.toml").read_text()
+    assert 'r = ["2mm", "4mm"]' in space
+    (src / "narrow.toml").write_text(space.replace('r = ["2mm", "4mm"]', ""))  # r not free
+    (src / "s.toml").write_text(
+        '[study]\nname = "rel"\n[space]\nbase = "narrow.toml"\n'
+        '[front]\npoints = 3\nrefine = 0\n[solver]\nmultistart = 1\n[executor]\nkind = "serial"\n'
+    )
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vibro_design",
+            "study",
+            str(src / "s.toml"),
+            "--out",
+            "r",
+            "--json",
+        ],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((cwd / "r" / "study.json").read_text())
+    assert "r" not in summary["space"]["bounds"], summary["space"]  # narrow.toml's, not default's
