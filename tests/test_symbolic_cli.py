@@ -61,3 +61,31 @@ def test_cli_start_up_and_cached_derive_do_not_import_sympy():
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
+
+
+def test_latex_output_has_no_sympy_syntax_and_escapes_primes():
+    p = run("--latex")
+    assert p.returncode == 0, p.stderr
+    lines = [ln.strip() for ln in p.stdout.splitlines()]
+    shown = [ln for ln in lines if ln.startswith(("derived:", "printed:", "difference:"))]
+    assert len(shown) >= 2 * 21, len(shown)  # 21 rows: a derived and a printed form each
+    for ln in shown:
+        # sympy's string syntax: powers as **, sqrt(...), products as *
+        assert "**" not in ln and "sqrt(" not in ln and "*" not in ln, ln
+        # a primed angle is \theta', never a bare theta'
+        assert "theta'" not in ln.replace("\\theta'", ""), ln
+    diffs = [ln for ln in shown if ln.startswith("difference:")]
+    assert any("\\text{printed/derived}" in ln for ln in diffs), diffs
+
+
+def test_notes_carry_numbers_from_the_model_not_typed_ones():
+    from vibro_design.design import paper_design
+    from vibro_design.limits import omega_tip
+
+    items = {(it["equation"], it["part"]): it for it in json.loads(run("--json").stdout)}
+    # the tipping angle of the numeric core (with the motor moments), as the note prints it
+    angle = f"{omega_tip(paper_design()).theta:.4g} rad"
+    assert angle in items[("11", "")]["note"], items[("11", "")]["note"]
+    # the rotation slip note quotes the derived closed form of its own row
+    row = items[("14", "omega_sl")]
+    assert row["derived"] in row["note"], row["note"]

@@ -20,7 +20,8 @@ from .common import design_options, get_design
 @click.option(
     "--fresh", is_flag=True, help="Derive now with sympy instead of reading the cached table."
 )
-def derive(design_file, sets, as_json, equation, latex, fresh):
+@click.option("--quiet", is_flag=True, help="No progress bar on stderr (with --fresh).")
+def derive(design_file, sets, as_json, equation, latex, fresh, quiet):
     """Derived equations (sympy, adopted geometry) against the paper's printed forms, with
     computed verdicts, and the paper's claims checked against the model (with the design)."""
     import json
@@ -33,6 +34,8 @@ def derive(design_file, sets, as_json, equation, latex, fresh):
     from .common import warn
 
     d = get_design(design_file, sets)
+    if fresh and not quiet and sys.stderr.isatty():
+        _derive_with_progress()
     data = errata_cached(fresh)
     rows = data["equations"]
     try:
@@ -90,9 +93,8 @@ def _print(rows, claims, latex):
                 f"  printed: {_one_line(r['printed' + key])}", highlight=False, markup=False
             )
             if r.get("difference") not in (None, "0"):
-                console.print(
-                    f"  difference: {_one_line(r['difference'])}", highlight=False, markup=False
-                )
+                diff = r.get("difference_latex") if latex else r["difference"]
+                console.print(f"  difference: {_one_line(diff)}", highlight=False, markup=False)
             if r.get("assumption"):
                 console.print(f"  assumed: {r['assumption']}", highlight=False, markup=False)
             console.print(f"  note: {r['note']}", highlight=False, markup=False)
@@ -108,6 +110,36 @@ def _print(rows, claims, latex):
         console.print(t)
         for c in claims:
             console.print(f"  {c['equation']}: {c['note']}", highlight=False, markup=False)
+
+
+def _derive_with_progress() -> None:
+    """Build the errata table (and the claims) now, one equation at a time, with a progress
+    bar on stderr; the table is then cached for :func:`errata_cached`."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    from ..symbolic.claims import symbolic_claims
+    from ..symbolic.errata import BUILDERS, table
+
+    with Progress(
+        "[bold]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    ) as bar:
+        task = bar.add_task("deriving eq. (3)", total=len(BUILDERS) + 1)
+        labels = [lb for lb, _ in BUILDERS[1:]] + ["the claims"]
+
+        upcoming = iter(labels)
+
+        def step(_label):
+            bar.update(task, advance=1, description=f"deriving {next(upcoming, '')}")
+
+        table(progress=step)
+        symbolic_claims()
+        bar.advance(task)
 
 
 def _one_line(text: str) -> str:

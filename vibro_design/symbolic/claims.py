@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cache
 
 RPM = 2.0 * math.pi / 60.0
 
@@ -76,10 +77,10 @@ def numeric_claims(design=None) -> list[Claim]:
         Claim(
             "C1",
             "Sec. III",
-            "size less than 5 cm^2",
-            f"area of l = {d.l * 100:g} cm: {area * 1e4:.2f} cm^2",
+            "size less than 5 cm²",
+            f"area of l = {d.l * 100:g} cm: {area * 1e4:.2f} cm²",
             _v(area < 5e-4),
-            f"Table 2 gives l = {d.l:g} m; an equilateral base of 5 cm^2 has l = "
+            f"Table 2 gives l = {d.l:g} m; an equilateral base of 5 cm² has l = "
             f"{l_max * 100:.2f} cm. The objective holds only if 'size' means something else"
             " (e.g. side < 5 cm).",
         )
@@ -91,7 +92,7 @@ def numeric_claims(design=None) -> list[Claim]:
             "side length at most 5 cm",
             f"l = {d.l * 100:g} cm",
             _v(d.l <= 0.05 + 1e-12),
-            "Holds at the limit; it contradicts C1 (a 5 cm side is a 10.8 cm^2 base).",
+            "Holds at the limit; it contradicts C1 (a 5 cm side is a 10.8 cm² base).",
         )
     )
     rng = operating_range(d, "translation", 0.0)
@@ -119,8 +120,8 @@ def numeric_claims(design=None) -> list[Claim]:
         Claim(
             "C4",
             "Sec. V.2",
-            "4 um per cycle at 2250 rpm (120 deg translation)",
-            f"{step * 1e6:.3f} um ({c.pattern[0]})",
+            "4 µm per cycle at 2250 rpm (120 deg translation)",
+            f"{step * 1e6:.3f} µm ({c.pattern[0]})",
             _v(round(step * 1e6) == 4),
             "The print gives one significant digit; the model's step rounds to it. The three"
             " translation directions are equivalent by symmetry.",
@@ -132,10 +133,10 @@ def numeric_claims(design=None) -> list[Claim]:
             "C5",
             "Sec. V.2",
             "average velocity 0.15 mm/s at 2250 rpm",
-            f"{vel * 1e3:.4f} mm/s; the print's 4 um x 37.5 Hz = 0.150 mm/s",
+            f"{vel * 1e3:.4f} mm/s; the print's 4 µm x 37.5 Hz = 0.150 mm/s",
             _v(abs(4e-6 * 37.5 - 0.15e-3) < 1e-12 and lo <= vel <= hi),
             "Consistent with the printed step times the frequency, and with the model within the"
-            " rounding of the 4 um (3.5-4.5 um: 0.131-0.169 mm/s).",
+            " rounding of the 4 µm (3.5-4.5 µm: 0.131-0.169 mm/s).",
         )
     )
     w5 = _omega_for_step(d, 5e-6, "translation")
@@ -143,7 +144,7 @@ def numeric_claims(design=None) -> list[Claim]:
         Claim(
             "C6",
             "Sec. VI",
-            "a 5 um step needs 2256 rpm",
+            "a 5 µm step needs 2256 rpm",
             f"{w5 / RPM:.2f} rpm",
             _v(abs(w5 / RPM - 2256) <= 0.5),
             "Solved with the cycle model (bisection on the net step); tolerance 0.5 rpm, the"
@@ -166,12 +167,12 @@ def numeric_claims(design=None) -> list[Claim]:
         Claim(
             "C8",
             "Sec. VII",
-            "maximum step about 40 um, maximum average velocity about 1.5 mm/s",
-            f"just below {rng.limited_by} ({w_top / RPM:.0f} rpm): {s_top * 1e6:.1f} um, "
+            "maximum step about 40 µm, maximum average velocity about 1.5 mm/s",
+            f"just below {rng.limited_by} ({w_top / RPM:.0f} rpm): {s_top * 1e6:.1f} µm, "
             f"{v_top * 1e3:.2f} mm/s",
             _v(abs(s_top / 40e-6 - 1) < 0.1 and abs(v_top / 1.5e-3 - 1) < 0.1),
-            "'About' taken as within 10 %. The printed pair implies 1.5 mm/s / 40 um = 37.5 Hz ="
-            " 2250 rpm, the speed of the 4 um example, not of a 40 um step: the two maxima are"
+            "'About' taken as within 10 %. The printed pair implies 1.5 mm/s / 40 µm = 37.5 Hz ="
+            " 2250 rpm, the speed of the 4 µm example, not of a 40 µm step: the two maxima are"
             " rounded (the model's pair implies its tipping speed).",
         )
     )
@@ -181,10 +182,10 @@ def numeric_claims(design=None) -> list[Claim]:
             "C9",
             "abstract",
             "sub-micrometre positioning accuracy",
-            f"step at the onset + 5 rpm: {perf.resolution * 1e6:.3f} um",
+            f"step at the onset + 5 rpm: {perf.resolution * 1e9:.2f} nm",
             _v(perf.resolution < 1e-6),
             "The net step grows continuously from zero at the onset of net motion; with a 5 rpm"
-            " speed control (metrics.performance) the smallest reliable step is below 1 um.",
+            " speed control (metrics.performance) the smallest reliable step is below 1 µm.",
         )
     )
     w_sl, w_on = omega_sl_min(d), omega_onset(d)
@@ -206,7 +207,9 @@ def numeric_claims(design=None) -> list[Claim]:
             "the motion principle holds for phase differences up to 15 deg",
             "not modelled by the cycle model (motors in phase)",
             "undetermined",
-            "Needs the simulator with phase offsets (vibro_design.integrate).",
+            "The cycle model assumes the masses in phase; the time-domain simulator takes"
+            " phase offsets (vibro_design.simulate.segment(..., phase=...)) and its tests check"
+            " the claim.",
         )
     )
     lhs = (math.sqrt(3) / (2 * d.mu)) ** 2 + 1
@@ -225,7 +228,18 @@ def numeric_claims(design=None) -> list[Claim]:
     return out
 
 
+@cache
+def _symbolic_claims() -> tuple[Claim, ...]:
+    return tuple(_build_symbolic_claims())
+
+
 def symbolic_claims() -> list[Claim]:
+    """The design guidelines of Sec. IV.4 against the derived closed forms (sympy; computed
+    once per process)."""
+    return list(_symbolic_claims())
+
+
+def _build_symbolic_claims() -> list[Claim]:
     """The design guidelines of Sec. IV.4 against the derived closed forms (sympy)."""
     import sympy as sp
 
