@@ -252,3 +252,115 @@ def test_simulator_check_agrees_with_the_cycle_model():
     # integrator's event tolerances
     assert chk["available"] and abs(chk["step_m"] / step - 1) < 1e-4
     assert not simulator_check(d, 2000.0 / RPM, 0.0)["available"]  # no net step to compare
+
+
+# ------------------------------------------------------------------------ figures and text
+def _fig():
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(6, 4)).subplots()
+
+
+#: the speed optimum of the default space (README, "Optimiser"), where the drive's amplitude
+#: is larger than the Coulomb limit's
+OPTIMUM = dict(r=4e-3, M=0.020, l=0.05, h_o=4e-3, a=0.05333, mu=0.3)
+
+
+def test_phase_plot_shows_the_whole_drive_curve():
+    from vibro_design.plots import phase_plot
+
+    d = paper_design().replace(**OPTIMUM)
+    w = 1396.7 / RPM
+    ax = _fig()
+    phase_plot(d, w, ax=ax)
+    # second method: the drive amplitude kA m r omega^2 with kA = sqrt(3) (two motors at
+    # +/- 60 deg to the axis: 2 cos 30 deg), by hand; about 0.148 N here
+    peak = math.sqrt(3) * d.m * d.r * w**2
+    assert 0.147 < peak < 0.149
+    lo, hi = ax.get_ylim()
+    assert hi > peak and lo < -peak, (lo, hi, peak)
+
+
+def test_limit_lines_lie_inside_the_axes_and_no_range_is_said():
+    from vibro_design.plots import step_velocity_plot
+
+    d = paper_design()
+    for mode in ("translation", "rotation"):
+        ax = _fig()
+        step_velocity_plot(d, mode, "step", ax=ax)
+        rng = operating_range(d, mode)
+        first = min(rng.limits.values()) * RPM
+        x0, x1 = ax.get_xlim()
+        # the first limit's line is drawn strictly inside, not on the frame
+        assert x0 < first < x1 - 0.01 * (x1 - x0), (mode, first, x1)
+        labels = ax.get_legend_handles_labels()[1]
+        texts = " ".join(t.get_text() for t in ax.texts)
+        if rng.feasible:
+            assert "no operating range" not in texts
+        else:  # rotation of the paper's design: omega_max below the onset, said in two places
+            assert rng.omega_max < rng.omega_onset
+            assert "no operating range" in texts
+            assert any("ω_max (below the onset: no range)" in lb for lb in labels), labels
+
+
+def test_front_plot_marks_the_paper_and_the_design_in_nm():
+    from vibro_design.plots import front_plot
+
+    ax = _fig()
+    front_plot([1e-3, 5e-3], [10e-9, 100e-9], ax=ax, paper=(0.45e-3, 27e-9), design=(5e-3, 1e-7))
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    mark = lines["this design"]
+    assert list(mark.get_xdata()) == [100.0] and list(mark.get_ydata()) == [5.0]  # nm, mm/s
+    assert "[nm]" in ax.get_xlabel()
+    assert list(lines["paper's design (Table 2, r = 2 mm)"].get_xdata()) == [27.0]
+
+
+def test_lengths_print_in_nm_below_a_micrometre():
+    assert fmt.length(7.22e-9) == "7.22 nm" and fmt.length(2.749e-8) == "27.49 nm"
+    assert fmt.length(4.249e-6) == "4.249 µm" and fmt.length(0.0123) == "12.3 mm"
+    assert fmt.angle(0.2e-3) == "200 µrad" and fmt.angle(2e-3) == "2 mrad"
+    assert fmt.length(float("nan")) == "—" and fmt.rpm(None) == "—"
+
+
+def test_report_text_units_semicolons_appendix_and_provenance(tmp_path, capsys, monkeypatch):
+    from pypdf import PdfReader
+
+    from vibro_design import __version__
+
+    out = tmp_path / "r.pdf"
+    code, stdout, err = call(capsys, "report", "-o", str(out), "--sources", str(tmp_path / "s"))
+    assert code == 0, err
+    _, text = pdf_text(out)
+    assert " um" not in text and "um)" not in text  # one spelling: µm
+    assert "27.49 nm" in text  # the paper's resolution, not 0.02749 µm
+    assert "ωmax; grey" in text  # the ; after #sub[max] survives
+    # the errata are an appendix after "How to reproduce"
+    assert text.index("How to reproduce") < text.index("Errata of the paper")
+    meta = PdfReader(str(out)).metadata
+    assert "paper (Table 2)" in meta.title
+    assert f"vibro-design {__version__}" in meta.subject and "report -o" in meta.subject
+    data = json.loads((tmp_path / "s" / "data.json").read_text())
+    prov = data["provenance"]
+    assert prov["design"] == "paper (Table 2)" and prov["version"] == __version__
+    assert "vibro-design report -o" in prov["command"]
+    for svg in (tmp_path / "s").glob("*.svg"):
+        assert "vibro-design report -o" in svg.read_text() and "paper (Table 2)" in svg.read_text()
+    # without the errata: no appendix, and the same bytes on a second run (no time stamp);
+    # the same command line in two folders
+    for sub in ("a", "b"):
+        (tmp_path / sub).mkdir()
+        monkeypatch.chdir(tmp_path / sub)
+        assert call(capsys, "report", "--no-errata", "-o", "r.pdf")[0] == 0
+    assert "Errata of the paper" not in pdf_text(tmp_path / "a" / "r.pdf")[1]
+    assert (tmp_path / "a" / "r.pdf").read_bytes() == (tmp_path / "b" / "r.pdf").read_bytes()
+
+
+def test_build_report_returns_the_path_and_a_summary(tmp_path):
+    from vibro_design.report import build_report
+
+    s = build_report(tmp_path / "x.pdf", paper_design(), errata=False)
+    assert s["report"] == str(tmp_path / "x.pdf") and (tmp_path / "x.pdf").is_file()
+    assert s["design"] == "paper (Table 2)" and s["sections"]["errata"] is False
+    tr = operating_range(paper_design())
+    assert math.isclose(s["omega_max_rad_s"], tr.omega_max, rel_tol=1e-12)
+    assert len(json.dumps(s)) < 1000  # a summary, not the report's data
