@@ -1,7 +1,8 @@
 """The design notebooks (notebooks/*.ipynb) run top to bottom without error.
 
 Each notebook is executed in a fresh kernel (nbclient, the kernel "python3" of ipykernel, i.e.
-this interpreter), with notebooks/ as the working directory. A cell that raises, including
+this interpreter) with its default matplotlib backend (inline), with notebooks/ as the
+working directory. A cell that raises, including
 the notebooks' own asserts against a second method, fails the test. Parametrised per
 notebook, so pytest-xdist spreads them over the workers.
 """
@@ -30,7 +31,7 @@ def test_notebook_runs(name, monkeypatch):
     import nbformat
     from nbclient import NotebookClient
 
-    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.delenv("MPLBACKEND", raising=False)  # the kernel's default: inline
     nb = nbformat.read(NOTEBOOKS / name, as_version=4)
     client = NotebookClient(
         nb,
@@ -47,3 +48,116 @@ def test_notebook_runs(name, monkeypatch):
         if out.get("output_type") == "error"
     ]
     assert not errors, errors
+
+
+# ------------------------------------------------------------ plot functions in a kernel
+#: setup code of the kernel (public API only)
+SETUP = """
+import math
+import matplotlib
+from vibro_design.design import paper_design
+d = paper_design()
+w = 2250 * math.pi / 30
+print("BACKEND", matplotlib.get_backend())
+"""
+#: owner -> [(name, code that draws one figure as a notebook user would)]
+PLOT_CALLS = {
+    "ux": [
+        ("plots.phase_plot", "from vibro_design import plots\nfig = plots.phase_plot(d, w)"),
+        ("plots.step_velocity_plot", "fig = plots.step_velocity_plot(d, 'rotation', 'velocity')"),
+        ("plots.base_plot", "fig = plots.base_plot(d)"),
+        (
+            "plots.front_plot",
+            "fig = plots.front_plot([1e-3, 5e-3], [1e-8, 1e-7], design=(2e-3, 3e-8))",
+        ),
+    ],
+    "sim": [
+        (
+            "simulate.plots.fig7",
+            "from vibro_design.simulate import segment, simulate\n"
+            "from vibro_design.simulate.plots import fig7\n"
+            "res = simulate(d, [segment(None, 'translation', w, 0.1)])\nfig = fig7(res, d)",
+        ),
+        (
+            "simulate.plots.fig_rotation",
+            "from vibro_design.simulate.plots import fig_rotation\n"
+            "rot = simulate(d, [segment(None, 'rotation', 2196 * math.pi / 30, 0.1)])\n"
+            "fig = fig_rotation(rot, d)",
+        ),
+        (
+            "simulate.plots.fig2",
+            "from vibro_design.simulate.onedof import simulate_1dof\n"
+            "from vibro_design.simulate.plots import fig2\n"
+            "w2 = 3000 * math.pi / 30\n"
+            "fig = fig2(simulate_1dof(d.M, d.m, d.r, d.mu, w2, 4 * 2 * math.pi / w2, g=d.g))",
+        ),
+        (
+            "control.figure.plot_plan",
+            "from vibro_design import examples\n"
+            "from vibro_design.control.figure import plot_plan\n"
+            "from vibro_design.control.plan import build_schedule, load_plan\n"
+            "from vibro_design.control.run import run_schedule\n"
+            "plan = load_plan(examples.resolve('open_loop_example', 'plan'))\n"
+            "fig = plot_plan(run_schedule(d, build_schedule(d, plan)))",
+        ),
+    ],
+    "rel": [
+        (
+            "study.plots.baseline_figure",
+            "from vibro_design import examples\n"
+            "from vibro_design.study.plots import baseline_figure\n"
+            "from vibro_design.study.runner import baseline_table\n"
+            "from vibro_design.study.schema import load_study\n"
+            "st = load_study(examples.resolve('paper_baseline', 'study'))\n"
+            "df, rng = baseline_table(st, d)\nfig = baseline_figure(df, rng, d)",
+        ),
+    ],
+}
+
+
+def _plot_notebook(calls):
+    import nbformat
+
+    cells = [nbformat.v4.new_code_cell(SETUP)]
+    for name, code in calls:
+        cells.append(nbformat.v4.new_code_cell(code, metadata={"plot": name}))
+        cells.append(nbformat.v4.new_code_cell("print('BACKEND', matplotlib.get_backend())"))
+    return nbformat.v4.new_notebook(cells=cells)
+
+
+def _text(cell) -> str:
+    return "".join(o.get("text", "") for o in cell.get("outputs", []) if o.get("name") == "stdout")
+
+
+@pytest.mark.parametrize(
+    "owner",
+    [
+        pytest.param(
+            o,
+            marks=[]
+            if o == "ux"
+            else pytest.mark.xfail(reason=f"{o}: its plot functions select a backend"),
+        )
+        for o in PLOT_CALLS
+    ],
+)
+def test_plot_functions_keep_the_inline_backend_and_display(owner, monkeypatch):
+    """In a Jupyter kernel (ipykernel's default: the inline backend), every public plot
+    function displays its figure and leaves the backend as it was."""
+    from nbclient import NotebookClient
+
+    monkeypatch.delenv("MPLBACKEND", raising=False)  # the kernel's own default: inline
+    nb = _plot_notebook(PLOT_CALLS[owner])
+    NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3").execute()
+    start = _text(nb.cells[0]).split("BACKEND", 1)[1].strip()
+    assert "inline" in start, start
+    failures = []
+    for call, after in zip(nb.cells[1::2], nb.cells[2::2]):
+        name = call.metadata["plot"]
+        images = [o for o in call.outputs if "image/png" in o.get("data", {})]
+        backend = _text(after).split("BACKEND", 1)[1].strip()
+        if not images:
+            failures.append(f"{name}: no figure displayed")
+        if backend != start:
+            failures.append(f"{name}: backend changed to {backend}")
+    assert not failures, failures
