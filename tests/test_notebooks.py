@@ -2,8 +2,8 @@
 
 Each notebook is executed in a fresh kernel (nbclient, the kernel "python3" of ipykernel, i.e.
 this interpreter) with its default matplotlib backend (inline), with notebooks/ as the
-working directory. A cell that raises, including
-the notebooks' own asserts against a second method, fails the test. Parametrised per
+working directory. A cell that raises fails the test; the notebooks teach and assert
+nothing, their checks live below (tests that can fail). Parametrised per
 notebook, so pytest-xdist spreads them over the workers.
 """
 
@@ -161,3 +161,62 @@ def test_plot_functions_keep_the_inline_backend_and_display(owner, monkeypatch):
         if backend != start:
             failures.append(f"{name}: backend changed to {backend}")
     assert not failures, failures
+
+
+# ---------------------------------------------- the checks the walkthroughs used to assert
+def test_rigid_mass_model_scales_the_step_by_m_over_m_plus_3m(paper):
+    from vibro_design.cycle import cycle
+    from vibro_design.units import from_rpm
+
+    # the phase angles do not depend on the accelerated mass, so the ratio is exact: 1e-9
+    w = from_rpm(2250)
+    a = cycle(paper, w).step[0]
+    b = cycle(paper.replace(mass_model="rigid"), w).step[0]
+    assert abs(b / a - paper.M / (paper.M + 3 * paper.m)) < 1e-9
+
+
+def test_notebook_03_optimum_and_front_hold_in_the_cycle_model(tmp_path, paper):
+    import numpy as np
+    import pandas as pd
+
+    from vibro_design.metrics import performance
+    from vibro_design.optimise import DesignSpace, optimise
+    from vibro_design.study import run_study
+
+    best = optimise(DesignSpace.default(), "speed", multistart=2)
+    # the NLP's own objective against the cycle model re-run on its design: IPOPT's
+    # tolerance (1e-8) leaves the two within 1e-5
+    assert abs(best.objective_value / performance(best.design).speed - 1) < 1e-5
+    study = tmp_path / "r_mu.toml"
+    study.write_text(
+        '[study]\nname = "r_mu"\n[space]\nbase = "default"\n'
+        'bounds = { r = ["2mm", "4mm"], mu = [0.3, 0.8] }\n'
+        "[front]\npoints = 3\nrefine = 0\n[solver]\nmultistart = 2\n"
+    )
+    run_study(study, out=tmp_path / "res", executor="serial", plots=False)
+    front = pd.read_csv(tmp_path / "res" / "front.csv", comment="#").sort_values("resolution_m")
+    for _, row in front.iterrows():  # each front design, re-evaluated from its r and mu
+        p = performance(paper.replace(r=row["r_m"], mu=row["mu"]))
+        assert abs(p.speed / row["velocity_m_s"] - 1) < 5e-3  # the runner's CHECK_RTOL
+        assert abs(p.resolution / row["resolution_m"] - 1) < 5e-3
+    assert np.all(np.diff(front["velocity_m_s"].to_numpy()) >= 0)  # finer costs speed
+
+
+def test_notebook_04_schedule_and_simulator_meet_the_plan(paper):
+    from vibro_design import examples
+    from vibro_design.control import inverse
+    from vibro_design.control.plan import build_schedule, load_plan
+    from vibro_design.control.run import run_schedule
+    from vibro_design.cycle import cycle
+
+    t = inverse(paper, 5e-6, "translation", margin=0.005)
+    assert abs(t.omega_rpm - 2256) < 0.5  # the paper's figure, to its printed precision
+    schedule = build_schedule(paper, load_plan(examples.resolve("open_loop_example", "plan")))
+    for rec in schedule.records():  # each command's step, re-evaluated at its speed
+        if rec["mode"] == "translation":
+            assert abs(cycle(paper, rec["omega_rad_s"]).step[0] / rec["step_m"] - 1) < 1e-6
+    run = run_schedule(paper, schedule)
+    err = run.summary()["pose_error"]
+    # the 3-DOF simulator against the plan built from the cycle model: ~1e-10 here, 1e-3
+    # leaves room for the integrator's event tolerances
+    assert not run.stopped and err["position_rel"] < 1e-3 and err["psi_rel"] < 1e-3
