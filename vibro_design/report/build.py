@@ -85,8 +85,8 @@ def summary(out: Path, n: dict) -> dict:
             for k in ("optimisation", "study", "errata", "control", "paper")
         },
         "omega_max_rad_s": tr["omega_max_rad_s"],
-        "speed_m_s": tr["speed"],
-        "resolution_m": tr["resolution"],
+        "speed_m_s": tr["velocity_max_m_s"],
+        "resolution_m": tr["resolution_m"],
     }
 
 

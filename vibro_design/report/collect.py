@@ -46,7 +46,7 @@ def design_numbers(d: Design) -> dict:
     """The design's parameters [SI], its design file and whether it is the paper preset."""
     return {
         "name": d.name or "design",
-        "si": d.as_dict(),
+        "si": d.to_dict(),  #: the design file's data (Design.from_dict reads it back)
         "inertia_kg_m2": d.inertia,
         "inertia_given": d.I is not None,
         "toml": d.to_toml(),
@@ -65,30 +65,31 @@ def geometry_numbers(d: Design) -> dict:
     return {"describe": describe(d), "commands": cmds}
 
 
+def metric_keys(mode: str) -> tuple[str, str, str]:
+    """The keys of the step at omega_max, the speed and the resolution in a mode's numbers
+    (:meth:`vibro_design.metrics.Performance.to_dict`)."""
+    from ..metrics import UNITS
+
+    step_u, speed_u = UNITS[mode]
+    speed = "velocity_max" if mode == "translation" else "angular_velocity_max"
+    return f"step_max_{step_u}", f"{speed}_{speed_u}", f"resolution_{step_u}"
+
+
 def range_numbers(d: Design, margin: float, delta_omega: float) -> dict:
-    """Operating range, speed and resolution of translation and rotation [SI]."""
+    """Operating range, speed and resolution of translation and rotation [SI]: the keys of
+    ``vibro-design range --json`` (:meth:`~vibro_design.metrics.Performance.to_dict`), and
+    the first limit and (1 - margin) times it, which the text quotes when there is no
+    range."""
     out = {}
     for mode in ("translation", "rotation"):
         p = performance(d, mode, delta_omega, margin)
         r = p.range
+        first = float(r.first_limit)
         out[mode] = {
-            "feasible": bool(r.feasible),
-            "limited_by": r.limited_by,
-            "omega_sl_min_rad_s": r.omega_sl_min,
-            "omega_onset_rad_s": r.omega_onset,
-            "omega_tip_rad_s": r.omega_tip,
+            **p.to_dict(),
             "tip_kind": r.tip.kind,
-            "tip_lifting": list(r.tip.lifting),
-            "tip_pivot": r.tip.pivot,
-            "omega_hop_rad_s": r.omega_hop,
-            "omega_motor_rad_s": r.omega_motor,
-            "omega_validity_rad_s": r.omega_validity,
-            "omega_limit_rad_s": min(r.limits.values()),
-            "omega_max_bound_rad_s": r.omega_max,  #: (1 - margin) x the first limit
-            "omega_max_rad_s": r.omega_max if r.feasible else None,
-            "step_max": p.step_max,
-            "speed": p.speed,
-            "resolution": p.resolution,
+            "omega_limit_rad_s": first,
+            "omega_max_bound_rad_s": first * (1.0 - margin),
         }
     return out
 
@@ -102,9 +103,9 @@ def phase_omega(d: Design, rng_tr: dict, result: dict | None) -> tuple[float, st
         return FIG7_OMEGA, "the speed of the paper's Fig. 7"
     if rng_tr["feasible"]:
         return rng_tr["omega_max_rad_s"], "ω_max, the design's fastest operating point"
-    lo = rng_tr["omega_sl_min_rad_s"]
-    hi = min(rng_tr["omega_tip_rad_s"], rng_tr["omega_hop_rad_s"])
-    if lo < hi:
+    lo = rng_tr["omega_sl_min_rad_s"]  # None: it tips before it slips
+    hi = min(rng_tr["omega_tip_min_rad_s"], rng_tr["omega_hop_rad_s"])
+    if lo is not None and lo < hi:
         return 0.5 * (lo + hi), "midway between the slip onset and the first limit: no range"
     return 0.95 * hi, "95 % of the first limit, which comes before any slip: no range"
 

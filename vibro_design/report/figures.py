@@ -45,9 +45,8 @@ def _front(d: Design, n: dict, ax) -> None:
     pp = n["paper_point"]
     paper = (pp["speed_m_s"], pp["resolution_m"])
     tr = n["range"]["translation"]
-    this = (
-        (tr["speed"], tr["resolution"]) if tr["feasible"] and not n["design"]["is_paper"] else None
-    )
+    shown = tr["feasible"] and not n["design"]["is_paper"]  # the paper's is the star
+    this = (tr["velocity_max_m_s"], tr["resolution_m"]) if shown else None
     label = f"this design ({d.name})" if d.name else "this design"
     if not st["sweep"]:
         plots.front_plot(

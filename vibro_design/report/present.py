@@ -7,6 +7,7 @@ import math
 
 from ..design import PARAMETERS
 from . import fmt
+from .collect import metric_keys
 from .fmt import SYMBOL
 
 
@@ -73,30 +74,31 @@ def _range_mode_text(r: dict, mode: str, margin: float, delta_omega: float) -> d
         else f"none: net motion starts at {fmt.rpm(r['omega_onset_rad_s'])}, above "
         f"{bound} = {keep} of {r['limited_by']}"
     )
+    step_max, speed, resolution = (r[k] for k in metric_keys(mode))
     validity = r["omega_validity_rad_s"]
     rows = [
         ("slip onset ω_sl,min (eq. 9)", fmt.rpm(r["omega_sl_min_rad_s"])),
         ("net-motion onset ω_onset", fmt.rpm(r["omega_onset_rad_s"])),
-        ("tipping ω_tip", f"{fmt.rpm(r['omega_tip_rad_s'])}: {tip}"),
+        ("tipping ω_tip", f"{fmt.rpm(r['omega_tip_min_rad_s'])}: {tip}"),
         ("lift-off ω_hop", fmt.rpm(r["omega_hop_rad_s"])),
         ("motor limit", fmt.rpm(r["omega_motor_rad_s"])),
         (
             "end of the cycle model's validity",
-            fmt.rpm(validity) if math.isfinite(validity) else "beyond the other limits",
+            fmt.rpm(validity) if not fmt.missing(validity) else "beyond the other limits",
         ),
         (f"ω_max (margin {fmt.percent(margin)})", wmax),
-        ("step at ω_max", fmt.step(r["step_max"], mode)),
-        ("speed (velocity at ω_max)", fmt.speed(r["speed"], mode)),
+        ("step at ω_max", fmt.step(step_max, mode)),
+        ("speed (velocity at ω_max)", fmt.speed(speed, mode)),
         (
             f"resolution (step at ω_onset + {delta_omega * fmt.RPM:.3g} rpm)",
-            fmt.step(r["resolution"], mode),
+            fmt.step(resolution, mode),
         ),
     ]
     if r["feasible"]:
         summary = (
             f"{fmt.rpm(r['omega_onset_rad_s'])} to {bound} (limited by {r['limited_by']}); "
-            f"speed {fmt.speed(r['speed'], mode)}, resolution "
-            f"{fmt.step(r['resolution'], mode)}, largest step {fmt.step(r['step_max'], mode)}"
+            f"speed {fmt.speed(speed, mode)}, resolution "
+            f"{fmt.step(resolution, mode)}, largest step {fmt.step(step_max, mode)}"
         )
     else:
         summary = f"no operating range: {wmax.removeprefix('none: ')}"
@@ -332,12 +334,13 @@ def assumptions(design_si: dict, inertia_given: bool, margin: float, delta_omega
         else '"rigid": the imbalance masses ride with the base (M + 3m, I + 3 m (2aH)²)'
     )
     a = design_si["a"]
+    inertia = design_si.get("I")
     return [
         f"Mass model {mass}. The other choice scales every displacement by "
         "M/(M + 3m) (rigid) or its inverse; the phase angles do not change.",
         "Yaw inertia I = "
         + (
-            f"{design_si['I']:.4g} kg m² (given)."
+            f"{inertia:.4g} kg m² (given)."
             if inertia_given
             else "M l²/12, a uniform triangular plate (the paper gives none)."
         ),

@@ -7,7 +7,7 @@ subexpressions eliminated. Each function takes an optional back end `_f` (defaul
 numpy; pass the casadi module for symbolic CasADi evaluation).
 """
 
-SOURCE_HASH = "772c44102dc27af8"
+SOURCE_HASH = "8ba6eb228a861d0c"
 ARGS = {
     'excess': ('s', 'th', 'A', 'B', 'muW', 'mu'),
     'G': ('s', 'th0', 'th', 'A', 'B', 'muW', 'mu'),
