@@ -23,7 +23,17 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 GENERATED = HERE / "_generated.py"
 ERRATA_CACHE = HERE / "_errata.json"
-SOURCES = ("model.py", "derive.py", "printed.py", "errata.py", "claims.py", "codegen.py")
+SOURCES = (
+    "model.py",
+    "derive.py",
+    "printed.py",
+    "errata.py",
+    "errata_translation.py",
+    "errata_motion.py",
+    "verdict.py",
+    "claims.py",
+    "codegen.py",
+)
 
 #: design arguments of the generated design functions, in this order (SI units)
 DESIGN_ARGS = ("r", "m", "M", "l", "h_o", "a", "mu", "g")
