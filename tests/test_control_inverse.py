@@ -106,7 +106,7 @@ def d_hop(d):
 
 def test_out_of_range_messages(d):
     lim = step_range(d)
-    with pytest.raises(InputError, match=r"below the design's resolution.*0\.02749 um.*11\.95 um"):
+    with pytest.raises(InputError, match=r"below the design's resolution.*27\.49 nm.*11\.95 µm"):
         inverse(d, 0.5 * lim.step_min)
     with pytest.raises(InputError, match=r"above the step at omega_max.*needs .* rpm"):
         inverse(d, 20e-6)

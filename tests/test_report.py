@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
+from vibro_design import fmt
 from vibro_design.cli import main
 from vibro_design.cycle import cycle
 from vibro_design.design import paper_design
 from vibro_design.limits import operating_range
 from vibro_design.plots import RPM, one_cycle
-from vibro_design.report import fmt
 
 TINY_STUDY = """
 [study]

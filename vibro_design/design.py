@@ -229,7 +229,8 @@ def validate(d: Design) -> None:
     if not (
         isinstance(d.a, int | float) and math.isfinite(d.a) and 0.0 <= d.a <= 1.0 / 3.0 + 1e-12
     ):
-        raise InputError(f"a: must lie in [0, 1/3] (got {d.a!r})", "a")
+        got = f"{d.a:g}" if isinstance(d.a, int | float) else repr(d.a)
+        raise InputError(f"a: must lie in [0, 1/3] (got {got})", "a")
     if d.mass_model not in MASS_MODELS:
         raise InputError(
             f"mass_model: must be one of {', '.join(MASS_MODELS)} (got {d.mass_model!r})",

@@ -39,13 +39,9 @@ def _operating_points(design_file) -> dict:
 
 
 def _fmt(x, mode, kind):
-    if x is None or not math.isfinite(x):
-        return "—"
-    if mode == "translation":
-        if kind == "speed":
-            return f"{x * 1e3:.4g} mm/s"
-        return f"{x * 1e9:.4g} nm" if abs(x) < 1e-6 else f"{x * 1e6:.4g} µm"
-    return f"{x * 1e3:.4g} mrad/s" if kind == "speed" else f"{x * 1e3:.4g} mrad"
+    from .. import fmt
+
+    return fmt.speed(x, mode) if kind == "speed" else fmt.step(x, mode)
 
 
 def _show(d, results, unc, samples, seed) -> None:

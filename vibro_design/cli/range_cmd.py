@@ -37,20 +37,18 @@ def _show(d, perf, margin, delta_omega) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from .. import fmt
+
     tr, rot = perf["translation"], perf["rotation"]
 
     def both(f):
         return [f(tr, True), f(rot, False)]
 
     def step(x, lin):
-        if not math.isfinite(x):
-            return "—"
-        return f"{x * 1e6:.4g} µm" if lin else f"{x * 1e3:.4g} mrad"
+        return fmt.step(x, "translation" if lin else "rotation")
 
     def speed(x, lin):
-        if not math.isfinite(x):
-            return "—"
-        return f"{x * 1e3:.4g} mm/s" if lin else f"{x * 1e3:.4g} mrad/s"
+        return fmt.speed(x, "translation" if lin else "rotation")
 
     def reached(x, r):
         if x < r.first_limit:

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import kernel
+from .. import fmt, kernel
 from ..design import Design
 from ..errors import InputError
 from ..limits import OperatingRange, operating_range
@@ -57,14 +57,9 @@ POLISH_RTOL = 1e-9
 RESIDUAL_TOL = 1e-10
 
 
-def _unit(mode: str) -> tuple[str, float]:
-    """Display unit and factor of a step: ('um', 1e-6) or ('mrad', 1e-3)."""
-    return ("um", 1e-6) if mode == "translation" else ("mrad", 1e-3)
-
-
-def _fmt(x: float, mode: str, digits: int = 4) -> str:
-    u, f = _unit(mode)
-    return f"{x / f:.{digits}g} {u}"
+def _fmt(x: float, mode: str) -> str:
+    """A step for people: nm, µm or mm (translation); nrad, µrad or mrad (rotation)."""
+    return fmt.step(x, mode)
 
 
 @dataclass(frozen=True)
@@ -101,7 +96,7 @@ class StepRange:
         return bool(self.range.feasible and self.omega_min <= self.omega_max)
 
     def describe(self) -> str:
-        """The range in words, e.g. '0.02749 um (resolution, ...) to 11.95 um (...)'."""
+        """The range in words, e.g. '27.49 nm (resolution, ...) to 11.95 µm (...)'."""
         r = self.range
         lim = r.limits[r.limited_by]
         if not self.feasible:

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import math
 
+from .. import fmt
 from ..design import PARAMETERS
-from . import fmt
+from ..fmt import SYMBOL
 from .collect import metric_keys
-from .fmt import SYMBOL
 
 
 def design_text(n: dict) -> dict:

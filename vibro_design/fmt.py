@@ -1,4 +1,5 @@
-"""Display strings of the report's numbers: units for people (rpm, nm, µm, mm/s, g, mm).
+"""Display strings of numbers for people: units (rpm, nm, µm, mm/s, g, mm), used by the
+report, the command tables and the messages alike.
 
 SI numbers in, text out; a missing or non-finite number prints as "—". Lengths below 1 µm
 print in nm, so that a resolution reads 7.22 nm and not 0.00722 µm. One spelling of the
