@@ -30,4 +30,11 @@ class InputError(VibroError, ValueError):
 
 
 class ValidityError(VibroError):
-    """A result outside the model's validity (tipping, lift-off, unmodelled pattern)."""
+    """A result outside the model's validity (tipping, lift-off, unmodelled pattern), or one
+    the model does not confirm (an optimum it disagrees with): exit status 3 at the CLI."""
+
+
+class SolverError(VibroError):
+    """A numerical solver failed to reach an answer (exit status 4 at the CLI): nothing is
+    returned as a result."""
+

@@ -115,9 +115,10 @@ def message(exc: Exception) -> str:
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point: one line on stderr and exit status 2 for bad input, 3 for a result
-    outside the model's validity; no traceback."""
+    outside the model's validity (or not confirmed by it), 4 for a solver that failed; no
+    traceback."""
     from .. import provenance
-    from ..errors import InputError, ValidityError, VibroError
+    from ..errors import InputError, SolverError, ValidityError, VibroError
 
     provenance.set_command(["vibro-design", *(sys.argv[1:] if argv is None else argv)])
     try:
@@ -142,6 +143,9 @@ def main(argv: list[str] | None = None) -> None:
     except ValidityError as exc:
         click.echo(f"vibro-design: outside the model's validity: {exc}", err=True)
         sys.exit(3)
+    except SolverError as exc:
+        click.echo(f"vibro-design: solver failed: {exc}", err=True)
+        sys.exit(4)
     except VibroError as exc:
         click.echo(f"vibro-design: error: {exc}", err=True)
         sys.exit(2)

@@ -1,14 +1,22 @@
-"""``vibro-design optimise``: the optimal design by NLP (CasADi + IPOPT), the main job."""
+"""``vibro-design optimise``: the optimal design by NLP (CasADi + IPOPT), the main job.
+
+Exit status: 0 an optimum (IPOPT succeeded and the cycle model confirms it); 2 bad input or
+an infeasible space; 3 IPOPT succeeded but the cycle model does not confirm the result; 4 no
+start converged. Only an optimum is written with ``--out``.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import json
 import math
+import os
+import sys
 from pathlib import Path
 
 import click
 
 from .common import (
-    Quantity,
     delta_omega_option,
     design_options,
     emit_json,
@@ -17,6 +25,12 @@ from .common import (
     table,
     warn,
 )
+
+#: mode -> dimensions of --min-speed, --max-resolution, --min-step
+_DIMS = {
+    "translation": ("velocity", "length", "length"),
+    "rotation": ("angular_speed", "angle", "angle"),
+}
 
 
 def _space(space_file, design_file, sets, bounds):
@@ -61,159 +75,113 @@ def _space(space_file, design_file, sets, bounds):
     return space, warm
 
 
-def _rotation_note(res, margin: float) -> str:
-    """The optimum is a translation optimum: say what its rotation range is."""
-    from ..limits import operating_range
+def _limits(mode, min_speed, max_resolution, min_step):
+    """The metric limits in SI, with the units of the mode (rotation: rad/s, rad)."""
+    from ..units import parse
 
-    r = operating_range(res.design, "rotation", margin)
-    if r.feasible:
-        return f"{rpm_str(r.omega_onset)} to {rpm_str(r.omega_max)}"
-    return f"no operating range (net rotation starts above omega_max, {r.limited_by})"
+    names = ("--min-speed", "--max-resolution", "--min-step")
+    vals = (min_speed, max_resolution, min_step)
+    return [
+        None if v is None else parse(v, dim, name) for v, dim, name in zip(vals, _DIMS[mode], names)
+    ]
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr(on: bool):
+    """IPOPT's log (written by the solver to the process's stdout) goes to stderr, so that
+    ``--json`` stays one object on stdout."""
+    if not on:
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _out_text(res) -> str:
+    """The --out design file: provenance, the rounded design (with its name), the exact
+    optimum in comments."""
+    from ..provenance import comment_lines
+
+    d = res.rounded_design or res.design
+    body = d.to_toml()
+    if "\nname = " not in body:
+        body = body.replace("[design]\n", f"[design]\nname = {json.dumps(d.name)}\n", 1)
+    exact = ", ".join(f"{k} = {getattr(res.design, k)!r}" for k in res.bounds)
+    note = f"# the optimum before rounding: {exact}\n" if res.rounded_design else ""
+    return comment_lines(d.name) + note + body
 
 
 def _fmt(k: str, v: float) -> str:
     if k in ("r", "l", "h_o"):
-        return f"{v * 1e3:.4g} mm"
+        return f"{v * 1e3:.5g} mm"
     if k in ("m", "M"):
-        return f"{v * 1e3:.4g} g"
-    return f"{v:.4g}"
+        return f"{v * 1e3:.5g} g"
+    return f"{v:.5g}"
 
 
-@click.command("optimise")
-@design_options
-@click.option(
-    "--objective",
-    type=click.Choice(["speed", "resolution", "step"]),
-    default="speed",
-    show_default=True,
-    help="speed: max average velocity at omega_max; resolution: min net step at "
-    "omega_onset + delta_omega; step: max step per cycle at omega_max.",
-)
-@click.option(
-    "--space",
-    "space_file",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    metavar="FILE.toml",
-    help="Design space (default: studies/design_space.toml, shipped with the package).",
-)
-@click.option(
-    "--bound",
-    "bounds",
-    multiple=True,
-    metavar="NAME=LO:HI",
-    help="Free a variable within bounds, units allowed: mu=0.2:0.6, r=2mm:5mm.",
-)
-@click.option("--min-speed", type=Quantity("velocity"), default=None, help="e.g. 1mm/s.")
-@click.option("--max-resolution", type=Quantity("length"), default=None, help="e.g. 0.5um.")
-@click.option("--min-step", type=Quantity("length"), default=None, help="e.g. 10um.")
-@delta_omega_option()
-@margin_option()
-@click.option(
-    "--size-rule",
-    type=click.Choice(["side", "area", "both"]),
-    default=None,
-    help="side: l <= 5 cm (default, Table 2 meets it); area: base <= 5 cm^2; both.",
-)
-@click.option("--multistart", type=int, default=8, show_default=True, help="Number of starts.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
-@click.option(
-    "--out",
-    "out_file",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    metavar="FILE.toml",
-    help="Write the optimal design (any command's --design).",
-)
-def optimise_(
-    design_file,
-    sets,
-    as_json,
-    objective,
-    space_file,
-    bounds,
-    min_speed,
-    max_resolution,
-    min_step,
-    delta_omega,
-    margin,
-    size_rule,
-    multistart,
-    seed,
-    out_file,
-):
-    """Optimal design by NLP (CasADi + IPOPT): the cycle-level dynamics (eq. 22) as equality
-    constraints, the phase pattern, tipping, lift-off, the motor limit, slip before tip (13),
-    the size rule and the motor geometry as constraints.
+def _speed(v, mode) -> str:
+    if v is None or not math.isfinite(v):
+        return "—"
+    return f"{v * 1e3:.4g} mm/s" if mode == "translation" else f"{v * 1e3:.4g} mrad/s"
 
-    --design FILE gives the values of the parameters that the space fixes (and a start point);
-    --set NAME=VALUE fixes a variable; --bound NAME=LO:HI frees one. An infeasible space exits
-    with status 2 and names the constraints that cannot hold together.
-    """
-    from ..errors import InputError
-    from ..optimise import optimise
 
-    if multistart < 1:
-        raise InputError(f"--multistart {multistart}: must be >= 1")
-    if out_file is not None and not out_file.parent.is_dir():
-        raise InputError(f"--out {out_file}: no such folder {out_file.parent}")
-    if out_file is not None and out_file.suffix.lower() != ".toml":
-        raise InputError(f"--out {out_file}: a design file ends in .toml")
-    space, warm = _space(space_file, design_file, sets, bounds)
-    if not space.bounds:
-        raise InputError(
-            "the design space has no free variable: free one with --bound NAME=LO:HI, or use "
-            "`vibro-design range` to analyse a fixed design"
-        )
-    res = optimise(
-        space,
-        objective,
-        min_speed=min_speed,
-        max_resolution=max_resolution,
-        min_step=min_step,
-        delta_omega=delta_omega,
-        margin=margin,
-        size_rule=size_rule,
-        multistart=multistart,
-        seed=seed,
-        warm_start=warm,
-    )
-    if out_file is not None:
-        from ..atomic import atomic_write_text
+def _step(v, mode) -> str:
+    if v is None or not math.isfinite(v):
+        return "—"
+    if mode == "rotation":
+        return f"{v * 1e6:.4g} µrad"
+    return f"{v * 1e6:.4g} µm" if abs(v) >= 1e-6 else f"{v * 1e9:.4g} nm"
 
-        try:
-            atomic_write_text(out_file, res.design.to_toml())
-        except OSError as exc:
-            raise InputError(f"--out {out_file}: cannot write ({exc.strerror})") from None
-    if not res.success:
-        warn(f"IPOPT did not converge ({res.status}); the best feasible start is reported")
-    if not res.checks["agrees"]:
-        warn(
-            "the numeric model does not confirm the NLP's objective "
-            f"({res.checks['numeric_objective']!r}); pattern at omega: "
-            f"{res.checks['pattern_at_omega']}"
-        )
-    if as_json:
-        emit_json(res.to_json())
-        return
-    d = res.design
-    rows = [
-        (k + (" (free)" if k in res.bounds else ""), _fmt(k, getattr(d, k)))
-        for k in ("r", "m", "M", "l", "h_o", "a", "mu")
-    ]
-    table(f"optimal design — objective {objective} [{res.status}]", rows)
+
+def _other_mode_note(res, margin: float) -> str:
+    """The optimum is one mode's: what range the other mode has."""
+    from ..limits import operating_range
+
+    other = "rotation" if res.mode == "translation" else "translation"
+    r = operating_range(res.design, other, margin)
+    if r.feasible:
+        return f"{other}: {rpm_str(r.omega_onset)} to {rpm_str(r.omega_max)}"
+    return f"{other}: no operating range (net motion starts above omega_max, {r.limited_by})"
+
+
+def _show(res, margin: float) -> None:
+    """The readable tables: design (exact and rounded), operating point, active set,
+    solver."""
+    m = res.mode
+    rd, rp = res.rounded_design, res.rounded_performance
+    rows = []
+    for k in ("r", "m", "M", "l", "h_o", "a", "mu"):
+        v = _fmt(k, getattr(res.design, k))
+        if k in res.bounds:
+            v = f"{v:<13} rounded {_fmt(k, getattr(rd, k))}" if rd else v
+        rows.append((k + (" (free)" if k in res.bounds else ""), v))
+    table(f"optimal design — {res.objective} ({m}), confirmed by the cycle model", rows)
     op = [
         ("operating speed omega", rpm_str(res.omega)),
-        ("step per cycle", f"{res.step * 1e6:.4g} µm"),
-        ("average velocity", f"{res.velocity * 1e3:.4g} mm/s"),
-        ("speed (velocity at omega_max)", f"{res.speed * 1e3:.4g} mm/s"),
-        ("resolution (step at onset + delta_omega)", f"{res.resolution * 1e6:.4g} µm"),
+        ("step per cycle", _step(res.step, m)),
+        ("average velocity", _speed(res.velocity, m)),
+        ("speed (velocity at omega_max)", _speed(res.speed, m)),
+        ("resolution (step at onset + delta_omega)", _step(res.resolution, m)),
         ("omega_onset", rpm_str(res.omega_onset)),
         ("omega_max", rpm_str(res.omega_max) + f"  [{res.limited_by}]"),
-        ("pattern at omega", res.checks["pattern_at_omega"]),
-        ("paper's printed (13)", "holds" if res.checks["paper_eq13_holds"] else "violated"),
-        ("rotation at this design (not optimised)", _rotation_note(res, margin)),
+        ("slip pattern at omega", res.checks.get("pattern_at_omega", "")),
+        ("the other mode at this design (not optimised)", _other_mode_note(res, margin)),
     ]
+    if rp is not None:
+        op.append(
+            (
+                "rounded design (cycle model)",
+                f"speed {_speed(rp.speed, m)}, resolution {_step(rp.resolution, m)}, "
+                f"omega_max {rpm_str(rp.range.omega_max)}",
+            )
+        )
     table("operating point", op)
     act = []
     for a in res.active:
@@ -234,13 +202,133 @@ def optimise_(
             ("IPOPT status", res.status),
             (
                 "starts (converged, feasible)",
-                f"{s['starts']} ({s['converged_starts']}, {s['feasible_starts']})",
-            ),
+                f"{s['starts']} ({s['converged_starts']}, "
+                f"{s['feasible_starts']}), {s['runs']} runs",
+            ),  # fmt: skip
             ("iterations (best start)", str(s["iterations"])),
             ("variables / constraints", f"{s['n_variables']} / {s['n_constraints']}"),
             ("solve time", f"{res.solve_time_s:.3f} s"),
-            ("numeric model agrees (1e-6)", "yes" if res.checks["agrees"] else "NO"),
+            ("cycle model confirms (1e-6, same pattern)", "yes" if res.confirmed else "NO"),
         ],
     )
+
+
+@click.command("optimise")
+@design_options
+@click.option(
+    "--objective",
+    type=click.Choice(["speed", "resolution", "step"]),
+    default="speed",
+    show_default=True,
+    help="speed: max average velocity at omega_max; resolution: min net step at "
+    "omega_onset + delta_omega; step: max step per cycle at omega_max.",
+)
+@click.option(
+    "--mode",
+    type=click.Choice(["translation", "rotation"]),
+    default="translation",
+    show_default=True,
+    help="The motion optimised (rotation: speed in rad/s, resolution and step in rad).",
+)
+@click.option(
+    "--space",
+    "space_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE.toml",
+    help="Design space (default: studies/design_space.toml, shipped with the package).",
+)
+@click.option(
+    "--bound",
+    "bounds",
+    multiple=True,
+    metavar="NAME=LO:HI",
+    help="Free a variable within bounds, units allowed: mu=0.2:0.6, r=2mm:5mm.",
+)
+@click.option("--min-speed", default=None, help="e.g. 1mm/s (rotation: rad/s).")
+@click.option("--max-resolution", default=None, help="e.g. 0.5um (rotation: 1e-5rad).")
+@click.option("--min-step", default=None, help="e.g. 10um (rotation: 0.2mrad).")
+@delta_omega_option()
+@margin_option()
+@click.option(
+    "--size-rule",
+    type=click.Choice(["side", "area", "both"]),
+    default=None,
+    help="side: l <= 5 cm (default, Table 2 meets it); area: base <= 5 cm^2; both.",
+)
+@click.option("--multistart", type=int, default=8, show_default=True, help="Number of starts.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
+@click.option(
+    "--tie-break/--no-tie-break",
+    "tie_break",
+    default=None,
+    help="Break ties lexicographically (default: on for resolution, the fastest of the "
+    "finest designs; off for speed and step).",
+)
+@click.option("--verbose", is_flag=True, help="IPOPT's log of every start, on stderr.")
+@click.option(
+    "--out",
+    "out_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE.toml",
+    help="Write the optimal design, rounded to a manufacturable precision (any command's "
+    "--design). Written only for a confirmed optimum.",
+)
+def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, min_speed,
+              max_resolution, min_step, delta_omega, margin, size_rule, multistart, seed,
+              tie_break, verbose, out_file):  # fmt: skip
+    """Optimal design by NLP (CasADi + IPOPT): the cycle-level dynamics (eq. 22) in every
+    slip pattern that can hold the optimum, tipping, lift-off, the motor limit, slip before
+    tip (13), the size rule and the motor geometry as constraints; the result confirmed by
+    the cycle model.
+
+    --design FILE gives the values of the parameters that the space fixes (and a start point);
+    --set NAME=VALUE fixes a variable; --bound NAME=LO:HI frees one. Exit status 2: bad input
+    or an infeasible space (the constraints that cannot hold together are named); 3: the
+    cycle model does not confirm the NLP's result; 4: the solver failed.
+    """
+    from ..errors import InputError, SolverError, ValidityError
+    from ..optimise import optimise
+
+    if multistart < 1:
+        raise InputError(f"--multistart {multistart}: must be >= 1")
+    if out_file is not None and not out_file.parent.is_dir():
+        raise InputError(f"--out {out_file}: no such folder {out_file.parent}")
+    if out_file is not None and out_file.suffix.lower() != ".toml":
+        raise InputError(f"--out {out_file}: a design file ends in .toml")
+    space, warm = _space(space_file, design_file, sets, bounds)
+    if not space.bounds:
+        raise InputError(
+            "the design space has no free variable: free one with --bound NAME=LO:HI, or use "
+            "`vibro-design range` to analyse a fixed design"
+        )
+    lim = _limits(mode, min_speed, max_resolution, min_step)
+    log = (
+        (lambda line: click.echo(f"vibro-design: optimise: {line}", err=True)) if verbose else None
+    )
+    with _stdout_to_stderr(verbose):
+        res = optimise(space, objective, min_speed=lim[0], max_resolution=lim[1],
+                       min_step=lim[2], delta_omega=delta_omega, margin=margin,
+                       size_rule=size_rule, multistart=multistart, seed=seed, warm_start=warm,
+                       mode=mode, lexicographic=tie_break, verbose=verbose, log=log)  # fmt: skip
+    if as_json:
+        from ..provenance import info
+
+        emit_json({**res.to_dict(), "provenance": info(res.design.name)})
+    if not res.optimal:
+        err = ValidityError if res.outcome == "not_confirmed" else SolverError
+        raise err(f"optimise: no optimum to report: {res.message}")
     if out_file is not None:
-        click.echo(f"design written to {out_file}")
+        from ..atomic import atomic_write_text
+
+        if res.rounded_design is None:
+            warn(f"no rounded design: {res.rounding.get('reason')}; writing the exact optimum")
+        try:
+            atomic_write_text(out_file, _out_text(res))
+        except OSError as exc:
+            raise InputError(f"--out {out_file}: cannot write ({exc.strerror})") from None
+    if not as_json:
+        _show(res, margin)
+        if out_file is not None:
+            click.echo(f"rounded design written to {out_file}")

@@ -1,11 +1,9 @@
-"""The optimiser's result: the design, its operating point, the active set with sensitivities.
+"""The optimiser's result: the design, its operating point, the cycle model's verdict, the
+active set with sensitivities, the rounded design, and what a warm start needs.
 
-Sensitivities are relative: the relative gain of the objective (speed up, step up, resolution
-down) per relative relaxation of a bound or constraint, read from the multipliers. For a
-variable with a log transform z = log x the bound multiplier is already d log f / d log bound;
-every inequality family carries a relaxation parameter eps (see
-:mod:`vibro_design.optimise.problem`) whose multiplier lam_p is d(-log f)/d eps. The pattern
-families are relaxed in radians (gain per radian); a bound at 0 (a = 0) per unit of a.
+:meth:`OptResult.to_dict` is the one serialisation (the ``--json`` output, the study
+records, the report's ``--result`` file); :meth:`OptResult.from_dict` reads it back. SI keys;
+a rotation result carries its angles and angular speeds with ``_rad`` / ``_rad_s`` suffixes.
 """
 
 from __future__ import annotations
@@ -13,23 +11,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from ..design import DESIGN_VARIABLES, Design
-from .problem import A_SCALE, FAMILIES, Built, Run, _rows, disabled_families
+from ..metrics import Performance
 
-ACTIVE_TOL = 1e-7  #: a constraint (scaled to O(1)) within this of its bound is active
-
-_UNITS = {
-    "speed": "m/s",
-    "step": "m",
-    "resolution": "m",
-}
+#: mode -> (step unit, speed unit) of the keys
+UNITS = {"translation": ("m", "m_s"), "rotation": ("rad", "rad_s")}
+_OBJECTIVE_UNIT = {"speed": 1, "step": 0, "resolution": 0}
 
 
 @dataclass
 class OptResult:
-    """Result of :func:`vibro_design.optimise.optimise` (SI units)."""
+    """Result of :func:`vibro_design.optimise.optimise` (SI units; rotation rad, rad/s).
+
+    ``optimal`` is true only when IPOPT succeeded *and* the cycle model confirms the result
+    (``outcome == "optimal"``); otherwise ``outcome`` is ``"not_confirmed"`` or
+    ``"solver_failed"`` and ``message`` says what happened. ``speed`` and ``resolution`` are
+    the cycle model's; ``objective_value``, ``omega``, ``step`` and ``velocity`` the NLP's.
+    """
 
     status: str
     success: bool
@@ -50,102 +48,143 @@ class OptResult:
     limited_by: str = ""
     checks: dict = field(default_factory=dict)
     settings: dict = field(default_factory=dict)
+    mode: str = "translation"
+    confirmed: bool = False
+    outcome: str = "solver_failed"
+    message: str = ""
+    pattern: str = ""
+    rounded_design: Design | None = None
+    rounded_performance: Performance | None = None
+    rounding: dict = field(default_factory=dict)
+    solution: dict = field(default_factory=dict)
 
-    def to_json(self) -> dict:
-        """The ``--json`` object (SI keys)."""
+    @property
+    def optimal(self) -> bool:
+        """IPOPT succeeded and the cycle model confirms the result."""
+        return self.outcome == "optimal"
+
+    # ------------------------------------------------------------------ serialisation
+    def to_dict(self) -> dict:
+        """Plain data (JSON-ready, SI keys); :meth:`from_dict` reads it back."""
         d = self.design
-        return {
+        su, vu = UNITS[self.mode]
+        vel = "velocity" if self.mode == "translation" else "angular_velocity"
+        unit = (su, vu.replace("_", "/"))[_OBJECTIVE_UNIT[self.objective]]
+        out = {
+            "outcome": self.outcome,
+            "optimal": self.optimal,
+            "confirmed": self.confirmed,
+            "message": self.message,
             "status": self.status,
             "success": self.success,
+            "mode": self.mode,
             "objective": self.objective,
             "objective_value": self.objective_value,
-            "objective_unit": _UNITS[self.objective],
+            "objective_unit": unit,
+            "name": d.name,
             "design": {k: getattr(d, k) for k in DESIGN_VARIABLES},
-            "design_extra": {
-                "I_kg_m2": d.inertia,
-                "omega_motor_max_rad_s": d.omega_motor_max,
-                "g_m_s2": d.g,
-                "mass_model": d.mass_model,
-            },
+            "design_extra": _extra(d),
             "omega_rad_s": self.omega,
             "omega_rpm": self.omega * 60.0 / (2.0 * math.pi),
-            "step_m": self.step,
-            "velocity_m_s": self.velocity,
-            "speed_m_s": self.speed,
-            "resolution_m": self.resolution,
+            "pattern": self.pattern,
+            f"step_{su}": self.step,
+            f"{vel}_{vu}": self.velocity,
+            f"speed_{vu}": self.speed,
+            f"resolution_{su}": self.resolution,
             "omega_onset_rad_s": self.omega_onset,
             "omega_max_rad_s": self.omega_max,
             "limited_by": self.limited_by,
             "bounds": {k: list(v) for k, v in self.bounds.items()},
             "active": self.active,
             "checks": self.checks,
+            "rounded": self._rounded_dict(),
             "settings": self.settings,
             "stats": self.stats,
             "solve_time_s": self.solve_time_s,
+            "solution": self.solution,
         }
+        return out
+
+    def to_json(self) -> dict:
+        """Alias of :meth:`to_dict` (the former name)."""
+        return self.to_dict()
+
+    def _rounded_dict(self) -> dict:
+        out = dict(self.rounding)
+        rd = self.rounded_design
+        out["design"] = {k: getattr(rd, k) for k in DESIGN_VARIABLES} if rd else None
+        rp = self.rounded_performance
+        out["performance"] = rp.to_dict() if rp is not None else None
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict) -> OptResult:
+        """The result from :meth:`to_dict`'s data."""
+        mode = data.get("mode", "translation")
+        su, vu = UNITS[mode]
+        vel = "velocity" if mode == "translation" else "angular_velocity"
+        design = _design(data["design"], data.get("design_extra") or {}, data.get("name", ""))
+        rd = data.get("rounded") or {}
+        r_design = r_perf = None
+        if rd.get("design"):
+            r_design = _design(rd["design"], data.get("design_extra") or {}, design.name)
+        if rd.get("performance"):
+            r_perf = Performance.from_dict(rd["performance"])
+        rounding = {k: v for k, v in rd.items() if k not in ("design", "performance")}
+        return cls(
+            status=data["status"],
+            success=bool(data["success"]),
+            objective=data["objective"],
+            objective_value=_num(data["objective_value"]),
+            design=design,
+            omega=_num(data["omega_rad_s"]),
+            step=_num(data.get(f"step_{su}")),
+            velocity=_num(data.get(f"{vel}_{vu}")),
+            speed=_num(data.get(f"speed_{vu}")),
+            resolution=_num(data.get(f"resolution_{su}")),
+            bounds={k: tuple(v) for k, v in (data.get("bounds") or {}).items()},
+            active=list(data.get("active") or []),
+            stats=dict(data.get("stats") or {}),
+            solve_time_s=_num(data.get("solve_time_s")),
+            omega_onset=_num(data.get("omega_onset_rad_s")),
+            omega_max=_num(data.get("omega_max_rad_s")),
+            limited_by=data.get("limited_by") or "",
+            checks=dict(data.get("checks") or {}),
+            settings=dict(data.get("settings") or {}),
+            mode=mode,
+            confirmed=bool(data.get("confirmed", False)),
+            outcome=data.get("outcome", "solver_failed"),
+            message=data.get("message", ""),
+            pattern=data.get("pattern", ""),
+            rounded_design=r_design,
+            rounded_performance=r_perf,
+            rounding=rounding,
+            solution=dict(data.get("solution") or {}),
+        )
 
 
-#: the geometric rules and the only design variables they involve
-GEOMETRY_VARS = {
-    "size_side": ("l",),
-    "size_area": ("l",),
-    "motors_on_base": ("a", "l"),
-    "motors_clear": ("a", "l"),
-    "motor_height": ("h_o",),
-    "imbalance_clearance": ("h_o", "r"),
-}
+def _num(v) -> float:
+    return math.nan if v is None else float(v)
 
 
-def active_set(b: Built, r: Run, lbx, ubx, lbg, ubg, space, st) -> list[dict]:
-    """Active bounds and constraint families with their relative sensitivities."""
-    out = []
-    for k in b.free:
-        i = b.x_index[k]
-        lam = float(r.lam_x[i])
-        lo, hi = space.bounds[k]
-        z = float(r.x[i])
-        at_lo = abs(z - lbx[i]) <= 1e-7 * max(1.0, abs(lbx[i]))
-        at_hi = abs(z - ubx[i]) <= 1e-7 * max(1.0, abs(ubx[i]))
-        if not (at_lo or at_hi):
-            continue
-        side = "upper" if at_hi else "lower"
-        bound = hi if side == "upper" else lo
-        entry = {"name": k, "kind": side, "bound": bound}
-        if k == "a":
-            if bound == 0.0:
-                entry["sensitivity"] = None
-                entry["sensitivity_per_unit"] = abs(lam) / A_SCALE
-            else:
-                entry["sensitivity"] = abs(lam) * abs(bound) / A_SCALE
-        else:
-            entry["sensitivity"] = abs(lam)
-        entry["description"] = f"{side} bound of {k}"
-        out.append(entry)
-    off = disabled_families(b, st)
-    for fam in FAMILIES:
-        if fam not in b.g_slices or fam in off:
-            continue
-        if fam in GEOMETRY_VARS and not set(GEOMETRY_VARS[fam]) & set(b.free):
-            continue  # a rule on fixed parameters only: relaxing it changes nothing
-        rows = _rows(b.g_slices[fam])
-        slack = float(np.min(r.g[rows] - lbg[rows]))
-        if slack > ACTIVE_TOL:
-            continue
-        gain = float(r.lam_p[b.eps_index[fam]])  # lam_p = -d f / d eps (checked by FD)
-        entry = {
-            "name": fam,
-            "kind": "constraint",
-            "sensitivity": gain,
-            "description": FAMILIES[fam],
-        }
-        if fam.startswith("pattern"):
-            entry["sensitivity_unit"] = "per rad"
-        out.append(entry)
-    return out
+def _extra(d: Design) -> dict:
+    return {
+        "I_kg_m2": d.inertia,
+        "I_given_kg_m2": d.I,
+        "omega_motor_max_rad_s": d.omega_motor_max,
+        "g_m_s2": d.g,
+        "mass_model": d.mass_model,
+    }
 
 
-def multipliers_note() -> str:
-    return (
-        "sensitivity: relative gain of the objective per relative relaxation of the bound or "
-        "constraint (from the multipliers)"
-    )
+def _design(values: dict, extra: dict, name: str) -> Design:
+    """A design from the ``design`` and ``design_extra`` tables."""
+    data = {k: float(v) for k, v in values.items()}
+    if "I_given_kg_m2" in extra:
+        data["I"] = extra["I_given_kg_m2"]
+    for key, src in (("omega_motor_max", "omega_motor_max_rad_s"), ("g", "g_m_s2")):
+        if extra.get(src) is not None:
+            data[key] = float(extra[src])
+    if extra.get("mass_model"):
+        data["mass_model"] = str(extra["mass_model"])
+    return Design.from_dict({**data, "name": name or ""})

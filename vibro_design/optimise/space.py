@@ -18,7 +18,9 @@ from ..design import DESIGN_VARIABLES, PARAMETERS, Design, coerce, paper_design
 from ..errors import InputError
 from ..tomlfile import read_toml
 from ..units import parse
-from .model import MOTOR_DIAMETER, MOTOR_LENGTH
+
+MOTOR_DIAMETER = 4.0e-3  #: SE-S4E, Table 1 [m]
+MOTOR_LENGTH = 14.4e-3  #: SE-S4E, Table 1 [m]
 
 SIZE_RULES = ("side", "area", "both")
 #: The default size rule. The paper asks for a side of at most 5 cm (Sec. IV.4, the workspace

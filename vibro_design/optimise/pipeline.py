@@ -1,0 +1,169 @@
+"""One optimisation, start to end: the multistart, the choice of the best confirmed run, the
+infeasibility diagnosis, the lexicographic tie-break, and the result.
+
+Outcomes (:data:`~vibro_design.optimise.confirm.OUTCOMES`): ``optimal`` (IPOPT succeeded and
+the cycle model confirms the run: the best such run is reported), ``not_confirmed`` (IPOPT
+succeeded, the cycle model disagrees: the best run is reported with the reasons),
+``solver_failed`` (no start converged to a feasible point and the diagnosis proved nothing).
+An infeasible space raises :class:`~vibro_design.optimise.explain.InfeasibleError`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import formulation as fm
+from .confirm import Verdict, verdict
+from .explain import InfeasibleError, diagnose
+from .guess import start_designs
+from .result import OptResult
+from .solve import bounds, cold_start, parameters, run, warm_runs
+
+#: the tie-break keeps the first objective within this (relative) of its optimum
+LEX_RTOL = 1e-6
+
+
+@dataclass
+class Options:
+    multistart: int = 8
+    seed: int = 0
+    warm_start: object = None
+    lexicographic: bool = False
+    verbose: bool = False
+    log: object = None
+
+
+def _p_of(space, st):
+    return lambda b: parameters(b, space, st)
+
+
+def multistart(space, st, opts: Options) -> list:
+    """Every run of the starts (each with its branch walk)."""
+    p_of = _p_of(space, st)
+    warm = opts.warm_start
+    design = warm.design if isinstance(warm, OptResult) else warm
+    runs = []
+    if isinstance(warm, OptResult) and warm.solution:
+        runs += warm_runs(space, st, warm.solution, p_of, opts.log, opts.verbose)
+    warm_ok = any(r.converged and r.feasible for r in runs)
+    designs = start_designs(space, opts.multistart, opts.seed, design)
+    for i, d in enumerate(designs):
+        if i == 0 and warm_ok and design is not None:
+            continue  # the warm start's design was solved from its solution
+        runs += cold_start(space, st, d, i, p_of, opts.log, opts.verbose)
+    return runs
+
+
+def outputs(r, p) -> dict[str, float]:
+    b = r.built
+    vals = b.outputs.call({"x": r.x, "p": p})
+    return {k: float(vals[k]) for k in b.outputs.name_out()}
+
+
+def objective_value(st, out: dict) -> float:
+    key = {"speed": "velocity", "step": "step", "resolution": "step_res"}[st.objective]
+    return out.get(key, math.nan)
+
+
+def check(space, st, r) -> tuple[Verdict, dict]:
+    """The cycle model's verdict on a run, and the run's outputs."""
+    out = outputs(r, parameters(r.built, space, st))
+    points = {
+        pt.tag: (out[f"omega{pt.tag}"], pt.branch, r.slack(f"pattern_edge{pt.tag}") <= 1e-6)
+        for pt in r.spec.points
+    }
+    design = space.design(r.design_values())
+    return verdict(design, st, objective_value(st, out), points), out
+
+
+def pick(space, st, runs: list):
+    """The best confirmed run (else the best converged one, else the best at all) and its
+    verdict; raises InfeasibleError when the diagnosis proves the space infeasible."""
+    good = sorted((r for r in runs if r.converged and r.feasible), key=lambda r: r.f)
+    first = None
+    for r in good:
+        v, _ = check(space, st, r)
+        if v.confirmed:
+            return r, v
+        first = first or (r, v)
+    if first:
+        return first
+    err, er = diagnose(space, st, runs)
+    if err is not None:
+        raise err
+    if er is not None and er.converged and er.feasible:  # a feasible point the starts missed
+        b = fm.build(er.spec.variant(elastic=False))
+        vals = dict(zip(er.built.x_names, er.x))
+        x0 = np.array([vals[n] for n in b.x_names])
+        r2 = run(b, x0, parameters(b, space, st), bounds(b, space, st), len(runs), note="elastic")
+        runs.append(r2)
+        if r2.converged and r2.feasible:
+            return r2, check(space, st, r2)[0]
+    if not runs:
+        raise InfeasibleError(
+            f"no start design of the space moves in {st.mode} below lift-off (no drive, or "
+            "no net motion at any speed); widen the space"
+        )
+    best = min(runs, key=lambda r: (r.violation, r.f))
+    return best, Verdict(False, [f"IPOPT did not converge from any start ({best.status})"])
+
+
+def tie_break(space, st, r, v, opts: Options):
+    """The second, lexicographic solve: at the first optimum's objective (within LEX_RTOL),
+    the best of the other metric. Returns (run, verdict, settings) or None."""
+    value = objective_value(st, check(space, st, r)[1])
+    if st.objective == "resolution":
+        limit = value * (1.0 + LEX_RTOL)
+        if st.max_resolution is not None:
+            limit = min(limit, st.max_resolution)
+        st2 = dataclasses.replace(st, objective="speed", max_resolution=limit)
+    elif st.objective == "speed":
+        st2 = dataclasses.replace(st, objective="resolution", min_speed=value * (1.0 - LEX_RTOL))
+    else:
+        return None
+    first = _as_result_stub(space, r)
+    runs = warm_runs(space, st2, first, _p_of(space, st2), opts.log, opts.verbose)
+    good = sorted((x for x in runs if x.converged and x.feasible), key=lambda x: x.f)
+    for x in good:
+        v2, _ = check(space, st2, x)
+        v1, _ = check(space, dataclasses.replace(st2, objective=st.objective), x)
+        if v1.confirmed and v2.confirmed:
+            return x, v1, st2
+    return None
+
+
+def _as_result_stub(space, r) -> dict:
+    """A run's solution in the form warm starts take."""
+    b = r.built
+    return {
+        "spec": r.spec.key,
+        "branches": {pt.tag: pt.branch for pt in r.spec.points},
+        "x": r.values(),
+        "lam_x": dict(zip(b.x_names, map(float, r.lam_x))),
+        "lam_g": [float(v) for v in r.lam_g],
+        "design": r.design_values(),
+    }
+
+
+def run_optimisation(space, st, opts: Options, t0: float) -> OptResult:
+    """Run the multistart, pick, break ties, and assemble the result."""
+    from .assemble import make_result
+
+    runs = multistart(space, st, opts)
+    r, v = pick(space, st, runs)
+    lex = None
+    final_st = st
+    if opts.lexicographic and r.converged and r.feasible and v.confirmed:
+        got = tie_break(space, st, r, v, opts)
+        if got is None:
+            lex = {"done": False, "note": "the tie-break solve was not confirmed"}
+        else:
+            r1 = r
+            r, v, final_st = got
+            lex = {"done": True, "first_objective": float(r1.f), "iterations": r.iterations}
+            return make_result(space, st, r, v, runs, t0, opts, lex, final_st, active_from=r1)
+    return make_result(space, st, r, v, runs, t0, opts, lex, final_st)

@@ -1,0 +1,107 @@
+"""The optimum rounded to what can be built, and re-checked by the cycle model.
+
+Manufacturable precision (:data:`PRECISION`): lengths r, l, h_o to 0.01 mm, masses m, M to
+0.01 g, the offset ratio a to 1e-4 (4 um of tip position on a 5 cm base) and mu to 0.001.
+Each free variable is rounded down or up onto that grid, inside its bounds; of the (at most
+2^7) combinations the geometric rules are checked exactly (the NLP's own rows, with no
+relaxation), the rest by the cycle model (batched :func:`~vibro_design.metrics.performance`),
+and the best that meets every limit is the rounded design. Fixed variables are left as
+given.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from ..design import DESIGN_VARIABLES, Design, Params
+from ..metrics import performance
+from .confirm import reference
+from .families import GEOMETRY_VARS
+from .variables import to_z
+
+#: grid of each design variable [SI]
+PRECISION = {"r": 1e-5, "l": 1e-5, "h_o": 1e-5, "m": 1e-5, "M": 1e-5, "a": 1e-4, "mu": 1e-3}
+
+
+def _clean(k: int, q: float) -> float:
+    return float(f"{k * q:.12g}")
+
+
+def candidates(value: float, lo: float, hi: float, q: float) -> list[float]:
+    """The grid points next to ``value`` inside [lo, hi] (``value`` itself when the bounds
+    hold no grid point)."""
+    k_lo, k_hi = math.ceil(lo / q - 1e-9), math.floor(hi / q + 1e-9)
+    if k_lo > k_hi:
+        return [value]
+    ks = {min(max(math.floor(value / q + 1e-9), k_lo), k_hi)}
+    ks.add(min(max(math.ceil(value / q - 1e-9), k_lo), k_hi))
+    vals = [_clean(k, q) for k in sorted(ks)]
+    return [min(max(v, lo), hi) for v in vals]
+
+
+def _geometry_ok(run, p, designs: list[dict], off: set) -> np.ndarray:
+    """The NLP's geometric rows at each candidate (design variables replaced in x)."""
+    b = run.built
+    rows = [i for f, rs in b.rows.items() if f in GEOMETRY_VARS and f not in off for i in rs]
+    ok = np.ones(len(designs), bool)
+    for j, vals in enumerate(designs):
+        x = run.x.copy()
+        for k, v in vals.items():
+            x[b.x_index[k]] = to_z(k, v)
+        g = np.array(b.constraints(x, p)).ravel()
+        ok[j] = bool(np.all(g[rows] - b.lbg[rows] >= -1e-12))
+    return ok
+
+
+def _meets(st, perf, j: int) -> bool:
+    def at(v):
+        return float(np.asarray(v).ravel()[j])
+
+    if st.min_speed is not None and not at(perf.speed) >= st.min_speed:
+        return False
+    if st.min_step is not None and not at(perf.step_max) >= st.min_step:
+        return False
+    return not (st.max_resolution is not None and not at(perf.resolution) <= st.max_resolution)
+
+
+def rounded(space, st, run, p, exact: Design, off: set, name: str) -> dict:
+    """The rounded optimum and its cycle-model numbers.
+
+    Returns
+    -------
+    dict
+        ``design`` (a :class:`Design`, or None when no rounded design meets the limits),
+        ``performance``, ``objective_value`` [SI], ``precision`` and ``reason``.
+    """
+    free = [k for k in DESIGN_VARIABLES if k in space.bounds]
+    lists = [candidates(getattr(exact, k), *space.bounds[k], PRECISION[k]) for k in free]
+    combos = [dict(zip(free, c)) for c in itertools.product(*lists)]
+    combos = [c for c, ok in zip(combos, _geometry_ok(run, p, combos, off)) if ok]
+    out = {"design": None, "performance": None, "objective_value": math.nan}
+    out["precision"] = {k: PRECISION[k] for k in free}
+    if not combos:
+        out["reason"] = "no rounded design meets the geometric rules"
+        return out
+    designs = [exact.replace(**c, name=name) for c in combos]
+    perf = performance(Params.of(designs), st.mode, st.delta_omega, st.margin)
+    values = np.atleast_1d(np.asarray(reference_batch(perf, st.objective), float))
+    sign = 1.0 if st.objective == "resolution" else -1.0
+    best, best_j = math.inf, None
+    for j, v in enumerate(values):
+        if math.isfinite(v) and v > 0 and _meets(st, perf, j) and sign * v < best:
+            best, best_j = sign * v, j
+    if best_j is None:
+        out["reason"] = "no rounded design meets the limits in the cycle model"
+        return out
+    d = designs[best_j]
+    one = performance(d, st.mode, st.delta_omega, st.margin)
+    out.update(design=d, performance=one, objective_value=reference(one, st.objective))
+    out["reason"] = ""
+    return out
+
+
+def reference_batch(perf, objective: str):
+    return {"speed": perf.speed, "step": perf.step_max, "resolution": perf.resolution}[objective]
