@@ -1,14 +1,22 @@
-"""Benchmark: `vibro-design optimise --objective speed` against a simulation-in-the-loop search.
+"""Benchmark: `vibro-design optimise` against differential evolution over the cycle model.
 
-The baseline is what a user would otherwise write: scipy differential evolution over the free
-variables of the default design space, calling the numeric model (metrics.performance: the
-operating range, then the event-driven cycle at omega_max) for every candidate, with the
-geometric constraints enforced by projection.
+The baseline is what a user would otherwise write: scipy's differential evolution (with its
+polish, several seeds) over the free variables, calling the cycle model for every candidate
+(``metrics.performance``, one design per call as scipy calls it; DE's best also comes from
+long runs with the whole population in one call, popsize 15, 100 generations), the
+geometric rules enforced by projection (l clipped to the size rule, a into the window where
+the motors fit, h_o raised to its lower limits) and the limits on the other metrics by a
+penalty. It searches the numeric model directly, so it also checks that the NLP's search
+covers every slip pattern the model knows.
 
-Prints the whole-process time of the command (median of --repeat runs; target under 2 s), the
-baseline's time and number of model evaluations, both objective values and the time ratio.
+For each space of the suite it prints the NLP's objective (the command's result, confirmed
+by the cycle model), DE's best over every run, the relative gap, the command's whole-process
+time, and the cheapest DE budget (popsize x generations, median of the seeds) that reaches
+the NLP's objective within 0.1 %, with its time and the time ratio. Then issue 14's row:
+`optimise --objective speed` whole process against the `python -c "import numpy, casadi"`
+floor (measured in the same run) and the median DE ratio over the suite, with the targets.
 
-    python benchmarks/optimise.py [--repeat 3] [--popsize 6] [--maxiter 30]
+    python benchmarks/optimise.py [--repeat 3] [--seeds 3] [--quick]
 """
 
 from __future__ import annotations
@@ -19,108 +27,173 @@ import math
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+from de_baseline import de_run, gap  # noqa: E402
+
+#: the suite: label, command-line arguments of `vibro-design optimise`
+SUITE = [
+    ("default space, speed", []),
+    ("m freed 0.5-2 g", ["--bound", "m=0.5g:2g"]),
+    ("mu 0.1-0.8 (continuous sliding)", ["--bound", "mu=0.1:0.8"]),
+    ("mu 0.5, M 30 g (interior r)", ["--set", "mu=0.5", "--set", "M=30g"]),
+    ("rotation, default space", ["--mode", "rotation"]),
+    ("rotation, mu 0.1-0.8", ["--mode", "rotation", "--bound", "mu=0.1:0.8"]),
+    ("resolution, default space", ["--objective", "resolution"]),
+    ("step, default space", ["--objective", "step"]),
+    ("speed, resolution <= 0.1 um", ["--max-resolution", "0.1um"]),
+    ("resolution, speed >= 1 mm/s", ["--objective", "resolution", "--min-speed", "1mm/s"]),
+    ("slow motor 1300 rpm, m 1.2 g", ["--set", "omega_motor_max=1300rpm", "--set", "m=1.2g"]),
+    ("rigid mass model, mu 0.2-0.8", ["--set", "mass_model=rigid", "--bound", "mu=0.2:0.8"]),
+    ("rotation, resolution", ["--mode", "rotation", "--objective", "resolution"]),
+    ("5 cm^2 base, 6 mm motor (area rule)", ["--space", "AREA_SPACE"]),
+]
+
+#: a space with the area rule and a smaller motor (l, a, mu free; the others fixed)
+AREA_SPACE = """
+[bounds]
+l = ["3cm", "6cm"]
+a = [0.0, 0.16666666666666666]
+mu = [0.3, 0.8]
+[fixed]
+r = "3mm"
+m = "1g"
+M = "30g"
+h_o = "4mm"
+[constraints]
+size_rule = "area"
+motor_length = "6mm"
+motor_diameter = "3mm"
+"""
+
+#: DE budgets, cheapest first: (popsize, generations)
+LADDER = [
+    (3, 2),
+    (4, 3),
+    (5, 5),
+    (5, 10),
+    (6, 10),
+    (8, 15),
+    (10, 20),
+    (10, 40),
+    (15, 60),
+    (15, 100),
+]
+REACH_RTOL = 1e-3  #: "reaches the NLP's objective": within 0.1 %
 
 
-def cli_time(repeat: int) -> tuple[float, float, dict]:
-    """Median wall and CPU (user + sys) time of the whole process, and its JSON output."""
-    import resource
+def _problem(args: list[str]):
+    """(space, settings) of a command line, parsed by the command's own helpers."""
+    from vibro_design.cli.optimise_cmd import _limits, _space
+    from vibro_design.optimise.solve import Settings
 
-    times, cpus, out = [], [], None
+    def opt(name, default=None):
+        return args[args.index(name) + 1] if name in args else default
+
+    sets = [args[i + 1] for i, a in enumerate(args) if a == "--set"]
+    bounds = [args[i + 1] for i, a in enumerate(args) if a == "--bound"]
+    space, _ = _space(opt("--space"), None, sets, bounds)
+    mode = opt("--mode", "translation")
+    lim = _limits(mode, opt("--min-speed"), opt("--max-resolution"), opt("--min-step"))
+    st = Settings(
+        objective=opt("--objective", "speed"),
+        min_speed=lim[0],
+        max_resolution=lim[1],
+        min_step=lim[2],
+        size_rule=space.constraints["size_rule"],
+        mode=mode,
+    )
+    return space, st
+
+
+# ------------------------------------------------------------------------- the command
+def cli(args: list[str], repeat: int) -> tuple[float, dict]:
+    """Median whole-process wall time of `vibro-design optimise ARGS --json` and its output."""
+    times, out = [], None
     for _ in range(repeat):
-        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         proc = subprocess.run(
-            [sys.executable, "-m", "vibro_design", "optimise", "--objective", "speed", "--json"],
+            [sys.executable, "-m", "vibro_design", "optimise", *args, "--json"],
             capture_output=True,
             text=True,
-            check=True,
         )
         times.append(time.perf_counter() - t0)
-        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        cpus.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
-        out = json.loads(proc.stdout)
-    return statistics.median(times), statistics.median(cpus), out
+        out = json.loads(proc.stdout) if proc.stdout.strip() else {"exit": proc.returncode}
+        out["exit"] = proc.returncode
+    return statistics.median(times), out
 
 
-def projected(space, x):
-    """A candidate design with the geometric constraints enforced by projection (clip l to
-    the size rule, a into the window where the motors fit, h_o above its lower limits); None
-    when the projection leaves the box. (A plain penalty rejects almost every random point:
-    the window of a is narrow.)"""
-    vals = dict(space.fixed)
-    vals.update(zip(space.free, map(float, x)))
-    c = space.constraints
-    l_max = c["max_side"] if c["size_rule"] == "side" else math.sqrt(4 * c["max_area"] / 3**0.5)
-    vals["l"] = min(vals["l"], l_max)
-    H = math.sqrt(3) / 2 * vals["l"]
-    a_lo = c["motor_diameter"] / (2 * H * math.sin(2 * math.pi / 3))
-    a_hi = (H / 3 - c["motor_length"] / 2) / (2 * H)
-    if a_lo > a_hi:
-        return None
-    vals["a"] = min(max(vals["a"], a_lo), a_hi)
-    h_lo = max(vals["r"] + c["ground_clearance"], c["motor_diameter"] / 2 + c["base_clearance"])
-    vals["h_o"] = max(vals["h_o"], h_lo)
-    if vals["h_o"] > space.bounds.get("h_o", (0, math.inf))[1]:
-        return None
-    return space.design({k: vals[k] for k in ("r", "m", "M", "l", "h_o", "a", "mu")})
+def floor_time(repeat: int) -> float:
+    """Median wall time of `python -c "import numpy, casadi"` (the import floor)."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import numpy, casadi"], check=True)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
 
 
-def baseline(popsize: int, maxiter: int, seed: int = 0):
-    """Differential evolution calling the numeric model; returns (speed, time, evaluations)."""
-    from scipy.optimize import differential_evolution
-
-    from vibro_design.metrics import performance
-    from vibro_design.optimise import DesignSpace
-
-    space = DesignSpace.default()
-    names = space.free
-    n_eval = [0]
-
-    def f(x):
-        n_eval[0] += 1
-        d = projected(space, x)
-        if d is None:
-            return 0.0
-        p = performance(d)
-        return -p.speed * 1e3 if math.isfinite(p.speed) else 0.0
-
-    t0 = time.perf_counter()
-    res = differential_evolution(
-        f,
-        [space.bounds[k] for k in names],
-        seed=seed,
-        popsize=popsize,
-        maxiter=maxiter,
-        polish=False,
-        tol=1e-8,
-    )
-    return -res.fun * 1e-3, time.perf_counter() - t0, n_eval[0]
+def cheapest(space, st, nlp: float, seeds: int, ladder) -> tuple:
+    """The cheapest DE budget whose median over the seeds reaches the NLP's objective within
+    REACH_RTOL: (budget, median time, values of every run)."""
+    runs = []
+    for pop, gens in ladder:
+        got = [de_run(space, st, pop, gens, seed) for seed in range(seeds)]
+        runs += [v for v, _, _ in got]
+        vals = [v if math.isfinite(v) else (math.inf if st.objective == "resolution" else 0.0)
+                for v, _, _ in got]  # fmt: skip
+        med = statistics.median(vals)
+        if math.isfinite(med) and med > 0 and gap(nlp, med, st.objective) >= -REACH_RTOL:
+            return (pop, gens), statistics.median(t for _, t, _ in got), runs
+    return None, statistics.median(t for _, t, _ in got), runs
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--popsize", type=int, default=6)
-    ap.add_argument("--maxiter", type=int, default=30)
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each command (median)")
+    ap.add_argument("--seeds", type=int, default=3, help="DE seeds per budget")
+    ap.add_argument("--quick", action="store_true", help="the first three spaces only")
     args = ap.parse_args(argv)
-
-    t_cli, cpu_cli, out = cli_time(args.repeat)
-    v_nlp = out["velocity_m_s"]
-    print(
-        f"vibro-design optimise --objective speed: {t_cli:.3f} s wall, {cpu_cli:.3f} s CPU, "
-        f"whole process (median of {args.repeat}; target < 2 s); in-process "
-        f"{out['solve_time_s']:.3f} s; status {out['status']}"
-    )
-    print(f"  NLP optimum: {v_nlp * 1e3:.5f} mm/s at {out['omega_rpm']:.1f} rpm")
-    v_de, t_de, n = baseline(args.popsize, args.maxiter)
-    print(
-        f"differential evolution over metrics.performance (popsize {args.popsize}, "
-        f"maxiter {args.maxiter}): {t_de:.2f} s, {n} model evaluations "
-        f"({t_de / n * 1e3:.1f} ms each)"
-    )
-    print(f"  DE best: {v_de * 1e3:.5f} mm/s ({100 * (v_de / v_nlp - 1):+.2f} % vs the NLP)")
-    print(f"time ratio (DE / NLP whole process, wall): {t_de / t_cli:.1f}x")
+    suite = SUITE[:3] if args.quick else SUITE
+    tmp = Path(tempfile.mkdtemp())
+    (tmp / "area.toml").write_text(AREA_SPACE)
+    suite = [
+        (lab, [str(tmp / "area.toml") if a == "AREA_SPACE" else a for a in c]) for lab, c in suite
+    ]
+    floor = floor_time(5)
+    cols = ("NLP", 12), ("DE best", 12), ("gap", 8), ("NLP s", 6), ("DE budget", 9)
+    head = f"{'space':<34} " + " ".join(f"{c:>{w}}" for c, w in cols) + "   DE s  ratio"
+    print(head)
+    print("-" * len(head))
+    ratios, worst = [], 0.0
+    for label, cargs in suite:
+        space, st = _problem(cargs)
+        t_nlp, out = cli(cargs, args.repeat)
+        nlp = float(out.get("objective_value") or math.nan) if out.get("optimal") else math.nan
+        budget, t_de, values = cheapest(space, st, nlp, args.seeds, LADDER)
+        extra = [de_run(space, st, 15, 100, 100 + s, True)[0] for s in range(args.seeds)]
+        feas = [v for v in values + extra if math.isfinite(v) and v > 0]
+        best = (min if st.objective == "resolution" else max)(feas) if feas else math.nan
+        g = gap(nlp, best, st.objective)
+        worst = max(worst, g) if math.isfinite(g) else math.inf
+        ratio = t_de / t_nlp
+        ratios.append(ratio)
+        unit = out.get("objective_unit", "")
+        bud = f"{budget[0]}x{budget[1]}" if budget else "none"
+        print(f"{label:<34} {nlp:>12.6g} {best:>12.6g} {100 * g:>7.3f}% {t_nlp:>6.2f} "
+              f"{bud:>9} {t_de:>6.2f} {ratio:>6.1f}  [{unit}] exit {out['exit']}")  # fmt: skip
+    t_speed, _ = cli([], max(args.repeat, 5))
+    med = statistics.median(ratios)
+    print()
+    print(f"worst gap (DE better by): {100 * worst:.4f} % (target: <= 0.1 %)")
+    print(f'import floor `python -c "import numpy, casadi"`: {floor:.3f} s (median of 5)')
+    print(f"`optimise --objective speed` whole process: {t_speed:.3f} s = {t_speed / floor:.2f}x "
+          f"the floor (target <= 3x)")  # fmt: skip
+    print(f"cheapest DE reaching the NLP's objective / whole-process NLP, median over the "
+          f"suite: {med:.1f}x (target >= 20x)")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -88,13 +88,17 @@ def _checks(st, v, value, out) -> dict:
     return checks
 
 
-def make_result(space, st, r, v, runs, t0, opts, lex, final_st, active_from=None) -> OptResult:
-    """The result of the chosen run ``r`` (settings ``final_st`` of its solve; ``st`` of the
-    optimisation; ``active_from``: the run whose active set describes the objective)."""
+def make_result(
+    space, st, r, v, runs, t0, opts, lex, final_st, active_from=None, run_space=None
+) -> OptResult:
+    """The result of the chosen run ``r`` (solved with settings ``final_st`` in
+    ``run_space``, default ``space``; ``st``: the optimisation's settings; ``active_from``:
+    the run whose active set describes the objective, solved in ``space``)."""
     from .pipeline import objective_value, outputs
 
+    sub = run_space or space
     b = r.built
-    p = parameters(b, space, final_st)
+    p = parameters(b, sub, final_st)
     out = outputs(r, p)
     value = objective_value(st, out)
     tag = "_res" if st.objective == "resolution" else ""
@@ -104,7 +108,7 @@ def make_result(space, st, r, v, runs, t0, opts, lex, final_st, active_from=None
         "optimal" if success and v.confirmed else "not_confirmed" if success else "solver_failed"
     )
     name = design_name(space, st)
-    design = space.design(r.design_values(), name=name)
+    design = sub.design(r.design_values(), name=name)
     perf = v.performance
     rng = perf.range if perf is not None else None
     src = active_from or r
@@ -140,7 +144,7 @@ def make_result(space, st, r, v, runs, t0, opts, lex, final_st, active_from=None
         solution=solution_data(r),
     )
     if outcome == "optimal":
-        rd = rounded(space, st, r, p, design, disabled_families(b, final_st), name + ", rounded")
+        rd = rounded(space, st, design, disabled_families(b, final_st), name + ", rounded")
         res.rounded_design, res.rounded_performance = rd.pop("design"), rd.pop("performance")
         res.rounding = rd
     res.solve_time_s = time.perf_counter() - t0

@@ -242,18 +242,29 @@ def slip_before_tip(ctx: Context, red) -> None:
         _reactions_ok(ctx, red, w_top**2, "slip_before_tip")
 
 
-def geometry(ctx: Context, p) -> None:
-    """Size rule, motors on the base and clear of each other, axis height, imbalance clearance
-    (each relative, O(1))."""
+def geometry_terms(p, c) -> dict:
+    """The geometric rules as name -> expression >= 0 (relative, O(1)) on the design ``p``
+    (numbers, arrays or symbols) and the constraint settings ``c`` (a mapping: max_side,
+    max_area, motor_length, motor_diameter, base_clearance, ground_clearance)."""
     H = kernel.height(p.l)
     rho = kernel.tip_radius(p.a, p.l)
-    P = ctx.par
-    ctx.family("size_side", 1.0 - p.l / P("max_side"))
-    ctx.family("size_area", 1.0 - kernel.area(p.l) / P("max_area"))
-    ctx.family("motors_on_base", 1.0 - (rho + 0.5 * P("motor_length")) / (H / 3.0))
-    ctx.family("motors_clear", rho * SIN120 / P("motor_diameter") - 1.0)
-    ctx.family("motor_height", p.h_o / (0.5 * P("motor_diameter") + P("base_clearance")) - 1.0)
-    ctx.family("imbalance_clearance", p.h_o / (p.r + P("ground_clearance")) - 1.0)
+    return {
+        "size_side": 1.0 - p.l / c["max_side"],
+        "size_area": 1.0 - kernel.area(p.l) / c["max_area"],
+        "motors_on_base": 1.0 - (rho + 0.5 * c["motor_length"]) / (H / 3.0),
+        "motors_clear": rho * SIN120 / c["motor_diameter"] - 1.0,
+        "motor_height": p.h_o / (0.5 * c["motor_diameter"] + c["base_clearance"]) - 1.0,
+        "imbalance_clearance": p.h_o / (p.r + c["ground_clearance"]) - 1.0,
+    }
+
+
+def geometry(ctx: Context, p) -> None:
+    """Size rule, motors on the base and clear of each other, axis height, imbalance
+    clearance: the families of :func:`geometry_terms`, with the settings as parameters."""
+    names = ("max_side", "max_area", "motor_length", "motor_diameter")
+    c = {k: ctx.par(k) for k in (*names, "base_clearance", "ground_clearance")}
+    for name, expr in geometry_terms(p, c).items():
+        ctx.family(name, expr)
 
 
 #: the geometric rules and the only design variables they involve

@@ -31,6 +31,10 @@ from . import families as fam
 from .variables import Registry, design_params
 
 KINDS = ("max", "resolution")
+#: the resolution speed is kept inside the range by this much (relative): the cycle model
+#: defines the resolution only when omega_onset + delta_omega <= omega_max, a test that an
+#: optimum on that boundary would pass or fail by rounding
+RES_SAFETY = 1e-8
 
 
 @dataclass(frozen=True)
@@ -144,7 +148,8 @@ def _points(ctx, params, spec: Spec) -> tuple[dict, dict]:
             w_on = fam.onset(ctx, red, pt.tag)
             outs[f"omega_onset{pt.tag}"] = w_on
             lw = ca.log(w_on + ctx.par("delta_omega"))
-        fam.within_limits(ctx, red, lw, pt.tag)
+        safe = lw + math.log1p(RES_SAFETY) if pt.kind == "resolution" else lw
+        fam.within_limits(ctx, red, safe, pt.tag)
         step = fam.cycle(ctx, red, lw, pt.tag, pt.branch)
         outs[f"omega{pt.tag}"] = ca.exp(lw)
         outs[f"step{pt.tag}"] = step

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from .. import kernel, phases
-from ..design import Design
+from ..design import Design, Params
 from ..limits import range_of
 from ..reduced import reduce
 from .formulation import Spec
@@ -26,7 +26,6 @@ _BRANCH_OF = {phases.FORWARD_REVERSE: "forward-reverse", phases.CONTINUOUS: "con
 def start_designs(space, n: int, seed: int, warm: Design | None = None) -> list[Design]:
     """Start designs: the warm start's (clipped into the box, if any), the box centre, then
     log-uniform random points (uniform in a), seeded."""
-    rng = np.random.default_rng(seed)
     out = []
     if warm is not None:
         vals = {k: float(np.clip(getattr(warm, k), *space.bounds[k])) for k in space.bounds}
@@ -36,6 +35,7 @@ def start_designs(space, n: int, seed: int, warm: Design | None = None) -> list[
         for k, (lo, hi) in space.bounds.items()
     }
     out.append(space.design(centre))
+    rng = np.random.default_rng(seed) if len(out) < n else None
     while len(out) < max(n, 1):
         vals = {}
         for k, (lo, hi) in space.bounds.items():
@@ -45,74 +45,76 @@ def start_designs(space, n: int, seed: int, warm: Design | None = None) -> list[
     return out[: max(n, 1)]
 
 
-def _beta(red, omega: float) -> float:
-    sb = float(kernel.sin_beta(red.kA, red.nB, red.mu, red.W, red.mr, omega))
-    return math.asin(min(max(sb, 1e-9), 1.0))
+def _beta(red, omega, j: int) -> float:
+    sb = kernel.sin_beta(red.kA, red.nB, red.mu, red.W, red.mr, omega)
+    return math.asin(min(max(float(np.asarray(sb).ravel()[j]), 1e-9), 1.0))
 
 
-def _moving_cycle(red, omegas) -> tuple[float, phases.Cycle, int] | None:
-    """The highest of ``omegas`` with a moving steady cycle (forward-reverse or continuous)."""
-    c = phases.solve(red, np.asarray(omegas, float))
-    ok = np.nonzero(np.isin(c.code, list(_BRANCH_OF)))[0]
+def _cycle_values(red, c, j: int, tag: str) -> tuple[dict, str, float] | None:
+    """Variables of design j's cycle (beta and the branch's angles), its branch and speed:
+    the highest speed of ``c`` (speeds along axis 0) with a moving cycle."""
+    code = c.code[:, j]
+    ok = np.nonzero(np.isin(code, list(_BRANCH_OF)))[0]
     if not ok.size:
         return None
-    return float(c.omega.ravel()[ok[-1]]), c, int(ok[-1])
-
-
-def _cycle_values(red, omegas, tag: str) -> tuple[dict, str, float] | None:
-    """Variables of a cycle (beta and the branch's angles), its branch and its speed."""
-    found = _moving_cycle(red, omegas)
-    if found is None:
-        return None
-    w, c, j = found
-    branch = _BRANCH_OF[int(c.code[j])]
-    vals = {f"beta{tag}": _beta(red, w)}
+    k = int(ok[-1])
+    w = float(c.omega[k, j])
+    branch = _BRANCH_OF[int(code[k])]
+    vals = {f"beta{tag}": _beta(red, c.omega[k], j)}
     if branch == "forward-reverse":
-        vals[f"t2{tag}"], vals[f"t3{tag}"] = float(c.theta2[j]), float(c.theta3[j])
+        vals[f"t2{tag}"], vals[f"t3{tag}"] = float(c.theta2[k, j]), float(c.theta3[k, j])
     else:
-        vals[f"ta{tag}"], vals[f"tb{tag}"] = float(c.theta1[j]), float(c.theta2[j])
+        vals[f"ta{tag}"], vals[f"tb{tag}"] = float(c.theta1[k, j]), float(c.theta2[k, j])
     return vals, branch, w
 
 
-def _speeds(rng, red) -> np.ndarray:
-    """Candidate speeds of an operating point, highest last: omega_max when the design has a
-    range, else up to midway between the onset and lift-off."""
-    on = float(rng.omega_onset)
-    hop = float(kernel.omega_hop(red.W, red.nB, red.mr))
-    top = float(rng.omega_max) if rng.feasible else on + 0.5 * (hop - on)
-    lo = on * (1.0 + 1e-6)
-    return np.linspace(lo, max(top, lo), 16)
+def initial_values(designs: list[Design], spec: Spec, margin: float, delta_omega: float):
+    """Values of a spec's variables at start designs, and the branch of each point, from
+    the cycle model (one vectorised call for all the designs).
 
-
-def initial_values(d: Design, spec: Spec, margin: float, delta_omega: float):
-    """Values of a spec's variables at a start design, and the branch of each point.
+    The speed of a ``max`` point is the highest of 16 speeds from the onset up to omega_max
+    (or, without a range, midway between the onset and lift-off) with a moving cycle; the
+    resolution point is at omega_onset + delta_omega.
 
     Returns
     -------
-    (dict, dict) or None
-        variable name -> value; point tag -> branch. None when the design does not move at
-        all (no drive, or no moving cycle below lift-off).
+    list of (dict, dict) or None
+        Per design: variable name -> value and point tag -> branch; None when the design
+        does not move at all (no drive, or no moving cycle below lift-off).
     """
-    mode = spec.points[0].mode
-    red = reduce(d, mode)
+    red = reduce(Params.of(designs), spec.points[0].mode)
     rng = range_of(red, margin)
-    if not math.isfinite(float(rng.omega_onset)):
-        return None
+    on = np.asarray(rng.omega_onset, float)
+    hop = np.asarray(kernel.omega_hop(red.W, red.nB, red.mr), float)
+    with np.errstate(invalid="ignore"):
+        top = np.where(rng.feasible, rng.omega_max, on + 0.5 * (hop - on))
+        lo = on * (1.0 + 1e-6)
+        grid = np.linspace(lo, np.maximum(top, lo), 16)
+    ok = np.isfinite(on)
+    grid = np.where(ok, grid, 1.0)
+    cycles = {}
+    for pt in spec.points:
+        w = grid if pt.kind == "max" else np.where(ok, on + delta_omega, 1.0)[None, :]
+        cycles[pt.tag] = phases.solve(red, w)
+    out = []
+    for j, d in enumerate(designs):
+        out.append(_one(red, cycles, spec, d, j, float(on[j])) if ok[j] else None)
+    return out
+
+
+def _one(red, cycles, spec: Spec, d: Design, j: int, w_on: float):
     vals = {k: to_z(k, getattr(d, k)) for k in spec.free}
     branches = {}
     for pt in spec.points:
-        if pt.kind == "max":
-            got = _cycle_values(red, _speeds(rng, red), pt.tag)
-            if got is not None:
-                vals[f"log_omega{pt.tag}"] = math.log(got[2])
-        else:
-            w_on = float(rng.omega_onset)
-            vals[f"beta_onset{pt.tag}"] = _beta(red, w_on)
-            got = _cycle_values(red, [w_on + delta_omega], pt.tag)
+        got = _cycle_values(red, cycles[pt.tag], j, pt.tag)
         if got is None:
             return None
         vals.update(got[0])
         branches[pt.tag] = got[1]
+        if pt.kind == "max":
+            vals[f"log_omega{pt.tag}"] = math.log(got[2])
+        else:
+            vals[f"beta_onset{pt.tag}"] = _beta(red, w_on, j)
     return vals, branches
 
 

@@ -21,7 +21,7 @@ from .confirm import Verdict, verdict
 from .explain import InfeasibleError, diagnose
 from .guess import start_designs
 from .result import OptResult
-from .solve import bounds, cold_start, parameters, run, warm_runs
+from .solve import bounds, cold_starts, parameters, run, warm_runs
 
 #: the tie-break keeps the first objective within this (relative) of its optimum
 LEX_RTOL = 1e-6
@@ -51,10 +51,8 @@ def multistart(space, st, opts: Options) -> list:
         runs += warm_runs(space, st, warm.solution, p_of, opts.log, opts.verbose)
     warm_ok = any(r.converged and r.feasible for r in runs)
     designs = start_designs(space, opts.multistart, opts.seed, design)
-    for i, d in enumerate(designs):
-        if i == 0 and warm_ok and design is not None:
-            continue  # the warm start's design was solved from its solution
-        runs += cold_start(space, st, d, i, p_of, opts.log, opts.verbose)
+    skip = (0,) if warm_ok and design is not None else ()  # solved from its solution
+    runs += cold_starts(space, st, designs, p_of, opts.log, opts.verbose, skip)
     return runs
 
 
@@ -112,27 +110,40 @@ def pick(space, st, runs: list):
     return best, Verdict(False, [f"IPOPT did not converge from any start ({best.status})"])
 
 
+#: the design variables the resolution depends on: alpha (mu), W, m r and the mass (r, m,
+#: M, mu); l, h_o and a enter only through the limits, so designs that differ in them alone
+#: tie exactly
+RESOLUTION_VARS = ("r", "m", "M", "mu")
+
+
 def tie_break(space, st, r, v, opts: Options):
-    """The second, lexicographic solve: at the first optimum's objective (within LEX_RTOL),
-    the best of the other metric. Returns (run, verdict, settings) or None."""
+    """The second, lexicographic solve. Resolution: the fastest design with the first
+    optimum's r, m, M and mu (exact ties; the resolution kept within LEX_RTOL); speed: the
+    finest design whose speed is within LEX_RTOL of the first optimum's. Returns
+    (run, verdict, settings, space) or None."""
     value = objective_value(st, check(space, st, r)[1])
+    sub = space
     if st.objective == "resolution":
         limit = value * (1.0 + LEX_RTOL)
         if st.max_resolution is not None:
             limit = min(limit, st.max_resolution)
         st2 = dataclasses.replace(st, objective="speed", max_resolution=limit)
+        vals = r.design_values()
+        fixed = {k: vals[k] for k in RESOLUTION_VARS if k in vals}
+        if len(fixed) == len(space.bounds):
+            return None  # nothing left to break the tie with
+        sub = space.replace(fixed=fixed)
     elif st.objective == "speed":
         st2 = dataclasses.replace(st, objective="resolution", min_speed=value * (1.0 - LEX_RTOL))
     else:
         return None
-    first = _as_result_stub(space, r)
-    runs = warm_runs(space, st2, first, _p_of(space, st2), opts.log, opts.verbose)
+    runs = warm_runs(sub, st2, _as_result_stub(space, r), _p_of(sub, st2), opts.log, opts.verbose)
     good = sorted((x for x in runs if x.converged and x.feasible), key=lambda x: x.f)
     for x in good:
-        v2, _ = check(space, st2, x)
-        v1, _ = check(space, dataclasses.replace(st2, objective=st.objective), x)
+        v2, _ = check(sub, st2, x)
+        v1, _ = check(sub, dataclasses.replace(st2, objective=st.objective), x)
         if v1.confirmed and v2.confirmed:
-            return x, v1, st2
+            return x, v1, st2, sub
     return None
 
 
@@ -162,8 +173,13 @@ def run_optimisation(space, st, opts: Options, t0: float) -> OptResult:
         if got is None:
             lex = {"done": False, "note": "the tie-break solve was not confirmed"}
         else:
+            first = objective_value(st, check(space, st, r)[1])
             r1 = r
-            r, v, final_st = got
-            lex = {"done": True, "first_objective": float(r1.f), "iterations": r.iterations}
-            return make_result(space, st, r, v, runs, t0, opts, lex, final_st, active_from=r1)
+            r, v, final_st, sub = got
+            lex = {"done": True, "first_objective_value": first, "iterations": r.iterations}
+            if sub is not space:
+                lex["fixed"] = sorted(set(space.bounds) - set(sub.bounds))
+            return make_result(
+                space, st, r, v, runs, t0, opts, lex, final_st, active_from=r1, run_space=sub
+            )
     return make_result(space, st, r, v, runs, t0, opts, lex, final_st)

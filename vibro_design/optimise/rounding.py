@@ -3,10 +3,10 @@
 Manufacturable precision (:data:`PRECISION`): lengths r, l, h_o to 0.01 mm, masses m, M to
 0.01 g, the offset ratio a to 1e-4 (4 um of tip position on a 5 cm base) and mu to 0.001.
 Each free variable is rounded down or up onto that grid, inside its bounds; of the (at most
-2^7) combinations the geometric rules are checked exactly (the NLP's own rows, with no
-relaxation), the rest by the cycle model (batched :func:`~vibro_design.metrics.performance`),
-and the best that meets every limit is the rounded design. Fixed variables are left as
-given.
+2^7) combinations the geometric rules are checked exactly (the NLP's own terms,
+:func:`~vibro_design.optimise.families.geometry_terms`, with no relaxation), the rest by the
+cycle model (batched :func:`~vibro_design.metrics.performance`), and the best that meets
+every limit is the rounded design. Fixed variables are left as given.
 """
 
 from __future__ import annotations
@@ -19,8 +19,7 @@ import numpy as np
 from ..design import DESIGN_VARIABLES, Design, Params
 from ..metrics import performance
 from .confirm import reference
-from .families import GEOMETRY_VARS
-from .variables import to_z
+from .families import geometry_terms
 
 #: grid of each design variable [SI]
 PRECISION = {"r": 1e-5, "l": 1e-5, "h_o": 1e-5, "m": 1e-5, "M": 1e-5, "a": 1e-4, "mu": 1e-3}
@@ -42,17 +41,14 @@ def candidates(value: float, lo: float, hi: float, q: float) -> list[float]:
     return [min(max(v, lo), hi) for v in vals]
 
 
-def _geometry_ok(run, p, designs: list[dict], off: set) -> np.ndarray:
-    """The NLP's geometric rows at each candidate (design variables replaced in x)."""
-    b = run.built
-    rows = [i for f, rs in b.rows.items() if f in GEOMETRY_VARS and f not in off for i in rs]
+def _geometry_ok(space, designs: list[Design], off: set) -> np.ndarray:
+    """The geometric rules (the NLP's own terms, no relaxation) at each candidate."""
+    p = Params.of(designs)
+    terms = geometry_terms(p, space.constraints)
     ok = np.ones(len(designs), bool)
-    for j, vals in enumerate(designs):
-        x = run.x.copy()
-        for k, v in vals.items():
-            x[b.x_index[k]] = to_z(k, v)
-        g = np.array(b.constraints(x, p)).ravel()
-        ok[j] = bool(np.all(g[rows] - b.lbg[rows] >= -1e-12))
+    for name, v in terms.items():
+        if name not in off:
+            ok &= np.asarray(v) >= -1e-12
     return ok
 
 
@@ -67,7 +63,7 @@ def _meets(st, perf, j: int) -> bool:
     return not (st.max_resolution is not None and not at(perf.resolution) <= st.max_resolution)
 
 
-def rounded(space, st, run, p, exact: Design, off: set, name: str) -> dict:
+def rounded(space, st, exact: Design, off: set, name: str) -> dict:
     """The rounded optimum and its cycle-model numbers.
 
     Returns
@@ -78,14 +74,13 @@ def rounded(space, st, run, p, exact: Design, off: set, name: str) -> dict:
     """
     free = [k for k in DESIGN_VARIABLES if k in space.bounds]
     lists = [candidates(getattr(exact, k), *space.bounds[k], PRECISION[k]) for k in free]
-    combos = [dict(zip(free, c)) for c in itertools.product(*lists)]
-    combos = [c for c, ok in zip(combos, _geometry_ok(run, p, combos, off)) if ok]
+    designs = [exact.replace(**dict(zip(free, c)), name=name) for c in itertools.product(*lists)]
+    designs = [d for d, ok in zip(designs, _geometry_ok(space, designs, off)) if ok]
     out = {"design": None, "performance": None, "objective_value": math.nan}
     out["precision"] = {k: PRECISION[k] for k in free}
-    if not combos:
+    if not designs:
         out["reason"] = "no rounded design meets the geometric rules"
         return out
-    designs = [exact.replace(**c, name=name) for c in combos]
     perf = performance(Params.of(designs), st.mode, st.delta_omega, st.margin)
     values = np.atleast_1d(np.asarray(reference_batch(perf, st.objective), float))
     sign = 1.0 if st.objective == "resolution" else -1.0

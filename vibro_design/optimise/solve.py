@@ -255,12 +255,19 @@ def walk(space, st: Settings, r: Run, p_of, log=None) -> list[Run]:
     return out
 
 
-def cold_start(space, st: Settings, design, start: int, p_of, log=None, verbose=False):
-    """Runs from one start design: its branch from the cycle model, then the walk."""
+def cold_starts(space, st: Settings, designs, p_of, log=None, verbose=False, skip=()):
+    """Runs from start designs (their cycles from the cycle model in one call), each with
+    its walk; the starts numbered in ``skip`` are left out."""
     base = st.spec(space.free).variant(verbose=verbose)
-    got = initial_values(design, base, st.margin, st.delta_omega)
-    if got is None:
-        return []
+    runs = []
+    for i, got in enumerate(initial_values(designs, base, st.margin, st.delta_omega)):
+        if got is not None and i not in skip:
+            runs += _cold(space, st, base, got, i, p_of, log)
+    return runs
+
+
+def _cold(space, st: Settings, base, got, start: int, p_of, log=None):
+    """Runs from one start: its branches from the cycle model, then the walk."""
     vals, branches = got
     spec = base
     for tag, br in branches.items():
@@ -286,7 +293,7 @@ def warm_runs(space, st: Settings, solution: dict, p_of, log=None, verbose=False
     vals_si = {k: min(max(sol_design.get(k, lo), lo), hi) for k, (lo, hi) in space.bounds.items()}
     design = space.design(vals_si)
     base = st.spec(space.free).variant(verbose=verbose)
-    got = initial_values(design, base, st.margin, st.delta_omega)
+    got = initial_values([design], base, st.margin, st.delta_omega)[0]
     vals, branches = got if got is not None else ({}, {})
     for tag, br in solution.get("branches", {}).items():
         if base.point(tag) is not None:
