@@ -64,42 +64,35 @@ def test_bad_space_files(tmp_path, text, words):
 
 # ------------------------------------------------------------------------------------ CLI
 def test_cli_json_and_out_roundtrip(tmp_path):
-    """--json has the documented keys; --out writes a design that `range --design` accepts
-    and for which the numeric model gives the same speed (1e-6)."""
+    """--json is OptResult.to_dict() plus the provenance; --out writes the rounded design
+    (its values on the manufacturing grid, inside the bounds, with its name and the command
+    line), and `range --design` on it gives the rounded design's numbers that --json reports
+    (the same cycle model: 1e-9)."""
     out = tmp_path / "best.toml"
-    proc = run(
-        "optimise",
-        "--objective",
-        "speed",
-        "--multistart",
-        "2",
-        "--out",
-        str(out),
-        "--json",
-        check=0,
-    )
+    args = ("optimise", "--objective", "speed", "--multistart", "2", "--out", str(out))
+    proc = run(*args, "--json", check=0)
     assert proc.stderr == ""  # IPOPT and CasADi stay quiet
     j = json.loads(proc.stdout)
-    for k in (
-        "status",
-        "objective",
-        "design",
-        "omega_rad_s",
-        "step_m",
-        "velocity_m_s",
-        "resolution_m",
-        "bounds",
-        "active",
-        "solve_time_s",
-    ):
-        assert k in j
-    assert j["status"] == "Solve_Succeeded"
+    assert j["optimal"] and j["outcome"] == "optimal" and j["status"] == "Solve_Succeeded"
     assert set(j["design"]) == {"r", "m", "M", "l", "h_o", "a", "mu"}
     assert j["bounds"]["r"] == [0.002, 0.004]
     assert {a["name"] for a in j["active"]} >= {"tipping", "r"}
+    prov = j["provenance"]
+    assert prov["command"].startswith("vibro-design optimise --objective speed --multistart 2")
+    assert prov["design"] == j["name"] and j["name"]
+    text = out.read_text()
+    assert "vibro-design optimise --objective speed --multistart 2 --out" in text
+    assert f'name = "{j["name"]}, rounded"' in text
+    rd = j["rounded"]["design"]
+    for k, (lo, hi) in j["bounds"].items():
+        q = {"r": 1e-5, "M": 1e-5, "l": 1e-5, "h_o": 1e-5, "a": 1e-4, "mu": 1e-3}[k]
+        assert lo <= rd[k] <= hi
+        assert abs(rd[k] / q - round(rd[k] / q)) < 1e-6, (k, rd[k])
     rng = run_json("range", "--design", str(out))
-    assert rng["velocity_max_m_s"] == pytest.approx(j["velocity_m_s"], rel=1e-6)
-    assert rng["omega_max_rad_s"] == pytest.approx(j["omega_rad_s"], rel=1e-6)
+    ref = j["rounded"]["performance"]
+    assert rng["velocity_max_m_s"] == pytest.approx(ref["velocity_max_m_s"], rel=1e-9)
+    assert rng["resolution_m"] == pytest.approx(ref["resolution_m"], rel=1e-9)
+    assert rng["velocity_max_m_s"] == pytest.approx(j["speed_m_s"], rel=1e-2)  # rounding
 
 
 def test_cli_set_fixes_and_bound_frees():
@@ -108,19 +101,84 @@ def test_cli_set_fixes_and_bound_frees():
     assert "mu" not in j["bounds"]
     assert j["bounds"]["m"] == pytest.approx([0.0005, 0.0015])
     assert j["design"]["m"] == pytest.approx(0.0015, rel=1e-6)  # more imbalance, more speed
+    assert j["optimal"]
 
 
 def test_cli_min_speed_units():
     j = run_json(
         "optimise", "--objective", "resolution", "--min-speed", "1mm/s", "--multistart", "2"
     )
-    assert j["speed_m_s"] >= 1e-3 * (1 - 1e-6)
+    assert j["optimal"] and j["speed_m_s"] >= 1e-3 * (1 - 1e-6)
 
 
 def test_cli_table_output():
     proc = run("optimise", "--multistart", "1", check=0)
     assert "optimal design" in proc.stdout and "Solve_Succeeded" in proc.stdout
-    assert "tipping" in proc.stdout
+    assert "tipping" in proc.stdout and "rounded" in proc.stdout
+
+
+def test_cli_rotation_mode():
+    """--mode rotation: speed in rad/s, limits in rotation units."""
+    j = run_json("optimise", "--mode", "rotation", "--multistart", "2", "--min-step", "0.1mrad")
+    assert j["optimal"] and j["mode"] == "rotation" and j["objective_unit"] == "rad/s"
+    assert j["step_rad"] >= 1e-4 * (1 - 1e-6)
+    assert j["limited_by"] == "lift-off"
+
+
+def test_cli_verbose_logs_each_start_on_stderr():
+    """--verbose: IPOPT's log per start on stderr; --json on stdout stays one object."""
+    proc = run("optimise", "--multistart", "2", "--verbose", "--json", check=0)
+    json.loads(proc.stdout)
+    assert proc.stderr.count("This is Ipopt") >= 2
+    assert "start 1:" in proc.stderr and "start 2:" in proc.stderr
+
+
+def test_cli_tiny_radius_resolution_is_a_number_or_refused():
+    """The issue's case: r down to 1 um, one start. Exit 0 only with a finite resolution
+    that the cycle model gives for the design (never "nan")."""
+    import re
+
+    args = ("optimise", "--objective", "resolution", "--bound", "r=1um:4mm", "--multistart", "1")
+    table = run(*args)
+    assert not re.search(r"\bnan\b", table.stdout.lower()), table.stdout
+    proc = run(*args, "--json")
+    assert proc.returncode == table.returncode
+    if proc.returncode == 0:
+        j = json.loads(proc.stdout)
+        assert j["optimal"] and math.isfinite(j["resolution_m"]) and j["resolution_m"] > 0
+    else:
+        assert proc.returncode in (3, 4)
+
+
+@pytest.mark.parametrize("outcome, status", [("not_confirmed", 3), ("solver_failed", 4)])
+def test_cli_exit_status_and_no_file_when_not_optimal(tmp_path, capsys, monkeypatch, outcome,
+                                                      status):  # fmt: skip
+    """A result that is not optimal: one line on stderr saying what happened, the status of
+    README (3 not confirmed, 4 solver failed), no --out file, and --json still says why."""
+    from vibro_design.cli import main
+    from vibro_design.optimise import assemble
+    from vibro_design.optimise import confirm as conf
+
+    real = assemble.make_result
+
+    def fake(*a, **kw):
+        res = real(*a, **kw)
+        res.outcome, res.confirmed = outcome, False
+        res.message = "injected by the test"
+        return res
+
+    monkeypatch.setattr(assemble, "make_result", fake)
+    assert conf.OUTCOMES == ("optimal", "not_confirmed", "solver_failed")
+    out = tmp_path / "never.toml"
+    with pytest.raises(SystemExit) as exc:
+        main(["optimise", "--multistart", "1", "--out", str(out), "--json"])
+    captured = capsys.readouterr()
+    assert exc.value.code == status
+    assert not out.exists()
+    lines = [ln for ln in captured.err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "injected by the test" in lines[0]
+    j = json.loads(captured.out)
+    assert j["outcome"] == outcome and not j["optimal"]
 
 
 def test_cli_infeasible_exits_2_naming_the_constraint(tmp_path):

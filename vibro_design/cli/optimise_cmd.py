@@ -129,7 +129,10 @@ def _fmt(k: str, v: float) -> str:
 def _speed(v, mode) -> str:
     if v is None or not math.isfinite(v):
         return "—"
-    return f"{v * 1e3:.4g} mm/s" if mode == "translation" else f"{v * 1e3:.4g} mrad/s"
+    unit = "m/s" if mode == "translation" else "rad/s"
+    if abs(v) >= 1e-5:
+        return f"{v * 1e3:.4g} m{unit}"
+    return f"{v * 1e6:.4g} µ{unit}"
 
 
 def _step(v, mode) -> str:
