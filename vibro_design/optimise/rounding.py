@@ -25,6 +25,10 @@ from .families import geometry_terms
 PRECISION = {"r": 1e-5, "l": 1e-5, "h_o": 1e-5, "m": 1e-5, "M": 1e-5, "a": 1e-4, "mu": 1e-3}
 
 
+#: a value within this many grid steps of a grid point is on it (a solver's 0.29999999997)
+_SNAP = 1e-6
+
+
 def _clean(k: int, q: float) -> float:
     return float(f"{k * q:.12g}")
 
@@ -32,11 +36,11 @@ def _clean(k: int, q: float) -> float:
 def candidates(value: float, lo: float, hi: float, q: float) -> list[float]:
     """The grid points next to ``value`` inside [lo, hi] (``value`` itself when the bounds
     hold no grid point)."""
-    k_lo, k_hi = math.ceil(lo / q - 1e-9), math.floor(hi / q + 1e-9)
+    k_lo, k_hi = math.ceil(lo / q - _SNAP), math.floor(hi / q + _SNAP)
     if k_lo > k_hi:
         return [value]
-    ks = {min(max(math.floor(value / q + 1e-9), k_lo), k_hi)}
-    ks.add(min(max(math.ceil(value / q - 1e-9), k_lo), k_hi))
+    ks = {min(max(math.floor(value / q + _SNAP), k_lo), k_hi)}
+    ks.add(min(max(math.ceil(value / q - _SNAP), k_lo), k_hi))
     vals = [_clean(k, q) for k in sorted(ks)]
     return [min(max(v, lo), hi) for v in vals]
 

@@ -1,0 +1,206 @@
+"""The NLP's pieces against the cycle model: its constraint rows and outputs evaluated at the
+cycle model's own solutions (random designs, both branches, both modes), the limits'
+boundaries, the onset, the branch edge, and the rounding grid."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vibro_design import kernel, phases
+from vibro_design.design import paper_design
+from vibro_design.limits import omega_hop, omega_onset, omega_tip, operating_range
+from vibro_design.optimise import DesignSpace
+from vibro_design.optimise import formulation as fm
+from vibro_design.optimise.guess import initial_values, switch_values
+from vibro_design.optimise.rounding import PRECISION, candidates
+from vibro_design.optimise.solve import Settings, bounds, parameters, x_from_values
+from vibro_design.reduced import reduce
+
+FREE = ("r", "M", "l", "h_o", "a", "mu")
+#: every design variable free in a box around the designs drawn below
+BOX = DesignSpace(
+    bounds={
+        "r": (1e-3, 6e-3),
+        "M": (0.01, 0.1),
+        "l": (0.02, 0.08),
+        "h_o": (1e-3, 2e-2),
+        "a": (0.0, 1 / 3),
+        "mu": (0.03, 1.5),
+    },  # fmt: skip
+    constraints={"motor_length": 1e-3, "motor_diameter": 1e-3, "base_clearance": 0.0},
+)
+
+
+def _designs(n, seed, mu=(0.05, 0.9)):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        out.append(
+            paper_design().replace(
+                r=rng.uniform(2e-3, 4e-3),
+                M=rng.uniform(0.02, 0.06),
+                l=rng.uniform(0.035, 0.05),
+                h_o=rng.uniform(4e-3, 8e-3),
+                a=rng.uniform(0.05, 0.12),
+                mu=rng.uniform(*mu),
+            )
+        )
+    return out
+
+
+def _evaluate(designs, mode, res=False):
+    """The NLP's rows and outputs at each design's numeric cycles."""
+    st = Settings(objective="resolution" if res else "speed", mode=mode)
+    base = st.spec(FREE)
+    out = []
+    for d, got in zip(designs, initial_values(designs, base, st.margin, st.delta_omega)):
+        assert got is not None
+        vals, branches = got
+        spec = base
+        for tag, br in branches.items():
+            spec = spec.with_branch(tag, br)
+        b = fm.build(spec)
+        p = parameters(b, BOX.replace(), st)
+        x = x_from_values(b, vals)
+        g = np.array(b.constraints(x, p)).ravel()
+        o = b.outputs.call({"x": x, "p": p})
+        out.append((d, branches, b, g, {k: float(o[k]) for k in b.outputs.name_out()}))
+    return out
+
+
+@pytest.mark.parametrize("mode", ["translation", "rotation"])
+def test_rows_hold_at_the_cycle_models_solutions(mode):
+    """At the cycle model's steady cycle (phases.solve: safeguarded Newton on each slip end,
+    Newton on the continuous fixed point) every equality row of the NLP vanishes (1e-9: the
+    angles are exact to ~1e-15, the rows O(1)), every pattern and first-crossing row holds,
+    and the NLP's step and speed equal the cycle model's (1e-9 relative). Both branches
+    occur among the designs (mu down to 0.05)."""
+    designs = _designs(12, 1 if mode == "translation" else 2)
+    # low friction near the tipping limit: continuous sliding at omega_max
+    low = paper_design().replace(r=0.004, M=0.02, h_o=0.004, a=0.0533)
+    designs += [low.replace(mu=mu) for mu in (0.1, 0.13, 0.16)]
+    seen = set()
+    for d, branches, b, g, out in _evaluate(designs, mode):
+        seen.add(branches[""])
+        for name, rows in b.rows.items():
+            if b.kind[name] == "eq":
+                assert np.all(np.abs(g[rows]) < 1e-9), (name, g[rows])
+            elif name.startswith(("pattern", "first_crossing")):
+                assert np.all(g[rows] >= -1e-9), (name, g[rows])
+        c = phases.solve(reduce(d, mode), [out["omega"]])
+        assert str(c.pattern[0]) == branches[""]
+        assert out["step"] == pytest.approx(float(c.step[0]), rel=1e-9)
+        assert out["velocity"] == pytest.approx(float(c.velocity[0]), rel=1e-9)
+    if mode == "translation":
+        assert seen == {"forward-reverse", "continuous"}
+
+
+def test_onset_and_resolution_rows():
+    """The resolution point: the onset row vanishes at limits.omega_onset's beta and the
+    NLP's omega_onset and resolution step equal the cycle model's (1e-9)."""
+    for d, _, b, g, out in _evaluate(_designs(6, 3, mu=(0.2, 0.8)), "translation", res=True):
+        assert abs(g[b.rows["onset_res"]][0]) < 1e-9
+        assert out["omega_onset_res"] == pytest.approx(omega_onset(d), rel=1e-9)
+        w = omega_onset(d) + Settings().delta_omega
+        assert out["omega_res"] == pytest.approx(w, rel=1e-12)
+        c = phases.solve(reduce(d), [w])
+        assert out["step_res"] == pytest.approx(float(c.step[0]), rel=1e-9)
+
+
+@pytest.mark.parametrize("mode", ["translation", "rotation"])
+def test_limit_rows_change_sign_at_the_cycle_models_limits(mode):
+    """Just below omega_max (1 - 1e-6) every limit row holds; just above, the row of the
+    limit that sets omega_max fails (limits.omega_tip: the closed-form quadratic root;
+    here: the reactions' minima over a cycle, in the NLP)."""
+    st = Settings(mode=mode)
+    for d in _designs(5, 4 if mode == "translation" else 5, mu=(0.3, 0.8)):
+        rng = operating_range(d, mode)
+        vals, branches = initial_values([d], st.spec(FREE), st.margin, st.delta_omega)[0]
+        spec = st.spec(FREE).with_branch("", branches[""])
+        b = fm.build(spec)
+        p = parameters(b, BOX, st)
+        fam = {"tipping": "tipping", "lift-off": "lift-off", "motor": "motor"}[rng.limited_by]
+        for factor, holds in ((1 - 1e-6, True), (1 + 1e-6, False)):
+            v = dict(vals, log_omega=math.log(rng.omega_max * factor))
+            g = np.array(b.constraints(x_from_values(b, v), p)).ravel()
+            for name in ("tipping", "lift-off", "motor"):
+                if name in b.rows:
+                    ok = bool(np.all(g[b.rows[name]] >= 0))
+                    assert ok is (holds or name != fam), (name, factor, g[b.rows[name]])
+
+
+def test_rotation_tips_on_all_supports_at_lift_off():
+    """Why the rotation NLP has no tipping family of its own: by the threefold symmetry the
+    three reactions are equal in rotation, so they vanish together at lift-off
+    (limits.omega_tip against omega_hop, 1e-9, random designs)."""
+    for d in _designs(20, 6):
+        t = omega_tip(d, "rotation")
+        assert t.omega == pytest.approx(omega_hop(d, "rotation"), rel=1e-9)
+        assert np.all(t.lifts)
+
+
+def test_branch_edge_is_one_cycle():
+    """On the edge of the forward-reverse branch (the stick shrinks to nothing) the mapped
+    continuous variables satisfy the continuous branch's equations: the two branches meet.
+    The edge is found on the cycle model: the speed where theta3 reaches theta1 + 2 pi."""
+    d = paper_design().replace(r=0.004, M=0.02, a=0.0533, mu=0.15)
+    red = reduce(d)
+    w = np.linspace(omega_onset(d) * 1.001, omega_hop(d) * 0.999, 4000)
+    c = phases.solve(red, w)
+    k = int(np.argmax(c.pattern == "continuous"))  # first continuous speed
+    lo, hi = w[k - 1], w[k]
+    for _ in range(60):  # bisection on the pattern, to the edge
+        mid = 0.5 * (lo + hi)
+        cont = str(phases.solve(red, [mid]).pattern[0]) == "continuous"
+        lo, hi = (lo, mid) if cont else (mid, hi)
+    st = Settings()
+    spec = st.spec(FREE)
+    vals, branches = initial_values([d], spec, st.margin, st.delta_omega)[0]
+    edge = phases.solve(red, [lo])
+    beta = math.asin(float(kernel.sin_beta(red.kA, red.nB, red.mu, red.W, red.mr, lo)))
+    vals.update(log_omega=math.log(lo), beta=beta, t2=float(edge.theta2[0]))
+    vals["t3"] = float(edge.theta3[0])
+    vals.pop("ta", None), vals.pop("tb", None)
+    sw = switch_values(vals, "", "continuous", float(red.alpha))
+    b = fm.build(spec.with_branch("", "continuous"))
+    g = np.array(b.constraints(x_from_values(b, sw), parameters(b, BOX, st))).ravel()
+    assert np.all(np.abs(g[b.rows["slip_ends"]]) < 1e-9)
+    assert abs(g[b.rows["pattern_edge"]][0]) < 1e-9
+
+
+def test_rounding_grid_inside_the_bounds():
+    """Rounded candidates lie on the grid and inside the bounds, next to the value."""
+    for q in PRECISION.values():
+        for v, lo, hi in ((0.0123456, 0.01, 0.02), (0.3000000001, 0.3, 0.8), (0.29999999, 0.3, 1)):
+            v, lo, hi = v * q * 1e3, lo * q * 1e3, hi * q * 1e3
+            cs = candidates(min(max(v, lo), hi), lo, hi, q)
+            assert cs and all(lo <= c <= hi for c in cs)
+            assert all(abs(c / q - round(c / q)) < 1e-9 for c in cs)
+            assert all(abs(c - v) <= q * (1 + 1e-9) for c in cs) or v < lo or v > hi
+    assert candidates(0.30000000001, 0.3, 0.8, 1e-3) == [0.3]
+
+
+def test_registry_refuses_a_name_twice():
+    import casadi
+
+    from vibro_design.optimise.variables import Registry
+
+    reg = Registry(casadi)
+    reg.var("a")
+    with pytest.raises(ValueError, match="twice"):
+        reg.var("a")
+
+
+def test_bounds_of_the_space_reach_the_nlp():
+    """The space's box becomes the bounds of the scaled variables (log, a / A_SCALE)."""
+    st = Settings()
+    b = fm.build(st.spec(FREE))
+    lbx, ubx, _, _ = bounds(b, BOX, st)
+    for k in FREE:
+        lo, hi = BOX.bounds[k]
+        i = b.x_index[k]
+        if k == "a":
+            assert (lbx[i], ubx[i]) == pytest.approx((lo * 6, hi * 6))
+        else:
+            assert (lbx[i], ubx[i]) == pytest.approx((math.log(lo), math.log(hi)))
