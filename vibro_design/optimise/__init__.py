@@ -50,6 +50,7 @@ def optimise(
     lexicographic: bool | None = None,
     verbose: bool = False,
     log=None,
+    round_design: bool = True,
 ) -> OptResult:
     """Optimal design in a design space, for translation (any of the three directions: they
     are equivalent by symmetry) or rotation.
@@ -85,6 +86,9 @@ def optimise(
         IPOPT prints its log (on stdout) for every start.
     log : callable, optional
         Called with one line of text per start (what it solves).
+    round_design : bool
+        Round the optimum to a manufacturable precision and re-check it by the cycle model
+        (:mod:`~vibro_design.optimise.rounding`); off, ``rounded_design`` is None.
 
     Returns
     -------
@@ -121,7 +125,9 @@ def optimise(
     )
     if lexicographic is None:
         lexicographic = objective == "resolution"
-    opts = pipeline.Options(multistart, seed, warm_start, bool(lexicographic), verbose, log)
+    opts = pipeline.Options(
+        multistart, seed, warm_start, bool(lexicographic), verbose, log, bool(round_design)
+    )
     return pipeline.run_optimisation(space, st, opts, t0)
 
 

@@ -143,7 +143,7 @@ def make_result(
         pattern=r.spec.point(tag).branch if r.spec.point(tag) else "",
         solution=solution_data(r),
     )
-    if outcome == "optimal":
+    if outcome == "optimal" and opts.round_design:
         rd = rounded(space, st, design, disabled_families(b, final_st), name + ", rounded")
         res.rounded_design, res.rounded_performance = rd.pop("design"), rd.pop("performance")
         res.rounding = rd

@@ -187,13 +187,14 @@ def ipopt_options(spec: Spec) -> dict:
         "error_on_fail": False,
         "show_eval_warnings": False,
     }
-    if spec.warm:
+    if spec.warm:  # monotone: mu_init is ignored by the adaptive strategy
         opts.update(
             {
                 "ipopt.warm_start_init_point": "yes",
                 "ipopt.warm_start_bound_push": 1e-9,
                 "ipopt.warm_start_slack_bound_push": 1e-9,
                 "ipopt.warm_start_mult_bound_push": 1e-9,
+                "ipopt.mu_strategy": "monotone",
                 "ipopt.mu_init": 1e-6,
             }
         )

@@ -35,6 +35,7 @@ class Options:
     lexicographic: bool = False
     verbose: bool = False
     log: object = None
+    round_design: bool = True
 
 
 def _p_of(space, st):

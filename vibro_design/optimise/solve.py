@@ -259,9 +259,13 @@ def cold_starts(space, st: Settings, designs, p_of, log=None, verbose=False, ski
     """Runs from start designs (their cycles from the cycle model in one call), each with
     its walk; the starts numbered in ``skip`` are left out."""
     base = st.spec(space.free).variant(verbose=verbose)
+    todo = [i for i in range(len(designs)) if i not in skip]
+    if not todo:
+        return []
+    guesses = initial_values([designs[i] for i in todo], base, st.margin, st.delta_omega)
     runs = []
-    for i, got in enumerate(initial_values(designs, base, st.margin, st.delta_omega)):
-        if got is not None and i not in skip:
+    for i, got in zip(todo, guesses):
+        if got is not None:
             runs += _cold(space, st, base, got, i, p_of, log)
     return runs
 
@@ -281,6 +285,12 @@ def _cold(space, st: Settings, base, got, start: int, p_of, log=None):
     return [r, *walk(space, st, r, p_of, log)]
 
 
+def _spec(base: fm.Spec, branches: dict) -> fm.Spec:
+    for tag, br in branches.items():
+        base = base.with_branch(tag, br)
+    return base
+
+
 def warm_runs(space, st: Settings, solution: dict, p_of, log=None, verbose=False):
     """A start from a previous solution (its variables and multipliers, by name).
 
@@ -291,18 +301,21 @@ def warm_runs(space, st: Settings, solution: dict, p_of, log=None, verbose=False
     """
     sol_design = solution.get("design", {})
     vals_si = {k: min(max(sol_design.get(k, lo), lo), hi) for k, (lo, hi) in space.bounds.items()}
-    design = space.design(vals_si)
     base = st.spec(space.free).variant(verbose=verbose)
-    got = initial_values([design], base, st.margin, st.delta_omega)[0]
-    vals, branches = got if got is not None else ({}, {})
-    for tag, br in solution.get("branches", {}).items():
-        if base.point(tag) is not None:
-            branches[tag] = br
-    spec = base
-    for tag, br in branches.items():
-        spec = spec.with_branch(tag, br)
-    vals.update(solution.get("x", {}))
-    vals.update({k: to_z(k, v) for k, v in vals_si.items()})
+    branches = {t: b for t, b in solution.get("branches", {}).items() if base.point(t)}
+    vals = {**solution.get("x", {}), **{k: to_z(k, v) for k, v in vals_si.items()}}
+    lacks = len(branches) < len(base.points)
+    if not lacks:
+        lacks = x_from_values(fm.build(_spec(base, branches)), vals) is None
+    if lacks:
+        # another kind of problem: what the solution lacks comes from the cycle model
+        got = initial_values([space.design(vals_si)], base, st.margin, st.delta_omega)[0]
+        if got is not None:
+            vals = {**got[0], **vals}
+            branches = {**got[1], **branches}
+    if len(branches) < len(base.points):
+        return []
+    spec = _spec(base, branches)
     same = solution.get("spec") == spec.key and solution.get("lam_g") is not None
     b = fm.build(spec.variant(warm=same))
     x0 = x_from_values(b, vals)
