@@ -110,9 +110,10 @@ def _problem(args: list[str]):
 
 
 # ------------------------------------------------------------------------- the command
-def cli(args: list[str], repeat: int) -> tuple[float, dict]:
-    """Median whole-process wall time of `vibro-design optimise ARGS --json` and its output."""
-    times, out = [], None
+def cli(args: list[str], repeat: int) -> tuple[float, float, dict]:
+    """Median whole-process wall time of `vibro-design optimise ARGS --json`, the median of
+    its in-process time (``solve_time_s``) and its output."""
+    times, inner, out = [], [], None
     for _ in range(repeat):
         t0 = time.perf_counter()
         proc = subprocess.run(
@@ -121,19 +122,27 @@ def cli(args: list[str], repeat: int) -> tuple[float, dict]:
             text=True,
         )
         times.append(time.perf_counter() - t0)
-        out = json.loads(proc.stdout) if proc.stdout.strip() else {"exit": proc.returncode}
+        out = json.loads(proc.stdout) if proc.stdout.strip() else {}
         out["exit"] = proc.returncode
-    return statistics.median(times), out
+        inner.append(float(out.get("solve_time_s") or math.nan))
+    return statistics.median(times), statistics.median(inner), out
 
 
-def floor_time(repeat: int) -> float:
-    """Median wall time of `python -c "import numpy, casadi"` (the import floor)."""
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "import numpy, casadi"], check=True)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+def _wall(cmd: list[str]) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True)
+    return time.perf_counter() - t0
+
+
+def floor_ratio(repeat: int) -> tuple[float, float, float]:
+    """`optimise --objective speed --json` against `python -c "import numpy, casadi"`, run
+    in turn (A B A B ...): (median A, median B, median of the pairwise ratios A/B)."""
+    a_cmd = [sys.executable, "-m", "vibro_design", "optimise", "--objective", "speed", "--json"]
+    b_cmd = [sys.executable, "-c", "import numpy, casadi"]
+    _wall(a_cmd), _wall(b_cmd)  # warm-up
+    pairs = [(_wall(a_cmd), _wall(b_cmd)) for _ in range(repeat)]
+    a, b = zip(*pairs)
+    return statistics.median(a), statistics.median(b), statistics.median(x / y for x, y in pairs)
 
 
 def cheapest(space, st, nlp: float, seeds: int, ladder) -> tuple:
@@ -163,15 +172,14 @@ def main(argv=None):
     suite = [
         (lab, [str(tmp / "area.toml") if a == "AREA_SPACE" else a for a in c]) for lab, c in suite
     ]
-    floor = floor_time(5)
-    cols = ("NLP", 12), ("DE best", 12), ("gap", 8), ("NLP s", 6), ("DE budget", 9)
-    head = f"{'space':<34} " + " ".join(f"{c:>{w}}" for c, w in cols) + "   DE s  ratio"
-    print(head)
-    print("-" * len(head))
-    ratios, worst = [], 0.0
+    cols = (("NLP", 12), ("DE best", 12), ("gap", 8), ("NLP s", 6), ("in-proc", 7),
+            ("DE budget", 9), ("DE s", 6), ("ratio", 6), ("in-proc", 7))  # fmt: skip
+    head = f"{'space':<36} " + " ".join(f"{c:>{w}}" for c, w in cols)
+    print(head + "\n" + "-" * len(head))
+    ratios, inner_ratios, worst = [], [], 0.0
     for label, cargs in suite:
         space, st = _problem(cargs)
-        t_nlp, out = cli(cargs, args.repeat)
+        t_nlp, t_in, out = cli(cargs, args.repeat)
         nlp = float(out.get("objective_value") or math.nan) if out.get("optimal") else math.nan
         budget, t_de, values = cheapest(space, st, nlp, args.seeds, LADDER)
         extra = [de_run(space, st, 15, 100, 100 + s, True)[0] for s in range(args.seeds)]
@@ -179,21 +187,22 @@ def main(argv=None):
         best = (min if st.objective == "resolution" else max)(feas) if feas else math.nan
         g = gap(nlp, best, st.objective)
         worst = max(worst, g) if math.isfinite(g) else math.inf
-        ratio = t_de / t_nlp
-        ratios.append(ratio)
-        unit = out.get("objective_unit", "")
+        ratios.append(t_de / t_nlp)
+        inner_ratios.append(t_de / t_in)
         bud = f"{budget[0]}x{budget[1]}" if budget else "none"
-        print(f"{label:<34} {nlp:>12.6g} {best:>12.6g} {100 * g:>7.3f}% {t_nlp:>6.2f} "
-              f"{bud:>9} {t_de:>6.2f} {ratio:>6.1f}  [{unit}] exit {out['exit']}")  # fmt: skip
-    t_speed, _ = cli([], max(args.repeat, 5))
-    med = statistics.median(ratios)
+        print(f"{label:<36} {nlp:>12.6g} {best:>12.6g} {100 * g:>7.3f}% {t_nlp:>6.2f} "
+              f"{t_in:>7.3f} {bud:>9} {t_de:>6.2f} {ratios[-1]:>6.1f} {inner_ratios[-1]:>7.1f}"
+              f"  [{out.get('objective_unit', '')}] exit {out['exit']}")  # fmt: skip
+    t_a, t_b, ratio = floor_ratio(max(args.repeat, 7))
     print()
-    print(f"worst gap (DE better by): {100 * worst:.4f} % (target: <= 0.1 %)")
-    print(f'import floor `python -c "import numpy, casadi"`: {floor:.3f} s (median of 5)')
-    print(f"`optimise --objective speed` whole process: {t_speed:.3f} s = {t_speed / floor:.2f}x "
-          f"the floor (target <= 3x)")  # fmt: skip
-    print(f"cheapest DE reaching the NLP's objective / whole-process NLP, median over the "
-          f"suite: {med:.1f}x (target >= 20x)")  # fmt: skip
+    print(f"worst gap (DE better by): {100 * worst:.4f} % (target: NLP within 0.1 % or better)")
+    print(f"`optimise --objective speed --json` whole process {t_a:.3f} s against the floor "
+          f'`python -c "import numpy, casadi"` {t_b:.3f} s (medians, run in turn): '
+          f"{ratio:.2f}x (target <= 3x)")  # fmt: skip
+    med, med_in = statistics.median(ratios), statistics.median(inner_ratios)
+    print(f"cheapest DE reaching the NLP's objective (one design per model call), median over "
+          f"the suite: {med:.1f}x the NLP's whole process, {med_in:.1f}x its in-process time "
+          f"(target >= 20x)")  # fmt: skip
 
 
 if __name__ == "__main__":
