@@ -118,31 +118,6 @@ def _out_text(res) -> str:
     return comment_lines(d.name) + note + body
 
 
-def _fmt(k: str, v: float) -> str:
-    if k in ("r", "l", "h_o"):
-        return f"{v * 1e3:.5g} mm"
-    if k in ("m", "M"):
-        return f"{v * 1e3:.5g} g"
-    return f"{v:.5g}"
-
-
-def _speed(v, mode) -> str:
-    if v is None or not math.isfinite(v):
-        return "—"
-    unit = "m/s" if mode == "translation" else "rad/s"
-    if abs(v) >= 1e-5:
-        return f"{v * 1e3:.4g} m{unit}"
-    return f"{v * 1e6:.4g} µ{unit}"
-
-
-def _step(v, mode) -> str:
-    if v is None or not math.isfinite(v):
-        return "—"
-    if mode == "rotation":
-        return f"{v * 1e6:.4g} µrad"
-    return f"{v * 1e6:.4g} µm" if abs(v) >= 1e-6 else f"{v * 1e9:.4g} nm"
-
-
 def _other_mode_note(res, margin: float) -> str:
     """The optimum is one mode's: what range the other mode has."""
     from ..limits import operating_range
@@ -157,13 +132,16 @@ def _other_mode_note(res, margin: float) -> str:
 def _show(res, margin: float) -> None:
     """The readable tables: design (exact and rounded), operating point, active set,
     solver."""
+    from .. import fmt
+
     m = res.mode
     rd, rp = res.rounded_design, res.rounded_performance
+    _speed, _step = fmt.speed, fmt.step
     rows = []
     for k in ("r", "m", "M", "l", "h_o", "a", "mu"):
-        v = _fmt(k, getattr(res.design, k))
+        v = fmt.param(k, getattr(res.design, k))
         if k in res.bounds:
-            v = f"{v:<13} rounded {_fmt(k, getattr(rd, k))}" if rd else v
+            v = f"{v:<13} rounded {fmt.param(k, getattr(rd, k))}" if rd else v
         rows.append((k + (" (free)" if k in res.bounds else ""), v))
     table(f"optimal design — {res.objective} ({m}), confirmed by the cycle model", rows)
     op = [
