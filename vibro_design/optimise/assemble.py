@@ -14,6 +14,19 @@ from .rounding import rounded
 from .solve import bounds, disabled_families, parameters
 
 
+def outputs(r, p) -> dict[str, float]:
+    """The NLP's named outputs (omega, step, velocity of each point) at a run."""
+    b = r.built
+    vals = b.outputs.call({"x": r.x, "p": p})
+    return {k: float(vals[k]) for k in b.outputs.name_out()}
+
+
+def objective_value(st, out: dict) -> float:
+    """The NLP's value of the objective of ``st`` among its outputs [SI]."""
+    key = {"speed": "velocity", "step": "step", "resolution": "step_res"}[st.objective]
+    return out.get(key, math.nan)
+
+
 def design_name(space, st) -> str:
     """The optimum's name: what was optimised, where."""
     where = f"space {space.name}" if space.name else "a custom space"
@@ -94,8 +107,6 @@ def make_result(
     """The result of the chosen run ``r`` (solved with settings ``final_st`` in
     ``run_space``, default ``space``; ``st``: the optimisation's settings; ``active_from``:
     the run whose active set describes the objective, solved in ``space``)."""
-    from .pipeline import objective_value, outputs
-
     sub = run_space or space
     b = r.built
     p = parameters(b, sub, final_st)

@@ -11,12 +11,12 @@ An infeasible space raises :class:`~vibro_design.optimise.explain.InfeasibleErro
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import formulation as fm
+from .assemble import make_result, objective_value, outputs, solution_data
 from .confirm import Verdict, verdict
 from .explain import InfeasibleError, diagnose
 from .guess import start_designs
@@ -55,17 +55,6 @@ def multistart(space, st, opts: Options) -> list:
     skip = (0,) if warm_ok and design is not None else ()  # solved from its solution
     runs += cold_starts(space, st, designs, p_of, opts.log, opts.verbose, skip)
     return runs
-
-
-def outputs(r, p) -> dict[str, float]:
-    b = r.built
-    vals = b.outputs.call({"x": r.x, "p": p})
-    return {k: float(vals[k]) for k in b.outputs.name_out()}
-
-
-def objective_value(st, out: dict) -> float:
-    key = {"speed": "velocity", "step": "step", "resolution": "step_res"}[st.objective]
-    return out.get(key, math.nan)
 
 
 def check(space, st, r) -> tuple[Verdict, dict]:
@@ -138,7 +127,7 @@ def tie_break(space, st, r, v, opts: Options):
         st2 = dataclasses.replace(st, objective="resolution", min_speed=value * (1.0 - LEX_RTOL))
     else:
         return None
-    runs = warm_runs(sub, st2, _as_result_stub(space, r), _p_of(sub, st2), opts.log, opts.verbose)
+    runs = warm_runs(sub, st2, solution_data(r), _p_of(sub, st2), opts.log, opts.verbose)
     good = sorted((x for x in runs if x.converged and x.feasible), key=lambda x: x.f)
     for x in good:
         v2, _ = check(sub, st2, x)
@@ -148,23 +137,8 @@ def tie_break(space, st, r, v, opts: Options):
     return None
 
 
-def _as_result_stub(space, r) -> dict:
-    """A run's solution in the form warm starts take."""
-    b = r.built
-    return {
-        "spec": r.spec.key,
-        "branches": {pt.tag: pt.branch for pt in r.spec.points},
-        "x": r.values(),
-        "lam_x": dict(zip(b.x_names, map(float, r.lam_x))),
-        "lam_g": [float(v) for v in r.lam_g],
-        "design": r.design_values(),
-    }
-
-
 def run_optimisation(space, st, opts: Options, t0: float) -> OptResult:
     """Run the multistart, pick, break ties, and assemble the result."""
-    from .assemble import make_result
-
     runs = multistart(space, st, opts)
     r, v = pick(space, st, runs)
     lex = None
