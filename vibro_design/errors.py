@@ -37,4 +37,3 @@ class ValidityError(VibroError):
 class SolverError(VibroError):
     """A numerical solver failed to reach an answer (exit status 4 at the CLI): nothing is
     returned as a result."""
-
