@@ -204,3 +204,75 @@ def test_bounds_of_the_space_reach_the_nlp():
             assert (lbx[i], ubx[i]) == pytest.approx((lo * 6, hi * 6))
         else:
             assert (lbx[i], ubx[i]) == pytest.approx((math.log(lo), math.log(hi)))
+
+
+# ------------------------------------------------------------ several points, one design
+def test_translation_and_rotation_points_share_one_design():
+    """The builder takes several operating points on one set of design variables (the next
+    issue's multi-mode design): a translation point and a rotation point, each with its own
+    speed and angles. Solved for the translation speed with the rotation point required to
+    lie inside its range with a moving cycle, the optimum is a design whose translation
+    speed the cycle model confirms (1e-6) and whose rotation point lies inside the cycle
+    model's rotation range, [omega_onset, omega_max] (the default space's translation
+    optimum has no rotation range: the requirement costs speed)."""
+    from vibro_design.metrics import performance
+    from vibro_design.optimise.guess import start_designs
+    from vibro_design.optimise.solve import rank, run
+
+    space = DesignSpace.default()
+    st = Settings()
+    spec = fm.Spec(space.free, (fm.Point(""), fm.Point("_rot", mode="rotation")))
+    runs = []
+    designs = start_designs(space, 4, 0)
+    for got in initial_values(designs, spec, st.margin, st.delta_omega):
+        if got is None:
+            continue
+        vals, branches = got
+        s = spec
+        for tag, br in branches.items():
+            s = s.with_branch(tag, br)
+        b = fm.build(s)
+        runs.append(run(b, x_from_values(b, vals), parameters(b, space, st), bounds(b, space, st)))
+    best = min(runs, key=rank)
+    assert best.converged and best.feasible
+    d = space.design(best.design_values())
+    out = best.built.outputs.call({"x": best.x, "p": parameters(best.built, space, st)})
+    rot = operating_range(d, "rotation")
+    w_rot = float(out["omega_rot"])
+    assert rot.omega_onset <= w_rot * (1 + 1e-7) and w_rot <= rot.omega_max * (1 + 1e-7)
+    speed = performance(d).speed
+    assert float(out["velocity"]) == pytest.approx(speed, rel=1e-6)
+    from vibro_design.optimise import optimise
+
+    assert speed < optimise(space, "speed", multistart=1).speed
+
+
+def test_scenario_point_sees_the_scaled_design():
+    """A scenario point (the next issue's robust design) at the nominal point's speed sees
+    the design with mu x 1.2: its rows vanish at the cycle model's cycle of that design and
+    its step is that design's (1e-9)."""
+    d = paper_design().replace(r=0.003, M=0.03, mu=0.4)
+    st = Settings()
+    spec = fm.Spec(FREE, (fm.Point(""), fm.Point("_hi", speed_of="", scenario="hi")))
+    hi = operating_range(d.replace(mu=0.48))
+    w = 0.5 * (hi.omega_onset + hi.omega_max)
+    vals = {}
+    for tag, dd in (("", d), ("_hi", d.replace(mu=0.48))):
+        red = reduce(dd)
+        c = phases.solve(red, [w])
+        assert str(c.pattern[0]) == "forward-reverse"
+        beta = math.asin(float(kernel.sin_beta(red.kA, red.nB, red.mu, red.W, red.mr, w)))
+        vals.update({f"beta{tag}": beta, f"t2{tag}": float(c.theta2[0])})
+        vals[f"t3{tag}"] = float(c.theta3[0])
+    vals.update({k: math.log(getattr(d, k)) for k in FREE if k != "a"}, a=d.a * 6)
+    vals["log_omega"] = math.log(w)
+    b = fm.build(spec)
+    p = parameters(b, BOX, st)
+    p[b.p_index["factor_hi_mu"]] = 1.2
+    g = np.array(b.constraints(x_from_values(b, vals), p)).ravel()
+    for name in ("speed_hi", "slip_ends_hi", "speed", "slip_ends"):
+        assert np.all(np.abs(g[b.rows[name]]) < 1e-9), name
+    out = b.outputs.call({"x": x_from_values(b, vals), "p": p})
+    step_hi = float(phases.solve(reduce(d.replace(mu=0.48)), [w]).step[0])
+    assert float(out["step_hi"]) == pytest.approx(step_hi, rel=1e-9)
+    assert float(out["omega_hi"]) == pytest.approx(w, rel=1e-12)

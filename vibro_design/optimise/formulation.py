@@ -19,6 +19,7 @@ is minimised.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -42,17 +43,30 @@ class Point:
     """One operating point of the NLP: a command, a kind and a slip-pattern branch.
 
     ``tag`` suffixes the names of its variables and constraint families ("" for the
-    operating point of the speed, "_res" for the resolution).
+    operating point of the speed, "_res" for the resolution). For designs that must work at
+    several points (the multi-mode and robust designs of the next issue):
+
+    ``speed_of``
+        the tag of an earlier ``max`` point whose speed this one runs at, times the
+        parameter ``speed_factor{tag}`` (1 by default; a speed error: 1 +- e), instead of a
+        speed of its own;
+    ``scenario``
+        a name: the point sees the design with r, m, M, h_o, mu and I multiplied by the
+        parameters ``factor_{name}_{k}`` (1 by default; an uncertainty scenario).
     """
 
     tag: str
     kind: str = "max"
     mode: str = "translation"
     branch: str = "forward-reverse"
+    speed_of: str | None = None
+    scenario: str | None = None
 
     def __post_init__(self):
         if self.kind not in KINDS or self.branch not in fam.BRANCHES:
             raise ValueError(f"point {self!r}: kind in {KINDS}, branch in {fam.BRANCHES}")
+        if self.speed_of is not None and self.kind != "max":
+            raise ValueError(f"point {self!r}: only a max point runs at another's speed")
 
 
 @dataclass(frozen=True)
@@ -70,7 +84,7 @@ class Spec:
 
     def with_branch(self, tag: str, branch: str) -> Spec:
         pts = tuple(
-            Point(p.tag, p.kind, p.mode, branch) if p.tag == tag else p for p in self.points
+            dataclasses.replace(p, branch=branch) if p.tag == tag else p for p in self.points
         )
         return Spec(self.free, pts, self.elastic, self.warm, self.verbose)
 
@@ -81,7 +95,10 @@ class Spec:
     @property
     def key(self) -> str:
         """A stable text key (for warm starts carried between processes)."""
-        pts = ",".join(f"{p.tag or 'main'}:{p.kind}:{p.mode}:{p.branch}" for p in self.points)
+        pts = ",".join(
+            f"{p.tag or 'main'}:{p.kind}:{p.mode}:{p.branch}:{p.speed_of}:{p.scenario}"
+            for p in self.points
+        )
         return f"{'+'.join(self.free)}|{pts}|{'elastic' if self.elastic else 'normal'}"
 
 
@@ -133,16 +150,33 @@ def build(spec: Spec) -> Built:
     return _CACHE[spec]
 
 
+#: the design parameters an uncertainty scenario scales
+SCENARIO_PARAMS = ("r", "m", "M", "h_o", "mu", "I")
+
+
+def scenario_params(ctx, params, name: str):
+    """The design as a scenario sees it: SCENARIO_PARAMS times the parameters
+    ``factor_{name}_{k}``."""
+    scaled = {k: getattr(params, k) * ctx.par(f"factor_{name}_{k}") for k in SCENARIO_PARAMS}
+    return dataclasses.replace(params, **scaled)
+
+
 def _points(ctx, params, spec: Spec) -> tuple[dict, dict]:
-    """Every operating point's limits and cycle; returns (outputs, reduced models)."""
+    """Every operating point's limits and cycle; returns (outputs, reduced models by
+    (mode, scenario))."""
     ca = ctx.reg.ca
-    reds: dict[str, object] = {}
+    reds: dict[tuple, object] = {}
     outs: dict[str, object] = {}
+    log_w: dict[str, object] = {}
     for pt in spec.points:
-        if pt.mode not in reds:
-            reds[pt.mode] = reduce(params, Command(pt.mode))
-        red = reds[pt.mode]
-        if pt.kind == "max":
+        key = (pt.mode, pt.scenario)
+        if key not in reds:
+            p = params if pt.scenario is None else scenario_params(ctx, params, pt.scenario)
+            reds[key] = reduce(p, Command(pt.mode))
+        red = reds[key]
+        if pt.kind == "max" and pt.speed_of is not None:
+            lw = log_w[pt.speed_of] + ca.log(ctx.par(f"speed_factor{pt.tag}"))
+        elif pt.kind == "max":
             lw = fam.speed_variable(ctx, pt.tag)
         else:
             w_on = fam.onset(ctx, red, pt.tag)
@@ -151,6 +185,7 @@ def _points(ctx, params, spec: Spec) -> tuple[dict, dict]:
         safe = lw + math.log1p(RES_SAFETY) if pt.kind == "resolution" else lw
         fam.within_limits(ctx, red, safe, pt.tag)
         step = fam.cycle(ctx, red, lw, pt.tag, pt.branch)
+        log_w[pt.tag] = lw
         outs[f"omega{pt.tag}"] = ca.exp(lw)
         outs[f"step{pt.tag}"] = step
         outs[f"velocity{pt.tag}"] = step * ca.exp(lw) / (2.0 * math.pi)
@@ -211,7 +246,7 @@ def _build(spec: Spec) -> Built:
     for name in ("margin", "delta_omega"):
         ctx.par(name)
     outs, reds = _points(ctx, params, spec)
-    fam.slip_before_tip(ctx, reds[spec.points[0].mode])
+    fam.slip_before_tip(ctx, reds[(spec.points[0].mode, spec.points[0].scenario)])
     fam.geometry(ctx, params)
     f = _metrics(ctx, outs)
     if spec.elastic:

@@ -74,7 +74,9 @@ def initial_values(designs: list[Design], spec: Spec, margin: float, delta_omega
 
     The speed of a ``max`` point is the highest of 16 speeds from the onset up to omega_max
     (or, without a range, midway between the onset and lift-off) with a moving cycle; the
-    resolution point is at omega_onset + delta_omega.
+    resolution point is at omega_onset + delta_omega. Each point's mode has its own reduced
+    model; a scenario point is guessed at the nominal design and a point at another's speed
+    at its own (the scenarios and speed factors of the next issue start from there).
 
     Returns
     -------
@@ -82,39 +84,42 @@ def initial_values(designs: list[Design], spec: Spec, margin: float, delta_omega
         Per design: variable name -> value and point tag -> branch; None when the design
         does not move at all (no drive, or no moving cycle below lift-off).
     """
-    red = reduce(Params.of(designs), spec.points[0].mode)
-    rng = range_of(red, margin)
-    on = np.asarray(rng.omega_onset, float)
-    hop = np.asarray(kernel.omega_hop(red.W, red.nB, red.mr), float)
-    with np.errstate(invalid="ignore"):
-        top = np.where(rng.feasible, rng.omega_max, on + 0.5 * (hop - on))
-        lo = on * (1.0 + 1e-6)
-        grid = np.linspace(lo, np.maximum(top, lo), 16)
-    ok = np.isfinite(on)
-    grid = np.where(ok, grid, 1.0)
+    params = Params.of(designs)
+    modes = {}
+    for mode in dict.fromkeys(pt.mode for pt in spec.points):
+        red = reduce(params, mode)
+        rng = range_of(red, margin)
+        on = np.asarray(rng.omega_onset, float)
+        hop = np.asarray(kernel.omega_hop(red.W, red.nB, red.mr), float)
+        with np.errstate(invalid="ignore"):
+            top = np.where(rng.feasible, rng.omega_max, on + 0.5 * (hop - on))
+            lo = on * (1.0 + 1e-6)
+            grid = np.linspace(lo, np.maximum(top, lo), 16)
+        ok = np.isfinite(on)
+        modes[mode] = (red, np.where(ok, grid, 1.0), on, ok)
     cycles = {}
     for pt in spec.points:
+        red, grid, on, ok = modes[pt.mode]
         w = grid if pt.kind == "max" else np.where(ok, on + delta_omega, 1.0)[None, :]
         cycles[pt.tag] = phases.solve(red, w)
-    out = []
-    for j, d in enumerate(designs):
-        out.append(_one(red, cycles, spec, d, j, float(on[j])) if ok[j] else None)
-    return out
+    moving = np.logical_and.reduce([m[3] for m in modes.values()])
+    return [_one(modes, cycles, spec, d, j) if moving[j] else None for j, d in enumerate(designs)]
 
 
-def _one(red, cycles, spec: Spec, d: Design, j: int, w_on: float):
+def _one(modes: dict, cycles, spec: Spec, d: Design, j: int):
     vals = {k: to_z(k, getattr(d, k)) for k in spec.free}
     branches = {}
     for pt in spec.points:
+        red, _, on, _ = modes[pt.mode]
         got = _cycle_values(red, cycles[pt.tag], j, pt.tag)
         if got is None:
             return None
         vals.update(got[0])
         branches[pt.tag] = got[1]
-        if pt.kind == "max":
+        if pt.kind == "max" and pt.speed_of is None:
             vals[f"log_omega{pt.tag}"] = math.log(got[2])
-        else:
-            vals[f"beta_onset{pt.tag}"] = _beta(red, w_on, j)
+        elif pt.kind == "resolution":
+            vals[f"beta_onset{pt.tag}"] = _beta(red, float(on[j]), j)
     return vals, branches
 
 

@@ -101,8 +101,8 @@ def parameters(b: fm.Built, space, st: Settings) -> np.ndarray:
     for k, i in b.p_index.items():
         if k in vals:
             p[i] = vals[k]
-        elif k.startswith("fixed_"):
-            p[i] = 1.0  # a free variable's unused slot
+        elif k.startswith(("fixed_", "factor_", "speed_factor")):
+            p[i] = 1.0  # a free variable's unused slot; a nominal scenario; the speed itself
     return p
 
 
@@ -229,9 +229,9 @@ def x_from_values(b: fm.Built, vals: dict) -> np.ndarray | None:
     return np.array([vals[n] for n in b.x_names], float)
 
 
-def _alpha(space, r: Run) -> float:
+def _alpha(space, r: Run, mode: str) -> float:
     d = space.design(r.design_values())
-    return float(reduce(d, Command(r.spec.points[0].mode)).alpha)
+    return float(reduce(d, Command(mode)).alpha)
 
 
 def walk(space, st: Settings, r: Run, p_of, log=None) -> list[Run]:
@@ -243,7 +243,7 @@ def walk(space, st: Settings, r: Run, p_of, log=None) -> list[Run]:
             continue
         other = "continuous" if pt.branch == "forward-reverse" else "forward-reverse"
         spec = cur.spec.with_branch(pt.tag, other).variant(warm=False)
-        vals = switch_values(cur.values(), pt.tag, other, _alpha(space, cur))
+        vals = switch_values(cur.values(), pt.tag, other, _alpha(space, cur, pt.mode))
         b = fm.build(spec)
         note = f"{pt.tag or 'operating point'} -> {other}"
         if log:
