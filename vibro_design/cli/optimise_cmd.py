@@ -226,9 +226,11 @@ def _show(res, margin: float) -> None:
     metavar="NAME=LO:HI",
     help="Free a variable within bounds, units allowed: mu=0.2:0.6, r=2mm:5mm.",
 )
-@click.option("--min-speed", default=None, help="e.g. 1mm/s (rotation: rad/s).")
-@click.option("--max-resolution", default=None, help="e.g. 0.5um (rotation: 1e-5rad).")
-@click.option("--min-step", default=None, help="e.g. 10um (rotation: 0.2mrad).")
+@click.option("--min-speed", default=None, metavar="SPEED", help="e.g. 1mm/s (rotation: rad/s).")
+@click.option(
+    "--max-resolution", default=None, metavar="STEP", help="e.g. 0.5um (rotation: 10urad)."
+)
+@click.option("--min-step", default=None, metavar="STEP", help="e.g. 10um (rotation: 0.2mrad).")
 @delta_omega_option()
 @margin_option()
 @click.option(
