@@ -156,10 +156,10 @@ def test_cli_exit_status_and_no_file_when_not_optimal(tmp_path, capsys, monkeypa
     """A result that is not optimal: one line on stderr saying what happened, the status of
     README (3 not confirmed, 4 solver failed), no --out file, and --json still says why."""
     from vibro_design.cli import main
-    from vibro_design.optimise import assemble
     from vibro_design.optimise import confirm as conf
+    from vibro_design.optimise import pipeline
 
-    real = assemble.make_result
+    real = pipeline.make_result
 
     def fake(*a, **kw):
         res = real(*a, **kw)
@@ -167,7 +167,7 @@ def test_cli_exit_status_and_no_file_when_not_optimal(tmp_path, capsys, monkeypa
         res.message = "injected by the test"
         return res
 
-    monkeypatch.setattr(assemble, "make_result", fake)
+    monkeypatch.setattr(pipeline, "make_result", fake)
     assert conf.OUTCOMES == ("optimal", "not_confirmed", "solver_failed")
     out = tmp_path / "never.toml"
     with pytest.raises(SystemExit) as exc:
