@@ -160,12 +160,46 @@ def cheapest(space, st, nlp: float, seeds: int, ladder) -> tuple:
     return None, statistics.median(t for _, t, _ in got), runs
 
 
+def warm_starts(n: int = 20) -> None:
+    """An epsilon sweep of the default space as the study runner orders it (bisection, each
+    point warm-started from its nearer solved neighbour), one start per point: cold, warm
+    from the neighbour's design (values), warm from its OptResult read back from its
+    serialisation (values and multipliers, IPOPT's warm-start options)."""
+    from vibro_design.optimise import DesignSpace, OptResult, optimise
+    from vibro_design.study.runner import bisection_levels
+
+    space = DesignSpace.default()
+    ends = optimise(space, "resolution", multistart=4), optimise(space, "speed", multistart=4)
+    lo, hi = ends[0].resolution * (1 + 1e-3), ends[1].resolution
+    eps = [lo * (hi / lo) ** (k / (n - 1)) for k in range(n)]
+    print(f"\nwarm starts: {n - 1} epsilon points of the default space, one start each")
+    for how in ("cold", "design", "result"):
+        solved, iters, bad = {-1: ends[0], n - 1: ends[1]}, 0, 0
+        t0 = time.perf_counter()
+        for level in bisection_levels(n):
+            for i, parent in level:
+                w = solved[parent]
+                warm = None if how == "cold" else w.design if how == "design" else w
+                if how == "result":
+                    warm = OptResult.from_dict(w.to_dict())
+                r = optimise(space, "speed", max_resolution=eps[i], multistart=1,
+                             warm_start=warm, round_design=False)  # fmt: skip
+                solved[i] = r
+                iters += r.stats["iterations"]
+                bad += not r.optimal
+        print(f"  {how:<7} {iters:>5} IPOPT iterations, {bad} not optimal, "
+              f"{time.perf_counter() - t0:.2f} s")  # fmt: skip
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3, help="runs of each command (median)")
     ap.add_argument("--seeds", type=int, default=3, help="DE seeds per budget")
     ap.add_argument("--quick", action="store_true", help="the first three spaces only")
+    ap.add_argument("--warm-only", action="store_true", help="the warm-start sweep only")
     args = ap.parse_args(argv)
+    if args.warm_only:
+        return warm_starts()
     suite = SUITE[:3] if args.quick else SUITE
     tmp = Path(tempfile.mkdtemp())
     (tmp / "area.toml").write_text(AREA_SPACE)
@@ -203,6 +237,7 @@ def main(argv=None):
     print(f"cheapest DE reaching the NLP's objective (one design per model call), median over "
           f"the suite: {med:.1f}x the NLP's whole process, {med_in:.1f}x its in-process time "
           f"(target >= 20x)")  # fmt: skip
+    warm_starts()
 
 
 if __name__ == "__main__":
