@@ -110,3 +110,31 @@ def test_no_unconfirmed_result_is_called_optimal(chunk):
     assert not failures, failures[:3]
     n = N_SPACES // CHUNKS - counts["invalid space"]
     assert counts["optimal"] >= n / 3, counts
+
+
+def test_spaces_called_infeasible_have_no_feasible_design():
+    """The other side of honesty: of the first 100 random spaces, those the optimiser calls
+    infeasible (exit 2, from its elastic problem, a local proof) get a global search, DE over
+    the cycle model (tests/de_baseline.py), which must find no design meeting every rule and
+    limit either."""
+    from de_baseline import de_run
+
+    from vibro_design.optimise.solve import Settings
+
+    rng = np.random.default_rng([20261215, 0])
+    checked = 0
+    for _ in range(N_SPACES // CHUNKS):
+        prob = random_problem(rng)
+        if prob is None:
+            continue
+        space, objective, kw = prob
+        try:
+            optimise(space, objective, **kw)
+            continue
+        except InfeasibleError:
+            checked += 1
+        st = Settings(objective=objective, mode=kw["mode"], max_resolution=kw.get("max_resolution"),
+                      size_rule=space.constraints["size_rule"])  # fmt: skip
+        value, _, _ = de_run(space, st, 6, 10, 1, batched=True)
+        assert not (math.isfinite(value) and value > 0), (space, objective, kw, value)
+    assert checked >= 10
