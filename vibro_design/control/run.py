@@ -34,6 +34,11 @@ class PlanRun:
         ``ideal`` or ``dc``.
     durations : list of float
         The durations actually run [s] (compensated or not).
+    compensated : bool
+        Phase-aligned transients (:mod:`.compensate`, :mod:`.closed_loop`).
+    speed_control : dict or None
+        Closed-loop DC motors: the loop's figures
+        (:func:`vibro_design.simulate.loopfigures.loop_figures`).
     """
 
     schedule: Schedule
@@ -46,12 +51,14 @@ class PlanRun:
     motor: str = "ideal"
     durations: list[float] = field(default_factory=list)
     compensated: bool = False
+    speed_control: dict | None = None
 
     def summary(self) -> dict:
         """Plain-data summary (SI)."""
         return {
             "motor": self.motor,
             "compensated": self.compensated,
+            "speed_control": self.speed_control,
             "final_pose": dict(zip(("x_m", "y_m", "psi_rad"), self.pose)),
             "target_pose": dict(zip(("x_m", "y_m", "psi_rad"), self.schedule.target)),
             "pose_error": self.error,

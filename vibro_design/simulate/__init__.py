@@ -76,6 +76,7 @@ def simulate(
     samples_per_cycle: int = 100,
     samples_per_rev: int = 96,
     glide: bool = True,
+    speed_control=None,
 ) -> SimResult:
     """Simulate the platform under a motor schedule.
 
@@ -101,6 +102,12 @@ def simulate(
     glide : bool
         Allow the exact 1-DOF glide phases (default). False sends every slip through the
         general 3-DOF integration (slower; for cross-checks and benchmarks).
+    speed_control : SpeedControl or None
+        With ``motor=DCMotor``: drive the motors in closed loop (:mod:`.control`). The
+        segments' speeds (and ramps, ``omega_end``) are then the shared reference the
+        motors follow, continuous from one segment to the next; the first segment's
+        ``phase`` gives the start angles (at rest). ``SimResult.control`` carries the
+        loop's figures (:func:`.loopfigures.loop_figures`).
 
     Returns
     -------
@@ -124,7 +131,15 @@ def simulate(
         if seg.voltage is not None:
             if not isinstance(motor, DCMotor):
                 raise InputError("voltage: a voltage input needs motor=DCMotor(...)")
+            if speed_control is not None:
+                raise InputError(
+                    "voltage: a closed-loop drive sets the voltages itself (give speeds)",
+                    "voltage",
+                )
             motor.check(seg.voltage)
+    if speed_control is not None and not isinstance(motor, DCMotor):
+        raise InputError("speed_control: needs motor=DCMotor(...)", "speed_control")
+    loop = _Loop(motor, design, speed_control, schedule) if speed_control else None
 
     wall = time.perf_counter()
     model = PlatformModel(design)
@@ -138,7 +153,12 @@ def simulate(
     sample_t = []
     for iseg, seg in enumerate(schedule):
         t1 = t + seg.duration
-        if isinstance(motor, DCMotor):
+        if loop is not None:
+            kin = loop.segment(seg, t, t1)
+            wmax = np.maximum(np.abs(kin.reference.w0), np.abs(kin.reference.w1))
+            i_ref = int(np.argmax(wmax))
+            w_per = max(wmax.max(), np.abs(kin.omega_end).max())
+        elif isinstance(motor, DCMotor):
             V = seg.voltage
             if V is None:
                 V = tuple(motor.voltage_for(w) if w != 0 else 0.0 for w in seg.omega)
@@ -186,6 +206,11 @@ def simulate(
         "wall_s": time.perf_counter() - wall,
         "t_end_s": t,
     }
+    control = None
+    if loop is not None:
+        from .loopfigures import loop_figures
+
+        control = loop_figures(loop.kins, loop.ctrl, t_end=t, log=loop.state.log, V_max=motor.V_max)
     return SimResult(
         trace=trace,
         events=events,
@@ -193,4 +218,33 @@ def simulate(
         pose=(float(y_end[0]), float(y_end[1]), float(y_end[2])),
         stopped=integ.stopped,
         stats=stats,
+        control=control,
     )
+
+
+class _Loop:
+    """The closed-loop drive of one simulation: the shared reference, carried over from
+    segment to segment, and the loop state (:mod:`.servo`)."""
+
+    def __init__(self, motor, design, speed_control, schedule):
+        from .control import Law, initial_state
+        from .servo import Reference
+
+        self.J = motor.inertia(design)
+        self.mgr = design.m * design.g * design.r
+        self.ctrl = speed_control.resolved(motor, self.J)
+        self.law = Law(motor, self.J, self.mgr, self.ctrl)
+        self.motor = motor
+        self.reference = Reference(schedule, schedule[0].phase)
+        self.state = initial_state(self.ctrl, schedule[0].phase)
+        self.kins = []
+
+    def plant(self, V, th, om):
+        return self.motor.accel(V, th, om, self.J, self.mgr)
+
+    def segment(self, seg, t0, t1):
+        from .servo import run_loop
+
+        kin, self.state = run_loop(self.plant, self.law, self.reference, t0, t1, self.state)
+        self.kins.append(kin)
+        return kin

@@ -89,8 +89,9 @@ class DCMotor:
         for v in voltage:
             if not math.isfinite(v) or abs(v) > self.V_max + 1e-12:
                 raise InputError(
-                    f"--voltage {abs(v):g} V: beyond the motor's range, |V| <= {self.V_max:g} V"
-                    " (Table 1 operating range 0.9-1.6 V)"
+                    f"voltage {abs(v):g} V: beyond the motor's range, |V| <= {self.V_max:g} V"
+                    " (Table 1 operating range 0.9-1.6 V)",
+                    "voltage",
                 )
 
     def steady_speed(self, V: float) -> float:
@@ -106,13 +107,29 @@ class DCMotor:
         """Angular accelerations of the shafts [rad/s^2] (vectorised; at omega = 0 the
         friction holds up to T_f). The simulator integrates the same equation with the
         stick phases as events (:class:`_Shaft`)."""
-        J = self.inertia(d)
-        torque = self.k * (V - self.k * omega) / self.R
-        drive = torque - d.m * d.g * d.r * np.sin(theta)
+        return self.accel(V, theta, omega, self.inertia(d), d.m * d.g * d.r)
+
+    def accel(self, V, theta, omega, J: float, mgr: float):
+        """The shaft equation J theta'' = k (V - k omega) / R - T_f sign(omega) - m g r sin
+        theta [rad/s^2], vectorised; a shaft at rest (|omega| <= 1e-9 rad/s) is held while
+        the net torque is within +-T_f.
+
+        Parameters
+        ----------
+        V, theta, omega : arrays  voltage [V], mass angle [rad], speed [rad/s]
+        J : float  rotor plus eccentric inertia [kg m^2]
+        mgr : float  the eccentric's gravity torque amplitude m g r [N m]
+        """
+        drive = self.k * (V - self.k * omega) / self.R - mgr * np.sin(theta)
         fric = np.where(
             np.abs(omega) > 1e-9, self.T_f * np.sign(omega), np.clip(drive, -self.T_f, self.T_f)
         )
         return (drive - fric) / J
+
+    def voltage_for_torque(self, torque, omega):
+        """The voltage that gives the motor torque k i = ``torque`` [N m] at the speed
+        ``omega`` [rad/s]: V = R torque / k + k omega (the inverse of the torque law)."""
+        return self.R * torque / self.k + self.k * omega
 
 
 def identify_table1(m: float = 1e-3, g: float = 9.81, J_rotor: float = 4.5e-10) -> DCMotor:
@@ -164,6 +181,12 @@ class IdealKinematics:
             return self.theta0 + self.w0 * tp, self.w0
         a = (self.w1 - self.w0) / self.T
         return self.theta0 + self.w0 * tp + 0.5 * a * tp * tp, self.w0 + a * tp
+
+    def accel(self, t: float):
+        """Angular accelerations [rad/s^2] (constant over the segment)."""
+        if not self.ramp:
+            return np.zeros_like(self.w0)
+        return (self.w1 - self.w0) / self.T
 
 
 class _Shaft:

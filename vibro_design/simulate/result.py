@@ -65,6 +65,9 @@ class SimResult:
         True when the run stopped at an event.
     stats : dict
         Solver figures (phases, right-hand-side evaluations, wall time [s]).
+    control : dict or None
+        Closed-loop drive only: the loop's figures (speed and phase errors, voltages;
+        :func:`vibro_design.simulate.loopfigures.loop_figures`).
     """
 
     trace: object
@@ -73,6 +76,7 @@ class SimResult:
     pose: tuple
     stopped: bool
     stats: dict = field(default_factory=dict)
+    control: dict | None = None
 
     def write(self, path) -> Path:
         """Write the trace as CSV or Parquet (by suffix), atomically."""

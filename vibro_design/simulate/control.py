@@ -1,0 +1,205 @@
+"""Closed-loop speed and phase control of the three DC motors.
+
+The paper calls for closed-loop speed control: a DC motor at a steady voltage ripples by
+about +-8 % within each turn (the eccentric's gravity torque m g r sin theta), wider than the
+whole operating window of the paper's design. :class:`SpeedControl` describes a per-motor
+sampled PI speed loop with a shared phase reference; :class:`Law` is its control law,
+applied by :func:`.servo.run_loop` at every sample k / f_s and held (zero-order hold):
+
+    omega_c = omega_ref + k_phase (theta_ref - theta_hat)         phase-synchronising loop
+    e       = omega_c - omega_hat
+    V_ff    = k <omega_ref> + (R / k) (J <alpha_ref> + T_f sign<omega_ref>
+                                       + [m g r <sin theta>])
+    V       = clip(V_ff + kp e + I, -V_max, V_max)
+    I      += ki T_s e        unless V is saturated and e drives it further (anti-windup)
+
+where <.> is the mean over the coming hold [t_k, t_k + T_s]: the reference is a plan, known
+ahead, so the feed-forward of a ramp that ends within the hold stops with it.
+``theta_ref = s_i Theta(t) + phi_i`` is the motors' shared phase reference: every motor
+follows the same Theta (the ideal motors' kinematics of the schedule, ramps included) with
+its sense s_i and the phase offset phi_i the cycle model assumes (zero, or designed ones),
+so the phases between the motors are held, not only their speeds. The feed-forward V_ff is
+the inverse of the motor's torque law (:meth:`DCMotor.voltage_for_torque`) for the
+reference's speed and acceleration, friction and (optional, ``feedforward``) the gravity
+torque: its mean over the hold at the angle expected then (the per-turn feed-forward). The
+estimates theta_hat, omega_hat come from the sensor (:mod:`.sensor`).
+
+Feedback needs a valid estimate (:mod:`.sensor`: an encoder's edges coming often enough);
+until then, at low speed, the drive runs on its feed-forward alone (e = 0, the integrator
+held). Start-up from rest: while the sensor sees the shaft at rest and the reference moves, the
+voltage is at least the starting voltage ``V_start`` (0.8 V, Table 1) in the reference's
+sense; below it a shaft swings up and sticks against its friction and the eccentric's
+weight. A reference at rest (speed and acceleration zero) switches the motor off (V = 0,
+integrator cleared): the shaft's friction (T_f > m g r) then holds it at any angle.
+
+Default gains (:meth:`SpeedControl.resolved`) shape the loop on the motor's high-frequency
+model omega / V = k / (R J s): crossover omega_c = 2 pi f_c, f_c = f_s / 40 (50 Hz at 2 kHz),
+kp = omega_c R J / k, ki = kp omega_c / 4, k_phase = omega_c / 6. ``vibro-design tune``
+searches better ones (:mod:`.tune`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..errors import InputError
+from .sensor import Encoder
+
+TWO_PI = 2.0 * math.pi
+TABLE1_STARTING_VOLTAGE = 0.8  # [V]
+
+
+@dataclass(frozen=True)
+class SpeedControl:
+    """Settings of the closed-loop motor drive.
+
+    Parameters
+    ----------
+    kp : float or None
+        Proportional gain [V s/rad] (None: the default rule, see module docstring).
+    ki : float or None
+        Integral gain [V/rad].
+    k_phase : float or None
+        Phase-loop gain [1/s]: rad/s of speed command per rad of phase error.
+    sample_rate : float
+        Sampling rate of the controller f_s [Hz] (zero-order hold between samples).
+    sensor : Encoder, BackEMF or IdealSensor
+        What the controller measures (:mod:`.sensor`).
+    feedforward : bool
+        Per-turn feed-forward of the gravity torque m g r sin(theta).
+    V_start : float
+        Starting voltage applied while the shaft is at rest [V] (Table 1: 0.8 V).
+    headroom : float
+        Fraction of the motor's acceleration (at full voltage, against friction and the
+        eccentric's weight) that the reference ramps use, in (0, 1].
+    seed : int
+        Seed of the sensor noise.
+    """
+
+    kp: float | None = None
+    ki: float | None = None
+    k_phase: float | None = None
+    sample_rate: float = 2000.0
+    sensor: object = field(default_factory=Encoder)
+    feedforward: bool = True
+    V_start: float = TABLE1_STARTING_VOLTAGE
+    headroom: float = 0.5
+    seed: int = 0
+
+    def __post_init__(self):
+        for name in ("kp", "ki", "k_phase"):
+            v = getattr(self, name)
+            if v is not None and not (math.isfinite(v) and v >= 0):
+                raise InputError(f"{name} {v:g}: must be a finite gain >= 0", name)
+        if not (math.isfinite(self.sample_rate) and 10.0 <= self.sample_rate <= 1e6):
+            raise InputError(
+                f"sample_rate {self.sample_rate:g} Hz: must lie in [10 Hz, 1 MHz]", "sample_rate"
+            )
+        if not (0.0 < self.headroom <= 1.0):
+            raise InputError(f"headroom {self.headroom:g}: must lie in (0, 1]", "headroom")
+        if not (math.isfinite(self.V_start) and self.V_start >= 0):
+            raise InputError(f"V_start {self.V_start:g} V: must be >= 0", "V_start")
+
+    def resolved(self, motor, J: float) -> SpeedControl:
+        """The settings with the default gains filled in for a motor of inertia J [kg m^2]."""
+        wc = TWO_PI * self.sample_rate / 40.0
+        kp = wc * motor.R * J / motor.k if self.kp is None else self.kp
+        ki = kp * wc / 4.0 if self.ki is None else self.ki
+        kph = wc / 6.0 if self.k_phase is None else self.k_phase
+        return replace(self, kp=kp, ki=ki, k_phase=kph)
+
+    def describe(self) -> str:
+        """One line: gains, rate, sensor, feed-forward."""
+        g = (
+            "default gains"
+            if self.kp is None
+            else f"kp {self.kp:.4g} V s/rad, ki {self.ki:.4g} V/rad, k_phase {self.k_phase:.4g} 1/s"
+        )
+        ff = "gravity feed-forward" if self.feedforward else "no gravity feed-forward"
+        return (
+            f"PI speed loop with phase sync ({g}), {self.sample_rate / 1e3:g} kHz, "
+            f"{self.sensor.describe()}, {ff}"
+        )
+
+    def as_dict(self) -> dict:
+        """Plain data (SI) for JSON."""
+        return {
+            "law": "pi+phase",
+            "kp_V_s_rad": self.kp,
+            "ki_V_rad": self.ki,
+            "k_phase_1_s": self.k_phase,
+            "sample_rate_hz": self.sample_rate,
+            "sensor": self.sensor.name,
+            "sensor_description": self.sensor.describe(),
+            "feedforward": self.feedforward,
+            "V_start_V": self.V_start,
+            "headroom": self.headroom,
+            "seed": self.seed,
+        }
+
+    # ------------------------------------------------------------------ reference ramps
+    def ramp_accel(self, motor, J: float, mgr: float, omega: float) -> tuple[float, float]:
+        """Spin-up and braking accelerations of the reference at a speed [rad/s^2].
+
+        ``headroom`` times what full voltage gives against friction and the eccentric's
+        weight at its worst: spin-up (k (V_max - k omega) / R - T_f - m g r) / J at the top
+        speed; braking (k V_max / R + T_f - m g r) / J at rest (the back-EMF only helps).
+        """
+        up = (motor.k * (motor.V_max - motor.k * abs(omega)) / motor.R - motor.T_f - mgr) / J
+        down = (motor.k * motor.V_max / motor.R + motor.T_f - mgr) / J
+        if up <= 0:
+            raise InputError(
+                f"omega {abs(omega):.4g} rad/s: beyond what the motor reaches at "
+                f"{motor.V_max:g} V against its friction and the eccentric's weight",
+                "omega",
+            )
+        return self.headroom * up, self.headroom * down
+
+
+class Law:
+    """The sampled control law of a batch of motors (see module docstring)."""
+
+    def __init__(self, motor, J: float, mgr: float, ctrl: SpeedControl):
+        self.m, self.J, self.mgr, self.c = motor, J, mgr, ctrl
+        self.Ts = 1.0 / ctrl.sample_rate
+
+    def __call__(self, t, th_h, om_h, moving, valid, reference, state):
+        m, c, Ts = self.m, self.c, self.Ts
+        th_r, om_r = reference.scalar(t)
+        th_n, om_n = reference.scalar(t + Ts)
+        th_m = reference.scalar(t + 0.5 * Ts)[0]
+        w_mean = (th_n - th_r) / Ts  # the reference over the coming hold
+        a_mean = (om_n - om_r) / Ts
+        active = (np.abs(th_n - th_r) > 0.0) | (om_r != 0.0)
+        sgn = np.sign(w_mean)
+        e = np.where(valid, om_r + c.k_phase * (th_r - th_h) - om_h, 0.0)
+        torque = self.J * a_mean + m.T_f * sgn
+        if c.feedforward:
+            # the mean gravity torque over the hold: at the angle expected in its middle
+            # (estimated, or, while the estimate is not valid yet, the reference's), times
+            # the mean of a sine over the hold's sweep
+            mid = np.where(valid, th_h + (th_m - th_r), th_m)
+            sweep = np.sinc((th_n - th_r) / TWO_PI)
+            torque = torque + self.mgr * np.sin(mid) * sweep
+        Vu = m.voltage_for_torque(torque, w_mean) + c.kp * e + state.integral
+        V = np.clip(Vu, -m.V_max, m.V_max)
+        hold = ((Vu > m.V_max) & (e > 0)) | ((Vu < -m.V_max) & (e < 0))
+        state.integral = np.where(active, state.integral + np.where(hold, 0.0, c.ki * Ts * e), 0.0)
+        rest = active & ~moving & (V * sgn < c.V_start)
+        V = np.where(rest, sgn * c.V_start, V)
+        return np.where(active, V, 0.0)
+
+
+def initial_state(ctrl: SpeedControl, theta0, t0: float = 0.0):
+    """Loop state of shafts at rest at the angles theta0 [rad] at time t0 [s]."""
+    from .servo import LoopState
+
+    th0 = np.array(theta0, float)
+    rng = np.random.default_rng(ctrl.seed)
+    z = np.zeros_like(th0)
+    k0 = int(math.ceil(t0 * ctrl.sample_rate - 1e-9))
+    est = ctrl.sensor.estimator(th0, t0, rng, 1.0 / ctrl.sample_rate)
+    return LoopState(th0.copy(), z.copy(), z.copy(), z.copy(), est, k0)

@@ -1,0 +1,125 @@
+"""Figures of a closed-loop drive: speed error, ripple, phase error, voltages.
+
+Measured on the true shaft motion (not the sensor's estimate) against the shared reference,
+over the *holds* (segments at a constant reference speed), 256 points per revolution:
+
+- ``speed_error_rms``, ``speed_error_max``: (omega_i - omega_ref_i) / |omega_ref_i| of the
+  active motors, RMS and largest, over the steady holds (each hold after its first
+  revolution when it follows a ramp or starts the run); ``_rad_s``: the same in rad/s;
+- ``speed_ripple``: the largest half peak-to-peak speed swing within one revolution, over
+  the mean speed of that revolution (the "+-8 %" of the open-loop motor);
+- ``hold_speed_error_max``: the largest relative error over the whole holds (first
+  revolution included: the end of the ramp);
+- ``phase_error_max_rad``, ``phase_error_rms_rad``: the phase between active motors in
+  their senses, s_i (theta_i - theta_ref_i) - s_j (theta_j - theta_ref_j), over the steady
+  holds (the cycle model assumes it zero, or the designed offsets the reference carries);
+- ``tracking_error_max_rad``: the largest |theta_i - theta_ref_i|;
+- ``voltage_min_V``, ``voltage_max_V``, ``saturated_fraction``: over all samples.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+POINTS_PER_REV = 256
+
+
+def _windows(kins, t_end: float):
+    """(kin, t_a, t_b, active, steady) for every hold of the run."""
+    out = []
+    prev_ramp = True
+    for kin in kins:
+        ref = kin.reference
+        w = np.abs(np.asarray(ref.w0, float))
+        if ref.ramp or not (w > 0).any():
+            prev_ramp = ref.ramp or prev_ramp
+            continue
+        a, b = kin.t0, min(kin.t_end, t_end)
+        skip = TWO_PI / w.max() if prev_ramp else 0.0
+        if b > a:
+            out.append((kin, a, b, w > 0, a + skip))
+        prev_ramp = False
+    return out
+
+
+def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> dict:
+    """The closed-loop figures of a run (see module docstring).
+
+    Parameters
+    ----------
+    kins : list of ServoKinematics
+        The segments of the run, in order.
+    ctrl : SpeedControl
+        The (resolved) settings, recorded with the figures.
+    t_end : float
+        End of the simulated run [s] (a run stopped at an event).
+    log : list, optional
+        The loop's samples (t, V, ...) for the voltage figures.
+    V_max : float, optional
+        The supply limit [V] (for ``saturated_fraction``).
+    """
+    rel_sq, rel_n, rel_max, abs_sq, abs_max = 0.0, 0, 0.0, 0.0, 0.0
+    hold_max, ripple, ph_max, ph_sq, ph_n, trk = 0.0, 0.0, 0.0, 0.0, 0, 0.0
+    t_steady = 0.0
+    for kin, a, b, act, a_steady in _windows(kins, t_end):
+        ref = kin.reference
+        w = np.abs(np.asarray(ref.w0, float))
+        n = max(8, int(math.ceil((b - a) * w.max() / TWO_PI * POINTS_PER_REV)))
+        tt = np.linspace(a, b, n)
+        th, om = kin(tt)
+        thr, omr = ref(tt)
+        e_abs = np.abs(om - omr)[:, act]
+        e_rel = e_abs / w[act]
+        hold_max = max(hold_max, float(e_rel.max()))
+        st = tt >= a_steady
+        if not st.any():
+            continue
+        t_steady += b - a_steady
+        er, ea = e_rel[st], e_abs[st]
+        rel_sq += float((er * er).sum())
+        abs_sq += float((ea * ea).sum())
+        rel_n += er.size
+        rel_max = max(rel_max, float(er.max()))
+        abs_max = max(abs_max, float(ea.max()))
+        s = np.sign(np.asarray(ref.w0, float))[act]
+        lead = ((th - thr)[:, act] * s)[st]
+        trk = max(trk, float(np.abs(lead).max()))
+        if lead.shape[1] >= 2:
+            diff = lead[:, :, None] - lead[:, None, :]
+            iu = np.triu_indices(lead.shape[1], 1)
+            dd = diff[:, iu[0], iu[1]]
+            ph_max = max(ph_max, float(np.abs(dd).max()))
+            ph_sq += float((dd * dd).sum())
+            ph_n += dd.size
+        # in-turn ripple: per revolution of the reference
+        T = TWO_PI / w.max()
+        k = np.floor((tt[st] - a_steady) / T)
+        oa = np.abs(om[st][:, act])
+        for j in range(int(k.max())):  # complete revolutions only
+            turn = oa[k == j]
+            half = 0.5 * (turn.max(0) - turn.min(0)) / turn.mean(0)
+            ripple = max(ripple, float(half.max()))
+    out = {
+        "controller": ctrl.as_dict(),
+        "description": ctrl.describe(),
+        "steady_time_s": t_steady,
+        "speed_error_rms": math.sqrt(rel_sq / rel_n) if rel_n else math.nan,
+        "speed_error_max": rel_max if rel_n else math.nan,
+        "speed_error_rms_rad_s": math.sqrt(abs_sq / rel_n) if rel_n else math.nan,
+        "speed_error_max_rad_s": abs_max if rel_n else math.nan,
+        "speed_ripple": ripple if rel_n else math.nan,
+        "hold_speed_error_max": hold_max if rel_n else math.nan,
+        "phase_error_max_rad": ph_max if ph_n else (0.0 if rel_n else math.nan),
+        "phase_error_rms_rad": math.sqrt(ph_sq / ph_n) if ph_n else (0.0 if rel_n else math.nan),
+        "tracking_error_max_rad": trk if rel_n else math.nan,
+    }
+    if log:
+        V = np.array([row[1] for row in log])
+        out["voltage_min_V"] = float(V.min())
+        out["voltage_max_V"] = float(V.max())
+        if V_max is not None:
+            out["saturated_fraction"] = float(np.mean(np.abs(V) >= V_max - 1e-12))
+    return out

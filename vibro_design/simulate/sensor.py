@@ -1,0 +1,282 @@
+"""Speed and angle sensors of the closed-loop motor drive (:mod:`.control`).
+
+Three models, each giving the controller an estimate of the mass angle theta and the shaft
+speed omega at every sample instant (vectorised over a batch of motors):
+
+``Encoder(counts)``
+    An incremental encoder with ``counts`` edges per revolution, its edges time-stamped by a
+    timer of ``clock_hz`` (quantisation) with an optional RMS timing jitter (noise, seeded).
+    The angle is known exactly at each edge (the index sets the absolute angle: the mass
+    hangs at theta = 0 at the start). Between edges the estimate is a reference-aided
+    T-method: the mean speed between the last two edges (angle over time) less the
+    reference's mean speed over the same interval is the shaft's speed deviation; the
+    estimate is the reference's speed at the sample instant plus that deviation (exact
+    while the deviation is constant: ramps, their ends and steady running alike). The angle
+    is the last edge advanced by the reference's rotation since then plus the deviation,
+    kept inside the count interval it must lie in. When no edge comes for longer than the
+    last interval the speed is bounded by one count over the time since the last edge.
+    The estimate is *valid* (fed back) once two edges have come less than ``VALID_SAMPLES``
+    sample periods apart, and the last one no longer ago than that; at lower speeds the
+    drive runs on its feed-forward alone.
+``BackEMF(noise)``
+    The back-EMF estimate (V - R i) / k: the instantaneous speed plus Gaussian noise of RMS
+    ``noise`` [rad/s]; the angle is its trapezoidal integral from the known start (it drifts
+    with the noise). Valid once the speed exceeds three times the noise.
+``IdealSensor()``
+    The true angle and speed at the sample instant (for checks and for the loop's ideal).
+
+:func:`parse_sensor` reads the command line's ``encoder:12``, ``encoder:512:jitter=1us``,
+``bemf``, ``bemf:noise=0.5``, ``ideal``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+TWO_PI = 2.0 * math.pi
+#: the encoder's speed estimate feeds the loop once its edges come at least every this many
+#: samples (before that, at low speed, the drive runs on its feed-forward alone)
+VALID_SAMPLES = 10
+
+
+@dataclass(frozen=True)
+class Encoder:
+    """Incremental encoder.
+
+    Parameters
+    ----------
+    counts : int
+        Edges per revolution (>= 1).
+    clock_hz : float
+        Frequency of the timer that time-stamps the edges [Hz] (quantisation 1 / clock_hz).
+    jitter : float
+        RMS timing noise of each edge [s] (0: none).
+    """
+
+    counts: int = 12
+    clock_hz: float = 1e6
+    jitter: float = 0.0
+
+    def __post_init__(self):
+        if not (isinstance(self.counts, int) and self.counts >= 1):
+            raise InputError(f"sensor: encoder counts must be an integer >= 1 (got {self.counts})")
+        if not (math.isfinite(self.clock_hz) and self.clock_hz > 0):
+            raise InputError(f"sensor: timer clock must be > 0 Hz (got {self.clock_hz:g})")
+        if not (math.isfinite(self.jitter) and self.jitter >= 0):
+            raise InputError(f"sensor: jitter must be >= 0 s (got {self.jitter:g})")
+
+    @property
+    def name(self) -> str:
+        return f"encoder:{self.counts}"
+
+    def describe(self) -> str:
+        text = f"encoder, {self.counts} counts/rev, timer {self.clock_hz / 1e6:g} MHz"
+        return text + (f", jitter {self.jitter * 1e6:g} µs RMS" if self.jitter else "")
+
+    def estimator(self, theta0, t0: float, rng, Ts: float) -> EncoderEstimator:
+        return EncoderEstimator(self, theta0, t0, rng, Ts)
+
+
+@dataclass(frozen=True)
+class BackEMF:
+    """Back-EMF speed estimate with Gaussian noise of RMS ``noise`` [rad/s]."""
+
+    noise: float = 0.0
+
+    def __post_init__(self):
+        if not (math.isfinite(self.noise) and self.noise >= 0):
+            raise InputError(f"sensor: back-EMF noise must be >= 0 rad/s (got {self.noise:g})")
+
+    @property
+    def name(self) -> str:
+        return "bemf"
+
+    def describe(self) -> str:
+        return "back-EMF speed estimate" + (
+            f", noise {self.noise:g} rad/s RMS" if self.noise else ""
+        )
+
+    def estimator(self, theta0, t0: float, rng, Ts: float) -> BackEMFEstimator:
+        return BackEMFEstimator(self, theta0, t0, rng)
+
+
+@dataclass(frozen=True)
+class IdealSensor:
+    """The true angle and speed at each sample."""
+
+    @property
+    def name(self) -> str:
+        return "ideal"
+
+    def describe(self) -> str:
+        return "ideal sensor (true angle and speed)"
+
+    def estimator(self, theta0, t0: float, rng, Ts: float) -> IdealEstimator:
+        return IdealEstimator()
+
+
+def parse_sensor(text: str):
+    """A sensor from its text: ``encoder:N[:jitter=T][:clock=F]``, ``bemf[:noise=W]``,
+    ``ideal`` (T in s or with a unit: ``1us``; F in Hz; W in rad/s)."""
+    from ..units import parse
+
+    parts = [p.strip() for p in str(text).strip().split(":")]
+    kind, opts = parts[0].lower(), parts[1:]
+    kw = {}
+    if kind == "encoder":
+        if not opts or not opts[0].isdigit():
+            raise InputError(
+                f"sensor {text!r}: give the encoder's counts per revolution, e.g. encoder:12",
+                "sensor",
+            )
+        kw["counts"] = int(opts.pop(0))
+    for o in opts:
+        key, _, val = o.partition("=")
+        try:
+            if kind == "encoder" and key == "jitter":
+                kw["jitter"] = parse(val.replace("us", "e-6").replace("ns", "e-9"), "time", key)
+            elif kind == "encoder" and key == "clock":
+                kw["clock_hz"] = float(val.replace("MHz", "e6").replace("kHz", "e3"))
+            elif kind == "bemf" and key == "noise":
+                kw["noise"] = parse(val, "angular_speed", key)
+            else:
+                raise InputError(f"unknown option {o!r}")
+        except (InputError, ValueError) as exc:
+            raise InputError(f"sensor {text!r}: {exc}", "sensor") from None
+    if kind == "encoder":
+        return Encoder(**kw)
+    if kind == "bemf":
+        return BackEMF(**kw)
+    if kind == "ideal" and not opts:
+        return IdealSensor()
+    raise InputError(
+        f"sensor {text!r}: must be encoder:COUNTS[:jitter=T], bemf[:noise=W] or ideal", "sensor"
+    )
+
+
+# ------------------------------------------------------------------------------ estimators
+class IdealEstimator:
+    def edges(self, t0, h, th0, om0, th1, om1, reference) -> None:
+        pass
+
+    def measure(self, t, th, om, th_ref, om_ref):
+        moving = np.abs(om) > 0.0
+        return th.copy(), om.copy(), moving, np.ones_like(moving)
+
+
+class BackEMFEstimator:
+    def __init__(self, sensor: BackEMF, theta0, t0, rng):
+        self.sigma = sensor.noise
+        self.rng = rng
+        self.th = np.array(theta0, float)
+        self.om = np.zeros_like(self.th)
+        self.t = float(t0)
+
+    def edges(self, t0, h, th0, om0, th1, om1, reference) -> None:
+        pass
+
+    def measure(self, t, th, om, th_ref, om_ref):
+        w = om + (self.rng.standard_normal(om.shape) * self.sigma if self.sigma else 0.0)
+        self.th = self.th + 0.5 * (t - self.t) * (self.om + w)
+        self.om, self.t = w, float(t)
+        moving = np.abs(w) > 3.0 * self.sigma
+        return self.th.copy(), w, moving, moving | (self.sigma == 0.0)
+
+
+class EncoderEstimator:
+    """Edge bookkeeping and the T-method estimate (see the module docstring).
+
+    Per motor the last two anchors (time stamp, angle, reference speed at that time); the
+    first anchor is the known start at rest."""
+
+    def __init__(self, sensor: Encoder, theta0, t0, rng, Ts):
+        self.delta = TWO_PI / sensor.counts
+        self.max_interval = VALID_SAMPLES * Ts
+        self.dt_clock = 1.0 / sensor.clock_hz
+        self.jitter = sensor.jitter
+        self.rng = rng
+        th0 = np.array(theta0, float)
+        n = th0.size
+        self.cnt = np.floor(th0 / self.delta)
+        # anchors: time stamp, shaft angle, reference angle at that time
+        self.t1, self.th1, self.r1 = np.full(n, float(t0)), th0.copy(), th0.copy()
+        self.t0, self.th0, self.r0 = np.full(n, np.nan), np.full(n, np.nan), th0.copy()
+        self.dir = np.zeros(n)
+        self.n_edges = np.zeros(n, int)
+
+    def _stamp(self, t):
+        if self.jitter:
+            t = t + self.jitter * self.rng.standard_normal(t.shape)
+        return np.round(t / self.dt_clock) * self.dt_clock
+
+    def edges(self, t0, h, th0, om0, th1, om1, reference) -> None:
+        """Record the edges crossed in the step [t0, t0 + h] (cubic Hermite in between)."""
+        cnt = np.floor(th1 / self.delta)
+        moved = cnt != self.cnt
+        if not moved.any():
+            return
+        idx = np.nonzero(moved)[0]
+        rows = np.arange(idx.size)
+        c_old, c_new = self.cnt[idx], cnt[idx]
+        up = c_new > c_old
+        last = np.where(up, c_new, c_new + 1.0) * self.delta
+        many = np.abs(c_new - c_old) >= 2
+        a = (th0[idx], om0[idx] * h, th1[idx], om1[idx] * h)
+        t_last = self._stamp(t0 + h * _hermite_root(*a, last))
+        r_last = reference(t_last)[0][rows, idx]
+        if many.any():
+            prev = last - np.where(up, 1.0, -1.0) * self.delta
+            t_prev = self._stamp(t0 + h * _hermite_root(*a, prev))
+            r_prev = reference(t_prev)[0][rows, idx]
+            self.t0[idx] = np.where(many, t_prev, self.t1[idx])
+            self.th0[idx] = np.where(many, prev, self.th1[idx])
+            self.r0[idx] = np.where(many, r_prev, self.r1[idx])
+        else:
+            self.t0[idx], self.th0[idx], self.r0[idx] = self.t1[idx], self.th1[idx], self.r1[idx]
+        self.t1[idx], self.th1[idx], self.r1[idx] = t_last, last, r_last
+        self.dir[idx] = np.where(up, 1.0, -1.0)
+        self.n_edges[idx] += np.where(many, 2, 1)
+        self.cnt[idx] = c_new
+
+    def measure(self, t, th, om, th_ref, om_ref):
+        """Angle [rad], speed [rad/s], 'moving' and 'valid' flags at the sample time t [s]
+        (``th_ref``, ``om_ref``: the reference at t)."""
+        d = self.delta
+        seen = self.n_edges >= 1
+        span = self.t1 - self.t0
+        ok = seen & np.isfinite(span) & (span > 0)
+        since = t - self.t1
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rise = self.th1 - self.th0 - (self.r1 - self.r0)
+            dev = np.where(ok, rise / np.where(ok, span, 1.0), 0.0)
+            w = np.where(ok, om_ref + dev, 0.0)
+            ahead = np.where(ok, th_ref - self.r1 + dev * since, 0.0)
+            # no edge for longer than one count at the estimated speed: slower than that
+            late = ok & (np.abs(ahead) > d)
+            w = np.where(late, self.dir * d / np.where(since > 0, since, 1.0), w)
+        ahead = np.where(self.dir >= 0, np.clip(ahead, 0.0, d), np.clip(ahead, -d, 0.0))
+        th_hat = np.where(seen, self.th1 + ahead, self.th1)
+        moving = seen & (since < 4.0 * np.where(ok, span, np.inf))
+        valid = (self.n_edges >= 2) & ok & (span <= self.max_interval)
+        valid &= since <= self.max_interval
+        return th_hat, w, moving, valid
+
+
+def _hermite_root(p0, m0, p1, m1, target):
+    """s in [0, 1] where the cubic Hermite through (p0, m0), (p1, m1) reaches target
+    (Newton from the linear guess; the cubic is monotonic over a step)."""
+    dp = p1 - p0
+    s = np.clip(np.where(dp != 0, (target - p0) / np.where(dp != 0, dp, 1.0), 0.5), 0.0, 1.0)
+    for _ in range(4):
+        s2, s3 = s * s, s * s * s
+        h00, h10, h01, h11 = 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2, s3 - s2
+        f = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1 - target
+        df = (6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (6 * s - 6 * s2) * p1
+        df = df + (3 * s2 - 2 * s) * m1
+        s = np.clip(s - f / np.where(df != 0, df, 1.0), 0.0, 1.0)
+    return s
