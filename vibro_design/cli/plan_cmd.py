@@ -8,6 +8,10 @@ from pathlib import Path
 import click
 
 from .common import design_options, emit_json, get_design, margin_option, table, warn
+from .servo_options import build_speed_control, loop_rows, speed_control_options
+
+#: default of --tolerance: the largest pose error, relative to the plan's path and rotation
+TOLERANCE = 0.05
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -42,11 +46,45 @@ def _write_atomic(path: Path, text: str) -> None:
     None, "Override the plan's margin of the operating range (omega_max = (1 - margin) limit)."
 )
 @click.option("--no-simulate", is_flag=True, help="Only build the schedule.")
-def plan(design_file, sets, as_json, plan_file, out_dir, motor, compensate, margin, no_simulate):
+@click.option(
+    "--tolerance",
+    default=str(TOLERANCE),
+    show_default=True,
+    metavar="FRACTION",
+    help="Largest final pose error, relative to the plan's total translation and rotation "
+    "(0.05 or 5%); beyond it the run warns and exits with status 3.",
+)
+@speed_control_options()
+def plan(
+    design_file,
+    sets,
+    as_json,
+    plan_file,
+    out_dir,
+    motor,
+    compensate,
+    margin,
+    no_simulate,
+    tolerance,
+    speed_control,
+    kp,
+    ki,
+    k_phase,
+    sample_rate,
+    sensor,
+    feedforward,
+    seed,
+):
     """Run a path plan (TOML): the motor command schedule from the inverse map (eq. 22), the
-    simulated x, y, psi trajectories (the paper's Fig. 8) and the final pose error."""
+    simulated x, y, psi trajectories (the paper's Fig. 8) and the final pose error.
+
+    With --motor dc --speed-control pi the DC motors run in closed loop on a phase-aligned
+    reference (spin-up, whole revolutions, braking to rest at theta = 0)."""
     from ..control.plan import build_schedule, load_plan
     from ..errors import InputError
+
+    tol = _tolerance(tolerance)
+    ctrl = build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed)
 
     if out_dir is not None and not out_dir.absolute().parent.is_dir():
         raise InputError(f"--out {out_dir}: no such folder {out_dir.absolute().parent}")
@@ -59,8 +97,11 @@ def plan(design_file, sets, as_json, plan_file, out_dir, motor, compensate, marg
     if margin is not None:
         p = p.model_copy(update={"plan": p.plan.model_copy(update={"margin": margin})})
     motor = motor or p.simulation.motor
+    closed = speed_control == "pi"
+    if closed and motor != "dc":
+        raise InputError("--speed-control pi: controls DC motors; use it with --motor dc")
     compensate = p.simulation.compensate if compensate is None else compensate
-    if compensate and motor != "ramp":
+    if compensate and motor != "ramp" and not closed:
         raise InputError("--compensate: only with --motor ramp (the transients it aligns)")
     d = get_design(design_file, sets)
     sched = build_schedule(d, p)
@@ -69,18 +110,26 @@ def plan(design_file, sets, as_json, plan_file, out_dir, motor, compensate, marg
     if not no_simulate:
         from ..control.compensate import run_plan
 
-        run = run_plan(d, sched, motor=motor, compensate=compensate)
+        run = run_plan(
+            d,
+            sched,
+            motor=motor,
+            compensate=compensate and not closed,
+            speed_control=ctrl if closed else None,
+        )
         out["simulation"] = run.summary()
+        out["simulation"]["tolerance"] = tol
+        out["simulation"]["target_met"] = _met(run, tol)
     files = {}
     if out_dir is not None:
-        files = _outputs(sched, run, out)
+        files = _outputs(sched, run, {**out, "design_name": d.name})
     if out_dir is not None:
         out_dir.mkdir(exist_ok=True)
         for name, content in files.items():
             if name.endswith(".png"):
                 from ..control.figure import save_figure
 
-                save_figure(content, out_dir / name)
+                save_figure(content, out_dir / name, design=d.name)
             else:
                 _write_atomic(out_dir / name, content)
         out["files"] = sorted(str(out_dir / n) for n in files)
@@ -92,8 +141,46 @@ def plan(design_file, sets, as_json, plan_file, out_dir, motor, compensate, marg
         )
     if as_json:
         emit_json(out)
-        return
-    _print(sched, run, out.get("files"))
+    else:
+        _print(sched, run, out.get("files"))
+    if run is not None and not out["simulation"]["target_met"]:
+        e = run.error
+        warn(
+            f"the plan misses its target beyond the tolerance {tol:.3g}: position error "
+            f"{_pct(e['position_rel'])} of the path, heading error {_pct(e['psi_rel'])} of "
+            "the rotation"
+        )
+        raise click.exceptions.Exit(3)
+
+
+def _tolerance(text) -> float:
+    """--tolerance: a fraction (0.05) or a percentage (5%), > 0."""
+    from ..errors import InputError
+
+    t = str(text).strip()
+    try:
+        v = float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
+    except ValueError:
+        raise InputError(f"--tolerance {text!r}: must be a fraction like 0.05 or 5%") from None
+    if not (math.isfinite(v) and v > 0):
+        raise InputError(f"--tolerance {text!r}: must be > 0")
+    return v
+
+
+def _met(run, tol: float) -> bool:
+    """The final pose within the tolerance of the path and the rotation (where planned)."""
+    e = run.error
+    rels = [e[k] for k in ("position_rel", "psi_rel") if math.isfinite(e[k])]
+    return not run.events and all(r <= tol for r in rels)
+
+
+def _pct(x) -> str:
+    return "—" if not math.isfinite(x) else f"{x:.2%}"
+
+
+def _length(x: float, fmt: str = ".4f") -> str:
+    """A length for a person: µm, or nm below 1 µm."""
+    return f"{x * 1e9:{fmt}} nm" if abs(x) < 1e-6 else f"{x * 1e6:{fmt}} µm"
 
 
 def _outputs(sched, run, out) -> dict:
@@ -102,18 +189,23 @@ def _outputs(sched, run, out) -> dict:
     import io
     import json
 
+    from .. import provenance
     from .common import _clean
 
+    design = out.get("design_name")
+    stamp = provenance.comment_lines(design)
     files = {}
-    buf = io.StringIO()
+    buf = io.StringIO(stamp)
+    buf.seek(0, io.SEEK_END)
     recs = sched.records()
     keys = list(dict.fromkeys(k for r in recs for k in r))
     w = csv.DictWriter(buf, fieldnames=keys)
     w.writeheader()
     w.writerows(recs)
     files["schedule.csv"] = buf.getvalue()
+    prov = {"provenance": provenance.info(design)}
     files["schedule.json"] = (
-        json.dumps(_clean({"schedule": out["schedule"], "commands": recs}), indent=2) + "\n"
+        json.dumps(_clean({**prov, "schedule": out["schedule"], "commands": recs}), indent=2) + "\n"
     )
     if run is not None:
         from ..control.figure import plot_plan
@@ -123,9 +215,9 @@ def _outputs(sched, run, out) -> dict:
             for c in ("t", "x", "y", "psi", "omega_D", "omega_E", "omega_F")
             if c in run.trace.columns
         ]
-        files["trajectory.csv"] = run.trace[cols].to_csv(index=False)
+        files["trajectory.csv"] = stamp + run.trace[cols].to_csv(index=False)
         files["fig8.png"] = plot_plan(run)
-    files["summary.json"] = json.dumps(_clean(out), indent=2) + "\n"
+    files["summary.json"] = json.dumps(_clean({**prov, **out}), indent=2) + "\n"
     return files
 
 
@@ -134,8 +226,8 @@ def _print(sched, run, files) -> None:
     for c in sched.commands:
         if c.mode == "translation":
             what = (
-                f"translate {c.steps} x {c.step * 1e6:.4g} µm "
-                f"along body {c.body_direction_deg:g} deg"
+                f"translate {c.steps} x {_length(c.step, '.4g')} along body "
+                f"{c.body_direction_deg:g}°"
             )
         else:
             sense = "clockwise" if c.reverse else "anticlockwise"
@@ -147,37 +239,36 @@ def _print(sched, run, files) -> None:
             )
         )
     tx, ty, tpsi = sched.target
-    rows.append(
-        ("target pose", f"x {tx * 1e6:.4f} µm, y {ty * 1e6:.4f} µm, psi {tpsi * 1e3:.4f} mrad")
-    )
+    rows.append(("target pose", f"x {_length(tx)}, y {_length(ty)}, psi {tpsi * 1e3:.4f} mrad"))
     notes = list(sched.notes)
     if run is not None:
         x, y, psi = run.pose
         e = run.error
+        label = run.motor + (", closed loop" if run.speed_control else "")
         rows.append(
             (
-                f"final pose ({run.motor})",
-                f"x {x * 1e6:.4f} µm, y {y * 1e6:.4f} µm, psi {psi * 1e3:.4f} mrad",
+                f"final pose ({label})",
+                f"x {_length(x)}, y {_length(y)}, psi {psi * 1e3:.4f} mrad",
             )
         )
-        rel = lambda v: "—" if not math.isfinite(v) else f"{v:.2%}"  # noqa: E731
         rows.append(
             (
                 "pose error",
-                f"position {e['position_m'] * 1e6:.4f} µm "
-                f"({rel(e['position_rel'])} of the path), psi {e['dpsi_rad'] * 1e3:.4f} mrad "
-                f"({rel(e['psi_rel'])} of the rotation)",
+                f"position {_length(e['position_m'])} "
+                f"({_pct(e['position_rel'])} of the path), psi {e['dpsi_rad'] * 1e3:.4f} mrad "
+                f"({_pct(e['psi_rel'])} of the rotation)",
             )
         )
         for a in run.achieved:
-            u, f = ("um", 1e6) if a["mode"] == "translation" else ("mrad", 1e3)
+            if a["mode"] == "translation":
+                got, want = _length(a["achieved"]), _length(a["commanded"])
+            else:
+                got, want = f"{a['achieved'] * 1e3:.4f} mrad", f"{a['commanded'] * 1e3:.4f} mrad"
             rows.append(
-                (
-                    f"  command {a['index']}",
-                    f"achieved {a['achieved'] * f:.4f} {u} of {a['commanded'] * f:.4f} {u} "
-                    f"({a['rel_error']:+.2%})",
-                )
+                (f"  command {a['index']}", f"achieved {got} of {want} ({a['rel_error']:+.2%})")
             )
+        if run.speed_control:
+            rows += loop_rows(run.speed_control)
     if files:
         notes.append("wrote " + ", ".join(files))
     table(f"plan: {sched.name or 'unnamed'}", rows, notes)

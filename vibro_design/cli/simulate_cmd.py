@@ -7,6 +7,7 @@ import math
 import click
 
 from .common import design_options, emit_json, get_design, rpm_str, table
+from .servo_options import build_speed_control, loop_rows, speed_control_options
 
 RPM = 2.0 * math.pi / 60.0
 
@@ -83,6 +84,16 @@ def _triple(text: str, dim: str, name: str) -> list[float]:
     metavar="FILE.png|FILE.svg",
     help="Write a Fig. 7-style plot (displacements, velocities, forces over a cycle).",
 )
+@click.option(
+    "--motor",
+    type=click.Choice(["ideal", "dc"]),
+    default=None,
+    help="ideal (speeds as commanded) or dc (the DC motor of Table 1; --omega then gives "
+    "its steady voltage, open loop, or its reference with --speed-control pi). Default: "
+    "dc with --voltage or --speed-control pi, else ideal.",
+)
+@speed_control_options()
+@click.option("--quiet", is_flag=True, help="No progress bar on stderr (shown for runs >= 20 s).")
 def simulate_(
     design_file,
     sets,
@@ -97,8 +108,19 @@ def simulate_(
     on_event,
     out,
     plot,
+    motor,
+    speed_control,
+    kp,
+    ki,
+    k_phase,
+    sample_rate,
+    sensor,
+    feedforward,
+    seed,
+    quiet,
 ):
-    """Simulate the platform in time: stick-slip at three supports, tipping/lift-off events."""
+    """Simulate the platform in time: stick-slip at three supports, tipping/lift-off events;
+    ideal motors, DC motors open loop, or DC motors under closed-loop speed control."""
     from pathlib import Path
 
     from ..errors import InputError
@@ -144,10 +166,21 @@ def simulate_(
         s = senses(mode, direc, reverse)
         if omega is None and voltage is None:
             raise InputError("--omega: required (or --voltage)")
-    motor = "ideal"
+    closed = speed_control == "pi"
+    if motor is None:
+        motor = "dc" if (voltage is not None or closed) else "ideal"
+    if closed and motor != "dc":
+        raise InputError("--speed-control pi: controls DC motors; use it with --motor dc")
+    if closed and voltage is not None:
+        raise InputError("--speed-control pi: sets the voltages itself; give --omega")
+    if voltage is not None and motor != "dc":
+        raise InputError("--voltage: drives the DC motor; not with --motor ideal")
+    if motor == "dc" and voltage is None and omega is None:
+        raise InputError("--motor dc: give --omega (a reference or steady voltage) or --voltage")
+    ctrl = build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed)
+    motor = identify_table1(m=d.m, g=d.g) if motor == "dc" else "ideal"
     w3 = v3 = None
     if voltage is not None:
-        motor = identify_table1(m=d.m, g=d.g)
         vals = _triple(voltage, "voltage", "--voltage")
         if mode == "custom" and len(vals) != 3:
             raise InputError("--voltage: --mode custom needs three voltages D,E,F")
@@ -191,8 +224,24 @@ def simulate_(
         if mode == "translation"
         else 0.0,
     )
-    res = simulate(d, [seg], motor=motor, on_event=on_event, record=bool(out or plot))
-    summ = res.summary(skip=1)
+    segs, skip = [seg], 1
+    if closed:
+        from ..simulate.control import spin_up_reference
+
+        segs = spin_up_reference(d, motor, ctrl, seg)
+    with _progress(T, quiet) as progress:
+        res = simulate(
+            d,
+            segs,
+            motor=motor,
+            on_event=on_event,
+            record=bool(out or plot),
+            speed_control=ctrl if closed else None,
+            progress=progress,
+        )
+    if closed:  # the cycles of the spin-up, and one to settle, are not the steady motion
+        skip = int((res.cycles["t_start"] < segs[0].duration).sum()) + 1
+    summ = res.summary(skip=skip)
     if v3 is not None and not len(res.cycles) and not res.events:
         from .common import warn
 
@@ -220,6 +269,9 @@ def simulate_(
         "events": summ["events"],
         "stopped": res.stopped,
         "wall_s": res.stats["wall_s"],
+        "motor": "ideal" if motor == "ideal" else "dc",
+        "speed_control": res.control,
+        "steady_from_cycle": skip,
     }
     dur = res.stats["t_end_s"]
     if lin:
@@ -259,12 +311,18 @@ def simulate_(
     u = (lambda x: f"{x * 1e6:.4f} µm") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
     rows = [
         ("mode", mode),
-        ("speeds", ", ".join(rpm_str(w) for w in w3) if w3 else "DC motors"),
+        (
+            "speeds" if motor == "ideal" else "speeds (reference)" if closed else "speeds (set)",
+            ", ".join(rpm_str(w) for w in w3) if w3 else "DC motors",
+        ),
+        ("motor", "ideal" if motor == "ideal" else "DC (Table 1)"),
         ("voltage", ", ".join(f"{v:g} V" for v in v3) if v3 else "—"),
         ("simulated", f"{dur:.4g} s, {summ['cycles']} cycles"),
         (
-            "mean step (after the first cycle)",
-            u(summ.get("mean_step", math.nan)) if summ["cycles"] > 1 and not res.events else "—",
+            "mean step (after the first cycle)"
+            if skip == 1
+            else f"mean step (from cycle {skip}, after the spin-up)",
+            u(summ.get("mean_step", math.nan)) if summ["cycles"] > skip and not res.events else "—",
         ),
         (
             "final pose" if not res.events else "pose at the end (past the event: not valid)",
@@ -288,12 +346,45 @@ def simulate_(
             5,
             ("mean velocity", f"{v * 1e3:.4f} mm/s" if v is not None and math.isfinite(v) else "—"),
         )
+    if res.control is not None:
+        rows += loop_rows(res.control)
     table(
         "simulation",
         rows,
         ["stopped at the event (use --on-event continue to go on)"] if res.stopped else None,
     )
     _check_events(res)
+
+
+class _progress:
+    """A rich progress bar on stderr for long runs (>= 20 s simulated), unless quiet."""
+
+    def __init__(self, duration: float, quiet: bool):
+        self.duration, self.on = duration, duration >= 20.0 and not quiet
+        self.bar = None
+
+    def __enter__(self):
+        if not self.on:
+            return None
+        from rich.console import Console
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        self.bar = Progress(
+            TextColumn("simulating"),
+            BarColumn(),
+            TextColumn("{task.completed:.1f} / {task.total:.1f} s"),
+            TimeRemainingColumn(),
+            console=Console(stderr=True),
+            transient=True,
+        )
+        self.bar.start()
+        task = self.bar.add_task("sim", total=self.duration)
+        return lambda t: self.bar.update(task, completed=min(t, self.duration))
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.stop()
+        return False
 
 
 def _check_events(res) -> None:

@@ -162,7 +162,9 @@ def ramp_segments(schedule, ramps: dict, compensate: bool) -> tuple[list, list[f
     return segs, bounds
 
 
-def run_plan(d, schedule, motor: str = "ideal", compensate: bool = False, **options):
+def run_plan(
+    d, schedule, motor: str = "ideal", compensate: bool = False, speed_control=None, **options
+):
     """Simulate a schedule with ideal motors, ramped (DC, bang-bang) motors or DC motors.
 
     Parameters
@@ -174,7 +176,10 @@ def run_plan(d, schedule, motor: str = "ideal", compensate: bool = False, **opti
         spin-up and braking as linear ramps (:func:`ramp_times`), with the paper's timing
         or, ``compensate=True``, phase-aligned. ``dc``: the DC motor at steady voltage
         (:func:`dc_run`); ``compensate`` is then rejected: no open-loop schedule removes
-        the ripple (module docstring).
+        the ripple (module docstring); with ``speed_control`` the DC motors run in closed
+        loop on the phase-aligned reference (:func:`.closed_loop.run_closed_loop`).
+    speed_control : SpeedControl or None
+        The closed-loop drive (``motor="dc"`` only).
     **options
         Passed to :func:`vibro_design.simulate.simulate`.
 
@@ -185,6 +190,12 @@ def run_plan(d, schedule, motor: str = "ideal", compensate: bool = False, **opti
     from ..errors import InputError
     from .run import run_schedule
 
+    if speed_control is not None:
+        if motor != "dc":
+            raise InputError("speed_control: controls DC motors (motor='dc')", "speed_control")
+        from .closed_loop import run_closed_loop
+
+        return run_closed_loop(d, schedule, speed_control, **options)
     if motor == "ideal":
         if compensate:
             raise InputError("compensate: ideal motors have no transients to compensate")

@@ -1,12 +1,70 @@
-"""The paper's Fig. 8: x, y and psi of a simulated plan against time, with the plan's targets."""
+"""The paper's Fig. 8: x, y and psi of a simulated plan against time, with the plan's targets;
+and open loop against closed loop on the same plan.
+
+matplotlib is imported inside the functions and no backend is selected (a notebook keeps its
+inline figures); every function takes ``ax=`` and returns the figure.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
+_SCALE = {"x": 1e6, "y": 1e6, "psi": 1e3}
+_LABEL = {"x": "x [µm]", "y": "y [µm]", "psi": "ψ [mrad]"}
+
+
+def _axes(n, ax, figsize):
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(n, 1, sharex=True, figsize=figsize, layout="constrained")
+        return fig, list(np.atleast_1d(ax))
+    ax = list(np.atleast_1d(ax))
+    return ax[0].figure, ax
+
+
+def _label(r) -> str:
+    if getattr(r, "speed_control", None):
+        return "DC motors, closed loop"
+    text = {"dc": "DC motors, open loop", "ramp": "ramped motors"}.get(r.motor, r.motor)
+    return text + (" (compensated)" if getattr(r, "compensated", False) else "")
+
+
+def _spans(sched, run=None):
+    """(start, end) of each command: the schedule's timing, or the run's (transients)."""
+    if run is None or not run.durations:
+        return [(c.t_start, c.t_start + c.duration + c.pause) for c in sched.commands]
+    edges = np.concatenate([[0.0], np.cumsum(run.durations)])
+    return list(zip(edges[:-1], edges[1:]))
+
+
+def _plan_marks(ax, sched, run=None, keys=("x", "y", "psi")) -> None:
+    """The plan: its pose after every command (circles) at the end of the command; with the
+    schedule's own timing also after every planned step (+)."""
+    spans = _spans(sched, run)
+    own = run is None or np.allclose(
+        [b for _, b in spans], [c.t_start + c.duration + c.pause for c in sched.commands]
+    )
+    t_end = [0.0] + [b for _, b in spans]
+    p_end = np.array([sched.start] + [c.pose_end for c in sched.commands], float)
+    t_step, p_step = [0.0], [np.asarray(sched.start, float)]
+    for c in sched.commands:
+        p0 = np.asarray(c.pose_end, float) - np.asarray(c.displacement, float)
+        for j in range(1, c.steps + 1):
+            t_step.append(c.t_start + j * c.duration / c.steps)
+            p_step.append(p0 + j / c.steps * np.asarray(c.displacement, float))
+    p_step = np.array(p_step)
+    for a, k in zip(ax, keys):
+        j = ("x", "y", "psi").index(k)
+        if own:
+            a.plot(t_step, p_step[:, j] * _SCALE[k], "+", ms=6, color="k", label="planned steps")
+        a.plot(
+            t_end, p_end[:, j] * _SCALE[k], "o", ms=6, mfc="none", color="k", label="plan targets"
+        )
+
 
 def plot_plan(run, ax=None, title: str | None = None):
-    """Plot x [um], y [um] and psi [mrad] against t [s] (Fig. 8).
+    """Plot x [µm], y [µm] and psi [mrad] against t [s] (Fig. 8).
 
     Parameters
     ----------
@@ -21,50 +79,74 @@ def plot_plan(run, ax=None, title: str | None = None):
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib
-
-    if ax is None:
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(3, 1, sharex=True, figsize=(7.0, 7.5), constrained_layout=True)
-    else:
-        fig = ax[0].figure
+    fig, ax = _axes(3, ax, (7.0, 7.5))
     runs = run if isinstance(run, list | tuple) else [run]
     sched = runs[0].schedule
-    scale = {"x": 1e6, "y": 1e6, "psi": 1e3}
-    labels = {"x": "x [um]", "y": "y [um]", "psi": "psi [mrad]"}
     for r in runs:
         tr = r.trace
-        label = r.motor + (" (compensated)" if getattr(r, "compensated", False) else "")
         for a, k in zip(ax, ("x", "y", "psi")):
-            a.plot(tr["t"].to_numpy(), tr[k].to_numpy() * scale[k], lw=1.2, label=label)
-    # the plan: planned pose after every step (ideal timing), command ends emphasised
-    t_step, p_step, t_end, p_end = [0.0], [np.asarray(sched.start, float)], [0.0], []
-    p_end.append(p_step[0])
-    for c in sched.commands:
-        p0 = np.asarray(c.pose_end, float) - np.asarray(c.displacement, float)
-        for j in range(1, c.steps + 1):
-            t_step.append(c.t_start + j * c.duration / c.steps)
-            p_step.append(p0 + j / c.steps * np.asarray(c.displacement, float))
-        t_end.append(c.t_start + c.duration + c.pause)
-        p_end.append(np.asarray(c.pose_end, float))
-    p_step, p_end = np.array(p_step), np.array(p_end)
-    for j, (a, k) in enumerate(zip(ax, ("x", "y", "psi"))):
-        a.plot(t_step, p_step[:, j] * scale[k], "+", ms=6, color="k", label="planned steps")
-        a.plot(
-            t_end, p_end[:, j] * scale[k], "o", ms=6, mfc="none", color="k", label="plan targets"
-        )
-        a.set_ylabel(labels[k])
+            a.plot(tr["t"].to_numpy(), tr[k].to_numpy() * _SCALE[k], lw=1.2, label=_label(r))
+    _plan_marks(ax, sched, runs[-1])
+    for a, k in zip(ax, ("x", "y", "psi")):
+        a.set_ylabel(_LABEL[k])
         a.grid(True, lw=0.3)
     ax[-1].set_xlabel("t [s]")
     ax[0].legend(loc="upper left", fontsize=8)
-    ax[0].set_title(title or f"{sched.name or 'plan'}: x, y and psi against time")
+    ax[0].set_title(title or f"{sched.name or 'plan'}: x, y and ψ against time")
     return fig
 
 
-def save_figure(fig, path) -> None:
-    """Write a figure as PNG atomically (tmp file + os.replace)."""
-    from ..atomic import atomic_save
+def plot_open_closed(open_run, closed_run, ax=None, title: str | None = None):
+    """Open loop against closed loop on one plan (Fig. 8 style, both trajectories).
 
-    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
+    Panels: x [µm], y [µm], psi [mrad] of both runs with the plan's steps and targets, and
+    the shaft speed of motor D of both runs against the commanded speed [rpm] (the open
+    loop's ripple within each turn, the closed loop's reference).
+
+    Parameters
+    ----------
+    open_run, closed_run : PlanRun
+        The same schedule run by DC motors at steady voltage
+        (:func:`vibro_design.control.compensate.dc_run`) and in closed loop
+        (:func:`vibro_design.control.closed_loop.run_closed_loop`).
+    ax : sequence of 4 matplotlib Axes, optional
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = _axes(4, ax, (7.5, 9.5))
+    sched = closed_run.schedule
+    styles = ((open_run, "C3", 1.0), (closed_run, "C0", 1.3))
+    for r, color, lw in styles:
+        tr = r.trace
+        t = tr["t"].to_numpy()
+        for a, k in zip(ax[:3], ("x", "y", "psi")):
+            a.plot(t, tr[k].to_numpy() * _SCALE[k], color=color, lw=lw, label=_label(r))
+        ax[3].plot(t, np.abs(tr["omega_D"].to_numpy()) * 30 / np.pi, color=color, lw=0.8)
+    _plan_marks(ax[:3], sched, closed_run)
+    for c, (a, b) in zip(sched.commands, _spans(sched, closed_run)):
+        if c.senses[0]:
+            ax[3].hlines(c.omega_rpm, a, b, color="k", lw=0.8, ls="--")
+    ax[3].plot([], [], "k--", lw=0.8, label="commanded speed")
+    for a, k in zip(ax[:3], ("x", "y", "psi")):
+        a.set_ylabel(_LABEL[k])
+    ax[3].set_ylabel("|ω_D| [rpm]")
+    ax[3].set_xlabel("t [s]")
+    for a in ax:
+        a.grid(True, lw=0.3)
+    ax[0].legend(loc="upper left", fontsize=8)
+    ax[3].legend(loc="lower right", fontsize=8)
+    ax[0].set_title(title or f"{sched.name or 'plan'}: DC motors open loop against closed loop")
+    return fig
+
+
+def save_figure(fig, path, design: str | None = None, title: str | None = None) -> None:
+    """Write a figure as PNG atomically (tmp file + os.replace), stamped with where it came
+    from (:func:`vibro_design.provenance.figure_metadata`)."""
+    from ..atomic import atomic_save
+    from ..provenance import figure_metadata
+
+    meta = figure_metadata("png", design, title)
+    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png", metadata=meta))

@@ -77,6 +77,7 @@ def simulate(
     samples_per_rev: int = 96,
     glide: bool = True,
     speed_control=None,
+    progress=None,
 ) -> SimResult:
     """Simulate the platform under a motor schedule.
 
@@ -108,6 +109,8 @@ def simulate(
         motors follow, continuous from one segment to the next; the first segment's
         ``phase`` gives the start angles (at rest). ``SimResult.control`` carries the
         loop's figures (:func:`.loopfigures.loop_figures`).
+    progress : callable or None
+        Called with the simulated time [s] as the run advances (a progress bar).
 
     Returns
     -------
@@ -145,6 +148,7 @@ def simulate(
     model = PlatformModel(design)
     integ = Integrator(model, on_event=on_event, rtol=rtol, samples_per_rev=samples_per_rev)
     integ.general = not glide
+    integ.progress = progress
     state = State("stick", np.r_[pose0, 0.0, 0.0, 0.0])
     t = 0.0
     theta = np.zeros(3)

@@ -203,3 +203,41 @@ def initial_state(ctrl: SpeedControl, theta0, t0: float = 0.0):
     k0 = int(math.ceil(t0 * ctrl.sample_rate - 1e-9))
     est = ctrl.sensor.estimator(th0, t0, rng, 1.0 / ctrl.sample_rate)
     return LoopState(th0.copy(), z.copy(), z.copy(), z.copy(), est, k0)
+
+
+def spin_up_reference(design, motor, ctrl: SpeedControl, segment):
+    """The reference of a run from rest: a linear ramp to the segment's speeds, then a hold.
+
+    The ramp uses ``ctrl.headroom`` of the motor's acceleration (:meth:`ramp_accel`); the
+    hold lasts to the end of the segment's duration, which includes the ramp.
+
+    Parameters
+    ----------
+    design : Design
+    motor : DCMotor
+    ctrl : SpeedControl
+    segment : Segment
+        The commanded speeds, phases and duration.
+
+    Returns
+    -------
+    list of Segment
+        [ramp, hold].
+    """
+    J = motor.inertia(design)
+    mgr = design.m * design.g * design.r
+    w = float(np.abs(segment.omega).max())
+    if w <= 0:
+        raise InputError("omega: a closed-loop run needs a speed > 0", "omega")
+    up, _ = ctrl.ramp_accel(motor, J, mgr, w)
+    t_up = w / up
+    if segment.duration <= t_up:
+        raise InputError(
+            f"duration {segment.duration:g} s: shorter than the spin-up from rest "
+            f"({t_up * 1e3:.1f} ms at {ctrl.headroom:.0%} of the motor's acceleration)",
+            "duration",
+        )
+    zero = (0.0, 0.0, 0.0)
+    ramp = replace(segment, duration=t_up, omega=zero, omega_end=segment.omega, continuous=False)
+    hold = replace(segment, duration=segment.duration - t_up, omega_end=None, continuous=True)
+    return [ramp, hold]

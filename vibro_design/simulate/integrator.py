@@ -107,6 +107,7 @@ class Integrator:
         self.events: list[RawEvent] = []
         self.stopped = False
         self.n_rhs = 0
+        self.progress = None  # callable(t [s]) or None
 
     # ----------------------------------------------------------------- kinematics helpers
     def _contact_vel(self, y):
@@ -172,6 +173,8 @@ class Integrator:
                 t, state = self._glide(kin, t, t1, state, period)
             else:
                 raise RuntimeError(f"unknown phase {state.mode!r}")
+            if self.progress is not None:
+                self.progress(t)
             if t - t_prev <= 1e-12 * period:
                 zero_len += 1
                 if zero_len > 200:

@@ -1,0 +1,141 @@
+"""Command-line options of the closed-loop motor drive (``simulate``, ``plan``, ``tune``)."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import click
+
+_RATE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(Hz|kHz|MHz)?\s*$")
+
+
+def parse_rate(text, name: str = "--sample-rate") -> float:
+    """'2kHz', '500Hz', '2000' (a bare number is Hz) -> [Hz]."""
+    from ..errors import InputError
+
+    if isinstance(text, int | float):
+        return float(text)
+    m = _RATE.match(str(text))
+    if not m:
+        raise InputError(f"{name} {text!r}: must be a rate like 2kHz, 500Hz or 2000 (Hz)")
+    x = float(m.group(1)) * {"Hz": 1.0, "kHz": 1e3, "MHz": 1e6, None: 1.0}[m.group(2)]
+    if not (math.isfinite(x) and x > 0):
+        raise InputError(f"{name} {text!r}: must be > 0")
+    return x
+
+
+def speed_control_options(with_switch: bool = True):
+    """``--speed-control none|pi`` (optional) and the loop's settings."""
+
+    def deco(f):
+        opts = [
+            click.option(
+                "--seed", type=int, default=0, show_default=True, help="Seed of the sensor noise."
+            ),
+            click.option(
+                "--feedforward/--no-feedforward",
+                default=True,
+                show_default=True,
+                help="Per-turn feed-forward of the eccentric's gravity torque m g r sin(theta).",
+            ),
+            click.option(
+                "--sensor",
+                default="encoder:12",
+                show_default=True,
+                metavar="SENSOR",
+                help="encoder:COUNTS[:jitter=1us][:clock=10MHz], bemf[:noise=0.5] (rad/s) "
+                "or ideal.",
+            ),
+            click.option(
+                "--sample-rate",
+                default="2kHz",
+                show_default=True,
+                metavar="RATE",
+                help="Controller sampling rate (zero-order hold between samples).",
+            ),
+            click.option(
+                "--k-phase",
+                type=float,
+                default=None,
+                metavar="GAIN",
+                help="Phase-loop gain [1/s] (default: crossover / 6).",
+            ),
+            click.option(
+                "--ki",
+                type=float,
+                default=None,
+                metavar="GAIN",
+                help="Integral gain [V/rad] (default: kp x crossover / 4).",
+            ),
+            click.option(
+                "--kp",
+                type=float,
+                default=None,
+                metavar="GAIN",
+                help="Proportional gain [V s/rad] (default: crossover f_s / 40).",
+            ),
+        ]
+        if with_switch:
+            opts.append(
+                click.option(
+                    "--speed-control",
+                    type=click.Choice(["none", "pi"]),
+                    default="none",
+                    show_default=True,
+                    help="Closed-loop speed and phase control of the DC motors (needs --motor "
+                    "dc): a sampled PI loop per motor on a shared phase reference.",
+                )
+            )
+        for o in opts:
+            f = o(f)
+        return f
+
+    return deco
+
+
+def build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed):
+    """The library's :class:`SpeedControl` from the options."""
+    from ..simulate.control import SpeedControl
+    from ..simulate.sensor import parse_sensor
+
+    return SpeedControl(
+        kp=kp,
+        ki=ki,
+        k_phase=k_phase,
+        sample_rate=parse_rate(sample_rate),
+        sensor=parse_sensor(sensor),
+        feedforward=feedforward,
+        seed=seed,
+    )
+
+
+def loop_rows(fig: dict) -> list[tuple[str, str]]:
+    """Table rows of the closed-loop figures (:func:`loop_figures`)."""
+    pct = lambda x: "—" if x is None or not math.isfinite(x) else f"{x * 100:.3f} %"  # noqa: E731
+    deg = lambda x: "—" if x is None or not math.isfinite(x) else f"{math.degrees(x):.3f}°"  # noqa: E731
+    return [
+        ("speed control", fig["description"]),
+        (
+            "speed error (steady)",
+            f"RMS {pct(fig['speed_error_rms'])}, largest {pct(fig['speed_error_max'])} "
+            f"({fig['speed_error_max_rad_s']:.3g} rad/s)"
+            if math.isfinite(fig["speed_error_max"])
+            else "— (no steady hold)",
+        ),
+        ("in-turn speed ripple", f"±{pct(fig['speed_ripple'])}"),
+        (
+            "largest speed error in a hold",
+            pct(fig["hold_speed_error_max"]) + " (end of ramp incl.)",
+        ),
+        (
+            "phase error between motors",
+            f"largest {deg(fig['phase_error_max_rad'])}, RMS {deg(fig['phase_error_rms_rad'])}",
+        ),
+        (
+            "voltage",
+            f"{fig.get('voltage_min_V', math.nan):.3f} to "
+            f"{fig.get('voltage_max_V', math.nan):.3f} V, saturated "
+            f"{fig.get('saturated_fraction', 0.0):.1%} of the samples",
+        ),
+    ]
