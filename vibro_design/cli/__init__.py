@@ -41,6 +41,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "vibro_design.cli.simulate_cmd:simulate_",
         "Time-domain simulation of the 3-DOF platform.",
     ),
+    "tune": ("vibro_design.cli.tune_cmd:tune", "Speed-loop gains for a speed-error target."),
 }
 
 

@@ -78,15 +78,82 @@ def margin_option(default: float | None = 0.05, help: str | None = None):
     )
 
 
+class _DeltaOmega(click.ParamType):
+    """--delta-omega: a speed (``5rpm``) or the JSON that ``vibro-design tune`` wrote."""
+
+    name = "speed or tune.json"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float):
+            return value
+        text = str(value).strip()
+        if text.lower().endswith(".json") or Path(text).is_file():
+            v, source = _delta_omega_from_tune(Path(text))
+            if ctx is not None:
+                ctx.meta[_DELTA_OMEGA_SOURCE] = source
+            click.echo(
+                f"vibro-design: note: delta_omega {v:.4g} rad/s ({v * 30 / math.pi:.4g} rpm) "
+                f"from {text}: the worst speed error of {source['controller']}",
+                err=True,
+            )
+            return v
+        try:
+            return parse(text, "angular_speed", "--delta-omega")
+        except InputError as exc:
+            raise InputError(f"{exc} (or the JSON file of `vibro-design tune --json`)") from None
+
+
+_DELTA_OMEGA_SOURCE = "vibro_design.delta_omega_source"
+
+
+def _delta_omega_from_tune(path: Path) -> tuple[float, dict]:
+    """delta_omega [rad/s] and where it came from, out of a ``tune --json`` file."""
+    if not path.is_file():
+        raise InputError(f"--delta-omega {path}: no such file")
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(f"--delta-omega {path}: not a JSON file ({exc})") from None
+    key = "delta_omega_rad_s"
+    if not isinstance(data, dict) or key not in data:
+        raise InputError(
+            f"--delta-omega {path}: no key {key} (give the output of `vibro-design tune --json`)"
+        )
+    v = data[key]
+    if isinstance(v, bool) or not isinstance(v, int | float) or not (math.isfinite(v) and v > 0):
+        raise InputError(f"--delta-omega {path}: {key} {v!r} is not a speed > 0 [rad/s]")
+    source = {
+        "file": str(path),
+        "controller": data.get("controller", "a closed-loop drive"),
+        "design": data.get("design"),
+        "speed_error_max": data.get("speed_error_max"),
+        "speed_error_max_rad_s": data.get("speed_error_max_rad_s"),
+        "meets_target": data.get("meets_target"),
+    }
+    return float(v), source
+
+
+def delta_omega_source() -> dict | None:
+    """Where this command's --delta-omega came from: None for a speed given as such, else
+    the ``tune`` file, its controller and its speed error (for the command's JSON/table)."""
+    ctx = click.get_current_context(silent=True)
+    return None if ctx is None else ctx.find_root().meta.get(_DELTA_OMEGA_SOURCE)
+
+
 def delta_omega_option(help: str | None = None):
-    """--delta-omega: the speed-control precision (5 rpm), checked to be > 0."""
+    """--delta-omega: the speed-control precision (5 rpm), checked to be > 0; or the JSON of
+    ``vibro-design tune`` (its ``delta_omega_rad_s``: the worst speed error the tuned
+    closed-loop drive achieves over the operating range; :func:`delta_omega_source` says
+    which controller)."""
     return click.option(
         "--delta-omega",
-        type=Quantity("angular_speed"),
+        type=_DeltaOmega(),
         default="5rpm",
         show_default=True,
         callback=_check_delta_omega,
-        help=help or "Speed-control precision used for the resolution.",
+        help=help
+        or "Speed-control precision used for the resolution: a speed, or the JSON file of "
+        "`vibro-design tune --json` (its achieved worst speed error).",
     )
 
 

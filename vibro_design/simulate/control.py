@@ -24,9 +24,12 @@ reference's speed and acceleration, friction and (optional, ``feedforward``) the
 torque: its mean over the hold at the angle expected then (the per-turn feed-forward). The
 estimates theta_hat, omega_hat come from the sensor (:mod:`.sensor`).
 
-Feedback needs a valid estimate (:mod:`.sensor`: an encoder's edges coming often enough);
-until then, at low speed, the drive runs on its feed-forward alone (e = 0, the integrator
-held). Start-up from rest: while the sensor sees the shaft at rest and the reference moves, the
+The speed term needs a valid estimate (:mod:`.sensor`: an encoder's edges coming often
+enough); until then, at low speed, the drive runs on its feed-forward and the phase term
+alone (the angle estimate is bounded by the count the shaft is in, so a shaft that does
+not follow, e.g. one that does not start, raises the voltage).
+
+Start-up from rest: while the sensor sees the shaft at rest and the reference moves, the
 voltage is at least the starting voltage ``V_start`` (0.8 V, Table 1) in the reference's
 sense; below it a shaft swings up and sticks against its friction and the eccentric's
 weight. A reference at rest (speed and acceleration zero) switches the motor off (V = 0,
@@ -160,11 +163,32 @@ class SpeedControl:
 
 
 class Law:
-    """The sampled control law of a batch of motors (see module docstring)."""
+    """The sampled control law of a batch of motors (see module docstring).
 
-    def __init__(self, motor, J: float, mgr: float, ctrl: SpeedControl):
+    Parameters
+    ----------
+    motor : DCMotor
+        The controller's model of the motor (its feed-forward).
+    J, mgr : float
+        The model's inertia [kg m^2] and gravity torque amplitude m g r [N m].
+    ctrl : SpeedControl
+        Resolved settings (gains filled in).
+    gains : (kp, ki, k_phase) arrays, optional
+        Per-motor gains instead of the settings' (a batch of candidates: the tuning).
+    """
+
+    def __init__(self, motor, J: float, mgr: float, ctrl: SpeedControl, gains=None):
         self.m, self.J, self.mgr, self.c = motor, J, mgr, ctrl
         self.Ts = 1.0 / ctrl.sample_rate
+        self.kp, self.ki, self.k_phase = (
+            gains
+            if gains is not None
+            else (
+                ctrl.kp,
+                ctrl.ki,
+                ctrl.k_phase,
+            )
+        )
 
     def __call__(self, t, th_h, om_h, moving, valid, reference, state):
         m, c, Ts = self.m, self.c, self.Ts
@@ -175,7 +199,7 @@ class Law:
         a_mean = (om_n - om_r) / Ts
         active = (np.abs(th_n - th_r) > 0.0) | (om_r != 0.0)
         sgn = np.sign(w_mean)
-        e = np.where(valid, om_r + c.k_phase * (th_r - th_h) - om_h, 0.0)
+        e = self.k_phase * (th_r - th_h) + np.where(valid, om_r - om_h, 0.0)
         torque = self.J * a_mean + m.T_f * sgn
         if c.feedforward:
             # the mean gravity torque over the hold: at the angle expected in its middle
@@ -184,10 +208,12 @@ class Law:
             mid = np.where(valid, th_h + (th_m - th_r), th_m)
             sweep = np.sinc((th_n - th_r) / TWO_PI)
             torque = torque + self.mgr * np.sin(mid) * sweep
-        Vu = m.voltage_for_torque(torque, w_mean) + c.kp * e + state.integral
+        Vu = m.voltage_for_torque(torque, w_mean) + self.kp * e + state.integral
         V = np.clip(Vu, -m.V_max, m.V_max)
         hold = ((Vu > m.V_max) & (e > 0)) | ((Vu < -m.V_max) & (e < 0))
-        state.integral = np.where(active, state.integral + np.where(hold, 0.0, c.ki * Ts * e), 0.0)
+        state.integral = np.where(
+            active, state.integral + np.where(hold, 0.0, self.ki * Ts * e), 0.0
+        )
         rest = active & ~moving & (V * sgn < c.V_start)
         V = np.where(rest, sgn * c.V_start, V)
         return np.where(active, V, 0.0)

@@ -171,7 +171,8 @@ class IdealKinematics:
         tp = np.asarray(t, float) - self.t0
         tp = tp[..., None]
         if not self.ramp:
-            return self.theta0 + self.w0 * tp, np.broadcast_to(self.w0, tp.shape[:-1] + (3,))
+            w = np.broadcast_to(self.w0, tp.shape[:-1] + self.w0.shape)
+            return self.theta0 + self.w0 * tp, w
         a = (self.w1 - self.w0) / self.T
         return self.theta0 + self.w0 * tp + 0.5 * a * tp * tp, self.w0 + a * tp
 

@@ -13,7 +13,8 @@ speed omega at every sample instant (vectorised over a batch of motors):
     estimate is the reference's speed at the sample instant plus that deviation (exact
     while the deviation is constant: ramps, their ends and steady running alike). The angle
     is the last edge advanced by the reference's rotation since then plus the deviation,
-    kept inside the count interval it must lie in. When no edge comes for longer than the
+    kept inside the count interval it must lie in (so that a stalled shaft shows as a
+    growing phase error). When no edge comes for longer than the
     last interval the speed is bounded by one count over the time since the last edge.
     The estimate is *valid* (fed back) once two edges have come less than ``VALID_SAMPLES``
     sample periods apart, and the last one no longer ago than that; at lower speeds the
@@ -208,6 +209,8 @@ class EncoderEstimator:
         self.t0, self.th0, self.r0 = np.full(n, np.nan), np.full(n, np.nan), th0.copy()
         self.dir = np.zeros(n)
         self.n_edges = np.zeros(n, int)
+        # the last edge seen at the previous sample (M/T method: several edges per sample)
+        self.st, self.sth, self.sr = np.full(n, np.nan), np.full(n, np.nan), np.zeros(n)
 
     def _stamp(self, t):
         if self.jitter:
@@ -248,19 +251,27 @@ class EncoderEstimator:
         (``th_ref``, ``om_ref``: the reference at t)."""
         d = self.delta
         seen = self.n_edges >= 1
-        span = self.t1 - self.t0
+        # M/T: from the last edge of the previous sample when more edges came since
+        mt = (self.t1 - self.st) > (self.t1 - self.t0)
+        t0 = np.where(mt, self.st, self.t0)
+        th0 = np.where(mt, self.sth, self.th0)
+        r0 = np.where(mt, self.sr, self.r0)
+        self.st, self.sth, self.sr = self.t1.copy(), self.th1.copy(), self.r1.copy()
+        span = self.t1 - t0
         ok = seen & np.isfinite(span) & (span > 0)
         since = t - self.t1
         with np.errstate(invalid="ignore", divide="ignore"):
-            rise = self.th1 - self.th0 - (self.r1 - self.r0)
+            rise = self.th1 - th0 - (self.r1 - r0)
             dev = np.where(ok, rise / np.where(ok, span, 1.0), 0.0)
             w = np.where(ok, om_ref + dev, 0.0)
-            ahead = np.where(ok, th_ref - self.r1 + dev * since, 0.0)
+            # the reference's rotation since the last edge (plus the deviation): bounded by
+            # the count interval, so a stalled shaft shows as the reference running away
+            ahead = th_ref - self.r1 + np.where(ok, dev * since, 0.0)
             # no edge for longer than one count at the estimated speed: slower than that
             late = ok & (np.abs(ahead) > d)
             w = np.where(late, self.dir * d / np.where(since > 0, since, 1.0), w)
         ahead = np.where(self.dir >= 0, np.clip(ahead, 0.0, d), np.clip(ahead, -d, 0.0))
-        th_hat = np.where(seen, self.th1 + ahead, self.th1)
+        th_hat = self.th1 + ahead
         moving = seen & (since < 4.0 * np.where(ok, span, np.inf))
         valid = (self.n_edges >= 2) & ok & (span <= self.max_interval)
         valid &= since <= self.max_interval

@@ -160,12 +160,13 @@ class Reference:
         t = np.asarray(t, float)
         tt = t.ravel()
         i = np.clip(np.searchsorted(self.starts, tt, side="right") - 1, 0, len(self.pieces) - 1)
-        th = np.empty((tt.size, 3))
-        om = np.empty((tt.size, 3))
+        n = np.size(self.pieces[0].w0)
+        th = np.empty((tt.size, n))
+        om = np.empty((tt.size, n))
         for j in np.unique(i):
             sel = i == j
             th[sel], om[sel] = self.pieces[j](tt[sel])
-        return th.reshape(t.shape + (3,)), om.reshape(t.shape + (3,))
+        return th.reshape(t.shape + (n,)), om.reshape(t.shape + (n,))
 
 
 def _rk4(acc, V, th, om, h):
@@ -181,7 +182,16 @@ def _rk4(acc, V, th, om, h):
     return th1, om1
 
 
-def run_loop(plant, law, reference, t0: float, t1: float, state: LoopState, dtheta_max=0.05):
+def run_loop(
+    plant,
+    law,
+    reference,
+    t0: float,
+    t1: float,
+    state: LoopState,
+    dtheta_max: float = 0.05,
+    monitor=None,
+):
     """Integrate the batch of shafts from t0 to t1 under the sampled control law.
 
     Parameters
@@ -198,10 +208,13 @@ def run_loop(plant, law, reference, t0: float, t1: float, state: LoopState, dthe
         Updated in place and returned.
     dtheta_max : float
         Largest rotation per integration step [rad].
+    monitor : callable (t, theta, omega) or None
+        Called after every step instead of keeping the dense output (batches of many
+        motors: the tuning search).
 
     Returns
     -------
-    ServoKinematics, LoopState
+    ServoKinematics (None with a monitor), LoopState
     """
     Ts = law.Ts
     est = state.estimator
@@ -229,21 +242,27 @@ def run_loop(plant, law, reference, t0: float, t1: float, state: LoopState, dthe
         n = max(1, int(math.ceil((t_stop - t) * w_max / dtheta_max)))
         h = (t_stop - t) / n
         for j in range(n):
-            a_start = plant(V, th, om)
+            a_start = plant(V, th, om) if monitor is None else None
             th1, om1 = _rk4(plant, V, th, om, h)
             stopped = om * om1 < 0.0
             if stopped.any():
                 om1 = np.where(stopped, 0.0, om1)
             tj = t + j * h
             est.edges(tj, h, th, om, th1, om1, reference)
-            a0s.append(a_start)
-            a1s.append(plant(V, th1, om1))
+            t_next = t + (j + 1) * h if j < n - 1 else t_stop
+            if monitor is not None:
+                monitor(t_next, th1, om1)
+            else:
+                a0s.append(a_start)
+                a1s.append(plant(V, th1, om1))
+                ts.append(t_next)
+                ths.append(th1.copy())
+                oms.append(om1.copy())
             th, om = th1, om1
-            ts.append(t + (j + 1) * h if j < n - 1 else t_stop)
-            ths.append(th.copy())
-            oms.append(om.copy())
         t = t_stop
     state.theta, state.omega, state.voltage = th, om, V
+    if monitor is not None:
+        return None, state
     kin = ServoKinematics(
         np.array(ts), np.array(ths), np.array(oms), np.array(a0s), np.array(a1s), seg_ref
     )

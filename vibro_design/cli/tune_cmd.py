@@ -1,0 +1,146 @@
+"""``vibro-design tune``: speed-loop gains that meet a speed-error target over the range."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+
+from .common import _clean, design_options, emit_json, get_design, table, warn
+from .servo_options import build_speed_control, speed_control_options
+
+
+def _fraction(text, name: str) -> float:
+    """'1%' or 0.01 -> 0.01."""
+    from ..errors import InputError
+
+    t = str(text).strip()
+    try:
+        v = float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
+    except ValueError:
+        raise InputError(f"{name} {text!r}: must be a fraction like 0.01 or 1%") from None
+    if not math.isfinite(v):
+        raise InputError(f"{name} {text!r}: must be finite")
+    return v
+
+
+@click.command("tune")
+@design_options
+@click.option(
+    "--omega",
+    default=None,
+    metavar="SPEED[,SPEED...]",
+    help="Speeds to tune over (2184rpm,2300rpm; default: 5 across the translation operating "
+    "range, onset to omega_max).",
+)
+@click.option(
+    "--target",
+    default="1%",
+    show_default=True,
+    help="Largest relative speed error wanted (worst over speeds and model errors).",
+)
+@click.option(
+    "--model-error",
+    default="10%",
+    show_default=True,
+    help="Relative error of the controller's motor model the gains must tolerate (friction "
+    "and rotor inertia larger and torque constant smaller, and the reverse; 0: exact).",
+)
+@click.option(
+    "--out",
+    "out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    metavar="FILE.json",
+    help="Write the JSON here too (for --delta-omega FILE.json of range, inverse, optimise).",
+)
+@speed_control_options(with_switch=False)
+@click.option("--quiet", is_flag=True, help="No progress bar on stderr.")
+def tune(
+    design_file,
+    sets,
+    as_json,
+    omega,
+    target,
+    model_error,
+    out,
+    kp,
+    ki,
+    k_phase,
+    sample_rate,
+    sensor,
+    feedforward,
+    seed,
+    quiet,
+):
+    """Gains of the closed-loop motor drive (PI speed loop with phase sync, the chosen sensor
+    and sample rate) that keep the speed error below a target across the operating range;
+    the achieved error is the design's speed-control precision (--delta-omega FILE.json)."""
+    import json
+
+    from .. import provenance
+    from ..errors import InputError
+    from ..simulate.tune import tune as run_tune
+    from ..units import parse
+
+    if out is not None:
+        if out.suffix.lower() != ".json":
+            raise InputError(f"--out {out}: the suffix must be .json")
+        if not out.absolute().parent.is_dir():
+            raise InputError(f"--out {out}: no such folder {out.absolute().parent}")
+    if kp is not None or ki is not None or k_phase is not None:
+        raise InputError("--kp/--ki/--k-phase: tune searches the gains; give the sensor and rate")
+    tgt = _fraction(target, "--target")
+    me = _fraction(model_error, "--model-error")
+    d = get_design(design_file, sets)
+    speeds = None
+    if omega is not None:
+        parts = [p.strip() for p in str(omega).split(",") if p.strip()]
+        if not parts:
+            raise InputError(f"--omega {omega!r}: give one or more speeds")
+        speeds = [parse(p, "angular_speed", "--omega") for p in parts]
+        if d.omega_motor_max and max(speeds) > d.omega_motor_max:
+            raise InputError("--omega: beyond the motor's speed limit")
+    base = build_speed_control(None, None, None, sample_rate, sensor, feedforward, seed)
+    res = run_tune(d, omega=speeds, base=base, target=tgt, model_error=me)
+    data = {"provenance": provenance.info(d.name), "design": d.name, **res.as_dict()}
+    if out is not None:
+        from ..atomic import atomic_write_text
+
+        atomic_write_text(out, json.dumps(_clean(data), indent=2) + "\n")
+        data["out"] = str(out)
+    if as_json:
+        emit_json(data)
+    else:
+        _print(res, out)
+    if not res.meets_target:
+        warn(
+            f"the best gains found reach a speed error of {res.speed_error_max:.3%}, above the "
+            f"target {tgt:.3%} (try a finer sensor, a higher rate or --feedforward)"
+        )
+        raise click.exceptions.Exit(3)
+
+
+def _print(res, out) -> None:
+    c = res.control
+    rows = [
+        ("controller", c.describe()),
+        ("gains", f"kp {c.kp:.4g} V s/rad, ki {c.ki:.4g} V/rad, k_phase {c.k_phase:.4g} 1/s"),
+        (
+            "speed error (worst)",
+            f"largest {res.speed_error_max:.3%} ({res.speed_error_max_rad_s:.3g} rad/s = "
+            f"{res.speed_error_max_rad_s * 30 / math.pi:.3g} rpm), RMS {res.speed_error_rms:.3%}",
+        ),
+        ("default gains", f"largest {res.default_error_max:.3%}"),
+        ("target", f"{res.target:.3%}: {'met' if res.meets_target else 'NOT met'}"),
+        ("model error tolerated", f"{res.model_error:.0%}"),
+    ]
+    for w, a, b in zip(res.omega, res.error_max, res.error_rms):
+        rows.append((f"  at {w * 30 / math.pi:.1f} rpm", f"largest {a:.3%}, RMS {b:.3%}"))
+    notes = list(res.notes) + [
+        f"as the design's speed-control precision: --delta-omega "
+        f"{res.speed_error_max_rad_s:.4g}rad/s"
+        + (f" or --delta-omega {out}" if out else " (or save --json and give the file)")
+    ]
+    table("tune: closed-loop speed control", rows, notes)

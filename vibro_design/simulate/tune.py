@@ -1,0 +1,297 @@
+"""Gains of the speed loop that meet a speed-error target across the operating range.
+
+:func:`tune` searches (kp, ki) on log grids, the phase gain tied to the crossover
+(k_phase = kp k / (R J) / 6, as the default rule), by simulating the motors alone (they do
+not feel the platform, :mod:`.motor`): every candidate at every speed of the range and on
+every plant of the model-error set, vectorised as one batch of shafts through the same
+loop (:func:`.servo.run_loop`, :class:`.control.Law`, the chosen sensor and sample rate).
+Each shaft spins up from rest on the reference ramp, settles ``settle`` revolutions, and is
+measured over ``revolutions`` more: the largest and the RMS of |omega - omega_ref| /
+omega_ref. A candidate's figure is its worst over speeds and plants. A 7 x 7 grid over two
+decades each side of the default gains, then a 5 x 5 grid over a third of a decade around
+the best; the best of the second grid is returned with its figures.
+
+The model-error set: the nominal motor and the two corners in which the motor's friction
+and rotor inertia are larger (smaller) and its torque constant smaller (larger) than the
+controller's model by ``model_error`` (the parameters identified from Table 1; the
+eccentric's m r^2 and m g r are the design's): without it, with the gravity feed-forward,
+the loop's own model is exact and any gain would do.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..errors import InputError
+
+TWO_PI = 2.0 * math.pi
+
+
+def mismatch(motor, J: float, mgr: float, e: float):
+    """The motor as identified, off by e: friction and rotor inertia scaled by (1 + e), the
+    torque constant by (1 - e); the eccentric's m r^2 and m g r are the design's and stay:
+    (DCMotor, J [kg m^2], m g r [N m])."""
+    m = replace(motor, k=motor.k * (1 - e), T_f=motor.T_f * (1 + e))
+    return m, J + e * motor.J_rotor, mgr
+
+
+@dataclass
+class TuneResult:
+    """Outcome of :func:`tune` (SI; relative errors as fractions)."""
+
+    control: object  # SpeedControl with the chosen gains
+    omega: np.ndarray  # the speeds [rad/s]
+    error_max: np.ndarray  # per speed: largest relative error (worst plant)
+    error_rms: np.ndarray  # per speed: RMS relative error (worst plant)
+    target: float
+    model_error: float
+    evaluations: int
+    default_error_max: float  # the default gains' worst figure, for comparison
+    notes: list = field(default_factory=list)
+
+    @property
+    def speed_error_max(self) -> float:
+        return float(self.error_max.max())
+
+    @property
+    def speed_error_rms(self) -> float:
+        return float(self.error_rms.max())
+
+    @property
+    def speed_error_max_rad_s(self) -> float:
+        return float((self.error_max * self.omega).max())
+
+    @property
+    def speed_error_rms_rad_s(self) -> float:
+        return float((self.error_rms * self.omega).max())
+
+    @property
+    def meets_target(self) -> bool:
+        return bool(self.speed_error_max <= self.target)
+
+    def as_dict(self) -> dict:
+        """The JSON of ``vibro-design tune --json`` (also what ``--delta-omega FILE`` reads)."""
+        c = self.control
+        return {
+            "kp": c.kp,
+            "ki": c.ki,
+            "k_phase": c.k_phase,
+            "sample_rate_hz": c.sample_rate,
+            "sensor": c.sensor.name,
+            "feedforward": c.feedforward,
+            "controller": c.describe(),
+            "speed_error_max": self.speed_error_max,
+            "speed_error_rms": self.speed_error_rms,
+            "speed_error_max_rad_s": self.speed_error_max_rad_s,
+            "speed_error_rms_rad_s": self.speed_error_rms_rad_s,
+            "delta_omega_rad_s": self.speed_error_max_rad_s,
+            "target": self.target,
+            "meets_target": self.meets_target,
+            "model_error": self.model_error,
+            "default_gains_speed_error_max": self.default_error_max,
+            "evaluations": self.evaluations,
+            "per_speed": [
+                {
+                    "omega_rad_s": float(w),
+                    "speed_error_max": float(a),
+                    "speed_error_rms": float(b),
+                    "speed_error_max_rad_s": float(a * w),
+                }
+                for w, a, b in zip(self.omega, self.error_max, self.error_rms)
+            ],
+            "notes": list(self.notes),
+        }
+
+
+def evaluate(design, motor, ctrl, omega, gains, model_error=0.1, settle=2, revolutions=6):
+    """Worst relative speed errors of candidate gains over speeds and plants.
+
+    Parameters
+    ----------
+    design : Design
+    motor : DCMotor
+        The controller's model (and the nominal plant).
+    ctrl : SpeedControl
+        Sample rate, sensor, feed-forward, headroom, seed (gains: from ``gains``).
+    omega : array (n_w,)
+        Speeds [rad/s] (> 0).
+    gains : (kp, ki, k_phase) arrays (n_g,)
+    model_error : float
+        Relative model error of the plant corners (0: the nominal plant only).
+    settle, revolutions : int
+        Revolutions after the ramp before and during the measurement.
+
+    Returns
+    -------
+    err_max, err_rms : arrays (n_g, n_w)
+        Worst over the plants.
+    """
+    from .control import Law, initial_state
+    from .servo import Reference, run_loop
+
+    J = motor.inertia(design)
+    mgr = design.m * design.g * design.r
+    plants = [(motor, J, mgr)]
+    if model_error:
+        plants += [mismatch(motor, J, mgr, +model_error), mismatch(motor, J, mgr, -model_error)]
+    omega = np.asarray(omega, float)
+    ng, nw, npl = len(gains[0]), omega.size, len(plants)
+    shape = (ng, nw, npl)
+    w = np.broadcast_to(omega[None, :, None], shape).ravel()
+    g = [np.broadcast_to(np.asarray(x, float)[:, None, None], shape).ravel() for x in gains]
+    pl = np.broadcast_to(np.arange(npl)[None, None, :], shape).ravel()
+    plant_m = replace(
+        motor,
+        k=np.array([p[0].k for p in plants])[pl],
+        T_f=np.array([p[0].T_f for p in plants])[pl],
+    )
+    plant_J = np.array([p[1] for p in plants])[pl]
+    plant_mgr = np.array([p[2] for p in plants])[pl]
+    up = np.array([ctrl.ramp_accel(motor, J, mgr, x)[0] for x in omega])
+    t_up = (omega / up)[None, :, None] * np.ones(shape)
+    T = TWO_PI / omega.min()
+    t_ramp = float(t_up.max())
+    t_a, t_b = t_ramp + settle * T, t_ramp + (settle + revolutions) * T
+    # one reference per shaft: at rest, then its own ramp, all ending at t_ramp; the hold
+    segs = _staggered(w, t_up.ravel(), t_ramp, t_b)
+    ref = Reference(segs, np.zeros(w.size))
+    law = Law(motor, J, mgr, ctrl, gains=g)
+    state = initial_state(ctrl, np.zeros(w.size))
+    acc = {"max": np.zeros(w.size), "sq": np.zeros(w.size), "n": 0}
+
+    def monitor(t, th, om):
+        if t_a <= t <= t_b:
+            e = np.abs(om - w) / w
+            np.maximum(acc["max"], np.where(np.isfinite(e), e, np.inf), out=acc["max"])
+            acc["sq"] += np.where(np.isfinite(e), e * e, np.inf)
+            acc["n"] += 1
+
+    def plant(V, th, om):
+        return plant_m.accel(V, th, om, plant_J, plant_mgr)
+
+    with np.errstate(all="ignore"):
+        run_loop(plant, law, ref, 0.0, t_b, state, monitor=monitor)
+    e_max = acc["max"].reshape(shape).max(axis=2)
+    e_rms = np.sqrt(acc["sq"] / max(acc["n"], 1)).reshape(shape).max(axis=2)
+    return e_max, e_rms
+
+
+def _staggered(w, t_up, t_ramp, t_b):
+    """Reference pieces (duration, omega, omega_end) of a batch of shafts: each waits at
+    rest, then ramps to end at t_ramp, then holds to t_b."""
+    from types import SimpleNamespace as Piece
+
+    start = t_ramp - t_up
+    knots = np.unique(np.r_[0.0, start, t_ramp])
+
+    def speed(t):
+        return w * np.clip((t - start) / t_up, 0.0, 1.0)
+
+    segs = [
+        Piece(duration=b - a, omega=speed(a), omega_end=speed(b))
+        for a, b in zip(knots[:-1], knots[1:])
+        if b - a > 1e-12
+    ]
+    segs.append(Piece(duration=t_b - t_ramp, omega=w, omega_end=None))
+    return segs
+
+
+def tune(
+    design,
+    motor=None,
+    omega=None,
+    base=None,
+    target: float = 0.01,
+    model_error: float = 0.1,
+    points: int = 7,
+) -> TuneResult:
+    """Search gains that keep the speed error below ``target`` over the speeds ``omega``.
+
+    Parameters
+    ----------
+    design : Design
+    motor : DCMotor, optional
+        Default :func:`identify_table1` for the design's m and g.
+    omega : array, optional
+        Speeds [rad/s]; default 5 across the translation operating range
+        [omega_onset, omega_max] of the design.
+    base : SpeedControl, optional
+        Sample rate, sensor, feed-forward, headroom, seed (its gains are ignored).
+    target : float
+        Largest relative speed error wanted (the worst over speeds and plants).
+    model_error : float
+        See the module docstring (0: the nominal plant only).
+    points : int
+        Grid points per gain and level.
+
+    Returns
+    -------
+    TuneResult
+    """
+    from .control import SpeedControl
+    from .motor import identify_table1
+
+    if not (math.isfinite(target) and target > 0):
+        raise InputError(f"target {target!r}: must be a relative speed error > 0", "target")
+    if not (math.isfinite(model_error) and 0 <= model_error < 0.5):
+        raise InputError(f"model_error {model_error!r}: must lie in [0, 0.5)", "model_error")
+    motor = motor or identify_table1(m=design.m, g=design.g)
+    base = base or SpeedControl()
+    notes = []
+    if omega is None:
+        from ..limits import operating_range
+
+        rng = operating_range(design)
+        if not rng.feasible:
+            raise InputError(
+                "omega: the design has no translation operating range to tune over; give the "
+                "speeds",
+                "omega",
+            )
+        omega = np.linspace(rng.omega_onset, rng.omega_max, 5)
+        notes.append(
+            f"speeds: 5 across the translation operating range {rng.omega_onset:.2f}-"
+            f"{rng.omega_max:.2f} rad/s (onset to omega_max)"
+        )
+    omega = np.atleast_1d(np.asarray(omega, float))
+    if not np.all(np.isfinite(omega) & (omega > 0)):
+        raise InputError("omega: the speeds must be finite and > 0 [rad/s]", "omega")
+    J = motor.inertia(design)
+    d0 = replace(base, kp=None, ki=None, k_phase=None).resolved(motor, J)
+    b = motor.k / (motor.R * J)  # omega / V at high frequency, per second
+
+    def grid(kp_c, ki_c, span):
+        f = np.logspace(-span, span, points)
+        KP, KI = np.meshgrid(kp_c * f, ki_c * f, indexing="ij")
+        kp, ki = KP.ravel(), KI.ravel()
+        return kp, ki, kp * b / 6.0
+
+    e_def, _ = evaluate(design, motor, d0, omega, ([d0.kp], [d0.ki], [d0.k_phase]), model_error)
+    n_eval = 1
+    kp_c, ki_c = d0.kp, d0.ki
+    best = None
+    for span in (1.0, 1.0 / 3.0):
+        g = grid(kp_c, ki_c, span)
+        e_max, e_rms = evaluate(design, motor, d0, omega, g, model_error)
+        n_eval += g[0].size
+        worst = np.where(np.isfinite(e_max).all(1), e_max.max(1), np.inf)
+        i = int(np.argmin(worst))
+        if best is None or worst[i] <= best[0]:
+            best = (worst[i], g[0][i], g[1][i], g[2][i], e_max[i], e_rms[i])
+        kp_c, ki_c = best[1], best[2]
+    _, kp, ki, kph, e_max, e_rms = best
+    ctrl = replace(d0, kp=float(kp), ki=float(ki), k_phase=float(kph))
+    return TuneResult(
+        control=ctrl,
+        omega=omega,
+        error_max=e_max,
+        error_rms=e_rms,
+        target=target,
+        model_error=model_error,
+        evaluations=n_eval,
+        default_error_max=float(e_def.max()),
+        notes=notes,
+    )
