@@ -1,6 +1,7 @@
 """CLI: `vibro-design inverse` (and the plan command's input errors)."""
 
 import json
+import math
 import subprocess
 import sys
 
@@ -76,3 +77,33 @@ def test_plan_refuses_a_step_below_the_resolution_and_a_missing_out_folder(tmp_p
     out = tmp_path / "missing" / "dir"
     assert_one_line_error(run("plan", str(f), "--out", str(out)), "no such folder")
     assert not out.parent.exists()
+
+
+def test_tune_json_and_delta_omega_from_it(tmp_path):
+    """tune --json carries the gains and the achieved errors (relative and absolute, for
+    --delta-omega and a later --speed-error); range --delta-omega FILE takes its worst
+    speed error, says so on stderr, and refuses a file that is not tune's."""
+    from cli_util import assert_one_line_error, run
+
+    f = tmp_path / "tune.json"
+    p = run("tune", "--omega", "2250rpm", "--model-error", "0", "--json", "--out", str(f))
+    assert p.returncode == 0, p.stderr
+    data = json.loads(p.stdout)
+    for k in ("kp", "ki", "sample_rate_hz", "speed_error_rms", "speed_error_max"):
+        assert isinstance(data[k], float | int), k
+    assert data["sample_rate_hz"] == 2000 and data["meets_target"]
+    assert data["speed_error_max_rad_s"] == pytest.approx(
+        data["speed_error_max"] * 2250 * math.pi / 30
+    )
+    assert data["delta_omega_rad_s"] == data["speed_error_max_rad_s"]
+    assert json.loads(f.read_text())["provenance"]["design"] == "paper (Table 2)"
+    p = run("range", "--delta-omega", str(f), "--json")
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["delta_omega_rad_s"] == pytest.approx(data["delta_omega_rad_s"])
+    assert "from " + str(f) in p.stderr and "PI speed loop" in p.stderr
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"x": 1}')
+    assert_one_line_error(run("range", "--delta-omega", str(bad)), "--delta-omega", "no key")
+    assert_one_line_error(run("range", "--delta-omega", str(tmp_path / "no.json")), "no such file")
+    assert_one_line_error(run("tune", "--kp", "1"), "--kp")
+    assert_one_line_error(run("tune", "--sample-rate", "fast"), "--sample-rate")

@@ -145,3 +145,66 @@ def test_dc_motor_at_steady_voltage_misses(d):
     # potential energy) gives dw / w ~ 2 m g r / (J w^2) ~ 16 % at 236 rad/s
     # (without the motor torque): same order
     assert (late.max() - late.min()) / late.mean() > 0.10
+
+
+# ------------------------------------------------------------------------ closed loop
+def test_closed_loop_reference_run_by_ideal_motors_is_the_plan(d, sched):
+    """The phase-aligned reference (spin-up ending at theta = 0, whole revolutions, braking
+    over whole revolutions to rest at theta = 0) run by ideal motors: every transient falls
+    in a stick, so each command is exactly steps x step (the simulator's exactness, 1e-9)
+    and the masses rest where the next command starts."""
+    from vibro_design.control.closed_loop import run_closed_loop
+    from vibro_design.simulate.control import SpeedControl
+
+    run = run_closed_loop(d, sched, SpeedControl(), ideal=True)
+    assert not run.events
+    for a in run.achieved:
+        assert abs(a["rel_error"]) < 1e-9, a
+    assert run.error["position_m"] < 1e-12 and abs(run.error["dpsi_rad"]) < 1e-12
+
+
+def test_closed_loop_plan_meets_the_commanded_path(tmp_path):
+    """Issue 15's acceptance: `plan studies/open_loop_example.toml --motor dc --speed-control
+    pi --json` ends within 5 % of the commanded translation and rotation (open loop:
+    -123 % and -100 %), with the loop's figures in the output; files stamped."""
+    from cli_util import run
+
+    out = tmp_path / "o"
+    p = run(
+        "plan", str(EXAMPLE), "--motor", "dc", "--speed-control", "pi", "--json", "--out", str(out)
+    )
+    assert p.returncode == 0, p.stderr
+    data = json.loads(p.stdout)
+    sim = data["simulation"]
+    e = sim["pose_error"]
+    assert e["position_rel"] < 0.05 and e["psi_rel"] < 0.05, e
+    assert sim["target_met"] and sim["tolerance"] == 0.05
+    for c in sim["commands"]:
+        assert abs(c["rel_error"]) < 0.05, c
+    sc = sim["speed_control"]
+    assert sc["speed_error_max"] < 0.01 and sc["speed_ripple"] < 0.01
+    assert sc["controller"]["sensor"] == "encoder:12" and sc["controller"]["sample_rate_hz"] == 2000
+    summary = json.loads((out / "summary.json").read_text())
+    assert "vibro-design plan" in summary["provenance"]["command"]
+    assert (out / "trajectory.csv").read_text().startswith("# written by vibro-design")
+    rot = [c for c in json.loads((out / "schedule.json").read_text())["commands"]]
+    assert [c["direction_deg"] for c in rot] == [0, None, 0]
+
+
+def test_open_loop_dc_plan_misses_and_exits_3(tmp_path):
+    """Issue 16 item 8: a plan that misses its target beyond --tolerance warns and exits 3
+    (the DC motor at steady voltage goes backwards); the output is still written."""
+    from cli_util import run
+
+    f = tmp_path / "one.toml"
+    f.write_text(
+        '[plan]\nmargin = 0.005\n[[segments]]\nkind = "translate"\ndistance = "25um"\nsteps = 5\n'
+    )
+    p = run("plan", str(f), "--motor", "dc", "--json")
+    assert p.returncode == 3, p.stderr
+    data = json.loads(p.stdout)
+    assert not data["simulation"]["target_met"]
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "misses its target beyond the tolerance 0.05" in lines[0]
+    p = run("plan", str(f), "--motor", "dc", "--tolerance", "1000%", "--json")
+    assert p.returncode == 0, p.stderr

@@ -9,7 +9,9 @@ reference for a command schedule, phase-aligned as :mod:`.compensate` does for r
    speed, over the angle P_i >= omega^2 / (2 alpha_up) chosen so that s_i theta_i = 0 (mod
    2 pi) when full speed is reached: the masses then enter the steady cycle together, in
    the stick between theta3 and theta1, at the phase the cycle model assumes. Motors that
-   need less angle start later (they wait at rest); all reach full speed at the same time.
+   need less angle start later (they wait at rest); all reach full speed at the same time,
+   a sample instant of the controller (a ramp ending within a sample would leave the
+   shafts behind under the held voltage).
 2. *Hold* for exactly ``steps`` revolutions at the command's speed.
 3. *Brake* to rest over whole revolutions (the fewest within ``headroom`` of the motor's
    braking acceleration; one at the paper's speeds), so that the masses come to rest
@@ -68,7 +70,10 @@ def reference_segments(d, schedule, motor, ctrl):
         act = s != 0
         P = np.where(act, p_min + np.mod(-s * theta - p_min, TWO_PI), 0.0)
         t_up = 2.0 * P / w
-        T_up = float(t_up.max())
+        # full speed at a sample instant: the held voltage of the sample in which a ramp
+        # ended mid-way would leave the shafts behind for the first revolution of the hold
+        ts = 1.0 / ctrl.sample_rate
+        T_up = math.ceil((t + float(t_up.max())) / ts - 1e-9) * ts - t
         start = T_up - t_up  # per motor, from the command's start
         knots = sorted({0.0, *start[act].tolist(), T_up})
 

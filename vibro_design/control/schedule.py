@@ -35,7 +35,8 @@ class Command:
         Direction of the translation in the body frame, one of 0, 60, ..., 300 [deg]
         (NaN for a rotation).
     direction_deg : int
-        The motor pattern's direction, 0, 120 or 240 [deg] (the paper's Fig. 4).
+        The motor pattern's direction, 0, 120 or 240 [deg] (the paper's Fig. 4); a rotation's
+        record carries null.
     reverse : bool
         Reversed senses (body direction + 180 deg; clockwise rotation).
     senses : tuple of int
@@ -101,7 +102,8 @@ class Command:
             "segment": self.segment,
             "mode": self.mode,
             "body_direction_deg": self.body_direction_deg,
-            "direction_deg": self.direction_deg,
+            # a rotation has no direction: null, not the 0 of the translation pattern
+            "direction_deg": self.direction_deg if self.mode == "translation" else None,
             "reverse": self.reverse,
             "motors": self.motors,
             "sense_D": self.senses[0],

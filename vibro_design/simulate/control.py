@@ -24,10 +24,11 @@ reference's speed and acceleration, friction and (optional, ``feedforward``) the
 torque: its mean over the hold at the angle expected then (the per-turn feed-forward). The
 estimates theta_hat, omega_hat come from the sensor (:mod:`.sensor`).
 
-The speed term needs a valid estimate (:mod:`.sensor`: an encoder's edges coming often
-enough); until then, at low speed, the drive runs on its feed-forward and the phase term
-alone (the angle estimate is bounded by the count the shaft is in, so a shaft that does
-not follow, e.g. one that does not start, raises the voltage).
+The feedback needs a valid estimate (:mod:`.sensor`: an encoder's edges coming often
+enough); until then, at low speed, the drive runs on its feed-forward, the integrator held,
+and the phase term acts only on a lag beyond one count (the angle estimate is bounded by
+the count the shaft is in: a shaft that does not follow, e.g. one that does not start,
+raises the voltage).
 
 Start-up from rest: while the sensor sees the shaft at rest and the reference moves, the
 voltage is at least the starting voltage ``V_start`` (0.8 V, Table 1) in the reference's
@@ -181,14 +182,10 @@ class Law:
         self.m, self.J, self.mgr, self.c = motor, J, mgr, ctrl
         self.Ts = 1.0 / ctrl.sample_rate
         self.kp, self.ki, self.k_phase = (
-            gains
-            if gains is not None
-            else (
-                ctrl.kp,
-                ctrl.ki,
-                ctrl.k_phase,
-            )
+            gains if gains is not None else (ctrl.kp, ctrl.ki, ctrl.k_phase)
         )
+        counts = getattr(ctrl.sensor, "counts", None)
+        self.dead = TWO_PI / counts if counts else 0.0  # the angle resolution [rad]
 
     def __call__(self, t, th_h, om_h, moving, valid, reference, state):
         m, c, Ts = self.m, self.c, self.Ts
@@ -199,7 +196,11 @@ class Law:
         a_mean = (om_n - om_r) / Ts
         active = (np.abs(th_n - th_r) > 0.0) | (om_r != 0.0)
         sgn = np.sign(w_mean)
-        e = self.k_phase * (th_r - th_h) + np.where(valid, om_r - om_h, 0.0)
+        lag = th_r - th_h
+        # without a valid speed estimate (slow start) only a lag beyond the sensor's angle
+        # resolution (a shaft that does not follow) acts, and the integrator holds
+        lag = np.where(valid, lag, np.sign(lag) * np.maximum(np.abs(lag) - self.dead, 0.0))
+        e = self.k_phase * lag + np.where(valid, om_r - om_h, 0.0)
         torque = self.J * a_mean + m.T_f * sgn
         if c.feedforward:
             # the mean gravity torque over the hold: at the angle expected in its middle
@@ -210,7 +211,7 @@ class Law:
             torque = torque + self.mgr * np.sin(mid) * sweep
         Vu = m.voltage_for_torque(torque, w_mean) + self.kp * e + state.integral
         V = np.clip(Vu, -m.V_max, m.V_max)
-        hold = ((Vu > m.V_max) & (e > 0)) | ((Vu < -m.V_max) & (e < 0))
+        hold = ((Vu > m.V_max) & (e > 0)) | ((Vu < -m.V_max) & (e < 0)) | ~valid
         state.integral = np.where(
             active, state.integral + np.where(hold, 0.0, self.ki * Ts * e), 0.0
         )
@@ -234,8 +235,9 @@ def initial_state(ctrl: SpeedControl, theta0, t0: float = 0.0):
 def spin_up_reference(design, motor, ctrl: SpeedControl, segment):
     """The reference of a run from rest: a linear ramp to the segment's speeds, then a hold.
 
-    The ramp uses ``ctrl.headroom`` of the motor's acceleration (:meth:`ramp_accel`); the
-    hold lasts to the end of the segment's duration, which includes the ramp.
+    The ramp uses at most ``ctrl.headroom`` of the motor's acceleration (:meth:`ramp_accel`)
+    and ends at a sample instant; the hold lasts to the end of the segment's duration, which
+    includes the ramp.
 
     Parameters
     ----------
@@ -256,7 +258,8 @@ def spin_up_reference(design, motor, ctrl: SpeedControl, segment):
     if w <= 0:
         raise InputError("omega: a closed-loop run needs a speed > 0", "omega")
     up, _ = ctrl.ramp_accel(motor, J, mgr, w)
-    t_up = w / up
+    ts = 1.0 / ctrl.sample_rate
+    t_up = math.ceil(w / up / ts - 1e-9) * ts  # full speed at a sample instant
     if segment.duration <= t_up:
         raise InputError(
             f"duration {segment.duration:g} s: shorter than the spin-up from rest "
