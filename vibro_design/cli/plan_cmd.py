@@ -178,9 +178,11 @@ def _pct(x) -> str:
     return "—" if not math.isfinite(x) else f"{x:.2%}"
 
 
-def _length(x: float, fmt: str = ".4f") -> str:
-    """A length for a person: µm, or nm below 1 µm."""
-    return f"{x * 1e9:{fmt}} nm" if abs(x) < 1e-6 else f"{x * 1e6:{fmt}} µm"
+def _length(x: float, digits: int = 6) -> str:
+    """A length for a person: µm, or nm below 1 µm (:func:`vibro_design.fmt.length`)."""
+    from ..fmt import length
+
+    return length(x, digits)
 
 
 def _outputs(sched, run, out) -> dict:
@@ -226,7 +228,7 @@ def _print(sched, run, files) -> None:
     for c in sched.commands:
         if c.mode == "translation":
             what = (
-                f"translate {c.steps} x {_length(c.step, '.4g')} along body "
+                f"translate {c.steps} x {_length(c.step, 4)} along body "
                 f"{c.body_direction_deg:g}°"
             )
         else:

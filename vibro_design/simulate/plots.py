@@ -17,10 +17,7 @@ from ..geometry import CONTACTS, axis_vector, force_directions
 
 
 def _axes(n, axes, figsize):
-    import matplotlib
-
     if axes is None:
-        matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
 
         fig, axes = plt.subplots(n, 1, figsize=figsize, constrained_layout=True)
