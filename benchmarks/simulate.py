@@ -1,137 +1,146 @@
-"""Benchmark: the event-driven simulator against a plain solve_ivp with smoothed friction.
+"""Benchmark: the simulator's cycles per second of wall time against what a user writes.
 
-Run: ``python benchmarks/simulate.py [--duration 1.0]``
+Run: ``python benchmarks/simulate.py [--repeat 3] [--full]``
 
-Both integrate the same planar model of the paper's design (three supports, reactions from
-statics, Coulomb friction at each support) with the same force routine
-(:class:`vibro_design.simulate.dynamics.PlatformModel`), so the comparison is about the
-integration alone. The baseline is what a user would write by hand: one solve_ivp over the
-whole run, friction -mu N_k tanh(|c_k| / v_eps) c_k / |c_k| (smooth, no events), with a
-stiff solver (LSODA; the smoothing makes the problem stiff: time constant m v_eps / (mu N)).
+Issue 14's row. The paper preset translating at 2300 rpm; *marginal* cycles per second of
+wall time (the cycles of a long run minus those of a short one, over the difference of
+their wall times: start-up and imports do not count), medians over ``--repeat`` runs, all
+measured in this run:
 
-Printed per method: wall time, simulated cycles per wall-clock second, the step error
-against the cycle model (mean of the steady cycles, translation at 2250 rpm), and the creep
-below the slip threshold (net drift over the run at 1900 rpm, where the true motion is 0).
+- the simulator (:func:`vibro_design.simulate.simulate`, ``record=False``): a 45 s run
+  minus a 5 s run. Pure commands of ideal motors run in closed form (the kernel's phase
+  integrals, :mod:`vibro_design.simulate.closedform`);
+- the simulator's event-driven glide (``closed_form=False``: DOP853 on the glide's 1-DOF
+  equation; what the closed form replaced), 10 s minus 2 s;
+- the general 3-DOF path (``glide=False``: LSODA on the full equations, every slip), 4 s
+  minus 1 s;
+- the baseline a user would write: ``solve_ivp`` LSODA on the 1-DOF translation (the
+  reduced model's coefficients, :func:`vibro_design.reduced.reduce`) with the friction
+  smoothed by tanh(v / v_eps), v_eps = 3e-8 m/s, rtol 1e-6, atol 1e-9, 20 cycles per call
+  (a restart every 20 cycles, as a user samples the steps), 400 cycles minus 40.
+
+Each row gives the mean step of its steady cycles against the cycle model
+(:func:`vibro_design.cycle.cycle`). Targets: the simulator >= 10x the baseline at its
+exactness, the general path >= 1x. ``--full`` adds the old table: the baseline's error and
+its creep below the slip threshold (1900 rpm, where the true motion is none) for v_eps
+from 1e-5 to 1e-8 m/s. The machine is shared: quote medians and ratios.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import time
 
 import numpy as np
 
 from vibro_design.cycle import cycle
 from vibro_design.design import paper_design
+from vibro_design.reduced import reduce
 from vibro_design.simulate import segment, simulate
-from vibro_design.simulate.dynamics import PlatformModel
 
 RPM = math.pi / 30.0
 
 
-def ours(d, w, duration, general=False):
+def ours(d, w, duration, **kw):
+    """(wall [s], cycles, mean steady step [m], |final position| [m])."""
     t0 = time.perf_counter()
-    res = simulate(d, [segment(None, "translation", w, duration)], record=False, glide=not general)
+    res = simulate(d, [segment(None, "translation", w, duration)], record=False, **kw)
     wall = time.perf_counter() - t0
     c = res.cycles
-    return wall, len(c), c["step"].iloc[1:].mean(), math.hypot(*res.pose[:2])
+    return wall, len(c), float(c["step"].iloc[1:].mean()), math.hypot(*res.pose[:2])
 
 
-def baseline(d, w, duration, v_eps, rtol=1e-8, method="LSODA"):
+def baseline(d, w, n_cycles, v_eps=3e-8, rtol=1e-6, atol=1e-9, per_call=20):
+    """The 1-DOF translation with tanh friction, solve_ivp LSODA, ``per_call`` cycles per
+    call. A user's model, written out here on purpose (it is the comparison)."""
     from scipy.integrate import solve_ivp
 
-    P = PlatformModel(d)
-    s = np.array([-1.0, 0.0, 1.0])
-    om = s * w
-    mu, mass, inertia = P.mu, P.mass, P.inertia
-    rc = P.rc
+    red = reduce(d, "translation", 0)
+    A = red.kA * red.mr * w * w
+    muB = red.mu * red.nB * red.mr * w * w
+    muW = red.mu * red.W
+    mass = red.mass
 
     def rhs(t, y):
-        th = om * t
-        F, Mz, N = P.drive(th, om)
-        N = np.maximum(N, 0.0)
-        c, sn = math.cos(y[2]), math.sin(y[2])
-        rx = c * rc[:, 0] - sn * rc[:, 1]
-        ry = sn * rc[:, 0] + c * rc[:, 1]
-        cx = y[3] - y[5] * ry
-        cy = y[4] + y[5] * rx
-        sp = np.hypot(cx, cy)
-        k = -mu * N * np.tanh(sp / v_eps) / np.maximum(sp, 1e-300)
-        fx, fy = k * cx, k * cy
-        return np.array(
-            [
-                y[3],
-                y[4],
-                y[5],
-                (c * F[0] - sn * F[1] + fx.sum()) / mass,
-                (sn * F[0] + c * F[1] + fy.sum()) / mass,
-                (Mz + (rx * fy - ry * fx).sum()) / inertia,
-            ]
-        )
+        th = w * t
+        return [
+            y[1],
+            (A * math.sin(th) - (muW + muB * math.cos(th)) * math.tanh(y[1] / v_eps)) / mass,
+        ]
 
     T = 2 * math.pi / w
-    n = int(math.floor(duration / T + 1e-9))
-    t_eval = np.arange(n + 1) * T
     t0 = time.perf_counter()
-    sol = solve_ivp(
-        rhs,
-        (0.0, duration),
-        np.zeros(6),
-        method=method,
-        rtol=rtol,
-        atol=[1e-15, 1e-15, 1e-13, 1e-12, 1e-12, 1e-10],
-        t_eval=t_eval,
-    )
+    y, t, xs, done = [0.0, 0.0], 0.0, [0.0], 0
+    while done < n_cycles:
+        n = min(per_call, n_cycles - done)
+        sol = solve_ivp(
+            rhs, (t, t + n * T), y, method="LSODA", rtol=rtol, atol=atol,
+            t_eval=t + np.arange(1, n + 1) * T,
+        )  # fmt: skip
+        xs += list(sol.y[0])
+        y, t, done = list(sol.y[:, -1]), t + n * T, done + n
     wall = time.perf_counter() - t0
-    x = sol.y[0]
-    steps = np.diff(x)
-    return wall, n, steps[1:].mean(), math.hypot(sol.y[0, -1], sol.y[1, -1])
+    steps = np.diff(xs)
+    return wall, n_cycles, float(steps[1:].mean()), abs(xs[-1])
+
+
+def marginal(fn, short, long, repeat):
+    """Median marginal cycles per second and the long run's step."""
+    rates, step = [], None
+    for _ in range(repeat):
+        w0, n0, _, _ = fn(short)
+        w1, n1, step, _ = fn(long)
+        rates.append((n1 - n0) / max(w1 - w0, 1e-9))
+    return statistics.median(rates), step
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration", type=float, default=1.0, help="simulated time [s]")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per figure (median)")
+    ap.add_argument("--full", action="store_true", help="also the v_eps table and the creep")
     args = ap.parse_args()
     d = paper_design()
-    w = 2250 * RPM
-    w_low = 1900 * RPM
-    ref = cycle(d, w).step[0]
-    T = args.duration
-    ours(d, w, 0.05)  # warm-up: imports and caches outside the timings
-    baseline(d, w, 0.06, 1e-3)
+    w = 2300 * RPM
+    ref = float(cycle(d, w).step[0])
+    ours(d, w, 0.2)  # warm-up: imports and caches outside the timings
+    ours(d, w, 0.1, glide=False)
+    baseline(d, w, 4)
     rows = []
-    wall, n, step, _ = ours(d, w, T)
-    _, _, _, creep = ours(d, w_low, T)
-    rows.append(("event-driven (glide, exact)", wall, n, step, creep))
-    wall, n, step, _ = ours(d, w, T, general=True)
-    _, _, _, creep = ours(d, w_low, T, general=True)
-    rows.append(("event-driven (general 3-DOF slip)", wall, n, step, creep))
-    for v_eps in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8):
-        wall, n, step, _ = baseline(d, w, T, v_eps)
-        _, _, _, creep = baseline(d, w_low, T, v_eps)
-        rows.append((f"solve_ivp LSODA, tanh(v/{v_eps:g} m/s)", wall, n, step, creep))
+    r, s = marginal(lambda T: ours(d, w, T), 5.0, 45.0, args.repeat)
+    rows.append(("simulator (closed form, glide path)", r, s))
+    r, s = marginal(lambda T: ours(d, w, T, closed_form=False), 2.0, 10.0, args.repeat)
+    rows.append(("simulator, event-driven glide (DOP853)", r, s))
+    r, s = marginal(lambda T: ours(d, w, T, glide=False), 1.0, 4.0, max(1, args.repeat - 1))
+    rows.append(("simulator, general 3-DOF path (LSODA)", r, s))
+    r, s = marginal(lambda n: baseline(d, w, n), 40, 400, args.repeat)
+    rows.append(("baseline: solve_ivp LSODA 1-DOF tanh 3e-8", r, s))
+    base = rows[-1][1]
     print(
-        f"paper design, translation at 2250 rpm, {T:g} s simulated; cycle model step "
-        f"{ref * 1e6:.6f} um"
+        f"paper preset, translation at 2300 rpm; cycle model step {ref * 1e6:.9f} µm; "
+        "marginal cycles per second of wall time (medians)"
     )
-    print(
-        f"{'method':40s} {'wall [s]':>9s} {'cycles/s':>9s} {'step [um]':>11s} "
-        f"{'step error':>11s} {'creep @1900rpm':>15s}"
-    )
-    base_wall = rows[0][1]
-    for name, wall, n, step, creep in rows:
-        err = step / ref - 1.0
-        print(
-            f"{name:40s} {wall:9.3f} {n / wall:9.1f} {step * 1e6:11.6f} {err:11.2e} "
-            f"{creep * 1e9:12.3g} nm"
-        )
+    print(f"{'method':44s} {'cycles/s':>10s} {'step error':>11s} {'vs baseline':>12s}")
+    for name, rate, step in rows:
+        print(f"{name:44s} {rate:10.0f} {step / ref - 1:11.1e} {rate / base:11.2f}x")
     print()
-    for name, wall, _n, step, _creep in rows[2:]:
-        print(
-            f"speed ratio, {name} / event-driven (glide): {wall / base_wall:.1f}x slower, "
-            f"{abs(step / ref - 1) / max(abs(rows[0][3] / ref - 1), 1e-16):.1e}x the error"
-        )
+    print(f"{'figure':44s} {'project':>10s} {'baseline':>10s} {'ratio':>8s} {'target':>8s}")
+    for name, rate, _step in (rows[0], rows[2]):
+        target = "10x" if rows.index((name, rate, _step)) == 0 else "1x"
+        print(f"{name:44s} {rate:10.0f} {base:10.0f} {rate / base:7.2f}x {target:>8s}")
+    if args.full:
+        w_low = 1900 * RPM
+        print("\nbaseline's error and creep (1 s simulated; creep at 1900 rpm, true: 0)")
+        for v_eps in (1e-5, 1e-6, 1e-7, 1e-8, 3e-8):
+            _, n, step, _ = baseline(d, w, 38, v_eps=v_eps)
+            _, _, _, creep = baseline(d, w_low, 32, v_eps=v_eps)
+            print(
+                f"  v_eps {v_eps:7.0e} m/s: step error {step / ref - 1:9.1e}, "
+                f"creep {creep * 1e9:.3g} nm"
+            )
+        _, _, _, creep = ours(d, w_low, 1.0)
+        print(f"  simulator: creep {creep * 1e9:.3g} nm")
 
 
 if __name__ == "__main__":

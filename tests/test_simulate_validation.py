@@ -93,3 +93,29 @@ def test_general_3dof_slip_matches_cycle_model(mode):
         )
         for s in res.cycles["step"].to_numpy()[1:]:
             assert abs(s - step) <= max(5e-3 * abs(step), tol_abs), (w * 30 / math.pi, s, step)
+
+
+@pytest.mark.parametrize(
+    "mode, rpm",
+    [
+        ("translation", 2000.0),
+        ("translation", 2256.0),
+        ("translation", 2400.0),
+        ("rotation", 2196.0),
+    ],
+)
+def test_closed_form_phases_agree_with_the_integrated_glide(mode, rpm):
+    """The closed-form phases (the kernel's G and X over the simulator's own harmonic force
+    coefficients) against the event-driven path that integrates every glide (DOP853, rtol
+    1e-10): the same cycles, displacement and final pose to 1e-8 of the forward slip (the
+    integrated path's own error is ~1e-9, README "Simulator")."""
+    d = paper_design()
+    w = rpm * math.pi / 30
+    seg = [segment(None, mode, w, 0.25)]
+    a = simulate(d, seg, record=False)
+    b = simulate(d, seg, record=False, closed_form=False)
+    assert len(a.cycles) == len(b.cycles) and not a.events and not b.events
+    scale = abs(float(cycle(d, w, mode).forward[0]))  # the forward slip (2000 rpm: no net)
+    assert np.abs(a.cycles["step"] - b.cycles["step"]).iloc[1:].max() < 1e-8 * scale + 1e-18
+    k = 2 if mode == "rotation" else 0
+    assert abs(a.pose[k] - b.pose[k]) < 1e-8 * scale * len(a.cycles) + 1e-18

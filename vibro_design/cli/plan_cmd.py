@@ -228,8 +228,7 @@ def _print(sched, run, files) -> None:
     for c in sched.commands:
         if c.mode == "translation":
             what = (
-                f"translate {c.steps} x {_length(c.step, 4)} along body "
-                f"{c.body_direction_deg:g}°"
+                f"translate {c.steps} x {_length(c.step, 4)} along body {c.body_direction_deg:g}°"
             )
         else:
             sense = "clockwise" if c.reverse else "anticlockwise"

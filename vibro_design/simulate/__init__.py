@@ -78,6 +78,7 @@ def simulate(
     glide: bool = True,
     speed_control=None,
     progress=None,
+    closed_form: bool = True,
 ) -> SimResult:
     """Simulate the platform under a motor schedule.
 
@@ -111,6 +112,10 @@ def simulate(
         loop's figures (:func:`.loopfigures.loop_figures`).
     progress : callable or None
         Called with the simulated time [s] as the run advances (a progress bar).
+    closed_form : bool
+        Run pure commands of ideal motors at constant speed in closed form (default,
+        :mod:`.closedform`: the kernel's phase integrals, no integration). False integrates
+        their glides (DOP853) as any other kinematics (cross-checks, benchmarks).
 
     Returns
     -------
@@ -149,6 +154,7 @@ def simulate(
     integ = Integrator(model, on_event=on_event, rtol=rtol, samples_per_rev=samples_per_rev)
     integ.general = not glide
     integ.progress = progress
+    integ.closed_form = closed_form
     state = State("stick", np.r_[pose0, 0.0, 0.0, 0.0])
     t = 0.0
     theta = np.zeros(3)

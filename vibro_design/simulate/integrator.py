@@ -108,6 +108,7 @@ class Integrator:
         self.stopped = False
         self.n_rhs = 0
         self.progress = None  # callable(t [s]) or None
+        self.closed_form = True  # False: the event-driven phases even where closed forms hold
 
     # ----------------------------------------------------------------- kinematics helpers
     def _contact_vel(self, y):
@@ -160,7 +161,17 @@ class Integrator:
 
     # ------------------------------------------------------------------------ run phases
     def run_segment(self, kin, t0: float, t1: float, state: State, period: float) -> State:
-        """Advance the state from t0 to t1 under the motor kinematics ``kin``."""
+        """Advance the state from t0 to t1 under the motor kinematics ``kin``.
+
+        A pure command at one constant speed of ideal motors runs in closed form
+        (:mod:`.closedform`); anything else through the event-driven phases below."""
+        if not self.general and self.closed_form:
+            from .closedform import pure_segment
+
+            fast = pure_segment(self, kin, state)
+            out = fast.run(t0, t1, state) if fast is not None else None
+            if out is not None:
+                return out
         t = t0
         zero_len = 0
         while t < t1 and not self.stopped:
