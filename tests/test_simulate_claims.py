@@ -88,17 +88,78 @@ def test_unequal_speeds_beat_and_drift():
     assert abs(beat["dy"].sum()) > 1e-7 or abs(beat["dpsi"].sum()) > 1e-5  # drift
 
 
-def test_one_dof_platform_matches_cycle_model():
-    """Fig. 2's 1-DOF platform: the time simulation against the cycle model's closed forms
-    for the same reduced equation (kA = 1, nB = 1, W = (M + m) g, mass M)."""
+def _one_dof_integrated(M, m, r, mu, w, duration, g=9.81):
+    """Section II's equations (1)-(2) integrated directly, an oracle independent of the
+    kernel: stick while |f_oy| <= mu N, else DOP853 (rtol 1e-11) until the velocity is 0;
+    re-slip found by Brent on a sampled bracket. Returns the steps per revolution [m]."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    W, mr = (M + m) * g, m * r
+
+    def fo(t):
+        th = w * t
+        return mr * w**2 * np.sin(th), W + mr * w**2 * np.cos(th)
+
+    def ex(t):
+        f, N = fo(t)
+        return abs(f) - mu * N
+
+    T = 2 * math.pi / w
+    h, t, y = T / 200, 0.0, 0.0
+    pieces = []
+    while t < duration:
+        ts = np.arange(t, duration + h, h)
+        ts[-1] = min(ts[-1], duration)
+        idx = np.nonzero(ex(ts) > 0)[0]
+        if idx.size == 0:
+            pieces.append((t, duration, None, y))
+            break
+        i = idx[0]
+        t_s = t if i == 0 else brentq(ex, ts[i - 1], ts[i], xtol=1e-15)
+        pieces.append((t, t_s, None, y))
+        sg = 1.0 if fo(t_s)[0] > 0 else -1.0
+
+        def rhs(tt, z, sg=sg):
+            f, N = fo(tt)
+            return [z[1], (f - sg * mu * N) / M]
+
+        def stop(tt, z, sg=sg):
+            return sg * z[1]
+
+        stop.terminal, stop.direction = True, -1.0
+        sol = solve_ivp(
+            rhs, (t_s, duration), [y, 0.0], method="DOP853", rtol=1e-11, atol=[1e-16, 1e-13],
+            events=stop, dense_output=True,
+        )  # fmt: skip
+        pieces.append((t_s, sol.t[-1], sol.sol, y))
+        y, t = float(sol.y[0, -1]), float(sol.t[-1])
+        if sol.status == 0:
+            break
+    n = int(math.floor(duration / T + 1e-9))
+    tk = np.arange(n + 1) * T
+    yk = np.zeros(n + 1)
+    for t0, t1, sol, y0 in pieces:
+        sel = (tk >= t0) & (tk <= t1)
+        if sel.any():
+            yk[sel] = y0 if sol is None else sol(tk[sel])[0]
+    return np.diff(yk)
+
+
+def test_one_dof_platform_against_a_direct_integration_and_the_cycle_model():
+    """Fig. 2's 1-DOF platform (the kernel's closed-form phases) against Section II's
+    equations integrated directly (DOP853 with events, an independent oracle), and against
+    the cycle model of the same reduced equation (kA = 1, nB = 1, W = (M + m) g, mass M):
+    1e-8 (the integration's own error ~1e-10 of the step)."""
     from vibro_design.cycle import solve
     from vibro_design.reduced import Reduced
 
     w = 3000 * RPM
     run = simulate_1dof(0.03, 0.001, 0.002, 0.5, w, 4 * 2 * math.pi / w)
+    ref = _one_dof_integrated(0.03, 0.001, 0.002, 0.5, w, 4 * 2 * math.pi / w)
+    np.testing.assert_allclose(run.steps[1:], ref[1:], rtol=1e-8)
     red = Reduced(1.0, 1.0, 0.031 * 9.81, 0.5, 2e-6, 0.03, 1.0, "translation")
-    ref = solve(red, w).step[0]
-    np.testing.assert_allclose(run.steps[1:], ref, rtol=1e-8)
+    np.testing.assert_allclose(run.steps[1:], solve(red, w).step[0], rtol=1e-8)
 
 
 # ------------------------------------------------------------------------------ DC motor

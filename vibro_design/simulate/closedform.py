@@ -303,7 +303,11 @@ class PureSegment:
             k = math.floor(phi / TWO_PI) * TWO_PI  # reduced angles: precision over long runs
             p0 = phi - k
             sol = ClosedGlide(d, self._t(k), p0, w, sigma0, y)
-            pe = self._glide_end(d, p0, sigma0) + k
+            g = self.guess[id(d)] if sigma0 == 0.0 else None
+            pe = glide_end(d, p0, sigma0, w, g)
+            if sigma0 == 0.0:
+                self.guess[id(d)] = pe - p0
+            pe += k
             pe_t = min(pe, phi1)
             phases.append(Phase(self._t(phi), self._t(pe_t), "glide", kin, y, sol, xi=d.xi))
             sg, S = sol.sigma_S(pe_t - k)
@@ -325,52 +329,53 @@ class PureSegment:
                 return d
         return None
 
-    def _glide_end(self, d: _Direction, p0: float, sigma0: float) -> float:
-        """First angle > p0 where the glide stops: sigma0 m omega + G(p0, phi) = 0."""
-        c = sigma0 * d.m_xi * self.w
+def glide_end(d: _Direction, p0: float, sigma0: float, omega: float, guess=None) -> float:
+    """First angle > p0 at which a glide in direction d that starts at p0 with the speed
+    sigma0 [m/s] stops: sigma0 m_xi omega + G(p0, phi) = 0 (the kernel's G) [rad].
 
-        def f(p):
-            return c + G(1.0, p0, p, d.A, d.muB, d.muW)
+    Bracketed: after the slip window's end G falls monotonically (its derivative, the
+    kernel's excess, is negative) until the next window opens; safeguarded Newton from
+    ``guess`` (the length of the last such glide: one step in steady running) to 4e-16.
+    """
+    c = sigma0 * d.m_xi * omega
 
-        # from rest a glide starts where the excess turns positive: it ends after the window
-        lo = d.next_down(p0) if (sigma0 == 0.0 or d.is_open(p0)) else p0
-        if not math.isfinite(lo):
-            return math.inf  # the excess never turns negative: sliding for good
-        for _ in range(10000):
-            hi = lo + (d.up - lo) % TWO_PI if d.up is not None else math.inf
-            if not math.isfinite(hi):
-                hi = lo + TWO_PI
-                while f(hi) >= 0:
-                    hi += TWO_PI
-            if hi > lo and f(hi) < 0:
-                break
-            lo = d.next_down(hi if hi > lo else lo)
+    def f(p):
+        return c + G(1.0, p0, p, d.A, d.muB, d.muW)
+
+    # from rest a glide starts where the excess turns positive: it ends after the window
+    lo = d.next_down(p0) if (sigma0 == 0.0 or d.is_open(p0)) else p0
+    if not math.isfinite(lo):
+        return math.inf  # the excess never turns negative: sliding for good
+    for _ in range(10000):
+        hi = lo + (d.up - lo) % TWO_PI if d.up is not None else math.inf
+        if not math.isfinite(hi):
+            hi = lo + TWO_PI
+            while f(hi) >= 0:
+                hi += TWO_PI
+        if hi > lo and f(hi) < 0:
+            break
+        lo = d.next_down(hi if hi > lo else lo)
+    else:
+        raise RuntimeError("a glide did not end within 10000 revolutions")
+    x = p0 + guess if guess is not None and lo < p0 + guess < hi else 0.5 * (lo + hi)
+    tol = 4e-16 * max(1.0, abs(x))
+    for _ in range(100):
+        fx = f(x)
+        if fx > 0:
+            lo = x
+        elif fx < 0:
+            hi = x
         else:
-            raise RuntimeError("a glide did not end within 10000 revolutions")
-        # f falls from f(lo) >= 0 to f(hi) < 0 (its derivative, the excess, < 0 in between):
-        # Newton from the last glide's length (steady running: one step), safeguarded
-        g = self.guess[id(d)] if sigma0 == 0.0 else None
-        x = p0 + g if g is not None and lo < p0 + g < hi else 0.5 * (lo + hi)
-        tol = 4e-16 * max(1.0, abs(x))
-        for _ in range(100):
-            fx = f(x)
-            if fx > 0:
-                lo = x
-            elif fx < 0:
-                hi = x
-            else:
-                break
-            dfx = d.excess(x)
-            xn = x - fx / dfx if dfx < 0 else 0.5 * (lo + hi)
-            if not (lo <= xn <= hi):
-                xn = 0.5 * (lo + hi)
-            if abs(xn - x) <= tol or hi - lo <= tol:
-                x = xn
-                break
+            break
+        dfx = d.excess(x)
+        xn = x - fx / dfx if dfx < 0 else 0.5 * (lo + hi)
+        if not (lo <= xn <= hi):
+            xn = 0.5 * (lo + hi)
+        if abs(xn - x) <= tol or hi - lo <= tol:
             x = xn
-        if sigma0 == 0.0:
-            self.guess[id(d)] = x - p0
-        return float(x)
+            break
+        x = xn
+    return float(x)
 
 
 def _pose1(y0, xi, S: float):

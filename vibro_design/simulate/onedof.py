@@ -1,14 +1,16 @@
 """The paper's 1-DOF platform of Section II (Figs. 1-2), simulated in time.
 
 A platform of mass M on two supports, constrained to the y axis, carries one motor whose mass
-m turns at omega in a vertical plane (eqs. 1-2):
+m turns at omega in a vertical plane (eqs. 1-2): the lateral force m r omega^2 sin(theta)
+against the Coulomb friction of the normal load (M + m) g + m r omega^2 cos(theta), with true
+stick (the platform stays at rest while the lateral force is within mu times the load).
 
-    f_oy = m r omega^2 sin(theta),   f_oz = -m g - m r omega^2 cos(theta),  theta = omega t
-    M y'' = f_oy - sign(y') mu (f_az + f_bz),   f_az + f_bz = M g - f_oz
-
-with true Coulomb stick: the platform stays at rest while |f_oy| <= mu (f_az + f_bz).
-Integrated phase by phase (solve_ivp DOP853 with events: velocity reaching zero, re-slip at
-|f_oy| = mu N found by Brent's method on a sampled bracket).
+This is the kernel's reduced equation with A = m r omega^2, muB = mu m r omega^2,
+muW = mu (M + m) g (:mod:`vibro_design.kernel`), so it runs through the simulator's closed-form
+phases (:mod:`.closedform`): each slip's velocity and displacement are the kernel's ``G`` and
+``X``, it starts where the kernel's ``excess`` turns positive and ends at the root of ``G``;
+the forces shown (f_oy, the normal load, the friction) are the kernel's excess of the two
+directions, (excess+ - excess-) / 2 and -(excess+ + excess-) / (2 mu).
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..kernel import excess
+from .closedform import ClosedGlide, _Direction, _up_roots, glide_end
 
 TWO_PI = 2.0 * math.pi
 
@@ -69,80 +73,56 @@ def simulate_1dof(
         Spin speed [rad/s] (> 0).
     duration : float
         [s]
+    samples_per_rev : int
+        Samples of the returned series per revolution.
     """
-    from scipy.integrate import solve_ivp
-    from scipy.optimize import brentq
-
     if not (omega > 0 and duration > 0):
         raise InputError("1-DOF run: omega and duration must be > 0")
-    W = (M + m) * g
-    mr = m * r
-    if mr * omega**2 >= W:
+    A = m * r * omega**2
+    muB, muW = mu * A, mu * (M + m) * g
+    if A >= (M + m) * g:
         raise InputError("1-DOF run: the platform lifts off (m r omega^2 >= (M + m) g)")
-
-    def fo(t):
-        th = omega * t
-        return mr * omega**2 * np.sin(th), W + mr * omega**2 * np.cos(th)
-
-    def excess(t):
-        f, N = fo(t)
-        return abs(f) - mu * N
-
-    T = TWO_PI / omega
-    h = T / 200
-    t = 0.0
-    pieces = []  # (t0, t1, sol or None, y0)
-    y = 0.0
-    while t < duration:
-        # stick: find the next re-slip
-        ts = np.arange(t, duration + h, h)
-        ts[-1] = min(ts[-1], duration)
-        ex = excess(ts)
-        idx = np.nonzero(ex > 0)[0]
-        if idx.size == 0:
-            pieces.append((t, duration, None, y))
+    dirs = {}
+    for s in (1.0, -1.0):
+        # the kernel's excess of direction s as a harmonic c0 + a sin + b cos (probed)
+        c0 = float(excess(s, 0.5 * math.pi, A, muB, muW) + excess(s, -0.5 * math.pi, A, muB, muW))
+        c0 *= 0.5
+        a = float(excess(s, 0.5 * math.pi, A, muB, muW)) - c0
+        b = float(excess(s, 0.0, A, muB, muW)) - c0
+        dirs[s] = _Direction(np.array([s, 0.0, 0.0]), M, c0, a, b, _up_roots(c0, a, b))
+    pieces = []  # (phi0, phi1, s or 0, glide or None, y0)
+    phi, phi_end, y = 0.0, omega * duration, 0.0
+    while phi < phi_end:
+        starts = {s: d.next_up(phi) for s, d in dirs.items()}
+        s = min(starts, key=starts.get)
+        ps = starts[s]
+        if ps >= phi_end:
+            pieces.append((phi, phi_end, 0.0, None, y))
             break
-        i = idx[0]
-        t_s = t if i == 0 else brentq(excess, ts[i - 1], ts[i], xtol=1e-15)
-        pieces.append((t, t_s, None, y))
-        s = 1.0 if fo(t_s)[0] > 0 else -1.0
-
-        def rhs(tt, z, s=s):
-            f, N = fo(tt)
-            return [z[1], (f - s * mu * N) / M]
-
-        def stop(tt, z, s=s):
-            return s * z[1]
-
-        stop.terminal = True
-        stop.direction = -1.0
-        sol = solve_ivp(
-            rhs,
-            (t_s, duration),
-            [y, 0.0],
-            method="DOP853",
-            rtol=1e-11,
-            atol=[1e-16, 1e-13],
-            events=stop,
-            dense_output=True,
-        )
-        pieces.append((t_s, sol.t[-1], sol.sol, y))
-        y = float(sol.y[0, -1])
-        t = float(sol.t[-1])
-        if sol.status == 0:
-            break
-        # at the stop the next loop sticks, or slides at once the other way (excess > 0)
-    tt = np.linspace(0.0, duration, max(2, int(duration / T * samples_per_rev)) + 1)
-    yy, vv = np.zeros_like(tt), np.zeros_like(tt)
-    moving = np.zeros(tt.size, bool)
-    for t0, t1, sol, y0 in pieces:
-        sel = (tt >= t0) & (tt <= t1)
-        if sol is None:
-            yy[sel], vv[sel] = y0, 0.0
-        else:
-            z = sol(tt[sel])
-            yy[sel], vv[sel] = z[0], z[1]
-            moving[sel] = True
-    f, N = fo(tt)
+        if ps > phi:
+            pieces.append((phi, ps, 0.0, None, y))
+        k = math.floor(ps / TWO_PI) * TWO_PI
+        d = dirs[s]
+        pe = glide_end(d, ps - k, 0.0, omega) + k
+        glide = ClosedGlide(d, k / omega, ps - k, omega, 0.0, np.array([0.0, 0.0, 0.0]))
+        pieces.append((ps, min(pe, phi_end), s, glide, y))
+        y = y + s * float(glide.sigma_S(min(pe, phi_end) - k)[1])
+        phi = pe
+    n = max(2, int(duration * omega / TWO_PI * samples_per_rev) + 1)
+    tt = np.linspace(0.0, duration, n)
+    yy, vv = np.zeros(n), np.zeros(n)
+    moving = np.zeros(n, bool)
+    ph = omega * tt
+    for p0, p1, s, glide, y0 in pieces:
+        sel = (ph >= p0) & (ph <= p1)
+        if glide is None:
+            yy[sel] = y0
+            continue
+        sg, S = glide.sigma_S(ph[sel] - (glide.t0 * omega))
+        yy[sel], vv[sel] = y0 + s * S, s * sg
+        moving[sel] = True
+    ep, em = excess(1.0, ph, A, muB, muW), excess(-1.0, ph, A, muB, muW)
+    f = 0.5 * (ep - em)
+    N = -0.5 * (ep + em) / mu
     fr = np.where(moving & (np.abs(vv) > 0), -np.sign(vv) * mu * N, -f)
     return OneDofRun(t=tt, y=yy, v=vv, f_oy=f, N=N, friction=fr, omega=omega, mu=mu)
