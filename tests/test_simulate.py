@@ -168,7 +168,27 @@ def test_cli_json(tmp_path, capsys):
     assert data["mean_velocity_m_s"] == pytest.approx(0.1593e-3, rel=1e-3)
     import pandas as pd
 
-    assert len(pd.read_csv(out)) > 100
+    text = out.read_text()
+    assert (
+        text.startswith("# written by vibro-design") and "# command: vibro-design simulate" in text
+    )
+    assert "# design: paper (Table 2)" in text
+    assert len(pd.read_csv(out, comment="#")) > 100
+
+
+def test_trace_parquet_and_figures_carry_provenance(tmp_path):
+    import pyarrow.parquet as pq
+    from PIL import Image
+
+    from vibro_design.simulate.plots import fig7, save_figure
+
+    res = simulate(paper_design(), [segment(None, "translation", W2250, 0.05)])
+    p = res.write(tmp_path / "t.parquet")
+    meta = json.loads(pq.read_schema(p).metadata[b"provenance"])
+    assert meta["design"] == "paper (Table 2)" and meta["tool"] == "vibro-design"
+    f = save_figure(fig7(res, paper_design(), direction=0), tmp_path / "f.png", "paper (Table 2)")
+    with Image.open(f) as im:
+        assert "paper (Table 2)" in im.info["Software"]
 
 
 def test_paper_figures(tmp_path):
@@ -257,3 +277,31 @@ def test_cli_rotation_plot(tmp_path, capsys):
         cycle(paper_design(), 2196 * RPM, "rotation").step[0], rel=1e-6
     )
     assert png.stat().st_size > 10_000
+
+
+def test_plot_marks_the_event_and_names_the_run(tmp_path):
+    """Issue 16 item 6: a run that tips is marked where it tipped, its last panel is not
+    called a cycle, and the title carries the design, the direction and the speed."""
+    from vibro_design.simulate.plots import fig7
+
+    d = paper_design()
+    res = simulate(d, [segment(None, "translation", 2500 * math.pi / 30, 0.1)])
+    assert res.stopped and res.events
+    fig = fig7(res, d, direction=0)
+    title = fig._suptitle.get_text()
+    assert "paper (Table 2)" in title and "0°" in title and "2500.0 rpm" in title
+    texts = [t.get_text() for a in fig.axes for t in a.texts]
+    assert any("tipping of B at 9.9 ms" in t for t in texts)
+    assert not any("One cycle" in a.get_title() for a in fig.axes)
+    t_ev = res.events[0].t * 1e3
+    assert any(
+        np.allclose(line.get_xdata(), t_ev)
+        for line in fig.axes[1].lines
+        if len(line.get_xdata()) == 2
+    )
+
+
+def test_progress_is_reported_to_the_end():
+    seen = []
+    simulate(paper_design(), [segment(None, "translation", W2250, 0.3)], progress=seen.append)
+    assert seen and np.all(np.diff(seen) >= 0) and seen[-1] == pytest.approx(0.3, abs=0.03)

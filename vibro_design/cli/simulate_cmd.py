@@ -240,7 +240,7 @@ def simulate_(
             progress=progress,
         )
     if closed:  # the cycles of the spin-up, and one to settle, are not the steady motion
-        skip = int((res.cycles["t_start"] < segs[0].duration).sum()) + 1
+        skip = int((res.cycles["segment"] == 0).sum()) + 1
     summ = res.summary(skip=skip)
     if v3 is not None and not len(res.cycles) and not res.events:
         from .common import warn
@@ -302,7 +302,7 @@ def simulate_(
         else:
             ax_dir = seg.axis()[1] if mode == "translation" else None
             fig = fig7(res, d, direction=ax_dir)
-        save_figure(fig, plot)
+        save_figure(fig, plot, d.name)
         out_json["plot"] = str(plot)
     if as_json:
         emit_json(out_json)

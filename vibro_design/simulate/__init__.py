@@ -215,6 +215,7 @@ def simulate(
         "rhs_evaluations": integ.n_rhs,
         "wall_s": time.perf_counter() - wall,
         "t_end_s": t,
+        "motor": "ideal" if motor == "ideal" else "dc closed loop" if loop else "dc",
     }
     control = None
     if loop is not None:
@@ -229,6 +230,7 @@ def simulate(
         stopped=integ.stopped,
         stats=stats,
         control=control,
+        design_name=getattr(design, "name", None) or None,
     )
 
 

@@ -329,6 +329,7 @@ class PureSegment:
                 return d
         return None
 
+
 def glide_end(d: _Direction, p0: float, sigma0: float, omega: float, guess=None) -> float:
     """First angle > p0 at which a glide in direction d that starts at p0 with the speed
     sigma0 [m/s] stops: sigma0 m_xi omega + G(p0, phi) = 0 (the kernel's G) [rad].

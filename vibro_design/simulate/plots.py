@@ -34,13 +34,66 @@ def _command_axis(res):
     return np.array([dx / n, dy / n]) if n > 0 else np.array([1.0, 0.0])
 
 
+def _heading(res, design, what: str) -> str:
+    """Suptitle: the design, the command, the speed and the motors."""
+    tr = res.trace
+    w = np.abs(tr[["omega_D", "omega_E", "omega_F"]].to_numpy()).max(axis=1)
+    steady = w[len(w) // 2 :] if len(w) > 1 else w
+    rpm = float(np.median(steady)) * 30 / math.pi
+    motor = {"dc": "DC motors, open loop", "dc closed loop": "DC motors, closed loop"}.get(
+        res.stats.get("motor"), "ideal motors"
+    )
+    name = design.name or "design"
+    return f"{name}: {what} at {rpm:.1f} rpm ({motor})"
+
+
+def _event_marks(res, axes, t_scale=1e3) -> str | None:
+    """A vertical line at each event in every panel; the label of the first, or None."""
+    if not res.events:
+        return None
+    for e in res.events:
+        for a in axes:
+            a.axvline(e.t * t_scale, color="k", lw=0.9, ls=":")
+    e = res.events[0]
+    label = f"{e.kind} of {''.join(e.supports)} at {e.t * 1e3:.1f} ms"
+    axes[0].annotate(
+        label + (" (the run stopped)" if res.stopped else ""),
+        xy=(e.t * t_scale, 1.0),
+        xycoords=("data", "axes fraction"),
+        xytext=(-4, -4),
+        textcoords="offset points",
+        ha="right",
+        va="top",
+        fontsize="small",
+    )
+    return label
+
+
+def _window(res, tr):
+    """The last complete cycle (t0, t1, title), or the run up to its end or event."""
+    c = res.cycles
+    if len(c):
+        t0, t1 = c["t_start"].iloc[-1], c["t_end"].iloc[-1]
+        return t0, t1, "One cycle (the last complete one)"
+    t0, t1 = float(tr["t"].iloc[0]), float(tr["t"].iloc[-1])
+    why = f"until {res.events[0].kind}" if res.events else "no complete cycle"
+    return t0, t1, f"The run's first {(t1 - t0) * 1e3:.1f} ms ({why})"
+
+
+def _legend_right(ax) -> None:
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", frameon=False)
+
+
 def fig7(res, design, axes=None, direction: float | None = None):
     """The paper's Fig. 7 from a translation run.
 
-    Panel 1: displacements x, y [um] against time; panel 2: velocities vx, vy [mm/s];
-    panel 3, over the last complete cycle: the lateral actuation force along the motion
-    axis, the total friction force along it, the static friction limit (Coulomb level,
-    +/- mu sum N) [N], and the centre-of-mass velocity along the axis [mm/s] (right axis).
+    Panel 1: displacements x, y [µm] against time; panel 2: velocities vx, vy [mm/s];
+    panel 3, over the last complete cycle (or, without one, the run up to its end or
+    event): the lateral actuation force along the motion axis, the total friction force
+    along it, the static friction limit (Coulomb level, +/- mu sum N) [N], and the
+    centre-of-mass velocity along the axis [mm/s] (right axis). The title names the design,
+    the direction, the speed and the motors; a tipping or lift-off is marked where it
+    happened.
 
     Parameters
     ----------
@@ -52,7 +105,7 @@ def fig7(res, design, axes=None, direction: float | None = None):
     """
     if res.trace is None:
         raise InputError("fig7: the run has no trace (record=False)")
-    fig, ax = _axes(3, axes, (7.5, 9.0))
+    fig, ax = _axes(3, axes, (8.2, 9.0))
     tr = res.trace
     t_ms = tr["t"].to_numpy() * 1e3
     ax[0].plot(t_ms, tr["x"] * 1e6, label="x")
@@ -60,20 +113,17 @@ def fig7(res, design, axes=None, direction: float | None = None):
     ax[0].set_xlabel("time t [ms]")
     ax[0].set_ylabel("displacement [µm]")
     ax[0].set_title("Platform displacement")
-    ax[0].legend(loc="best")
+    _legend_right(ax[0])
     ax[1].plot(t_ms, tr["vx"] * 1e3, label="$v_x$", lw=0.9)
     ax[1].plot(t_ms, tr["vy"] * 1e3, label="$v_y$", lw=0.9)
     ax[1].set_xlabel("time t [ms]")
     ax[1].set_ylabel("velocity [mm/s]")
     ax[1].set_title("Platform velocity")
-    ax[1].legend(loc="best")
+    _legend_right(ax[1])
+    _event_marks(res, ax[:2])
     # one cycle: the last complete one
     e = axis_vector(direction) if direction is not None else _command_axis(res)
-    c = res.cycles
-    if len(c):
-        t0, t1 = c["t_start"].iloc[-1], c["t_end"].iloc[-1]
-    else:
-        t0, t1 = tr["t"].iloc[0], tr["t"].iloc[-1]
+    t0, t1, what = _window(res, tr)
     one = tr[(tr["t"] >= t0) & (tr["t"] <= t1)]
     tc = (one["t"].to_numpy() - t0) * 1e3
     th = one[["theta_D", "theta_E", "theta_F"]].to_numpy()
@@ -91,11 +141,14 @@ def fig7(res, design, axes=None, direction: float | None = None):
     a3.plot(tc, fric, label="friction force", color="C3")
     a3.plot(tc, lim, "--", color="0.4", lw=0.9, label="Coulomb level ±µΣN")
     a3.plot(tc, -lim, "--", color="0.4", lw=0.9)
-    a3.set_xlabel("time within the cycle [ms]")
+    a3.set_xlabel("time from the window's start [ms]")
     a3.set_ylabel("force along the motion axis [N]")
-    a3.set_title("One cycle: actuation against friction")
+    a3.set_title(f"{what}: actuation against friction")
     v = (one["vx"] * e[0] + one["vy"] * e[1]).to_numpy() * 1e3
     _rate_axis(a3, tc, v, "CM velocity", "CM velocity along the axis [mm/s]")
+    where = f"translation along {direction:g}°" if direction is not None else "translation"
+    if axes is None:
+        fig.suptitle(_heading(res, design, where))
     return fig
 
 
@@ -127,7 +180,7 @@ def fig_rotation(res, design, axes=None):
 
     if res.trace is None:
         raise InputError("fig_rotation: the run has no trace (record=False)")
-    fig, ax = _axes(3, axes, (7.5, 9.0))
+    fig, ax = _axes(3, axes, (8.2, 9.0))
     tr = res.trace
     t_ms = tr["t"].to_numpy() * 1e3
     ax[0].plot(t_ms, tr["psi"] * 1e3)
@@ -138,8 +191,8 @@ def fig_rotation(res, design, axes=None):
     ax[1].set_xlabel("time t [ms]")
     ax[1].set_ylabel("yaw rate dψ/dt [mrad/s]")
     ax[1].set_title("Platform angular velocity")
-    c = res.cycles
-    t0, t1 = (c["t_start"].iloc[-1], c["t_end"].iloc[-1]) if len(c) else (t_ms[0], t_ms[-1])
+    _event_marks(res, ax[:2])
+    t0, t1, what = _window(res, tr)
     one = tr[(tr["t"] >= t0) & (tr["t"] <= t1)]
     tc = (one["t"].to_numpy() - t0) * 1e3
     th = one[["theta_D", "theta_E", "theta_F"]].to_numpy()
@@ -160,11 +213,13 @@ def fig_rotation(res, design, axes=None):
     a3.plot(tc, fric * 1e3, label="friction moment", color="C3")
     a3.plot(tc, lim * 1e3, "--", color="0.4", lw=0.9, label="Coulomb level ±µLΣN")
     a3.plot(tc, -lim * 1e3, "--", color="0.4", lw=0.9)
-    a3.set_xlabel("time within the cycle [ms]")
+    a3.set_xlabel("time from the window's start [ms]")
     a3.set_ylabel("yaw moment [mN m]")
-    a3.set_title("One cycle: actuation against friction")
+    a3.set_title(f"{what}: actuation against friction")
     v = one["psi_dot"].to_numpy() * 1e3
     _rate_axis(a3, tc, v, "yaw rate", "yaw rate [mrad/s]")
+    if axes is None:
+        fig.suptitle(_heading(res, design, "rotation"))
     return fig
 
 
@@ -216,15 +271,20 @@ def fig2(run, axes=None):
     return fig
 
 
-def save_figure(fig, path) -> Path:
-    """Save a figure (PNG, SVG or PDF by suffix) atomically."""
+def save_figure(fig, path, design: str | None = None, title: str | None = None) -> Path:
+    """Save a figure (PNG, SVG or PDF by suffix) atomically, stamped with where it came from
+    (:func:`vibro_design.provenance.figure_metadata`)."""
+    from ..provenance import figure_metadata
+
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix not in (".png", ".svg", ".pdf"):
         raise InputError(f"plot {path}: the suffix must be .png, .svg or .pdf", "plot")
     if not p.parent.is_dir():
         raise InputError(f"plot {path}: no such directory {p.parent}", "plot")
-    atomic_save(p, lambda tmp: fig.savefig(tmp, dpi=130))
+    fmt = suffix.lstrip(".")
+    meta = figure_metadata(fmt, design, title)
+    atomic_save(p, lambda tmp: fig.savefig(tmp, dpi=130, format=fmt, metadata=meta))
     return p
 
 
@@ -238,8 +298,8 @@ def paper_figures(outdir, omega_fig2: float = 3000 * math.pi / 30) -> list[Path]
     out = Path(outdir)
     d = paper_design()
     run = simulate_1dof(d.M, d.m, d.r, d.mu, omega_fig2, 4 * 2 * math.pi / omega_fig2, g=d.g)
-    p2 = save_figure(fig2(run), out / "fig2.png")
+    p2 = save_figure(fig2(run), out / "fig2.png", d.name)
     w = 2250 * math.pi / 30
     res = simulate(d, [segment(None, "translation", w, 0.2, direction=120)])
-    p7 = save_figure(fig7(res, d, direction=120), out / "fig7.png")
+    p7 = save_figure(fig7(res, d, direction=120), out / "fig7.png", d.name)
     return [p2, p7]

@@ -77,10 +77,12 @@ class SimResult:
     stopped: bool
     stats: dict = field(default_factory=dict)
     control: dict | None = None
+    design_name: str | None = None
 
     def write(self, path) -> Path:
-        """Write the trace as CSV or Parquet (by suffix), atomically."""
-        return write_trace(self.trace, path)
+        """Write the trace as CSV or Parquet (by suffix), atomically, stamped with where it
+        came from (:mod:`vibro_design.provenance`)."""
+        return write_trace(self.trace, path, self.design_name)
 
     def steady(self, skip: int = 1):
         """Cycles after the first ``skip`` ones (the start-up transient)."""
@@ -105,8 +107,14 @@ class SimResult:
         return out
 
 
-def write_trace(df, path) -> Path:
-    """Write a DataFrame to CSV or Parquet by the file suffix, atomically (tmp + replace)."""
+def write_trace(df, path, design: str | None = None) -> Path:
+    """Write a DataFrame to CSV or Parquet by the file suffix, atomically (tmp + replace).
+
+    CSV starts with the provenance comment lines (read it back with ``comment="#"``);
+    Parquet carries the provenance record as JSON in the schema metadata (``provenance``).
+    """
+    from .. import provenance
+
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix not in (".csv", ".parquet", ".pq"):
@@ -117,9 +125,25 @@ def write_trace(df, path) -> Path:
     if not parent.is_dir():
         raise InputError(f"out {path}: no such directory {parent}", "out")
     if suffix == ".csv":
-        atomic_save(p, lambda tmp: df.to_csv(tmp, index=False))
+        stamp = provenance.comment_lines(design)
+
+        def csv(tmp):
+            with open(tmp, "w", newline="") as fh:
+                fh.write(stamp)
+                df.to_csv(fh, index=False)
+
+        atomic_save(p, csv)
     else:
-        atomic_save(p, lambda tmp: df.to_parquet(tmp, index=False))
+        import json
+
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.Table.from_pandas(df, preserve_index=False)
+        meta = dict(table.schema.metadata or {})
+        meta[b"provenance"] = json.dumps(provenance.info(design)).encode()
+        table = table.replace_schema_metadata(meta)
+        atomic_save(p, lambda tmp: pq.write_table(table, tmp))
     return p
 
 
