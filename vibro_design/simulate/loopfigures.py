@@ -5,7 +5,9 @@ over the *holds* (segments at a constant reference speed), 256 points per revolu
 
 - ``speed_error_rms``, ``speed_error_max``: (omega_i - omega_ref_i) / |omega_ref_i| of the
   active motors, RMS and largest, over the steady holds (each hold after its first
-  revolution when it follows a ramp or starts the run); ``_rad_s``: the same in rad/s;
+  revolution when it follows a ramp or starts the run, and before the sample in which a
+  following ramp starts: the voltage held over that sample already brakes); ``_rad_s``:
+  the same in rad/s;
 - ``speed_ripple``: the largest half peak-to-peak speed swing within one revolution, over
   the mean speed of that revolution (the "+-8 %" of the open-loop motor);
 - ``hold_speed_error_max``: the largest relative error over the whole holds (first
@@ -27,11 +29,11 @@ TWO_PI = 2.0 * math.pi
 POINTS_PER_REV = 256
 
 
-def _windows(kins, t_end: float):
-    """(kin, t_a, t_b, active, steady) for every hold of the run."""
+def _windows(kins, t_end: float, ts: float):
+    """(kin, t_a, t_b, active, steady_from, steady_to) for every hold of the run."""
     out = []
     prev_ramp = True
-    for kin in kins:
+    for i, kin in enumerate(kins):
         ref = kin.reference
         w = np.abs(np.asarray(ref.w0, float))
         if ref.ramp or not (w > 0).any():
@@ -39,8 +41,11 @@ def _windows(kins, t_end: float):
             continue
         a, b = kin.t0, min(kin.t_end, t_end)
         skip = TWO_PI / w.max() if prev_ramp else 0.0
+        # the sample in which a following ramp (braking) starts holds its voltage early
+        nxt = kins[i + 1].reference if i + 1 < len(kins) else None
+        cut = ts if nxt is not None and nxt.ramp and b >= kin.t_end else 0.0
         if b > a:
-            out.append((kin, a, b, w > 0, a + skip))
+            out.append((kin, a, b, w > 0, a + skip, b - cut))
         prev_ramp = False
     return out
 
@@ -64,7 +69,7 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
     rel_sq, rel_n, rel_max, abs_sq, abs_max = 0.0, 0, 0.0, 0.0, 0.0
     hold_max, ripple, ph_max, ph_sq, ph_n, trk = 0.0, 0.0, 0.0, 0.0, 0, 0.0
     t_steady = 0.0
-    for kin, a, b, act, a_steady in _windows(kins, t_end):
+    for kin, a, b, act, a_steady, b_steady in _windows(kins, t_end, 1.0 / ctrl.sample_rate):
         ref = kin.reference
         w = np.abs(np.asarray(ref.w0, float))
         n = max(8, int(math.ceil((b - a) * w.max() / TWO_PI * POINTS_PER_REV)))
@@ -74,10 +79,10 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
         e_abs = np.abs(om - omr)[:, act]
         e_rel = e_abs / w[act]
         hold_max = max(hold_max, float(e_rel.max()))
-        st = tt >= a_steady
+        st = (tt >= a_steady) & (tt <= b_steady)
         if not st.any():
             continue
-        t_steady += b - a_steady
+        t_steady += b_steady - a_steady
         er, ea = e_rel[st], e_abs[st]
         rel_sq += float((er * er).sum())
         abs_sq += float((ea * ea).sum())
