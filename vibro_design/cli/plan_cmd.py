@@ -74,6 +74,7 @@ def plan(
     sensor,
     feedforward,
     seed,
+    model_error,
 ):
     """Run a path plan (TOML): the motor command schedule from the inverse map (eq. 22), the
     simulated x, y, psi trajectories (the paper's Fig. 8) and the final pose error.
@@ -84,7 +85,7 @@ def plan(
     from ..errors import InputError
 
     tol = _tolerance(tolerance)
-    ctrl = build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed)
+    ctrl = build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed, model_error)
 
     if out_dir is not None and not out_dir.absolute().parent.is_dir():
         raise InputError(f"--out {out_dir}: no such folder {out_dir.absolute().parent}")

@@ -33,6 +33,20 @@ def speed_control_options(with_switch: bool = True):
             click.option(
                 "--seed", type=int, default=0, show_default=True, help="Seed of the sensor noise."
             ),
+        ]
+        if with_switch:  # simulate, plan: the simulated motor off the controller's model
+            opts.append(
+                click.option(
+                    "--model-error",
+                    default="0",
+                    show_default=True,
+                    metavar="FRACTION",
+                    help="The simulated DC motor differs from the controller's model by this "
+                    "(10%: friction and rotor inertia 10 % larger, torque constant 10 % "
+                    "smaller; negative: the reverse).",
+                )
+            )
+        opts += [
             click.option(
                 "--feedforward/--no-feedforward",
                 default=True,
@@ -94,7 +108,21 @@ def speed_control_options(with_switch: bool = True):
     return deco
 
 
-def build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed):
+def parse_fraction(text, name: str) -> float:
+    """'10%' or 0.1 -> 0.1."""
+    from ..errors import InputError
+
+    t = str(text).strip()
+    try:
+        v = float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
+    except ValueError:
+        raise InputError(f"{name} {text!r}: must be a fraction like 0.1 or 10%") from None
+    if not math.isfinite(v):
+        raise InputError(f"{name} {text!r}: must be finite")
+    return v
+
+
+def build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed, model_error="0"):
     """The library's :class:`SpeedControl` from the options."""
     from ..simulate.control import SpeedControl
     from ..simulate.sensor import parse_sensor
@@ -107,6 +135,7 @@ def build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed)
         sensor=parse_sensor(sensor),
         feedforward=feedforward,
         seed=seed,
+        model_error=parse_fraction(model_error, "--model-error"),
     )
 
 

@@ -117,6 +117,7 @@ def simulate_(
     sensor,
     feedforward,
     seed,
+    model_error,
     quiet,
 ):
     """Simulate the platform in time: stick-slip at three supports, tipping/lift-off events;
@@ -177,7 +178,7 @@ def simulate_(
         raise InputError("--voltage: drives the DC motor; not with --motor ideal")
     if motor == "dc" and voltage is None and omega is None:
         raise InputError("--motor dc: give --omega (a reference or steady voltage) or --voltage")
-    ctrl = build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed)
+    ctrl = build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed, model_error)
     motor = identify_table1(m=d.m, g=d.g) if motor == "dc" else "ideal"
     w3 = v3 = None
     if voltage is not None:

@@ -9,20 +9,7 @@ import click
 
 from .common import _clean, design_options, emit_json, get_design, table, warn
 from .servo_options import build_speed_control, speed_control_options
-
-
-def _fraction(text, name: str) -> float:
-    """'1%' or 0.01 -> 0.01."""
-    from ..errors import InputError
-
-    t = str(text).strip()
-    try:
-        v = float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
-    except ValueError:
-        raise InputError(f"{name} {text!r}: must be a fraction like 0.01 or 1%") from None
-    if not math.isfinite(v):
-        raise InputError(f"{name} {text!r}: must be finite")
-    return v
+from .servo_options import parse_fraction as _fraction
 
 
 @click.command("tune")

@@ -4,14 +4,16 @@ The speed loop (:mod:`vibro_design.simulate.control`) makes each motor follow a 
 angle theta_ref,i(t) = the ideal motors' kinematics of a schedule. This module builds that
 reference for a command schedule, phase-aligned as :mod:`.compensate` does for ramps:
 
-1. *Spin-up.* Every active motor i ramps from rest at a constant acceleration (at most
-   ``headroom`` of what the motor can do, :meth:`SpeedControl.ramp_accel`) to the command's
-   speed, over the angle P_i >= omega^2 / (2 alpha_up) chosen so that s_i theta_i = 0 (mod
-   2 pi) when full speed is reached: the masses then enter the steady cycle together, in
-   the stick between theta3 and theta1, at the phase the cycle model assumes. Motors that
-   need less angle start later (they wait at rest); all reach full speed at the same time,
-   a sample instant of the controller (a ramp ending within a sample would leave the
-   shafts behind under the held voltage).
+1. *Spin-up.* Every active motor ramps from rest (at most ``headroom`` of what the motor can
+   do, :meth:`SpeedControl.ramp_accel`) to a settling speed below the slip threshold
+   (``SETTLE_SPEED`` x omega_sl_min of the command: the platform does not move there), holds
+   it ``SETTLE_REVOLUTIONS`` revolutions while the loop settles (its integrator takes up
+   the motor's model error), then ramps to the command's speed, reached with s_i theta_i = 0
+   (mod 2 pi): the masses then enter the steady cycle together, in the stick between
+   theta3 and theta1, at the phase the cycle model assumes. A motor that starts from
+   another angle waits first (and settles as much shorter); all reach full speed at the
+   same time, a sample instant of the controller (a ramp ending within a held sample would
+   leave the shafts behind for the first revolution of the hold).
 2. *Hold* for exactly ``steps`` revolutions at the command's speed.
 3. *Brake* to rest over whole revolutions (the fewest within ``headroom`` of the motor's
    braking acceleration; one at the paper's speeds), so that the masses come to rest
@@ -38,6 +40,44 @@ import numpy as np
 TWO_PI = 2.0 * math.pi
 
 
+#: the spin-up settles at this fraction of the slip threshold omega_sl_min (no motion there)
+SETTLE_SPEED = 0.95
+#: revolutions the loop settles there before the last ramp to the command's speed
+SETTLE_REVOLUTIONS = 4
+
+
+def _spin_up(s, theta, w, w_p, up, settle):
+    """Per-motor speed knots [(tau [s], |omega| [rad/s])] of a phase-aligned spin-up, and
+    its duration T [s].
+
+    Each active motor waits w_i, ramps at ``up`` to the settling speed w_p, holds it, and
+    ramps at ``up`` to w, all ending together at tau = T at full speed with s_i theta_i = 0
+    (mod 2 pi). A wait (< one revolution at w_p) shortens that motor's settle by as much:
+    its angle falls by w_p w_i, which takes up the angle it starts from.
+    """
+    t1, t3 = w_p / up, (w - w_p) / up
+    period = TWO_PI / w_p
+    base = 0.5 * w_p * t1 + w_p * settle + 0.5 * (w_p + w) * t3  # the angle without a wait
+    wait = np.mod((s * theta + base) / w_p, period)
+    T = t1 + settle + period + t3
+    knots = [
+        None
+        if s[i] == 0
+        else [(0.0, 0.0), (wait[i], 0.0), (wait[i] + t1, w_p), (T - t3, w_p), (T, w)]
+        for i in range(3)
+    ]
+    return knots, T
+
+
+def _speed(knots, s, tau):
+    """Signed speeds (D, E, F) at tau [s] of the per-motor knots (linear in between)."""
+    out = []
+    for i in range(3):
+        k = knots[i]
+        out.append(0.0 if k is None else float(s[i] * np.interp(tau, *zip(*k))))
+    return tuple(out)
+
+
 def reference_segments(d, schedule, motor, ctrl):
     """The reference of a schedule as simulator segments.
 
@@ -55,40 +95,46 @@ def reference_segments(d, schedule, motor, ctrl):
     bounds : list of float
         Start time of each command and the end of the last one [s].
     """
+    from ..limits import omega_sl_min
     from ..simulate import Segment
 
     J = motor.inertia(d)
     mgr = d.m * d.g * d.r
+    ts = 1.0 / ctrl.sample_rate
     theta = np.zeros(3)
     segs, bounds, t = [], [0.0], 0.0
     zero = (0.0, 0.0, 0.0)
+    w_sl = {m: omega_sl_min(d, m) for m in {c.mode for c in schedule.commands}}
     for c in schedule.commands:
         s = np.asarray(c.senses, float)
         w = c.omega
         up, down = ctrl.ramp_accel(motor, J, mgr, w)
-        p_min = w * w / (2.0 * up)
-        act = s != 0
-        P = np.where(act, p_min + np.mod(-s * theta - p_min, TWO_PI), 0.0)
-        t_up = 2.0 * P / w
-        # full speed at a sample instant: the held voltage of the sample in which a ramp
-        # ended mid-way would leave the shafts behind for the first revolution of the hold
-        ts = 1.0 / ctrl.sample_rate
-        T_up = math.ceil((t + float(t_up.max())) / ts - 1e-9) * ts - t
-        start = T_up - t_up  # per motor, from the command's start
-        knots = sorted({0.0, *start[act].tolist(), T_up})
-
-        def speed(tau, s=s, start=start, t_up=t_up, act=act, w=w):
-            x = np.where(act, np.clip((tau - start) / np.where(act, t_up, 1.0), 0.0, 1.0), 0.0)
-            return tuple(float(v) for v in s * w * x)
-
-        for a, b in zip(knots[:-1], knots[1:]):
+        w_p = min(SETTLE_SPEED * w_sl[c.mode], 0.9 * w)
+        settle = SETTLE_REVOLUTIONS * TWO_PI / w_p
+        knots, T = _spin_up(s, theta, w, w_p, up, settle)
+        # full speed at a sample instant (a ramp ending within a held sample would leave the
+        # shafts behind for the first revolution): later waits, the same angles
+        delta = math.ceil((t + T) / ts - 1e-9) * ts - t - T
+        knots = [None if k is None else [k[0]] + [(a + delta, v) for a, v in k[1:]] for k in knots]
+        T += delta
+        taus = sorted({a for k in knots if k is not None for a, _ in k})
+        for a, b in zip(taus[:-1], taus[1:]):
             if b - a > 1e-12:
                 segs.append(
-                    Segment(duration=b - a, omega=speed(a), omega_end=speed(b), continuous=True)
+                    Segment(
+                        duration=b - a,
+                        omega=_speed(knots, s, a),
+                        omega_end=_speed(knots, s, b),
+                        continuous=True,
+                    )
                 )
         hold = c.steps * TWO_PI / w
         w3 = tuple(float(v) for v in s * w)
-        segs.append(Segment(duration=hold, omega=w3, continuous=True))
+        # the command's hold carries its mode: the loop's figures are measured there
+        direction = 0.0 if c.mode == "rotation" else float(c.body_direction_deg)
+        segs.append(
+            Segment(duration=hold, omega=w3, continuous=True, mode=c.mode, direction=direction)
+        )
         # brake over whole revolutions (the masses come to rest hanging at theta = 0, where
         # the next command's spin-up starts): the fewest within the braking acceleration
         turns = max(1, math.ceil(w * w / (2.0 * down) / TWO_PI - 1e-9))
@@ -96,8 +142,14 @@ def reference_segments(d, schedule, motor, ctrl):
         segs.append(Segment(duration=t_down, omega=w3, omega_end=zero, continuous=True))
         if c.pause > 0:
             segs.append(Segment(duration=c.pause, omega=zero, continuous=True))
-        theta = theta + s * (P + c.steps * TWO_PI + 0.5 * w * t_down)
-        t += T_up + hold + t_down + c.pause
+        spin = np.array(
+            [
+                0.0 if k is None else np.trapezoid([v for _, v in k], [a for a, _ in k])
+                for k in knots
+            ]
+        )
+        theta = theta + s * (spin + c.steps * TWO_PI + 0.5 * w * t_down)
+        t += T + hold + t_down + c.pause
         bounds.append(t)
     return segs, bounds
 

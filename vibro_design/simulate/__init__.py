@@ -241,22 +241,27 @@ class _Loop:
     def __init__(self, motor, design, speed_control, schedule):
         from .control import Law, initial_state
         from .servo import Reference
+        from .tune import mismatch
 
         self.J = motor.inertia(design)
         self.mgr = design.m * design.g * design.r
         self.ctrl = speed_control.resolved(motor, self.J)
         self.law = Law(motor, self.J, self.mgr, self.ctrl)
-        self.motor = motor
+        # the motor the drive turns: the controller's model, or off it by model_error
+        self.motor, self.J_plant, self.mgr_plant = mismatch(
+            motor, self.J, self.mgr, self.ctrl.model_error
+        )
         self.reference = Reference(schedule, schedule[0].phase)
         self.state = initial_state(self.ctrl, schedule[0].phase)
         self.kins = []
 
     def plant(self, V, th, om):
-        return self.motor.accel(V, th, om, self.J, self.mgr)
+        return self.motor.accel(V, th, om, self.J_plant, self.mgr_plant)
 
     def segment(self, seg, t0, t1):
         from .servo import run_loop
 
         kin, self.state = run_loop(self.plant, self.law, self.reference, t0, t1, self.state)
+        kin.segment = seg
         self.kins.append(kin)
         return kin

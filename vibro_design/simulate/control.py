@@ -81,6 +81,10 @@ class SpeedControl:
         eccentric's weight) that the reference ramps use, in (0, 1].
     seed : int
         Seed of the sensor noise.
+    model_error : float
+        The simulated motor differs from the controller's model (the identified one) by
+        this relative amount: friction and rotor inertia larger, torque constant smaller
+        (negative: the reverse; :func:`.tune.mismatch`). 0: the model is exact.
     """
 
     kp: float | None = None
@@ -92,6 +96,7 @@ class SpeedControl:
     V_start: float = TABLE1_STARTING_VOLTAGE
     headroom: float = 0.5
     seed: int = 0
+    model_error: float = 0.0
 
     def __post_init__(self):
         for name in ("kp", "ki", "k_phase"):
@@ -106,6 +111,10 @@ class SpeedControl:
             raise InputError(f"headroom {self.headroom:g}: must lie in (0, 1]", "headroom")
         if not (math.isfinite(self.V_start) and self.V_start >= 0):
             raise InputError(f"V_start {self.V_start:g} V: must be >= 0", "V_start")
+        if not (math.isfinite(self.model_error) and abs(self.model_error) < 0.5):
+            raise InputError(
+                f"model_error {self.model_error:g}: must lie in (-0.5, 0.5)", "model_error"
+            )
 
     def resolved(self, motor, J: float) -> SpeedControl:
         """The settings with the default gains filled in for a motor of inertia J [kg m^2]."""
@@ -123,9 +132,10 @@ class SpeedControl:
             else f"kp {self.kp:.4g} V s/rad, ki {self.ki:.4g} V/rad, k_phase {self.k_phase:.4g} 1/s"
         )
         ff = "gravity feed-forward" if self.feedforward else "no gravity feed-forward"
+        me = f", motor {self.model_error:+.0%} off its model" if self.model_error else ""
         return (
             f"PI speed loop with phase sync ({g}), {self.sample_rate / 1e3:g} kHz, "
-            f"{self.sensor.describe()}, {ff}"
+            f"{self.sensor.describe()}, {ff}{me}"
         )
 
     def as_dict(self) -> dict:
@@ -142,6 +152,7 @@ class SpeedControl:
             "V_start_V": self.V_start,
             "headroom": self.headroom,
             "seed": self.seed,
+            "model_error": self.model_error,
         }
 
     # ------------------------------------------------------------------ reference ramps

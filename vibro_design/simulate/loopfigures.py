@@ -1,7 +1,8 @@
 """Figures of a closed-loop drive: speed error, ripple, phase error, voltages.
 
 Measured on the true shaft motion (not the sensor's estimate) against the shared reference,
-over the *holds* (segments at a constant reference speed), 256 points per revolution:
+over the *holds* (segments at a constant reference speed; when some segments carry a motion
+``mode``, as a plan's command holds do, only those), 256 points per revolution:
 
 - ``speed_error_rms``, ``speed_error_max``: (omega_i - omega_ref_i) / |omega_ref_i| of the
   active motors, RMS and largest, over the steady holds (each hold after its first
@@ -30,13 +31,16 @@ POINTS_PER_REV = 256
 
 
 def _windows(kins, t_end: float, ts: float):
-    """(kin, t_a, t_b, active, steady_from, steady_to) for every hold of the run."""
+    """(kin, t_a, t_b, active, steady_from, steady_to) for every hold of the run (only the
+    holds that stand for a motion command when some segment is marked with a ``mode``)."""
     out = []
     prev_ramp = True
+    marked = any(getattr(getattr(k, "segment", None), "mode", None) for k in kins)
     for i, kin in enumerate(kins):
         ref = kin.reference
         w = np.abs(np.asarray(ref.w0, float))
-        if ref.ramp or not (w > 0).any():
+        cmd = getattr(getattr(kin, "segment", None), "mode", None)
+        if ref.ramp or not (w > 0).any() or (marked and cmd is None):
             prev_ramp = ref.ramp or prev_ramp
             continue
         a, b = kin.t0, min(kin.t_end, t_end)
