@@ -107,3 +107,55 @@ def test_tune_json_and_delta_omega_from_it(tmp_path):
     assert_one_line_error(run("range", "--delta-omega", str(tmp_path / "no.json")), "no such file")
     assert_one_line_error(run("tune", "--kp", "1"), "--kp")
     assert_one_line_error(run("tune", "--sample-rate", "fast"), "--sample-rate")
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["plan", "open_loop_example", "--tolerance", "0", "--no-simulate"], ["--tolerance"]),
+        (["plan", "open_loop_example", "--tolerance", "five"], ["--tolerance"]),
+        (["plan", "open_loop_example", "--speed-control", "pi"], ["--speed-control", "--motor dc"]),
+        (
+            ["simulate", "--omega", "2250rpm", "--speed-control", "pi", "--motor", "ideal"],
+            ["--motor dc"],
+        ),
+        (
+            [
+                "simulate",
+                "--omega",
+                "2250rpm",
+                "--motor",
+                "dc",
+                "--speed-control",
+                "pi",
+                "--sensor",
+                "laser",
+            ],
+            ["--sensor"],
+        ),
+        (
+            [
+                "simulate",
+                "--omega",
+                "2250rpm",
+                "--motor",
+                "dc",
+                "--speed-control",
+                "pi",
+                "--sample-rate",
+                "1Hz",
+            ],
+            ["--sample-rate"],
+        ),
+        (
+            ["simulate", "--omega", "2250rpm", "--speed-control", "pi", "--duration", "20ms"],
+            ["--duration", "spin-up"],
+        ),
+        (["simulate", "--voltage", "0.8V", "--speed-control", "pi"], ["--speed-control"]),
+    ],
+)
+def test_closed_loop_options_refused_with_one_line(args, words):
+    from cli_util import assert_one_line_error
+    from cli_util import run as run_cli
+
+    assert_one_line_error(run_cli(*args), *words)

@@ -370,12 +370,16 @@ class _progress:
         from rich.console import Console
         from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
+        console = Console(stderr=True)
+        if not console.is_terminal:  # nothing on a pipe or a log: one line per error stays so
+            return None
+
         self.bar = Progress(
             TextColumn("simulating"),
             BarColumn(),
             TextColumn("{task.completed:.1f} / {task.total:.1f} s"),
             TimeRemainingColumn(),
-            console=Console(stderr=True),
+            console=console,
             transient=True,
         )
         self.bar.start()

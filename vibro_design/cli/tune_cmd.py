@@ -90,7 +90,11 @@ def tune(
         if d.omega_motor_max and max(speeds) > d.omega_motor_max:
             raise InputError("--omega: beyond the motor's speed limit")
     base = build_speed_control(None, None, None, sample_rate, sensor, feedforward, seed)
-    res = run_tune(d, omega=speeds, base=base, target=tgt, model_error=me)
+    from ..simulate.tune import check_settings
+
+    check_settings(tgt, me)
+    with _progress(quiet) as progress:
+        res = run_tune(d, omega=speeds, base=base, target=tgt, model_error=me, progress=progress)
     data = {"provenance": provenance.info(d.name), "design": d.name, **res.as_dict()}
     if out is not None:
         from ..atomic import atomic_write_text
@@ -107,6 +111,39 @@ def tune(
             f"target {tgt:.3%} (try a finer sensor, a higher rate or --feedforward)"
         )
         raise click.exceptions.Exit(3)
+
+
+class _progress:
+    """A rich progress bar on stderr (transient), unless quiet."""
+
+    def __init__(self, quiet: bool):
+        self.quiet, self.bar = quiet, None
+
+    def __enter__(self):
+        if self.quiet:
+            return None
+        from rich.console import Console
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        console = Console(stderr=True)
+        if not console.is_terminal:  # nothing on a pipe or a log: one line per error stays so
+            return None
+
+        self.bar = Progress(
+            TextColumn("tuning"),
+            BarColumn(),
+            TimeRemainingColumn(),
+            console=console,
+            transient=True,
+        )
+        self.bar.start()
+        task = self.bar.add_task("tune", total=1.0)
+        return lambda f: self.bar.update(task, completed=min(f, 1.0))
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.stop()
+        return False
 
 
 def _print(res, out) -> None:

@@ -106,7 +106,9 @@ class TuneResult:
         }
 
 
-def evaluate(design, motor, ctrl, omega, gains, model_error=0.1, settle=2, revolutions=6):
+def evaluate(
+    design, motor, ctrl, omega, gains, model_error=0.1, settle=2, revolutions=6, progress=None
+):
     """Worst relative speed errors of candidate gains over speeds and plants.
 
     Parameters
@@ -123,6 +125,8 @@ def evaluate(design, motor, ctrl, omega, gains, model_error=0.1, settle=2, revol
         Relative model error of the plant corners (0: the nominal plant only).
     settle, revolutions : int
         Revolutions after the ramp before and during the measurement.
+    progress : callable or None
+        Called with the fraction of the run done.
 
     Returns
     -------
@@ -162,7 +166,12 @@ def evaluate(design, motor, ctrl, omega, gains, model_error=0.1, settle=2, revol
     state = initial_state(ctrl, np.zeros(w.size))
     acc = {"max": np.zeros(w.size), "sq": np.zeros(w.size), "n": 0}
 
+    tick = [0.0]
+
     def monitor(t, th, om):
+        if progress is not None and t - tick[0] > 0.02 * t_b:
+            tick[0] = t
+            progress(t / t_b)
         if t_a <= t <= t_b:
             e = np.abs(om - w) / w
             np.maximum(acc["max"], np.where(np.isfinite(e), e, np.inf), out=acc["max"])
@@ -199,6 +208,14 @@ def _staggered(w, t_up, t_ramp, t_b):
     return segs
 
 
+def check_settings(target: float, model_error: float) -> None:
+    """InputError naming ``target`` or ``model_error`` when out of range."""
+    if not (math.isfinite(target) and target > 0):
+        raise InputError(f"target {target!r}: must be a relative speed error > 0", "target")
+    if not (math.isfinite(model_error) and 0 <= model_error < 0.5):
+        raise InputError(f"model_error {model_error!r}: must lie in [0, 0.5)", "model_error")
+
+
 def tune(
     design,
     motor=None,
@@ -207,6 +224,7 @@ def tune(
     target: float = 0.01,
     model_error: float = 0.1,
     points: int = 7,
+    progress=None,
 ) -> TuneResult:
     """Search gains that keep the speed error below ``target`` over the speeds ``omega``.
 
@@ -226,6 +244,8 @@ def tune(
         See the module docstring (0: the nominal plant only).
     points : int
         Grid points per gain and level.
+    progress : callable or None
+        Called with the fraction of the search done (a progress bar).
 
     Returns
     -------
@@ -234,10 +254,7 @@ def tune(
     from .control import SpeedControl
     from .motor import identify_table1
 
-    if not (math.isfinite(target) and target > 0):
-        raise InputError(f"target {target!r}: must be a relative speed error > 0", "target")
-    if not (math.isfinite(model_error) and 0 <= model_error < 0.5):
-        raise InputError(f"model_error {model_error!r}: must lie in [0, 0.5)", "model_error")
+    check_settings(target, model_error)
     motor = motor or identify_table1(m=design.m, g=design.g)
     base = base or SpeedControl()
     notes = []
@@ -269,13 +286,24 @@ def tune(
         kp, ki = KP.ravel(), KI.ravel()
         return kp, ki, kp * b / 6.0
 
-    e_def, _ = evaluate(design, motor, d0, omega, ([d0.kp], [d0.ki], [d0.k_phase]), model_error)
+    # the three batches weigh by their sizes: 1, points^2, points^2
+    sizes = np.array([1.0, points * points, points * points])
+    done = np.concatenate([[0.0], np.cumsum(sizes)]) / sizes.sum()
+
+    def part(k):
+        if progress is None:
+            return None
+        return lambda f: progress(done[k] + f * (done[k + 1] - done[k]))
+
+    e_def, _ = evaluate(
+        design, motor, d0, omega, ([d0.kp], [d0.ki], [d0.k_phase]), model_error, progress=part(0)
+    )
     n_eval = 1
     kp_c, ki_c = d0.kp, d0.ki
     best = None
-    for span in (1.0, 1.0 / 3.0):
+    for level, span in enumerate((1.0, 1.0 / 3.0)):
         g = grid(kp_c, ki_c, span)
-        e_max, e_rms = evaluate(design, motor, d0, omega, g, model_error)
+        e_max, e_rms = evaluate(design, motor, d0, omega, g, model_error, progress=part(level + 1))
         n_eval += g[0].size
         worst = np.where(np.isfinite(e_max).all(1), e_max.max(1), np.inf)
         i = int(np.argmin(worst))
