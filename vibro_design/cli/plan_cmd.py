@@ -157,13 +157,10 @@ def plan(
 def _tolerance(text) -> float:
     """--tolerance: a fraction (0.05) or a percentage (5%), > 0."""
     from ..errors import InputError
+    from .servo_options import parse_fraction
 
-    t = str(text).strip()
-    try:
-        v = float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
-    except ValueError:
-        raise InputError(f"--tolerance {text!r}: must be a fraction like 0.05 or 5%") from None
-    if not (math.isfinite(v) and v > 0):
+    v = parse_fraction(text, "--tolerance")
+    if not v > 0:
         raise InputError(f"--tolerance {text!r}: must be > 0")
     return v
 

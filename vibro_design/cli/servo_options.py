@@ -168,3 +168,38 @@ def loop_rows(fig: dict) -> list[tuple[str, str]]:
             f"{fig.get('saturated_fraction', 0.0):.1%} of the samples",
         ),
     ]
+
+
+class progress_bar:
+    """A transient rich progress bar on stderr for long runs, on terminals only (a pipe or a
+    log gets nothing, so an error stays one line); ``quiet`` or ``show=False``: none.
+
+    ``with progress_bar("simulating", 45.0, quiet) as update:`` gives ``update(done)`` (or
+    None when no bar is shown).
+    """
+
+    def __init__(self, label: str, total: float, quiet: bool, show: bool = True, unit: str = ""):
+        self.label, self.total, self.unit = label, total, unit
+        self.on, self.bar = show and not quiet, None
+
+    def __enter__(self):
+        if not self.on:
+            return None
+        from rich.console import Console
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        console = Console(stderr=True)
+        if not console.is_terminal:
+            return None
+        cols = [TextColumn(self.label), BarColumn()]
+        if self.unit:
+            cols.append(TextColumn(f"{{task.completed:.1f}} / {{task.total:.1f}} {self.unit}"))
+        self.bar = Progress(*cols, TimeRemainingColumn(), console=console, transient=True)
+        self.bar.start()
+        task = self.bar.add_task(self.label, total=self.total)
+        return lambda done: self.bar.update(task, completed=min(done, self.total))
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.stop()
+        return False

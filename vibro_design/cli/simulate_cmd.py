@@ -7,7 +7,7 @@ import math
 import click
 
 from .common import design_options, emit_json, get_design, rpm_str, table
-from .servo_options import build_speed_control, loop_rows, speed_control_options
+from .servo_options import build_speed_control, loop_rows, progress_bar, speed_control_options
 
 RPM = 2.0 * math.pi / 60.0
 
@@ -230,7 +230,7 @@ def simulate_(
         from ..simulate.control import spin_up_reference
 
         segs = spin_up_reference(d, motor, ctrl, seg)
-    with _progress(T, quiet) as progress:
+    with progress_bar("simulating", T, quiet, show=T >= 20.0, unit="s") as progress:
         res = simulate(
             d,
             segs,
@@ -355,41 +355,6 @@ def simulate_(
         ["stopped at the event (use --on-event continue to go on)"] if res.stopped else None,
     )
     _check_events(res)
-
-
-class _progress:
-    """A rich progress bar on stderr for long runs (>= 20 s simulated), unless quiet."""
-
-    def __init__(self, duration: float, quiet: bool):
-        self.duration, self.on = duration, duration >= 20.0 and not quiet
-        self.bar = None
-
-    def __enter__(self):
-        if not self.on:
-            return None
-        from rich.console import Console
-        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-        console = Console(stderr=True)
-        if not console.is_terminal:  # nothing on a pipe or a log: one line per error stays so
-            return None
-
-        self.bar = Progress(
-            TextColumn("simulating"),
-            BarColumn(),
-            TextColumn("{task.completed:.1f} / {task.total:.1f} s"),
-            TimeRemainingColumn(),
-            console=console,
-            transient=True,
-        )
-        self.bar.start()
-        task = self.bar.add_task("sim", total=self.duration)
-        return lambda t: self.bar.update(task, completed=min(t, self.duration))
-
-    def __exit__(self, *exc):
-        if self.bar is not None:
-            self.bar.stop()
-        return False
 
 
 def _check_events(res) -> None:

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from .common import _clean, design_options, emit_json, get_design, table, warn
-from .servo_options import build_speed_control, speed_control_options
+from .servo_options import build_speed_control, progress_bar, speed_control_options
 from .servo_options import parse_fraction as _fraction
 
 
@@ -93,7 +93,7 @@ def tune(
     from ..simulate.tune import check_settings
 
     check_settings(tgt, me)
-    with _progress(quiet) as progress:
+    with progress_bar("tuning", 1.0, quiet) as progress:
         res = run_tune(d, omega=speeds, base=base, target=tgt, model_error=me, progress=progress)
     data = {"provenance": provenance.info(d.name), "design": d.name, **res.as_dict()}
     if out is not None:
@@ -111,39 +111,6 @@ def tune(
             f"target {tgt:.3%} (try a finer sensor, a higher rate or --feedforward)"
         )
         raise click.exceptions.Exit(3)
-
-
-class _progress:
-    """A rich progress bar on stderr (transient), unless quiet."""
-
-    def __init__(self, quiet: bool):
-        self.quiet, self.bar = quiet, None
-
-    def __enter__(self):
-        if self.quiet:
-            return None
-        from rich.console import Console
-        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-        console = Console(stderr=True)
-        if not console.is_terminal:  # nothing on a pipe or a log: one line per error stays so
-            return None
-
-        self.bar = Progress(
-            TextColumn("tuning"),
-            BarColumn(),
-            TimeRemainingColumn(),
-            console=console,
-            transient=True,
-        )
-        self.bar.start()
-        task = self.bar.add_task("tune", total=1.0)
-        return lambda f: self.bar.update(task, completed=min(f, 1.0))
-
-    def __exit__(self, *exc):
-        if self.bar is not None:
-            self.bar.stop()
-        return False
 
 
 def _print(res, out) -> None:
