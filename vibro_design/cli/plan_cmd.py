@@ -98,7 +98,7 @@ def plan(
     if margin is not None:
         p = p.model_copy(update={"plan": p.plan.model_copy(update={"margin": margin})})
     motor = motor or p.simulation.motor
-    closed = speed_control == "pi"
+    closed = (speed_control or p.simulation.speed_control) == "pi"
     if closed and motor != "dc":
         raise InputError("--speed-control pi: controls DC motors; use it with --motor dc")
     compensate = p.simulation.compensate if compensate is None else compensate

@@ -95,10 +95,10 @@ def speed_control_options(with_switch: bool = True):
                 click.option(
                     "--speed-control",
                     type=click.Choice(["none", "pi"]),
-                    default="none",
-                    show_default=True,
+                    default=None,
                     help="Closed-loop speed and phase control of the DC motors (needs --motor "
-                    "dc): a sampled PI loop per motor on a shared phase reference.",
+                    "dc): a sampled PI loop per motor on a shared phase reference "
+                    "(default none; plan: the plan's [simulation] speed_control).",
                 )
             )
         for o in opts:

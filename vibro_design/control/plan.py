@@ -24,6 +24,7 @@ A plan file::
     [simulation]           # optional: how `vibro-design plan` runs it
     motor = "ideal"        # "ramp": DC-motor spin-up/down; "dc": DC motor at steady voltage
     compensate = false     # ramp: phase-aligned spin-up / spin-down (control.compensate)
+    speed_control = "none" # dc: "pi" runs the motors in closed loop (control.closed_loop)
 
 Quantities are text with a unit or bare SI numbers. Every unknown key raises
 :class:`~vibro_design.errors.InputError` naming its path (``segments[2].stpe``).
@@ -174,6 +175,7 @@ class Simulation(_Model):
 
     motor: Literal["ideal", "ramp", "dc"] = "ideal"
     compensate: bool = False
+    speed_control: Literal["none", "pi"] = "none"
 
 
 class PlanHeader(_Model):
