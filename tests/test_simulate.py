@@ -305,3 +305,17 @@ def test_progress_is_reported_to_the_end():
     seen = []
     simulate(paper_design(), [segment(None, "translation", W2250, 0.3)], progress=seen.append)
     assert seen and np.all(np.diff(seen) >= 0) and seen[-1] == pytest.approx(0.3, abs=0.03)
+
+
+def test_scalar_forces_equal_the_vectorised_ones():
+    """PlatformModel.drive_scalar (the integrator's hot path) is the same affine map as
+    drive / normals, to rounding, at random states."""
+    from vibro_design.simulate.dynamics import PlatformModel
+
+    P = PlatformModel(paper_design())
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        th, om = rng.uniform(-20, 20, 3), rng.uniform(-300, 300, 3)
+        F, Mz, N = P.drive(th, om)
+        f0, f1, mz, n = P.drive_scalar(th, om)
+        np.testing.assert_allclose([f0, f1, mz, *n], [*F, Mz, *N], rtol=1e-12, atol=1e-15)

@@ -115,6 +115,50 @@ class PlatformModel:
         Mz = fh @ self.yaw_arm
         return F, Mz, self.normals(theta, omega)
 
+    def drive_scalar(self, theta, omega):
+        """:meth:`drive` and :meth:`normals` at one instant, in plain floats: the same affine
+        maps (the integrator's hot path; a test holds them equal).
+
+        Returns
+        -------
+        Fx, Fy [N], Mz [N m], (N_A, N_B, N_C) [N] (frame B)
+        """
+        if not hasattr(self, "_lists"):
+            self._lists = (
+                self.u.tolist(),
+                self.yaw_arm.tolist(),
+                self.N0.tolist(),
+                self.Kc.tolist(),
+                self.Ks.tolist(),
+                self.Kg.tolist(),
+            )
+        u, yaw, N0, Kc, Ks, Kg = self._lists
+        mr = self.mr
+        th, om = theta.tolist(), omega.tolist()
+        sn = [math.sin(x) for x in th]
+        cs = [math.cos(x) for x in th]
+        w2 = [x * x for x in om]
+        fh = [mr * w2[i] * sn[i] for i in range(3)]
+        Fx = fh[0] * u[0][0] + fh[1] * u[1][0] + fh[2] * u[2][0]
+        Fy = fh[0] * u[0][1] + fh[1] * u[1][1] + fh[2] * u[2][1]
+        Mz = fh[0] * yaw[0] + fh[1] * yaw[1] + fh[2] * yaw[2]
+        wc = [w2[i] * cs[i] for i in range(3)]
+        ws = [w2[i] * sn[i] for i in range(3)]
+        N = tuple(
+            N0[k]
+            + Kc[k][0] * wc[0]
+            + Kc[k][1] * wc[1]
+            + Kc[k][2] * wc[2]
+            + Ks[k][0] * ws[0]
+            + Ks[k][1] * ws[1]
+            + Ks[k][2] * ws[2]
+            + Kg[k][0] * sn[0]
+            + Kg[k][1] * sn[1]
+            + Kg[k][2] * sn[2]
+            for k in range(3)
+        )
+        return Fx, Fy, Mz, N
+
     # ---------------------------------------------------------------------- stick margin
     def utilisation(
         self, F: np.ndarray, Mz: np.ndarray, N: np.ndarray, iters: int = 200, tol: float = 1e-14

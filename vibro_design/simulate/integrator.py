@@ -121,23 +121,33 @@ class Integrator:
 
     # ----------------------------------------------------------------------- right sides
     def _slip_rhs(self, kin):
+        """The 3-DOF equations with regularised Coulomb friction (plain floats: the hot path;
+        the forces from :meth:`PlatformModel.drive_scalar`)."""
         Pm = self.P
         mu, mass, inertia = Pm.mu, Pm.mass, Pm.inertia
         vr2 = V_REG * V_REG
+        rc = Pm.rc.tolist()
+        sqrt, cos, sin = math.sqrt, math.cos, math.sin
 
         def rhs(t, y):
             self.n_rhs += 1
             th, om = kin.scalar(t)
-            F, Mz, N = Pm.drive(th, om)
-            N = np.maximum(N, 0.0)
-            c, s = math.cos(y[2]), math.sin(y[2])
-            cv, rx, ry = self._contact_vel(y)
-            k = -mu * N / np.sqrt((cv * cv).sum(1) + vr2)
-            fx, fy = k * cv[:, 0], k * cv[:, 1]
-            Fx = c * F[0] - s * F[1] + fx.sum()
-            Fy = s * F[0] + c * F[1] + fy.sum()
-            Mt = Mz + (rx * fy - ry * fx).sum()
-            return np.array([y[3], y[4], y[5], Fx / mass, Fy / mass, Mt / inertia])
+            F0, F1, Mz, N = Pm.drive_scalar(th, om)
+            c, s = cos(y[2]), sin(y[2])
+            vx, vy, wz = y[3], y[4], y[5]
+            fxs = fys = mt = 0.0
+            for k in range(3):
+                rx = c * rc[k][0] - s * rc[k][1]
+                ry = s * rc[k][0] + c * rc[k][1]
+                cx, cy = vx - wz * ry, vy + wz * rx
+                kf = -mu * (N[k] if N[k] > 0.0 else 0.0) / sqrt(cx * cx + cy * cy + vr2)
+                fx, fy = kf * cx, kf * cy
+                fxs += fx
+                fys += fy
+                mt += rx * fy - ry * fx
+            Fx = c * F0 - s * F1 + fxs
+            Fy = s * F0 + c * F1 + fys
+            return np.array([vx, vy, wz, Fx / mass, Fy / mass, (Mz + mt) / inertia])
 
         return rhs
 
