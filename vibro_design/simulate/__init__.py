@@ -76,6 +76,9 @@ def simulate(
     samples_per_cycle: int = 100,
     samples_per_rev: int = 96,
     glide: bool = True,
+    speed_control=None,
+    progress=None,
+    closed_form: bool = True,
 ) -> SimResult:
     """Simulate the platform under a motor schedule.
 
@@ -101,6 +104,18 @@ def simulate(
     glide : bool
         Allow the exact 1-DOF glide phases (default). False sends every slip through the
         general 3-DOF integration (slower; for cross-checks and benchmarks).
+    speed_control : SpeedControl or None
+        With ``motor=DCMotor``: drive the motors in closed loop (:mod:`.control`). The
+        segments' speeds (and ramps, ``omega_end``) are then the shared reference the
+        motors follow, continuous from one segment to the next; the first segment's
+        ``phase`` gives the start angles (at rest). ``SimResult.control`` carries the
+        loop's figures (:func:`.loopfigures.loop_figures`).
+    progress : callable or None
+        Called with the simulated time [s] as the run advances (a progress bar).
+    closed_form : bool
+        Run pure commands of ideal motors at constant speed in closed form (default,
+        :mod:`.closedform`: the kernel's phase integrals, no integration). False integrates
+        their glides (DOP853) as any other kinematics (cross-checks, benchmarks).
 
     Returns
     -------
@@ -124,12 +139,22 @@ def simulate(
         if seg.voltage is not None:
             if not isinstance(motor, DCMotor):
                 raise InputError("voltage: a voltage input needs motor=DCMotor(...)")
+            if speed_control is not None:
+                raise InputError(
+                    "voltage: a closed-loop drive sets the voltages itself (give speeds)",
+                    "voltage",
+                )
             motor.check(seg.voltage)
+    if speed_control is not None and not isinstance(motor, DCMotor):
+        raise InputError("speed_control: needs motor=DCMotor(...)", "speed_control")
+    loop = _Loop(motor, design, speed_control, schedule) if speed_control else None
 
     wall = time.perf_counter()
     model = PlatformModel(design)
     integ = Integrator(model, on_event=on_event, rtol=rtol, samples_per_rev=samples_per_rev)
     integ.general = not glide
+    integ.progress = progress
+    integ.closed_form = closed_form
     state = State("stick", np.r_[pose0, 0.0, 0.0, 0.0])
     t = 0.0
     theta = np.zeros(3)
@@ -138,7 +163,12 @@ def simulate(
     sample_t = []
     for iseg, seg in enumerate(schedule):
         t1 = t + seg.duration
-        if isinstance(motor, DCMotor):
+        if loop is not None:
+            kin = loop.segment(seg, t, t1)
+            wmax = np.maximum(np.abs(kin.reference.w0), np.abs(kin.reference.w1))
+            i_ref = int(np.argmax(wmax))
+            w_per = max(wmax.max(), np.abs(kin.omega_end).max())
+        elif isinstance(motor, DCMotor):
             V = seg.voltage
             if V is None:
                 V = tuple(motor.voltage_for(w) if w != 0 else 0.0 for w in seg.omega)
@@ -185,7 +215,13 @@ def simulate(
         "rhs_evaluations": integ.n_rhs,
         "wall_s": time.perf_counter() - wall,
         "t_end_s": t,
+        "motor": "ideal" if motor == "ideal" else "dc closed loop" if loop else "dc",
     }
+    control = None
+    if loop is not None:
+        from .loopfigures import loop_figures
+
+        control = loop_figures(loop.kins, loop.ctrl, t_end=t, log=loop.state.log, V_max=motor.V_max)
     return SimResult(
         trace=trace,
         events=events,
@@ -193,4 +229,39 @@ def simulate(
         pose=(float(y_end[0]), float(y_end[1]), float(y_end[2])),
         stopped=integ.stopped,
         stats=stats,
+        control=control,
+        design_name=getattr(design, "name", None) or None,
     )
+
+
+class _Loop:
+    """The closed-loop drive of one simulation: the shared reference, carried over from
+    segment to segment, and the loop state (:mod:`.servo`)."""
+
+    def __init__(self, motor, design, speed_control, schedule):
+        from .control import Law, initial_state
+        from .servo import Reference
+        from .tune import mismatch
+
+        self.J = motor.inertia(design)
+        self.mgr = design.m * design.g * design.r
+        self.ctrl = speed_control.resolved(motor, self.J)
+        self.law = Law(motor, self.J, self.mgr, self.ctrl)
+        # the motor the drive turns: the controller's model, or off it by model_error
+        self.motor, self.J_plant, self.mgr_plant = mismatch(
+            motor, self.J, self.mgr, self.ctrl.model_error
+        )
+        self.reference = Reference(schedule, schedule[0].phase)
+        self.state = initial_state(self.ctrl, schedule[0].phase)
+        self.kins = []
+
+    def plant(self, V, th, om):
+        return self.motor.accel(V, th, om, self.J_plant, self.mgr_plant)
+
+    def segment(self, seg, t0, t1):
+        from .servo import run_loop
+
+        kin, self.state = run_loop(self.plant, self.law, self.reference, t0, t1, self.state)
+        kin.segment = seg
+        self.kins.append(kin)
+        return kin

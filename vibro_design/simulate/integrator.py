@@ -107,6 +107,8 @@ class Integrator:
         self.events: list[RawEvent] = []
         self.stopped = False
         self.n_rhs = 0
+        self.progress = None  # callable(t [s]) or None
+        self.closed_form = True  # False: the event-driven phases even where closed forms hold
 
     # ----------------------------------------------------------------- kinematics helpers
     def _contact_vel(self, y):
@@ -119,23 +121,33 @@ class Integrator:
 
     # ----------------------------------------------------------------------- right sides
     def _slip_rhs(self, kin):
+        """The 3-DOF equations with regularised Coulomb friction (plain floats: the hot path;
+        the forces from :meth:`PlatformModel.drive_scalar`)."""
         Pm = self.P
         mu, mass, inertia = Pm.mu, Pm.mass, Pm.inertia
         vr2 = V_REG * V_REG
+        rc = Pm.rc.tolist()
+        sqrt, cos, sin = math.sqrt, math.cos, math.sin
 
         def rhs(t, y):
             self.n_rhs += 1
             th, om = kin.scalar(t)
-            F, Mz, N = Pm.drive(th, om)
-            N = np.maximum(N, 0.0)
-            c, s = math.cos(y[2]), math.sin(y[2])
-            cv, rx, ry = self._contact_vel(y)
-            k = -mu * N / np.sqrt((cv * cv).sum(1) + vr2)
-            fx, fy = k * cv[:, 0], k * cv[:, 1]
-            Fx = c * F[0] - s * F[1] + fx.sum()
-            Fy = s * F[0] + c * F[1] + fy.sum()
-            Mt = Mz + (rx * fy - ry * fx).sum()
-            return np.array([y[3], y[4], y[5], Fx / mass, Fy / mass, Mt / inertia])
+            F0, F1, Mz, N = Pm.drive_scalar(th, om)
+            c, s = cos(y[2]), sin(y[2])
+            vx, vy, wz = y[3], y[4], y[5]
+            fxs = fys = mt = 0.0
+            for k in range(3):
+                rx = c * rc[k][0] - s * rc[k][1]
+                ry = s * rc[k][0] + c * rc[k][1]
+                cx, cy = vx - wz * ry, vy + wz * rx
+                kf = -mu * (N[k] if N[k] > 0.0 else 0.0) / sqrt(cx * cx + cy * cy + vr2)
+                fx, fy = kf * cx, kf * cy
+                fxs += fx
+                fys += fy
+                mt += rx * fy - ry * fx
+            Fx = c * F0 - s * F1 + fxs
+            Fy = s * F0 + c * F1 + fys
+            return np.array([vx, vy, wz, Fx / mass, Fy / mass, (Mz + mt) / inertia])
 
         return rhs
 
@@ -159,7 +171,17 @@ class Integrator:
 
     # ------------------------------------------------------------------------ run phases
     def run_segment(self, kin, t0: float, t1: float, state: State, period: float) -> State:
-        """Advance the state from t0 to t1 under the motor kinematics ``kin``."""
+        """Advance the state from t0 to t1 under the motor kinematics ``kin``.
+
+        A pure command at one constant speed of ideal motors runs in closed form
+        (:mod:`.closedform`); anything else through the event-driven phases below."""
+        if not self.general and self.closed_form:
+            from .closedform import pure_segment
+
+            fast = pure_segment(self, kin, state)
+            out = fast.run(t0, t1, state) if fast is not None else None
+            if out is not None:
+                return out
         t = t0
         zero_len = 0
         while t < t1 and not self.stopped:
@@ -172,6 +194,8 @@ class Integrator:
                 t, state = self._glide(kin, t, t1, state, period)
             else:
                 raise RuntimeError(f"unknown phase {state.mode!r}")
+            if self.progress is not None:
+                self.progress(t)
             if t - t_prev <= 1e-12 * period:
                 zero_len += 1
                 if zero_len > 200:

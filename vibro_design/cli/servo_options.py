@@ -1,0 +1,205 @@
+"""Command-line options of the closed-loop motor drive (``simulate``, ``plan``, ``tune``)."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import click
+
+_RATE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(Hz|kHz|MHz)?\s*$")
+
+
+def parse_rate(text, name: str = "--sample-rate") -> float:
+    """'2kHz', '500Hz', '2000' (a bare number is Hz) -> [Hz]."""
+    from ..errors import InputError
+
+    if isinstance(text, int | float):
+        return float(text)
+    m = _RATE.match(str(text))
+    if not m:
+        raise InputError(f"{name} {text!r}: must be a rate like 2kHz, 500Hz or 2000 (Hz)")
+    x = float(m.group(1)) * {"Hz": 1.0, "kHz": 1e3, "MHz": 1e6, None: 1.0}[m.group(2)]
+    if not (math.isfinite(x) and x > 0):
+        raise InputError(f"{name} {text!r}: must be > 0")
+    return x
+
+
+def speed_control_options(with_switch: bool = True):
+    """``--speed-control none|pi`` (optional) and the loop's settings."""
+
+    def deco(f):
+        opts = [
+            click.option(
+                "--seed", type=int, default=0, show_default=True, help="Seed of the sensor noise."
+            ),
+        ]
+        if with_switch:  # simulate, plan: the simulated motor off the controller's model
+            opts.append(
+                click.option(
+                    "--model-error",
+                    default="0",
+                    show_default=True,
+                    metavar="FRACTION",
+                    help="The simulated DC motor differs from the controller's model by this "
+                    "(10%: friction and rotor inertia 10 % larger, torque constant 10 % "
+                    "smaller; negative: the reverse).",
+                )
+            )
+        opts += [
+            click.option(
+                "--feedforward/--no-feedforward",
+                default=True,
+                show_default=True,
+                help="Per-turn feed-forward of the eccentric's gravity torque m g r sin(theta).",
+            ),
+            click.option(
+                "--sensor",
+                default="encoder:12",
+                show_default=True,
+                metavar="SENSOR",
+                help="encoder:COUNTS[:jitter=1us][:clock=10MHz], bemf[:noise=0.5] (rad/s) "
+                "or ideal.",
+            ),
+            click.option(
+                "--sample-rate",
+                default="2kHz",
+                show_default=True,
+                metavar="RATE",
+                help="Controller sampling rate (zero-order hold between samples).",
+            ),
+            click.option(
+                "--k-phase",
+                type=float,
+                default=None,
+                metavar="GAIN",
+                help="Phase-loop gain [1/s] (default: crossover / 6).",
+            ),
+            click.option(
+                "--ki",
+                type=float,
+                default=None,
+                metavar="GAIN",
+                help="Integral gain [V/rad] (default: kp x crossover / 4).",
+            ),
+            click.option(
+                "--kp",
+                type=float,
+                default=None,
+                metavar="GAIN",
+                help="Proportional gain [V s/rad] (default: crossover f_s / 40).",
+            ),
+        ]
+        if with_switch:
+            opts.append(
+                click.option(
+                    "--speed-control",
+                    type=click.Choice(["none", "pi"]),
+                    default=None,
+                    help="Closed-loop speed and phase control of the DC motors (needs --motor "
+                    "dc): a sampled PI loop per motor on a shared phase reference "
+                    "(default none; plan: the plan's [simulation] speed_control).",
+                )
+            )
+        for o in opts:
+            f = o(f)
+        return f
+
+    return deco
+
+
+def parse_fraction(text, name: str) -> float:
+    """'10%' or 0.1 -> 0.1."""
+    from ..errors import InputError
+
+    t = str(text).strip()
+    try:
+        v = float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
+    except ValueError:
+        raise InputError(f"{name} {text!r}: must be a fraction like 0.1 or 10%") from None
+    if not math.isfinite(v):
+        raise InputError(f"{name} {text!r}: must be finite")
+    return v
+
+
+def build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed, model_error="0"):
+    """The library's :class:`SpeedControl` from the options."""
+    from ..simulate.control import SpeedControl
+    from ..simulate.sensor import parse_sensor
+
+    return SpeedControl(
+        kp=kp,
+        ki=ki,
+        k_phase=k_phase,
+        sample_rate=parse_rate(sample_rate),
+        sensor=parse_sensor(sensor),
+        feedforward=feedforward,
+        seed=seed,
+        model_error=parse_fraction(model_error, "--model-error"),
+    )
+
+
+def loop_rows(fig: dict) -> list[tuple[str, str]]:
+    """Table rows of the closed-loop figures (:func:`loop_figures`)."""
+    pct = lambda x: "—" if x is None or not math.isfinite(x) else f"{x * 100:.3f} %"  # noqa: E731
+    deg = lambda x: "—" if x is None or not math.isfinite(x) else f"{math.degrees(x):.3f}°"  # noqa: E731
+    return [
+        ("speed control", fig["description"]),
+        (
+            "speed error (steady)",
+            f"RMS {pct(fig['speed_error_rms'])}, largest {pct(fig['speed_error_max'])} "
+            f"({fig['speed_error_max_rad_s']:.3g} rad/s)"
+            if math.isfinite(fig["speed_error_max"])
+            else "— (no steady hold)",
+        ),
+        ("in-turn speed ripple", f"±{pct(fig['speed_ripple'])}"),
+        (
+            "largest speed error in a hold",
+            pct(fig["hold_speed_error_max"]) + " (end of ramp incl.)",
+        ),
+        (
+            "phase error between motors",
+            f"largest {deg(fig['phase_error_max_rad'])}, RMS {deg(fig['phase_error_rms_rad'])}",
+        ),
+        (
+            "voltage",
+            f"{fig.get('voltage_min_V', math.nan):.3f} to "
+            f"{fig.get('voltage_max_V', math.nan):.3f} V, saturated "
+            f"{fig.get('saturated_fraction', 0.0):.1%} of the samples",
+        ),
+    ]
+
+
+class progress_bar:
+    """A transient rich progress bar on stderr for long runs, on terminals only (a pipe or a
+    log gets nothing, so an error stays one line); ``quiet`` or ``show=False``: none.
+
+    ``with progress_bar("simulating", 45.0, quiet) as update:`` gives ``update(done)`` (or
+    None when no bar is shown).
+    """
+
+    def __init__(self, label: str, total: float, quiet: bool, show: bool = True, unit: str = ""):
+        self.label, self.total, self.unit = label, total, unit
+        self.on, self.bar = show and not quiet, None
+
+    def __enter__(self):
+        if not self.on:
+            return None
+        from rich.console import Console
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        console = Console(stderr=True)
+        if not console.is_terminal:
+            return None
+        cols = [TextColumn(self.label), BarColumn()]
+        if self.unit:
+            cols.append(TextColumn(f"{{task.completed:.1f}} / {{task.total:.1f}} {self.unit}"))
+        self.bar = Progress(*cols, TimeRemainingColumn(), console=console, transient=True)
+        self.bar.start()
+        task = self.bar.add_task(self.label, total=self.total)
+        return lambda done: self.bar.update(task, completed=min(done, self.total))
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.stop()
+        return False

@@ -1,0 +1,202 @@
+"""A schedule run by DC motors in closed loop: the shared phase reference and its run.
+
+The speed loop (:mod:`vibro_design.simulate.control`) makes each motor follow a reference
+angle theta_ref,i(t) = the ideal motors' kinematics of a schedule. This module builds that
+reference for a command schedule, phase-aligned as :mod:`.compensate` does for ramps:
+
+1. *Spin-up.* Every active motor ramps from rest (at most ``headroom`` of what the motor can
+   do, :meth:`SpeedControl.ramp_accel`) to a settling speed below the slip threshold
+   (``SETTLE_SPEED`` x omega_sl_min of the command: the platform does not move there), holds
+   it ``SETTLE_REVOLUTIONS`` revolutions while the loop settles (its integrator takes up
+   the motor's model error), then ramps to the command's speed, reached with s_i theta_i = 0
+   (mod 2 pi): the masses then enter the steady cycle together, in the stick between
+   theta3 and theta1, at the phase the cycle model assumes. A motor that starts from
+   another angle waits first (and settles as much shorter); all reach full speed at the
+   same time, a sample instant of the controller (a ramp ending within a held sample would
+   leave the shafts behind for the first revolution of the hold).
+2. *Hold* for exactly ``steps`` revolutions at the command's speed.
+3. *Brake* to rest over whole revolutions (the fewest within ``headroom`` of the motor's
+   braking acceleration; one at the paper's speeds), so that the masses come to rest
+   hanging at theta = 0 as they started: a mass left at another angle shifts the static
+   load between the supports, and the next translation turns (6 % of a 1 mrad rotation on
+   the paper's plan). The speed falls by 11 % before the forward slip window opens
+   (theta1 ~ 76 deg) and below the slip speed before its slip could start: no slip is
+   lost or added (checked with ideal motors following the reference,
+   tests/test_control_sim.py).
+4. The command's pause, motors off.
+
+Motors inactive in a command stay where they are (the reference holds their angle; the
+drive is off). The reference is continuous over the whole schedule, so every motor starts
+each command from the angle the reference left it at; the loop corrects the small
+difference between the shaft's and the reference's rest angle during the next spin-up.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+
+
+#: the spin-up settles at this fraction of the slip threshold omega_sl_min (no motion there)
+SETTLE_SPEED = 0.95
+#: revolutions the loop settles there before the last ramp to the command's speed
+SETTLE_REVOLUTIONS = 4
+
+
+def _spin_up(s, theta, w, w_p, up, settle):
+    """Per-motor speed knots [(tau [s], |omega| [rad/s])] of a phase-aligned spin-up, and
+    its duration T [s].
+
+    Each active motor waits w_i, ramps at ``up`` to the settling speed w_p, holds it, and
+    ramps at ``up`` to w, all ending together at tau = T at full speed with s_i theta_i = 0
+    (mod 2 pi). A wait (< one revolution at w_p) shortens that motor's settle by as much:
+    its angle falls by w_p w_i, which takes up the angle it starts from.
+    """
+    t1, t3 = w_p / up, (w - w_p) / up
+    period = TWO_PI / w_p
+    base = 0.5 * w_p * t1 + w_p * settle + 0.5 * (w_p + w) * t3  # the angle without a wait
+    wait = np.mod((s * theta + base) / w_p, period)
+    T = t1 + settle + period + t3
+    knots = [
+        None
+        if s[i] == 0
+        else [(0.0, 0.0), (wait[i], 0.0), (wait[i] + t1, w_p), (T - t3, w_p), (T, w)]
+        for i in range(3)
+    ]
+    return knots, T
+
+
+def _speed(knots, s, tau):
+    """Signed speeds (D, E, F) at tau [s] of the per-motor knots (linear in between)."""
+    out = []
+    for i in range(3):
+        k = knots[i]
+        out.append(0.0 if k is None else float(s[i] * np.interp(tau, *zip(*k))))
+    return tuple(out)
+
+
+def reference_segments(d, schedule, motor, ctrl):
+    """The reference of a schedule as simulator segments.
+
+    Parameters
+    ----------
+    d : Design
+    schedule : Schedule
+    motor : DCMotor
+    ctrl : SpeedControl
+
+    Returns
+    -------
+    segments : list of Segment
+        Ideal-motor segments (speeds and linear ramps, angles continuous).
+    bounds : list of float
+        Start time of each command and the end of the last one [s].
+    """
+    from ..limits import omega_sl_min
+    from ..simulate import Segment
+
+    J = motor.inertia(d)
+    mgr = d.m * d.g * d.r
+    ts = 1.0 / ctrl.sample_rate
+    theta = np.zeros(3)
+    segs, bounds, t = [], [0.0], 0.0
+    zero = (0.0, 0.0, 0.0)
+    w_sl = {m: omega_sl_min(d, m) for m in {c.mode for c in schedule.commands}}
+    for c in schedule.commands:
+        s = np.asarray(c.senses, float)
+        w = c.omega
+        up, down = ctrl.ramp_accel(motor, J, mgr, w)
+        w_p = min(SETTLE_SPEED * w_sl[c.mode], 0.9 * w)
+        settle = SETTLE_REVOLUTIONS * TWO_PI / w_p
+        knots, T = _spin_up(s, theta, w, w_p, up, settle)
+        # full speed at a sample instant (a ramp ending within a held sample would leave the
+        # shafts behind for the first revolution): later waits, the same angles
+        delta = math.ceil((t + T) / ts - 1e-9) * ts - t - T
+        knots = [None if k is None else [k[0]] + [(a + delta, v) for a, v in k[1:]] for k in knots]
+        T += delta
+        taus = sorted({a for k in knots if k is not None for a, _ in k})
+        for a, b in zip(taus[:-1], taus[1:]):
+            if b - a > 1e-12:
+                segs.append(
+                    Segment(
+                        duration=b - a,
+                        omega=_speed(knots, s, a),
+                        omega_end=_speed(knots, s, b),
+                        continuous=True,
+                    )
+                )
+        hold = c.steps * TWO_PI / w
+        w3 = tuple(float(v) for v in s * w)
+        # the command's hold carries its mode: the loop's figures are measured there
+        direction = 0.0 if c.mode == "rotation" else float(c.body_direction_deg)
+        segs.append(
+            Segment(duration=hold, omega=w3, continuous=True, mode=c.mode, direction=direction)
+        )
+        # brake over whole revolutions (the masses come to rest hanging at theta = 0, where
+        # the next command's spin-up starts): the fewest within the braking acceleration
+        turns = max(1, math.ceil(w * w / (2.0 * down) / TWO_PI - 1e-9))
+        t_down = 2.0 * turns * TWO_PI / w
+        segs.append(Segment(duration=t_down, omega=w3, omega_end=zero, continuous=True))
+        if c.pause > 0:
+            segs.append(Segment(duration=c.pause, omega=zero, continuous=True))
+        spin = np.array(
+            [
+                0.0 if k is None else np.trapezoid([v for _, v in k], [a for a, _ in k])
+                for k in knots
+            ]
+        )
+        theta = theta + s * (spin + c.steps * TWO_PI + 0.5 * w * t_down)
+        t += T + hold + t_down + c.pause
+        bounds.append(t)
+    return segs, bounds
+
+
+def run_closed_loop(d, schedule, ctrl, dc_motor=None, ideal: bool = False, **options):
+    """Simulate a schedule with DC motors in closed loop (or ideal motors on its reference).
+
+    Parameters
+    ----------
+    d : Design
+    schedule : Schedule
+    ctrl : SpeedControl
+    dc_motor : DCMotor, optional
+        Default :func:`vibro_design.simulate.identify_table1`.
+    ideal : bool
+        Run ideal motors that follow the reference exactly (the loop's ideal; a check).
+    **options
+        Passed to :func:`vibro_design.simulate.simulate`.
+
+    Returns
+    -------
+    PlanRun
+        With ``control`` the loop's figures (closed loop only).
+    """
+    from ..simulate import identify_table1, simulate
+    from .run import PlanRun, achieved_per_command, pose_error, scales
+
+    m = dc_motor or identify_table1(m=d.m, g=d.g)
+    segs, bounds = reference_segments(d, schedule, m, ctrl)
+    if ideal:
+        res = simulate(d, segs, pose0=schedule.start, **options)
+    else:
+        res = simulate(d, segs, motor=m, speed_control=ctrl, pose0=schedule.start, **options)
+    bounds = list(bounds)
+    bounds[-1] = max(bounds[-1], float(res.trace["t"].iloc[-1]))
+    L, A = scales(schedule)
+    run = PlanRun(
+        schedule=schedule,
+        trace=res.trace,
+        pose=tuple(float(v) for v in res.pose),
+        achieved=achieved_per_command(schedule, res.trace, bounds),
+        error=pose_error(res.pose, schedule.target, L, A),
+        events=list(res.events),
+        stopped=bool(res.stopped),
+        motor="ideal" if ideal else "dc",
+        durations=[b - a for a, b in zip(bounds[:-1], bounds[1:])],
+    )
+    run.speed_control = None if ideal else res.control
+    run.compensated = True
+    return run
