@@ -130,3 +130,25 @@ def test_cli_bad_input(args, words, tmp_path):
     assert_one_line_error(proc, *words)
     assert not any(tmp_path.iterdir())
     json.dumps(words)
+
+
+def test_a_tune_file_feeds_the_speed_error_and_delta_omega(tmp_path):
+    """The achieved speed error of a tuned drive becomes the check's speed tolerance and its
+    delta_omega; the JSON says where each came from."""
+    tune = tmp_path / "tune.json"
+    tune.write_text(json.dumps({"speed_error_max": 0.01, "delta_omega_rad_s": 2.0,
+                                "controller": "PI test"}))  # fmt: skip
+    out = run_json("check", "--speed-error", str(tune), "--delta-omega", str(tune),
+                   "--samples", "50", "--simulate", "0", "--mode", "translation")  # fmt: skip
+    assert out["uncertainty"]["speed_error"] == {"tolerance": pytest.approx(0.01),
+                                                 "relative": True}  # fmt: skip
+    assert out["delta_omega_rad_s"] == 2.0
+    assert out["delta_omega_source"]["controller"] == "PI test"
+    assert out["speed_error_source"]["speed_error_max"] == 0.01
+    rng = run_json("range", "--delta-omega", str(tune))
+    assert rng["delta_omega_source"]["file"] == str(tune) and rng["delta_omega_rad_s"] == 2.0
+    assert run_json("range")["delta_omega_source"] is None
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    assert_one_line_error(run("check", "--speed-error", str(bad)), "--speed-error",
+                          "speed_error_max")  # fmt: skip

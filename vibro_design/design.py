@@ -179,7 +179,8 @@ class Design:
         """Design file text that :func:`load` reads back (SI numbers)."""
         lines = ["# vibro-design design file (SI units)", "[design]"]
         if self.name:
-            lines.insert(1, f"# {self.name}")
+            lines.insert(1, "# " + " ".join(self.name.split()))
+            lines.append(f"name = {_toml_string(self.name)}")
         for key in PARAMETERS:
             value = getattr(self, key)
             if value is None:
@@ -218,6 +219,11 @@ def _in_domain(key: str, v) -> None:
         raise InputError(f"{key}: must be a positive number [{unit}] (got {v:g})", key)
     if not lo <= v <= hi:
         raise InputError(f"{key}: must lie in [{lo:g}, {hi:g}]{u} (got {v:g}{u})", key)
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string (quotes and backslashes escaped)."""
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
 def validate(d: Design) -> None:

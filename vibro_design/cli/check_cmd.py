@@ -9,10 +9,12 @@ import click
 from .common import (
     Quantity,
     delta_omega_option,
+    delta_omega_source,
     design_options,
     emit_json,
     get_design,
     margin_option,
+    precision_text,
     rpm_str,
 )
 
@@ -106,6 +108,38 @@ def _show(d, results, unc, samples, seed) -> None:
             click.echo(f"{m}: the nominal design has no operating range: not checked")
 
 
+def _speed_error(text):
+    """--speed-error as given, or the relative worst speed error of a ``tune --json`` file
+    (its ``speed_error_max``), with where it came from."""
+    if text is None or not str(text).endswith(".json"):
+        return text, None
+    import json
+    from pathlib import Path
+
+    from ..errors import InputError
+
+    p = Path(text)
+    try:
+        data = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise InputError(f"--speed-error {text}: no such file") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(f"--speed-error {text}: not a JSON file ({exc})") from None
+    v = data.get("speed_error_max") if isinstance(data, dict) else None
+    if isinstance(v, bool) or not isinstance(v, int | float) or not (0 <= v < 1):
+        raise InputError(
+            f"--speed-error {text}: no relative speed_error_max in [0, 1) (give the output of "
+            "`vibro-design tune --json`)"
+        )
+    click.echo(
+        f"vibro-design: note: speed error ±{100 * v:.3g} % from {text}: the worst speed error "
+        f"of {data.get('controller', 'a closed-loop drive')}",
+        err=True,
+    )
+    return f"{100 * v!r}%", {"file": str(p), "controller": data.get("controller"),
+                            "speed_error_max": v}  # fmt: skip
+
+
 @click.command("check")
 @design_options
 @click.option(
@@ -120,7 +154,8 @@ def _show(d, results, unc, samples, seed) -> None:
     "--speed-error",
     default=None,
     metavar="E",
-    help="Motor speed error: relative (2%) or absolute (30rpm).",
+    help="Motor speed error: relative (2%), absolute (30rpm), or the JSON of "
+    "`vibro-design tune --json` (its worst relative speed error).",
 )
 @click.option(
     "--samples", type=int, default=1000, show_default=True, help="Monte Carlo samples per mode."
@@ -172,6 +207,7 @@ def check(
     from ..robust.check import check as run_check
 
     d = get_design(design_file, sets)
+    speed_error, speed_source = _speed_error(speed_error)
     unc = Uncertainty.parse(uncertain, speed_error)
     stored = _operating_points(design_file)
     cmd = {**stored}
@@ -185,7 +221,8 @@ def check(
     )
     if as_json:
         out = {"design": d.to_dict(), "uncertainty": unc.describe(), "seed": seed,
-               "delta_omega_rad_s": delta_omega, "margin": margin}  # fmt: skip
+               "delta_omega_rad_s": delta_omega, "delta_omega_source": delta_omega_source(),
+               "speed_error_source": speed_source, "margin": margin}  # fmt: skip
         for m in modes:
             r = results[m]
             if r is not None:
@@ -198,3 +235,4 @@ def check(
         emit_json(out)
     else:
         _show(d, results, unc, samples, seed)
+        click.echo(f"speed-control precision (resolution): {precision_text(delta_omega)}")

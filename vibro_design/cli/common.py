@@ -140,6 +140,16 @@ def delta_omega_source() -> dict | None:
     return None if ctx is None else ctx.find_root().meta.get(_DELTA_OMEGA_SOURCE)
 
 
+def precision_text(delta_omega: float) -> str:
+    """'5 rpm (0.5236 rad/s), given' or '18.7 rpm (...) from tune.json: the worst speed error
+    of <controller>': the speed-control precision and where it came from, for tables."""
+    src = delta_omega_source()
+    text = f"{delta_omega * 30 / math.pi:.4g} rpm ({delta_omega:.4g} rad/s)"
+    if src is None:
+        return text + ", given"
+    return f"{text} from {src['file']}: the worst speed error of {src['controller']}"
+
+
 def delta_omega_option(help: str | None = None):
     """--delta-omega: the speed-control precision (5 rpm), checked to be > 0; or the JSON of
     ``vibro-design tune`` (its ``delta_omega_rad_s``: the worst speed error the tuned

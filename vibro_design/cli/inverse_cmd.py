@@ -7,6 +7,7 @@ import click
 from .common import (
     Quantity,
     delta_omega_option,
+    delta_omega_source,
     design_options,
     emit_json,
     get_design,
@@ -14,6 +15,7 @@ from .common import (
     rpm_str,
     table,
 )
+from .common import precision_text as _precision_text
 
 
 @click.command("inverse")
@@ -68,6 +70,7 @@ def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
         "limited_by": lim.range.limited_by,
         "margin": margin,
         "delta_omega_rad_s": delta_omega,
+        "delta_omega_source": delta_omega_source(),
     }
     if as_json:
         emit_json(out)
@@ -90,5 +93,6 @@ def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
             f"{rpm_str(lim.omega_min)} .. {rpm_str(lim.omega_max)} "
             f"({lim.range.limited_by}, margin {margin:g})",
         ),
+        ("speed-control precision", _precision_text(delta_omega)),
     ]
     table(f"inverse map (eq. 22), {mode}", rows)

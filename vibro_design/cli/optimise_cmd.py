@@ -8,7 +8,6 @@ start converged. Only an optimum is written with ``--out``.
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import os
 import sys
@@ -110,9 +109,7 @@ def _out_text(res) -> str:
     from ..provenance import comment_lines
 
     d = res.rounded_design or res.design
-    body = d.to_toml()
-    if "\nname = " not in body:
-        body = body.replace("[design]\n", f"[design]\nname = {json.dumps(d.name)}\n", 1)
+    body = d.to_toml()  # with the design's name
     exact = ", ".join(f"{k} = {getattr(res.design, k)!r}" for k in res.bounds)
     note = f"# the optimum before rounding: {exact}\n" if res.rounded_design else ""
     return comment_lines(d.name) + note + body

@@ -8,10 +8,12 @@ import click
 
 from .common import (
     delta_omega_option,
+    delta_omega_source,
     design_options,
     emit_json,
     get_design,
     margin_option,
+    precision_text,
     rpm_str,
     warn,
 )
@@ -91,6 +93,7 @@ def _show(d, perf, margin, delta_omega) -> None:
     for label, (a, b) in rows:
         t.add_row(label, a, b)
     Console().print(t)
+    Console().print(f"speed-control precision: {precision_text(delta_omega)}")
 
 
 @click.command("range")
@@ -107,6 +110,7 @@ def range_(design_file, sets, as_json, margin, delta_omega):
     out = {}
     for mode, prefix in MODES:
         out.update(perf[mode].to_dict(prefix))
+    out["delta_omega_source"] = delta_omega_source()
     for mode, p in perf.items():
         r = p.range
         if not r.slips_before_limit:
