@@ -1,7 +1,7 @@
 """The physics kernel: one formula, two back ends, and the sympy derivation as oracle.
 
 Every public function of :mod:`vibro_design.kernel` is evaluated at random points on numpy
-arrays and on CasADi symbols (an ``SX`` graph turned into a ``casadi.Function``), and the two
+arrays, on plain Python numbers (the math back end) and on CasADi symbols (an ``SX`` graph turned into a ``casadi.Function``), and the two
 must agree to 1e-12 relative to the size of their terms; the formulas themselves are checked
 against the functions generated from the sympy derivation (``symbolic/_generated.py``) and
 against the statics they summarise.
@@ -74,6 +74,10 @@ def _compare(f, args_names, values):
     assert got.shape == want.shape
     scale = 1.0 + np.abs(want)
     assert np.all(np.abs(got - want) <= 1e-12 * scale), f.__name__
+    # the third back end: plain Python numbers (math), at the first 20 points
+    for i in range(20):
+        plain = np.array([float(o) for o in _as_list(f(*(float(v[i]) for v in values)))])
+        assert np.all(np.abs(plain - want[:, i]) <= 1e-12 * scale[:, i]), f.__name__
 
 
 @pytest.mark.parametrize("f", SCALAR_FUNCTIONS, ids=lambda f: f.__name__)

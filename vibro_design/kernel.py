@@ -70,18 +70,39 @@ class _CasadiOps:
         self.where = casadi.if_else
 
 
+class _MathOps:
+    """The same names on plain Python numbers (math: ten times cheaper than numpy on a
+    scalar, for the scalar paths such as the simulator's closed-form phases)."""
+
+    sin, cos, sqrt = staticmethod(math.sin), staticmethod(math.cos), staticmethod(math.sqrt)
+    atan2, asin, fabs = staticmethod(math.atan2), staticmethod(math.asin), staticmethod(abs)
+    fmax, fmin = staticmethod(max), staticmethod(min)
+
+    @staticmethod
+    def where(cond, a, b):
+        return a if cond else b
+
+
 NUMPY = _NumpyOps()
+MATH = _MathOps()
 _CASADI: list = []
+_PLAIN = (float, int)
 
 
 def ns(*args):
-    """The back end for these arguments: CasADi when any is a CasADi object, else numpy."""
+    """The back end for these arguments: CasADi when any is a CasADi object, math when all
+    are plain Python numbers, else numpy."""
+    plain = True
     for x in args:
-        if type(x).__module__.startswith("casadi"):
+        t = type(x)
+        if t in _PLAIN:
+            continue
+        plain = False
+        if t.__module__.startswith("casadi"):
             if not _CASADI:
                 _CASADI.append(_CasadiOps())
             return _CASADI[0]
-    return NUMPY
+    return MATH if plain else NUMPY
 
 
 # ----------------------------------------------------------------------- design quantities
@@ -336,6 +357,8 @@ def tip_speed_squared(c0, as_, bs, bc):
     moments alone tip the base).
     """
     f = ns(c0, as_, bs, bc)
+    if f is MATH:  # the numpy form handles the special cases (no root, unloaded at rest)
+        c0, as_, bs, bc, f = (*(np.float64(v) for v in (c0, as_, bs, bc)), NUMPY)
     qa = bs**2 + bc**2
     qb = 2.0 * as_ * bs
     qc = as_**2 - c0**2
