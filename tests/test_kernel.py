@@ -1,10 +1,10 @@
-"""The physics kernel: one formula, two back ends, and the sympy derivation as oracle.
+"""The physics kernel: one formula, three back ends, and the sympy derivation as oracle.
 
 Every public function of :mod:`vibro_design.kernel` is evaluated at random points on numpy
-arrays, on plain Python numbers (the math back end) and on CasADi symbols (an ``SX`` graph turned into a ``casadi.Function``), and the two
-must agree to 1e-12 relative to the size of their terms; the formulas themselves are checked
-against the functions generated from the sympy derivation (``symbolic/_generated.py``) and
-against the statics they summarise.
+arrays, on plain Python numbers (the math back end) and on CasADi symbols (an ``SX`` graph
+turned into a ``casadi.Function``), and they must agree to 1e-12 relative to the size of
+their terms; the formulas themselves are checked against the functions generated from the
+sympy derivation (``symbolic/_generated.py``) and against the statics they summarise.
 """
 
 import inspect
