@@ -144,10 +144,8 @@ def test_paper_baseline_matches_direct_integration(tmp_path, capsys):
     )
     assert code == 0
     summary = json.loads(stdout)
-    df = pd.read_csv(out / "baseline.csv")
-    assert {"baseline.csv", "baseline.png", "baseline.svg", "study.json"} <= {
-        p.name for p in out.iterdir()
-    }
+    df = pd.read_csv(out / "baseline.csv", comment="#")
+    assert {p.name for p in out.iterdir()} == {"baseline.csv", "baseline.png", "study.json"}
     d = paper_design()
     rng = operating_range(d)
     lim = summary["limits"]
@@ -177,25 +175,34 @@ def test_paper_baseline_matches_direct_integration(tmp_path, capsys):
 
 def test_design_and_set_fix_variables(tmp_path):
     from vibro_design.cli.study_cmd import _fix
-    from vibro_design.study.runner import resolve_space
+    from vibro_design.study.space import resolve_space
 
     f = tmp_path / "s.toml"
     f.write_text(TINY.replace('{ r = ["1mm", "3mm"] }', '{ r = ["1mm", "3mm"], mu = [0.3, 0.8] }'))
     st = load_study(f)
     design = tmp_path / "d.toml"
-    design.write_text('[design]\nM = "40g"\nh_o = "5mm"\n')
-    bounds, fixed = resolve_space(_fix(st, design, ("mu=0.4",)), f)
-    assert set(bounds) == {"r"}  # --set mu leaves the free set
+    design.write_text(
+        '[design]\nM = "40g"\nh_o = "5mm"\nmass_model = "rigid"\nomega_motor_max = "8000rpm"\n'
+    )
+    space = resolve_space(_fix(st, design, ("mu=0.4",)), f)
+    assert set(space.bounds) == {"r"}  # --set mu leaves the free set
+    fixed = space.fixed
     assert fixed["mu"] == 0.4
     assert fixed["M"] == pytest.approx(0.040) and fixed["h_o"] == pytest.approx(0.005)
     assert fixed["l"] == 0.05  # from the paper's design through the design file's preset
+    # the design file's other parameters are honoured too (issue 13, item 7)
+    assert fixed["mass_model"] == "rigid"
+    assert fixed["omega_motor_max"] == pytest.approx(8000 * math.pi / 30, rel=1e-12)
+    # --set of another design parameter fixes it as well, above the design file
+    space = resolve_space(_fix(st, design, ("mass_model=paper", "g=9.7")), f)
+    assert space.fixed["mass_model"] == "paper" and space.fixed["g"] == 9.7
 
 
-def test_set_of_a_non_design_variable_is_an_error(tmp_path, capsys):
+def test_set_of_a_non_parameter_is_an_error(tmp_path, capsys):
     f = tmp_path / "s.toml"
     f.write_text(TINY)
-    code, _, err = call(capsys, "study", str(f), "--out", str(tmp_path / "r"), "--set", "g=9.7")
-    assert code == 2 and "--set g" in err and len(err.strip().splitlines()) == 1
+    code, _, err = call(capsys, "study", str(f), "--out", str(tmp_path / "r"), "--set", "q=9.7")
+    assert code == 2 and "unknown parameter 'q'" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "r").exists()
 
 

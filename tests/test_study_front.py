@@ -16,8 +16,10 @@ import pytest
 from vibro_design.design import DESIGN_VARIABLES, Design
 from vibro_design.metrics import performance
 from vibro_design.study.executors import make_executor
-from vibro_design.study.runner import CHECK_RTOL, column, front_tasks_total, run
-from vibro_design.study.schema import load_study
+from vibro_design.study.plan import front_tasks_total
+from vibro_design.study.runner import run
+from vibro_design.study.schema import column, load_study
+from vibro_design.study.solve import CHECK_RTOL
 from vibro_design.study.store import TMP_PREFIX
 
 # two free variables, 4 epsilon points, one refinement: 6 solves of about 0.3 s each
@@ -36,6 +38,10 @@ reference = { speed = 0, resolution = "1um" }
 multistart = 2
 multistart_warm = 1
 """
+
+
+def read_csv(path) -> pd.DataFrame:
+    return pd.read_csv(path, comment="#")
 
 
 def stable(df: pd.DataFrame) -> pd.DataFrame:
@@ -61,8 +67,8 @@ def serial_run(tiny_file, tmp_path_factory):
 
 def test_front_is_nondominated_and_monotone(serial_run):
     out, summary = serial_run
-    front = pd.read_csv(out / "front.csv")
-    pts = pd.read_csv(out / "points.csv")
+    front = read_csv(out / "front.csv")
+    pts = read_csv(out / "points.csv")
     assert len(front) >= 4 and summary["front_points"] == len(front)
     assert pts["excluded"].isna().all(), pts["excluded"]  # empty: none excluded
     # monotone: resolution and speed both strictly increase along the front
@@ -91,7 +97,7 @@ def test_front_points_reproduced_by_the_cycle_model(serial_run):
     model, gives its velocity and resolution within 0.5 % (the issue's tolerance), and the
     NLP's own value (a second method: closed forms inside IPOPT) agrees as well."""
     out, summary = serial_run
-    front = pd.read_csv(out / "front.csv")
+    front = read_csv(out / "front.csv")
     for _, row in front.iterrows():
         d = Design(**{k: float(row[column(k)]) for k in DESIGN_VARIABLES})
         p = performance(d)
@@ -112,42 +118,33 @@ def test_front_points_reproduced_by_the_cycle_model(serial_run):
 def test_results_folder(serial_run):
     out, summary = serial_run
     names = {p.name for p in out.iterdir()}
-    assert {
-        "front.csv",
-        "front.parquet",
-        "points.csv",
-        "study.json",
-        "front.png",
-        "front.svg",
-        "points",
-    } <= names
+    own = {"front.csv", "front.parquet", "points.csv", "study.json", "front.png", "points"}
+    assert names == own
     pd.testing.assert_frame_equal(
-        pd.read_parquet(out / "front.parquet"),
-        pd.read_csv(out / "front.csv"),
-        check_dtype=False,
+        pd.read_parquet(out / "front.parquet"), read_csv(out / "front.csv"), check_dtype=False
     )
     meta = json.loads((out / "study.json").read_text())
     assert meta["study_text"] == TINY
     assert meta["versions"]["casadi"] and meta["seed"] == 0
     assert meta["timings"]["computed_points"] == meta["evaluated_points"]
-    assert meta["hypervolume"]["value"] > 0
-    assert meta["solver"]["iterations"] > 0
-    front = pd.read_csv(out / "front.csv")
-    for col in [
-        "r_m",
-        "m_kg",
-        "M_kg",
-        "l_m",
-        "h_o_m",
-        "a",
-        "mu",
-        "omega_rad_s",
-        "velocity_m_s",
-        "resolution_m",
-        "step_m",
-        "status",
-    ]:
-        assert col in front.columns, col
+    assert meta["provenance"]["version"] and meta["provenance"]["model_version"]
+    # the hypervolume in study.json is that of the front in front.csv (an independent sum:
+    # rectangles between consecutive resolutions, log10 axis, reference 1 um and 0 m/s)
+    front = read_csv(out / "front.csv")
+    x = np.log10(np.append(front["resolution_m"].to_numpy(), 1e-6))
+    hv = float(np.sum(np.diff(x) * front["velocity_m_s"].to_numpy()))
+    assert meta["hypervolume"]["value"] == pytest.approx(hv, rel=1e-12)
+    assert meta["solver"]["iterations"] == pytest.approx(
+        read_csv(out / "points.csv")["iterations"].sum()
+    )
+    # each front row carries the design and the cycle model's numbers of its stored point
+    for _, row in front.iterrows():
+        rec = json.loads((out / "points" / f"{row['key']}.json").read_text())
+        for k in DESIGN_VARIABLES:
+            assert row[column(k)] == rec["design"][k], k
+        assert row["velocity_m_s"] == rec["check"]["speed_m_s"]
+        assert row["resolution_m"] == rec["check"]["resolution_m"]
+        assert row["status"] == rec["status"]
 
 
 def _run_cli(tiny_file, out, *extra):
@@ -200,7 +197,7 @@ def test_killed_study_resumes_to_the_same_front(serial_run, tiny_file, tmp_path)
     assert summary["timings"]["reused_points"] == len(stored)
     assert summary["timings"]["computed_points"] == total - len(stored)
     pd.testing.assert_frame_equal(
-        stable(pd.read_csv(out / "front.csv")), stable(pd.read_csv(ref_out / "front.csv"))
+        stable(read_csv(out / "front.csv")), stable(read_csv(ref_out / "front.csv"))
     )
     assert not [p for p in out.rglob("*") if p.name.startswith(TMP_PREFIX)]
     for p in out.glob("*.json"):
@@ -211,7 +208,7 @@ def test_killed_study_resumes_to_the_same_front(serial_run, tiny_file, tmp_path)
     assert forced.returncode == 0, stderr
     assert json.loads(stdout)["timings"]["computed_points"] == total
     pd.testing.assert_frame_equal(
-        stable(pd.read_csv(out / "front.csv")), stable(pd.read_csv(ref_out / "front.csv"))
+        stable(read_csv(out / "front.csv")), stable(read_csv(ref_out / "front.csv"))
     )
 
 
@@ -223,8 +220,8 @@ def test_dask_local_cluster_gives_the_same_front(serial_run, tiny_file, tmp_path
         summary = run(study, tiny_file, tmp_path / "dask", ex, plots=False)
     assert summary["timings"]["computed_points"] == ref["evaluated_points"]
     pd.testing.assert_frame_equal(
-        stable(pd.read_csv(tmp_path / "dask" / "front.csv")),
-        stable(pd.read_csv(ref_out / "front.csv")),
+        stable(read_csv(tmp_path / "dask" / "front.csv")),
+        stable(read_csv(ref_out / "front.csv")),
     )
 
 
@@ -234,8 +231,8 @@ def test_process_pool_gives_the_same_front(serial_run, tiny_file, tmp_path):
     with make_executor("processes", 2) as ex:
         run(study, tiny_file, tmp_path / "proc", ex, plots=False)
     pd.testing.assert_frame_equal(
-        stable(pd.read_csv(tmp_path / "proc" / "points.csv")),
-        stable(pd.read_csv(ref_out / "points.csv")),
+        stable(read_csv(tmp_path / "proc" / "points.csv")),
+        stable(read_csv(ref_out / "points.csv")),
     )
-    assert front_tasks_total(study) >= len(pd.read_csv(ref_out / "points.csv"))
+    assert front_tasks_total(study) >= len(read_csv(ref_out / "points.csv"))
     assert os.path.getsize(tmp_path / "proc" / "front.csv") > 0

@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 from vibro_design.study import store as store_mod
 from vibro_design.study.executors import make_executor
 from vibro_design.study.front import hypervolume, nondominated
-from vibro_design.study.runner import bisection_levels, front_tasks_total, run
+from vibro_design.study.plan import bisection_levels, front_tasks_total
+from vibro_design.study.runner import run
 from vibro_design.study.schema import Study
 
 R_LO, R_HI = 1e-3, 3e-3
@@ -41,7 +42,7 @@ def standin(task):
         "l": 0.05,
         "h_o": 0.004,
         "a": 0.078,
-        "mu": task["fixed"]["mu"],
+        "mu": task["space"]["fixed"]["mu"],
     }
     return {
         "objective": task["objective"],
@@ -55,7 +56,7 @@ def standin(task):
         "velocity_m_s": speed,
         "speed_m_s": speed,
         "resolution_m": res,
-        "bounds": task["bounds"],
+        "bounds": task["space"]["bounds"],
         "active": [],
         "stats": {"iterations": 3, "warm_r": warm["design"]["r"] if warm else -1.0},
         "solve_time_s": 0.0,
@@ -93,21 +94,31 @@ def run_tiny(tmp_path, name, study=None, kind="serial", workers=1, force=False, 
         )
 
 
-def read_front(folder):
+def read_csv(path):
     import pandas as pd
 
-    return pd.read_csv(folder / "front.csv")
+    return pd.read_csv(path, comment="#")
+
+
+def read_front(folder):
+    return read_csv(folder / "front.csv")
 
 
 # ------------------------------------------------------------------------------ planner
-@pytest.mark.parametrize("n", [3, 4, 5, 8, 15, 16])
+@pytest.mark.parametrize("n", [3, 4, 5, 8, 15, 16, 17, 65])
 def test_bisection_levels_cover_each_point_once_after_its_warm_start(n):
     solved = {-1, n - 1}
     seen = []
     for level in bisection_levels(n):
         for idx, parent in level:
             assert parent in solved, (idx, parent)
-            assert abs(idx - parent) <= n  # a neighbour, not an arbitrary point
+            # the warm start is the nearer of the two solved points around idx (the lower one
+            # on a tie), found here by brute force over the points solved before this level
+            below = max(s for s in solved if s < idx)
+            above = min(s for s in solved if s > idx)
+            assert parent == (below if idx - below <= above - idx else above), (idx, parent)
+            # the first bisection of 0..n-1 is the widest gap: no warm start is further away
+            assert abs(idx - parent) <= (n - 1) // 2
         solved.update(i for i, _ in level)
         seen += [i for i, _ in level]
     assert sorted(seen) == list(range(n - 1))
@@ -191,15 +202,19 @@ def test_atomic_write_replaces_whole_file_and_leaves_no_tmp(tmp_path):
 
 def test_store_round_trips_floats_exactly_and_ignores_foreign_files(tmp_path):
     s = store_mod.PointStore(tmp_path)
+    k1, k2, k3 = (store_mod.key_of({"point": i}) for i in range(3))
     rec = {"x": 0.1 + 0.2, "y": float("nan"), "z": [1e-300, 2.5]}
-    s.put("k1", rec)
-    got = s.get("k1")
+    s.put(k1, rec)
+    got = s.get(k1)
     assert got["x"] == 0.1 + 0.2 and got["y"] is None and got["z"] == [1e-300, 2.5]
-    (s.dir / "k2.json").write_text("{not json")
-    assert s.get("k2") is None  # unreadable: recomputed
-    (s.dir / "k3.json").write_text(json.dumps({"key": "other"}))
-    assert s.get("k3") is None  # a file under the wrong name is not trusted
-    assert s.keys() == {"k1", "k2", "k3"}
+    (s.dir / f"{k2}.json").write_text("{not json")
+    assert s.get(k2) is None  # unreadable: recomputed
+    (s.dir / f"{k3}.json").write_text(json.dumps({"key": "other"}))
+    assert s.get(k3) is None  # a file under the wrong name is not trusted
+    (s.dir / "notes.json").write_text("{}")  # not a name the store writes
+    assert s.keys() == {k1, k2, k3}
+    s.clear()  # --force: the store's own files only
+    assert sorted(p.name for p in s.dir.iterdir()) == ["notes.json"]
 
 
 # ------------------------------------------------------------------------- run, resume
@@ -224,9 +239,8 @@ def test_front_of_standin_is_its_closed_form(tmp_path):
 
 def test_warm_starts_follow_the_bisection(tmp_path):
     run_tiny(tmp_path, "w", study=tiny(points=5))
-    import pandas as pd
 
-    pts = pd.read_csv(tmp_path / "w" / "points.csv")
+    pts = read_csv(tmp_path / "w" / "points.csv")
     recs = {
         r["key"]: r
         for r in (json.loads(p.read_text()) for p in (tmp_path / "w" / "points").glob("*.json"))
@@ -274,6 +288,7 @@ def test_process_pool_gives_the_same_results_as_serial(tmp_path):
     assert (tmp_path / "serial" / "front.csv").read_bytes() == (
         tmp_path / "proc" / "front.csv"
     ).read_bytes()
+    # points.csv differs only in the solve times (the stand-in's are 0 in both)
     assert (tmp_path / "serial" / "points.csv").read_bytes() == (
         tmp_path / "proc" / "points.csv"
     ).read_bytes()
@@ -290,26 +305,24 @@ def test_sweep_gives_one_front_per_value(tmp_path):
 
 
 def test_results_folder_has_every_file_and_no_tmp(tmp_path):
-    run_tiny(tmp_path, "f", plots=True)
+    summary = run_tiny(tmp_path, "f", plots=True)
     folder = tmp_path / "f"
     names = {p.name for p in folder.iterdir()}
-    assert {
-        "front.csv",
-        "front.parquet",
-        "points.csv",
-        "study.json",
-        "front.png",
-        "front.svg",
-        "points",
-    } <= names
+    # exactly the study's own files: the tables, the summary, one figure, the point store
+    own = {"front.csv", "front.parquet", "points.csv", "study.json", "front.png", "points"}
+    assert names == own
     assert not [p for p in folder.rglob("*") if p.name.startswith(store_mod.TMP_PREFIX)]
     import pandas as pd
 
     pd.testing.assert_frame_equal(
         pd.read_parquet(folder / "front.parquet"),
-        pd.read_csv(folder / "front.csv"),
+        read_front(folder),
         check_dtype=False,
     )
     meta = json.loads((folder / "study.json").read_text())
     assert meta["seed"] == 0 and meta["versions"]["numpy"] == np.__version__
+    # one stored point per evaluated point, each under its own key
+    stored = sorted(folder.glob("points/*.json"))
+    assert len(stored) == summary["evaluated_points"]
+    assert all(json.loads(p.read_text())["key"] == p.stem for p in stored)
     assert os.path.getsize(folder / "front.png") > 10_000

@@ -54,6 +54,11 @@ def design_options(f):
     return f
 
 
+def quiet_option(f):
+    """--quiet: no progress on stderr."""
+    return click.option("--quiet", "-q", is_flag=True, help="No progress on stderr.")(f)
+
+
 def _check_margin(ctx, param, value):
     from ..settings import check_margin
 

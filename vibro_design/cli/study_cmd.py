@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import click
 
-from .common import design_options, emit_json
+from .common import design_options, emit_json, quiet_option
 
 
 @click.command("study")
@@ -15,7 +16,8 @@ from .common import design_options, emit_json
     "--out",
     type=click.Path(file_okay=False, path_type=Path),
     default=None,
-    help="Results folder (default: the study's [study] output, else results/NAME).",
+    help="Results folder: new, empty, or a study's (default: the study's [study] output, "
+    "else results/NAME).",
 )
 @click.option(
     "--executor",
@@ -33,53 +35,74 @@ from .common import design_options, emit_json
     "--address",
     default=None,
     metavar="ADDRESS",
-    help="Dask scheduler address (default: a LocalCluster).",
+    help="A Dask scheduler you trust, tcp://HOST:PORT (implies --executor dask; also "
+    "VIBRO_DESIGN_SCHEDULER). A study file's address is used only when confirmed here.",
 )
-@click.option("--force", is_flag=True, help="Recompute every point (ignore stored ones).")
+@click.option("--force", is_flag=True, help="Recompute every point (forget the stored ones).")
+@click.option(
+    "--figure",
+    type=click.Choice(["png", "svg", "pdf", "none"]),
+    default="png",
+    show_default=True,
+    help="Format of the study's figure (none: no figure).",
+)
+@quiet_option
 @design_options
-def study(file, out, executor, workers, address, force, design_file, sets, as_json):
+def study(file, out, executor, workers, address, force, figure, quiet, design_file, sets, as_json):
     """Run a study file: the Pareto front of speed (maximised) against resolution (minimised)
     by an epsilon-constraint sweep, or a baseline table of one design.
 
     Finished points are stored as they finish: a study stopped and started again computes
-    only the missing ones. --design FILE gives the values of the design variables that are
-    not free; --set NAME=VALUE fixes NAME (it leaves the free set).
+    only the missing ones (and those whose inputs changed). One study at a time writes into a
+    results folder. --design FILE gives the values of the parameters that are not free;
+    --set NAME=VALUE fixes NAME (a front study: it leaves the free set). A baseline study
+    takes --design and --set as its design.
     """
     import sys
 
     from ..errors import InputError
     from ..examples import resolve
-    from ..study.executors import make_executor
-    from ..study.runner import front_tasks_total, output_folder, run
+    from ..study.executors import choose_address, make_executor
+    from ..study.runner import output_folder, run, validate
     from ..study.schema import load_study
 
     file = resolve(file, "study")  # a bare name: the shipped example of that name
     st = load_study(file)
-    if design_file is not None or sets:
+    changes = [f"--design {design_file}"] if design_file is not None else []
+    changes += [f"--set {s}" for s in sets]
+    front = st.study.kind == "front"
+    if front and (design_file is not None or sets):
         st = _fix(st, design_file, sets)
-    ex_cfg = st.executor
-    kind = executor or ex_cfg.kind
-    n = workers if workers is not None else ex_cfg.workers
+    kind = executor or ("dask" if address else st.executor.kind)
+    n = workers if workers is not None else st.executor.workers
     if n < 1:
         raise InputError(f"--workers {n}: must be >= 1")
-    addr = address if address is not None else ex_cfg.address
-    folder = output_folder(st, out)
-    if folder.exists() and not folder.is_dir():
-        raise InputError(f"--out {folder}: exists and is not a folder")
-    total = front_tasks_total(st) if st.study.kind == "front" else 0
-    with make_executor(kind, n, addr) as ex, _progress(total, st.study.name) as advance:
-        summary = run(
-            st, file, folder, ex, force=force, progress=advance, study_text=file.read_text()
+    if address and kind != "dask":
+        raise InputError(f"--address: only with --executor dask (not {kind})")
+    try:
+        addr = choose_address(
+            st.executor.address if kind == "dask" else "", address, how="--address"
         )
-    if st.study.kind == "front" and summary.get("front_points", 1) == 0:
-        import csv
-
-        with open(folder / "points.csv", newline="") as fh:
-            reasons = [r.get("excluded", "") for r in csv.DictReader(fh)]
-        reason = next((r for r in reasons if r), "no point could be solved")
-        raise InputError(
-            f"study {file}: no feasible design, the front is empty ({reason}); "
-            f"the evaluated points are in {folder}/points.csv"
+    except InputError as exc:
+        raise InputError(f"study file {file}: {exc}") from None
+    folder = output_folder(st, out)
+    fmt = None if figure == "none" else figure
+    base = {} if front else {"design_file": design_file, "sets": sets}
+    validate(st, file, folder, fmt, **base)  # before a pool or a cluster starts
+    total = _total(st)
+    with make_executor(kind, n, addr) as ex, _progress(total, st.study.name, quiet) as advance:
+        summary = run(
+            st,
+            file,
+            folder,
+            ex,
+            force=force,
+            progress=advance,
+            study_text=file.read_text(),
+            plots=fmt is not None,
+            figure=fmt or "png",
+            changes=changes,
+            **base,
         )
     if as_json:
         emit_json(
@@ -93,9 +116,16 @@ def study(file, out, executor, workers, address, force, design_file, sets, as_js
     sys.stdout.flush()
 
 
+def _total(st) -> int:
+    from ..study.schema import solves_total
+
+    return solves_total(st)
+
+
 def _fix(st, design_file, sets):
-    """--design FILE: values of the variables that are not free; --set NAME=VALUE: fix NAME."""
-    from ..design import DESIGN_VARIABLES, apply_settings, paper_design
+    """--design FILE: values of the parameters that are not free; --set NAME=VALUE: fix NAME
+    (a design variable, or I, omega_motor_max, g, mass_model)."""
+    from ..design import apply_settings, paper_design
     from ..errors import InputError
 
     update = {}
@@ -104,29 +134,38 @@ def _fix(st, design_file, sets):
     if sets:
         changed = apply_settings(paper_design(), list(sets))
         names = [s.split("=", 1)[0].strip() for s in sets]
-        bad = [k for k in names if k not in DESIGN_VARIABLES]
+        bad = [k for k in names if k in ("name",)]
         if bad:
-            raise InputError(
-                f"--set {bad[0]}: only design variables can be fixed in a study "
-                f"({', '.join(DESIGN_VARIABLES)})"
-            )
-        update["fixed"] = {**st.space.fixed, **{k: float(getattr(changed, k)) for k in names}}
+            raise InputError(f"--set {bad[0]}: not a parameter a study can fix")
+        fixed = {k: getattr(changed, k) for k in names}
+        if fixed.get("I", 0) is None:
+            raise InputError("--set I: give a value (a study keeps I = M l^2/12 by default)")
+        update["fixed"] = {**st.space.fixed, **fixed}
     return st.model_copy(update={"space": st.space.model_copy(update=update)})
 
 
 class _progress:
-    """A rich progress bar on stderr when it is a terminal; silent otherwise."""
+    """Progress of a study on stderr: a rich bar on a terminal; elsewhere a line every 10 s
+    of a long study; nothing with --quiet."""
 
-    def __init__(self, total: int, name: str):
+    EVERY_S = 10.0
+
+    def __init__(self, total: int, name: str, quiet: bool):
         import sys
+        import time
 
         self.total, self.name = total, name
-        self.enabled = total > 0 and sys.stderr.isatty()
+        self.enabled = total > 0 and not quiet
+        self.tty = sys.stderr.isatty()
         self._bar = None
+        self.done = 0
+        self.t0 = self.last = time.monotonic()
 
     def __enter__(self):
         if not self.enabled:
             return None
+        if not self.tty:
+            return self._line
         from rich.console import Console
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
@@ -142,36 +181,53 @@ class _progress:
         task = self._bar.add_task(self.name, total=self.total)
         return lambda k=1: self._bar.advance(task, k)
 
+    def _line(self, k: int = 1) -> None:
+        import time
+
+        self.done += k
+        now = time.monotonic()
+        if now - self.last >= self.EVERY_S and self.done < self.total:
+            self.last = now
+            click.echo(
+                f"vibro-design study {self.name}: {self.done}/{self.total} points, "
+                f"{now - self.t0:.0f} s",
+                err=True,
+            )
+
     def __exit__(self, *exc):
         if self._bar is not None:
             self._bar.stop()
         return False
 
 
-def _print_summary(st, folder, s):
-    from .common import table
+def _hv_text(hv: dict) -> str:
+    def f(v):
+        return f"{v:.4g}" if isinstance(v, int | float) and math.isfinite(v) else "—"
 
+    if "value" in hv:
+        return f"{f(hv['value'])} {hv['unit']}"
+    return ", ".join(f"{k}: {f(v)}" for k, v in hv["values"].items()) + f" {hv['unit']}"
+
+
+def _print_summary(st, folder, s):
+    from .common import rpm_str, table
+
+    fig = (s.get("figure") or {}).get("file")
     if st.study.kind == "baseline":
         lim = s["limits"]
-        from .common import rpm_str
-
+        res = s["resolution_m"]
         rows = [
             ("omega_sl_min", rpm_str(lim["omega_sl_min_rad_s"])),
             ("omega_onset", rpm_str(lim["omega_onset_rad_s"])),
             ("omega_tip", rpm_str(lim["omega_tip_rad_s"])),
             ("omega_max", rpm_str(lim["omega_max_rad_s"]) + f"  [{lim['limited_by']}]"),
             ("speed", f"{s['speed_m_s'] * 1e3:.4f} mm/s"),
-            ("resolution", f"{s['resolution_m'] * 1e9:.2f} nm"),
-            ("results", f"{folder}/ (baseline.csv, baseline.png, baseline.svg, study.json)"),
+            ("resolution", f"{res * 1e9:.2f} nm" if math.isfinite(res) else "—"),
+            ("results", f"{folder}/ (baseline.csv, study.json{', ' + fig if fig else ''})"),
         ]
         table(f"study {st.study.name} (baseline)", rows)
         return
     hv = s["hypervolume"]
-    hv_txt = (
-        f"{hv['value']:.4g} {hv['unit']}"
-        if "value" in hv
-        else ", ".join(f"{k}: {v:.4g}" for k, v in hv["values"].items()) + f" {hv['unit']}"
-    )
     t = s["timings"]
     rows = [
         ("front points", str(s["front_points"])),
@@ -179,13 +235,14 @@ def _print_summary(st, folder, s):
         ("computed / reused", f"{t['computed_points']} / {t['reused_points']}"),
         (
             "hypervolume",
-            hv_txt + f"  [ref: {hv['reference_speed_m_s'] * 1e3:g} mm/s, "
+            _hv_text(hv) + f"  [ref: {hv['reference_speed_m_s'] * 1e3:g} mm/s, "
             f"{hv['reference_resolution_m'] * 1e9:g} nm]",
         ),
         ("wall time", f"{t['wall_s']:.1f} s"),
         (
             "results",
-            f"{folder}/ (front.csv, front.parquet, points.csv, study.json, front.png, front.svg)",
+            f"{folder}/ (front.csv, front.parquet, points.csv, study.json"
+            + (f", {fig})" if fig else ")"),
         ),
     ]
     table(f"study {st.study.name}", rows)

@@ -1,9 +1,15 @@
 """Study runner: a study file (``studies/*.toml``) -> a results folder.
 
 - :mod:`.schema`    the study file's schema (pydantic), :func:`load_study`
+- :mod:`.space`     the study's design space, resolved into one DesignSpace
+- :mod:`.plan`      the epsilon-constraint sweep: anchors, bisection, refinement
+- :mod:`.solve`     one point: an optimiser solve and its check by the cycle model
+- :mod:`.tables`    the points, the front, the hypervolumes
+- :mod:`.baseline`  a baseline study (one design against omega)
+- :mod:`.runner`    a study into its results folder
+- :mod:`.folder`    the results folder: owned, locked, cleaned of own files only
 - :mod:`.store`     per-point atomic storage, resume
 - :mod:`.executors` serial, local processes, Dask behind one interface
-- :mod:`.runner`    the epsilon-constraint sweep, the tables, the results folder
 - :mod:`.front`     non-dominated filter, exact 2-D hypervolume
 - :mod:`.plots`     the figures
 
@@ -23,6 +29,7 @@ def run_study(
     address: str = "",
     force: bool = False,
     plots: bool = True,
+    figure: str = "png",
 ) -> dict:
     """Run a study file into a results folder; returns the summary written to study.json.
 
@@ -36,18 +43,33 @@ def run_study(
     workers : int
         Worker processes (processes, dask LocalCluster).
     address : str
-        A dask scheduler address (empty: a LocalCluster).
+        A dask scheduler address you trust (empty: a LocalCluster). A study file's own
+        ``executor.address`` is used only when it is given here too (or in the environment
+        variable ``VIBRO_DESIGN_SCHEDULER``).
     force : bool
         Recompute every point instead of resuming.
     plots : bool
-        Draw front.png / front.svg.
+        Draw the figure (front.png).
+    figure : {"png", "svg", "pdf"}
+        Its format.
     """
-    from .executors import make_executor
+    from .executors import choose_address, make_executor
     from .runner import output_folder, run
     from .schema import load_study
 
     path = Path(path)
     study = load_study(path)
     folder = output_folder(study, Path(out) if out is not None else None)
-    with make_executor(executor, workers, address) as ex:
-        return run(study, path, folder, ex, force=force, study_text=path.read_text(), plots=plots)
+    file_address = study.executor.address if executor == "dask" else ""
+    addr = choose_address(file_address, address or None)
+    with make_executor(executor, workers, addr) as ex:
+        return run(
+            study,
+            path,
+            folder,
+            ex,
+            force=force,
+            study_text=path.read_text(),
+            plots=plots,
+            figure=figure,
+        )

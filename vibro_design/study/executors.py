@@ -4,15 +4,58 @@ All three share one interface: :meth:`Executor.imap` takes a module-level functi
 of ``(key, task)`` pairs and yields ``(key, result)`` as each task finishes (in any order).
 The function must be a deterministic function of its task, so that the results are the same
 whichever executor ran them; the runner stores each result as it arrives.
+
+Workers end with their parent: a pool worker watches its parent process and exits when it is
+gone (a SIGKILL of the main process leaves no worker behind), ignores Ctrl-C (the main
+process stops the pool), and is terminated when the study stops on an error or a signal.
+
+Trust: a Dask scheduler receives the tasks and sends back pickled results, which this
+process unpickles. An external scheduler is used only when the user names it (the
+``address`` argument, ``--address``, or the environment variable :data:`ADDRESS_ENV`); an
+address in a study file alone is refused (:func:`choose_address`).
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterator
 
-from ..errors import InputError
+from ..errors import InputError, VibroError
 
 KINDS = ("serial", "processes", "dask")
+#: environment variable naming a trusted dask scheduler
+ADDRESS_ENV = "VIBRO_DESIGN_SCHEDULER"
+#: seconds between a pool worker's checks that its parent is alive
+WATCH_INTERVAL = 0.2
+
+
+def choose_address(file_address: str, given: str | None, how: str = "the address argument"):
+    """The scheduler address to use: the user's (``given``, else :data:`ADDRESS_ENV`); a study
+    file's ``executor.address`` only when the user confirms that same address.
+
+    Parameters
+    ----------
+    file_address : str
+        The study file's ``executor.address`` ("" when none).
+    given : str or None
+        The address the user gave (None: not given; "": a LocalCluster).
+    how : str
+        How the user confirms an address (for the message).
+    """
+    from .schema import check_address
+
+    if given is not None:
+        return check_address(given, "address") if given.strip() else ""
+    env = os.environ.get(ADDRESS_ENV, "").strip()
+    if env:
+        return check_address(env, ADDRESS_ENV)
+    if file_address:
+        raise InputError(
+            f"executor.address {file_address!r}: a study file cannot choose a scheduler on its "
+            "own (the scheduler receives this process's tasks and sends back pickled results); "
+            f"confirm it with {how} {file_address} or {ADDRESS_ENV}={file_address}"
+        )
+    return ""
 
 
 class Executor:
@@ -24,12 +67,12 @@ class Executor:
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
-        self.close()
+    def __exit__(self, exc_type, exc, tb):
+        self.close(abort=exc_type is not None)
         return False
 
-    def close(self) -> None:
-        """Release the workers."""
+    def close(self, abort: bool = False) -> None:
+        """Release the workers (``abort``: stop them now, the study is ending)."""
 
     def imap(self, fn: Callable, items: list[tuple[str, dict]]) -> Iterator[tuple[str, dict]]:
         for key, task in items:
@@ -43,6 +86,24 @@ class SerialExecutor(Executor):
     """In this process, one task after another."""
 
 
+def _watch_parent(ppid: int) -> None:
+    import time
+
+    while True:
+        time.sleep(WATCH_INTERVAL)
+        if os.getppid() != ppid:  # the parent is gone: this worker was orphaned
+            os._exit(1)
+
+
+def worker_init() -> None:
+    """Initialiser of a pool worker: end with the parent, leave Ctrl-C to the parent."""
+    import signal
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
+
+
 class ProcessExecutor(Executor):
     """A local pool of ``workers`` processes (``spawn``: no state inherited by fork)."""
 
@@ -53,19 +114,32 @@ class ProcessExecutor(Executor):
         from concurrent.futures import ProcessPoolExecutor
 
         self.workers = workers
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"))
+        self._pool = ProcessPoolExecutor(
+            max_workers=workers, mp_context=mp.get_context("spawn"), initializer=worker_init
+        )
 
     def imap(self, fn, items):
         from concurrent.futures import FIRST_COMPLETED, wait
+        from concurrent.futures.process import BrokenProcessPool
 
         futures = {self._pool.submit(fn, task): key for key, task in items}
         pending = set(futures)
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in sorted(done, key=lambda f: futures[f]):
-                yield futures[fut], fut.result()
+                try:
+                    res = fut.result()
+                except BrokenProcessPool:
+                    raise VibroError(
+                        "study: a worker process ended unexpectedly; the points finished so "
+                        "far are stored (run the study again to resume)"
+                    ) from None
+                yield futures[fut], res
 
-    def close(self):
+    def close(self, abort: bool = False):
+        if abort:
+            for p in list((getattr(self._pool, "_processes", None) or {}).values()):
+                p.terminate()
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
@@ -77,7 +151,8 @@ class DaskExecutor(Executor):
     workers : int
         Workers of the LocalCluster (ignored with ``address``).
     address : str
-        Scheduler address (``tcp://host:8786``); empty: start a LocalCluster.
+        Scheduler address (``tcp://host:8786``); empty: start a LocalCluster. Give only an
+        address you trust (see the module docstring).
     processes : bool
         LocalCluster workers as processes (default) or as threads of this process.
     """
@@ -89,7 +164,7 @@ class DaskExecutor(Executor):
             from distributed import Client, LocalCluster
         except ImportError:
             raise InputError(
-                "--executor dask: dask.distributed is not installed "
+                "executor dask: dask.distributed is not installed "
                 "(pip install 'vibro-design[dask]')"
             ) from None
         self.workers = workers
@@ -98,8 +173,10 @@ class DaskExecutor(Executor):
         if address:
             try:
                 self._client = Client(address, timeout="10s")
-            except OSError as exc:
-                raise InputError(f"executor.address {address!r}: cannot connect ({exc})") from None
+            except (OSError, ValueError, TypeError) as exc:
+                raise InputError(
+                    f"address {address!r}: cannot connect to a scheduler ({exc})", "address"
+                ) from None
         else:
             self._cluster = LocalCluster(
                 n_workers=workers,
@@ -117,7 +194,14 @@ class DaskExecutor(Executor):
         ]
         keys = {f.key: key for f, (key, _) in zip(futures, items, strict=True)}
         for fut in as_completed(futures):
-            yield keys[fut.key], fut.result()
+            try:
+                res = fut.result()
+            except Exception as exc:  # e.g. KilledWorker: the task killed every worker tried
+                raise VibroError(
+                    f"study: a point failed on the Dask cluster ({type(exc).__name__}: {exc}); "
+                    "the points finished so far are stored (run the study again to resume)"
+                ) from None
+            yield keys[fut.key], res
 
     def describe(self):
         workers = len(self._client.scheduler_info().get("workers", {})) or self.workers
@@ -127,7 +211,7 @@ class DaskExecutor(Executor):
             "address": self.address or "LocalCluster",
         }
 
-    def close(self):
+    def close(self, abort: bool = False):
         self._client.close()
         if self._cluster is not None:
             self._cluster.close()
@@ -139,8 +223,13 @@ def make_executor(
     """The executor called ``kind`` (``serial``, ``processes`` or ``dask``)."""
     if kind not in KINDS:
         raise InputError(f"executor {kind!r}: must be one of {', '.join(KINDS)}", "executor")
-    if workers < 1:
+    if not isinstance(workers, int) or workers < 1:
         raise InputError(f"workers {workers}: must be >= 1", "workers")
+    most = max(64, os.cpu_count() or 1)
+    if kind != "serial" and not address and workers > most:
+        raise InputError(f"workers {workers}: at most {most} local worker processes", "workers")
+    if address and kind != "dask":
+        raise InputError(f"address {address!r}: only with the dask executor", "address")
     if kind == "serial":
         return SerialExecutor()
     if kind == "processes":

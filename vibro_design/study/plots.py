@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from .. import provenance
 from ..design import DESIGN_VARIABLES, PARAMETERS
 from . import store as _store
 
@@ -14,24 +15,27 @@ _DISPLAY = {"length": ("mm", 1e3), "mass": ("g", 1e3), "dimensionless": ("", 1.0
 _LABEL = {"h_o": "h_o", "mu": "μ"}
 
 
-def _mpl():
-    import matplotlib
+def _figure(**kw):
+    """A figure outside pyplot: no backend is selected, nothing is left open."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
+    return Figure(layout="constrained", **kw)
 
 
-def save(fig, stem: Path) -> None:
-    """``stem.png`` and ``stem.svg``, each written atomically; the figure is closed."""
-    plt = _mpl()
-    for ext in ("png", "svg"):
-        _store.atomic_save(
-            stem.with_name(f"{stem.name}.{ext}"),
-            lambda p, ext=ext: fig.savefig(p, format=ext, dpi=150, bbox_inches="tight"),
-        )
-    plt.close(fig)
+def _colors() -> list:
+    import matplotlib as mpl
+
+    return mpl.rcParams["axes.prop_cycle"].by_key()["color"]
+
+
+def save(fig, path: Path, what: str | None = None, fmt: str | None = None) -> None:
+    """Write ``fig`` to ``path`` atomically, in ``fmt`` (default: the suffix), with the
+    provenance in the file's metadata."""
+    path = Path(path)
+    fmt = fmt or path.suffix.lstrip(".")
+    title = fig.get_suptitle() or (fig.axes[0].get_title() if fig.axes else None)
+    meta = provenance.figure_metadata(fmt, what, title or what)
+    _store.atomic_save(path, lambda p: fig.savefig(p, format=fmt, dpi=150, metadata=meta))
 
 
 def _log_nm_axis(ax) -> None:
@@ -50,27 +54,27 @@ def _var_label(var: str) -> tuple[str, float]:
     return (f"{name} [{unit}]" if unit else f"{name} [-]"), f
 
 
-def front_figure(study, front, points, bounds: dict):
+def front_figure(study, front, points, bounds: dict, what: str | None = None):
     """The front (speed against resolution, the paper's design marked) and, beside it, each
-    free design variable along the front with its bounds (dotted)."""
+    free design variable along the front with its bounds (dotted); titled ``what`` (the
+    study's name and what the command line changed)."""
     from ..design import paper_design
     from ..metrics import performance
 
-    plt = _mpl()
     free = [v for v in DESIGN_VARIABLES if v in bounds]
     from .schema import column
 
     sweep = study.sweep
     gcol = f"sweep_{column(sweep.parameter)}" if sweep else None
     nrow = max(len(free), 1)
-    fig = plt.figure(figsize=(11, max(4.8, 1.45 * nrow + 0.8)), layout="constrained")
+    fig = _figure(figsize=(11, max(4.8, 1.45 * nrow + 0.8)))
     gs = fig.add_gridspec(nrow, 2, width_ratios=[1.35, 1])
     ax = fig.add_subplot(gs[:, 0])
     log = study.front.spacing == "log" or study.front.hypervolume == "log"
 
     groups = list(front.groupby(gcol, sort=False)) if gcol else [(None, front)]
     pts_groups = list(points.groupby(gcol, sort=False)) if gcol else [(None, points)]
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colors = _colors()
     for i, (val, grp) in enumerate(groups):
         c = colors[i % len(colors)]
         lab = (
@@ -119,7 +123,7 @@ def front_figure(study, front, points, bounds: dict):
         f"resolution: step at ω_onset + {study.model.delta_omega * 30 / math.pi:g} rpm [nm]"
     )
     ax.set_ylabel(f"speed: velocity at ω_max (margin {study.model.margin:.0%}) [mm/s]")
-    ax.set_title(f"Pareto front — {study.study.name}")
+    ax.set_title(f"Pareto front — {what or study.study.name}")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
 
@@ -154,12 +158,12 @@ def front_figure(study, front, points, bounds: dict):
     return fig
 
 
-def baseline_figure(df, rng, design):
+def baseline_figure(df, rng, design, what: str | None = None):
     """Step and velocity against omega [rpm], with omega_sl_min, omega_onset, omega_tip,
     omega_hop and omega_max marked; the speeds where the model does not hold hatched."""
-    plt = _mpl()
     rpm = 60.0 / (2.0 * math.pi)
-    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(8.5, 6.8), layout="constrained")
+    fig = _figure(figsize=(8.5, 6.8))
+    a1, a2 = fig.subplots(2, 1, sharex=True)
     a1.plot(df["omega_rpm"], df["step_m"] * 1e6, color="C0")
     a2.plot(df["omega_rpm"], df["velocity_m_s"] * 1e3, color="C1")
     a1.set_ylabel("net step per revolution [µm]")
@@ -221,5 +225,7 @@ def baseline_figure(df, rng, design):
         a.grid(True, alpha=0.3)
         a.set_xlim(lo, hi)
     a2.legend(loc="center left", fontsize=8)
-    a1.set_title(f"{design.name or 'design'}: step and velocity against motor speed", fontsize=10)
+    a1.set_title(
+        f"{what or design.name or 'design'}: step and velocity against motor speed", fontsize=10
+    )
     return fig

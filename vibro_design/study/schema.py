@@ -16,15 +16,41 @@ wrong types and empty design spaces are errors naming the key's path
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from ..design import DESIGN_VARIABLES, PARAMETERS
+from ..design import DESIGN_VARIABLES, PARAMETERS, coerce
 from ..errors import InputError
 from ..tomlfile import read_toml
 from ..units import SI_UNIT, parse
+
+#: design parameters other than the design variables that a space may fix
+EXTRA_FIXED = ("I", "omega_motor_max", "g", "mass_model")
+#: most solves a front study may ask for (anchors, epsilon points, refinements, per sweep
+#: value): about a quarter of an hour on two cores at 0.2 s a solve
+MAX_SOLVES = 5000
+#: a dask scheduler address: optional scheme, host name, IPv4 or [IPv6], and a port
+_ADDRESS = re.compile(
+    r"^(?:(?:tcp|tls)://)?(?:[A-Za-z0-9](?:[A-Za-z0-9.-]{0,251}[A-Za-z0-9])?|\[[0-9A-Fa-f:.]+\])"
+    r":(\d{1,5})$"
+)
+
+
+def check_address(address: str, name: str = "address") -> str:
+    """A dask scheduler address ``[tcp://|tls://]host:port``; :class:`InputError` naming
+    ``name`` otherwise."""
+    a = str(address).strip()
+    m = _ADDRESS.match(a)
+    if not m or not 1 <= int(m.group(1)) <= 65535:
+        raise InputError(
+            f"{name} {address!r}: not a scheduler address (expected tcp://HOST:PORT, "
+            "e.g. tcp://127.0.0.1:8786)",
+            name,
+        )
+    return a
 
 
 def _si(value: Any, dimension: str, name: str) -> float:
@@ -52,6 +78,22 @@ def _variable_si(key: str, value: Any) -> float:
     return _si(value, PARAMETERS[key][0], key)
 
 
+def _fixed_value(key: str, value: Any) -> float | str | None:
+    """A fixed value: a design variable, or one of the other design parameters (I,
+    omega_motor_max, g, mass_model), to SI."""
+    if key in DESIGN_VARIABLES:
+        return _variable_si(key, value)
+    if key not in EXTRA_FIXED:
+        known = ", ".join((*DESIGN_VARIABLES, *EXTRA_FIXED))
+        raise ValueError(f"unknown parameter {key!r} (known: {known})")
+    if isinstance(value, bool) or not isinstance(value, int | float | str):
+        raise ValueError(f"{key}: expected a number or a quantity with a unit, got {value!r}")
+    try:
+        return coerce(key, value)
+    except InputError as exc:
+        raise ValueError(str(exc)) from None
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -59,11 +101,29 @@ class _Strict(BaseModel):
 class StudyInfo(_Strict):
     """``[study]``: name, kind, output folder, seed."""
 
-    name: str = Field(min_length=1)
+    name: str = Field(min_length=1, max_length=200)
     kind: Literal["front", "baseline"] = "front"
     description: str = ""
     output: str = Field(default="", description="results folder, relative to the current directory")
-    seed: int = Field(default=0, ge=0)
+    seed: int = Field(default=0, ge=0, lt=2**32)
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v):
+        # the default results folder is results/<name>: one plain folder name, one line
+        if v.strip() in (".", "..") or any(c in v for c in "/\\") or not v.isprintable():
+            raise ValueError(
+                f"{v!r}: must be a plain folder name (no '/', '\\', control characters, "
+                "'.' or '..')"
+            )
+        return v
+
+    @field_validator("output")
+    @classmethod
+    def _output(cls, v):
+        if not v.isprintable():
+            raise ValueError(f"{v!r}: no control characters in a folder name")
+        return v
 
 
 class Space(_Strict):
@@ -71,10 +131,12 @@ class Space(_Strict):
 
     ``base = "default"`` starts from the optimiser's default space
     (``studies/design_space.toml``); a path starts from another space file (relative to the
-    study file). ``bounds``, when given, replaces the set of free variables: exactly these are
-    free, ``[lower, upper]`` each; ``fixed`` fixes variables (it wins over ``bounds`` and the
-    base). ``design``: a design file (relative to the study file) whose values the variables
-    that are not free take (below ``fixed``, above the base's fixed values).
+    study file); ``"paper"``: no base bounds, the paper's design for every fixed value.
+    ``bounds``, when given, replaces the set of free variables: exactly these are free,
+    ``[lower, upper]`` each; ``fixed`` fixes variables or sets the other design parameters
+    (I, omega_motor_max, g, mass_model); it wins over ``bounds`` and the base. ``design``: a
+    design file (relative to the study file) whose values the variables that are not free,
+    and the other design parameters, take (below ``fixed``, above the base's fixed values).
     """
 
     base: str = "default"
@@ -100,7 +162,7 @@ class Space(_Strict):
     @field_validator("fixed")
     @classmethod
     def _fixed_si(cls, v):
-        return {key: _variable_si(key, value) for key, value in v.items()}
+        return {key: _fixed_value(key, value) for key, value in v.items()}
 
 
 class Objectives(_Strict):
@@ -193,7 +255,20 @@ class Executor(_Strict):
 
     kind: Literal["serial", "processes", "dask"] = "serial"
     workers: int = Field(default=2, ge=1, le=1024)
+    #: a dask scheduler address; empty: a LocalCluster. A study file cannot choose a remote
+    #: scheduler on its own (it would receive pickled tasks and send back pickled results):
+    #: the address is used only when the user confirms it (see executors.choose_address)
     address: str = Field(default="", description="dask scheduler address; empty: LocalCluster")
+
+    @field_validator("address")
+    @classmethod
+    def _address(cls, v):
+        if not v.strip():
+            return ""
+        try:
+            return check_address(v)
+        except InputError as exc:
+            raise ValueError(str(exc).removeprefix("address ")) from None
 
 
 class Sweep(_Strict):
@@ -242,7 +317,23 @@ class Study(_Strict):
             raise ValueError("sweep: only for kind = 'front'")
         if self.study.kind == "front" and self.baseline is not None:
             raise ValueError("baseline: only for kind = 'baseline'")
+        n = solves_total(self)
+        if n > MAX_SOLVES:
+            raise ValueError(
+                f"front: {n} solves (2 anchors + points - 1 + refine x refine_points, per sweep "
+                f"value): at most {MAX_SOLVES} in one study"
+            )
         return self
+
+
+def solves_total(study: Study) -> int:
+    """Number of solves of a front study at most (anchors, epsilon points, refinements, every
+    sweep value); 0 for a baseline study."""
+    if study.study.kind != "front":
+        return 0
+    groups = len(study.sweep.values) if study.sweep else 1
+    f = study.front
+    return groups * (2 + f.points - 1 + f.refine * f.refine_points)
 
 
 def _where(loc: tuple) -> str:

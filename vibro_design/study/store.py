@@ -15,6 +15,7 @@ import math
 from pathlib import Path
 
 from ..atomic import TMP_PREFIX, atomic_save, atomic_write_bytes, atomic_write_text  # noqa: F401
+from .folder import POINT_FILE, POINTS, clean_tmp  # noqa: F401
 
 
 def _json_default(x):
@@ -47,17 +48,6 @@ def key_of(obj) -> str:
     return hashlib.sha256(dumps(obj).encode()).hexdigest()[:16]
 
 
-def clean_tmp(folder: str | Path) -> int:
-    """Remove temporary files left by a killed run in ``folder`` and below; their count."""
-    folder = Path(folder)
-    n = 0
-    if folder.is_dir():
-        for p in folder.rglob(f"{TMP_PREFIX}*"):
-            p.unlink(missing_ok=True)
-            n += 1
-    return n
-
-
 class PointStore:
     """The finished points of a study, one file ``points/<key>.json`` each.
 
@@ -68,7 +58,7 @@ class PointStore:
     """
 
     def __init__(self, folder: str | Path):
-        self.dir = Path(folder) / "points"
+        self.dir = Path(folder) / POINTS
 
     def path(self, key: str) -> Path:
         return self.dir / f"{key}.json"
@@ -79,7 +69,7 @@ class PointStore:
         p = self.path(key)
         try:
             rec = json.loads(p.read_text())
-        except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+        except (OSError, ValueError):
             return None
         return rec if isinstance(rec, dict) and rec.get("key") == key else None
 
@@ -91,11 +81,18 @@ class PointStore:
         """Keys of the stored points."""
         if not self.dir.is_dir():
             return set()
-        return {p.stem for p in self.dir.glob("*.json") if not p.name.startswith(TMP_PREFIX)}
+        return {p.stem for p in self.dir.iterdir() if POINT_FILE.match(p.name)}
 
     def clear(self) -> None:
-        """Forget every stored point (``--force``)."""
+        """Forget every stored point (``--force``): the store's own files only."""
         if self.dir.is_dir():
             for p in self.dir.iterdir():
-                if p.is_file():
+                if POINT_FILE.match(p.name) and p.is_file():
                     p.unlink()
+
+    def remove(self, keys) -> None:
+        """Forget the points ``keys``; the folder too when nothing else is left in it."""
+        for k in keys:
+            self.path(k).unlink(missing_ok=True)
+        if self.dir.is_dir() and not any(self.dir.iterdir()):
+            self.dir.rmdir()

@@ -1,0 +1,85 @@
+"""Baseline studies (``kind = "baseline"``): one design's step and velocity against omega,
+with its operating limits (:func:`vibro_design.cycle.cycle`,
+:func:`vibro_design.limits.operating_range`); no optimiser."""
+
+from __future__ import annotations
+
+import math
+
+from ..design import paper_design
+from ..errors import InputError
+from .schema import Study
+from .space import file_label, relative
+
+
+def baseline_design(study: Study, study_path, design_file=None, sets=()):
+    """The design of a baseline study: ``baseline.design`` (``"paper"`` or a design file),
+    or ``design_file`` when given; ``sets`` (``NAME=VALUE``) applied on top."""
+    from ..design import apply_settings, load
+
+    if design_file is not None:
+        d = load(design_file)
+    else:
+        name = study.baseline.design if study.baseline else "paper"
+        if name == "paper":
+            d = paper_design()
+        else:
+            try:
+                d = load(relative(name, study_path))
+            except InputError as exc:
+                raise InputError(f"{file_label(study_path)}: baseline.design: {exc}") from None
+    return apply_settings(d, list(sets))
+
+
+def baseline_table(study: Study, d, study_path=None):
+    """Step and velocity of design ``d`` against omega, and its operating range."""
+    import numpy as np
+    import pandas as pd
+
+    from ..cycle import cycle
+    from ..limits import operating_range
+
+    b = study.baseline
+    rng = operating_range(d, "translation", study.model.margin)
+    first = min(rng.limits.values())
+    lo = b.omega_min if b and b.omega_min is not None else 0.9 * rng.omega_sl_min
+    hi = b.omega_max if b and b.omega_max is not None else 1.05 * min(first, rng.omega_hop)
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+        raise InputError(
+            f"{file_label(study_path)}: baseline: omega_min ({lo:.6g} rad/s) must be > 0 and "
+            f"below omega_max ({hi:.6g} rad/s)"
+        )
+    omega = np.linspace(lo, hi, b.points if b else 301)
+    c = cycle(d, omega, "translation")
+    df = pd.DataFrame(
+        {
+            "omega_rad_s": omega,
+            "omega_rpm": omega * 60.0 / (2.0 * math.pi),
+            "step_m": c.step,
+            "velocity_m_s": c.velocity,
+            "pattern": c.pattern,
+            "in_range": (omega >= rng.omega_onset) & (omega <= rng.omega_max),
+        }
+    )
+    return df, rng
+
+
+def baseline_summary(study: Study, d, rng) -> dict:
+    """The limits, speed and resolution of the baseline design (study.json)."""
+    from ..metrics import performance
+
+    perf = performance(d, "translation", study.model.delta_omega, study.model.margin, rng)
+    return {
+        "design": d.as_dict(),
+        "limits": {
+            "omega_sl_min_rad_s": rng.omega_sl_min,
+            "omega_onset_rad_s": rng.omega_onset,
+            "omega_tip_rad_s": rng.omega_tip,
+            "omega_hop_rad_s": rng.omega_hop,
+            "omega_max_rad_s": rng.omega_max,
+            "limited_by": rng.limited_by,
+        },
+        "speed_m_s": perf.speed,
+        "resolution_m": perf.resolution,
+        "step_max_m": perf.step_max,
+    }

@@ -1,0 +1,154 @@
+"""One point of a front: an optimiser solve and its check by the cycle model.
+
+:func:`solve_point` is a deterministic function of its task (plain JSON-able data): the
+objective, the epsilon constraint, the resolved design space, the model's settings, the
+solver's options and the stored record of its warm start. It reads no file, so that any
+worker, local or remote, computes the same record.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from ..design import DESIGN_VARIABLES
+
+#: relative agreement required between the optimiser's speed/resolution and the cycle
+#: model's re-evaluation of the same design (issue 6 acceptance: 0.5 %)
+CHECK_RTOL = 5e-3
+#: the other design parameters a record carries beside the design variables
+_EXTRA = ("I", "omega_motor_max", "g", "mass_model")
+
+
+def task_space(task: dict):
+    """The :class:`~vibro_design.optimise.DesignSpace` of a task."""
+    from ..optimise import DesignSpace
+
+    sp = task["space"]
+    bounds = {k: tuple(v) for k, v in sp["bounds"].items()}
+    return DesignSpace(bounds, dict(sp["fixed"]), dict(sp["constraints"]), sp.get("name", ""))
+
+
+def warm_design(record: dict | None):
+    """The design of a stored record, for ``optimise(..., warm_start=...)`` (None when the
+    warm start's own solve failed)."""
+    if not record or not record.get("success"):
+        return None
+    from ..design import Design
+
+    return Design(**record["design"], **record.get("design_extra", {}))
+
+
+def check(res, nlp: dict, eps: float | None) -> dict:
+    """Compare an optimum's NLP values with the cycle model's evaluation of its design.
+
+    Parameters
+    ----------
+    res : OptResult
+        The optimiser's result; ``res.speed`` and ``res.resolution`` are the cycle model's
+        (:func:`vibro_design.metrics.performance` on ``res.design``, computed once there).
+    nlp : dict
+        The NLP's values: ``velocity_m_s`` (objective speed) or ``resolution_m`` (objective
+        resolution) [m/s], [m].
+    eps : float or None
+        The epsilon constraint, resolution <= eps [m].
+
+    Returns
+    -------
+    dict
+        The cycle model's speed, resolution, omega_max and step there; the relative
+        differences; ``ok`` when the NLP agrees within :data:`CHECK_RTOL` and the constraint
+        holds in the cycle model within the same tolerance.
+    """
+    speed, resolution, omega_max = float(res.speed), float(res.resolution), float(res.omega_max)
+    feasible = all(math.isfinite(x) for x in (speed, resolution, omega_max)) and omega_max > 0
+    out = {
+        "speed_m_s": speed,
+        "resolution_m": resolution,
+        "omega_max_rad_s": omega_max,
+        # the cycle model's velocity is step x omega / (2 pi)
+        "step_max_m": speed * 2.0 * math.pi / omega_max if feasible else math.nan,
+        "limited_by": res.limited_by,
+    }
+    if not feasible:
+        return {**out, "ok": False, "reason": "cycle model: no operating range"}
+    reasons = []
+    for name, ref in (("velocity_m_s", speed), ("resolution_m", resolution)):
+        v = nlp.get(name)
+        if v is None:
+            continue
+        err = abs(v - ref) / abs(ref)
+        out[f"rel_err_{name}"] = err
+        if not err <= CHECK_RTOL:
+            reasons.append(f"NLP and cycle model differ in {name.split('_')[0]} by {err:.2%}")
+    if eps is not None and not resolution <= eps * (1.0 + CHECK_RTOL):
+        reasons.append(f"resolution {resolution:.4g} m above epsilon {eps:.4g} m")
+    return {**out, "ok": not reasons, "reason": "; ".join(reasons)}
+
+
+def _failed(head: dict, status: str, message: str, t0: float) -> dict:
+    return {
+        **head,
+        "status": status,
+        "success": False,
+        "message": message,
+        "solve_time_s": time.perf_counter() - t0,
+    }
+
+
+def solve_point(task: dict) -> dict:
+    """Solve one point of a front: a deterministic function of ``task`` (a JSON-able dict).
+
+    ``task``: ``objective`` ("speed" or "resolution"), ``max_resolution`` [m] or None,
+    ``space`` (a resolved :meth:`DesignSpace.as_dict`), ``delta_omega`` [rad/s], ``margin``,
+    ``multistart``, ``size_rule``, ``seed``, ``warm_start`` (the stored record of the warm
+    start, or None). Returns the point's record: the optimiser's result and its check by the
+    cycle model; a failure (infeasible, or an error of the model) is a record too, kept off
+    the front with its reason.
+    """
+    from ..optimise import InfeasibleError, optimise
+
+    t0 = time.perf_counter()
+    head = {"objective": task["objective"], "max_resolution": task["max_resolution"]}
+    kwargs = dict(
+        max_resolution=task["max_resolution"],
+        delta_omega=task["delta_omega"],
+        margin=task["margin"],
+        multistart=task["multistart"],
+        seed=task["seed"],
+    )
+    if task.get("size_rule"):
+        kwargs["size_rule"] = task["size_rule"]
+    try:
+        kwargs["warm_start"] = warm_design(task.get("warm_start"))
+        res = optimise(task_space(task), task["objective"], **kwargs)
+    except InfeasibleError as exc:
+        return _failed(head, "Infeasible", str(exc), t0)
+    except Exception as exc:  # a model failure at one point is reported there, never hidden
+        return _failed(head, "Error", f"{type(exc).__name__}: {exc}", t0)
+    design = {k: float(getattr(res.design, k)) for k in DESIGN_VARIABLES}
+    extra = {k: getattr(res.design, k) for k in _EXTRA}
+    nlp = (
+        {"velocity_m_s": float(res.objective_value)}
+        if task["objective"] == "speed"
+        else {"resolution_m": float(res.objective_value)}
+    )
+    return {
+        **head,
+        "status": res.status,
+        "success": bool(res.success),
+        "objective_value": float(res.objective_value),
+        "design": design,
+        "design_extra": extra,
+        "omega_rad_s": float(res.omega),
+        "step_m": float(res.step),
+        "velocity_m_s": float(res.velocity),
+        "speed_m_s": float(res.speed),
+        "resolution_m": float(res.resolution),
+        "bounds": {k: [float(a), float(b)] for k, (a, b) in res.bounds.items()},
+        "active": [a.get("name") for a in res.active],
+        "stats": {k: v for k, v in res.stats.items() if isinstance(v, int | float | str | bool)},
+        "nlp": nlp,
+        "check": check(res, nlp, task["max_resolution"]),
+        "solve_time_s": time.perf_counter() - t0,
+    }

@@ -1,0 +1,117 @@
+"""The design space of a study: its ``[space]`` resolved against the base space, the design
+file and the paper's design, into one :class:`~vibro_design.optimise.DesignSpace` (SI).
+
+The resolved space is plain data (:meth:`DesignSpace.as_dict`) inside every task, so that a
+worker needs no file of the study (a remote Dask worker has none) and the key of a stored
+point covers every value that determines it: bounds, fixed values (the other design
+parameters too: I, omega_motor_max, g, mass_model) and the base space's constraints.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..design import DESIGN_VARIABLES, paper_design
+from ..errors import InputError
+from .schema import EXTRA_FIXED, Study
+
+
+def relative(name: str, study_path) -> Path:
+    """A path named in a study file: relative to the study file's folder."""
+    p = Path(name)
+    if not p.is_absolute() and study_path is not None:
+        p = Path(study_path).parent / p
+    return p
+
+
+def file_label(study_path) -> str:
+    """How messages name the study file."""
+    return f"study file {study_path}" if study_path is not None else "study"
+
+
+def _named(study_path, key: str, exc: InputError) -> InputError:
+    return InputError(f"{file_label(study_path)}: {key}: {exc}")
+
+
+def base_space(study: Study, study_path):
+    """The base design space (``"default"``, a space file), or None for ``"paper"``."""
+    from ..optimise import DesignSpace
+
+    b = study.space.base
+    if b == "paper":
+        return None
+    if b == "default":
+        return DesignSpace.default()
+    try:
+        return DesignSpace.from_toml(relative(b, study_path))
+    except InputError as exc:
+        raise _named(study_path, "space.base", exc) from None
+
+
+def design_values(name: str, study_path, key: str) -> dict:
+    """Every parameter of the design file ``name`` (design variables and the others) [SI]."""
+    from ..design import load
+
+    try:
+        d = load(relative(name, study_path))
+    except InputError as exc:
+        raise _named(study_path, key, exc) from None
+    return {k: getattr(d, k) for k in (*DESIGN_VARIABLES, *EXTRA_FIXED)}
+
+
+def resolve_space(study: Study, study_path):
+    """The study's design space: bounds of the free variables and every fixed value [SI].
+
+    Precedence of a fixed value: ``space.fixed``, then ``space.design``, then the base
+    space's fixed values, then the paper's design. ``space.bounds``, when given, replaces the
+    base's free set; a variable in ``space.fixed`` is never free. The constraints (size rule,
+    motor dimensions) are the base space's (``"paper"``: the defaults).
+    """
+    from ..optimise import DesignSpace
+
+    sp = study.space
+    base = base_space(study, study_path)
+    paper = paper_design()
+    fixed: dict = {k: getattr(paper, k) for k in (*DESIGN_VARIABLES, *EXTRA_FIXED)}
+    if base is not None:
+        fixed.update(base.fixed)
+    if sp.design is not None:
+        fixed.update(design_values(sp.design, study_path, "space.design"))
+    fixed.update(sp.fixed)
+    if sp.bounds is not None:
+        bounds = dict(sp.bounds)
+    else:
+        bounds = dict(base.bounds) if base is not None else {}
+    for k in sp.fixed:
+        bounds.pop(k, None)
+    if not bounds:
+        raise InputError(
+            f"{file_label(study_path)}: space: empty design space: every design variable is "
+            "fixed (give space.bounds or leave some variable free)"
+        )
+    fixed = {k: v for k, v in fixed.items() if k not in bounds and v is not None}
+    constraints = dict(base.constraints) if base is not None else {}
+    name = study.study.name
+    try:
+        return DesignSpace(bounds, fixed, constraints, name)
+    except InputError as exc:
+        raise _named(study_path, "space", exc) from None
+
+
+def group_spaces(study: Study, study_path, space) -> list:
+    """The space of each sweep value (the swept parameter fixed), or ``[space]``."""
+    if study.sweep is None:
+        return [space]
+    p = study.sweep.parameter
+    out = []
+    for v in study.sweep.values:
+        if not {k for k in space.bounds if k != p}:
+            raise InputError(
+                f"{file_label(study_path)}: sweep.parameter {p!r}: fixing it leaves no free "
+                "variable"
+            )
+        try:
+            out.append(space.replace(fixed={p: v}))
+        except InputError as exc:
+            raise _named(study_path, "sweep.values", exc) from None
+    return out
