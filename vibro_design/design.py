@@ -331,18 +331,7 @@ def coerce(key: str, value) -> float | str | None:
         return str(value)
     if key == "I" and isinstance(value, str) and value.strip().lower() in ("auto", "none", ""):
         return None
-    if dim == "dimensionless":
-        if isinstance(value, str):
-            try:
-                if "/" in value:
-                    num, den = value.split("/", 1)
-                    return float(num) / float(den)
-                return float(value)
-            except ValueError:
-                raise InputError(f"{key}: {value!r} is not a number") from None
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise InputError(f"{key}: {value!r} is not a number")
-        return float(value)
+    # units.parse: a number with a unit, or (dimensionless) a number or a fraction "1/6"
     return parse(value, dim, key)
 
 

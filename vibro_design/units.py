@@ -79,36 +79,43 @@ SI_UNIT = {
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
+_FRACTION = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*/\s*(.+?)\s*$")
+
+
 def parse(value: str | float | int, dimension: str, name: str = "value") -> float:
     """Convert a quantity to SI.
 
     Parameters
     ----------
     value : str or float
-        ``"2mm"``, ``"2250 rpm"``, ``"0.2mrad"`` or a bare number (taken as SI).
+        ``"2mm"``, ``"2250 rpm"``, ``"0.2mrad"`` or a bare number (taken as SI); a
+        dimensionless value may be a fraction, ``"1/6"``.
     dimension : str
         Expected dimension, one of the keys of :data:`SI_UNIT`.
     name : str
-        Name of the input, used in error messages.
+        Name of the input: messages start with it (and carry it as the parameter).
 
     Returns
     -------
     float
-        The value in SI units.
+        The value in SI units (finite).
 
     Raises
     ------
     InputError
-        Unknown unit, a unit of another dimension, or text that is not a number.
+        Unknown unit, a unit of another dimension, text that is not a number, a division by
+        zero, a value that is not finite.
     """
-    if isinstance(value, bool):
-        raise InputError(f"{name}: expected a number, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, int | float | str):
+        raise InputError(f"{name}: expected a number, got {value!r}", name)
     if isinstance(value, int | float):
         x = float(value)
+    elif dimension == "dimensionless":
+        x = _dimensionless(value, name)
     else:
-        match = _NUMBER.match(str(value))
+        match = _NUMBER.match(value)
         if not match:
-            raise InputError(f"{name}: {value!r} is not a number with an optional unit")
+            raise InputError(f"{name}: {value!r} is not a number with an optional unit", name)
         number, unit = match.groups()
         x = float(number)
         if unit:
@@ -116,18 +123,36 @@ def parse(value: str | float | int, dimension: str, name: str = "value") -> floa
                 known = ", ".join(u for u, (d, _) in UNITS.items() if d == dimension)
                 raise InputError(
                     f"{name}: unknown unit {unit!r} in {value!r}"
-                    + (f" (use one of: {known})" if known else "")
+                    + (f" (use one of: {known})" if known else ""),
+                    name,
                 )
             unit_dim, factor = UNITS[unit]
             if unit_dim != dimension:
                 raise InputError(
                     f"{name}: unit {unit!r} is {_article(unit_dim)}, "
-                    f"but {name} is {_article(dimension)} [{SI_UNIT[dimension]}]"
+                    f"but {name} is {_article(dimension)} [{SI_UNIT[dimension]}]",
+                    name,
                 )
             x *= factor
     if not math.isfinite(x):
-        raise InputError(f"{name}: {value!r} is not finite")
+        raise InputError(f"{name}: {value!r} is not finite", name)
     return x
+
+
+def _dimensionless(text: str, name: str) -> float:
+    """A bare number or a fraction ``p/q`` (``"1/6"``)."""
+    frac = _FRACTION.match(text)
+    match = _NUMBER.match(text)
+    if frac:
+        num = float(frac.group(1))
+        den = _NUMBER.match(frac.group(2))
+        if den and not den.group(2):
+            if float(den.group(1)) == 0.0:
+                raise InputError(f"{name}: {text!r} divides by zero", name)
+            return num / float(den.group(1))
+    elif match and not match.group(2):
+        return float(match.group(1))
+    raise InputError(f"{name}: {text!r} is not a number", name)
 
 
 def _article(dimension: str) -> str:

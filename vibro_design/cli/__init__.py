@@ -114,43 +114,95 @@ def message(exc: Exception) -> str:
     return re.sub(r"`([A-Za-z_][A-Za-z0-9_]*)`", lambda m: flag_for(m.group(1)), text)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM: unwinds like Ctrl-C (workers stopped, locks released, stored points kept)."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: one line on stderr and exit status 2 for bad input, 3 for a result
-    outside the model's validity (or not confirmed by it), 4 for a solver that failed; no
-    traceback."""
+    outside the model's validity (or not confirmed by it), 4 for a solver that failed, 1 for
+    an internal error (a bug); no traceback."""
+    import os
+    import signal
+    import threading
+    import warnings
+
     from .. import provenance
-    from ..errors import InputError, SolverError, ValidityError, VibroError
 
     provenance.set_command(["vibro-design", *(sys.argv[1:] if argv is None else argv)])
+    _RUNNING.clear()
+    in_main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGTERM, _terminate) if in_main else None
+    try:
+        with warnings.catch_warnings():
+            # numpy's floating-point warnings are no message for a user: results outside the
+            # model are reported as such (exit 3), never as raw warnings
+            warnings.simplefilter("ignore", RuntimeWarning)
+            code = _run(argv)
+    except Exception as exc:
+        if os.environ.get("VIBRO_DESIGN_DEBUG"):
+            raise
+        text = f"{type(exc).__name__}: {exc}".replace("\n", " ")
+        click.echo(
+            f"vibro-design: internal error: {text} (a bug: please report it with the command "
+            "line; VIBRO_DESIGN_DEBUG=1 shows the traceback)",
+            err=True,
+        )
+        code = 1
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, old)
+    sys.exit(code)
+
+
+def _run(argv) -> int:
+    """Run the command line; the exit status (see :func:`main`)."""
+    from ..errors import InputError, SolverError, ValidityError, VibroError
+
     try:
         rv = cli.main(args=argv, prog_name="vibro-design", standalone_mode=False)
     except click.exceptions.Exit as exc:
-        sys.exit(exc.exit_code)
+        return exc.exit_code
     except click.exceptions.NoArgsIsHelpError as exc:  # `vibro-design` alone: the help
         click.echo(exc.ctx.get_help())
-        sys.exit(0)
-    except click.exceptions.Abort:
-        click.echo("vibro-design: aborted", err=True)
-        sys.exit(130)
+        return 0
+    except click.exceptions.Abort as exc:  # click turns Ctrl-C (and SIGTERM) into Abort
+        if isinstance(exc.__cause__, Terminated):
+            click.echo("vibro-design: terminated", err=True)
+            return 143
+        what = "interrupted" if isinstance(exc.__cause__, KeyboardInterrupt) else "aborted"
+        click.echo(f"vibro-design: {what}", err=True)
+        return 130
     except click.ClickException as exc:
         msg = exc.format_message().replace("\n", " ")
         ctx = getattr(exc, "ctx", None)
         where = f" {ctx.info_name}" if ctx is not None and ctx.parent is not None else ""
         click.echo(f"vibro-design{where}: error: {msg}", err=True)
-        sys.exit(2)
+        return 2
     except InputError as exc:
         click.echo(f"vibro-design: error: {message(exc)}", err=True)
-        sys.exit(2)
+        return 2
     except ValidityError as exc:
-        click.echo(f"vibro-design: outside the model's validity: {exc}", err=True)
-        sys.exit(3)
+        click.echo(f"vibro-design: outside the model's validity: {message(exc)}", err=True)
+        return 3
     except SolverError as exc:
-        click.echo(f"vibro-design: solver failed: {exc}", err=True)
-        sys.exit(4)
+        click.echo(f"vibro-design: solver failed: {message(exc)}", err=True)
+        return 4
     except VibroError as exc:
-        click.echo(f"vibro-design: error: {exc}", err=True)
-        sys.exit(2)
+        click.echo(f"vibro-design: error: {message(exc)}", err=True)
+        return 2
+    except OSError as exc:  # a file named on the command line that cannot be used
+        where = f"{exc.filename}: " if exc.filename else ""
+        click.echo(f"vibro-design: error: {where}{exc.strerror or exc}", err=True)
+        return 2
+    except Terminated:
+        click.echo("vibro-design: terminated", err=True)
+        return 143
     except KeyboardInterrupt:
         click.echo("vibro-design: interrupted", err=True)
-        sys.exit(130)
-    sys.exit(rv if isinstance(rv, int) else 0)
+        return 130
+    return rv if isinstance(rv, int) else 0

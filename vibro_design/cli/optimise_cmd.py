@@ -20,11 +20,14 @@ from .common import (
     design_options,
     emit_json,
     margin_option,
+    replacing,
     rpm_str,
     table,
     warn,
 )
 
+#: most starts of one optimisation (as a study's solver.multistart)
+MAX_MULTISTART = 256
 #: mode -> dimensions of --min-speed, --max-resolution, --min-step
 _DIMS = {
     "translation": ("velocity", "length", "length"),
@@ -70,7 +73,13 @@ def _space(space_file, design_file, sets, bounds):
         probe = paper_design()
         lo = getattr(apply_settings(probe, [f"{key}={lo_s}"]), key)
         hi = getattr(apply_settings(probe, [f"{key}={hi_s}"]), key)
-        space = space.replace(bounds={key: (lo, hi)})
+        try:
+            space = space.replace(bounds={key: (lo, hi)})
+        except InputError as exc:
+            why = str(exc)
+            if lo > 0 and not lo * hi > 0:  # the box centre sqrt(lo hi) underflows
+                why = "too close to zero to compute with"
+            raise InputError(f"--bound {item}: {why}") from None
     return space, warm
 
 
@@ -237,7 +246,13 @@ def _show(res, margin: float) -> None:
     help="side: l <= 5 cm (default, Table 2 meets it); area: base <= 5 cm^2; both.",
 )
 @click.option("--multistart", type=int, default=8, show_default=True, help="Number of starts.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
+@click.option(
+    "--seed",
+    type=click.IntRange(0, 2**32 - 1),
+    default=0,
+    show_default=True,
+    help="Seed of the random starts.",
+)
 @click.option(
     "--tie-break/--no-tie-break",
     "tie_break",
@@ -273,6 +288,8 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
 
     if multistart < 1:
         raise InputError(f"--multistart {multistart}: must be >= 1")
+    if multistart > MAX_MULTISTART:  # a cap on total work: about 0.1 s a start
+        raise InputError(f"--multistart {multistart}: at most {MAX_MULTISTART} starts")
     if out_file is not None and not out_file.parent.is_dir():
         raise InputError(f"--out {out_file}: no such folder {out_file.parent}")
     if out_file is not None and out_file.suffix.lower() != ".toml":
@@ -304,6 +321,7 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
 
         if res.rounded_design is None:
             warn(f"no rounded design: {res.rounding.get('reason')}; writing the exact optimum")
+        replacing(out_file, "--out")
         try:
             atomic_write_text(out_file, _out_text(res))
         except OSError as exc:

@@ -13,6 +13,9 @@ from .servo_options import build_speed_control, loop_rows, speed_control_options
 #: default of --tolerance: the largest pose error, relative to the plan's path and rotation
 TOLERANCE = 0.05
 
+#: most steps (motor revolutions) of one plan
+MAX_STEPS = 10_000
+
 
 def _write_atomic(path: Path, text: str) -> None:
     from ..atomic import atomic_write_text
@@ -105,7 +108,16 @@ def plan(
     if compensate and motor != "ramp" and not closed:
         raise InputError("--compensate: only with --motor ramp (the transients it aligns)")
     d = get_design(design_file, sets)
-    sched = build_schedule(d, p)
+    try:
+        sched = build_schedule(d, p)
+    except InputError as exc:
+        raise InputError(f"plan file {plan_file}: {exc}") from None
+    steps = sum(c.steps for c in sched.commands)
+    if steps > MAX_STEPS:  # a cap on total work: one motor revolution a step
+        raise InputError(
+            f"plan file {plan_file}: {steps} steps in all: at most {MAX_STEPS} in one plan "
+            "(split it, or take larger steps)"
+        )
     out = {"schedule": sched.summary(), "commands": sched.records()}
     run = None
     if not no_simulate:

@@ -96,6 +96,7 @@ def report(
             result = json.loads(result_file.read_text())
         except (ValueError, UnicodeDecodeError) as exc:
             raise InputError(f"--result {result_file}: not valid JSON ({exc})") from None
+        _check_result(result, result_file)
     elif objective is not None:
         from ..optimise import DesignSpace, optimise
 
@@ -120,7 +121,13 @@ def report(
                 "--design/--set with --result or --optimise: the report describes the optimum;"
                 " change the design space instead"
             )
-        d = design_from_result(result)
+        try:
+            d = design_from_result(result)
+        except InputError as exc:
+            if result_file is None:
+                raise
+            why = str(exc).removeprefix("result_file: ")
+            raise InputError(f"--result {result_file}: {why}") from None
         source = f"optimum of `vibro-design optimise --objective {result.get('objective')}`"
     else:
         d = get_design(design_file, sets)
@@ -148,3 +155,26 @@ def report(
         ]
         note = f" (sections unavailable: {', '.join(missing)})" if missing else ""
         click.echo(f"wrote {out}{note}")
+
+
+def _check_result(result, path) -> None:
+    """The shape of an optimisation result (``vibro-design optimise --json``)."""
+    from ..errors import InputError
+    from ..settings import check_delta_omega, check_margin
+
+    if not isinstance(result, dict) or not isinstance(result.get("design"), dict):
+        raise InputError(
+            f"--result {path}: not an optimisation result (expected a JSON object with a "
+            "'design' table, as `vibro-design optimise --json` writes)"
+        )
+    for key in ("settings", "design_extra"):
+        if result.get(key) is not None and not isinstance(result[key], dict):
+            raise InputError(f"--result {path}: {key} must be a JSON object")
+    settings = result.get("settings") or {}
+    try:
+        if settings.get("margin") is not None:
+            check_margin(settings["margin"])
+        if settings.get("delta_omega_rad_s") is not None:
+            check_delta_omega(settings["delta_omega_rad_s"])
+    except InputError as exc:
+        raise InputError(f"--result {path}: settings.{exc}") from None

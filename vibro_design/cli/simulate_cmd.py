@@ -163,7 +163,9 @@ def simulate_(
         try:
             direc = float(direction)
         except ValueError:
-            raise InputError(f"--direction {direction!r}: must be 0, 120 or 240") from None
+            direc = math.nan
+        if direc not in (0.0, 120.0, 240.0):
+            raise InputError(f"--direction {direction!r}: must be 0, 120 or 240")
         s = senses(mode, direc, reverse)
         if omega is None and voltage is None:
             raise InputError("--omega: required (or --voltage)")

@@ -64,7 +64,7 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
     from ..examples import resolve
     from ..study.executors import choose_address, make_executor
     from ..study.runner import output_folder, run, validate
-    from ..study.schema import load_study
+    from ..study.schema import check_address, load_study
 
     file = resolve(file, "study")  # a bare name: the shipped example of that name
     st = load_study(file)
@@ -79,12 +79,16 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
         raise InputError(f"--workers {n}: must be >= 1")
     if address and kind != "dask":
         raise InputError(f"--address: only with --executor dask (not {kind})")
+    if address is not None and address.strip():
+        check_address(address, "--address")
     try:
         addr = choose_address(
             st.executor.address if kind == "dask" else "", address, how="--address"
         )
     except InputError as exc:
-        raise InputError(f"study file {file}: {exc}") from None
+        if str(exc).startswith("executor.address"):
+            raise InputError(f"study file {file}: {exc}") from None
+        raise
     folder = output_folder(st, out)
     fmt = None if figure == "none" else figure
     base = {} if front else {"design_file": design_file, "sets": sets}

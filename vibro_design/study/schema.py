@@ -57,13 +57,6 @@ def _si(value: Any, dimension: str, name: str) -> float:
     """A number (SI) or a string with a unit, to SI; ValueError naming ``name`` otherwise."""
     if isinstance(value, bool):
         raise ValueError(f"{name}: expected a number or a quantity with a unit, got {value!r}")
-    if dimension == "dimensionless":
-        if isinstance(value, int | float):
-            return float(value)
-        try:
-            return float(value)
-        except (TypeError, ValueError):
-            raise ValueError(f"{name}: {value!r} is not a number") from None
     if not isinstance(value, int | float | str):
         raise ValueError(f"{name}: expected a number or a quantity with a unit, got {value!r}")
     try:
