@@ -637,15 +637,8 @@ def _write_failure_cases() -> list[Case]:
 
 def extreme_cases() -> list[Case]:
     """Extreme magnitudes and low friction: valid designs on which the model must answer
-    (exit 0, or 2/3 with one line), never crash. The physics is the kernel's (limits,
-    phases); the simulator's is the simulator's. Not counted among the bad inputs."""
-    # known to crash when this table was written: an internal error (KeyError in limits,
-    # StopIteration in phases, ZeroDivisionError; the simulator's glide phase for M=1e-300)
-    kernel = {
-        "range": {"M=1e300", "r=1e-300", "mu=0.01", "mu=1e-4", "l=1e-300", "m=1e300", "h_o=1e300"},
-        "inverse": {"M=1e300", "r=1e-300", "mu=0.01", "mu=1e-4", "h_o=1e300"},
-        "cycle": {"mu=1e-4"},
-    }
+    (exit 0, or 2/3 with one line), never crash (the kernel's design domain and the model
+    for every mu > 0). Not counted among the bad inputs."""
     out = []
     for item in (
         "M=1e300",
@@ -661,15 +654,11 @@ def extreme_cases() -> list[Case]:
         "a=0",
     ):
         for cmd in ("range", "cycle", "inverse", "simulate"):
-            xfail = "kernel" if item in kernel.get(cmd, ()) else None
-            if cmd == "simulate" and item == "M=1e-300kg":
-                xfail = "simulator (sim): glide phase fails"
             out.append(
                 Case(
                     f"extreme-{cmd}-{item}",
                     [*COMMANDS[cmd], "--set", item],
                     codes=(0, 2, 3),
-                    xfail=xfail,
                 )
             )
     return out

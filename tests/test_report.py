@@ -159,7 +159,7 @@ def test_report_of_a_small_study_with_an_optimum(tmp_path, capsys):
     # the front: every point's resolution and speed, as front.csv has them
     import pandas as pd
 
-    front = pd.read_csv(res / "front.csv")
+    front = pd.read_csv(res / "front.csv", comment="#")
     assert f"{len(front)} points on the front" in text
     for _, row in front.iterrows():
         assert f"{row['resolution_m'] * 1e9:.4g}" in text  # nm

@@ -167,6 +167,14 @@ def _check_result(result, path) -> None:
             f"--result {path}: not an optimisation result (expected a JSON object with a "
             "'design' table, as `vibro-design optimise --json` writes)"
         )
+    from ..design import DESIGN_VARIABLES
+
+    unknown = [k for k in result["design"] if k not in DESIGN_VARIABLES]
+    if unknown:
+        raise InputError(
+            f"--result {path}: design.{unknown[0]}: not a design variable "
+            f"(known: {', '.join(DESIGN_VARIABLES)})"
+        )
     for key in ("settings", "design_extra"):
         if result.get(key) is not None and not isinstance(result[key], dict):
             raise InputError(f"--result {path}: {key} must be a JSON object")

@@ -16,10 +16,11 @@ _LABEL = {"h_o": "h_o", "mu": "μ"}
 
 
 def _figure(**kw):
-    """A figure outside pyplot: no backend is selected, nothing is left open."""
-    from matplotlib.figure import Figure
+    """A pyplot figure (a notebook displays it with its own backend; no backend is selected
+    here: headless runs fall back to Agg by themselves); :func:`save` closes it."""
+    import matplotlib.pyplot as plt
 
-    return Figure(layout="constrained", **kw)
+    return plt.figure(layout="constrained", **kw)
 
 
 def _colors() -> list:
@@ -36,6 +37,9 @@ def save(fig, path: Path, what: str | None = None, fmt: str | None = None) -> No
     title = fig.get_suptitle() or (fig.axes[0].get_title() if fig.axes else None)
     meta = provenance.figure_metadata(fmt, what, title or what)
     _store.atomic_save(path, lambda p: fig.savefig(p, format=fmt, dpi=150, metadata=meta))
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
 
 
 def _log_nm_axis(ax) -> None:

@@ -23,6 +23,7 @@ from .. import provenance
 from ..errors import InputError
 from . import store as _store
 from .folder import StudyFolder, check, remove_outputs
+from .baseline import baseline_design, baseline_table  # noqa: F401
 from .plan import front_tasks_total, run_front  # noqa: F401
 from .schema import Study
 from .solve import CHECK_RTOL, solve_point  # noqa: F401
@@ -215,6 +216,8 @@ def run(
     fmt = figure if plots else None
     inputs = validate(study, study_path, out, fmt, design_file, sets)
     what = label(study, changes)
+    if study.study.kind == "baseline" and inputs.name:
+        what = f"{what}, design {inputs.name}"
     meta = _meta(study, study_path, study_text, executor, changes)
     with StudyFolder(out):
         prev = _previous(out)
@@ -300,7 +303,6 @@ def _baseline(study: Study, study_path, d, out: Path, fmt, what: str, prev: dict
 
     df, rng = baseline_table(study, d, study_path)
     summary = baseline_summary(study, d, rng)
-    what = f"{what}, design {d.name}" if d.name else what
     write_table(df, out, "baseline", what, parquet=False)
 
     def draw():
