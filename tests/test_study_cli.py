@@ -148,14 +148,22 @@ def test_paper_baseline_matches_direct_integration(tmp_path, capsys):
     assert {p.name for p in out.iterdir()} == {"baseline.csv", "baseline.png", "study.json"}
     d = paper_design()
     rng = operating_range(d)
-    lim = summary["limits"]
+    lim = summary["performance"]
     assert lim["omega_onset_rad_s"] == pytest.approx(rng.omega_onset, rel=1e-12)
-    assert lim["omega_tip_rad_s"] == pytest.approx(rng.omega_tip, rel=1e-12)
+    assert lim["omega_tip_min_rad_s"] == pytest.approx(rng.omega_tip, rel=1e-12)
     # the README's figures for the paper's design (rpm, rounded to 0.1 rpm)
     rpm = 30 / math.pi
     assert lim["omega_sl_min_rad_s"] * rpm == pytest.approx(1921.0, abs=0.1)
     assert lim["omega_onset_rad_s"] * rpm == pytest.approx(2183.9, abs=0.1)
-    assert lim["omega_tip_rad_s"] * rpm == pytest.approx(2421.2, abs=0.1)
+    assert lim["omega_tip_min_rad_s"] * rpm == pytest.approx(2421.2, abs=0.1)
+    # one serialisation: study.json's design and performance read back as the objects
+    from vibro_design.design import Design
+    from vibro_design.metrics import Performance
+
+    assert Design.from_dict(summary["design"]) == d
+    back = Performance.from_dict(summary["performance"])
+    assert back.speed == pytest.approx(summary["performance"]["velocity_max_m_s"], rel=1e-15)
+    assert back.range.omega_max == pytest.approx(rng.omega_max, rel=1e-12)
     # a second method: the step by direct time integration (DOP853, rtol 1e-12) at three
     # rows in the operating range; 1e-7 relative covers the integrator's tolerance
     red = reduce(d, "translation")

@@ -218,15 +218,16 @@ def _print_summary(st, folder, s):
 
     fig = (s.get("figure") or {}).get("file")
     if st.study.kind == "baseline":
-        lim = s["limits"]
-        res = s["resolution_m"]
+        p = s["performance"]
+        speed, res = p["velocity_max_m_s"], p["resolution_m"]
         rows = [
-            ("omega_sl_min", rpm_str(lim["omega_sl_min_rad_s"])),
-            ("omega_onset", rpm_str(lim["omega_onset_rad_s"])),
-            ("omega_tip", rpm_str(lim["omega_tip_rad_s"])),
-            ("omega_max", rpm_str(lim["omega_max_rad_s"]) + f"  [{lim['limited_by']}]"),
-            ("speed", f"{s['speed_m_s'] * 1e3:.4f} mm/s"),
-            ("resolution", f"{res * 1e9:.2f} nm" if math.isfinite(res) else "—"),
+            ("omega_sl_min", rpm_str(p["omega_sl_min_rad_s"])),
+            ("omega_onset", rpm_str(p["omega_onset_rad_s"])),
+            ("omega_tip", rpm_str(p["omega_tip_min_rad_s"])),
+            ("omega_hop", rpm_str(p["omega_hop_rad_s"])),
+            ("omega_max", rpm_str(p["omega_max_rad_s"]) + f"  [{p['limited_by']}]"),
+            ("speed", f"{speed * 1e3:.4f} mm/s" if speed is not None else "—"),
+            ("resolution", f"{res * 1e9:.2f} nm" if res is not None else "—"),
             ("results", f"{folder}/ (baseline.csv, study.json{', ' + fig if fig else ''})"),
         ]
         table(f"study {st.study.name} (baseline)", rows)

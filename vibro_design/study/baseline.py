@@ -65,21 +65,9 @@ def baseline_table(study: Study, d, study_path=None):
 
 
 def baseline_summary(study: Study, d, rng) -> dict:
-    """The limits, speed and resolution of the baseline design (study.json)."""
+    """The design and its performance (limits, speed, resolution) for study.json, in their
+    own serialisation (:meth:`Design.to_dict`, :meth:`Performance.to_dict`)."""
     from ..metrics import performance
 
     perf = performance(d, "translation", study.model.delta_omega, study.model.margin, rng)
-    return {
-        "design": d.as_dict(),
-        "limits": {
-            "omega_sl_min_rad_s": rng.omega_sl_min,
-            "omega_onset_rad_s": rng.omega_onset,
-            "omega_tip_rad_s": rng.omega_tip,
-            "omega_hop_rad_s": rng.omega_hop,
-            "omega_max_rad_s": rng.omega_max,
-            "limited_by": rng.limited_by,
-        },
-        "speed_m_s": perf.speed,
-        "resolution_m": perf.resolution,
-        "step_max_m": perf.step_max,
-    }
+    return {"design": d.to_dict(), "performance": perf.to_dict()}

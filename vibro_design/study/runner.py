@@ -22,8 +22,8 @@ from pathlib import Path
 from .. import provenance
 from ..errors import InputError
 from . import store as _store
-from .folder import StudyFolder, check, remove_outputs
 from .baseline import baseline_design, baseline_table  # noqa: F401
+from .folder import StudyFolder, check, remove_outputs
 from .plan import front_tasks_total, run_front  # noqa: F401
 from .schema import Study
 from .solve import CHECK_RTOL, solve_point  # noqa: F401
@@ -299,7 +299,7 @@ def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev:
 
 
 def _baseline(study: Study, study_path, d, out: Path, fmt, what: str, prev: dict) -> dict:
-    from .baseline import baseline_summary, baseline_table
+    from .baseline import baseline_summary
 
     df, rng = baseline_table(study, d, study_path)
     summary = baseline_summary(study, d, rng)

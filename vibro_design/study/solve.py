@@ -11,13 +11,9 @@ from __future__ import annotations
 import math
 import time
 
-from ..design import DESIGN_VARIABLES
-
 #: relative agreement required between the optimiser's speed/resolution and the cycle
 #: model's re-evaluation of the same design (issue 6 acceptance: 0.5 %)
 CHECK_RTOL = 5e-3
-#: the other design parameters a record carries beside the design variables
-_EXTRA = ("I", "omega_motor_max", "g", "mass_model")
 
 
 def task_space(task: dict):
@@ -36,7 +32,7 @@ def warm_design(record: dict | None):
         return None
     from ..design import Design
 
-    return Design(**record["design"], **record.get("design_extra", {}))
+    return Design.from_dict(record["design"])
 
 
 def check(res, nlp: dict, eps: float | None) -> dict:
@@ -126,8 +122,6 @@ def solve_point(task: dict) -> dict:
         return _failed(head, "Infeasible", str(exc), t0)
     except Exception as exc:  # a model failure at one point is reported there, never hidden
         return _failed(head, "Error", f"{type(exc).__name__}: {exc}", t0)
-    design = {k: float(getattr(res.design, k)) for k in DESIGN_VARIABLES}
-    extra = {k: getattr(res.design, k) for k in _EXTRA}
     nlp = (
         {"velocity_m_s": float(res.objective_value)}
         if task["objective"] == "speed"
@@ -138,8 +132,7 @@ def solve_point(task: dict) -> dict:
         "status": res.status,
         "success": bool(res.success),
         "objective_value": float(res.objective_value),
-        "design": design,
-        "design_extra": extra,
+        "design": res.design.to_dict(),
         "omega_rad_s": float(res.omega),
         "step_m": float(res.step),
         "velocity_m_s": float(res.velocity),
