@@ -10,98 +10,11 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from study_util import R_HI, R_LO, read_csv, read_front, run_tiny, standin, tiny  # noqa: F401
 
 from vibro_design.study import store as store_mod
-from vibro_design.study.executors import make_executor
 from vibro_design.study.front import hypervolume, nondominated
 from vibro_design.study.plan import bisection_levels, front_tasks_total
-from vibro_design.study.runner import run
-from vibro_design.study.schema import Study
-
-R_LO, R_HI = 1e-3, 3e-3
-
-
-def standin(task):
-    """A closed-form 'optimiser' over r in [R_LO, R_HI]: speed = 1e-3 (0.1 + x),
-    resolution = 1e-8 (1 + 9 x^2), x = (r - R_LO) / (R_HI - R_LO). Maximising speed with
-    resolution <= eps gives x = sqrt((eps / 1e-8 - 1) / 9)."""
-    eps = task["max_resolution"]
-    if task["objective"] == "resolution":
-        x = 0.0
-    elif eps is None:
-        x = 1.0
-    else:
-        x = min(1.0, math.sqrt(max(eps / 1e-8 - 1.0, 0.0) / 9.0))
-    r = R_LO + x * (R_HI - R_LO)
-    speed, res = 1e-3 * (0.1 + x), 1e-8 * (1.0 + 9.0 * x * x)
-    warm = task.get("warm_start")
-    d = {
-        "r": r,
-        "m": 1e-3,
-        "M": 0.03,
-        "l": 0.05,
-        "h_o": 0.004,
-        "a": 0.078,
-        "mu": task["space"]["fixed"]["mu"],
-    }
-    return {
-        "objective": task["objective"],
-        "max_resolution": eps,
-        "status": "Solve_Succeeded",
-        "success": True,
-        "objective_value": speed,
-        "design": d,
-        "omega_rad_s": 240.0,
-        "step_m": speed * 2 * math.pi / 240.0,
-        "velocity_m_s": speed,
-        "speed_m_s": speed,
-        "resolution_m": res,
-        "bounds": task["space"]["bounds"],
-        "active": [],
-        "stats": {"iterations": 3, "warm_r": warm["design"]["r"] if warm else -1.0},
-        "solve_time_s": 0.0,
-        "check": {
-            "ok": True,
-            "speed_m_s": speed,
-            "resolution_m": res,
-            "reason": "",
-            "omega_max_rad_s": 240.0,
-            "step_max_m": speed * 2 * math.pi / 240.0,
-            "limited_by": "tipping",
-        },
-    }
-
-
-def tiny(points=5, **extra) -> Study:
-    data = {
-        "study": {"name": "tiny"},
-        "space": {"base": "paper", "bounds": {"r": ["1mm", "3mm"]}},
-        "front": {
-            "points": points,
-            "spacing": "linear",
-            "hypervolume": "linear",
-            "reference": {"speed": 0.0, "resolution": "0.2um"},
-        },
-        **extra,
-    }
-    return Study.model_validate(data)
-
-
-def run_tiny(tmp_path, name, study=None, kind="serial", workers=1, force=False, plots=False):
-    with make_executor(kind, workers) as ex:
-        return run(
-            study or tiny(), None, tmp_path / name, ex, force=force, solve=standin, plots=plots
-        )
-
-
-def read_csv(path):
-    import pandas as pd
-
-    return pd.read_csv(path, comment="#")
-
-
-def read_front(folder):
-    return read_csv(folder / "front.csv")
 
 
 # ------------------------------------------------------------------------------ planner

@@ -222,6 +222,12 @@ def warn(msg: str) -> None:
     click.echo(f"vibro-design: warning: {msg}", err=True)
 
 
+def replacing(path, option: str) -> None:
+    """Say, before it happens, that ``option``'s existing file is replaced (a warning line)."""
+    if path is not None and Path(path).is_file():
+        warn(f"{option} {path}: replacing the existing file")
+
+
 def rpm_str(omega: float) -> str:
     """'2250.0 rpm (235.62 rad/s)' or '—' for non-finite."""
     if omega is None or not math.isfinite(omega):

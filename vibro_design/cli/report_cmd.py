@@ -13,6 +13,7 @@ from .common import (
     emit_json,
     get_design,
     margin_option,
+    replacing,
 )
 
 
@@ -134,6 +135,7 @@ def report(
         source = str(design_file) if design_file else "the paper preset (Table 2, r = 2 mm)"
         if sets:
             source += " with " + ", ".join(sets)
+    replacing(out, "-o")
     summary = build_report(
         out,
         d,

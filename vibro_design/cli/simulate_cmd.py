@@ -6,7 +6,7 @@ import math
 
 import click
 
-from .common import design_options, emit_json, get_design, rpm_str, table
+from .common import design_options, emit_json, get_design, replacing, rpm_str, table
 from .servo_options import build_speed_control, loop_rows, progress_bar, speed_control_options
 
 RPM = 2.0 * math.pi / 60.0
@@ -295,6 +295,7 @@ def simulate_(
         if not res.stopped:
             out_json["final_pose"] = None
     if out:
+        replacing(out, "--out")
         res.write(out)
         out_json["out"] = str(out)
     if plot:
@@ -305,6 +306,7 @@ def simulate_(
         else:
             ax_dir = seg.axis()[1] if mode == "translation" else None
             fig = fig7(res, d, direction=ax_dir)
+        replacing(plot, "--plot")
         save_figure(fig, plot, d.name)
         out_json["plot"] = str(plot)
     if as_json:
