@@ -1,22 +1,34 @@
-"""The speed-resolution front by pymoo's NSGA-II and by the study runner, side by side.
+"""The study runner against NSGA-II, and the study's own times (issue 14, the study rows).
 
-    python benchmarks/pareto.py [STUDY.toml] [--n-gen 60] [--seed 1] [--executor serial]
+    python benchmarks/pareto.py [STUDY.toml] [--n-gen 150] [--seed 1] [--repeat 3]
+                                [--points 65] [--no-parallel]
 
-Both solve the same problem: the free variables and bounds of the study's design space,
-maximise speed and minimise resolution (metrics.performance, the cycle model), under the same
-constraints as the optimiser's NLP: a non-empty operating range, the paper's forward-reverse
-phase pattern at omega_max and at the resolution speed, and the space's geometric rules
-(size rule, motors on the base, motors clear, motor height, imbalance clearance).
-NSGA-II runs with pymoo's default settings (population 100, SBX, PM) for --n-gen
-generations from a fixed seed. Printed: the hypervolume of each front with the study's
-reference point, the wall time of each, the ratios, and how many NSGA-II points the runner's
-front dominates.
+Rows printed (the project's figure, the baseline measured in the same run, the ratio, the
+target):
+
+- the default study (``vibro-design study studies/speed_vs_resolution.toml``), whole process,
+  median of --repeat runs into fresh folders; target <= 1.5 s;
+- the front against NSGA-II: NSGA-II's time to reach the runner's hypervolume (pymoo's
+  defaults, population 100, vectorised over the population with the batched cycle model;
+  its hypervolume recorded after every generation) against the runner's whole process;
+  target >= 50x. When NSGA-II does not reach it in --n-gen generations, its time is a lower
+  bound (">") and so is the ratio;
+- study workers: a front of --points points (the study with ``points`` set, no refinement),
+  2 worker processes against serial, whole process, median; target >= 1.6x.
+
+Both methods solve the same problem: the free variables and bounds of the study's space,
+maximise speed and minimise resolution (metrics.performance, the cycle model), under the
+optimiser's constraints: a non-empty operating range, the paper's forward-reverse pattern at
+omega_max and at the resolution speed, and the space's geometric rules. The machine may be
+shared: quote the medians and the ratios.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -27,216 +39,241 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def constraints(d, space) -> list[float]:
-    """Geometric rules of the design space as g <= 0 (relative), mirroring the NLP's."""
-    c = space.constraints
-    rho, H = d.rho, d.H
+# ------------------------------------------------------------------------- NSGA-II
+def constraints(d, c) -> np.ndarray:
+    """Geometric rules of a design space (``c``: its constraints) as g <= 0 (relative), for
+    a batch of designs (numpy arrays in ``d``), mirroring the NLP's."""
+    H = np.sqrt(3.0) / 2.0 * d["l"]
+    rho = 2.0 * d["a"] * H
     g = []
     if c["size_rule"] in ("side", "both"):
-        g.append(d.l / c["max_side"] - 1.0)
+        g.append(d["l"] / c["max_side"] - 1.0)
     if c["size_rule"] in ("area", "both"):
-        g.append(d.area / c["max_area"] - 1.0)
+        g.append(np.sqrt(3.0) / 4.0 * d["l"] ** 2 / c["max_area"] - 1.0)
     g.append((rho + 0.5 * c["motor_length"]) / (H / 3.0) - 1.0)
     g.append(1.0 - rho * math.sin(math.radians(120)) / c["motor_diameter"])
-    g.append(1.0 - d.h_o / (0.5 * c["motor_diameter"] + c["base_clearance"]))
-    g.append(1.0 - d.h_o / (d.r + c["ground_clearance"]))
-    return g
+    g.append(1.0 - d["h_o"] / (0.5 * c["motor_diameter"] + c["base_clearance"]))
+    g.append(1.0 - d["h_o"] / (d["r"] + c["ground_clearance"]))
+    while len(g) < 6:
+        g.append(np.zeros_like(d["r"]))
+    return np.stack(g, axis=1)
 
 
-N_G = 8  # 6 geometric rules at most, the operating range, the phase patterns
+def evaluate(X, free, space, delta_omega, margin):
+    """Objectives (-speed [m/s], log10 resolution [m]) and constraints (<= 0) of a
+    population (rows of X), through the batched cycle model."""
+    from vibro_design.cycle import cycle
+    from vibro_design.design import Params
+    from vibro_design.metrics import performance
+
+    designs = [space.design(dict(zip(free, map(float, x), strict=True))) for x in X]
+    p = Params.of(designs)
+    cols = {k: np.asarray(getattr(p, k), dtype=float) for k in ("r", "l", "h_o", "a")}
+    g = constraints(cols, space.constraints)
+    perf = performance(p, "translation", delta_omega, margin)
+    speed, res = np.asarray(perf.speed), np.asarray(perf.resolution)
+    ok = np.isfinite(speed) & np.isfinite(res) & (res > 0)
+    w = np.stack([np.where(ok, perf.range.omega_max, 1.0),
+                  np.where(ok, np.asarray(perf.range.omega_onset) + delta_omega, 1.0)])  # fmt: skip
+    pattern = np.asarray(cycle(p, w, "translation", check_limits=False).pattern)
+    bad = (pattern != "forward-reverse").sum(axis=0).astype(float)
+    g_range = np.where(ok, 0.0, 1.0)
+    F = np.stack([np.where(ok, -speed, 0.0), np.where(ok, np.log10(np.where(ok, res, 1.0)), 0.0)],
+                 axis=1)  # fmt: skip
+    G = np.concatenate([g, g_range[:, None], np.where(ok, bad, 1.0)[:, None]], axis=1)
+    return F, G
 
 
-def evaluate(x, free, space, delta_omega, margin):
-    """Objectives (-speed [m/s], log10 resolution [m]) and constraints (<= 0)."""
+def evaluate_each(X, free, space, delta_omega, margin):
+    """The same, one design at a time (what a user writes with pymoo's ElementwiseProblem:
+    ``performance(design)`` per candidate)."""
     from vibro_design.cycle import cycle
     from vibro_design.metrics import performance
 
-    d = space.design(dict(zip(free, map(float, x), strict=True)))
-    g = constraints(d, space)
-    try:
+    F, G = [], []
+    for x in X:
+        d = space.design(dict(zip(free, map(float, x), strict=True)))
+        cols = {k: np.array([getattr(d, k)]) for k in ("r", "l", "h_o", "a")}
+        g = list(constraints(cols, space.constraints)[0])
         p = performance(d, "translation", delta_omega, margin)
-        ok = math.isfinite(p.speed) and math.isfinite(p.resolution) and p.resolution > 0
-    except Exception:  # the cycle model failed on this design: count it infeasible
-        ok = False
-    if ok:
-        w = [p.range.omega_max, p.range.omega_onset + delta_omega]
-        pat = cycle(d, np.array(w), "translation", check_limits=False).pattern
-        bad_pattern = float(sum(pt != "forward-reverse" for pt in pat))
-        g += [0.0, bad_pattern]
-        f = [-p.speed, math.log10(p.resolution)]
-    else:
-        g += [1.0, 1.0]
-        f = [0.0, 0.0]
-    g += [0.0] * (N_G - len(g))
-    return f, g
+        if math.isfinite(p.speed) and math.isfinite(p.resolution) and p.resolution > 0:
+            w = [p.range.omega_max, p.range.omega_onset + delta_omega]
+            pat = cycle(d, np.array(w), "translation", check_limits=False).pattern
+            G.append([*g, 0.0, float(sum(pt != "forward-reverse" for pt in pat))])
+            F.append([-p.speed, math.log10(p.resolution)])
+        else:
+            G.append([*g, 1.0, 1.0])
+            F.append([0.0, 0.0])
+    return np.array(F), np.array(G)
 
 
-def nsga2(study, study_path, n_gen: int, seed: int):
+def nsga2(space, study, n_gen: int, seed: int, ref, each: bool = False):
+    """NSGA-II with pymoo's defaults (``each``: one design at a time, else vectorised over the
+    population); the hypervolume of its feasible non-dominated set after each generation,
+    with the wall time since the start: [(t, n_eval, hv)], and its last front."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
-    from pymoo.core.problem import ElementwiseProblem
+    from pymoo.core.callback import Callback
+    from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
 
-    from vibro_design.optimise import DesignSpace
-    from vibro_design.study.runner import base_path, resolve_space
+    from vibro_design.study.front import hypervolume
 
-    bounds, fixed = resolve_space(study, study_path)
-    base = base_path(study, study_path)
-    space0 = DesignSpace.default() if base in ("default", "paper") else DesignSpace.from_toml(base)
-    space = space0.replace(bounds=bounds, fixed=fixed)
     free = list(space.free)
     xl = np.array([space.bounds[k][0] for k in free])
     xu = np.array([space.bounds[k][1] for k in free])
     dw, margin = study.model.delta_omega, study.model.margin
+    scale = study.front.hypervolume
 
-    class Front(ElementwiseProblem):
+    class Front(Problem):
         def __init__(self):
-            super().__init__(n_var=len(free), n_obj=2, n_ieq_constr=N_G, xl=xl, xu=xu)
+            super().__init__(n_var=len(free), n_obj=2, n_ieq_constr=8, xl=xl, xu=xu)
 
-        def _evaluate(self, x, out, *args, **kwargs):
-            out["F"], out["G"] = evaluate(x, free, space, dw, margin)
+        def _evaluate(self, X, out, *args, **kwargs):
+            out["F"], out["G"] = (evaluate_each if each else evaluate)(X, free, space, dw, margin)
 
+    trace = []
     t0 = time.perf_counter()
-    c0 = time.process_time()
-    res = minimize(Front(), NSGA2(), ("n_gen", n_gen), seed=seed, verbose=False)
-    wall = time.perf_counter() - t0
-    cpu = time.process_time() - c0
+
+    class Trace(Callback):
+        def notify(self, algorithm):
+            opt = algorithm.opt
+            F = opt.get("F")
+            feas = opt.get("feas")
+            F = F[feas] if F is not None and feas is not None else np.zeros((0, 2))
+            hv = hypervolume(-F[:, 0], 10.0 ** F[:, 1], ref.speed, ref.resolution, scale)
+            trace.append((time.perf_counter() - t0, algorithm.evaluator.n_eval, hv))
+
+    res = minimize(Front(), NSGA2(), ("n_gen", n_gen), seed=seed, callback=Trace(), verbose=False)
     F = np.atleast_2d(res.F) if res.F is not None else np.zeros((0, 2))
-    speed, resolution = -F[:, 0], 10.0 ** F[:, 1]
-    return speed, resolution, wall, cpu, res.algorithm.evaluator.n_eval
+    return trace, -F[:, 0], 10.0 ** F[:, 1]
 
 
-def runner_front(study, study_path, executor: str, workers: int):
-    import pandas as pd
-
-    from vibro_design.study.executors import make_executor
-    from vibro_design.study.runner import run
-
-    with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        c0 = time.process_time()
-        with make_executor(executor, workers) as ex:
-            summary = run(study, study_path, Path(tmp), ex, force=True, plots=False)
-        wall = time.perf_counter() - t0
-        cpu = time.process_time() - c0  # this process only (serial executor: all of it)
-        front = pd.read_csv(Path(tmp) / "front.csv")
-    s, r = front["velocity_m_s"].to_numpy(), front["resolution_m"].to_numpy()
-    return s, r, wall, cpu, summary
+# ------------------------------------------------------------------------ the runner
+def cli(args: list[str]) -> float:
+    """Wall time of one whole ``vibro-design`` process [s] (it must succeed)."""
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "vibro_design", *args], check=True,
+                   capture_output=True, text=True)  # fmt: skip
+    return time.perf_counter() - t0
 
 
-def dominated_by(s_front, r_front, s, r) -> np.ndarray:
-    """True where (s, r) is weakly dominated by some point of the front."""
-    return np.array(
-        [bool(np.any((s_front >= a) & (r_front <= b))) for a, b in zip(s, r, strict=True)]
-    )
+def study_times(study_path: str, repeat: int, tmp: Path) -> tuple[list[float], Path]:
+    """Whole-process times of the study as a user runs it, each into a fresh folder."""
+    times = []
+    for i in range(repeat + 1):  # the first run warms the disk cache: not counted
+        out = tmp / f"default-{i}"
+        t = cli(["study", study_path, "--out", str(out), "--quiet"])
+        if i:
+            times.append(t)
+    return times, out
 
 
-def excess_over_front(s_front, r_front, s, r) -> float:
-    """Largest relative speed excess of points (s, r) over the front's chord, interpolated
-    linearly in log10 resolution between front points (points outside its range ignored)."""
-    o = np.argsort(r_front)
-    x, y = np.log10(r_front[o]), s_front[o]
-    inside = (r >= r_front.min()) & (r <= r_front.max())
-    if not inside.any():
-        return -math.inf, None
-    yi = np.interp(np.log10(r[inside]), x, y)
-    ex = s[inside] / yi - 1.0
-    k = int(np.argmax(ex))
-    return float(ex[k]), int(np.flatnonzero(inside)[k])
+def parallel_times(study_path: str, points: int, repeat: int, tmp: Path):
+    """Whole-process times of a ``points``-point front, serial and with 2 workers (runs
+    alternate, so that a drift of the machine's speed hits both)."""
+    text = Path(study_path).read_text()
+    lines = []
+    section = ""
+    for ln in text.splitlines():
+        s = ln.strip()
+        if s.startswith("["):
+            section = s
+        if section == "[front]" and s.split("=")[0].strip() in ("points", "refine"):
+            key = s.split("=")[0].strip()
+            ln = f"{key} = {points if key == 'points' else 0}"
+        lines.append(ln)
+    f = tmp / "wide.toml"
+    f.write_text("\n".join(lines) + "\n")
+    common = ["study", str(f), "--figure", "none", "--quiet", "--force"]
+    serial, procs = [], []
+    for i in range(repeat + 1):
+        s = cli([*common, "--out", str(tmp / "wide-s"), "--executor", "serial"])
+        p = cli([*common, "--out", str(tmp / "wide-p"), "--executor", "processes",
+                 "--workers", "2"])  # fmt: skip
+        if i:
+            serial.append(s)
+            procs.append(p)
+    return serial, procs, tmp / "wide-s"
 
 
-def epsilon_solve(study, study_path, eps: float) -> float:
-    """The runner's epsilon-constraint solve at one resolution, cold: the best speed [m/s]."""
-    from vibro_design.study.runner import base_path, resolve_space, solve_point
-
-    bounds, fixed = resolve_space(study, study_path)
-    task = {
-        "objective": "speed",
-        "max_resolution": float(eps),
-        "bounds": bounds,
-        "fixed": fixed,
-        "delta_omega": study.model.delta_omega,
-        "margin": study.model.margin,
-        "multistart": study.solver.multistart,
-        "size_rule": study.solver.size_rule,
-        "seed": study.study.seed,
-        "base": base_path(study, study_path),
-        "warm_start": None,
-    }
-    rec = solve_point(task)
-    return rec["check"]["speed_m_s"] if rec.get("check", {}).get("ok") else math.nan
+# ------------------------------------------------------------------------------ main
+def row(name, project, baseline, ratio, target):
+    print(f"{name:52s} {project:>8s} {baseline:>24s} {ratio:>8s} {target:>8s}")
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("study", nargs="?", default=str(ROOT / "studies" / "speed_vs_resolution.toml"))
-    ap.add_argument("--n-gen", type=int, default=60, help="NSGA-II generations (population 100)")
+    ap.add_argument("--n-gen", type=int, default=150, help="NSGA-II generations (population 100)")
+    ap.add_argument(
+        "--n-gen-each", type=int, default=80, help="generations of the one-at-a-time NSGA-II"
+    )
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--executor", default="serial", choices=["serial", "processes"])
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--points", type=int, default=65, help="points of the parallel front")
+    ap.add_argument("--no-parallel", action="store_true", help="skip the workers' row")
     a = ap.parse_args(argv)
+
+    import pandas as pd
 
     from vibro_design.study.front import hypervolume, nondominated
     from vibro_design.study.schema import load_study
+    from vibro_design.study.space import resolve_space
 
     study = load_study(a.study)
     if study.sweep is not None:
         print("benchmarks/pareto.py: give a study without [sweep]", file=sys.stderr)
         return 2
-    ref = study.front.reference
-    scale = study.front.hypervolume
+    ref, scale = study.front.reference, study.front.hypervolume
+    with tempfile.TemporaryDirectory() as tmp_s:
+        tmp = Path(tmp_s)
+        t_study, out = study_times(a.study, a.repeat, tmp)
+        front = pd.read_csv(out / "front.csv", comment="#")
+        s_run, r_run = front["velocity_m_s"].to_numpy(), front["resolution_m"].to_numpy()
+        hv_run = hypervolume(s_run, r_run, ref.speed, ref.resolution, scale)
+        space = resolve_space(study, a.study)
+        trace, s_ga, r_ga = nsga2(space, study, a.n_gen, a.seed, ref)
+        each = nsga2(space, study, a.n_gen_each, a.seed, ref, each=True)[0]
+        par = None if a.no_parallel else parallel_times(a.study, a.points, a.repeat, tmp)
+        if par is not None:
+            par = (*par[:2], len(pd.read_csv(par[2] / "front.csv", comment="#")))
 
-    s_run, r_run, t_run, c_run, summary = runner_front(study, a.study, a.executor, a.workers)
-    s_ga, r_ga, t_ga, c_ga, n_eval = nsga2(study, a.study, a.n_gen, a.seed)
+    med = statistics.median(t_study)
+    t_ga, n_ga, hv_ga = trace[-1]
+    k = 1e3 if scale == "log" else 1e12
+    unit = "decades*mm/s" if scale == "log" else "nm*mm/s"
+    print(f"study {study.study.name}: {len(s_run)} front points, hypervolume "
+          f"{hv_run * k:.6g} {unit} (reference {ref.speed * 1e3:g} mm/s, "
+          f"{ref.resolution * 1e9:g} nm); whole-process runs: "
+          f"{', '.join(f'{t:.2f}' for t in t_study)} s")  # fmt: skip
+    for label, tr in (("vectorised", trace), ("one design at a time", each)):
+        t, n, hv = tr[-1]
+        print(f"NSGA-II, {label} (pymoo defaults, population 100, seed {a.seed}): "
+              f"{len(tr)} generations, {n} evaluations, {t:.1f} s; last hypervolume "
+              f"{hv * k:.6g} {unit} ({hv / hv_run:.2%} of the runner's)")  # fmt: skip
+    print()
+    row("figure", "project", "baseline", "ratio", "target")
+    row("default study, whole process [s]", f"{med:.2f}", "—", "—", "<= 1.5")
+    for label, tr in (("one at a time", each), ("vectorised", trace)):
+        reach = next(((t, n) for t, n, hv in tr if hv >= hv_run), None)
+        name = f"NSGA-II ({label}) time to the runner's HV [s]"
+        if reach is not None:
+            row(name, f"{med:.2f}", f"{reach[0]:.2f} ({reach[1]} ev.)",
+                f"{reach[0] / med:.1f}x", ">= 50x")  # fmt: skip
+        else:
+            row(name, f"{med:.2f}", f"> {tr[-1][0]:.2f} (not reached)",
+                f"> {tr[-1][0] / med:.1f}x", ">= 50x")  # fmt: skip
+    if par is not None:
+        serial, procs, n_wide = par
+        ms, mp = statistics.median(serial), statistics.median(procs)
+        row(f"workers: {n_wide}-point front, 2 workers vs serial [s]", f"{mp:.2f}",
+            f"{ms:.2f}", f"{ms / mp:.2f}x", ">= 1.6x")  # fmt: skip
+    print()
     keep = nondominated(s_ga, r_ga)
     s_ga, r_ga = s_ga[keep], r_ga[keep]
-    hv_run = hypervolume(s_run, r_run, ref.speed, ref.resolution, scale)
-    hv_ga = hypervolume(s_ga, r_ga, ref.speed, ref.resolution, scale)
-    dom = dominated_by(s_run, r_run, s_ga, r_ga)
-
-    unit = "decades*mm/s" if scale == "log" else "nm*mm/s"
-    k = 1e3 if scale == "log" else 1e12
-    print(
-        f"study {study.study.name}: hypervolume reference speed {ref.speed * 1e3:g} mm/s, "
-        f"resolution {ref.resolution * 1e9:g} nm, {scale} resolution axis"
-    )
-    print(
-        f"{'method':<38}{'points':>7}{'HV [' + unit + ']':>24}{'wall [s]':>10}"
-        f"{'CPU [s]':>9}{'solves/evals':>14}"
-    )
-    print(
-        f"{'runner (epsilon-constraint, ' + a.executor + ')':<38}{len(s_run):>7}"
-        f"{hv_run * k:>24.6g}{t_run:>10.1f}{c_run:>9.1f}{summary['evaluated_points']:>14}"
-    )
-    print(
-        f"{'NSGA-II (pymoo defaults, seed ' + str(a.seed) + ')':<38}{len(s_ga):>7}"
-        f"{hv_ga * k:>24.6g}{t_ga:>10.1f}{c_ga:>9.1f}{n_eval:>14}"
-    )
-    print(
-        f"ratios: HV runner / NSGA-II = {hv_run / hv_ga if hv_ga else math.inf:.4f}; "
-        f"wall time NSGA-II / runner = {t_ga / t_run:.2f}; CPU time NSGA-II / runner = "
-        f"{c_ga / c_run:.2f}"
-    )
-    print(f"NSGA-II front points weakly dominated by the runner's front: {dom.sum()} / {len(dom)}")
-    above, i_above = excess_over_front(s_run, r_run, s_ga, r_ga)
-    print(
-        f"largest speed of an NSGA-II point above the runner's front (log-linear between its "
-        f"points): {above * 100:+.2f} % (negative: every NSGA-II point lies below it)"
-    )
-    if i_above is not None:
-        s_eps = epsilon_solve(study, a.study, r_ga[i_above])
-        print(
-            f"  that point: {r_ga[i_above] * 1e9:.3f} nm, {s_ga[i_above] * 1e3:.4f} mm/s; the "
-            f"runner's epsilon solve at its resolution: {s_eps * 1e3:.4f} mm/s "
-            f"({(s_eps / s_ga[i_above] - 1) * 100:+.2f} %)"
-        )
-    print(
-        f"speed range: runner {s_run.min() * 1e3:.4f}-{s_run.max() * 1e3:.4f} mm/s, NSGA-II "
-        f"{s_ga.min() * 1e3:.4f}-{s_ga.max() * 1e3:.4f} mm/s"
-    )
-    print(
-        f"resolution range: runner {r_run.min() * 1e9:.3f}-{r_run.max() * 1e9:.3f} nm, NSGA-II "
-        f"{r_ga.min() * 1e9:.3f}-{r_ga.max() * 1e9:.3f} nm"
-    )
+    dom = np.array([bool(np.any((s_run >= s) & (r_run <= r))) for s, r in zip(s_ga, r_ga)])
+    print(f"NSGA-II's last front: {len(s_ga)} points, {dom.sum()} weakly dominated by the "
+          f"runner's front")  # fmt: skip
     return 0
 
 

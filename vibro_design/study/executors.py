@@ -104,8 +104,21 @@ def worker_init() -> None:
     threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
 
 
+def _warm() -> int:
+    """A worker's first task, sent when the pool starts: import the optimiser and CasADi
+    while the main process is still reading the study (the first solve then starts warm)."""
+    import casadi  # noqa: F401
+
+    from ..optimise import problem  # noqa: F401
+
+    return os.getpid()
+
+
 class ProcessExecutor(Executor):
-    """A local pool of ``workers`` processes (``spawn``: no state inherited by fork)."""
+    """A local pool of ``workers`` processes (``spawn``: no state inherited by fork), warm:
+    started and importing the optimiser as soon as the pool is made. A pool pays for its
+    start (about 0.3 s a worker) from a few dozen solves on; the shipped default study
+    (26 solves) runs serially."""
 
     kind = "processes"
 
@@ -117,6 +130,10 @@ class ProcessExecutor(Executor):
         self._pool = ProcessPoolExecutor(
             max_workers=workers, mp_context=mp.get_context("spawn"), initializer=worker_init
         )
+        # warm workers: each submit finds no idle worker and starts one, so every worker is
+        # started (and imports) now, in parallel with the main process's own start
+        for _ in range(workers):
+            self._pool.submit(_warm)
 
     def imap(self, fn, items):
         from concurrent.futures import FIRST_COMPLETED, wait

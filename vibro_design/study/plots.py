@@ -15,12 +15,12 @@ _DISPLAY = {"length": ("mm", 1e3), "mass": ("g", 1e3), "dimensionless": ("", 1.0
 _LABEL = {"h_o": "h_o", "mu": "μ"}
 
 
-def _figure(**kw):
+def _figure(layout="constrained", **kw):
     """A pyplot figure (a notebook displays it with its own backend; no backend is selected
     here: headless runs fall back to Agg by themselves); :func:`save` closes it."""
     import matplotlib.pyplot as plt
 
-    return plt.figure(layout="constrained", **kw)
+    return plt.figure(layout=layout, **kw)
 
 
 def _colors() -> list:
@@ -44,11 +44,14 @@ def save(fig, path: Path, what: str | None = None, fmt: str | None = None) -> No
 
 def _log_nm_axis(ax) -> None:
     """A log axis in nm with plain-number labels at 1, 2, 5 x 10^k."""
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter, NullLocator
 
     ax.set_xscale("log")
     ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    # no minor ticks: the 1-2-5 majors are the grid (a log axis's eight minor ticks a decade
+    # would be most of the drawing time)
+    ax.xaxis.set_minor_locator(NullLocator())
     ax.xaxis.set_minor_formatter(NullFormatter())
 
 
@@ -71,8 +74,20 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None):
     sweep = study.sweep
     gcol = f"sweep_{column(sweep.parameter)}" if sweep else None
     nrow = max(len(free), 1)
-    fig = _figure(figsize=(11, max(4.8, 1.45 * nrow + 0.8)))
-    gs = fig.add_gridspec(nrow, 2, width_ratios=[1.35, 1])
+    # fixed margins, not a layout engine: the constrained layout was half the drawing time
+    height = max(4.8, 1.45 * nrow + 0.8)
+    fig = _figure(layout=None, figsize=(11, height))
+    gs = fig.add_gridspec(
+        nrow,
+        2,
+        width_ratios=[1.35, 1],
+        left=0.07,
+        right=0.985,
+        bottom=0.55 / height,
+        top=1.0 - 0.4 / height,
+        wspace=0.17,
+        hspace=0.12,
+    )
     ax = fig.add_subplot(gs[:, 0])
     log = study.front.spacing == "log" or study.front.hypervolume == "log"
 
@@ -128,7 +143,7 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None):
     )
     ax.set_ylabel(f"speed: velocity at ω_max (margin {study.model.margin:.0%}) [mm/s]")
     ax.set_title(f"Pareto front — {what or study.study.name}")
-    ax.grid(True, which="both", alpha=0.3)
+    ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
 
     first = None
@@ -150,7 +165,7 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None):
         pad = 0.08 * (hi - lo) * f
         a.set_ylim(lo * f - pad, hi * f + pad)
         a.set_ylabel(label)
-        a.grid(True, which="both", alpha=0.3)
+        a.grid(True, alpha=0.3)
         if log:
             _log_nm_axis(a)
         if k < len(free) - 1:
