@@ -95,13 +95,16 @@ def _watch_parent(ppid: int) -> None:
             os._exit(1)
 
 
-def worker_init() -> None:
-    """Initialiser of a pool worker: end with the parent, leave Ctrl-C to the parent."""
+def worker_init(parent: int) -> None:
+    """Initialiser of a pool worker: end with the ``parent`` process (its pid, given by the
+    parent: a parent killed while this worker starts is noticed too), leave Ctrl-C to it."""
     import signal
     import threading
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
+    if os.getppid() != parent:
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
 def _warm() -> int:
@@ -128,7 +131,10 @@ class ProcessExecutor(Executor):
 
         self.workers = workers
         self._pool = ProcessPoolExecutor(
-            max_workers=workers, mp_context=mp.get_context("spawn"), initializer=worker_init
+            max_workers=workers,
+            mp_context=mp.get_context("spawn"),
+            initializer=worker_init,
+            initargs=(os.getpid(),),
         )
         # warm workers: each submit finds no idle worker and starts one, so every worker is
         # started (and imports) now, in parallel with the main process's own start

@@ -1,0 +1,240 @@
+"""Reliability figures of the command line and the study runner (README, "Reliability").
+
+    python benchmarks/reliability.py [--kills 18] [--orphans 5] [--locks 5] [--seed 0]
+
+Prints:
+
+- bad inputs: every case of tests/fuzz_cases.py run in this process, counted as a clean
+  refusal when it exits 2 or 3 with exactly one line on stderr, no traceback, and leaves the
+  working folder as it was;
+- SIGKILL at random moments: a small study (the optimiser, 6 solves) killed at a uniformly
+  random instant of its run, then started again: how many resume to a front.csv
+  byte-identical to an uninterrupted run's;
+- orphans: the study on a pool of 2 worker processes, its main process killed (SIGKILL, then
+  SIGTERM) while the pool works: how many trials leave a worker alive 5 s later;
+- the lock: two studies started into one folder: how many times the second is refused with
+  one line while the first finishes its front.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import hashlib
+import io
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDY = """[study]
+name = "kill"
+[space]
+base = "default"
+bounds = { r = ["2mm", "4mm"], h_o = ["4mm", "8mm"] }
+[front]
+points = 4
+refine = 1
+refine_points = 1
+reference = { speed = 0, resolution = "1um" }
+[solver]
+multistart = 2
+multistart_warm = 1
+"""
+ENV = {**os.environ, "MPLBACKEND": "Agg"}
+ENV.pop("VIBRO_DESIGN_SCHEDULER", None)
+
+
+def _snapshot(root: Path) -> dict:
+    return {
+        str(p.relative_to(root)): "dir"
+        if p.is_dir()
+        else hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+    }
+
+
+def fuzz() -> tuple[int, int, list[str]]:
+    """(clean refusals, cases, ids of the others)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from fuzz_cases import DIR, all_cases
+
+    from vibro_design.cli import main
+
+    bad = []
+    cases = all_cases()
+    for c in cases:
+        with tempfile.TemporaryDirectory() as tmp_s:
+            tmp = Path(tmp_s)
+            for name, content in c.files.items():
+                p = tmp / name
+                p.parent.mkdir(parents=True, exist_ok=True)
+                if content is DIR:
+                    p.mkdir()
+                elif isinstance(content, bytes):
+                    p.write_bytes(content)
+                else:
+                    p.write_text(content)
+            before = _snapshot(tmp)
+            out, err = io.StringIO(), io.StringIO()
+            old = os.getcwd()
+            os.chdir(tmp)
+            try:
+                with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+                    try:
+                        main(list(c.argv))
+                        code = 0
+                    except SystemExit as exc:
+                        code = exc.code
+            finally:
+                os.chdir(old)
+            lines = [ln for ln in err.getvalue().splitlines() if ln.strip()]
+            clean = (
+                code in (2, 3)
+                and len(lines) == 1
+                and "Traceback" not in err.getvalue()
+                and _snapshot(tmp) == before
+            )
+            if not clean:
+                bad.append(c.id)
+    return len(cases) - len(bad), len(cases), bad
+
+
+def _study(cwd: Path, *extra) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "vibro_design", "study", "s.toml", "--out", "res", "--figure",
+         "none", "--quiet", *extra],
+        cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
+    )  # fmt: skip
+
+
+def kills(n: int, rng: random.Random, tmp: Path) -> tuple[int, int, float]:
+    """(resumed byte-identical, trials, the uninterrupted run's time)."""
+    ref = tmp / "ref"
+    ref.mkdir()
+    (ref / "s.toml").write_text(STUDY)
+    t0 = time.perf_counter()
+    p = _study(ref, "--executor", "serial")
+    p.communicate()
+    full = time.perf_counter() - t0
+    want = (ref / "res" / "front.csv").read_bytes()
+    same = 0
+    for i in range(n):
+        cwd = tmp / f"kill-{i}"
+        cwd.mkdir()
+        (cwd / "s.toml").write_text(STUDY)
+        p = _study(cwd, "--executor", "serial")
+        time.sleep(rng.uniform(0.0, full))
+        p.send_signal(signal.SIGKILL)
+        p.communicate()
+        again = _study(cwd, "--executor", "serial")
+        again.communicate()
+        front = cwd / "res" / "front.csv"
+        same += again.returncode == 0 and front.read_bytes() == want
+    return same, n, full
+
+
+def _children(pid: int) -> list:
+    import psutil
+
+    try:
+        return psutil.Process(pid).children(recursive=True)
+    except psutil.NoSuchProcess:
+        return []
+
+
+def _alive(procs) -> int:
+    import psutil
+
+    n = 0
+    for p in procs:
+        try:
+            n += p.is_running() and p.status() != psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:
+            pass
+    return n
+
+
+def orphans(n: int, sig: int, tmp: Path) -> tuple[int, int]:
+    """(trials that left a worker alive, trials)."""
+    left = 0
+    for i in range(n):
+        cwd = tmp / f"orphan-{sig}-{i}"
+        cwd.mkdir()
+        (cwd / "s.toml").write_text(STUDY)
+        p = _study(cwd, "--executor", "processes", "--workers", "2")
+        workers, deadline = [], time.monotonic() + 60
+        while time.monotonic() < deadline and p.poll() is None and len(workers) < 3:
+            workers = _children(p.pid)  # two workers and multiprocessing's resource tracker
+            time.sleep(0.02)
+        time.sleep(0.3)
+        p.send_signal(sig)
+        p.wait()
+        time.sleep(5.0)
+        alive = _alive(workers)
+        left += alive > 0
+        for w in workers:  # clean up after a failed trial
+            with contextlib.suppress(Exception):
+                w.kill()
+    return left, n
+
+
+def locks(n: int, tmp: Path) -> tuple[int, int]:
+    """(trials where the second study was refused cleanly and the first finished, trials)."""
+    ok = 0
+    for i in range(n):
+        cwd = tmp / f"lock-{i}"
+        cwd.mkdir()
+        (cwd / "s.toml").write_text(STUDY)
+        first = _study(cwd, "--executor", "serial")
+        deadline = time.monotonic() + 60
+        while not (cwd / "res" / ".vibro-design.lock").exists() and time.monotonic() < deadline:
+            time.sleep(0.005)
+        second = _study(cwd, "--executor", "serial")
+        _, err2 = second.communicate()
+        first.communicate()
+        lines = [ln for ln in err2.splitlines() if ln.strip()]
+        ok += (
+            second.returncode == 2
+            and len(lines) == 1
+            and "in use by another study" in lines[0]
+            and first.returncode == 0
+            and (cwd / "res" / "front.csv").is_file()
+        )
+    return ok, n
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--kills", type=int, default=18)
+    ap.add_argument("--orphans", type=int, default=5)
+    ap.add_argument("--locks", type=int, default=5)
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    good, total, bad = fuzz()
+    others = f"; not clean: {', '.join(bad)}" if bad else ""
+    print(f"bad inputs: {good} / {total} clean refusals ({good / total:.0%}) in "
+          f"{time.perf_counter() - t0:.1f} s{others}")  # fmt: skip
+    with tempfile.TemporaryDirectory() as tmp_s:
+        tmp = Path(tmp_s)
+        same, n, full = kills(a.kills, random.Random(a.seed), tmp)
+        print(f"SIGKILL at a random moment of a {full:.1f} s study, then resumed: {same} / {n} "
+              "fronts byte-identical to an uninterrupted run's")  # fmt: skip
+        for sig in (signal.SIGKILL, signal.SIGTERM):
+            left, n = orphans(a.orphans, sig, tmp)
+            print(f"{signal.Signals(sig).name} of the main process with 2 pool workers: "
+                  f"{left} / {n} trials left a worker alive after 5 s")  # fmt: skip
+        ok, n = locks(a.locks, tmp)
+        print(f"two studies into one folder: {ok} / {n} times the second refused in one line "
+              "and the first finished its front")  # fmt: skip
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
