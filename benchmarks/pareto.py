@@ -196,6 +196,28 @@ def parallel_times(study_path: str, points: int, repeat: int, tmp: Path):
     return serial, procs, tmp / "wide-s"
 
 
+def _burn(n: int) -> int:
+    s = 0
+    for i in range(n):
+        s += i * i
+    return s
+
+
+def machine_parallelism(n: int = 3_000_000) -> float:
+    """The speed-up two processes get on this machine right now: two pure-Python loops, one
+    after the other against side by side (a shared machine gives less than 2)."""
+    import multiprocessing as mp
+
+    t0 = time.perf_counter()
+    _burn(n), _burn(n)
+    serial = time.perf_counter() - t0
+    with mp.get_context("spawn").Pool(2) as pool:
+        pool.map(_burn, [10, 10])
+        t0 = time.perf_counter()
+        pool.map(_burn, [n, n])
+        return serial / (time.perf_counter() - t0)
+
+
 # ------------------------------------------------------------------------------ main
 def row(name, project, baseline, ratio, target):
     print(f"{name:52s} {project:>8s} {baseline:>24s} {ratio:>8s} {target:>8s}")
@@ -237,6 +259,7 @@ def main(argv=None) -> int:
         par = None if a.no_parallel else parallel_times(a.study, a.points, a.repeat, tmp)
         if par is not None:
             par = (*par[:2], len(pd.read_csv(par[2] / "front.csv", comment="#")))
+            room = machine_parallelism()
 
     med = statistics.median(t_study)
     t_ga, n_ga, hv_ga = trace[-1]
@@ -268,6 +291,8 @@ def main(argv=None) -> int:
         ms, mp = statistics.median(serial), statistics.median(procs)
         row(f"workers: {n_wide}-point front, 2 workers vs serial [s]", f"{mp:.2f}",
             f"{ms:.2f}", f"{ms / mp:.2f}x", ">= 1.6x")  # fmt: skip
+        row("  (this machine now: 2 processes of a pure-Python loop)", "", "", f"{room:.2f}x",
+            "2x")  # fmt: skip
     print()
     keep = nondominated(s_ga, r_ga)
     s_ga, r_ga = s_ga[keep], r_ga[keep]
