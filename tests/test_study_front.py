@@ -141,7 +141,7 @@ def test_results_folder(serial_run):
     for _, row in front.iterrows():
         rec = json.loads((out / "points" / f"{row['key']}.json").read_text())
         for k in DESIGN_VARIABLES:
-            assert row[column(k)] == rec["design"][k], k
+            assert row[column(k)] == rec["result"]["design"][k], k
         assert row["velocity_m_s"] == rec["check"]["speed_m_s"]
         assert row["resolution_m"] == rec["check"]["resolution_m"]
         assert row["status"] == rec["status"]

@@ -163,12 +163,19 @@ def test_warm_starts_follow_the_bisection(tmp_path):
     }
     anchor_res = next(recs[k] for k in pts[pts.role == "anchor-resolution"]["key"])
     anchor_speed = next(recs[k] for k in pts[pts.role == "anchor-speed"]["key"])
+
     # point 0 from the resolution anchor; 2 (midpoint of 0..4) from 0; 1 from 0; 3 from 2
-    assert by_index[0]["stats"]["warm_r"] == anchor_res["design"]["r"]
-    assert by_index[2]["stats"]["warm_r"] == by_index[0]["design"]["r"]
-    assert by_index[1]["stats"]["warm_r"] == by_index[0]["design"]["r"]
-    assert by_index[3]["stats"]["warm_r"] == by_index[2]["design"]["r"]
-    assert 4 not in by_index and anchor_speed["stats"]["warm_r"] == -1.0
+    def warm_r(rec):
+        return rec["result"]["stats"]["warm_r"]
+
+    def r(rec):
+        return rec["result"]["design"]["r"]
+
+    assert warm_r(by_index[0]) == r(anchor_res)
+    assert warm_r(by_index[2]) == r(by_index[0])
+    assert warm_r(by_index[1]) == r(by_index[0])
+    assert warm_r(by_index[3]) == r(by_index[2])
+    assert 4 not in by_index and warm_r(anchor_speed) == -1.0
 
 
 def test_resume_computes_only_missing_points_and_force_recomputes_all(tmp_path):

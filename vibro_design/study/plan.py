@@ -80,8 +80,13 @@ def front_tasks_total(study: Study) -> int:
 
 
 def usable(rec: dict) -> bool:
-    """A record that may stand on the front: solved, and checked by the cycle model."""
-    return bool(rec.get("success")) and bool(rec.get("check", {}).get("ok"))
+    """A record that may stand on the front: solved, confirmed optimal by the optimiser, and
+    checked by the cycle model."""
+    return (
+        bool(rec.get("success"))
+        and bool(rec.get("optimal", True))
+        and bool(rec.get("check", {}).get("ok"))
+    )
 
 
 def refine_gaps(study: Study, tasks: list[Task], records: dict, k: int) -> list[tuple]:
@@ -201,7 +206,7 @@ def _epsilon_levels(plan: FrontPlan, runner: Runner, anchors, n: int) -> list[Ta
         rs, rr = runner.records[a_s.key], runner.records[a_r.key]
         if not (rs.get("success") and rr.get("success")):
             continue
-        r_hi, r_lo = rs["resolution_m"], rr["resolution_m"]
+        r_hi, r_lo = rs["check"]["resolution_m"], rr["check"]["resolution_m"]
         if not r_lo * (1.0 + EPS_HEADROOM) < r_hi:
             continue  # speed and resolution do not conflict: the front is one point
         grids[g] = eps_grid(r_lo, r_hi, n, study.front.spacing)

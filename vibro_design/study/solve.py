@@ -25,14 +25,14 @@ def task_space(task: dict):
     return DesignSpace(bounds, dict(sp["fixed"]), dict(sp["constraints"]), sp.get("name", ""))
 
 
-def warm_design(record: dict | None):
-    """The design of a stored record, for ``optimise(..., warm_start=...)`` (None when the
-    warm start's own solve failed)."""
-    if not record or not record.get("success"):
+def warm_start(record: dict | None):
+    """The optimiser's result of a stored record (:meth:`OptResult.from_dict`: its design and
+    its solution), for ``optimise(..., warm_start=...)``; None when that solve failed."""
+    if not record or not record.get("success") or not record.get("result"):
         return None
-    from ..design import Design
+    from ..optimise import OptResult
 
-    return Design.from_dict(record["design"])
+    return OptResult.from_dict(record["result"])
 
 
 def check(res, nlp: dict, eps: float | None) -> dict:
@@ -98,9 +98,9 @@ def solve_point(task: dict) -> dict:
     ``task``: ``objective`` ("speed" or "resolution"), ``max_resolution`` [m] or None,
     ``space`` (a resolved :meth:`DesignSpace.as_dict`), ``delta_omega`` [rad/s], ``margin``,
     ``multistart``, ``size_rule``, ``seed``, ``warm_start`` (the stored record of the warm
-    start, or None). Returns the point's record: the optimiser's result and its check by the
-    cycle model; a failure (infeasible, or an error of the model) is a record too, kept off
-    the front with its reason.
+    start, or None). Returns the point's record: the optimiser's result
+    (:meth:`OptResult.to_dict`) and its check by the cycle model; a failure (infeasible, not
+    confirmed, an error of the model) is a record too, kept off the front with its reason.
     """
     from ..optimise import InfeasibleError, optimise
 
@@ -112,11 +112,12 @@ def solve_point(task: dict) -> dict:
         margin=task["margin"],
         multistart=task["multistart"],
         seed=task["seed"],
+        round_design=False,  # a front lists the exact optima (rounding is for --out files)
     )
     if task.get("size_rule"):
         kwargs["size_rule"] = task["size_rule"]
     try:
-        kwargs["warm_start"] = warm_design(task.get("warm_start"))
+        kwargs["warm_start"] = warm_start(task.get("warm_start"))
         res = optimise(task_space(task), task["objective"], **kwargs)
     except InfeasibleError as exc:
         return _failed(head, "Infeasible", str(exc), t0)
@@ -131,16 +132,10 @@ def solve_point(task: dict) -> dict:
         **head,
         "status": res.status,
         "success": bool(res.success),
-        "objective_value": float(res.objective_value),
-        "design": res.design.to_dict(),
-        "omega_rad_s": float(res.omega),
-        "step_m": float(res.step),
-        "velocity_m_s": float(res.velocity),
-        "speed_m_s": float(res.speed),
-        "resolution_m": float(res.resolution),
-        "bounds": {k: [float(a), float(b)] for k, (a, b) in res.bounds.items()},
-        "active": [a.get("name") for a in res.active],
-        "stats": {k: v for k, v in res.stats.items() if isinstance(v, int | float | str | bool)},
+        "optimal": bool(res.optimal),
+        "outcome": res.outcome,
+        "message": "" if res.optimal else res.message,
+        "result": res.to_dict(),  # the optimiser's own serialisation
         "nlp": nlp,
         "check": check(res, nlp, task["max_resolution"]),
         "solve_time_s": time.perf_counter() - t0,

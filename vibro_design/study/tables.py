@@ -20,12 +20,15 @@ def reason(rec: dict) -> str:
         return f"solve failed: {rec.get('status')}" + (
             f" ({rec['message']})" if rec.get("message") else ""
         )
+    if not rec.get("optimal", True):
+        return f"not confirmed: {rec.get('message') or rec.get('outcome')}"
     chk = rec.get("check", {})
     return "" if chk.get("ok") else chk.get("reason", "not checked")
 
 
 def _row(study: Study, t, rec: dict) -> dict:
-    d = rec.get("design", {})
+    result = rec.get("result") or {}
+    d = result.get("design", {})
     chk = rec.get("check", {})
     nlp = rec.get("nlp", {})
     row = {}
@@ -49,7 +52,7 @@ def _row(study: Study, t, rec: dict) -> dict:
             "check_ok": bool(chk.get("ok", False)),
             "excluded": reason(rec),
             "solve_time_s": rec.get("solve_time_s", math.nan),
-            "iterations": rec.get("stats", {}).get("iterations", math.nan),
+            "iterations": (result.get("stats") or {}).get("iterations", math.nan),
             "key": t.key,
         }
     )
