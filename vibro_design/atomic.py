@@ -53,21 +53,26 @@ def _unlink(p: Path) -> None:
         pass
 
 
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temporary file, fsync, rename)."""
+def atomic_write_bytes(path: str | Path, data: bytes, durable: bool = True) -> None:
+    """Write ``data`` to ``path`` atomically (temporary file, fsync, rename).
+
+    ``durable=False`` skips the fsync: the file is still whole or absent after the process
+    is killed (the rename is atomic), but an operating-system crash may leave it empty; for
+    caches whose readers recompute an unreadable file (the study's point store)."""
 
     def fill(tmp: Path) -> None:
         with open(tmp, "wb") as fh:
             fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
+            if durable:
+                fh.flush()
+                os.fsync(fh.fileno())
 
     _write(path, fill)
 
 
-def atomic_write_text(path: str | Path, text: str) -> None:
+def atomic_write_text(path: str | Path, text: str, durable: bool = True) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
-    atomic_write_bytes(path, text.encode("utf-8"))
+    atomic_write_bytes(path, text.encode("utf-8"), durable)
 
 
 def atomic_save(path: str | Path, write) -> None:

@@ -3,8 +3,10 @@
 Every point is stored under a key that hashes everything its result depends on (the task's
 inputs, including its warm start's key), so a study started again reuses exactly the points
 whose inputs have not changed and computes the rest. A file is written to a temporary name
-in the same folder, flushed to disk, then renamed over the target (``os.replace`` is atomic
-on POSIX and Windows): a study killed at any instant leaves either the whole file or none.
+in the same folder, then renamed over the target (``os.replace`` is atomic on POSIX and
+Windows): a study killed at any instant leaves either the whole file or none. Point files
+are not fsynced (a study's results are): after an operating-system crash an empty or
+truncated point file is unreadable and simply recomputed.
 """
 
 from __future__ import annotations
@@ -74,8 +76,9 @@ class PointStore:
         return rec if isinstance(rec, dict) and rec.get("key") == key else None
 
     def put(self, key: str, record: dict) -> None:
-        """Store a finished point atomically."""
-        atomic_write_text(self.path(key), dumps({**record, "key": key}))
+        """Store a finished point atomically (not fsynced: a killed study leaves the whole
+        file or none; an unreadable one after a system crash is recomputed, see :meth:`get`)."""
+        atomic_write_text(self.path(key), dumps({**record, "key": key}), durable=False)
 
     def keys(self) -> set[str]:
         """Keys of the stored points."""
