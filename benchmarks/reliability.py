@@ -8,7 +8,8 @@ Prints:
   refusal when it exits 2 or 3 with exactly one line on stderr, no traceback, and leaves the
   working folder as it was;
 - SIGKILL at random moments: a small study (the optimiser, 6 solves) killed at a uniformly
-  random instant of its run, then started again: how many resume to a front.csv
+  random instant between the moment it starts computing (it holds its folder's lock) and
+  the end of an uninterrupted run, then started again: how many resume to a front.csv
   byte-identical to an uninterrupted run's;
 - orphans: the study on a pool of 2 worker processes, its main process killed (SIGKILL, then
   SIGTERM) while the pool works: how many trials leave a worker alive 5 s later;
@@ -113,8 +114,9 @@ def _study(cwd: Path, *extra) -> subprocess.Popen:
     )  # fmt: skip
 
 
-def kills(n: int, rng: random.Random, tmp: Path) -> tuple[int, int, float]:
-    """(resumed byte-identical, trials, the uninterrupted run's time)."""
+def kills(n: int, rng: random.Random, tmp: Path) -> tuple[int, int, float, list[int]]:
+    """(resumed byte-identical, trials, the uninterrupted run's time, how many kills came
+    [before the first point was stored, with some stored, with all stored])."""
     ref = tmp / "ref"
     ref.mkdir()
     (ref / "s.toml").write_text(STUDY)
@@ -123,20 +125,28 @@ def kills(n: int, rng: random.Random, tmp: Path) -> tuple[int, int, float]:
     p.communicate()
     full = time.perf_counter() - t0
     want = (ref / "res" / "front.csv").read_bytes()
-    same = 0
+    total = len(list((ref / "res" / "points").glob("*.json")))
+    same, when = 0, [0, 0, 0]
     for i in range(n):
         cwd = tmp / f"kill-{i}"
         cwd.mkdir()
         (cwd / "s.toml").write_text(STUDY)
+        t0 = time.perf_counter()
         p = _study(cwd, "--executor", "serial")
-        time.sleep(rng.uniform(0.0, full))
+        lock = cwd / "res" / ".vibro-design.lock"
+        while not lock.exists() and p.poll() is None:  # the study starts computing
+            time.sleep(0.002)
+        time.sleep(rng.uniform(0.0, max(full - (time.perf_counter() - t0), 0.0)))
         p.send_signal(signal.SIGKILL)
         p.communicate()
+        pts = cwd / "res" / "points"
+        stored = len(list(pts.glob("*.json"))) if pts.is_dir() else 0
+        when[0 if stored == 0 else 1 if stored < total else 2] += 1
         again = _study(cwd, "--executor", "serial")
         again.communicate()
         front = cwd / "res" / "front.csv"
         same += again.returncode == 0 and front.read_bytes() == want
-    return same, n, full
+    return same, n, full, when
 
 
 def _children(pid: int) -> list:
@@ -223,9 +233,11 @@ def main(argv=None) -> int:
           f"{time.perf_counter() - t0:.1f} s{others}")  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp_s:
         tmp = Path(tmp_s)
-        same, n, full = kills(a.kills, random.Random(a.seed), tmp)
-        print(f"SIGKILL at a random moment of a {full:.1f} s study, then resumed: {same} / {n} "
-              "fronts byte-identical to an uninterrupted run's")  # fmt: skip
+        same, n, full, when = kills(a.kills, random.Random(a.seed), tmp)
+        print(f"SIGKILL at a random moment of a {full:.1f} s study (kills before its first "
+              f"point: {when[0]}, with some points stored: {when[1]}, with all stored, while "
+              f"writing: {when[2]}), then resumed: {same} / {n} fronts byte-identical to an "
+              "uninterrupted run's")  # fmt: skip
         for sig in (signal.SIGKILL, signal.SIGTERM):
             left, n = orphans(a.orphans, sig, tmp)
             print(f"{signal.Signals(sig).name} of the main process with 2 pool workers: "
