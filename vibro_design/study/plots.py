@@ -65,14 +65,10 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None):
     """The front (speed against resolution, the paper's design marked) and, beside it, each
     free design variable along the front with its bounds (dotted); titled ``what`` (the
     study's name and what the command line changed)."""
-    from ..design import paper_design
-    from ..metrics import performance
-
-    free = [v for v in DESIGN_VARIABLES if v in bounds]
     from .schema import column
 
-    sweep = study.sweep
-    gcol = f"sweep_{column(sweep.parameter)}" if sweep else None
+    free = [v for v in DESIGN_VARIABLES if v in bounds]
+    gcol = f"sweep_{column(study.sweep.parameter)}" if study.sweep else None
     nrow = max(len(free), 1)
     # fixed margins, not a layout engine: the constrained layout was half the drawing time
     height = max(4.8, 1.45 * nrow + 0.8)
@@ -88,77 +84,64 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None):
         wspace=0.17,
         hspace=0.12,
     )
-    ax = fig.add_subplot(gs[:, 0])
-    log = study.front.spacing == "log" or study.front.hypervolume == "log"
-
     groups = list(front.groupby(gcol, sort=False)) if gcol else [(None, front)]
     pts_groups = list(points.groupby(gcol, sort=False)) if gcol else [(None, points)]
+    log = study.front.spacing == "log" or study.front.hypervolume == "log"
+    ax = fig.add_subplot(gs[:, 0])
+    _front_panel(ax, study, groups, pts_groups, log)
+    ax.set_title(f"Pareto front — {what or study.study.name}")
+    _variable_panels(fig, gs, free, groups, bounds, log)
+    return fig
+
+
+def _front_panel(ax, study, groups, pts_groups, log: bool) -> None:
+    """Speed against resolution: each group's front and staircase, the dominated points,
+    the paper's design."""
+    from ..design import paper_design
+    from ..metrics import performance
+
+    sweep = study.sweep
     colors = _colors()
     for i, (val, grp) in enumerate(groups):
         c = colors[i % len(colors)]
-        lab = (
-            "front"
-            if val is None
-            else f"front, {_LABEL.get(sweep.parameter, sweep.parameter)} = {val:g}"
-        )
-        ax.step(
-            grp["resolution_m"] * 1e9,
-            grp["velocity_m_s"] * 1e3,
-            where="post",
-            color=c,
-            alpha=0.35,
-            lw=1,
-            label="edge of the dominated region" if i == 0 else None,
-        )
-        ax.plot(
-            grp["resolution_m"] * 1e9, grp["velocity_m_s"] * 1e3, "o-", color=c, ms=4, label=lab
-        )
+        name = _LABEL.get(sweep.parameter, sweep.parameter) if sweep else ""
+        lab = "front" if val is None else f"front, {name} = {val:g}"
+        x, y = grp["resolution_m"] * 1e9, grp["velocity_m_s"] * 1e3
+        edge = "edge of the dominated region" if i == 0 else None
+        ax.step(x, y, where="post", color=c, alpha=0.35, lw=1, label=edge)
+        ax.plot(x, y, "o-", color=c, ms=4, label=lab)
     for i, (_, grp) in enumerate(pts_groups):
         off = grp[~grp["on_front"] & (grp["excluded"] == "")]
         if len(off):
-            ax.plot(
-                off["resolution_m"] * 1e9,
-                off["velocity_m_s"] * 1e3,
-                "x",
-                color=colors[i % len(colors)],
-                ms=5,
-                alpha=0.6,
-                label="dominated point" if i == 0 else None,
-            )
+            lab = "dominated point" if i == 0 else None
+            x, y = off["resolution_m"] * 1e9, off["velocity_m_s"] * 1e3
+            ax.plot(x, y, "x", ms=5, alpha=0.6, color=colors[i % len(colors)], label=lab)
     p = performance(paper_design(), "translation", study.model.delta_omega, study.model.margin)
     if math.isfinite(p.speed) and math.isfinite(p.resolution):
-        ax.plot(
-            p.resolution * 1e9,
-            p.speed * 1e3,
-            "*",
-            color="k",
-            ms=13,
-            zorder=5,
-            label=f"paper's design ({p.resolution * 1e9:.1f} nm, {p.speed * 1e3:.3f} mm/s)",
-        )
+        lab = f"paper's design ({p.resolution * 1e9:.1f} nm, {p.speed * 1e3:.3f} mm/s)"
+        ax.plot(p.resolution * 1e9, p.speed * 1e3, "*", color="k", ms=13, zorder=5, label=lab)
     if log:
         _log_nm_axis(ax)
-    ax.set_xlabel(
-        f"resolution: step at ω_onset + {study.model.delta_omega * 30 / math.pi:g} rpm [nm]"
-    )
+    rpm = study.model.delta_omega * 30 / math.pi
+    ax.set_xlabel(f"resolution: step at ω_onset + {rpm:g} rpm [nm]")
     ax.set_ylabel(f"speed: velocity at ω_max (margin {study.model.margin:.0%}) [mm/s]")
-    ax.set_title(f"Pareto front — {what or study.study.name}")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
 
+
+def _variable_panels(fig, gs, free, groups, bounds, log: bool) -> None:
+    """Each free design variable along the front, its bounds dotted."""
+    from .schema import column
+
+    colors = _colors()
     first = None
     for k, var in enumerate(free):
         a = fig.add_subplot(gs[k, 1], sharex=first)
         first = first or a
         label, f = _var_label(var)
         for i, (_, grp) in enumerate(groups):
-            a.plot(
-                grp["resolution_m"] * 1e9,
-                grp[column(var)] * f,
-                "o-",
-                ms=3,
-                color=colors[i % len(colors)],
-            )
+            a.plot(grp["resolution_m"] * 1e9, grp[column(var)] * f, "o-", ms=3,
+                   color=colors[i % len(colors)])  # fmt: skip
         lo, hi = bounds[var]
         for b in (lo, hi):
             a.axhline(b * f, ls=":", color="0.5", lw=1)
@@ -174,7 +157,6 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None):
             a.set_xlabel("resolution [nm]")
         if k == 0:
             a.set_title("design variables along the front (dotted: bounds)", fontsize=10)
-    return fig
 
 
 def baseline_figure(df, rng, design, what: str | None = None):

@@ -216,8 +216,8 @@ def run(
     fmt = figure if plots else None
     inputs = validate(study, study_path, out, fmt, design_file, sets)
     what = label(study, changes)
-    if study.study.kind == "baseline" and inputs.name:
-        what = f"{what}, design {inputs.name}"
+    if study.study.kind == "baseline" and inputs.name:  # the design's name says what changed
+        what = f"{study.study.name}: {inputs.name}"
     meta = _meta(study, study_path, study_text, executor, changes)
     with StudyFolder(out):
         prev = _previous(out)
