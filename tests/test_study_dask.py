@@ -23,8 +23,8 @@ name = "dask"
 base = "default"
 bounds = { r = ["2mm", "4mm"], h_o = ["4mm", "8mm"] }
 [front]
-points = 7
-refine = 2
+points = 17
+refine = 3
 refine_points = 2
 reference = { speed = 0, resolution = "1um" }
 [solver]

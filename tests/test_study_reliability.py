@@ -63,6 +63,10 @@ multistart_warm = 1
 """
 
 
+#: a wider front (40 solves): the orphan test must find the pool still working
+WIDE = REAL.replace("points = 4", "points = 33").replace("refine = 1", "refine = 3")
+
+
 def call(*args):
     """The CLI in this process: (exit status, stdout, stderr)."""
     import contextlib
@@ -248,27 +252,40 @@ def test_a_second_study_into_a_locked_folder_is_refused(tmp_path):
 
 def test_two_real_processes_into_one_folder(tmp_path):
     """A study running in another process holds the folder: a second one is refused with
-    one line, and the first finishes with its whole front."""
+    one line, and the first finishes with its whole front. The second process is started
+    first and waits, imported, until the first holds the lock (so that it asks while the
+    first runs, however fast the first is)."""
     (tmp_path / "sp.toml").write_text("")
     st = tmp_path / "s.toml"
     st.write_text(REAL)
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "vibro_design", "study", str(st), "--out", str(out)]
-    first = subprocess.Popen(
-        [*cmd, "--executor", "serial", "--figure", "none", "--json"],
+    args = ["study", str(st), "--out", str(out)]
+    waiter = (
+        "import sys, time, pathlib\n"
+        "import vibro_design.study.runner\n"
+        "from vibro_design.cli import main\n"
+        f"lock = pathlib.Path({str(out / LOCK)!r})\n"
+        "while not lock.exists():\n"
+        "    time.sleep(0.001)\n"
+        f"main({args!r})\n"
+    )
+    second = subprocess.Popen(
+        [sys.executable, "-c", waiter],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         env=cli_env(),
     )
-    deadline = time.monotonic() + 60
-    while not (out / LOCK).exists() and time.monotonic() < deadline:
-        time.sleep(0.01)
-    assert first.poll() is None, "the first study ended before the second started"
-    second = subprocess.run(cmd, capture_output=True, text=True, env=cli_env(), timeout=60)
+    time.sleep(1.0)  # the second imports (it would start the study anyway, later)
+    first = subprocess.Popen(
+        [sys.executable, "-m", "vibro_design", *args, "--executor", "serial", "--figure",
+         "none", "--json"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=cli_env(),
+    )  # fmt: skip
+    _, err2 = second.communicate(timeout=120)
     stdout, stderr = first.communicate(timeout=300)
-    assert second.returncode == 2 and "in use by another study" in second.stderr
-    assert len(second.stderr.strip().splitlines()) == 1 and "Traceback" not in second.stderr
+    assert second.returncode == 2 and "in use by another study" in err2, err2
+    assert len(err2.strip().splitlines()) == 1 and "Traceback" not in err2
     assert first.returncode == 0, stderr
     summary = json.loads(stdout)
     assert summary["front_points"] == len(read_csv(out / "front.csv")) >= 4
@@ -303,7 +320,7 @@ def test_killing_the_main_process_leaves_no_worker(tmp_path, sig):
     pytest.importorskip("psutil")
     (tmp_path / "sp.toml").write_text("")
     st = tmp_path / "s.toml"
-    st.write_text(REAL)
+    st.write_text(WIDE)
     out = tmp_path / "out"
     main_proc = subprocess.Popen(
         [sys.executable, "-m", "vibro_design", "study", str(st), "--out", str(out),
