@@ -355,6 +355,27 @@ def test_killing_the_main_process_leaves_no_worker(tmp_path, sig):
     assert json.loads(out_json)["timings"]["reused_points"] >= 1
 
 
+# -------------------------------------------------- 9. a long run stops cleanly
+@pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"),
+                                             (signal.SIGTERM, 143, "terminated")])  # fmt: skip
+def test_a_long_simulation_stops_cleanly_on_a_signal(tmp_path, sig, code, word):
+    """A run near the 60 s cap of simulated time (the general 3-DOF path: a phase offset)
+    stopped by Ctrl-C or SIGTERM: one line, the status, no half-written trace."""
+    out = tmp_path / "t.csv"
+    p = subprocess.Popen(
+        [sys.executable, "-m", "vibro_design", "simulate", "--omega", "2200rpm", "--duration",
+         "60s", "--phase", "10", "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=cli_env(),
+    )  # fmt: skip
+    time.sleep(2.0)
+    assert p.poll() is None, "the simulation ended before the signal"
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=60)
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert p.returncode == code and lines == [f"vibro-design: {word}"], err
+    assert list(tmp_path.iterdir()) == []
+
+
 # ------------------------------------------------------------- 7. every input honoured
 def test_a_baseline_study_takes_design_and_set(tmp_path):
     from vibro_design.cycle import cycle
