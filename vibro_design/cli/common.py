@@ -54,6 +54,11 @@ def design_options(f):
     return f
 
 
+def quiet_option(f):
+    """--quiet: no progress on stderr."""
+    return click.option("--quiet", "-q", is_flag=True, help="No progress on stderr.")(f)
+
+
 def _check_margin(ctx, param, value):
     from ..settings import check_margin
 
@@ -215,6 +220,12 @@ def table(title: str, rows: list[tuple[str, str]], notes: list[str] | None = Non
 def warn(msg: str) -> None:
     """A warning line on stderr."""
     click.echo(f"vibro-design: warning: {msg}", err=True)
+
+
+def replacing(path, option: str) -> None:
+    """Say, before it happens, that ``option``'s existing file is replaced (a warning line)."""
+    if path is not None and Path(path).is_file():
+        warn(f"{option} {path}: replacing the existing file")
 
 
 def rpm_str(omega: float) -> str:

@@ -6,7 +6,7 @@ import math
 
 import click
 
-from .common import design_options, emit_json, get_design, rpm_str, table
+from .common import design_options, emit_json, get_design, replacing, rpm_str, table
 from .servo_options import build_speed_control, loop_rows, progress_bar, speed_control_options
 
 RPM = 2.0 * math.pi / 60.0
@@ -163,7 +163,9 @@ def simulate_(
         try:
             direc = float(direction)
         except ValueError:
-            raise InputError(f"--direction {direction!r}: must be 0, 120 or 240") from None
+            direc = math.nan
+        if direc not in (0.0, 120.0, 240.0):
+            raise InputError(f"--direction {direction!r}: must be 0, 120 or 240")
         s = senses(mode, direc, reverse)
         if omega is None and voltage is None:
             raise InputError("--omega: required (or --voltage)")
@@ -293,6 +295,7 @@ def simulate_(
         if not res.stopped:
             out_json["final_pose"] = None
     if out:
+        replacing(out, "--out")
         res.write(out)
         out_json["out"] = str(out)
     if plot:
@@ -303,6 +306,7 @@ def simulate_(
         else:
             ax_dir = seg.axis()[1] if mode == "translation" else None
             fig = fig7(res, d, direction=ax_dir)
+        replacing(plot, "--plot")
         save_figure(fig, plot, d.name)
         out_json["plot"] = str(plot)
     if as_json:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from .. import provenance
 from ..design import DESIGN_VARIABLES, PARAMETERS
 from . import store as _store
 
@@ -14,33 +15,43 @@ _DISPLAY = {"length": ("mm", 1e3), "mass": ("g", 1e3), "dimensionless": ("", 1.0
 _LABEL = {"h_o": "h_o", "mu": "μ"}
 
 
-def _mpl():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
+def _figure(layout="constrained", **kw):
+    """A pyplot figure (a notebook displays it with its own backend; no backend is selected
+    here: headless runs fall back to Agg by themselves); :func:`save` closes it."""
     import matplotlib.pyplot as plt
 
-    return plt
+    return plt.figure(layout=layout, **kw)
 
 
-def save(fig, stem: Path) -> None:
-    """``stem.png`` and ``stem.svg``, each written atomically; the figure is closed."""
-    plt = _mpl()
-    for ext in ("png", "svg"):
-        _store.atomic_save(
-            stem.with_name(f"{stem.name}.{ext}"),
-            lambda p, ext=ext: fig.savefig(p, format=ext, dpi=150, bbox_inches="tight"),
-        )
+def _colors() -> list:
+    import matplotlib as mpl
+
+    return mpl.rcParams["axes.prop_cycle"].by_key()["color"]
+
+
+def save(fig, path: Path, what: str | None = None, fmt: str | None = None) -> None:
+    """Write ``fig`` to ``path`` atomically, in ``fmt`` (default: the suffix), with the
+    provenance in the file's metadata."""
+    path = Path(path)
+    fmt = fmt or path.suffix.lstrip(".")
+    title = fig.get_suptitle() or (fig.axes[0].get_title() if fig.axes else None)
+    meta = provenance.figure_metadata(fmt, what, title or what)
+    _store.atomic_save(path, lambda p: fig.savefig(p, format=fmt, dpi=150, metadata=meta))
+    import matplotlib.pyplot as plt
+
     plt.close(fig)
 
 
 def _log_nm_axis(ax) -> None:
     """A log axis in nm with plain-number labels at 1, 2, 5 x 10^k."""
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter, NullLocator
 
     ax.set_xscale("log")
     ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    # no minor ticks: the 1-2-5 majors are the grid (a log axis's eight minor ticks a decade
+    # would be most of the drawing time)
+    ax.xaxis.set_minor_locator(NullLocator())
     ax.xaxis.set_minor_formatter(NullFormatter())
 
 
@@ -50,99 +61,94 @@ def _var_label(var: str) -> tuple[str, float]:
     return (f"{name} [{unit}]" if unit else f"{name} [-]"), f
 
 
-def front_figure(study, front, points, bounds: dict):
+def front_figure(study, front, points, bounds: dict, what: str | None = None):
     """The front (speed against resolution, the paper's design marked) and, beside it, each
-    free design variable along the front with its bounds (dotted)."""
+    free design variable along the front with its bounds (dotted); titled ``what`` (the
+    study's name and what the command line changed)."""
+    from .schema import column
+
+    free = [v for v in DESIGN_VARIABLES if v in bounds]
+    gcol = f"sweep_{column(study.sweep.parameter)}" if study.sweep else None
+    nrow = max(len(free), 1)
+    # fixed margins, not a layout engine: the constrained layout was half the drawing time
+    height = max(4.8, 1.45 * nrow + 0.8)
+    fig = _figure(layout=None, figsize=(11, height))
+    gs = fig.add_gridspec(
+        nrow,
+        2,
+        width_ratios=[1.35, 1],
+        left=0.07,
+        right=0.985,
+        bottom=0.55 / height,
+        top=1.0 - 0.4 / height,
+        wspace=0.17,
+        hspace=0.12,
+    )
+    groups = list(front.groupby(gcol, sort=False)) if gcol else [(None, front)]
+    pts_groups = list(points.groupby(gcol, sort=False)) if gcol else [(None, points)]
+    log = study.front.spacing == "log" or study.front.hypervolume == "log"
+    ax = fig.add_subplot(gs[:, 0])
+    _front_panel(ax, study, groups, pts_groups, log)
+    ax.set_title(f"Pareto front — {what or study.study.name}")
+    _variable_panels(fig, gs, free, groups, bounds, log)
+    return fig
+
+
+def _front_panel(ax, study, groups, pts_groups, log: bool) -> None:
+    """Speed against resolution: each group's front and staircase, the dominated points,
+    the paper's design."""
     from ..design import paper_design
     from ..metrics import performance
 
-    plt = _mpl()
-    free = [v for v in DESIGN_VARIABLES if v in bounds]
-    from .schema import column
-
     sweep = study.sweep
-    gcol = f"sweep_{column(sweep.parameter)}" if sweep else None
-    nrow = max(len(free), 1)
-    fig = plt.figure(figsize=(11, max(4.8, 1.45 * nrow + 0.8)), layout="constrained")
-    gs = fig.add_gridspec(nrow, 2, width_ratios=[1.35, 1])
-    ax = fig.add_subplot(gs[:, 0])
-    log = study.front.spacing == "log" or study.front.hypervolume == "log"
-
-    groups = list(front.groupby(gcol, sort=False)) if gcol else [(None, front)]
-    pts_groups = list(points.groupby(gcol, sort=False)) if gcol else [(None, points)]
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colors = _colors()
     for i, (val, grp) in enumerate(groups):
         c = colors[i % len(colors)]
-        lab = (
-            "front"
-            if val is None
-            else f"front, {_LABEL.get(sweep.parameter, sweep.parameter)} = {val:g}"
-        )
-        ax.step(
-            grp["resolution_m"] * 1e9,
-            grp["velocity_m_s"] * 1e3,
-            where="post",
-            color=c,
-            alpha=0.35,
-            lw=1,
-            label="edge of the dominated region" if i == 0 else None,
-        )
-        ax.plot(
-            grp["resolution_m"] * 1e9, grp["velocity_m_s"] * 1e3, "o-", color=c, ms=4, label=lab
-        )
+        name = _LABEL.get(sweep.parameter, sweep.parameter) if sweep else ""
+        lab = "front" if val is None else f"front, {name} = {val:g}"
+        x, y = grp["resolution_m"] * 1e9, grp["velocity_m_s"] * 1e3
+        edge = "edge of the dominated region" if i == 0 else None
+        ax.step(x, y, where="post", color=c, alpha=0.35, lw=1, label=edge)
+        ax.plot(x, y, "o-", color=c, ms=4, label=lab)
     for i, (_, grp) in enumerate(pts_groups):
         off = grp[~grp["on_front"] & (grp["excluded"] == "")]
         if len(off):
-            ax.plot(
-                off["resolution_m"] * 1e9,
-                off["velocity_m_s"] * 1e3,
-                "x",
-                color=colors[i % len(colors)],
-                ms=5,
-                alpha=0.6,
-                label="dominated point" if i == 0 else None,
-            )
+            lab = "dominated point" if i == 0 else None
+            x, y = off["resolution_m"] * 1e9, off["velocity_m_s"] * 1e3
+            ax.plot(x, y, "x", ms=5, alpha=0.6, color=colors[i % len(colors)], label=lab)
     p = performance(paper_design(), "translation", study.model.delta_omega, study.model.margin)
     if math.isfinite(p.speed) and math.isfinite(p.resolution):
-        ax.plot(
-            p.resolution * 1e9,
-            p.speed * 1e3,
-            "*",
-            color="k",
-            ms=13,
-            zorder=5,
-            label=f"paper's design ({p.resolution * 1e9:.1f} nm, {p.speed * 1e3:.3f} mm/s)",
-        )
+        lab = f"paper's design ({p.resolution * 1e9:.1f} nm, {p.speed * 1e3:.3f} mm/s)"
+        ax.plot(p.resolution * 1e9, p.speed * 1e3, "*", color="k", ms=13, zorder=5, label=lab)
     if log:
         _log_nm_axis(ax)
-    ax.set_xlabel(
-        f"resolution: step at ω_onset + {study.model.delta_omega * 30 / math.pi:g} rpm [nm]"
-    )
+    rpm = study.model.delta_omega * 30 / math.pi
+    ax.set_xlabel(f"resolution: step at ω_onset + {rpm:g} rpm [nm]")
     ax.set_ylabel(f"speed: velocity at ω_max (margin {study.model.margin:.0%}) [mm/s]")
-    ax.set_title(f"Pareto front — {study.study.name}")
-    ax.grid(True, which="both", alpha=0.3)
+    ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
 
+
+def _variable_panels(fig, gs, free, groups, bounds, log: bool) -> None:
+    """Each free design variable along the front, its bounds dotted."""
+    from .schema import column
+
+    colors = _colors()
     first = None
     for k, var in enumerate(free):
         a = fig.add_subplot(gs[k, 1], sharex=first)
         first = first or a
         label, f = _var_label(var)
         for i, (_, grp) in enumerate(groups):
-            a.plot(
-                grp["resolution_m"] * 1e9,
-                grp[column(var)] * f,
-                "o-",
-                ms=3,
-                color=colors[i % len(colors)],
-            )
+            a.plot(grp["resolution_m"] * 1e9, grp[column(var)] * f, "o-", ms=3,
+                   color=colors[i % len(colors)])  # fmt: skip
         lo, hi = bounds[var]
         for b in (lo, hi):
             a.axhline(b * f, ls=":", color="0.5", lw=1)
         pad = 0.08 * (hi - lo) * f
         a.set_ylim(lo * f - pad, hi * f + pad)
         a.set_ylabel(label)
-        a.grid(True, which="both", alpha=0.3)
+        a.grid(True, alpha=0.3)
         if log:
             _log_nm_axis(a)
         if k < len(free) - 1:
@@ -151,15 +157,14 @@ def front_figure(study, front, points, bounds: dict):
             a.set_xlabel("resolution [nm]")
         if k == 0:
             a.set_title("design variables along the front (dotted: bounds)", fontsize=10)
-    return fig
 
 
-def baseline_figure(df, rng, design):
+def baseline_figure(df, rng, design, what: str | None = None):
     """Step and velocity against omega [rpm], with omega_sl_min, omega_onset, omega_tip,
     omega_hop and omega_max marked; the speeds where the model does not hold hatched."""
-    plt = _mpl()
     rpm = 60.0 / (2.0 * math.pi)
-    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(8.5, 6.8), layout="constrained")
+    fig = _figure(figsize=(8.5, 6.8))
+    a1, a2 = fig.subplots(2, 1, sharex=True)
     a1.plot(df["omega_rpm"], df["step_m"] * 1e6, color="C0")
     a2.plot(df["omega_rpm"], df["velocity_m_s"] * 1e3, color="C1")
     a1.set_ylabel("net step per revolution [µm]")
@@ -221,5 +226,7 @@ def baseline_figure(df, rng, design):
         a.grid(True, alpha=0.3)
         a.set_xlim(lo, hi)
     a2.legend(loc="center left", fontsize=8)
-    a1.set_title(f"{design.name or 'design'}: step and velocity against motor speed", fontsize=10)
+    a1.set_title(
+        f"{what or design.name or 'design'}: step and velocity against motor speed", fontsize=10
+    )
     return fig
