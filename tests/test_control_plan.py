@@ -148,7 +148,10 @@ def test_step_out_of_range_names_segment(d):
         ),
         ({"segments": [{"kind": "rotate", "angle": "1mrad"}]}, "exactly one of step or steps"),
         ({"segments": [{"kind": "translate", "steps": 1}]}, "needs distance"),
-        ({"segments": [{"kind": "translate", "distance": "-5um", "steps": 1}]}, "> 0"),
+        (
+            {"segments": [{"kind": "translate", "distance": "-5um", "steps": 1}]},
+            r"must lie in \(0, 10\] m",
+        ),
         ({"segments": []}, "at least one segment"),
         ({}, r"segments: missing"),
         (

@@ -3,8 +3,7 @@
 The README's quick start and every shipped example, run by bare name in a temporary folder
 (subprocesses, as a user types them); then every file each writing command wrote must say
 where it came from: the command line, the version and the design's name
-(:mod:`vibro_design.provenance`). Files of other owners' writers that do not yet carry it
-are marked xfail with the owner.
+(:mod:`vibro_design.provenance`).
 """
 
 import json
@@ -170,21 +169,7 @@ def _design_name(cwd: Path, key: str) -> str | None:
     return PAPER if key in ("baseline", "simulate", "plan") else None
 
 
-XFAIL = {"opt", "rel", "sim"}  # writers of other owners, stamped on their branches
-
-
-@pytest.mark.parametrize(
-    "key",
-    [
-        pytest.param(
-            c[0],
-            marks=pytest.mark.xfail(
-                c[3] in XFAIL, reason=f"{c[3]}: provenance of its writers", strict=False
-            ),
-        )
-        for c in COMMANDS
-    ],
-)
+@pytest.mark.parametrize("key", [c[0] for c in COMMANDS])
 def test_every_written_file_says_where_it_came_from(session, key):
     cwd, procs = session
     assert procs[key]["returncode"] == 0, procs[key]["stderr"]

@@ -100,6 +100,12 @@ PLOT_CALLS = {
             "plan = load_plan(examples.resolve('open_loop_example', 'plan'))\n"
             "fig = plot_plan(run_schedule(d, build_schedule(d, plan)))",
         ),
+        (
+            "control.figure.plot_open_closed",
+            "from vibro_design.control.figure import plot_open_closed\n"
+            "run = run_schedule(d, build_schedule(d, plan))\n"
+            "fig = plot_open_closed(run, run)",
+        ),
     ],
     "rel": [
         (
@@ -110,6 +116,16 @@ PLOT_CALLS = {
             "from vibro_design.study.schema import load_study\n"
             "st = load_study(examples.resolve('paper_baseline', 'study'))\n"
             "df, rng = baseline_table(st, d)\nfig = baseline_figure(df, rng, d)",
+        ),
+        (
+            "study.plots.front_figure",
+            "import pandas as pd\n"
+            "from vibro_design.study.plots import front_figure\n"
+            "st = load_study(examples.resolve('speed_vs_resolution', 'study'))\n"
+            "front = pd.DataFrame({'resolution_m': [1e-8, 1e-7], 'velocity_m_s': [1e-3, 5e-3],"
+            " 'r_m': [2e-3, 4e-3]})\n"
+            "pts = front.assign(on_front=True, excluded='')\n"
+            "fig = front_figure(st, front, pts, {'r': (2e-3, 4e-3)})",
         ),
     ],
 }
@@ -129,18 +145,7 @@ def _text(cell) -> str:
     return "".join(o.get("text", "") for o in cell.get("outputs", []) if o.get("name") == "stdout")
 
 
-@pytest.mark.parametrize(
-    "owner",
-    [
-        pytest.param(
-            o,
-            marks=[]
-            if o == "ux"
-            else pytest.mark.xfail(reason=f"{o}: its plot functions select a backend"),
-        )
-        for o in PLOT_CALLS
-    ],
-)
+@pytest.mark.parametrize("owner", list(PLOT_CALLS))
 def test_plot_functions_keep_the_inline_backend_and_display(owner, monkeypatch):
     """In a Jupyter kernel (ipykernel's default: the inline backend), every public plot
     function displays its figure and leaves the backend as it was."""

@@ -183,7 +183,7 @@ def test_report_optimise_flag_describes_the_optimum(tmp_path, capsys):
     # the report's speed is the cycle model's re-evaluation of the optimum
     assert math.isclose(summary["speed_m_s"], best.speed, rel_tol=1e-9)
     _, text = pdf_text(out)
-    assert "optimum (speed)" in text and "Solve_Succeeded" in text
+    assert best.design.name in text and "Solve_Succeeded" in text  # named by the optimiser
 
 
 # ------------------------------------------------------------------------------ bad input

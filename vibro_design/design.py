@@ -344,7 +344,12 @@ def apply_settings(design: Design, settings: list[str] | tuple[str, ...]) -> Des
         key, value = (s.strip() for s in item.split("=", 1))
         if key in changes:
             raise InputError(f"{key}: given twice", key)
-        changes[key] = coerce(key, value)
+        try:
+            changes[key] = coerce(key, value)
+        except InputError as exc:
+            if exc.param:  # names the parameter already: --set r
+                raise
+            raise InputError(f"setting: {exc}", "setting") from None
     if not changes:
         return design
     label = ", ".join(s.strip() for s in settings)

@@ -89,6 +89,8 @@ def flag_for(param: str) -> str:
     """How the user wrote a library parameter on this command line: the running command's
     option of that name (``delta_omega`` -> ``--delta-omega``), ``--set NAME`` for a design
     parameter, else the name itself."""
+    if param == "setting":  # a NAME=VALUE of --set
+        return "--set"
     cmd = _RUNNING.get("command")
     for p in getattr(cmd, "params", ()):
         if p.name == param and isinstance(p, click.Option):

@@ -50,6 +50,10 @@ from ..units import parse
 
 FRAMES = ("world", "body")
 MOTOR_MODELS = ("ideal", "ramp", "dc")
+#: the longest translation and the largest rotation of one segment: far beyond any plan of
+#: a micro-robot, small enough that the step counts stay integers [m], [rad]
+MAX_DISTANCE = 10.0
+MAX_ANGLE = 200.0 * math.pi
 
 
 def _q(value, dimension: str, name: str) -> float:
@@ -140,8 +144,10 @@ class PlanSegment(_Model):
                 raise ValueError("a translate segment needs distance")
             if self.angle is not None:
                 raise ValueError("angle: not allowed in a translate segment (use direction)")
-            if not self.distance > 0:
-                raise ValueError(f"distance: must be > 0 (got {self.distance} m)")
+            if not 0 < self.distance <= MAX_DISTANCE:
+                raise ValueError(
+                    f"distance: must lie in (0, {MAX_DISTANCE:g}] m (got {self.distance:g} m)"
+                )
             if not math.isfinite(self.direction):
                 raise ValueError("direction: must be finite")
         else:
@@ -151,6 +157,10 @@ class PlanSegment(_Model):
                 raise ValueError("distance: not allowed in a rotate segment")
             if self.angle == 0:
                 raise ValueError("angle: must be non-zero")
+            if not abs(self.angle) <= MAX_ANGLE:
+                raise ValueError(
+                    f"angle: must lie within ±{MAX_ANGLE:g} rad, 100 turns (got {self.angle:g} rad)"
+                )
         if (self.step is None) == (self.steps is None):
             raise ValueError("give exactly one of step or steps")
         if self.steps is not None and self.steps < 1:

@@ -188,3 +188,9 @@ def _design(values: dict, extra: dict, name: str) -> Design:
     if extra.get("mass_model"):
         data["mass_model"] = str(extra["mass_model"])
     return Design.from_dict({**data, "name": name or ""})
+
+
+def design_of(data: dict) -> Design:
+    """The optimum's design out of :meth:`OptResult.to_dict`'s data (the ``design`` and
+    ``design_extra`` tables and the name): the one reader, used by the report too."""
+    return _design(data["design"], data.get("design_extra") or {}, data.get("name", ""))

@@ -192,20 +192,12 @@ def design_from_result(result: dict) -> Design:
         raise InputError(
             "result_file: not an optimisation result (no 'design' table)", "result_file"
         )
-    extra = result.get("design_extra") or {}
-    name = f"optimum ({result.get('objective', '?')})"
+    from ..optimise.result import design_of
+
     try:
-        d = paper_design().replace(**{k: float(v) for k, v in result["design"].items()})
-        for key, attr in (("omega_motor_max_rad_s", "omega_motor_max"), ("g_m_s2", "g")):
-            if extra.get(key):
-                d = d.replace(**{attr: float(extra[key])})
-        if extra.get("mass_model"):
-            d = d.replace(mass_model=str(extra["mass_model"]))
-        inertia = extra.get("I_kg_m2")
-        if inertia and abs(inertia / (d.M * d.l**2 / 12.0) - 1.0) > 1e-9:
-            d = d.replace(I=float(inertia))
-        d = d.replace(name=name)  # named last: a changed design loses its name
-    except (TypeError, ValueError) as exc:
+        d = design_of(result)
+        d = d.replace(name=d.name or f"optimum ({result.get('objective', '?')})")
+    except (TypeError, ValueError, AttributeError) as exc:
         raise InputError(f"result_file: bad design values ({exc})", "result_file") from None
     except InputError as exc:
         raise InputError(f"result_file: {exc}", "result_file") from None
