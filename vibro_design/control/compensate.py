@@ -211,10 +211,11 @@ def run_plan(
             raise InputError(
                 "compensate: not available for the DC motor at steady voltage (its speed "
                 "ripple from the eccentric's weight exceeds the operating window); use "
-                "--motor ramp"
+                "`motor` ramp",
+                "compensate",
             )
         return dc_run(d, schedule, **options)
-    raise InputError(f"motor {motor!r}: must be one of ideal, ramp, dc")
+    raise InputError(f"motor {motor!r}: must be one of ideal, ramp, dc", "motor")
 
 
 def _run_segments(d, schedule, segs, bounds, label, motor="ideal", **options):
