@@ -17,6 +17,7 @@ from .common import (
     precision_text,
     rpm_str,
 )
+from .robust_options import uncertainty_from, uncertainty_options
 
 
 def _operating_points(design_file) -> dict:
@@ -108,55 +109,9 @@ def _show(d, results, unc, samples, seed) -> None:
             click.echo(f"{m}: the nominal design has no operating range: not checked")
 
 
-def _speed_error(text):
-    """--speed-error as given, or the relative worst speed error of a ``tune --json`` file
-    (its ``speed_error_max``), with where it came from."""
-    if text is None or not str(text).endswith(".json"):
-        return text, None
-    import json
-    from pathlib import Path
-
-    from ..errors import InputError
-
-    p = Path(text)
-    try:
-        data = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise InputError(f"--speed-error {text}: no such file") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"--speed-error {text}: not a JSON file ({exc})") from None
-    v = data.get("speed_error_max") if isinstance(data, dict) else None
-    if isinstance(v, bool) or not isinstance(v, int | float) or not (0 <= v < 1):
-        raise InputError(
-            f"--speed-error {text}: no relative speed_error_max in [0, 1) (give the output of "
-            "`vibro-design tune --json`)"
-        )
-    click.echo(
-        f"vibro-design: note: speed error ±{100 * v:.3g} % from {text}: the worst speed error "
-        f"of {data.get('controller', 'a closed-loop drive')}",
-        err=True,
-    )
-    return f"{100 * v!r}%", {"file": str(p), "controller": data.get("controller"),
-                            "speed_error_max": v}  # fmt: skip
-
-
 @click.command("check")
 @design_options
-@click.option(
-    "--uncertain",
-    "uncertain",
-    multiple=True,
-    metavar="NAME=TOL",
-    help="A tolerance: relative (mu=20%) or absolute (mu=0.1, M=2g); repeatable. "
-    "Parameters: r, m, M, l, h_o, a, mu, I.",
-)
-@click.option(
-    "--speed-error",
-    default=None,
-    metavar="E",
-    help="Motor speed error: relative (2%), absolute (30rpm), or the JSON of "
-    "`vibro-design tune --json` (its worst relative speed error).",
-)
+@uncertainty_options
 @click.option(
     "--samples", type=int, default=1000, show_default=True, help="Monte Carlo samples per mode."
 )
@@ -203,12 +158,10 @@ def check(
     """Monte Carlo check of a design under tolerances: feasible fraction, speed and resolution
     percentiles through the cycle model, and a few draws through the 3-DOF simulator."""
     from .. import provenance
-    from ..robust import Uncertainty
     from ..robust.check import check as run_check
 
     d = get_design(design_file, sets)
-    speed_error, speed_source = _speed_error(speed_error)
-    unc = Uncertainty.parse(uncertain, speed_error)
+    unc, speed_source = uncertainty_from(uncertain, speed_error)
     stored = _operating_points(design_file)
     cmd = {**stored}
     if omega is not None:

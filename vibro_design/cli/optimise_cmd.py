@@ -25,6 +25,7 @@ from .common import (
     table,
     warn,
 )
+from .robust_options import uncertainty_from, uncertainty_options
 
 #: most starts of one optimisation (as a study's solver.multistart)
 MAX_MULTISTART = 256
@@ -94,6 +95,20 @@ def _limits(mode, min_speed, max_resolution, min_step):
     ]
 
 
+def _mode_limits(texts: dict) -> dict:
+    """mode -> {"min_speed", "max_resolution"} [SI] of --min-rotation-speed and friends."""
+    from ..units import parse
+
+    out = {}
+    for (mode, key), text in texts.items():
+        if text is None:
+            continue
+        dim = _DIMS[mode][0 if key == "min_speed" else 1]
+        flag = f"--{key.split('_')[0]}-{mode}-{key.split('_', 1)[1]}"
+        out.setdefault(mode, {})[key] = parse(text, dim, flag)
+    return out
+
+
 @contextlib.contextmanager
 def _stdout_to_stderr(on: bool):
     """IPOPT's log (written by the solver to the process's stdout) goes to stderr, so that
@@ -112,16 +127,89 @@ def _stdout_to_stderr(on: bool):
         os.close(saved)
 
 
-def _out_text(res) -> str:
+def _out_text(res, unc) -> str:
     """The --out design file: provenance, the rounded design (with its name), the exact
-    optimum in comments."""
+    optimum in comments, the commanded speeds (``[operating]``, which ``check`` reads) and,
+    for a robust design, the tolerances it was designed for (``[uncertainty]``)."""
     from ..provenance import comment_lines
 
     d = res.rounded_design or res.design
     body = d.to_toml()  # with the design's name
     exact = ", ".join(f"{k} = {getattr(res.design, k)!r}" for k in res.bounds)
     note = f"# the optimum before rounding: {exact}\n" if res.rounded_design else ""
-    return comment_lines(d.name) + note + body
+    operating = res.rounding.get("operating") if res.rounded_design else res.operating
+    return comment_lines(d.name) + note + body + operating_toml(operating or {}, unc)
+
+
+def operating_toml(operating: dict, unc) -> str:
+    """The ``[operating]`` table (commanded speeds [rad/s]) and the ``[uncertainty]`` table
+    of a design file."""
+    if not operating:
+        return ""
+    how = (
+        "the top of the window that works in every scenario of [uncertainty]"
+        if unc is not None
+        else "omega_max"
+    )
+    lines = ["", "[operating]", f"# commanded speeds [rad/s]: {how}"]
+    for mode, w in operating.items():
+        lines.append(f"{mode}_omega = {float(w)!r}  # {rpm_str(w)}")
+    if unc is not None:
+        lines += ["", "[uncertainty]", "# the tolerances the design is robust to"]
+        for k, t in unc.params.items():
+            lines.append(f'{k} = "{_tol(t)}"')
+        lines.append(f'speed_error = "{_tol(unc.speed)}"')
+    return "\n".join(lines) + "\n"
+
+
+def _tol(t) -> str:
+    return f"{100 * t.value!r}%" if t.relative else repr(t.value)
+
+
+def _modes_rows(res) -> list:
+    """Rows of the modes table: each mode's role, commanded speed, range, speed and
+    resolution (robust: the window, the worst cases and where they lie)."""
+    from .. import fmt
+
+    rows = []
+    for mode, m in res.modes.items():
+        perf = m["performance"]
+        p = ""
+        su, vu = ("m", "m_s") if mode == "translation" else ("rad", "rad_s")
+        vel = "velocity_max" if mode == "translation" else "angular_velocity_max"
+        rng = (
+            f"{rpm_str(perf[p + 'omega_onset_rad_s'])} to {rpm_str(perf[p + 'omega_max_rad_s'])}"
+            if perf[p + "feasible"]
+            else "no operating range"
+        )
+        rows += [
+            (f"{mode} ({m['role']})", f"commanded {rpm_str(m['omega_rad_s'])}"),
+            ("  operating range (nominal)", rng),
+            ("  speed / resolution (nominal)", f"{fmt.speed(perf[f'{p}{vel}_{vu}'], mode)} / "
+             f"{fmt.step(perf[f'{p}resolution_{su}'], mode)}"),
+        ]  # fmt: skip
+        rob = m.get("robust")
+        if rob:
+            wc = rob["worst_cases"]
+            rows += [
+                ("  robust window", f"{rpm_str(rob['omega_lo_rad_s'])} to "
+                 f"{rpm_str(rob['omega_hi_rad_s'])}"),
+                ("  worst speed at commanded", f"{fmt.speed(rob[f'speed_{vu}'], mode)} at "
+                 f"{_where(wc['speed'])} (nominal {fmt.speed(rob[f'nominal_speed_{vu}'], mode)})"),
+                ("  tightest limit / onset at", f"{_where(wc['limit'])} / {_where(wc['onset'])}"),
+            ]  # fmt: skip
+            if "resolution" in wc and rob.get(f"resolution_{su}") is not None:
+                rows.append(("  worst resolution", f"{fmt.step(rob[f'resolution_{su}'], mode)} at "
+                             f"{_where(wc['resolution'])}"))  # fmt: skip
+    return rows
+
+
+def _where(w: dict) -> str:
+    from .. import fmt
+
+    parts = [f"{k} {fmt.param(k, v)}" for k, v in w["at"].items()
+             if w.get("effect", {}).get(k) != "none"]  # fmt: skip
+    return ", ".join(parts) or "nominal"
 
 
 def _other_mode_note(res, margin: float) -> str:
@@ -149,7 +237,9 @@ def _show(res, margin: float) -> None:
         if k in res.bounds:
             v = f"{v:<13} rounded {fmt.param(k, getattr(rd, k))}" if rd else v
         rows.append((k + (" (free)" if k in res.bounds else ""), v))
-    table(f"optimal design — {res.objective} ({m}), confirmed by the cycle model", rows)
+    kind = "robust " if any(x.get("robust") for x in res.modes.values()) else ""
+    both = " + ".join(res.modes) if len(res.modes) > 1 else m
+    table(f"{kind}optimal design — {res.objective} ({both}), confirmed by the cycle model", rows)
     op = [
         ("operating speed omega", rpm_str(res.omega)),
         ("step per cycle", _step(res.step, m)),
@@ -159,8 +249,9 @@ def _show(res, margin: float) -> None:
         ("omega_onset", rpm_str(res.omega_onset)),
         ("omega_max", rpm_str(res.omega_max) + f"  [{res.limited_by}]"),
         ("slip pattern at omega", res.checks.get("pattern_at_omega", "")),
-        ("the other mode at this design (not optimised)", _other_mode_note(res, margin)),
     ]
+    if len(res.modes) < 2:
+        op.append(("the other mode at this design (not optimised)", _other_mode_note(res, margin)))
     if rp is not None:
         op.append(
             (
@@ -170,6 +261,8 @@ def _show(res, margin: float) -> None:
             )
         )
     table("operating point", op)
+    if len(res.modes) > 1 or any(m.get("robust") for m in res.modes.values()):
+        table("modes — the cycle model's figures at the commanded speeds", _modes_rows(res))
     act = []
     for a in res.active:
         s = a["sensitivity"]
@@ -237,6 +330,38 @@ def _show(res, margin: float) -> None:
     "--max-resolution", default=None, metavar="STEP", help="e.g. 0.5um (rotation: 10urad)."
 )
 @click.option("--min-step", default=None, metavar="STEP", help="e.g. 10um (rotation: 0.2mrad).")
+@click.option(
+    "--require",
+    type=click.Choice(["translation", "rotation"]),
+    multiple=True,
+    help="Another mode that must have an operating range at the same design (its own "
+    "speed and phase angles): --require rotation. Default: the space's [requirements].",
+)
+@click.option(
+    "--min-rotation-speed",
+    default=None,
+    metavar="SPEED",
+    help="Rotation must reach this speed, e.g. 1mrad/s (requires rotation).",
+)
+@click.option(
+    "--max-rotation-resolution",
+    default=None,
+    metavar="STEP",
+    help="Rotation resolution at most this, e.g. 0.05mrad (requires rotation).",
+)
+@click.option(
+    "--min-translation-speed",
+    default=None,
+    metavar="SPEED",
+    help="Translation must reach this speed, e.g. 1mm/s.",
+)
+@click.option(
+    "--max-translation-resolution",
+    default=None,
+    metavar="STEP",
+    help="Translation resolution at most this, e.g. 0.1um.",
+)
+@uncertainty_options
 @delta_omega_option()
 @margin_option()
 @click.option(
@@ -271,8 +396,10 @@ def _show(res, margin: float) -> None:
     "--design). Written only for a confirmed optimum.",
 )
 def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, min_speed,
-              max_resolution, min_step, delta_omega, margin, size_rule, multistart, seed,
-              tie_break, verbose, out_file):  # fmt: skip
+              max_resolution, min_step, require, min_rotation_speed, max_rotation_resolution,
+              min_translation_speed, max_translation_resolution, uncertain, speed_error,
+              delta_omega, margin, size_rule, multistart, seed, tie_break, verbose,
+              out_file):  # fmt: skip
     """Optimal design by NLP (CasADi + IPOPT): the cycle-level dynamics (eq. 22) in every
     slip pattern that can hold the optimum, tipping, lift-off, the motor limit, slip before
     tip (13), the size rule and the motor geometry as constraints; the result confirmed by
@@ -301,6 +428,15 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
             "`vibro-design range` to analyse a fixed design"
         )
     lim = _limits(mode, min_speed, max_resolution, min_step)
+    mode_limits = _mode_limits({
+        ("rotation", "min_speed"): min_rotation_speed,
+        ("rotation", "max_resolution"): max_rotation_resolution,
+        ("translation", "min_speed"): min_translation_speed,
+        ("translation", "max_resolution"): max_translation_resolution,
+    })  # fmt: skip
+    unc = None
+    if uncertain or speed_error is not None:
+        unc, _ = uncertainty_from(uncertain, speed_error)
     log = (
         (lambda line: click.echo(f"vibro-design: optimise: {line}", err=True)) if verbose else None
     )
@@ -308,7 +444,9 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
         res = optimise(space, objective, min_speed=lim[0], max_resolution=lim[1],
                        min_step=lim[2], delta_omega=delta_omega, margin=margin,
                        size_rule=size_rule, multistart=multistart, seed=seed, warm_start=warm,
-                       mode=mode, lexicographic=tie_break, verbose=verbose, log=log)  # fmt: skip
+                       mode=mode, lexicographic=tie_break, verbose=verbose, log=log,
+                       require=list(require) if require else None, mode_limits=mode_limits,
+                       uncertainty=unc)  # fmt: skip
     if as_json:
         from ..provenance import info
 
@@ -323,7 +461,7 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
             warn(f"no rounded design: {res.rounding.get('reason')}; writing the exact optimum")
         replacing(out_file, "--out")
         try:
-            atomic_write_text(out_file, _out_text(res))
+            atomic_write_text(out_file, _out_text(res, unc or space.uncertainty))
         except OSError as exc:
             raise InputError(f"--out {out_file}: cannot write ({exc.strerror})") from None
     if not as_json:

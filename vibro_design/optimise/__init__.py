@@ -13,6 +13,7 @@ confirms it (:mod:`~vibro_design.optimise.confirm`).
 
 from __future__ import annotations
 
+import math
 import time
 
 from ..design import Design
@@ -51,6 +52,9 @@ def optimise(
     verbose: bool = False,
     log=None,
     round_design: bool = True,
+    require=None,
+    mode_limits: dict | None = None,
+    uncertainty=None,
 ) -> OptResult:
     """Optimal design in a design space, for translation (any of the three directions: they
     are equivalent by symmetry) or rotation.
@@ -89,6 +93,17 @@ def optimise(
     round_design : bool
         Round the optimum to a manufacturable precision and re-check it by the cycle model
         (:mod:`~vibro_design.optimise.rounding`); off, ``rounded_design`` is None.
+    require : sequence of str, optional
+        Other modes that must have an operating range (omega_onset + delta_omega <=
+        omega_max): ``("rotation",)`` with a translation objective. Default: the space's
+        ``[requirements]``.
+    mode_limits : dict, optional
+        mode -> {"min_speed": .., "max_resolution": ..} [SI; rotation rad/s, rad]: limits on
+        each mode's metrics (a limit on the other mode requires it), over the space's.
+    uncertainty : Uncertainty, optional
+        Robust design (:class:`vibro_design.robust.Uncertainty`): the worst case over the
+        tolerance box and the speed error (README, "Robust design"). Default: the space's
+        ``[uncertainty]``; an empty one is the nominal design.
 
     Returns
     -------
@@ -113,6 +128,15 @@ def optimise(
         raise InputError(f"multistart {multistart!r}: must be an integer >= 1", "multistart")
     if warm_start is not None and not isinstance(warm_start, OptResult | Design):
         raise InputError("warm_start: expected an OptResult or a Design", "warm_start")
+    req, limits = _requirements(space, mode, require, mode_limits)
+    main = limits.get(mode, {})
+    min_speed = _one_of("min_speed", min_speed, main.get("min_speed"), mode)
+    max_resolution = _one_of("max_resolution", max_resolution, main.get("max_resolution"), mode)
+    other = limits.get(req[0], {}) if req else {}
+    unc = space.uncertainty if uncertainty is None else uncertainty
+    if unc is not None:
+        _check_box(space, unc)
+        unc = None if unc.empty else unc
     st = Settings(
         objective=objective,
         min_speed=min_speed,
@@ -122,6 +146,10 @@ def optimise(
         margin=float(margin),
         size_rule=size_rule or str(space.constraints["size_rule"]),
         mode=mode,
+        require=req,
+        req_min_speed=other.get("min_speed"),
+        req_max_resolution=other.get("max_resolution"),
+        uncertainty=unc,
     )
     if lexicographic is None:
         lexicographic = objective == "resolution"
@@ -129,6 +157,54 @@ def optimise(
         multistart, seed, warm_start, bool(lexicographic), verbose, log, bool(round_design)
     )
     return pipeline.run_optimisation(space, st, opts, t0)
+
+
+MODES = ("translation", "rotation")
+
+
+def _requirements(space, mode: str, require, mode_limits) -> tuple[tuple, dict]:
+    """The required modes and the limits by mode: the arguments over the space's
+    ``[requirements]``; a limit on the other mode requires it."""
+    sr = space.requirements or {}
+    req = list(sr.get("require", ())) if require is None else list(require)
+    if isinstance(require, str):
+        req = [require]
+    limits = {m: dict(v) for m, v in (sr.get("limits") or {}).items()}
+    for m, lim in (mode_limits or {}).items():
+        if m not in MODES:
+            raise InputError(f"mode_limits {m!r}: not a mode ({', '.join(MODES)})", "mode_limits")
+        for k, v in lim.items():
+            if v is None:
+                continue
+            name = f"{k.split('_')[0]}_{m}_{k.split('_', 1)[1]}"  # min_rotation_speed
+            if k not in ("min_speed", "max_resolution"):
+                raise InputError(f"mode_limits {k!r}: min_speed or max_resolution", "mode_limits")
+            good = isinstance(v, int | float) and not isinstance(v, bool)
+            if not (good and math.isfinite(v) and v > 0):
+                raise InputError(f"{name} {v!r}: must be a number > 0", name)
+            limits.setdefault(m, {})[k] = float(v)
+    for m in req:
+        if m not in MODES:
+            raise InputError(f"require {m!r}: must be a mode ({', '.join(MODES)})", "require")
+    req += [m for m in limits if m != mode and limits[m]]
+    return tuple(m for m in dict.fromkeys(req) if m != mode), limits
+
+
+def _one_of(name: str, arg, other, mode: str):
+    """A main-mode limit given as an argument or by mode; both: they must agree."""
+    if arg is not None and other is not None and not math.isclose(arg, other, rel_tol=1e-12):
+        by_mode = f"{name.split('_')[0]}_{mode}_{name.split('_', 1)[1]}"
+        raise InputError(
+            f"{name} {arg:g} and {by_mode} {other:g}: the same limit twice; give one", name
+        )
+    return arg if arg is not None else other
+
+
+def _check_box(space, unc) -> None:
+    """Every scenario of the box stays a valid design anywhere in the space (an absolute
+    tolerance must not reach mu <= 0, a < 0, ...); raises InputError naming it."""
+    for end in (0, 1):
+        unc.bounds(space.design({k: b[end] for k, b in space.bounds.items()}))
 
 
 def fastest(space: DesignSpace, **kwargs) -> OptResult:

@@ -24,7 +24,7 @@ def outputs(r, p) -> dict[str, float]:
 def objective_value(st, out: dict) -> float:
     """The NLP's value of the objective of ``st`` among its outputs [SI]."""
     key = {"speed": "velocity", "step": "step", "resolution": "step_res"}[st.objective]
-    return out.get(key, math.nan)
+    return out.get(f"metric_{st.objective}", out.get(key, math.nan))
 
 
 def design_name(space, st) -> str:
@@ -77,6 +77,8 @@ def solution_data(r) -> dict:
 def _checks(st, v, value, out) -> dict:
     perf = v.performance
     ref = reference(perf, st.objective) if perf is not None else math.nan
+    if v.evaluation is not None:
+        ref = v.evaluation.objective
     rng = perf.range if perf is not None else None
     checks = {
         "numeric_objective": ref,
@@ -154,12 +156,42 @@ def make_result(
         pattern=r.spec.point(tag).branch if r.spec.point(tag) else "",
         solution=solution_data(r),
     )
+    if v.evaluation is not None:
+        res.modes, res.operating = modes_data(st, v.evaluation)
     if outcome == "optimal" and opts.round_design:
         rd = rounded(space, st, design, disabled_families(b, final_st), name + ", rounded")
         res.rounded_design, res.rounded_performance = rd.pop("design"), rd.pop("performance")
+        ev = rd.pop("evaluation", None)
+        if res.rounded_design is not None:
+            if ev is None:
+                from .evaluate import evaluate
+
+                ev = evaluate(res.rounded_design, st)
+            rd["modes"], rd["operating"] = modes_data(st, ev)
         res.rounding = rd
     res.solve_time_s = time.perf_counter() - t0
     return res
+
+
+def modes_data(st, ev) -> tuple[dict, dict]:
+    """Per mode of the settings, the cycle model's figures of an evaluation (its role, the
+    commanded speed, the nominal performance, the robust worst cases), and the commanded
+    speeds by mode [rad/s] (the design file's ``[operating]`` table)."""
+    from .points import modes
+
+    out, operating = {}, {}
+    for mode, role in modes(st):
+        w = ev.operating.get(mode, math.nan)
+        rob = ev.robust.get(mode)
+        out[mode] = {
+            "role": "objective" if role == "main" else "required",
+            "omega_rad_s": w if math.isfinite(w) else None,
+            "performance": ev.performance[mode].to_dict(),
+            "robust": rob.to_dict() if rob is not None else None,
+        }
+        if math.isfinite(w):
+            operating[mode] = w
+    return out, operating
 
 
 def fm_build_times(runs) -> list[float]:
@@ -180,6 +212,14 @@ def _settings(space, st, opts) -> dict:
         "delta_omega_rad_s": st.delta_omega,
         "margin": st.margin,
         "size_rule": st.size_rule,
+        "require": list(st.require),
+        **{f"{mode}_min_speed_{UNITS[mode][1]}": st.req_min_speed for mode in st.require},
+        **{f"{mode}_max_resolution_{UNITS[mode][0]}": st.req_max_resolution for mode in st.require},
+        "uncertainty": st.uncertainty.describe() if st.uncertainty is not None else None,
+        "scenarios": [
+            {"name": sc.name, "mode": sc.mode, "quantity": sc.quantity, "u": list(sc.u)}
+            for sc in st.scenarios
+        ],
         "multistart": opts.multistart,
         "lexicographic": opts.lexicographic,
         "space": space.name,

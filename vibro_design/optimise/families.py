@@ -100,8 +100,11 @@ class Context:
         self.eps: dict = {}
 
     def par(self, name: str):
+        """The parameter of that name (created on first use; also one that
+        :func:`~vibro_design.optimise.variables.design_params` created)."""
         if name not in self.P:
-            self.P[name] = self.reg.par(name)
+            got = self.reg.p_index.get(name)
+            self.P[name] = self.reg.p[got] if got is not None else self.reg.par(name)
         return self.P[name]
 
     def relax(self, family: str):

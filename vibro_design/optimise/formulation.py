@@ -1,20 +1,36 @@
 """The design NLP, assembled from the families (CasADi nlpsol + IPOPT), built once and cached.
 
 An NLP is described by a :class:`Spec`: the free design variables, and its operating points
-(:class:`Point`), each with a command (translation or rotation), a kind (``max``: a speed
-omega of its own, a decision variable, inside the operating range; ``resolution``: the speed
-omega_onset + delta_omega of the design) and a slip-pattern branch. Every point shares the
-one set of design variables, so several modes (or, with per-point parameters, uncertainty
-scenarios) can live in one NLP; :func:`spec_for` gives the single-mode specs the optimiser
-uses. The objective is selected by parameters (``w_speed``, ``w_step``, ``w_res``), so one
-solver serves every objective and setting:
+(:class:`Point`), each with a command (translation or rotation), a kind and a slip-pattern
+branch:
 
-    speed: -log(velocity at the point ""); step: -log(step there);
-    resolution: log(step at the point "_res").
+``max``
+    a speed omega of its own (a decision variable, or another point's speed times a factor
+    plus an offset: a speed error), inside the operating range, with its steady cycle;
+``resolution``
+    the speed omega_onset + delta_omega of the design, inside the range, with its cycle;
+``limits``
+    another point's speed times a factor plus an offset, inside the range (no cycle);
+``motion``
+    another point's speed times a factor plus an offset, above the net-motion onset.
 
-The log makes every multiplier a relative sensitivity. In the elastic problem (the
-infeasibility diagnosis) the relaxations of the families are slack variables and their sum
-is minimised.
+Every point shares the one set of design variables; a point with a ``scenario`` sees the
+design moved by that scenario's factors and offsets (parameters), so several modes and
+uncertainty scenarios live in one NLP (multi-mode and robust design,
+:mod:`~vibro_design.optimise.points`). A point's ``metric`` puts its velocity (``speed``) or
+its step (``resolution``) into a group of its ``role`` (``main``: the objective's mode,
+``req``: a required mode): a group's value is its worst member, by an epigraph variable when
+it has several (the smallest velocity, the largest step). The objective is selected by
+parameters (``w_speed``, ``w_step``, ``w_res``), so one solver serves every objective and
+setting:
+
+    speed: -log(speed of the main group); step: -log(its step);
+    resolution: log(the main resolution group's step).
+
+Without metrics (the single-mode specs of :func:`spec_for`), the point "" is the speed and
+"_res" the resolution. The log makes every multiplier a relative sensitivity. In the elastic
+problem (the infeasibility diagnosis) the relaxations of the families are slack variables
+and their sum is minimised.
 """
 
 from __future__ import annotations
@@ -31,7 +47,9 @@ from ..reduced import reduce
 from . import families as fam
 from .variables import Registry, design_params
 
-KINDS = ("max", "resolution")
+KINDS = ("max", "resolution", "limits", "motion")
+METRICS = (None, "speed", "resolution")
+ROLES = ("main", "req")
 #: the resolution speed is kept inside the range by this much (relative): the cycle model
 #: defines the resolution only when omega_onset + delta_omega <= omega_max, a test that an
 #: optimum on that boundary would pass or fail by rounding
@@ -43,16 +61,19 @@ class Point:
     """One operating point of the NLP: a command, a kind and a slip-pattern branch.
 
     ``tag`` suffixes the names of its variables and constraint families ("" for the
-    operating point of the speed, "_res" for the resolution). For designs that must work at
-    several points (the multi-mode and robust designs of the next issue):
+    operating point of the speed, "_res" for the resolution).
 
     ``speed_of``
-        the tag of an earlier ``max`` point whose speed this one runs at, times the
-        parameter ``speed_factor{tag}`` (1 by default; a speed error: 1 +- e), instead of a
-        speed of its own;
+        the tag of an earlier ``max`` point whose speed omega this one runs at, as omega f +
+        o with the parameters ``speed_factor{tag}`` (1 by default) and ``speed_offset{tag}``
+        (0): a speed error, relative or absolute; required by ``limits`` and ``motion``;
     ``scenario``
-        a name: the point sees the design with r, m, M, h_o, mu and I multiplied by the
-        parameters ``factor_{name}_{k}`` (1 by default; an uncertainty scenario).
+        a name: the point sees the design moved by the parameters ``factor_{name}_{k}`` (1)
+        and ``offset_{name}_{k}`` (0) (:func:`vibro_design.robust.uncertainty.
+        scenario_params`: an uncertainty scenario);
+    ``metric``, ``role``
+        the group (``speed`` or ``resolution``) of a mode (``main`` or ``req``) whose worst
+        member is the metric (see module docstring).
     """
 
     tag: str
@@ -61,12 +82,25 @@ class Point:
     branch: str = "forward-reverse"
     speed_of: str | None = None
     scenario: str | None = None
+    metric: str | None = None
+    role: str = "main"
 
     def __post_init__(self):
-        if self.kind not in KINDS or self.branch not in fam.BRANCHES:
-            raise ValueError(f"point {self!r}: kind in {KINDS}, branch in {fam.BRANCHES}")
-        if self.speed_of is not None and self.kind != "max":
-            raise ValueError(f"point {self!r}: only a max point runs at another's speed")
+        ok = self.kind in KINDS and self.branch in fam.BRANCHES and self.metric in METRICS
+        if not ok or self.role not in ROLES:
+            raise ValueError(
+                f"point {self!r}: kind in {KINDS}, branch in {fam.BRANCHES}, metric in "
+                f"{METRICS}, role in {ROLES}"
+            )
+        if self.speed_of is not None and self.kind == "resolution":
+            raise ValueError(f"point {self!r}: a resolution point runs at its onset")
+        if self.speed_of is None and self.kind in ("limits", "motion"):
+            raise ValueError(f"point {self!r}: a {self.kind} point runs at another's speed")
+
+    @property
+    def has_cycle(self) -> bool:
+        """The point carries a steady cycle (its angles, its branch)."""
+        return self.kind in ("max", "resolution")
 
 
 @dataclass(frozen=True)
@@ -81,6 +115,20 @@ class Spec:
 
     def point(self, tag: str) -> Point | None:
         return next((p for p in self.points if p.tag == tag), None)
+
+    def groups(self) -> dict:
+        """role -> {"speed": [tags], "resolution": [tags]}: the points whose worst member
+        is each metric (without metrics: "" is the main speed, "_res" the resolution)."""
+        out = {r: {"speed": [], "resolution": []} for r in ROLES}
+        if any(p.metric for p in self.points):
+            for p in self.points:
+                if p.metric:
+                    out[p.role][p.metric].append(p.tag)
+        else:
+            for tag, metric in (("", "speed"), ("_res", "resolution")):
+                if self.point(tag) is not None:
+                    out["main"][metric].append(tag)
+        return out
 
     def with_branch(self, tag: str, branch: str) -> Spec:
         pts = tuple(
@@ -150,15 +198,23 @@ def build(spec: Spec) -> Built:
     return _CACHE[spec]
 
 
-#: the design parameters an uncertainty scenario scales
-SCENARIO_PARAMS = ("r", "m", "M", "h_o", "mu", "I")
-
-
 def scenario_params(ctx, params, name: str):
-    """The design as a scenario sees it: SCENARIO_PARAMS times the parameters
-    ``factor_{name}_{k}``."""
-    scaled = {k: getattr(params, k) * ctx.par(f"factor_{name}_{k}") for k in SCENARIO_PARAMS}
-    return dataclasses.replace(params, **scaled)
+    """The design as a scenario sees it: every parameter moved to x f + o by the
+    parameters ``factor_{name}_{k}`` and ``offset_{name}_{k}``, through the one mapping of
+    :func:`vibro_design.robust.uncertainty.scenario_params`."""
+    from ..robust.uncertainty import SCENARIO_PARAMS
+    from ..robust.uncertainty import scenario_params as move
+
+    f = {k: ctx.par(f"factor_{name}_{k}") for k in SCENARIO_PARAMS}
+    o = {k: ctx.par(f"offset_{name}_{k}") for k in SCENARIO_PARAMS}
+    return move(params, f, o, ctx.par("I_plate"), ctx.par("I_fixed"), ctx.par("I_uncertain"))
+
+
+def _speed_of(ctx, log_w: dict, pt: Point):
+    """log omega of a point that runs at another's speed: log(omega_ref f + o)."""
+    ca = ctx.reg.ca
+    w = ca.exp(log_w[pt.speed_of]) * ctx.par(f"speed_factor{pt.tag}")
+    return ca.log(w + ctx.par(f"speed_offset{pt.tag}"))
 
 
 def _points(ctx, params, spec: Spec) -> tuple[dict, dict]:
@@ -174,37 +230,67 @@ def _points(ctx, params, spec: Spec) -> tuple[dict, dict]:
             p = params if pt.scenario is None else scenario_params(ctx, params, pt.scenario)
             reds[key] = reduce(p, Command(pt.mode))
         red = reds[key]
-        if pt.kind == "max" and pt.speed_of is not None:
-            lw = log_w[pt.speed_of] + ca.log(ctx.par(f"speed_factor{pt.tag}"))
-        elif pt.kind == "max":
-            lw = fam.speed_variable(ctx, pt.tag)
-        else:
+        if pt.kind == "resolution":
             w_on = fam.onset(ctx, red, pt.tag)
             outs[f"omega_onset{pt.tag}"] = w_on
             lw = ca.log(w_on + ctx.par("delta_omega"))
-        safe = lw + math.log1p(RES_SAFETY) if pt.kind == "resolution" else lw
-        fam.within_limits(ctx, red, safe, pt.tag)
-        step = fam.cycle(ctx, red, lw, pt.tag, pt.branch)
+        elif pt.speed_of is not None:
+            lw = _speed_of(ctx, log_w, pt)
+        else:
+            lw = fam.speed_variable(ctx, pt.tag)
         log_w[pt.tag] = lw
         outs[f"omega{pt.tag}"] = ca.exp(lw)
+        if pt.kind == "motion":
+            w_on = fam.onset(ctx, red, pt.tag)
+            outs[f"omega_onset{pt.tag}"] = w_on
+            ctx.family(f"motion{pt.tag}", lw - ca.log(w_on))
+            continue
+        safe = lw + math.log1p(RES_SAFETY) if pt.kind == "resolution" else lw
+        fam.within_limits(ctx, red, safe, pt.tag)
+        if pt.kind == "limits":
+            continue
+        step = fam.cycle(ctx, red, lw, pt.tag, pt.branch)
         outs[f"step{pt.tag}"] = step
         outs[f"velocity{pt.tag}"] = step * ca.exp(lw) / (2.0 * math.pi)
     return outs, reds
 
 
-def _metrics(ctx, outs: dict):
-    """Limits on the other metrics and the objective (weights selected by parameters)."""
+def _worst(ctx, logs: list, name: str, sense: float):
+    """The worst of several logs: itself for one, else an epigraph variable t with
+    sense (log_i - t) >= 0 (sense +1: t is the smallest, -1: the largest)."""
+    if len(logs) == 1:
+        return logs[0]
+    ca = ctx.reg.ca
+    t = ctx.reg.var(name)
+    ctx.reg.add(name, ca.vertcat(*[sense * (v - t) for v in logs]), 0.0, math.inf, "hard")
+    return t
+
+
+def _metrics(ctx, outs: dict, spec: Spec):
+    """The groups' metrics (outputs ``metric_*``), the limits on them and the objective
+    (weights selected by parameters)."""
     ca = ctx.reg.ca
     f = 0.0
-    if "step" in outs:
-        lv, ls = ca.log(outs["velocity"]), ca.log(outs["step"])
-        ctx.family("min_speed", lv - ctx.par("log_min_speed"))
-        ctx.family("min_step", ls - ctx.par("log_min_step"))
-        f = f - ctx.par("w_speed") * lv - ctx.par("w_step") * ls
-    if "step_res" in outs:
-        lr = ca.log(outs["step_res"])
-        ctx.family("max_resolution", ctx.par("log_max_resolution") - lr)
-        f = f + ctx.par("w_res") * lr
+    for role, g in spec.groups().items():
+        sfx = "" if role == "main" else "_req"
+        if g["speed"]:
+            lv = _worst(ctx, [ca.log(outs[f"velocity{t}"]) for t in g["speed"]],
+                        f"log_worst_speed{sfx}", 1.0)  # fmt: skip
+            ctx.family(f"min_speed{sfx}", lv - ctx.par(f"log_min_speed{sfx}"))
+            outs[f"metric_speed{sfx}"] = ca.exp(lv)
+            if role == "main":
+                # the group shares one speed: step = velocity 2 pi / omega
+                ls = lv - ca.log(outs[f"omega{g['speed'][0]}"]) + math.log(2.0 * math.pi)
+                ctx.family("min_step", ls - ctx.par("log_min_step"))
+                outs["metric_step"] = ca.exp(ls)
+                f = f - ctx.par("w_speed") * lv - ctx.par("w_step") * ls
+        if g["resolution"]:
+            lr = _worst(ctx, [ca.log(outs[f"step{t}"]) for t in g["resolution"]],
+                        f"log_worst_resolution{sfx}", -1.0)  # fmt: skip
+            ctx.family(f"max_resolution{sfx}", ctx.par(f"log_max_resolution{sfx}") - lr)
+            outs[f"metric_resolution{sfx}"] = ca.exp(lr)
+            if role == "main":
+                f = f + ctx.par("w_res") * lr
     return f
 
 
@@ -248,7 +334,7 @@ def _build(spec: Spec) -> Built:
     outs, reds = _points(ctx, params, spec)
     fam.slip_before_tip(ctx, reds[(spec.points[0].mode, spec.points[0].scenario)])
     fam.geometry(ctx, params)
-    f = _metrics(ctx, outs)
+    f = _metrics(ctx, outs, spec)
     if spec.elastic:
         f = sum(ctx.eps.values())
     x, p, g = reg.vectors()

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from .. import kernel, phases
+from .. import kernel, limits, phases
 from ..design import Design, Params
 from ..limits import range_of
 from ..reduced import reduce
@@ -68,15 +68,33 @@ def _cycle_values(red, c, j: int, tag: str) -> tuple[dict, str, float] | None:
     return vals, branch, w
 
 
-def initial_values(designs: list[Design], spec: Spec, margin: float, delta_omega: float):
-    """Values of a spec's variables at start designs, and the branch of each point, from
-    the cycle model (one vectorised call for all the designs).
+def point_params(params: Params, designs, pt, factors) -> Params:
+    """The kernel inputs of a batch of designs as a point sees them (its scenario applied
+    through :func:`vibro_design.robust.uncertainty.scenario_params`)."""
+    if pt.scenario is None or factors is None:
+        return params
+    from ..robust.uncertainty import SCENARIO_PARAMS, scenario_params
 
-    The speed of a ``max`` point is the highest of 16 speeds from the onset up to omega_max
-    (or, without a range, midway between the onset and lift-off) with a moving cycle; the
-    resolution point is at omega_onset + delta_omega. Each point's mode has its own reduced
-    model; a scenario point is guessed at the nominal design and a point at another's speed
-    at its own (the scenarios and speed factors of the next issue start from there).
+    f, o = factors.scenario(pt.scenario)
+    f = {k: f.get(k, 1.0) for k in SCENARIO_PARAMS}
+    o = {k: o.get(k, 0.0) for k in SCENARIO_PARAMS}
+    plate = np.array([1.0 if d.I is None else 0.0 for d in designs])
+    fixed = np.array([0.0 if d.I is None else float(d.I) for d in designs])
+    return scenario_params(params, f, o, plate, fixed, factors.I_uncertain)
+
+
+def initial_values(
+    designs: list[Design], spec: Spec, margin: float, delta_omega: float, factors=None
+):
+    """Values of a spec's variables at start designs, and the branch of each point, from
+    the cycle model (one vectorised call per point for all the designs).
+
+    A ``max`` point with a speed of its own runs at the highest of 16 speeds from its onset
+    up to its omega_max (or, without a range, midway between the onset and lift-off) at
+    which it and every cycle that runs at its speed (omega f + o) move; a resolution point
+    at its omega_onset + delta_omega. Each point sees its own mode and scenario
+    (``factors``: :class:`~vibro_design.optimise.points.Factors`, None for the nominal
+    design everywhere).
 
     Returns
     -------
@@ -85,41 +103,86 @@ def initial_values(designs: list[Design], spec: Spec, margin: float, delta_omega
         does not move at all (no drive, or no moving cycle below lift-off).
     """
     params = Params.of(designs)
-    modes = {}
-    for mode in dict.fromkeys(pt.mode for pt in spec.points):
-        red = reduce(params, mode)
-        rng = range_of(red, margin)
-        on = np.asarray(rng.omega_onset, float)
-        hop = np.asarray(kernel.omega_hop(red.W, red.nB, red.mr), float)
-        with np.errstate(invalid="ignore"):
-            top = np.where(rng.feasible, rng.omega_max, on + 0.5 * (hop - on))
-            lo = on * (1.0 + 1e-6)
-            grid = np.linspace(lo, np.maximum(top, lo), 16)
-        ok = np.isfinite(on)
-        modes[mode] = (red, np.where(ok, grid, 1.0), on, ok)
-    cycles = {}
+    reds, ons = {}, {}
     for pt in spec.points:
-        red, grid, on, ok = modes[pt.mode]
-        w = grid if pt.kind == "max" else np.where(ok, on + delta_omega, 1.0)[None, :]
-        cycles[pt.tag] = phases.solve(red, w)
-    moving = np.logical_and.reduce([m[3] for m in modes.values()])
-    return [_one(modes, cycles, spec, d, j) if moving[j] else None for j, d in enumerate(designs)]
+        red = reduce(point_params(params, designs, pt, factors), pt.mode)
+        reds[pt.tag] = red
+        ons[pt.tag] = np.asarray(limits.omega_onset(red), float)
+    speeds, cycles = {}, {}
+    moving = np.ones(len(designs), bool)
+    for pt in spec.points:
+        if pt.kind == "resolution":
+            ok = np.isfinite(ons[pt.tag])
+            w = np.where(ok, ons[pt.tag] + delta_omega, 1.0)[None, :]
+            cycles[pt.tag] = phases.solve(reds[pt.tag], w)
+            speeds[pt.tag] = w[0]
+            moving &= ok
+        elif pt.speed_of is None:
+            speeds[pt.tag], ok = _own_speed(spec, pt, reds, ons, margin, factors)
+            moving &= ok
+    for pt in spec.points:
+        if pt.speed_of is not None:
+            f, o = factors.speed(pt) if factors is not None else (1.0, 0.0)
+            speeds[pt.tag] = speeds[pt.speed_of] * f + o
+            if pt.kind == "max":
+                cycles[pt.tag] = phases.solve(reds[pt.tag], speeds[pt.tag][None, :])
+        if pt.kind == "max" and pt.speed_of is None:
+            cycles[pt.tag] = phases.solve(reds[pt.tag], speeds[pt.tag][None, :])
+    out = []
+    for j, d in enumerate(designs):
+        got = _one(spec, reds, ons, speeds, cycles, d, j) if moving[j] else None
+        out.append(got)
+    return out
 
 
-def _one(modes: dict, cycles, spec: Spec, d: Design, j: int):
+def _own_speed(spec: Spec, pt, reds, ons, margin: float, factors):
+    """The start speed of a point with a speed of its own (see :func:`initial_values`) and
+    whether the designs have one."""
+    red, on = reds[pt.tag], ons[pt.tag]
+    rng = range_of(red, margin)
+    hop = np.asarray(kernel.omega_hop(red.W, red.nB, red.mr), float)
+    with np.errstate(invalid="ignore"):
+        top = np.where(rng.feasible, rng.omega_max, on + 0.5 * (hop - on))
+        lo = on * (1.0 + 1e-6)
+        grid = np.linspace(lo, np.maximum(top, lo), 16)
+    ok = np.isfinite(on)
+    grid = np.where(ok, grid, 1.0)
+    good = np.isin(phases.solve(red, grid).code, list(_BRANCH_OF))
+    for q in spec.points:
+        if q.speed_of == pt.tag and q.kind == "max":
+            f, o = factors.speed(q) if factors is not None else (1.0, 0.0)
+            good &= np.isin(phases.solve(reds[q.tag], grid * f + o).code, list(_BRANCH_OF))
+    any_good = good.any(0)
+    k = np.where(any_good, good.shape[0] - 1 - np.argmax(good[::-1], 0), good.shape[0] - 1)
+    return grid[k, np.arange(grid.shape[1])], ok & any_good
+
+
+def _one(spec: Spec, reds, ons, speeds, cycles, d: Design, j: int):
     vals = {k: to_z(k, getattr(d, k)) for k in spec.free}
     branches = {}
+    logs = {}
     for pt in spec.points:
-        red, _, on, _ = modes[pt.mode]
+        red = reds[pt.tag]
+        if pt.kind in ("resolution", "motion"):
+            vals[f"beta_onset{pt.tag}"] = _beta(red, float(ons[pt.tag][j]), j)
+        if pt.kind == "max" and pt.speed_of is None:
+            vals[f"log_omega{pt.tag}"] = math.log(float(speeds[pt.tag][j]))
+        if not pt.has_cycle:
+            continue
         got = _cycle_values(red, cycles[pt.tag], j, pt.tag)
         if got is None:
             return None
         vals.update(got[0])
         branches[pt.tag] = got[1]
-        if pt.kind == "max" and pt.speed_of is None:
-            vals[f"log_omega{pt.tag}"] = math.log(got[2])
-        elif pt.kind == "resolution":
-            vals[f"beta_onset{pt.tag}"] = _beta(red, float(on[j]), j)
+        c = cycles[pt.tag]
+        logs[pt.tag] = (math.log(max(float(c.velocity[0, j]), 1e-300)),
+                        math.log(max(float(c.step[0, j]), 1e-300)))  # fmt: skip
+    for role, g in spec.groups().items():
+        sfx = "" if role == "main" else "_req"
+        if len(g["speed"]) > 1:
+            vals[f"log_worst_speed{sfx}"] = min(logs[t][0] for t in g["speed"])
+        if len(g["resolution"]) > 1:
+            vals[f"log_worst_resolution{sfx}"] = max(logs[t][1] for t in g["resolution"])
     return vals, branches
 
 

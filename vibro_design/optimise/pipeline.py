@@ -61,11 +61,11 @@ def check(space, st, r) -> tuple[Verdict, dict]:
     """The cycle model's verdict on a run, and the run's outputs."""
     out = outputs(r, parameters(r.built, space, st))
     points = {
-        pt.tag: (out[f"omega{pt.tag}"], pt.branch, r.slack(f"pattern_edge{pt.tag}") <= 1e-6)
+        pt.tag: (pt, out[f"omega{pt.tag}"], r.slack(f"pattern_edge{pt.tag}") <= 1e-6)
         for pt in r.spec.points
     }
     design = space.design(r.design_values())
-    return verdict(design, st, objective_value(st, out), points), out
+    return verdict(design, st, objective_value(st, out), points, out), out
 
 
 def pick(space, st, runs: list):
@@ -137,10 +137,48 @@ def tie_break(space, st, r, v, opts: Options):
     return None
 
 
-def run_optimisation(space, st, opts: Options, t0: float) -> OptResult:
-    """Run the multistart, pick, break ties, and assemble the result."""
+#: robust design: the largest number of times the scenario set grows (exchange rounds)
+MAX_EXCHANGE = 6
+
+
+def exchange(space, st, opts: Options):
+    """Robust design: solve with the scenarios located at a start design, then, while the
+    cycle model finds worst cases over the box that the NLP's scenarios miss, add them and
+    solve again from the last solution (an exchange method). Returns (runs, best run, its
+    verdict, the final settings)."""
+    from .points import add_scenarios, initial_scenarios
+
+    start = start_designs(space, 1, opts.seed, _warm_design(opts.warm_start))[0]
+    st = dataclasses.replace(st, scenarios=initial_scenarios(st, start))
     runs = multistart(space, st, opts)
     r, v = pick(space, st, runs)
+    for _ in range(MAX_EXCHANGE):
+        if v.confirmed or not v.missing or not (r.converged and r.feasible):
+            break
+        grown = add_scenarios(st.scenarios, v.missing)
+        if grown == st.scenarios:
+            break
+        st = dataclasses.replace(st, scenarios=grown)
+        more = warm_runs(space, st, solution_data(r), _p_of(space, st), opts.log, opts.verbose)
+        if not any(x.converged and x.feasible for x in more):
+            more += multistart(space, st, dataclasses.replace(opts, warm_start=None))
+        runs += more
+        r, v = pick(space, st, more)
+    return runs, r, v, st
+
+
+def _warm_design(warm):
+    return warm.design if isinstance(warm, OptResult) else warm
+
+
+def run_optimisation(space, st, opts: Options, t0: float) -> OptResult:
+    """Run the multistart (robust design: the exchange), pick, break ties, and assemble the
+    result."""
+    if st.robust:
+        runs, r, v, st = exchange(space, st, opts)
+    else:
+        runs = multistart(space, st, opts)
+        r, v = pick(space, st, runs)
     lex = None
     final_st = st
     if opts.lexicographic and r.converged and r.feasible and v.confirmed:

@@ -57,6 +57,10 @@ class OptResult:
     rounded_performance: Performance | None = None
     rounding: dict = field(default_factory=dict)
     solution: dict = field(default_factory=dict)
+    #: mode -> the cycle model's figures (role, commanded speed, performance, robust)
+    modes: dict = field(default_factory=dict)
+    #: mode -> commanded speed [rad/s] (the design file's ``[operating]`` table)
+    operating: dict = field(default_factory=dict)
 
     @property
     def optimal(self) -> bool:
@@ -102,6 +106,8 @@ class OptResult:
             "stats": self.stats,
             "solve_time_s": self.solve_time_s,
             "solution": self.solution,
+            "modes": self.modes,
+            "operating": {f"{m}_omega_rad_s": w for m, w in self.operating.items()},
         }
         return out
 
@@ -160,6 +166,12 @@ class OptResult:
             rounded_performance=r_perf,
             rounding=rounding,
             solution=dict(data.get("solution") or {}),
+            modes=dict(data.get("modes") or {}),
+            operating={
+                k[: -len("_omega_rad_s")]: float(v)
+                for k, v in (data.get("operating") or {}).items()
+                if v is not None
+            },
         )
 
 

@@ -85,6 +85,8 @@ def rounded(space, st, exact: Design, off: set, name: str) -> dict:
     if not designs:
         out["reason"] = "no rounded design meets the geometric rules"
         return out
+    if not st.single:
+        return _rounded_general(st, designs, out, exact)
     perf = performance(Params.of(designs), st.mode, st.delta_omega, st.margin)
     values = np.atleast_1d(np.asarray(reference_batch(perf, st.objective), float))
     sign = 1.0 if st.objective == "resolution" else -1.0
@@ -104,3 +106,72 @@ def rounded(space, st, exact: Design, off: set, name: str) -> dict:
 
 def reference_batch(perf, objective: str):
     return {"speed": perf.speed, "step": perf.step_max, "resolution": perf.resolution}[objective]
+
+
+#: multi-mode and robust rounding: the candidates fully evaluated, best estimate first
+MAX_FULL = 8
+
+
+def _estimates(st, designs: list[Design], exact: Design) -> np.ndarray:
+    """An estimate of each candidate's objective (NaN where it fails a requirement):
+    exact for nominal modes (batched performance), robust modes at the exact optimum's
+    worst-case positions (:func:`vibro_design.robust.worst.at_positions`)."""
+    from .evaluate import evaluate
+    from .points import modes
+
+    n = len(designs)
+    batch = Params.of(designs)
+    ok = np.ones(n, bool)
+    value = np.full(n, np.nan)
+    ev0 = evaluate(exact, st) if st.robust else None
+    for mode, role in modes(st):
+        perf = performance(batch, mode, st.delta_omega, st.margin)
+        if role == "req":
+            ok &= np.asarray(perf.range.feasible) & np.isfinite(np.asarray(perf.resolution))
+        if st.robust:
+            from ..robust.worst import at_positions
+
+            wc = ev0.robust[mode]
+            pos = {q: getattr(wc, q).u for q in ("limit", "onset", "speed")}
+            if wc.resolution is not None:
+                pos["resolution"] = wc.resolution.u
+            est = at_positions(designs, st.uncertainty, mode, pos, st.delta_omega, st.margin)
+            ok &= est["omega_lo"] < est["omega_hi"]
+            speed, res, omega = est["speed"], est["resolution"], est["omega_hi"]
+        else:
+            speed, res = np.asarray(perf.speed), np.asarray(perf.resolution)
+            omega = np.asarray(perf.range.omega_max)
+        lims = ((st.min_speed, st.max_resolution) if role == "main"
+                else (st.req_min_speed, st.req_max_resolution))  # fmt: skip
+        with np.errstate(invalid="ignore"):
+            if lims[0] is not None:
+                ok &= speed >= lims[0]
+            if lims[1] is not None:
+                ok &= res <= lims[1]
+            if role == "main":
+                if st.robust:  # the step at the slowest actual speed
+                    f, o = st.uncertainty.speed_factor(-1.0)
+                    omega = omega * f + o
+                value = {"speed": speed, "resolution": res,
+                         "step": speed * 2.0 * math.pi / omega}[st.objective]  # fmt: skip
+    return np.where(ok & np.isfinite(value) & (value > 0), value, np.nan)
+
+
+def _rounded_general(st, designs: list[Design], out: dict, exact: Design) -> dict:
+    """Multi-mode and robust rounding: the candidates ranked by their estimates, then
+    fully evaluated by the cycle model (:func:`~vibro_design.optimise.evaluate.evaluate`),
+    best first, until one meets every requirement."""
+    from .evaluate import evaluate
+
+    est = _estimates(st, designs, exact)
+    sign = 1.0 if st.objective == "resolution" else -1.0
+    keys = np.where(np.isnan(est), np.inf, sign * est)
+    order = [int(j) for j in np.argsort(keys, kind="stable") if np.isfinite(keys[j])]
+    for j in order[:MAX_FULL]:
+        ev = evaluate(designs[j], st)
+        if ev.ok:
+            out.update(design=designs[j], performance=ev.performance[st.mode])
+            out.update(objective_value=ev.objective, evaluation=ev, reason="")
+            return out
+    out["reason"] = "no rounded design meets the requirements in the cycle model"
+    return out

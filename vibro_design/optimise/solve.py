@@ -24,6 +24,7 @@ from ..reduced import reduce
 from ..settings import DELTA_OMEGA, MARGIN, check_delta_omega, check_margin
 from . import formulation as fm
 from .guess import initial_values, switch_values
+from .points import Factors
 from .variables import fixed_values, from_z, to_z
 
 OBJECTIVES = ("speed", "resolution", "step")
@@ -45,6 +46,15 @@ class Settings:
     margin: float = MARGIN
     size_rule: str = "side"
     mode: str = "translation"
+    #: the other modes that must have an operating range (multi-mode design)
+    require: tuple = ()
+    #: limits on the required mode's speed and resolution (its units)
+    req_min_speed: float | None = None
+    req_max_resolution: float | None = None
+    #: robust design: the uncertainty box and speed error (None: nominal)
+    uncertainty: object = None
+    #: robust design: the scenarios of the NLP (:class:`~.points.Scenario`)
+    scenarios: tuple = ()
 
     def __post_init__(self):
         if self.objective not in OBJECTIVES:
@@ -54,7 +64,17 @@ class Settings:
             )
         if self.mode not in MODES:
             raise InputError(f"mode {self.mode!r}: must be one of {', '.join(MODES)}", "mode")
-        for name in ("min_speed", "max_resolution", "min_step"):
+        req = tuple(dict.fromkeys(self.require))
+        for m in req:
+            if m not in MODES or m == self.mode:
+                raise InputError(
+                    f"require {m!r}: must be the other mode ("
+                    f"{', '.join(x for x in MODES if x != self.mode)})",
+                    "require",
+                )
+        object.__setattr__(self, "require", req)
+        for name in ("min_speed", "max_resolution", "min_step", "req_min_speed",
+                     "req_max_resolution"):  # fmt: skip
             v = getattr(self, name)
             if v is not None and not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise InputError(f"{name} {v!r}: must be a number > 0", name)
@@ -76,8 +96,21 @@ class Settings:
         """The NLP has the resolution point at omega_onset + delta_omega."""
         return self.objective == "resolution" or self.max_resolution is not None
 
+    @property
+    def robust(self) -> bool:
+        return self.uncertainty is not None
+
+    @property
+    def single(self) -> bool:
+        """One mode, nominal: the original single-mode NLP."""
+        return not self.require and not self.robust
+
     def spec(self, free) -> fm.Spec:
-        return fm.spec_for(free, self.mode, bool(self.main), bool(self.res))
+        if self.single:
+            return fm.spec_for(free, self.mode, bool(self.main), bool(self.res))
+        from .points import points
+
+        return fm.Spec(tuple(free), points(self))
 
 
 # ------------------------------------------------------------------------- vectors
@@ -91,12 +124,20 @@ def parameters(b: fm.Built, space, st: Settings) -> np.ndarray:
         "log_min_speed": math.log(st.min_speed) if st.min_speed else 0.0,
         "log_min_step": math.log(st.min_step) if st.min_step else 0.0,
         "log_max_resolution": math.log(st.max_resolution) if st.max_resolution else 0.0,
+        "log_min_speed_req": math.log(st.req_min_speed) if st.req_min_speed else 0.0,
+        "log_max_resolution_req": (
+            math.log(st.req_max_resolution) if st.req_max_resolution else 0.0
+        ),
         **{k: c[k] for k in ("max_side", "max_area", "motor_length", "motor_diameter")},
         **{k: c[k] for k in ("base_clearance", "ground_clearance")},
         "w_speed": 1.0 if st.objective == "speed" else 0.0,
         "w_step": 1.0 if st.objective == "step" else 0.0,
         "w_res": 1.0 if st.objective == "resolution" else 0.0,
     }
+    if not st.single:
+        from .points import parameter_values
+
+        vals.update(parameter_values(b.spec, st))
     p = np.zeros(b.n_p)
     for k, i in b.p_index.items():
         if k in vals:
@@ -108,11 +149,14 @@ def parameters(b: fm.Built, space, st: Settings) -> np.ndarray:
 
 def disabled_families(b: fm.Built, st: Settings) -> set:
     """Families switched off by the settings (their rows get lbg = -inf)."""
-    off = {
-        name for name, v in (("min_speed", st.min_speed), ("min_step", st.min_step)) if v is None
-    }
-    if st.max_resolution is None:
-        off.add("max_resolution")
+    limits = (
+        ("min_speed", st.min_speed),
+        ("min_step", st.min_step),
+        ("max_resolution", st.max_resolution),
+        ("min_speed_req", st.req_min_speed),
+        ("max_resolution_req", st.req_max_resolution),
+    )
+    off = {name for name, v in limits if v is None}
     off.add({"side": "size_area", "area": "size_side", "both": ""}[st.size_rule])
     return {f for f in off if f in b.rows}
 
@@ -229,9 +273,15 @@ def x_from_values(b: fm.Built, vals: dict) -> np.ndarray | None:
     return np.array([vals[n] for n in b.x_names], float)
 
 
-def _alpha(space, r: Run, mode: str) -> float:
+def _alpha(space, st: Settings, r: Run, pt) -> float:
+    """alpha of a point's cycle at a run's design (its scenario applied)."""
+    from ..design import Params
+    from .guess import point_params
+    from .points import Factors
+
     d = space.design(r.design_values())
-    return float(reduce(d, Command(mode)).alpha)
+    p = point_params(Params.of([d]), [d], pt, Factors(st))
+    return float(np.asarray(reduce(p, Command(pt.mode)).alpha).ravel()[0])
 
 
 def walk(space, st: Settings, r: Run, p_of, log=None) -> list[Run]:
@@ -243,7 +293,7 @@ def walk(space, st: Settings, r: Run, p_of, log=None) -> list[Run]:
             continue
         other = "continuous" if pt.branch == "forward-reverse" else "forward-reverse"
         spec = cur.spec.with_branch(pt.tag, other).variant(warm=False)
-        vals = switch_values(cur.values(), pt.tag, other, _alpha(space, cur, pt.mode))
+        vals = switch_values(cur.values(), pt.tag, other, _alpha(space, st, cur, pt))
         b = fm.build(spec)
         note = f"{pt.tag or 'operating point'} -> {other}"
         if log:
@@ -262,7 +312,9 @@ def cold_starts(space, st: Settings, designs, p_of, log=None, verbose=False, ski
     todo = [i for i in range(len(designs)) if i not in skip]
     if not todo:
         return []
-    guesses = initial_values([designs[i] for i in todo], base, st.margin, st.delta_omega)
+    guesses = initial_values(
+        [designs[i] for i in todo], base, st.margin, st.delta_omega, Factors(st)
+    )
     runs = []
     for i, got in zip(todo, guesses):
         if got is not None:
@@ -309,7 +361,8 @@ def warm_runs(space, st: Settings, solution: dict, p_of, log=None, verbose=False
         lacks = x_from_values(fm.build(_spec(base, branches)), vals) is None
     if lacks:
         # another kind of problem: what the solution lacks comes from the cycle model
-        got = initial_values([space.design(vals_si)], base, st.margin, st.delta_omega)[0]
+        design = space.design(vals_si)
+        got = initial_values([design], base, st.margin, st.delta_omega, Factors(st))[0]
         if got is not None:
             vals = {**got[0], **vals}
             branches = {**got[1], **branches}

@@ -51,6 +51,60 @@ CONSTRAINTS: dict[str, tuple[str, float | str, str]] = {
 
 _EXTRA_FIXED = ("I", "omega_motor_max", "g", "mass_model")
 
+MODES = ("translation", "rotation")
+#: the metric limits of a mode: name -> (metric, dimension in translation, in rotation)
+_LIMIT_KEYS = {
+    f"{kind}_{mode}_{metric}": (mode, f"{kind}_{metric}", dims[mode == "rotation"])
+    for mode in MODES
+    for kind, metric, dims in (
+        ("min", "speed", ("velocity", "angular_speed")),
+        ("max", "resolution", ("length", "angle")),
+    )
+}
+
+
+def parse_requirements(table: dict, where: str) -> dict:
+    """The ``[requirements]`` table of a space or study file: ``require`` (a mode or a list
+    of modes that must have an operating range) and the limits ``min_rotation_speed``,
+    ``max_rotation_resolution``, ``min_translation_speed``, ``max_translation_resolution``
+    (units allowed). Returns {"require": tuple, "limits": {mode: {"min_speed": ..,
+    "max_resolution": ..}}} [SI]."""
+    require = table.get("require", [])
+    if isinstance(require, str):
+        require = [require]
+    if not isinstance(require, list) or any(m not in MODES for m in require):
+        raise InputError(f"{where}.require: a mode or a list of modes ({', '.join(MODES)})")
+    limits: dict = {}
+    for key, v in table.items():
+        if key == "require":
+            continue
+        if key not in _LIMIT_KEYS:
+            known = ", ".join(["require", *_LIMIT_KEYS])
+            raise InputError(f"{where}.{key}: unknown (known: {known})")
+        mode, name, dim = _LIMIT_KEYS[key]
+        if isinstance(v, bool) or not isinstance(v, int | float | str):
+            raise InputError(f"{where}.{key}: {v!r} is not a quantity")
+        x = parse(v, dim, f"{where}.{key}")
+        if not (math.isfinite(x) and x > 0):
+            raise InputError(f"{where}.{key}: must be > 0 (got {v!r})")
+        limits.setdefault(mode, {})[name] = x
+    return {"require": tuple(dict.fromkeys(require)), "limits": limits}
+
+
+def parse_uncertainty(table: dict, where: str):
+    """The ``[uncertainty]`` table of a space or study file: ``NAME = "TOL"`` per uncertain
+    parameter (``mu = "20%"``, ``M = "2g"``) and ``speed_error`` (``"2%"``, ``"30rpm"``);
+    an :class:`~vibro_design.robust.uncertainty.Uncertainty` (None when empty)."""
+    from ..robust.uncertainty import Uncertainty
+
+    items = [f"{k}={v}" for k, v in table.items() if k != "speed_error"]
+    se = table.get("speed_error")
+    try:
+        unc = Uncertainty.parse(items, None if se is None else str(se))
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    return None if unc.empty else unc
+
 
 def default_space_path() -> Path:
     """The shipped default design space (package data)."""
@@ -77,6 +131,10 @@ class DesignSpace:
     fixed: dict[str, float | str] = field(default_factory=dict)
     constraints: dict[str, float | str] = field(default_factory=dict)
     name: str = ""
+    #: {"require": modes, "limits": {mode: {"min_speed", "max_resolution"}}} (SI)
+    requirements: dict = field(default_factory=dict)
+    #: robust design: the tolerances (an Uncertainty) or None
+    uncertainty: object = None
 
     def __post_init__(self) -> None:
         bounds = {k: (float(v[0]), float(v[1])) for k, v in self.bounds.items()}
@@ -148,9 +206,10 @@ class DesignSpace:
     @classmethod
     def from_dict(cls, data: dict, name: str = "") -> DesignSpace:
         """Build a space from the tables of a design-space file (units allowed)."""
+        tables = ("bounds", "fixed", "constraints", "requirements", "uncertainty")
         for key in data:
-            if key not in ("bounds", "fixed", "constraints", "name", "description"):
-                raise InputError(f"{key}: unknown table (known: bounds, fixed, constraints, name)")
+            if key not in (*tables, "name", "description"):
+                raise InputError(f"{key}: unknown table (known: {', '.join(tables)}, name)")
         bounds = {}
         for k, v in _table(data, "bounds").items():
             if not (isinstance(v, list) and len(v) == 2):
@@ -176,7 +235,11 @@ class DesignSpace:
                 raise InputError(f"constraints.{k}: {v!r} is not a quantity")
             else:
                 cons[k] = parse(v, dim, f"constraints.{k}")
-        return cls(bounds, fixed, cons, str(data.get("name", name)))
+        req = parse_requirements(_table(data, "requirements"), "requirements")
+        unc = parse_uncertainty(_table(data, "uncertainty"), "uncertainty")
+        if not req["require"] and not req["limits"]:
+            req = {}
+        return cls(bounds, fixed, cons, str(data.get("name", name)), req, unc)
 
     # ------------------------------------------------------------------------ operations
     def replace(self, bounds=None, fixed=None, constraints=None, name=None) -> DesignSpace:
@@ -216,12 +279,20 @@ class DesignSpace:
 
     def as_dict(self) -> dict:
         """Plain data (SI) for JSON and reports."""
-        return {
+        out = {
             "name": self.name,
             "bounds": {k: list(v) for k, v in self.bounds.items()},
             "fixed": dict(self.fixed),
             "constraints": dict(self.constraints),
         }
+        if self.requirements:
+            out["requirements"] = {
+                "require": list(self.requirements.get("require", ())),
+                "limits": self.requirements.get("limits", {}),
+            }
+        if self.uncertainty is not None:
+            out["uncertainty"] = self.uncertainty.describe()
+        return out
 
 
 def _table(data: dict, key: str) -> dict:

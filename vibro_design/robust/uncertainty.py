@@ -8,6 +8,7 @@ the worst case over the box; :mod:`vibro_design.robust.check` samples it uniform
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -19,6 +20,26 @@ from ..units import parse
 
 #: the parameters that may be uncertain (the others are geometry choices or constants)
 UNCERTAIN = ("r", "m", "M", "l", "h_o", "a", "mu", "I")
+#: the design parameters a scenario moves (I last: it may follow M and l)
+SCENARIO_PARAMS = ("r", "m", "M", "l", "h_o", "a", "mu", "I")
+
+
+def scenario_params(p: Params, f: dict, o: dict, I_plate, I_fixed, I_uncertain) -> Params:
+    """A design as an uncertainty scenario sees it: every parameter of
+    :data:`SCENARIO_PARAMS` moved to x f + o (the factors ``f`` and offsets ``o`` by name).
+
+    The yaw inertia follows the scenario's M and l when the design uses the plate default
+    (``I_plate`` = 1) and I is not uncertain itself (``I_uncertain`` = 0); an uncertain I
+    moves around the nominal design's resolved inertia; a given, certain I stays. Plain
+    arithmetic, so it runs on numbers, numpy arrays and CasADi symbols alike (the NLP's
+    scenarios and the cycle model's worst-case search use this one mapping).
+    """
+    from .. import kernel
+
+    moved = {k: getattr(p, k) * f[k] + o[k] for k in SCENARIO_PARAMS if k != "I"}
+    follow = I_plate * kernel.plate_inertia(moved["M"], moved["l"]) + (1.0 - I_plate) * I_fixed
+    inertia = I_uncertain * (p.I * f["I"] + o["I"]) + (1.0 - I_uncertain) * follow
+    return dataclasses.replace(p, **moved, I=inertia)
 
 
 @dataclass(frozen=True)
@@ -135,6 +156,45 @@ class Uncertainty:
         """(lowest, highest) actual speed for a commanded omega [rad/s]."""
         h = self.speed.half_width(omega)
         return max(omega - h, 0.0), omega + h
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The uncertain parameters, in a fixed order (of :data:`UNCERTAIN`): the axes of a
+        position u in the box [-1, 1]^k."""
+        return tuple(k for k in UNCERTAIN if k in self.params)
+
+    def factors(self, u) -> tuple[dict, dict]:
+        """The scenario at box position ``u`` (one number in [-1, 1] per name of
+        :attr:`names`) as factors and offsets: x_s = x f + o (relative: f = 1 + p u, o = 0;
+        absolute: f = 1, o = dx u)."""
+        f, o = {}, {}
+        for k, uk in zip(self.names, u):
+            t = self.params[k]
+            f[k], o[k] = (1.0 + t.value * uk, 0.0) if t.relative else (1.0, t.value * uk)
+        return f, o
+
+    def speed_factor(self, sign: float) -> tuple[float, float]:
+        """The actual speed omega f + o at the edge ``sign`` (+1: fastest, -1: slowest) of
+        the speed error."""
+        s = self.speed
+        return (1.0 + sign * s.value, 0.0) if s.relative else (1.0, sign * s.value)
+
+    def at(self, d: Design, U) -> Params:
+        """The designs at box positions ``U`` (shape (n, k), columns in the order of
+        :attr:`names`) as a batch, through :func:`scenario_params` (the mapping the NLP's
+        scenarios use)."""
+        U = np.atleast_2d(np.asarray(U, dtype=float))
+        n = U.shape[0]
+        base = Params.of([d] * n)
+        f = {k: np.ones(n) for k in SCENARIO_PARAMS}
+        o = {k: np.zeros(n) for k in SCENARIO_PARAMS}
+        for j, k in enumerate(self.names):
+            t = self.params[k]
+            f[k] = 1.0 + t.value * U[:, j] if t.relative else np.ones(n)
+            o[k] = np.zeros(n) if t.relative else t.value * U[:, j]
+        plate = 1.0 if d.I is None else 0.0
+        fixed = 0.0 if d.I is None else float(d.I)
+        return scenario_params(base, f, o, plate, fixed, 1.0 if "I" in self.params else 0.0)
 
     def sample(self, d: Design, n: int, rng: np.random.Generator):
         """n designs drawn uniformly and independently from the box around d, as a batch.
