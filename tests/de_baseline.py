@@ -81,10 +81,18 @@ def objective_function(space, st, counter: list):
         )
         perf = performance(p, st.mode, st.delta_omega, st.margin)
         metric = {"speed": perf.speed, "step": perf.step_max, "resolution": perf.resolution}
+        if getattr(st, "uncertainty", None) is not None:
+            metric = robust_metrics(p, probe, st, st.mode)
         v = np.asarray(metric[st.objective], float) * scale
+        for mode in getattr(st, "require", ()):
+            if st.uncertainty is not None:
+                ok = ok & np.isfinite(robust_metrics(p, probe, st, mode)["speed"])
+            else:
+                pr = performance(p, mode, st.delta_omega, st.margin)
+                ok = ok & np.asarray(pr.range.feasible) & np.isfinite(pr.resolution)
         pen = np.zeros(n)
-        for lim, val, s in ((st.min_speed, perf.speed, 1), (st.min_step, perf.step_max, 1),
-                            (st.max_resolution, perf.resolution, -1)):  # fmt: skip
+        for lim, val, s in ((st.min_speed, metric["speed"], 1), (st.min_step, metric["step"], 1),
+                            (st.max_resolution, metric["resolution"], -1)):  # fmt: skip
             if lim is not None:
                 rel = s * (np.asarray(val, float) / lim - 1.0)
                 pen += np.where(np.isfinite(rel), np.maximum(-rel, 0.0), 1.0)
@@ -129,3 +137,78 @@ def better(a: float, b: float, objective: str) -> bool:
 def gap(nlp: float, de: float, objective: str) -> float:
     """Relative amount by which DE's best beats the NLP (> 0: DE better)."""
     return (nlp / de - 1.0) if objective == "resolution" else (de / nlp - 1.0)
+
+
+# ------------------------------------------------------------------------ robust design
+def corners(unc, grid_mu: int = 0):
+    """Positions of the box the baseline takes the worst case over: every corner (the
+    quantities are monotone in each parameter, tests/test_robust.py), and with ``grid_mu``
+    that many levels of mu (the resolution's worst case lies inside the mu range)."""
+    import itertools
+
+    names = [k for k in ("r", "m", "M", "l", "h_o", "a", "mu", "I") if k in unc.params]
+    levels = [
+        np.linspace(-1, 1, grid_mu) if (k == "mu" and grid_mu) else (-1.0, 1.0) for k in names
+    ]
+    return names, [dict(zip(names, c)) for c in itertools.product(*levels)]
+
+
+def _moved(p, probe, unc, pos: dict):
+    """The designs of a batch at one position of the box, from the definition of a
+    tolerance (relative x (1 + p u), absolute x + dx u); I follows M and l for the plate
+    default unless it is uncertain itself."""
+    from vibro_design.design import Params
+
+    vals = {k: np.asarray(getattr(p, k), float) for k in Params.__dataclass_fields__}
+    nominal_I = vals["I"]
+    for k, u in pos.items():
+        if k == "I":
+            continue
+        t = unc.params[k]
+        vals[k] = vals[k] * (1 + t.value * u) if t.relative else vals[k] + t.value * u
+    if "I" in pos:
+        t = unc.params["I"]
+        vals["I"] = (
+            nominal_I * (1 + t.value * pos["I"]) if t.relative else nominal_I + t.value * pos["I"]
+        )
+    elif probe.I is None:
+        vals["I"] = vals["M"] * vals["l"] ** 2 / 12
+    return Params(**vals)
+
+
+def robust_metrics(p, probe, st, mode: str) -> dict:
+    """The worst-case speed, step and resolution of a batch of designs over the corners of
+    the box (README "Robust design": the window of commanded speeds within every corner's
+    limits at omega (1 + e) and above every corner's onset at (omega - delta_omega) (1 - e),
+    commanded at its top; the speed at the slowest actual speed; NaN without a window)."""
+    from vibro_design import phases
+    from vibro_design.metrics import performance
+    from vibro_design.reduced import reduce
+
+    unc = st.uncertainty
+    e = unc.speed
+    down = (lambda w: w * (1 - e.value)) if e.relative else (lambda w: w - e.value)
+    inv_up = (lambda w: w / (1 + e.value)) if e.relative else (lambda w: w - e.value)
+    inv_down = (lambda w: w / (1 - e.value)) if e.relative else (lambda w: w + e.value)
+    _, pos = corners(unc)
+    moved = [_moved(p, probe, unc, c) for c in pos]
+    perfs = [performance(q, mode, st.delta_omega, st.margin) for q in moved]
+    hi = inv_up(np.min([np.asarray(x.range.omega_max, float) for x in perfs], 0))
+    lo = (
+        inv_down(np.max([np.asarray(x.range.omega_onset, float) for x in perfs], 0))
+        + st.delta_omega
+    )
+    ok = np.isfinite(lo) & (lo <= hi)
+    slow = down(np.where(ok, hi, 0.0))
+    cycles = [phases.solve(reduce(q, mode), np.maximum(slow, 0.0)) for q in moved]
+    vel = [np.where(c.valid, c.velocity, np.nan) for c in cycles]
+    speed = np.where(ok, np.min(vel, 0), np.nan)
+    out = {"speed": speed, "step": speed * 2 * np.pi / np.where(ok, slow, np.nan)}
+    if st.objective == "resolution" or st.max_resolution is not None:
+        _, grid = corners(unc, 9)
+        res = [performance(_moved(p, probe, unc, c), mode, st.delta_omega, st.margin).resolution
+               for c in grid]  # fmt: skip
+        out["resolution"] = np.where(ok, np.max(res, 0), np.nan)
+    else:
+        out["resolution"] = np.full(np.shape(speed), np.nan)
+    return out

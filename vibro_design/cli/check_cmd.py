@@ -41,6 +41,28 @@ def _operating_points(design_file) -> dict:
     return out
 
 
+def _design_tolerances(design_file) -> tuple[list, str | None]:
+    """The tolerances a design file says it was designed for (its ``[uncertainty]`` table,
+    written by ``optimise --uncertain ... --out``), as --uncertain / --speed-error texts."""
+    if design_file is None:
+        return [], None
+    from ..errors import InputError
+    from ..tomlfile import read_toml
+
+    table = read_toml(design_file, f"design file {design_file}").get("uncertainty", {})
+    if not isinstance(table, dict):
+        raise InputError(f"design file {design_file}: [uncertainty] must be a table")
+    if table:
+        click.echo(
+            f"vibro-design: note: the tolerances of {design_file} [uncertainty]: "
+            + ", ".join(f"{k} {v}" for k, v in table.items()),
+            err=True,
+        )
+    items = [f"{k}={v}" for k, v in table.items() if k != "speed_error"]
+    se = table.get("speed_error")
+    return items, None if se is None else str(se)
+
+
 def _fmt(x, mode, kind):
     from .. import fmt
 
@@ -161,6 +183,8 @@ def check(
     from ..robust.check import check as run_check
 
     d = get_design(design_file, sets)
+    if not uncertain and speed_error is None:
+        uncertain, speed_error = _design_tolerances(design_file)
     unc, speed_source = uncertainty_from(uncertain, speed_error)
     stored = _operating_points(design_file)
     cmd = {**stored}

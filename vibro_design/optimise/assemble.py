@@ -30,7 +30,15 @@ def objective_value(st, out: dict) -> float:
 def design_name(space, st) -> str:
     """The optimum's name: what was optimised, where."""
     where = f"space {space.name}" if space.name else "a custom space"
-    return f"{st.objective} optimum, {st.mode}, {where}"
+    modes = " + ".join((st.mode, *st.require))
+    robust = ""
+    if st.uncertainty is not None:
+        tol = [f"{k} {t.text()}" for k, t in st.uncertainty.params.items()]
+        sp = st.uncertainty.speed
+        if sp.value:
+            tol.append(f"speed {sp.text('rad/s')}")
+        robust = f", robust to {', '.join(tol)}"
+    return f"{st.objective} optimum, {modes}, {where}{robust}"
 
 
 def _message(outcome: str, v, r) -> str:

@@ -90,8 +90,9 @@ def _window_reason(mode: str, wc) -> str:
     if not math.isfinite(wc.omega_lo):
         return f"{mode}: some scenario of the uncertainty box has no net motion"
     return (
-        f"{mode}: no commanded speed works in every scenario (net motion needs "
-        f"{wc.omega_lo:.6g} rad/s, the limits allow {wc.omega_hi:.6g} rad/s)"
+        f"{mode}: the window of commanded speeds that work in every scenario is narrower "
+        f"than delta_omega (net motion from {wc.omega_lo:.6g} rad/s, the limits up to "
+        f"{wc.omega_hi:.6g} rad/s)"
     )
 
 

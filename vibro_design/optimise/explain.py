@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import VibroError
 from . import formulation as fm
-from .families import LOG_FAMILIES, describe
+from .families import LOG_FAMILIES, base_of, describe
 from .solve import bounds, parameters, run
 
 SLACK_TOL = 1e-6  #: a family needs relaxing when its slack exceeds this
@@ -86,7 +86,7 @@ def describe_conflicts(conf: dict[str, float], with_: list[str] | None = None) -
     """One line naming the constraints that cannot hold together."""
     parts = []
     for f, s in conf.items():
-        base = f.split("_res")[0]
+        base = base_of(f)[0]
         if f.startswith("pattern"):
             amount = f"misses by {s:.3g} rad"
         elif f.startswith("tipping") or f == "slip_before_tip":

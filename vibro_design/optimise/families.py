@@ -47,21 +47,16 @@ LOG_OMEGA_BOUNDS = (math.log(1.0), math.log(1e5))  #: [log rad/s]
 BETA_BOUNDS = (1e-6, PI / 2.0)  #: [rad]
 SIN120 = math.sin(2.0 * PI / 3.0)
 
-_WHERE = {"": "omega_max", "_res": "the resolution speed omega_onset + delta_omega"}
-
-#: family -> description, for the tags "" (the operating point) and "_res" (the resolution)
+#: the point families (tipping ... at a point's speed) and the design-wide ones
+POINT_FAMILIES = {
+    "tipping": "tipping (a normal reaction reaches zero) at {where}",
+    "lift-off": "lift-off at {where}",
+    "motor": "the motor's speed limit at {where}",
+    "pattern": "the slip pattern's windows at {where}",
+    "pattern_edge": "the edge of the slip-pattern branch at {where}",
+    "motion": "net motion (above omega_onset) at {where}",
+}
 FAMILIES = {
-    **{
-        f"{fam}{tag}": text.format(where=where)
-        for tag, where in _WHERE.items()
-        for fam, text in (
-            ("tipping", "tipping (a normal reaction reaches zero) at {where}"),
-            ("lift-off", "lift-off at {where}"),
-            ("motor", "the motor's speed limit at {where}"),
-            ("pattern", "the slip pattern's windows at {where}"),
-            ("pattern_edge", "the edge of the slip-pattern branch at {where}"),
-        )
-    },
     "slip_before_tip": "slip before tipping (eq. 13, derived form)",
     "size_side": "the size rule: side l <= max_side",
     "size_area": "the size rule: base area <= max_area",
@@ -72,21 +67,56 @@ FAMILIES = {
     "min_speed": "speed >= min_speed",
     "min_step": "step >= min_step",
     "max_resolution": "resolution <= max_resolution",
+    "min_speed_req": "the required mode's speed >= its min_speed",
+    "max_resolution_req": "the required mode's resolution <= its max_resolution",
 }
 
 #: families relaxed in log form (a relaxation eps misses the limit by a factor e^eps)
-LOG_FAMILIES = ("lift-off", "motor", "min_speed", "min_step", "max_resolution")
+LOG_FAMILIES = ("lift-off", "motor", "motion", "min_speed", "min_step", "max_resolution",
+                "min_speed_req", "max_resolution_req")  # fmt: skip
+_MODE_TAGS = {"_rot": "rotation", "_tr": "translation"}
+_SCENARIO = {"s": "speed", "l": "limit", "o": "onset", "r": "resolution"}
+
+
+def where(tag: str) -> str:
+    """Which speed a point's tag stands for ("" -> omega_max, "_res" -> the resolution
+    speed; "_rot..." the required rotation's; "_l0" the limit scenario l0's)."""
+    mode = ""
+    for t, m in _MODE_TAGS.items():
+        if tag.startswith(t):
+            mode, tag = f" of the required {m}", tag[len(t) :]
+    if tag == "":
+        return f"the operating speed{mode}" if mode else "omega_max"
+    if tag == "_res":
+        return f"omega_onset + delta_omega{mode}"
+    q = _SCENARIO.get(tag[1:2])
+    if q is None:
+        return tag
+    speed = {
+        "speed": "omega (1 - e)",
+        "limit": "omega (1 + e)",
+        "onset": "(omega - delta_omega) (1 - e)",
+        "resolution": "omega_onset + delta_omega",
+    }[q]
+    return f"{speed} in the {q} scenario {tag[1:]}{mode}"  # fmt: skip
+
+
+def base_of(name: str) -> tuple[str, str]:
+    """(family, point tag) of a constraint family's name."""
+    if name in FAMILIES:
+        return name, ""
+    for base in sorted(POINT_FAMILIES, key=len, reverse=True):
+        if name == base or name.startswith(base + "_"):
+            return base, name[len(base) :]
+    return name, ""
 
 
 def describe(name: str) -> str:
-    """Description of a family (a family of another point tag: its base name's)."""
-    if name in FAMILIES:
-        return FAMILIES[name]
-    bases = [k for k in FAMILIES if name.startswith(k + "_")]
-    if not bases:
-        return name
-    base = max(bases, key=len)
-    return f"{FAMILIES[base]} ({name[len(base) + 1 :]})"
+    """Description of a family."""
+    base, tag = base_of(name)
+    if base in POINT_FAMILIES:
+        return POINT_FAMILIES[base].format(where=where(tag))
+    return FAMILIES.get(base, name)
 
 
 class Context:

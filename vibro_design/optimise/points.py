@@ -19,7 +19,9 @@ quantity whose worst case it is), one point:
   velocity rises with omega); the group's worst velocity is the speed;
 - ``limit``: that scenario within its limits (tipping, lift-off, motor, with the margin) at
   omega (1 + e) (absolute: omega + de);
-- ``onset``: that scenario above its net-motion onset at omega (1 - e);
+- ``onset``: that scenario above its net-motion onset at (omega - delta_omega) (1 - e): so
+  the window of commanded speeds that work in every scenario is at least delta_omega wide
+  (the robust counterpart of omega_onset + delta_omega <= omega_max);
 - ``resolution``: a cycle at that scenario's omega_onset + delta_omega (inside its limits);
   the group's largest step is the resolution.
 
@@ -116,6 +118,7 @@ class Factors:
 
     def __init__(self, st=None):
         self.unc = getattr(st, "uncertainty", None)
+        self.delta_omega = getattr(st, "delta_omega", 0.0)
         self.by_name = {sc.name: sc for sc in getattr(st, "scenarios", ())}
 
     def scenario(self, name: str) -> tuple[dict, dict]:
@@ -128,7 +131,10 @@ class Factors:
         """(factor, offset) of a point's speed on its reference's."""
         if self.unc is None:
             return 1.0, 0.0
-        return self.unc.speed_factor(1.0 if pt.kind == "limits" else -1.0)
+        f, o = self.unc.speed_factor(1.0 if pt.kind == "limits" else -1.0)
+        if pt.kind == "motion":  # (omega - delta_omega) f + o
+            o -= self.delta_omega * f
+        return f, o
 
     @property
     def I_uncertain(self) -> float:

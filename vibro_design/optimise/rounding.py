@@ -136,7 +136,7 @@ def _estimates(st, designs: list[Design], exact: Design) -> np.ndarray:
             if wc.resolution is not None:
                 pos["resolution"] = wc.resolution.u
             est = at_positions(designs, st.uncertainty, mode, pos, st.delta_omega, st.margin)
-            ok &= est["omega_lo"] < est["omega_hi"]
+            ok &= est["omega_lo"] + st.delta_omega <= est["omega_hi"]
             speed, res, omega = est["speed"], est["resolution"], est["omega_hi"]
         else:
             speed, res = np.asarray(perf.speed), np.asarray(perf.resolution)

@@ -8,7 +8,9 @@ parameter tolerances and a speed error e), the robust figures are (issue 12):
   e) <= (1 - margin) x the scenario's first limit), and every scenario has net motion at
   omega (1 - e) (above its own omega_onset). With an absolute speed error de, omega +- de.
   So omega_hi = min_s (1 - margin) limit_s / (1 + e), omega_lo = max_s onset_s / (1 - e);
-  the design is robustly feasible when omega_lo < omega_hi;
+  the design is robustly feasible when the window is at least delta_omega wide, omega_lo +
+  delta_omega <= omega_hi (the robust counterpart of omega_onset + delta_omega <=
+  omega_max), and a commanded omega works when omega_lo <= omega <= omega_hi;
 - the **speed**: the smallest average velocity over the scenarios and the speed error, for
   the commanded omega (by default omega_hi, the fastest commanded speed that works
   everywhere): the velocity rises with omega, so it is the velocity at the slowest actual
@@ -19,9 +21,11 @@ parameter tolerances and a speed error e), the robust figures are (issue 12):
 Each worst case is located by :func:`locate`: the box's grid (17 points per axis for one
 uncertain parameter, the 3^k grid for up to four, else the corners and the centre), then
 coordinate scans of 17 points from the best, and, where the best lies inside the box, a
-zoom to 1e-7 of the box. Most worst cases lie at corners (the quantities are monotone in
-most parameters, README "Robust design" and ``tests/test_robust.py``), but not all: the
-step at onset + delta_omega is not monotone in mu, and its worst case lies inside the box.
+zoom to 1e-7 of the box. The worst cases found so lie at corners (README "Robust design",
+``tests/test_robust.py``): the limits, the onset and the speed are monotone in every
+parameter; the step at onset + delta_omega is not monotone in mu (it falls, then rises), so
+its worst case is at one end or the other depending on the design. The locator assumes
+neither.
 Every scenario goes through the cycle model as one batch (:func:`vibro_design.metrics.
 performance`, :func:`vibro_design.phases.solve`) at the designs of
 :meth:`Uncertainty.at <vibro_design.robust.uncertainty.Uncertainty.at>`.
@@ -171,15 +175,18 @@ class ModeWorst:
         f, o = self.unc.speed_factor(-1.0) if self.unc is not None else (1.0, 0.0)
         return self.omega * f + o
 
+    delta_omega: float = 0.0  #: the speed-control precision [rad/s]
+
     @property
     def feasible(self) -> bool:
-        """Every scenario moves at omega (1 - e) and stays within its limits at omega (1 +
-        e), for the commanded omega."""
+        """The window is at least delta_omega wide, and at the commanded omega every
+        scenario moves at omega (1 - e) and stays within its limits at omega (1 + e)."""
+        tol = 1e-9 * abs(self.omega_hi) if math.isfinite(self.omega_hi) else 0.0
         return bool(
             math.isfinite(self.omega_lo)
-            and self.omega_lo < self.omega_hi
-            and self.omega_lo <= self.omega * (1 + 1e-12)
-            and self.omega <= self.omega_hi * (1 + 1e-12)
+            and self.omega_lo + self.delta_omega <= self.omega_hi + tol
+            and self.omega_lo <= self.omega + tol
+            and self.omega <= self.omega_hi + tol
         )
 
     def to_dict(self) -> dict:
@@ -192,6 +199,7 @@ class ModeWorst:
             "omega_lo_rad_s": _num(self.omega_lo),
             "omega_hi_rad_s": _num(self.omega_hi),
             "omega_slow_rad_s": _num(self.omega_slow),
+            "delta_omega_rad_s": float(self.delta_omega),
             f"speed_{su}": _num(self.speed.value),
             f"nominal_speed_{su}": _num(self.nominal_speed),
             f"resolution_{u}": _num(self.resolution.value) if self.resolution else None,
@@ -340,7 +348,10 @@ def worst_case(
         for wc, fun in ((lim, ev.limit), (on, ev.onset), (sp, speed_fun), (res, ev.resolution)):
             if wc is not None:
                 wc.effect = ev.effects(wc, fun)
-    return ModeWorst(mode, w, lo, hi, lim, on, sp, res, nom_speed, float(nom.resolution), d, unc)
+    return ModeWorst(
+        mode, w, lo, hi, lim, on, sp, res, nom_speed, float(nom.resolution), d, unc,
+        float(delta_omega),
+    )  # fmt: skip
 
 
 def at_positions(designs, unc: Uncertainty, mode: str, positions: dict, delta_omega: float,
