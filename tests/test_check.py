@@ -118,7 +118,7 @@ def test_cli_reads_the_operating_point_of_a_design_file(tmp_path):
         (["--uncertain", "foo=1"], ["--uncertain", "not an uncertain parameter"]),
         (["--uncertain", "mu=200%"], ["mu", "below 100 %"]),
         (["--uncertain", "mu"], ["--uncertain", "NAME=TOLERANCE"]),
-        (["--speed-error", "2kg"], ["speed_error", "unit"]),
+        (["--speed-error", "2kg"], ["--speed-error", "unit", "angular speed"]),
         (["--samples", "0"], ["--samples", "must be an integer"]),
         (["--simulate", "-1"], ["--simulate"]),
         (["--seed", "-1"], ["--seed", ">= 0"]),

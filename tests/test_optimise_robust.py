@@ -194,3 +194,87 @@ def test_evaluation_of_a_design_without_a_robust_window():
     st = Settings(require=("rotation",), uncertainty=MU20)
     ev = evaluate(d, st)
     assert not ev.ok and any("rotation" in x and "window" in x for x in ev.reasons)
+
+
+# ------------------------------------------------------------------------------ the CLI
+def test_cli_require_rotation_then_range(tmp_path):
+    """Acceptance: `optimise --objective speed --require rotation --out d.toml`, then
+    `range --design d.toml --json`: both modes feasible at the default margin, and the
+    file's [operating] speeds lie inside each range."""
+    from tests.cli_util import run, run_json
+
+    out = tmp_path / "d.toml"
+    run("optimise", "--objective", "speed", "--require", "rotation", "--out", str(out), check=0)
+    rng = run_json("range", "--design", str(out))
+    assert rng["feasible"] and rng["rotation_feasible"]
+    import tomllib
+
+    op = tomllib.loads(out.read_text())["operating"]
+    assert rng["omega_onset_rad_s"] < op["translation_omega"] <= rng["omega_max_rad_s"]
+    w = op["rotation_omega"]
+    assert rng["rotation_omega_onset_rad_s"] < w <= rng["rotation_omega_max_rad_s"] * (1 + 1e-12)
+
+
+def test_cli_robust_out_then_check(tmp_path):
+    """`optimise --uncertain mu=20% --speed-error 2% --out r.toml`, then `check --design
+    r.toml` (the file's own [operating] and [uncertainty]): every one of 1,000 samples
+    feasible, none slower than the rounded design's worst case."""
+    from tests.cli_util import run, run_json
+
+    out = tmp_path / "r.toml"
+    res = run_json("optimise", "--uncertain", "mu=20%", "--speed-error", "2%", "--out", str(out))
+    assert res["optimal"] and out.exists()
+    chk = run_json("check", "--design", str(out), "--samples", "1000", "--simulate", "0")
+    assert chk["uncertainty"]["params"]["mu"] == {"tolerance": 0.2, "relative": True}
+    assert chk["feasible_fraction"] == 1.0
+    rounded = res["rounded"]["modes"]["translation"]["robust"]
+    assert chk["omega_rad_s"] == pytest.approx(rounded["omega_rad_s"], rel=1e-15)
+    assert chk["speed_min_m_s"] >= rounded["speed_m_s"] * (1 - 1e-12)
+
+
+def test_cli_tune_file_as_speed_error(tmp_path):
+    """--speed-error takes the worst relative speed error of a `tune --json` file."""
+    import json
+
+    from tests.cli_util import run_json
+
+    tune = tmp_path / "tune.json"
+    tune.write_text(json.dumps({"speed_error_max": 0.02, "controller": "PI test"}))
+    a = run_json("optimise", "--uncertain", "mu=20%", "--speed-error", str(tune),
+                 "--multistart", "2")  # fmt: skip
+    b = run_json("optimise", "--uncertain", "mu=20%", "--speed-error", "2%", "--multistart", "2")
+    assert a["objective_value"] == pytest.approx(b["objective_value"], rel=1e-12)
+    assert a["settings"]["uncertainty"]["speed_error"]["tolerance"] == pytest.approx(0.02)
+
+
+@pytest.mark.parametrize(
+    "args,words",
+    [
+        (["--uncertain", "mu"], ["--uncertain", "NAME=TOLERANCE"]),
+        (["--uncertain", "q=2%"], ["--uncertain", "not an uncertain parameter"]),
+        (["--uncertain", "mu=0.3"], ["--uncertain", "domain"]),  # mu 0.3 - 0.3 = 0
+        (["--speed-error", "2kg"], ["--speed-error: unit 'kg'"]),
+        (["--require", "spin"], ["--require"]),
+        (["--min-rotation-speed", "1mm"], ["--min-rotation-speed"]),
+        (
+            ["--min-speed", "1mm/s", "--min-translation-speed", "2mm/s"],
+            ["--min-speed", "--min-translation-speed", "twice"],
+        ),  # fmt: skip
+    ],
+)
+def test_cli_bad_input(args, words, tmp_path):
+    from tests.cli_util import assert_one_line_error, run
+
+    out = tmp_path / "x.toml"
+    assert_one_line_error(run("optimise", *args, "--out", str(out)), *words)
+    assert not out.exists()
+
+
+def test_cli_infeasible_robust_rotation_names_the_scenarios():
+    """Rotation cannot be made robust to mu +- 20 % at the 5 % margin in the default space:
+    exit 2, and the line names the scenario constraints that cannot hold together."""
+    from tests.cli_util import assert_one_line_error, run
+
+    proc = run("optimise", "--require", "rotation", "--uncertain", "mu=20%",
+               "--speed-error", "2%")  # fmt: skip
+    assert_one_line_error(proc, "infeasible design space", "required rotation", "scenario")

@@ -194,9 +194,8 @@ def _one_of(name: str, arg, other, mode: str):
     """A main-mode limit given as an argument or by mode; both: they must agree."""
     if arg is not None and other is not None and not math.isclose(arg, other, rel_tol=1e-12):
         by_mode = f"{name.split('_')[0]}_{mode}_{name.split('_', 1)[1]}"
-        raise InputError(
-            f"{name} {arg:g} and {by_mode} {other:g}: the same limit twice; give one", name
-        )
+        raise InputError(f"{name} {arg:g} and `{by_mode}` {other:g}: the same limit twice [SI]; "
+                         "give one", name)  # fmt: skip
     return arg if arg is not None else other
 
 

@@ -154,7 +154,7 @@ def missing(st, ev, outputs: dict) -> list:
         claim = outputs.get(f"metric_speed{sfx}")
         if needs(st, role, "speed") and claim is not None:
             worst = wc.speed
-            if not math.isclose(w, wc.omega, rel_tol=1e-12):
+            if not math.isclose(w, wc.omega, rel_tol=1e-8):
                 evr = Evaluator(ev_design(ev), unc, mode, st.delta_omega, st.margin)
                 worst = evr.worst("speed", evr.speed(w * f_lo + o_lo))
             if not (claim <= worst.value * (1 + tol)):

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 from ..design import Design
 from ..metrics import Performance, performance
+from ..robust.worst import INSIDE
 
 UNIT = {"translation": ("m", "m/s"), "rotation": ("rad", "rad/s")}
 
@@ -69,14 +70,15 @@ def evaluate(design: Design, st) -> Evaluation:
     for mode, role in modes(st):
         perf = performance(design, mode, st.delta_omega, st.margin)
         ev.performance[mode] = perf
-        ev.operating[mode] = float(perf.range.omega_max) if perf.range.feasible else math.nan
+        top = float(perf.range.omega_max) * (1.0 - INSIDE)  # not exactly on a limit
+        ev.operating[mode] = top if perf.range.feasible else math.nan
         if st.robust:
             from ..robust.worst import worst_case
 
             wc = worst_case(design, st.uncertainty, mode, st.delta_omega, st.margin,
                             resolution=needs(st, role, "resolution"))  # fmt: skip
             ev.robust[mode] = wc
-            ev.operating[mode] = wc.omega_hi
+            ev.operating[mode] = wc.omega
             if not wc.feasible:
                 ev.reasons.append(_window_reason(mode, wc))
         if role == "req":

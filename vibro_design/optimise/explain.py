@@ -92,7 +92,12 @@ def describe_conflicts(conf: dict[str, float], with_: list[str] | None = None) -
         elif f.startswith("tipping") or f == "slip_before_tip":
             amount = f"needs the tipping speed {100 * (math.exp(s) - 1):.3g} % higher"
         elif base in LOG_FAMILIES:  # relaxed in log form: the limit is missed by a factor
-            amount = f"misses by a factor {math.exp(s):.3g}"
+            fac = math.exp(s)
+            amount = (
+                f"misses by a factor {fac:.3g}"
+                if fac >= 1.1
+                else f"misses by {100 * (fac - 1):.3g} %"
+            )
         else:
             amount = f"misses by {100 * s:.3g} %"
         parts.append(f"{describe(f)} ({amount})")

@@ -76,7 +76,10 @@ def _tolerance(name: str, text: str, dimension: str) -> Tolerance:
                     f"{name}: {text!r} is not a number or a percentage", name
                 ) from None
         else:
-            v = parse(t, dimension, name)
+            try:
+                v = parse(t, dimension, f"`{name}`")
+            except InputError as exc:
+                raise InputError(str(exc), name) from None
         rel = False
     if not (math.isfinite(v) and v >= 0):
         raise InputError(f"{name}: the tolerance must be >= 0 (got {text!r})", name)

@@ -50,6 +50,10 @@ from .uncertainty import Uncertainty
 SENSE = {"limit": 1.0, "onset": -1.0, "speed": 1.0, "resolution": -1.0}
 N_SCAN = 17  #: points of a coordinate scan across [-1, 1]
 ZOOM_TOL = 1e-7  #: the zoom stops at this half-width (in box units)
+#: the default commanded speed lies this far (relative) below the window's top, so that no
+#: scenario runs exactly at its limit (where the cycle model counts the reaction that just
+#: touches zero as tipping)
+INSIDE = 1e-9
 
 
 def _key(values, sense: float) -> np.ndarray:
@@ -319,7 +323,8 @@ def worst_case(
     margin : float
         omega_max = (1 - margin) x the first limit, in every scenario.
     omega : float, optional
-        The commanded speed [rad/s]; default omega_hi, the fastest that works everywhere.
+        The commanded speed [rad/s]; default omega_hi (1 - :data:`INSIDE`), the fastest that
+        works everywhere.
     resolution : bool
         Locate the worst resolution too.
     effects : bool
@@ -330,7 +335,7 @@ def worst_case(
     lim = ev.worst("limit", ev.limit)
     on = ev.worst("onset", ev.onset)
     lo, hi = window(unc, lim.value, on.value)
-    w = hi if omega is None else float(omega)
+    w = hi * (1.0 - INSIDE) if omega is None else float(omega)
     f_lo, o_lo = unc.speed_factor(-1.0)
     slow = w * f_lo + o_lo
     if not (math.isfinite(w) and w > 0):
