@@ -219,7 +219,7 @@ def test_cli_robust_out_then_check(tmp_path):
     """`optimise --uncertain mu=20% --speed-error 2% --out r.toml`, then `check --design
     r.toml` (the file's own [operating] and [uncertainty]): every one of 1,000 samples
     feasible, none slower than the rounded design's worst case."""
-    from tests.cli_util import run, run_json
+    from tests.cli_util import run_json
 
     out = tmp_path / "r.toml"
     res = run_json("optimise", "--uncertain", "mu=20%", "--speed-error", "2%", "--out", str(out))
