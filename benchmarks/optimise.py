@@ -16,7 +16,11 @@ the NLP's objective within 0.1 %, with its time and the time ratio. Then issue 1
 `optimise --objective speed` whole process against the `python -c "import numpy, casadi"`
 floor (measured in the same run) and the median DE ratio over the suite, with the targets.
 
-    python benchmarks/optimise.py [--repeat 3] [--seeds 3] [--quick]
+Then issue 12's rows (``--robust-only``): the multi-mode and robust commands against DE over
+the same worst-case objective (target: within 0.5 %, under 3 s whole process), and `check`
+with 1,000 samples (target: under 5 s).
+
+    python benchmarks/optimise.py [--repeat 3] [--seeds 3] [--quick] [--robust-only]
 """
 
 from __future__ import annotations
@@ -51,6 +55,22 @@ SUITE = [
     ("rotation, resolution", ["--mode", "rotation", "--objective", "resolution"]),
     ("5 cm^2 base, 6 mm motor (area rule)", ["--space", "AREA_SPACE"]),
 ]
+
+#: issue 12: multi-mode and robust design (DE over the same worst-case objective, computed
+#: independently over the corners of the box: tests/de_baseline.robust_metrics)
+ROBUST_SUITE = [
+    ("require rotation", ["--require", "rotation"]),
+    ("rotation, require translation", ["--mode", "rotation", "--require", "translation"]),
+    ("robust: mu +-20 %, speed +-2 %", ["--uncertain", "mu=20%", "--speed-error", "2%"]),
+    ("robust, margin 0", ["--uncertain", "mu=20%", "--speed-error", "2%", "--margin", "0"]),
+    ("robust + rotation, margin 0", ["--require", "rotation", "--uncertain", "mu=20%",
+                                     "--speed-error", "2%", "--margin", "0"]),
+    ("robust, speed +-30 rpm", ["--uncertain", "mu=20%", "--speed-error", "30rpm"]),
+    ("robust, five tolerances", ["--uncertain", "mu=20%", "--uncertain", "M=2g", "--uncertain",
+                                 "r=2%", "--uncertain", "m=2%", "--uncertain", "h_o=5%",
+                                 "--speed-error", "2%"]),
+]  # fmt: skip
+ROBUST_GAP = 5e-3  #: the issue's target: the robust optimum within 0.5 % of DE's best
 
 #: a space with the area rule and a smaller motor (l, a, mu free; the others fixed)
 AREA_SPACE = """
@@ -89,6 +109,7 @@ def _problem(args: list[str]):
     """(space, settings) of a command line, parsed by the command's own helpers."""
     from vibro_design.cli.optimise_cmd import _limits, _space
     from vibro_design.optimise.solve import Settings
+    from vibro_design.settings import MARGIN
 
     def opt(name, default=None):
         return args[args.index(name) + 1] if name in args else default
@@ -98,6 +119,12 @@ def _problem(args: list[str]):
     space, _ = _space(opt("--space"), None, sets, bounds)
     mode = opt("--mode", "translation")
     lim = _limits(mode, opt("--min-speed"), opt("--max-resolution"), opt("--min-step"))
+    unc = None
+    if "--uncertain" in args or "--speed-error" in args:
+        from vibro_design.robust import Uncertainty
+
+        tols = [args[i + 1] for i, a in enumerate(args) if a == "--uncertain"]
+        unc = Uncertainty.parse(tols, opt("--speed-error"))
     st = Settings(
         objective=opt("--objective", "speed"),
         min_speed=lim[0],
@@ -105,6 +132,9 @@ def _problem(args: list[str]):
         min_step=lim[2],
         size_rule=space.constraints["size_rule"],
         mode=mode,
+        margin=float(opt("--margin", MARGIN)),
+        require=tuple(args[i + 1] for i, a in enumerate(args) if a == "--require"),
+        uncertainty=unc,
     )
     return space, st
 
@@ -191,15 +221,79 @@ def warm_starts(n: int = 20) -> None:
               f"{time.perf_counter() - t0:.2f} s")  # fmt: skip
 
 
+def robust_rows(repeat: int, seeds: int) -> None:
+    """Issue 12's rows: each multi-mode or robust command (whole process, median of
+    ``repeat``) against DE's best over the same worst-case objective (population 15 x 100
+    generations, the whole population per call, ``seeds`` seeds); then `check` with 1,000
+    samples on the robust optimum's file, whole process."""
+    cols = (("NLP", 12), ("DE best", 12), ("gap", 8), ("NLP s", 6), ("in-proc", 7),
+            ("DE s", 6))  # fmt: skip
+    head = f"{'multi-mode / robust':<36} " + " ".join(f"{c:>{w}}" for c, w in cols)
+    print("\n" + head + "\n" + "-" * len(head))
+    worst, slowest = -math.inf, 0.0
+    for label, cargs in ROBUST_SUITE:
+        space, st = _problem(cargs)
+        t_nlp, t_in, out = cli(cargs, repeat)
+        nlp = float(out.get("objective_value") or math.nan) if out.get("optimal") else math.nan
+        t0 = time.perf_counter()
+        vals = [de_run(space, st, 15, 100, seed, True)[0] for seed in range(seeds)]
+        t_de = (time.perf_counter() - t0) / seeds
+        feas = [v for v in vals if math.isfinite(v) and v > 0]
+        best = max(feas) if feas else math.nan
+        g = gap(nlp, best, st.objective)
+        worst, slowest = max(worst, g), max(slowest, t_nlp)
+        print(f"{label:<36} {nlp:>12.6g} {best:>12.6g} {100 * g:>7.3f}% {t_nlp:>6.2f} "
+              f"{t_in:>7.3f} {t_de:>6.2f}  [{out.get('objective_unit', '')}] exit "
+              f"{out['exit']}")  # fmt: skip
+    print(
+        f"worst gap (DE better by): {100 * worst:.4f} % (target: within "
+        f"{100 * ROBUST_GAP:.1f} %); slowest whole process {slowest:.2f} s (target < 3 s)"
+    )
+    tmp = Path(tempfile.mkdtemp())
+    f = tmp / "robust.toml"
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vibro_design",
+            "optimise",
+            "--uncertain",
+            "mu=20%",
+            "--speed-error",
+            "2%",
+            "--out",
+            str(f),
+        ],
+        check=True,
+        capture_output=True,
+    )
+    for sim in ("4", "0"):
+        cmd = [sys.executable, "-m", "vibro_design", "check", "--design", str(f), "--samples",
+               "1000", "--simulate", sim, "--json"]  # fmt: skip
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            proc = subprocess.run(cmd, check=True, capture_output=True, text=True)
+            times.append(time.perf_counter() - t0)
+        frac = json.loads(proc.stdout)["feasible_fraction"]
+        print(f"`check --design robust.toml --samples 1000 --simulate {sim}` (its [operating] "
+              f"and [uncertainty]): {statistics.median(times):.2f} s whole process (target < "
+              f"5 s), feasible_fraction {frac}")  # fmt: skip
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3, help="runs of each command (median)")
     ap.add_argument("--seeds", type=int, default=3, help="DE seeds per budget")
     ap.add_argument("--quick", action="store_true", help="the first three spaces only")
     ap.add_argument("--warm-only", action="store_true", help="the warm-start sweep only")
+    ap.add_argument("--robust-only", action="store_true",
+                    help="the multi-mode and robust rows only (issue 12)")  # fmt: skip
     args = ap.parse_args(argv)
     if args.warm_only:
         return warm_starts()
+    if args.robust_only:
+        return robust_rows(args.repeat, args.seeds)
     suite = SUITE[:3] if args.quick else SUITE
     tmp = Path(tempfile.mkdtemp())
     (tmp / "area.toml").write_text(AREA_SPACE)
@@ -238,6 +332,7 @@ def main(argv=None):
           f"the suite: {med:.1f}x the NLP's whole process, {med_in:.1f}x its in-process time "
           f"(target >= 20x)")  # fmt: skip
     warm_starts()
+    robust_rows(args.repeat, args.seeds)
 
 
 if __name__ == "__main__":
