@@ -152,3 +152,20 @@ def test_a_tune_file_feeds_the_speed_error_and_delta_omega(tmp_path):
     bad.write_text("{}")
     assert_one_line_error(run("check", "--speed-error", str(bad)), "--speed-error",
                           "speed_error_max")  # fmt: skip
+
+
+def test_worst_case_bounds_the_samples():
+    """The check's located worst case (the cycle model over the whole box) bounds its own
+    samples: no sample is slower than its speed (1e-12), the samples are all feasible where
+    the commanded speed lies in its window, and some fail where it does not (at 0.99 x
+    tipping with a 2 % speed error the band crosses tipping)."""
+    d = paper_design(r=0.004).replace(M=0.02, mu=0.3, a=0.0533)
+    unc = Uncertainty.parse(["mu=20%", "M=5%", "r=3%"], "2%")
+    tip = omega_tip(d).omega
+    for w, works in ((0.9 * tip, True), (0.99 * tip, False)):
+        r = check(d, unc, 1000, seed=5, omega={"translation": w}, modes=("translation",),
+                  simulate=0)["translation"]  # fmt: skip
+        wc = r.to_dict()["worst_case"]
+        assert wc["commanded_works"] is works
+        assert np.nanmin(r.speed) >= wc["speed_m_s"] * (1 - 1e-12)
+        assert (r.feasible_fraction == 1.0) is works

@@ -63,6 +63,15 @@ def _design_tolerances(design_file) -> tuple[list, str | None]:
     return items, None if se is None else str(se)
 
 
+def _worst_text(r) -> str:
+    w = r.to_dict()[("" if r.mode == "translation" else "rotation_") + "worst_case"]
+    if w is None:
+        return "—"
+    su = "m_s" if r.mode == "translation" else "rad_s"
+    works = "every scenario works" if w["commanded_works"] else "some scenario fails"
+    return f"{_fmt(w[f'speed_{su}'], r.mode, 'speed')}; {works} at the commanded speed"
+
+
 def _fmt(x, mode, kind):
     from .. import fmt
 
@@ -89,6 +98,7 @@ def _show(d, results, unc, samples, seed) -> None:
         ("nominal speed", lambda r: _fmt(r.nominal_speed, r.mode, "speed")),
         ("resolution p95", lambda r: _fmt(r.percentile(r.resolution, 95), r.mode, "step")),
         ("nominal resolution", lambda r: _fmt(r.nominal_resolution, r.mode, "step")),
+        ("worst case over the box (cycle model)", _worst_text),
         ("failures", lambda r: ", ".join(
             f"{c} {n}" for c, n in r.to_dict()[
                 ("" if r.mode == "translation" else "rotation_") + "failures"].items() if n)

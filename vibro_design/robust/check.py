@@ -14,6 +14,11 @@ time-domain simulator (:mod:`vibro_design.simulate`) with random phase offsets b
 the first active motor at 0, each other active one uniform in [-phase_error, +phase_error].
 It reports what the cycle model cannot see: the sideways drift and the yaw that a phase
 offset adds, and the step along the command's axis.
+
+Beside the samples, the worst cases over the whole box at the commanded speed, located by
+the cycle model (:func:`vibro_design.robust.worst.worst_case`, no margin: the samples' own
+limits): no sample can be slower than its speed, and the samples are all feasible when the
+commanded speed lies in its window.
 """
 
 from __future__ import annotations
@@ -52,6 +57,7 @@ class ModeCheck:
     nominal_speed: float
     nominal_resolution: float
     simulated: dict = field(default_factory=dict)
+    worst: object = None  #: the cycle model's located worst cases (robust.worst.ModeWorst)
 
     @property
     def feasible_fraction(self) -> float:
@@ -79,7 +85,21 @@ class ModeCheck:
             f"{p}nominal_speed_{su}": _num(self.nominal_speed),
             f"{p}nominal_resolution_{u}": _num(self.nominal_resolution),
             f"{p}simulated": self.simulated or None,
+            f"{p}worst_case": self._worst(),
         }
+
+    def _worst(self) -> dict | None:
+        """The worst cases over the box at the commanded speed, located by the cycle model
+        (no sample can beat them): the speed at the slowest actual speed, the window of
+        commanded speeds that work in every scenario (no margin: the samples' own limits),
+        ``commanded_works`` (every scenario moves and stays within its limits)."""
+        if self.worst is None:
+            return None
+        w = self.worst
+        d = w.to_dict()
+        tol = 1e-12 * abs(w.omega)
+        d["commanded_works"] = bool(w.omega_lo <= w.omega + tol and w.omega <= w.omega_hi + tol)
+        return d
 
 
 def _num(x):
@@ -263,5 +283,8 @@ def check(
             mc.simulated = simulated_sample(
                 d, unc, mode, w, simulate, seed + 1000 * (k + 1), phase_error
             )
+        from .worst import worst_case
+
+        mc.worst = worst_case(d, unc, mode, delta_omega, 0.0, omega=w)
         out[mode] = mc
     return out
