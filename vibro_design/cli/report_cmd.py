@@ -15,6 +15,7 @@ from .common import (
     margin_option,
     replacing,
 )
+from .robust_options import uncertainty_from, uncertainty_options
 
 
 @click.command("report")
@@ -59,6 +60,7 @@ from .common import (
     show_default=True,
     help="Append the paper's errata and its claims checked (an appendix).",
 )
+@uncertainty_options
 @click.option(
     "--sources",
     type=click.Path(file_okay=False, path_type=Path),
@@ -76,6 +78,8 @@ def report(
     margin,
     delta_omega,
     errata,
+    uncertain,
+    speed_error,
     sources,
 ):
     """Design report PDF: parameters and geometry, operating range, step and velocity against
@@ -87,6 +91,8 @@ def report(
     from ..report.collect import design_from_result
 
     check_output(out)
+    unc = uncertainty_from(uncertain, speed_error)[0] if uncertain or speed_error else None
+    compare = operating = None
     if result_file is not None and objective is not None:
         raise InputError("--result and --optimise: give one of them")
     result = None
@@ -101,9 +107,14 @@ def report(
     elif objective is not None:
         from ..optimise import DesignSpace, optimise
 
-        result = optimise(
-            DesignSpace.default(), objective, delta_omega=delta_omega, margin=margin
-        ).to_json()
+        kw = dict(delta_omega=delta_omega, margin=margin)
+        nominal = optimise(DesignSpace.default(), objective, **kw).to_json()
+        result = nominal
+        if unc is not None and not unc.empty:  # nominal against robust: the robust one reported
+            result = optimise(DesignSpace.default(), objective, uncertainty=unc, **kw).to_json()
+            compare = {"nominal": nominal, "robust": result}
+            if not result.get("optimal"):
+                raise InputError(f"--optimise with the tolerances: {result.get('message')}")
     if result is not None:
         # an optimum is reported with the optimiser's margin and speed precision, unless the
         # command line sets them
@@ -130,8 +141,23 @@ def report(
             why = str(exc).removeprefix("result_file: ")
             raise InputError(f"--result {result_file}: {why}") from None
         source = f"optimum of `vibro-design optimise --objective {result.get('objective')}`"
+        operating = {
+            k.removesuffix("_omega_rad_s"): v for k, v in (result.get("operating") or {}).items()
+        }
+        tol = (result.get("settings") or {}).get("uncertainty")
+        if unc is None and tol:
+            from ..robust import Uncertainty
+
+            unc = Uncertainty.from_dict(tol)  # the tolerances the optimum was designed for
     else:
         d = get_design(design_file, sets)
+        if design_file is not None:
+            from .check_cmd import _design_tolerances, _operating_points
+
+            operating = _operating_points(design_file)
+            if unc is None:
+                items, se = _design_tolerances(design_file)
+                unc = uncertainty_from(items, se)[0] if items or se else None
         source = str(design_file) if design_file else "the paper preset (Table 2, r = 2 mm)"
         if sets:
             source += " with " + ", ".join(sets)
@@ -146,6 +172,9 @@ def report(
         design_source=source,
         keep_sources=sources,
         errata=errata,
+        uncertainty=unc,
+        operating=operating,
+        compare=compare,
     )
     if as_json:
         emit_json(summary)

@@ -82,7 +82,7 @@ def summary(out: Path, n: dict) -> dict:
         "design_si": n["design"]["si"],
         "sections": {
             k: bool(n[k].get("available", True))
-            for k in ("optimisation", "study", "errata", "control", "paper")
+            for k in ("optimisation", "study", "errata", "control", "paper", "robustness")
         },
         "omega_max_rad_s": tr["omega_max_rad_s"],
         "speed_m_s": tr["velocity_max_m_s"],
@@ -101,6 +101,9 @@ def build_report(
     design_source: str = "",
     keep_sources: str | Path | None = None,
     errata: bool = True,
+    uncertainty=None,
+    operating: dict | None = None,
+    compare: dict | None = None,
 ) -> dict:
     """Write the design report of ``d`` to ``out`` (PDF) and return a short summary.
 
@@ -121,6 +124,13 @@ def build_report(
         Also copy the Typst sources (template, data.json, figures) into this folder.
     errata : bool
         Append the errata of the paper and its claims checked (an appendix).
+    uncertainty : Uncertainty, optional
+        Tolerances: adds the robustness section (Monte Carlo, worst cases).
+    operating : dict, optional
+        mode -> the commanded speed [rad/s] of the robustness section.
+    compare : dict, optional
+        label -> ``OptResult.to_dict()``: optima checked under the same tolerances
+        (nominal against robust).
 
     Returns
     -------
@@ -146,6 +156,9 @@ def build_report(
         margin=margin,
         delta_omega=delta_omega,
         errata=errata,
+        uncertainty=uncertainty,
+        operating=operating,
+        compare=compare,
     )
     page = present(n, design_source or (d.name or "design"))
     with tempfile.TemporaryDirectory(prefix="vibro-report-") as tmp:

@@ -67,6 +67,46 @@ def _front(d: Design, n: dict, ax) -> None:
         )
 
 
+def _histogram_entries(rob: dict, mode: str) -> list[dict]:
+    """What the histogram shows: the optima compared (nominal, robust) or this design."""
+    su = "m_s" if mode == "translation" else "rad_s"
+    sources = [(c["label"], c["modes"]) for c in rob["compare"] if c.get("available")]
+    if not sources:
+        sources = [("this design", rob["modes"])]
+    out = []
+    for label, modes in sources:
+        m = modes.get(mode)
+        if m is None:
+            continue
+        w = m.get("worst_case") or {}
+        out.append(
+            {
+                "label": label,
+                "speeds": m["speeds"],
+                "samples": m["samples"],
+                "feasible_fraction": m["feasible_fraction"],
+                "worst": w.get(f"speed_{su}"),
+                "nominal": m.get(f"nominal_speed_{su}"),
+            }
+        )
+    return out  # fmt: skip
+
+
+def _robust_figures(rob: dict, folder: Path, name: str) -> dict:
+    from ..robust.plots import speed_histogram
+
+    out = {}
+    for mode in ("translation", "rotation"):
+        entries = _histogram_entries(rob, mode)
+        if not entries:
+            continue
+        fig, axs = _figure((8.0, 3.2))
+        speed_histogram(entries, mode, ax=axs[0, 0])
+        axs[0, 0].set_title(f"{mode}: Monte Carlo under the tolerances", fontsize=9)
+        out[f"robust_{mode}"] = _save(fig, folder, f"robust_{mode}", name, f"{mode} Monte Carlo")
+    return out
+
+
 def make_figures(d: Design, n: dict, folder: str | Path) -> dict[str, str]:
     """Draw every figure the report uses into ``folder``; returns name -> file name.
 
@@ -102,6 +142,9 @@ def make_figures(d: Design, n: dict, folder: str | Path) -> dict[str, str]:
         plots.phase_plot(d, n["phase"]["omega_rad_s"], "translation", ax=axs[0, 0])
         out["phase"] = _save(fig, folder, "phase", name, "one cycle")
 
+        rob = n.get("robustness", {})
+        if rob.get("available"):
+            out.update(_robust_figures(rob, folder, name))
         if n["study"].get("available"):
             fig, axs = _figure((6.4, 3.8))
             _front(d, n, axs[0, 0])

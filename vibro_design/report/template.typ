@@ -201,6 +201,39 @@ net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
   ]
 ] else [#unavailable(ctl)]
 
+// --------------------------------------------------------------------------- robustness
+= Robustness
+#let rb = d.robustness
+#if rb.available [
+  Tolerances: #rb.tolerances, each uniform and independent; #rb.samples Monte Carlo samples
+  per mode through the cycle model at the commanded speed. A sample is feasible when it moves
+  and no support unloads at its actual speed. The worst cases over the whole box are located
+  by the cycle model (no sample can beat them).
+  #for m in rb.modes [
+    == #m.mode
+    #kv(m.rows)
+  ]
+  #if "robust_translation" in figs {
+    figure(image(figs.robust_translation, width: 88%),
+      caption: [Translation: the average velocity of the feasible samples; dashed, the worst
+        case over the box; dotted, the nominal speed at the commanded speed.])
+  }
+  #if "robust_rotation" in figs {
+    figure(image(figs.robust_rotation, width: 88%),
+      caption: [Rotation: the same.])
+  }
+  #if rb.compare.len() > 0 [
+    == Nominal against robust
+    The optima of the default design space, each at its own commanded speed, checked under
+    the same tolerances. #rb.price
+    #table(
+      columns: (auto, auto, auto, auto, auto, auto),
+      table.header([optimum], [commanded], [nominal speed], [worst case], [feasible], [rotation feasible]),
+      ..rb.compare.map(c => ([#c.label#if c.note != "" [ (#c.note)]], ..c.cells.map(x => [#x]))).flatten(),
+    )
+  ]
+] else [#unavailable(rb)]
+
 // -------------------------------------------------------------------------- assumptions
 = Assumptions
 #for a in d.assumptions [- #a

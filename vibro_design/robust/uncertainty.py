@@ -221,6 +221,16 @@ class Uncertainty:
         u = rng.uniform(-1.0, 1.0, n)
         return Params(**vals), u
 
+    @classmethod
+    def from_dict(cls, data: dict) -> Uncertainty:
+        """The uncertainty of :meth:`describe`'s data."""
+        params = {
+            k: Tolerance(float(v["tolerance"]), bool(v["relative"]))
+            for k, v in (data.get("params") or {}).items()
+        }
+        sp = data.get("speed_error") or {"tolerance": 0.0, "relative": True}
+        return cls(params, Tolerance(float(sp["tolerance"]), bool(sp["relative"])))
+
     def describe(self) -> dict:
         """Plain data for JSON and reports."""
         return {
