@@ -17,6 +17,7 @@ EXPECTED = (
     "02_operating_range.ipynb",
     "03_optimise_and_pareto.ipynb",
     "04_open_loop_control.ipynb",
+    "05_robust_design.ipynb",
 )
 #: per-cell limit [s]: each notebook runs in seconds; the limit only stops a hung kernel
 CELL_TIMEOUT = 300
@@ -105,6 +106,14 @@ PLOT_CALLS = {
             "from vibro_design.control.figure import plot_open_closed\n"
             "run = run_schedule(d, build_schedule(d, plan))\n"
             "fig = plot_open_closed(run, run)",
+        ),
+    ],
+    "rob": [
+        (
+            "robust.plots.speed_histogram",
+            "from vibro_design.robust.plots import speed_histogram\n"
+            "fig = speed_histogram([{'label': 'a', 'speeds': [1e-3, 2e-3, 2.5e-3], "
+            "'samples': 3, 'feasible_fraction': 1.0, 'worst': 9e-4, 'nominal': 2e-3}])",
         ),
     ],
     "rel": [
@@ -225,3 +234,36 @@ def test_notebook_04_schedule_and_simulator_meet_the_plan(paper):
     # the 3-DOF simulator against the plan built from the cycle model: ~1e-10 here, 1e-3
     # leaves room for the integrator's event tolerances
     assert not run.stopped and err["position_rel"] < 1e-3 and err["psi_rel"] < 1e-3
+
+
+def test_notebook_05_robust_design_holds_in_the_cycle_model():
+    """What notebook 05 shows, checked: without a margin the nominal optimum tips for about
+    half of a 2 % speed band (the closed-form share above its tipping speed, 1/2, within 4
+    binomial sigmas of 1,000 draws) and the robust one never; the resolution it plots
+    against mu has one minimum (it falls, then rises: no fixed corner is its worst case);
+    the robust multi-mode design rotates in every draw, the nominal one (5-rpm range) not."""
+    import math
+
+    import numpy as np
+
+    from vibro_design.design import Params
+    from vibro_design.metrics import performance
+    from vibro_design.optimise import DesignSpace, optimise
+    from vibro_design.robust import Uncertainty
+    from vibro_design.robust.check import check
+
+    space, tol = DesignSpace.default(), Uncertainty.parse(["mu=20%"], "2%")
+    nominal = optimise(space, "speed", margin=0.0, multistart=2)
+    mc = check(nominal.design, tol, 1000, seed=1, omega=nominal.operating, simulate=0)
+    assert abs(mc["translation"].feasible_fraction - 0.5) <= 4 * math.sqrt(0.25 / 1000)
+    mus = np.linspace(0.1, 0.62, 80)
+    res = performance(Params.of([nominal.design.replace(mu=m) for m in mus])).resolution
+    falls = np.diff(res[np.isfinite(res)]) < 0
+    assert falls[0] and not falls[-1] and np.count_nonzero(np.diff(falls.astype(int))) == 1
+    both = optimise(space, "speed", require=["rotation"], multistart=2)
+    rob = optimise(space, "speed", margin=0.0, require=["rotation"], uncertainty=tol,
+                   multistart=2)  # fmt: skip
+    f_nom = check(both.design, tol, 1000, seed=2, omega=both.operating, simulate=0)
+    f_rob = check(rob.design, tol, 1000, seed=2, omega=rob.operating, simulate=0)
+    assert f_nom["rotation"].feasible_fraction < 0.9
+    assert f_rob["rotation"].feasible_fraction == f_rob["translation"].feasible_fraction == 1.0

@@ -23,10 +23,10 @@ def speed_histogram(checks: list[dict], mode: str = "translation", ax=None):
     """
     import numpy as np
 
-    if ax is None:
-        from matplotlib.figure import Figure
+    if ax is None:  # pyplot's figure: a notebook shows it; no backend is selected here
+        import matplotlib.pyplot as plt
 
-        ax = Figure(figsize=(8.0, 3.4), layout="constrained").subplots()
+        _, ax = plt.subplots(figsize=(8.0, 3.4), layout="constrained")
     f, unit = _UNIT[mode]
     allv = np.concatenate([np.asarray(c["speeds"], float) for c in checks] or [np.zeros(0)])
     allv = allv[np.isfinite(allv)] * f
