@@ -64,7 +64,7 @@ def _objective(st, ev: Evaluation) -> float:
 
 def evaluate(design: Design, st) -> Evaluation:
     """The cycle model's objective, requirements and commanded speeds (module docstring)."""
-    from .points import modes, needs
+    from .points import modes
 
     ev = Evaluation(math.nan)
     for mode, role in modes(st):
@@ -75,8 +75,8 @@ def evaluate(design: Design, st) -> Evaluation:
         if st.robust:
             from ..robust.worst import worst_case
 
-            wc = worst_case(design, st.uncertainty, mode, st.delta_omega, st.margin,
-                            resolution=needs(st, role, "resolution"))  # fmt: skip
+            # the resolution always: a front places every point by it
+            wc = worst_case(design, st.uncertainty, mode, st.delta_omega, st.margin)
             ev.robust[mode] = wc
             ev.operating[mode] = wc.omega
             if not wc.feasible:

@@ -157,15 +157,15 @@ def parameter_values(spec, st) -> dict[str, float]:
 
 def initial_scenarios(st, design) -> tuple[Scenario, ...]:
     """The worst cases of a start design that the cycle model locates, one scenario per
-    mode and quantity the settings need."""
+    mode and quantity (:func:`points` keeps those the settings need; the others serve a
+    second solve with other settings, such as the lexicographic tie-break)."""
     from ..robust.worst import worst_case
 
     out = []
-    for mode, role in modes(st):
+    for mode, _ in modes(st):
         wc = worst_case(design, st.uncertainty, mode, st.delta_omega, st.margin)
         for q in QUANTITIES:
-            if needs(st, role, q):
-                out.append(_scenario(out, mode, q, getattr(wc, q).u))
+            out.append(_scenario(out, mode, q, getattr(wc, q).u))
     return tuple(out)
 
 

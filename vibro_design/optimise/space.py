@@ -241,6 +241,24 @@ class DesignSpace:
             req = {}
         return cls(bounds, fixed, cons, str(data.get("name", name)), req, unc)
 
+    @classmethod
+    def from_data(cls, data: dict) -> DesignSpace:
+        """The space of :meth:`as_dict`'s data (SI; e.g. a study task's)."""
+        from ..robust.uncertainty import Uncertainty
+
+        req = data.get("requirements") or {}
+        if req:
+            req = {"require": tuple(req.get("require", ())), "limits": req.get("limits", {})}
+        unc = data.get("uncertainty")
+        return cls(
+            {k: tuple(v) for k, v in data["bounds"].items()},
+            dict(data.get("fixed", {})),
+            dict(data.get("constraints", {})),
+            data.get("name", ""),
+            req,
+            Uncertainty.from_dict(unc) if unc else None,
+        )
+
     # ------------------------------------------------------------------------ operations
     def replace(self, bounds=None, fixed=None, constraints=None, name=None) -> DesignSpace:
         """A copy with some variables freed (``bounds``) or fixed (``fixed``), merged in.

@@ -61,10 +61,12 @@ def _var_label(var: str) -> tuple[str, float]:
     return (f"{name} [{unit}]" if unit else f"{name} [-]"), f
 
 
-def front_figure(study, front, points, bounds: dict, what: str | None = None):
+def front_figure(study, front, points, bounds: dict, what: str | None = None,
+                 robust: bool = False):  # fmt: skip
     """The front (speed against resolution, the paper's design marked) and, beside it, each
     free design variable along the front with its bounds (dotted); titled ``what`` (the
-    study's name and what the command line changed)."""
+    study's name and what the command line changed). ``robust``: the front's speeds and
+    resolutions are worst cases over the tolerances (the axes say so)."""
     from .schema import column
 
     free = [v for v in DESIGN_VARIABLES if v in bounds]
@@ -88,13 +90,13 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None):
     pts_groups = list(points.groupby(gcol, sort=False)) if gcol else [(None, points)]
     log = study.front.spacing == "log" or study.front.hypervolume == "log"
     ax = fig.add_subplot(gs[:, 0])
-    _front_panel(ax, study, groups, pts_groups, log)
+    _front_panel(ax, study, groups, pts_groups, log, robust)
     ax.set_title(f"Pareto front — {what or study.study.name}")
     _variable_panels(fig, gs, free, groups, bounds, log)
     return fig
 
 
-def _front_panel(ax, study, groups, pts_groups, log: bool) -> None:
+def _front_panel(ax, study, groups, pts_groups, log: bool, robust: bool = False) -> None:
     """Speed against resolution: each group's front and staircase, the dominated points,
     the paper's design."""
     from ..design import paper_design
@@ -119,12 +121,18 @@ def _front_panel(ax, study, groups, pts_groups, log: bool) -> None:
     p = performance(paper_design(), "translation", study.model.delta_omega, study.model.margin)
     if math.isfinite(p.speed) and math.isfinite(p.resolution):
         lab = f"paper's design ({p.resolution * 1e9:.1f} nm, {p.speed * 1e3:.3f} mm/s)"
+        lab = lab.replace("design (", "design, nominal (") if robust else lab
         ax.plot(p.resolution * 1e9, p.speed * 1e3, "*", color="k", ms=13, zorder=5, label=lab)
     if log:
         _log_nm_axis(ax)
     rpm = study.model.delta_omega * 30 / math.pi
-    ax.set_xlabel(f"resolution: step at ω_onset + {rpm:g} rpm [nm]")
-    ax.set_ylabel(f"speed: velocity at ω_max (margin {study.model.margin:.0%}) [mm/s]")
+    if robust:  # worst cases over the tolerances (README, "Multi-mode and robust design")
+        ax.set_xlabel(f"worst-case resolution: largest step at ω_onset + {rpm:g} rpm [nm]")
+        ax.set_ylabel(f"worst-case speed over the tolerances (margin {study.model.margin:.0%})"
+                      " [mm/s]")  # fmt: skip
+    else:
+        ax.set_xlabel(f"resolution: step at ω_onset + {rpm:g} rpm [nm]")
+        ax.set_ylabel(f"speed: velocity at ω_max (margin {study.model.margin:.0%}) [mm/s]")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
 

@@ -291,7 +291,8 @@ def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev:
     def draw():
         from .plots import front_figure
 
-        return front_figure(study, front, points, summary["space"]["bounds"], what)
+        robust = bool(summary["space"].get("uncertainty"))
+        return front_figure(study, front, points, summary["space"]["bounds"], what, robust)
 
     shown = points.drop(columns=["solve_time_s"]).to_csv(index=False)
     key = _store.key_of({"points": shown, "title": what, "version": provenance.info()["version"]})

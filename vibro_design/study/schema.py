@@ -303,6 +303,24 @@ class Study(_Strict):
     executor: Executor = Field(default_factory=Executor)
     sweep: Sweep | None = None
     baseline: Baseline | None = None
+    #: multi-mode and robust fronts: the tables of a space file (README, "Multi-mode and
+    #: robust design"), over the base space's own
+    requirements: dict[str, Any] | None = None
+    uncertainty: dict[str, Any] | None = None
+
+    @field_validator("requirements")
+    @classmethod
+    def _requirements(cls, v):
+        from ..optimise.space import parse_requirements
+
+        return _robust_table(parse_requirements, v, "requirements")
+
+    @field_validator("uncertainty")
+    @classmethod
+    def _uncertainty(cls, v):
+        from ..optimise.space import parse_uncertainty
+
+        return _robust_table(parse_uncertainty, v, "uncertainty")
 
     @model_validator(mode="after")
     def _kind(self):
@@ -317,6 +335,17 @@ class Study(_Strict):
                 f"value): at most {MAX_SOLVES} in one study"
             )
         return self
+
+
+def _robust_table(parse, v, name: str):
+    """Validate a [requirements] / [uncertainty] table (kept as given; the space parses it)."""
+    if v is None:
+        return None
+    try:
+        parse(v, name)
+    except InputError as exc:
+        raise ValueError(str(exc).removeprefix(f"{name}.").removeprefix(f"{name}: ")) from None
+    return v
 
 
 def solves_total(study: Study) -> int:

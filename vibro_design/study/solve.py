@@ -20,9 +20,7 @@ def task_space(task: dict):
     """The :class:`~vibro_design.optimise.DesignSpace` of a task."""
     from ..optimise import DesignSpace
 
-    sp = task["space"]
-    bounds = {k: tuple(v) for k, v in sp["bounds"].items()}
-    return DesignSpace(bounds, dict(sp["fixed"]), dict(sp["constraints"]), sp.get("name", ""))
+    return DesignSpace.from_data(task["space"])
 
 
 def warm_start(record: dict | None):
@@ -42,7 +40,9 @@ def check(res, nlp: dict, eps: float | None) -> dict:
     ----------
     res : OptResult
         The optimiser's result; ``res.speed`` and ``res.resolution`` are the cycle model's
-        (:func:`vibro_design.metrics.performance` on ``res.design``, computed once there).
+        (:func:`vibro_design.metrics.performance` on ``res.design``, computed once there);
+        for a robust optimum its worst cases over the box (``res.modes``: the cycle model's
+        :func:`vibro_design.robust.worst.worst_case` at its commanded speed).
     nlp : dict
         The NLP's values: ``velocity_m_s`` (objective speed) or ``resolution_m`` (objective
         resolution) [m/s], [m].
@@ -57,13 +57,18 @@ def check(res, nlp: dict, eps: float | None) -> dict:
         holds in the cycle model within the same tolerance.
     """
     speed, resolution, omega_max = float(res.speed), float(res.resolution), float(res.omega_max)
+    omega_step = omega_max
+    rob = (res.modes.get(res.mode) or {}).get("robust")
+    if rob:  # a robust optimum: its worst cases over the box, at its commanded speed
+        speed, resolution = _num(rob.get("speed_m_s")), _num(rob.get("resolution_m"))
+        omega_max, omega_step = _num(rob.get("omega_rad_s")), _num(rob.get("omega_slow_rad_s"))
     feasible = all(math.isfinite(x) for x in (speed, resolution, omega_max)) and omega_max > 0
     out = {
         "speed_m_s": speed,
         "resolution_m": resolution,
         "omega_max_rad_s": omega_max,
         # the cycle model's velocity is step x omega / (2 pi)
-        "step_max_m": speed * 2.0 * math.pi / omega_max if feasible else math.nan,
+        "step_max_m": speed * 2.0 * math.pi / omega_step if feasible else math.nan,
         "limited_by": res.limited_by,
     }
     if not feasible:
@@ -80,6 +85,10 @@ def check(res, nlp: dict, eps: float | None) -> dict:
     if eps is not None and not resolution <= eps * (1.0 + CHECK_RTOL):
         reasons.append(f"resolution {resolution:.4g} m above epsilon {eps:.4g} m")
     return {**out, "ok": not reasons, "reason": "; ".join(reasons)}
+
+
+def _num(x) -> float:
+    return math.nan if x is None else float(x)
 
 
 def _failed(head: dict, status: str, message: str, t0: float) -> dict:

@@ -93,9 +93,27 @@ def resolve_space(study: Study, study_path):
     constraints = dict(base.constraints) if base is not None else {}
     name = study.study.name
     try:
-        return DesignSpace(bounds, fixed, constraints, name)
+        space = DesignSpace(bounds, fixed, constraints, name)
     except InputError as exc:
         raise _named(study_path, "space", exc) from None
+    return with_robust_tables(study, base, space)
+
+
+def with_robust_tables(study: Study, base, space):
+    """The space with the study's [requirements] and [uncertainty] (else the base space's)."""
+    from dataclasses import replace
+
+    from ..optimise.space import parse_requirements, parse_uncertainty
+
+    req = base.requirements if base is not None else {}
+    unc = base.uncertainty if base is not None else None
+    if study.requirements is not None:
+        req = parse_requirements(study.requirements, "requirements")
+    if study.uncertainty is not None:
+        unc = parse_uncertainty(study.uncertainty, "uncertainty")
+    if not req or not (req.get("require") or req.get("limits")):
+        req = {}
+    return replace(space, requirements=req, uncertainty=unc)
 
 
 def group_spaces(study: Study, study_path, space) -> list:

@@ -56,6 +56,10 @@ def _row(study: Study, t, rec: dict) -> dict:
             "key": t.key,
         }
     )
+    # a multi-mode optimum: the commanded speed of each required mode (its [operating])
+    for k, w in (result.get("operating") or {}).items():
+        if not k.startswith(result.get("mode", "translation")):
+            row[k] = w
     return row
 
 
