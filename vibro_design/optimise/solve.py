@@ -24,7 +24,7 @@ from ..reduced import reduce
 from ..settings import DELTA_OMEGA, MARGIN, check_delta_omega, check_margin
 from . import formulation as fm
 from .guess import initial_values, switch_values
-from .points import Factors
+from .points import Factors, parameter_values, points
 from .variables import fixed_values, from_z, to_z
 
 OBJECTIVES = ("speed", "resolution", "step")
@@ -108,8 +108,6 @@ class Settings:
     def spec(self, free) -> fm.Spec:
         if self.single:
             return fm.spec_for(free, self.mode, bool(self.main), bool(self.res))
-        from .points import points
-
         return fm.Spec(tuple(free), points(self))
 
 
@@ -135,8 +133,6 @@ def parameters(b: fm.Built, space, st: Settings) -> np.ndarray:
         "w_res": 1.0 if st.objective == "resolution" else 0.0,
     }
     if not st.single:
-        from .points import parameter_values
-
         vals.update(parameter_values(b.spec, st))
     p = np.zeros(b.n_p)
     for k, i in b.p_index.items():
@@ -277,7 +273,6 @@ def _alpha(space, st: Settings, r: Run, pt) -> float:
     """alpha of a point's cycle at a run's design (its scenario applied)."""
     from ..design import Params
     from .guess import point_params
-    from .points import Factors
 
     d = space.design(r.design_values())
     p = point_params(Params.of([d]), [d], pt, Factors(st))

@@ -364,74 +364,6 @@ def control_numbers(d: Design, margin: float, delta_omega: float) -> dict:
     return {"available": True, "rows": rows, "ranges": ranges}
 
 
-# ---------------------------------------------------------------------------- robustness
-#: Monte Carlo samples of the report's robustness section
-ROBUST_SAMPLES = 1000
-
-
-def _mode_check(mc) -> dict:
-    """One mode's Monte Carlo figures (robust.check.ModeCheck) for the report [SI]."""
-    import numpy as np
-
-    out = mc.to_dict()
-    p = "" if mc.mode == "translation" else "rotation_"
-    keys = {k[len(p) :]: v for k, v in out.items() if k.startswith(p)} if p else dict(out)
-    keys["speeds"] = [float(v) for v in mc.speed[np.isfinite(mc.speed)]]
-    keys["mode"] = mc.mode
-    return keys
-
-
-def _check_design(d: Design, unc, operating: dict | None, samples: int, margin: float,
-                  delta_omega: float) -> dict:  # fmt: skip
-    """A design's Monte Carlo under the tolerances, per mode (None: no range)."""
-    from ..robust.check import check
-
-    res = check(d, unc, samples, 0, dict(operating or {}), ("translation", "rotation"),
-                delta_omega, margin, simulate=0)  # fmt: skip
-    return {m: (_mode_check(r) if r is not None else None) for m, r in res.items()}
-
-
-def robustness_numbers(
-    d: Design,
-    unc,
-    operating: dict | None,
-    compare: dict | None,
-    margin: float,
-    delta_omega: float,
-    samples: int = ROBUST_SAMPLES,
-) -> dict:
-    """The design under its tolerances (Monte Carlo through the cycle model and the worst
-    cases over the box, :mod:`vibro_design.robust`) and, with ``compare`` (label ->
-    ``OptResult.to_dict()`` of the nominal and the robust optimum), both optima checked under
-    the same tolerances: the price of robustness."""
-    if unc is None:
-        return unavailable(
-            "no tolerances were given (--uncertain NAME=TOL, --speed-error E, or a design "
-            "file's [uncertainty] table)"
-        )
-    out = {
-        "available": True,
-        "uncertainty": unc.describe(),
-        "samples": samples,
-        "operating": dict(operating or {}),
-        "modes": _check_design(d, unc, operating, samples, margin, delta_omega),
-        "compare": [],
-    }
-    for label, res in (compare or {}).items():
-        if res is None or not res.get("optimal"):
-            why = (res or {}).get("message", "no result")
-            out["compare"].append({"label": label, "available": False, "reason": why})
-            continue
-        od = design_from_result(res)
-        op = {k.removesuffix("_omega_rad_s"): v for k, v in (res.get("operating") or {}).items()}
-        checked = _check_design(od, unc, op, samples, margin, delta_omega)
-        out["compare"].append(
-            {"label": label, "available": True, "design": od.to_dict(),
-             "objective_value": res.get("objective_value"), "modes": checked}
-        )  # fmt: skip
-    return out
-
-
 def versions() -> dict:
     """Versions of the software that computed the report."""
     import importlib.metadata as md
@@ -482,6 +414,7 @@ def collect(
         label -> ``OptResult.to_dict()``: optima checked under the same tolerances.
     """
     from .. import provenance
+    from . import robustness
 
     check_margin(margin)
     check_delta_omega(delta_omega)
@@ -503,5 +436,5 @@ def collect(
         "study": study,
         "errata": errata_numbers(d) if errata else unavailable("left out (--no-errata)"),
         "control": control_numbers(d, margin, delta_omega),
-        "robustness": robustness_numbers(d, uncertainty, operating, compare, margin, delta_omega),
+        "robustness": robustness.numbers(d, uncertainty, operating, compare, margin, delta_omega),
     }

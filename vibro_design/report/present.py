@@ -8,6 +8,7 @@ import math
 from .. import fmt
 from ..design import PARAMETERS
 from ..fmt import SYMBOL
+from . import robustness
 from .collect import metric_keys
 
 
@@ -325,105 +326,6 @@ def control_text(n: dict, margin: float) -> dict:
     }
 
 
-def _tolerance_text(u: dict) -> str:
-    parts = []
-    for k, t in u["params"].items():
-        v = t["tolerance"]
-        parts.append(f"{SYMBOL.get(k, k)} ±{100 * v:.3g} %" if t["relative"]
-                     else f"{SYMBOL.get(k, k)} ±{fmt.param(k, v)}")  # fmt: skip
-    sp = u["speed_error"]
-    e = sp["tolerance"]
-    parts.append(
-        f"motor speed ±{100 * e:.3g} %" if sp["relative"] else f"motor speed ±{fmt.rpm(e)}"
-    )
-    return ", ".join(parts)
-
-
-def _where(w: dict) -> str:
-    at = [f"{SYMBOL.get(k, k)} = {fmt.param(k, v)}" for k, v in w.get("at", {}).items()
-          if w.get("effect", {}).get(k) != "none"]  # fmt: skip
-    return ", ".join(at) or "any (it depends on no uncertain parameter)"
-
-
-def _mode_rows(m: dict, mode: str) -> list[dict]:
-    su = "m_s" if mode == "translation" else "rad_s"
-    u = "m" if mode == "translation" else "rad"
-    w = m.get("worst_case") or {}
-    fails = ", ".join(f"{k} {v}" for k, v in m["failures"].items() if v) or "none"
-    pct = [m.get(f"speed_p{q}_{su}") for q in ("05", "50", "95")]
-    rows = [
-        ("commanded speed", fmt.rpm(m["omega_rad_s"])),
-        ("feasible fraction", f"{fmt.percent(m['feasible_fraction'])} of {m['samples']} "
-         f"(failures: {fails})"),
-        ("speed p05 / p50 / p95", " / ".join(fmt.speed(x, mode) for x in pct)),
-        ("nominal speed at the commanded speed", fmt.speed(m.get(f"nominal_speed_{su}"), mode)),
-        ("resolution p95", fmt.step(m.get(f"resolution_p95_{u}"), mode)),
-    ]  # fmt: skip
-    if w:
-        works = "every scenario works" if w["commanded_works"] else "some scenario fails"
-        wc = w.get("worst_cases", {})
-        rows += [
-            ("worst speed over the box (cycle model)",
-             f"{fmt.speed(w.get(f'speed_{su}'), mode)} at the slowest actual speed "
-             f"{fmt.rpm(w.get('omega_slow_rad_s'))}; {works} at the commanded speed"),
-            ("window of commanded speeds (no margin)",
-             f"{fmt.rpm(w.get('omega_lo_rad_s'))} to {fmt.rpm(w.get('omega_hi_rad_s'))}"),
-            ("where the worst cases lie", "; ".join(
-                f"{q}: {_where(wc[q])}" for q in ("speed", "limit", "onset", "resolution")
-                if q in wc)),
-        ]  # fmt: skip
-    return [{"item": a, "value": b} for a, b in rows]
-
-
-def robustness_text(n: dict) -> dict:
-    """The design under its tolerances and, where given, nominal against robust optima."""
-    if not n.get("available"):
-        return n
-    modes = [{"mode": mode, "rows": _mode_rows(m, mode)} for mode, m in n["modes"].items() if m]
-    compare = []
-    for c in n["compare"]:
-        if not c.get("available"):
-            compare.append({"label": c["label"], "cells": ["—"] * 5, "note": c["reason"]})
-            continue
-        tr = c["modes"].get("translation") or {}
-        rot = c["modes"].get("rotation")
-        w = tr.get("worst_case") or {}
-        cells = [
-            fmt.rpm(tr.get("omega_rad_s")),
-            fmt.speed(tr.get("nominal_speed_m_s"), "translation"),
-            fmt.speed(w.get("speed_m_s"), "translation"),
-            fmt.percent(tr.get("feasible_fraction")),
-            fmt.percent(rot["feasible_fraction"]) if rot else "no range",
-        ]
-        compare.append({"label": c["label"], "cells": cells, "note": ""})
-    price = ""
-    ok = [c for c in n["compare"] if c.get("available")]
-    if len(ok) == 2:
-        a, b = (c["modes"]["translation"] for c in ok)
-        wa, wb = (x.get("worst_case") or {} for x in (a, b))
-        sa, sb = (fmt.speed(x.get("speed_m_s"), "translation") for x in (wa, wb))
-        fails = (
-            f"fails in some scenarios ({fmt.percent(a['feasible_fraction'])} of the samples "
-            f"feasible; its slowest feasible scenario {sa})"
-            if not wa.get("commanded_works")
-            else f"guarantees {sa}"
-        )
-        price = (
-            f"The price of robustness: the {ok[1]['label']} optimum guarantees {sb} over the "
-            f"whole box, where the {ok[0]['label']} one {fails}; their nominal speeds are "
-            f"{fmt.speed(b.get('nominal_speed_m_s'), 'translation')} and "
-            f"{fmt.speed(a.get('nominal_speed_m_s'), 'translation')}."
-        )
-    return {
-        "available": True,
-        "tolerances": _tolerance_text(n["uncertainty"]),
-        "samples": n["samples"],
-        "modes": modes,
-        "compare": compare,
-        "price": price,
-    }
-
-
 def assumptions(design_si: dict, inertia_given: bool, margin: float, delta_omega: float):
     """The modelling assumptions behind every number in the report."""
     mass = (
@@ -488,6 +390,6 @@ def present(n: dict, design_source: str = "") -> dict:
         "study": study_text(n["study"]),
         "errata": errata_text(n["errata"]),
         "control": control_text(n["control"], margin),
-        "robustness": robustness_text(n["robustness"]),
+        "robustness": robustness.text(n["robustness"]),
         "assumptions": assumptions(n["design"]["si"], n["design"]["inertia_given"], margin, dw),
     }
