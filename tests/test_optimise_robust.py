@@ -175,6 +175,10 @@ def test_space_file_requirements_and_uncertainty(tmp_path):
     b = optimise(DesignSpace.default(), "speed", margin=0.0, multistart=2,
                  require=["rotation"], uncertainty=MU20)  # fmt: skip
     assert a.optimal and a.objective_value == pytest.approx(b.objective_value, rel=1e-9)
+    f.write_text(text + '\n[requirements]\nmin_rotation_speed = "1mrad/s"\n'
+                 'max_rotation_resolution = "50urad"\n')  # fmt: skip
+    lim = DesignSpace.from_toml(f).requirements["limits"]["rotation"]
+    assert lim == {"min_speed": pytest.approx(1e-3), "max_resolution": pytest.approx(5e-5)}
     for extra, words in (
         ('[requirements]\nrequire = "spin"\n', "requirements.require"),
         ("[requirements]\nmin_spin_speed = 1\n", "requirements.min_spin_speed: unknown"),

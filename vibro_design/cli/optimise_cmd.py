@@ -83,28 +83,31 @@ def _space(space_file, design_file, sets, bounds):
     return space, warm
 
 
+def _parse(text, dim: str, flag: str) -> float:
+    from ..optimise.space import parse_limit
+
+    return parse_limit(text, dim, flag)
+
+
 def _limits(mode, min_speed, max_resolution, min_step):
     """The metric limits in SI, with the units of the mode (rotation: rad/s, rad)."""
-    from ..units import parse
-
     names = ("--min-speed", "--max-resolution", "--min-step")
     vals = (min_speed, max_resolution, min_step)
     return [
-        None if v is None else parse(v, dim, name) for v, dim, name in zip(vals, _DIMS[mode], names)
+        None if v is None else _parse(v, dim, name)
+        for v, dim, name in zip(vals, _DIMS[mode], names)
     ]
 
 
 def _mode_limits(texts: dict) -> dict:
     """mode -> {"min_speed", "max_resolution"} [SI] of --min-rotation-speed and friends."""
-    from ..units import parse
-
     out = {}
     for (mode, key), text in texts.items():
         if text is None:
             continue
         dim = _DIMS[mode][0 if key == "min_speed" else 1]
         flag = f"--{key.split('_')[0]}-{mode}-{key.split('_', 1)[1]}"
-        out.setdefault(mode, {})[key] = parse(text, dim, flag)
+        out.setdefault(mode, {})[key] = _parse(text, dim, flag)
     return out
 
 

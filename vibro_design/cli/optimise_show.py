@@ -119,11 +119,16 @@ def show(res, margin: float) -> None:
     kind = "robust " if any(x.get("robust") for x in res.modes.values()) else ""
     both = " + ".join(res.modes) if len(res.modes) > 1 else m
     table(f"{kind}optimal design — {res.objective} ({both}), confirmed by the cycle model", rows)
+    robust = any(x.get("robust") for x in res.modes.values())
+    nom = " of the nominal design" if robust else ""
+    what = {"speed": "speed", "step": "step", "resolution": "resolution"}[res.objective]
+    value = (_step if res.objective != "speed" else _speed)(res.objective_value, m)
     op = [
-        ("operating speed omega", rpm_str(res.omega)),
-        ("step per cycle", _step(res.step, m)),
-        ("average velocity", _speed(res.velocity, m)),
-        ("speed (velocity at omega_max)", _speed(res.speed, m)),
+        (f"objective: {'worst-case ' if robust else ''}{what}", value),
+        ("operating speed omega" + (" (commanded)" if robust else ""), rpm_str(res.omega)),
+        ("step per cycle" + nom, _step(res.step, m)),
+        ("average velocity" + nom, _speed(res.velocity, m)),
+        ("speed (velocity at omega_max)" + nom, _speed(res.speed, m)),
         ("resolution (step at onset + delta_omega)", _step(res.resolution, m)),
         ("omega_onset", rpm_str(res.omega_onset)),
         ("omega_max", rpm_str(res.omega_max) + f"  [{res.limited_by}]"),
