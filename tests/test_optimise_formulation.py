@@ -208,8 +208,8 @@ def test_bounds_of_the_space_reach_the_nlp():
 
 # ------------------------------------------------------------ several points, one design
 def test_translation_and_rotation_points_share_one_design():
-    """The builder takes several operating points on one set of design variables (the next
-    issue's multi-mode design): a translation point and a rotation point, each with its own
+    """The builder takes several operating points on one set of design variables (the
+    multi-mode design's building block): a translation point and a rotation point, each with its own
     speed and angles. Solved for the translation speed with the rotation point required to
     lie inside its range with a moving cycle, the optimum is a design whose translation
     speed the cycle model confirms (1e-6) and whose rotation point lies inside the cycle
@@ -248,7 +248,7 @@ def test_translation_and_rotation_points_share_one_design():
 
 
 def test_scenario_point_sees_the_scaled_design():
-    """A scenario point (the next issue's robust design) at the nominal point's speed sees
+    """A scenario point (robust design) at the nominal point's speed sees
     the design with mu x 1.2: its rows vanish at the cycle model's cycle of that design and
     its step is that design's (1e-9)."""
     d = paper_design().replace(r=0.003, M=0.03, mu=0.4)
