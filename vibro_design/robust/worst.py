@@ -14,8 +14,8 @@ parameter tolerances and a speed error e), the robust figures are (issue 12):
 - the **speed**: the smallest average velocity over the scenarios and the speed error, for
   the commanded omega (by default omega_hi, the fastest commanded speed that works
   everywhere): the velocity rises with omega, so it is the velocity at the slowest actual
-  speed omega (1 - e) (the issue's "at the commanded omega" leaves the speed error out,
-  and a Monte Carlo sample could then be slower than the worst case);
+  speed omega (1 - e) (taken at the commanded omega it would leave the speed error out,
+  and a Monte Carlo sample could be slower than the worst case);
 - the **resolution**: the largest step at the scenario's own omega_onset + delta_omega.
 
 Each worst case is located by :func:`locate`: the box's grid (17 points per axis for one
