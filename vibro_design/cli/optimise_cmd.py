@@ -21,10 +21,10 @@ from .common import (
     emit_json,
     margin_option,
     replacing,
-    rpm_str,
-    table,
     warn,
 )
+from .optimise_show import out_text, show
+from .robust_options import uncertainty_from, uncertainty_options
 
 #: most starts of one optimisation (as a study's solver.multistart)
 MAX_MULTISTART = 256
@@ -83,15 +83,32 @@ def _space(space_file, design_file, sets, bounds):
     return space, warm
 
 
+def _parse(text, dim: str, flag: str) -> float:
+    from ..optimise.space import parse_limit
+
+    return parse_limit(text, dim, flag)
+
+
 def _limits(mode, min_speed, max_resolution, min_step):
     """The metric limits in SI, with the units of the mode (rotation: rad/s, rad)."""
-    from ..units import parse
-
     names = ("--min-speed", "--max-resolution", "--min-step")
     vals = (min_speed, max_resolution, min_step)
     return [
-        None if v is None else parse(v, dim, name) for v, dim, name in zip(vals, _DIMS[mode], names)
+        None if v is None else _parse(v, dim, name)
+        for v, dim, name in zip(vals, _DIMS[mode], names)
     ]
+
+
+def _mode_limits(texts: dict) -> dict:
+    """mode -> {"min_speed", "max_resolution"} [SI] of --min-rotation-speed and friends."""
+    out = {}
+    for (mode, key), text in texts.items():
+        if text is None:
+            continue
+        dim = _DIMS[mode][0 if key == "min_speed" else 1]
+        flag = f"--{key.split('_')[0]}-{mode}-{key.split('_', 1)[1]}"
+        out.setdefault(mode, {})[key] = _parse(text, dim, flag)
+    return out
 
 
 @contextlib.contextmanager
@@ -110,94 +127,6 @@ def _stdout_to_stderr(on: bool):
         sys.stdout.flush()
         os.dup2(saved, 1)
         os.close(saved)
-
-
-def _out_text(res) -> str:
-    """The --out design file: provenance, the rounded design (with its name), the exact
-    optimum in comments."""
-    from ..provenance import comment_lines
-
-    d = res.rounded_design or res.design
-    body = d.to_toml()  # with the design's name
-    exact = ", ".join(f"{k} = {getattr(res.design, k)!r}" for k in res.bounds)
-    note = f"# the optimum before rounding: {exact}\n" if res.rounded_design else ""
-    return comment_lines(d.name) + note + body
-
-
-def _other_mode_note(res, margin: float) -> str:
-    """The optimum is one mode's: what range the other mode has."""
-    from ..limits import operating_range
-
-    other = "rotation" if res.mode == "translation" else "translation"
-    r = operating_range(res.design, other, margin)
-    if r.feasible:
-        return f"{other}: {rpm_str(r.omega_onset)} to {rpm_str(r.omega_max)}"
-    return f"{other}: no operating range (net motion starts above omega_max, {r.limited_by})"
-
-
-def _show(res, margin: float) -> None:
-    """The readable tables: design (exact and rounded), operating point, active set,
-    solver."""
-    from .. import fmt
-
-    m = res.mode
-    rd, rp = res.rounded_design, res.rounded_performance
-    _speed, _step = fmt.speed, fmt.step
-    rows = []
-    for k in ("r", "m", "M", "l", "h_o", "a", "mu"):
-        v = fmt.param(k, getattr(res.design, k))
-        if k in res.bounds:
-            v = f"{v:<13} rounded {fmt.param(k, getattr(rd, k))}" if rd else v
-        rows.append((k + (" (free)" if k in res.bounds else ""), v))
-    table(f"optimal design — {res.objective} ({m}), confirmed by the cycle model", rows)
-    op = [
-        ("operating speed omega", rpm_str(res.omega)),
-        ("step per cycle", _step(res.step, m)),
-        ("average velocity", _speed(res.velocity, m)),
-        ("speed (velocity at omega_max)", _speed(res.speed, m)),
-        ("resolution (step at onset + delta_omega)", _step(res.resolution, m)),
-        ("omega_onset", rpm_str(res.omega_onset)),
-        ("omega_max", rpm_str(res.omega_max) + f"  [{res.limited_by}]"),
-        ("slip pattern at omega", res.checks.get("pattern_at_omega", "")),
-        ("the other mode at this design (not optimised)", _other_mode_note(res, margin)),
-    ]
-    if rp is not None:
-        op.append(
-            (
-                "rounded design (cycle model)",
-                f"speed {_speed(rp.speed, m)}, resolution {_step(rp.resolution, m)}, "
-                f"omega_max {rpm_str(rp.range.omega_max)}",
-            )
-        )
-    table("operating point", op)
-    act = []
-    for a in res.active:
-        s = a["sensitivity"]
-        if s is None:
-            val = f"{a['sensitivity_per_unit']:+.3g} per unit"
-        else:
-            val = f"{s:+.3g}" + (" per rad" if a.get("sensitivity_unit") else "")
-        act.append((f"{a['name']} ({a['kind']})", f"{val:<9}  {a['description']}"))
-    table(
-        "active bounds and constraints — relative gain of the objective per relative relaxation",
-        act or [("none", "")],
-    )
-    s = res.stats
-    table(
-        "solver",
-        [
-            ("IPOPT status", res.status),
-            (
-                "starts (converged, feasible)",
-                f"{s['starts']} ({s['converged_starts']}, "
-                f"{s['feasible_starts']}), {s['runs']} runs",
-            ),  # fmt: skip
-            ("iterations (best start)", str(s["iterations"])),
-            ("variables / constraints", f"{s['n_variables']} / {s['n_constraints']}"),
-            ("solve time", f"{res.solve_time_s:.3f} s"),
-            ("cycle model confirms (1e-6, same pattern)", "yes" if res.confirmed else "NO"),
-        ],
-    )
 
 
 @click.command("optimise")
@@ -237,6 +166,38 @@ def _show(res, margin: float) -> None:
     "--max-resolution", default=None, metavar="STEP", help="e.g. 0.5um (rotation: 10urad)."
 )
 @click.option("--min-step", default=None, metavar="STEP", help="e.g. 10um (rotation: 0.2mrad).")
+@click.option(
+    "--require",
+    type=click.Choice(["translation", "rotation"]),
+    multiple=True,
+    help="Another mode that must have an operating range at the same design (its own "
+    "speed and phase angles): --require rotation. Default: the space's [requirements].",
+)
+@click.option(
+    "--min-rotation-speed",
+    default=None,
+    metavar="SPEED",
+    help="Rotation must reach this speed, e.g. 1mrad/s (requires rotation).",
+)
+@click.option(
+    "--max-rotation-resolution",
+    default=None,
+    metavar="STEP",
+    help="Rotation resolution at most this, e.g. 0.05mrad (requires rotation).",
+)
+@click.option(
+    "--min-translation-speed",
+    default=None,
+    metavar="SPEED",
+    help="Translation must reach this speed, e.g. 1mm/s.",
+)
+@click.option(
+    "--max-translation-resolution",
+    default=None,
+    metavar="STEP",
+    help="Translation resolution at most this, e.g. 0.1um.",
+)
+@uncertainty_options
 @delta_omega_option()
 @margin_option()
 @click.option(
@@ -271,8 +232,10 @@ def _show(res, margin: float) -> None:
     "--design). Written only for a confirmed optimum.",
 )
 def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, min_speed,
-              max_resolution, min_step, delta_omega, margin, size_rule, multistart, seed,
-              tie_break, verbose, out_file):  # fmt: skip
+              max_resolution, min_step, require, min_rotation_speed, max_rotation_resolution,
+              min_translation_speed, max_translation_resolution, uncertain, speed_error,
+              delta_omega, margin, size_rule, multistart, seed, tie_break, verbose,
+              out_file):  # fmt: skip
     """Optimal design by NLP (CasADi + IPOPT): the cycle-level dynamics (eq. 22) in every
     slip pattern that can hold the optimum, tipping, lift-off, the motor limit, slip before
     tip (13), the size rule and the motor geometry as constraints; the result confirmed by
@@ -301,6 +264,15 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
             "`vibro-design range` to analyse a fixed design"
         )
     lim = _limits(mode, min_speed, max_resolution, min_step)
+    mode_limits = _mode_limits({
+        ("rotation", "min_speed"): min_rotation_speed,
+        ("rotation", "max_resolution"): max_rotation_resolution,
+        ("translation", "min_speed"): min_translation_speed,
+        ("translation", "max_resolution"): max_translation_resolution,
+    })  # fmt: skip
+    unc = None
+    if uncertain or speed_error is not None:
+        unc, _ = uncertainty_from(uncertain, speed_error)
     log = (
         (lambda line: click.echo(f"vibro-design: optimise: {line}", err=True)) if verbose else None
     )
@@ -308,7 +280,9 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
         res = optimise(space, objective, min_speed=lim[0], max_resolution=lim[1],
                        min_step=lim[2], delta_omega=delta_omega, margin=margin,
                        size_rule=size_rule, multistart=multistart, seed=seed, warm_start=warm,
-                       mode=mode, lexicographic=tie_break, verbose=verbose, log=log)  # fmt: skip
+                       mode=mode, lexicographic=tie_break, verbose=verbose, log=log,
+                       require=list(require) if require else None, mode_limits=mode_limits,
+                       uncertainty=unc)  # fmt: skip
     if as_json:
         from ..provenance import info
 
@@ -323,10 +297,10 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
             warn(f"no rounded design: {res.rounding.get('reason')}; writing the exact optimum")
         replacing(out_file, "--out")
         try:
-            atomic_write_text(out_file, _out_text(res))
+            atomic_write_text(out_file, out_text(res, unc or space.uncertainty))
         except OSError as exc:
             raise InputError(f"--out {out_file}: cannot write ({exc.strerror})") from None
     if not as_json:
-        _show(res, margin)
+        show(res, margin)
         if out_file is not None:
             click.echo(f"rounded design written to {out_file}")

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import VibroError
 from . import formulation as fm
-from .families import LOG_FAMILIES, describe
+from .families import LOG_FAMILIES, base_of, describe
 from .solve import bounds, parameters, run
 
 SLACK_TOL = 1e-6  #: a family needs relaxing when its slack exceeds this
@@ -86,13 +86,18 @@ def describe_conflicts(conf: dict[str, float], with_: list[str] | None = None) -
     """One line naming the constraints that cannot hold together."""
     parts = []
     for f, s in conf.items():
-        base = f.split("_res")[0]
+        base = base_of(f)[0]
         if f.startswith("pattern"):
             amount = f"misses by {s:.3g} rad"
         elif f.startswith("tipping") or f == "slip_before_tip":
             amount = f"needs the tipping speed {100 * (math.exp(s) - 1):.3g} % higher"
         elif base in LOG_FAMILIES:  # relaxed in log form: the limit is missed by a factor
-            amount = f"misses by a factor {math.exp(s):.3g}"
+            fac = math.exp(s)
+            amount = (
+                f"misses by a factor {fac:.3g}"
+                if fac >= 1.1
+                else f"misses by {100 * (fac - 1):.3g} %"
+            )
         else:
             amount = f"misses by {100 * s:.3g} %"
         parts.append(f"{describe(f)} ({amount})")

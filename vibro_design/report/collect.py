@@ -386,6 +386,9 @@ def collect(
     margin: float = 0.05,
     delta_omega: float = DELTA_OMEGA,
     errata: bool = True,
+    uncertainty=None,
+    operating: dict | None = None,
+    compare: dict | None = None,
 ) -> dict:
     """Every number the report shows, as one JSON-able dict [SI].
 
@@ -403,8 +406,15 @@ def collect(
         Speed-control precision [rad/s].
     errata : bool
         Include the errata of the paper (the report's appendix).
+    uncertainty : Uncertainty, optional
+        The tolerances of the robustness section (:mod:`vibro_design.robust`).
+    operating : dict, optional
+        mode -> the commanded speed [rad/s] (default: each mode's omega_max).
+    compare : dict, optional
+        label -> ``OptResult.to_dict()``: optima checked under the same tolerances.
     """
     from .. import provenance
+    from . import robustness
 
     check_margin(margin)
     check_delta_omega(delta_omega)
@@ -426,4 +436,5 @@ def collect(
         "study": study,
         "errata": errata_numbers(d) if errata else unavailable("left out (--no-errata)"),
         "control": control_numbers(d, margin, delta_omega),
+        "robustness": robustness.numbers(d, uncertainty, operating, compare, margin, delta_omega),
     }

@@ -8,6 +8,7 @@ import math
 from .. import fmt
 from ..design import PARAMETERS
 from ..fmt import SYMBOL
+from . import robustness
 from .collect import metric_keys
 
 
@@ -389,5 +390,6 @@ def present(n: dict, design_source: str = "") -> dict:
         "study": study_text(n["study"]),
         "errata": errata_text(n["errata"]),
         "control": control_text(n["control"], margin),
+        "robustness": robustness.text(n["robustness"]),
         "assumptions": assumptions(n["design"]["si"], n["design"]["inertia_given"], margin, dw),
     }
