@@ -39,6 +39,9 @@ UNITS: dict[str, tuple[str, float]] = {
     "rad/s": ("angular_speed", 1.0),
     "rpm": ("angular_speed", 2.0 * math.pi / 60.0),
     "Hz": ("angular_speed", 2.0 * math.pi),
+    "mrad/s": ("angular_speed", 1e-3),  # the platform's rotation speed
+    "urad/s": ("angular_speed", 1e-6),
+    "µrad/s": ("angular_speed", 1e-6),
     # time [s]
     "s": ("time", 1.0),
     "ms": ("time", 1e-3),

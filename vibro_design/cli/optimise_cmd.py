@@ -84,9 +84,9 @@ def _space(space_file, design_file, sets, bounds):
 
 
 def _parse(text, dim: str, flag: str) -> float:
-    from ..optimise.space import parse_limit
+    from ..units import parse
 
-    return parse_limit(text, dim, flag)
+    return parse(text, dim, flag)
 
 
 def _limits(mode, min_speed, max_resolution, min_step):

@@ -63,24 +63,6 @@ _LIMIT_KEYS = {
 }
 
 
-def parse_limit(value, dim: str, name: str) -> float:
-    """A metric limit to SI; a rotation's speed also as an angle per second (``1mrad/s``,
-    ``50urad/s``: the unit table knows rad/s, rpm and Hz for angular speeds, and the
-    angles)."""
-    try:
-        return parse(value, dim, name)
-    except InputError:
-        t = str(value).strip()
-        if dim != "angular_speed" or not t.endswith("/s"):
-            raise
-        try:
-            return parse(t[:-2], "angle", name)
-        except InputError:
-            raise InputError(
-                f"{name} {value!r}: not an angular speed (e.g. 1mrad/s, 0.01rad/s, 2rpm)"
-            ) from None
-
-
 def parse_requirements(table: dict, where: str) -> dict:
     """The ``[requirements]`` table of a space or study file: ``require`` (a mode or a list
     of modes that must have an operating range) and the limits ``min_rotation_speed``,
@@ -102,7 +84,7 @@ def parse_requirements(table: dict, where: str) -> dict:
         mode, name, dim = _LIMIT_KEYS[key]
         if isinstance(v, bool) or not isinstance(v, int | float | str):
             raise InputError(f"{where}.{key}: {v!r} is not a quantity")
-        x = parse_limit(v, dim, f"{where}.{key}")
+        x = parse(v, dim, f"{where}.{key}")
         if not (math.isfinite(x) and x > 0):
             raise InputError(f"{where}.{key}: must be > 0 (got {v!r})")
         limits.setdefault(mode, {})[name] = x
