@@ -123,6 +123,24 @@ class PlatformModel:
         -------
         Fx, Fy [N], Mz [N m], (N_A, N_B, N_C) [N] (frame B)
         """
+        th, om = theta.tolist(), omega.tolist()
+        return self.drive_terms([math.sin(x) for x in th], [math.cos(x) for x in th], om)
+
+    def drive_terms(self, sn, cs, om):
+        """The affine maps of :meth:`drive` and :meth:`normals` written out element by
+        element, on plain floats or CasADi symbols alike (only + and *): the one place the
+        general slip's forces are formed, numerically (:meth:`drive_scalar`) and
+        symbolically (:mod:`.slipode`).
+
+        Parameters
+        ----------
+        sn, cs : sequences of 3  sin and cos of the mass angles theta_i
+        om : sequence of 3  signed speeds omega_i [rad/s]
+
+        Returns
+        -------
+        Fx, Fy [N], Mz [N m], (N_A, N_B, N_C) [N] (frame B)
+        """
         if not hasattr(self, "_lists"):
             self._lists = (
                 self.u.tolist(),
@@ -134,10 +152,7 @@ class PlatformModel:
             )
         u, yaw, N0, Kc, Ks, Kg = self._lists
         mr = self.mr
-        th, om = theta.tolist(), omega.tolist()
-        sn = [math.sin(x) for x in th]
-        cs = [math.cos(x) for x in th]
-        w2 = [x * x for x in om]
+        w2 = [om[i] * om[i] for i in range(3)]
         fh = [mr * w2[i] * sn[i] for i in range(3)]
         Fx = fh[0] * u[0][0] + fh[1] * u[1][0] + fh[2] * u[2][0]
         Fy = fh[0] * u[0][1] + fh[1] * u[1][1] + fh[2] * u[2][1]
@@ -158,6 +173,50 @@ class PlatformModel:
             for k in range(3)
         )
         return Fx, Fy, Mz, N
+
+    def slip_rates(self, y, Fx, Fy, Mz, N, ops, v_reg: float):
+        """Time derivative of the state y = (x, y, psi, vx, vy, psi_dot) in general slip:
+        the Newton-Euler equations (eqs. 4-5) with Coulomb friction -mu N_k c_k / |c_k| at
+        every support, its direction regularised as c_k / sqrt(|c_k|^2 + v_reg^2).
+
+        On plain floats (``ops`` = :data:`vibro_design.kernel.MATH`) or CasADi symbols
+        (``kernel.ns`` of them): one formula for the LSODA and the CVODES paths.
+
+        Parameters
+        ----------
+        y : sequence of 6  the state [m, m, rad, m/s, m/s, rad/s] (inertial frame)
+        Fx, Fy, Mz, N : the drive in frame B [N, N, N m] and the reactions [N]
+            (:meth:`drive_terms`)
+        v_reg : float  [m/s]
+
+        Returns
+        -------
+        list of 6 derivatives [SI]
+        """
+        mu, rc = self.mu, self.rc.tolist()
+        vr2 = v_reg * v_reg
+        c, s = ops.cos(y[2]), ops.sin(y[2])
+        vx, vy, wz = y[3], y[4], y[5]
+        fxs = fys = mt = 0.0
+        for k in range(3):
+            rx = c * rc[k][0] - s * rc[k][1]
+            ry = s * rc[k][0] + c * rc[k][1]
+            cx, cy = vx - wz * ry, vy + wz * rx
+            kf = -mu * ops.fmax(N[k], 0.0) / ops.sqrt(cx * cx + cy * cy + vr2)
+            fx, fy = kf * cx, kf * cy
+            fxs = fxs + fx
+            fys = fys + fy
+            mt = mt + rx * fy - ry * fx
+        ax = (c * Fx - s * Fy + fxs) / self.mass
+        ay = (s * Fx + c * Fy + fys) / self.mass
+        return [vx, vy, wz, ax, ay, (Mz + mt) / self.inertia]
+
+    def contact_speeds(self, Y: np.ndarray) -> np.ndarray:
+        """Speeds |c_k| [m/s] of the three supports for states Y (n, 6) (inertial frame)."""
+        c, s = np.cos(Y[:, 2]), np.sin(Y[:, 2])
+        rx = c[:, None] * self.rc[:, 0] - s[:, None] * self.rc[:, 1]
+        ry = s[:, None] * self.rc[:, 0] + c[:, None] * self.rc[:, 1]
+        return np.hypot(Y[:, 3:4] - Y[:, 5:6] * ry, Y[:, 4:5] + Y[:, 5:6] * rx)
 
     # ---------------------------------------------------------------------- stick margin
     def utilisation(

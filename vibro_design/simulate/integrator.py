@@ -100,7 +100,10 @@ class Integrator:
             [atol_pos, atol_pos, atol_pos / L, 1e3 * atol_pos, 1e3 * atol_pos, 1e3 * atol_pos / L]
         )
         self.samples_per_rev = samples_per_rev
-        self.slip_method = "LSODA"  # the general slip is stiff at low speeds (see docstring)
+        # the general slip is stiff at low speeds (see docstring): CVODES (compiled, ideal
+        # motors) or LSODA (any kinematics)
+        self.slip_method = "cvodes"
+        self._cvodes = None
         self.rtol_slip = max(rtol, 1e-9)
         self.general = False  # True: never glide (tests the general slip on symmetric cases)
         self.phases: list[Phase] = []
@@ -121,33 +124,17 @@ class Integrator:
 
     # ----------------------------------------------------------------------- right sides
     def _slip_rhs(self, kin):
-        """The 3-DOF equations with regularised Coulomb friction (plain floats: the hot path;
-        the forces from :meth:`PlatformModel.drive_scalar`)."""
+        """The 3-DOF equations with regularised Coulomb friction in plain floats (the
+        LSODA path; :meth:`PlatformModel.slip_rates` on :data:`kernel.MATH`)."""
+        from ..kernel import MATH
+
         Pm = self.P
-        mu, mass, inertia = Pm.mu, Pm.mass, Pm.inertia
-        vr2 = V_REG * V_REG
-        rc = Pm.rc.tolist()
-        sqrt, cos, sin = math.sqrt, math.cos, math.sin
 
         def rhs(t, y):
             self.n_rhs += 1
             th, om = kin.scalar(t)
             F0, F1, Mz, N = Pm.drive_scalar(th, om)
-            c, s = cos(y[2]), sin(y[2])
-            vx, vy, wz = y[3], y[4], y[5]
-            fxs = fys = mt = 0.0
-            for k in range(3):
-                rx = c * rc[k][0] - s * rc[k][1]
-                ry = s * rc[k][0] + c * rc[k][1]
-                cx, cy = vx - wz * ry, vy + wz * rx
-                kf = -mu * (N[k] if N[k] > 0.0 else 0.0) / sqrt(cx * cx + cy * cy + vr2)
-                fx, fy = kf * cx, kf * cy
-                fxs += fx
-                fys += fy
-                mt += rx * fy - ry * fx
-            Fx = c * F0 - s * F1 + fxs
-            Fy = s * F0 + c * F1 + fys
-            return np.array([vx, vy, wz, Fx / mass, Fy / mass, (Mz + mt) / inertia])
+            return np.array(Pm.slip_rates(y.tolist(), F0, F1, Mz, N, MATH, V_REG))
 
         return rhs
 
@@ -512,7 +499,38 @@ class Integrator:
         return t1, State("stick", y, lifted=state.lifted)
 
     def _slip(self, kin, t0, t1, state, period):
-        """General slip (all supports sliding, no common twist): LSODA, regularised direction."""
+        """General slip (all supports sliding, no common twist), the friction direction
+        regularised: CVODES on the compiled equations for ideal motors (:mod:`.slipode`),
+        else (or with ``slip_method = "LSODA"``) LSODA on the same equations in floats."""
+        from .motor import IdealKinematics
+
+        if self.slip_method == "cvodes" and isinstance(kin, IdealKinematics):
+            return self._slip_cvodes(kin, t0, t1, state, period)
+        return self._slip_lsoda(kin, t0, t1, state, period)
+
+    def _slip_cvodes(self, kin, t0, t1, state, period):
+        if self._cvodes is None:
+            from .slipode import CvodesSlip
+
+            self._cvodes = CvodesSlip(self.P, self.rtol_slip, self.atol, V_REG, V_LOW)
+        t_end, y, stopped, sol = self._cvodes.run(kin, t0, t1, state.y, period)
+        return self._end_slip(kin, t0, t_end, y, stopped, sol, state, period)
+
+    def _end_slip(self, kin, t0, t_end, y, stopped, sol, state, period):
+        """Close a slip phase: cut it where a support unloads, else hand over to the stick
+        test (every support stopped) or go on sliding."""
+        hit = self._first_unload(kin, t0, t_end, state.lifted, period)
+        if hit is not None and hit[0] < t_end:
+            t_end = hit[0]
+            self.phases.append(Phase(t0, t_end, "slip", kin, state.y.copy(), sol))
+            self._on_normal_event(t_end, kin, state, hit[1])
+            return t_end, State("slip", sol(t_end), lifted=state.lifted)
+        self.phases.append(Phase(t0, t_end, "slip", kin, state.y.copy(), sol))
+        if not stopped:
+            return t_end, State("slip", np.array(y, float), lifted=state.lifted)
+        return t_end, self._contact_stopped_all(kin, t_end, y, state)
+
+    def _slip_lsoda(self, kin, t0, t1, state, period):
         from scipy.integrate import solve_ivp
 
         rhs = self._slip_rhs(kin)
@@ -528,7 +546,7 @@ class Integrator:
             rhs,
             (t0, t1),
             state.y,
-            method=self.slip_method,
+            method="LSODA",
             rtol=self.rtol_slip,
             atol=self.atol,
             events=evs,
@@ -537,17 +555,8 @@ class Integrator:
         if sol.status < 0:
             raise RuntimeError(f"slip phase failed at t = {t0:.9g} s: {sol.message}")
         t_end = float(sol.t[-1])
-        hit = self._first_unload(kin, t0, t_end, state.lifted, period)
-        if hit is not None and hit[0] < t_end:
-            t_end = hit[0]
-            self.phases.append(Phase(t0, t_end, "slip", kin, state.y.copy(), sol.sol))
-            self._on_normal_event(t_end, kin, state, hit[1])
-            return t_end, State("slip", sol.sol(t_end), lifted=state.lifted)
         y = sol.y[:, -1].copy()
-        self.phases.append(Phase(t0, t_end, "slip", kin, state.y.copy(), sol.sol))
-        if sol.status == 0:
-            return t_end, State("slip", y, lifted=state.lifted)
-        return t_end, self._contact_stopped_all(kin, t_end, y, state)
+        return self._end_slip(kin, t0, t_end, y, sol.status == 1, sol.sol, state, period)
 
     def _contact_stopped_all(self, kin, t, y, state):
         y = y.copy()

@@ -157,6 +157,13 @@ def identify_table1(m: float = 1e-3, g: float = 9.81, J_rotor: float = 4.5e-10) 
 
 
 # ------------------------------------------------------------------------ kinematics
+def ideal_angles(tp, theta0, omega0, alpha):
+    """Mass angles and speeds of ideal speed sources: theta = theta0 + omega0 t' +
+    alpha t'^2 / 2, omega = omega0 + alpha t' [rad, rad/s], t' the time since the
+    segment's start [s]; on numpy arrays (broadcasting) or CasADi vectors alike."""
+    return theta0 + omega0 * tp + 0.5 * alpha * tp * tp, omega0 + alpha * tp
+
+
 class IdealKinematics:
     """Ideal speed sources: theta_i(t) = theta0_i + omega_i t' + (omega1_i - omega_i) t'^2/(2T)."""
 
@@ -166,28 +173,19 @@ class IdealKinematics:
         self.w0 = np.asarray(omega0, float)
         self.w1 = self.w0 if omega1 is None else np.asarray(omega1, float)
         self.ramp = not np.array_equal(self.w0, self.w1)
+        self.alpha = (self.w1 - self.w0) / self.T if self.ramp else np.zeros_like(self.w0)
 
     def __call__(self, t):
-        tp = np.asarray(t, float) - self.t0
-        tp = tp[..., None]
-        if not self.ramp:
-            w = np.broadcast_to(self.w0, tp.shape[:-1] + self.w0.shape)
-            return self.theta0 + self.w0 * tp, w
-        a = (self.w1 - self.w0) / self.T
-        return self.theta0 + self.w0 * tp + 0.5 * a * tp * tp, self.w0 + a * tp
+        tp = (np.asarray(t, float) - self.t0)[..., None]
+        th, w = ideal_angles(tp, self.theta0, self.w0, self.alpha)
+        return th, np.broadcast_to(w, th.shape)
 
     def scalar(self, t: float):
-        tp = t - self.t0
-        if not self.ramp:
-            return self.theta0 + self.w0 * tp, self.w0
-        a = (self.w1 - self.w0) / self.T
-        return self.theta0 + self.w0 * tp + 0.5 * a * tp * tp, self.w0 + a * tp
+        return ideal_angles(t - self.t0, self.theta0, self.w0, self.alpha)
 
     def accel(self, t: float):
         """Angular accelerations [rad/s^2] (constant over the segment)."""
-        if not self.ramp:
-            return np.zeros_like(self.w0)
-        return (self.w1 - self.w0) / self.T
+        return self.alpha
 
 
 class _Shaft:

@@ -1,0 +1,226 @@
+"""General slip of ideal motors by CVODES (SUNDIALS, through CasADi): the compiled path.
+
+The general slip (phase offsets, unequal speeds, yaw) integrates the full 3-DOF equations
+with the friction direction regularised below ``V_REG`` (:meth:`PlatformModel.slip_rates`,
+the same formula as the LSODA path of :mod:`.integrator`). With ideal motors the motor
+angles are closed-form functions of time (:func:`.motor.ideal_angles`), so the whole
+right-hand side is one CasADi expression: CVODES (variable-order BDF, Newton with the exact
+Jacobian from algorithmic differentiation) then runs in compiled code, no Python per step.
+
+Formulation: the state is scaled by the absolute tolerances (one scalar ``abstol`` = 1 is
+then the per-component ``atol`` of :class:`.integrator.Integrator`, ``reltol`` its
+``rtol_slip``) and time by the window, t = t_a + sigma D, sigma in [0, 1], so that one
+integrator with a fixed output grid serves every window (the window, the motor angles and
+speeds are parameters).
+
+The phase ends where every support is slower than ``V_LOW`` (the LSODA path's event): found
+on the output grid (256 points per window, a window at most one revolution), the crossing
+refined on a 256-point grid over its interval and placed by linear interpolation of the
+largest contact speed there (it falls linearly into the stop; error far below 1e-12 s).
+A stop-and-go shorter than a grid interval is carried through by the regularised equations
+(as the partial sticks of the general slip are; the held supports creep below ~V_REG, less
+than 1e-15 m over such an interval). Dense output (:class:`GridSolution`) re-integrates from
+the nearest stored grid state to each time asked for, at the same tolerances.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# output times of a window, in units of its length: 160 over the first 95 %, 256 over the
+# last 5 % (where a stop is expected: a window ends just past the last slip's length)
+SIGMA = np.r_[np.linspace(0.0, 0.95, 161), np.linspace(0.95, 1.0, 257)[1:]]
+
+
+class CvodesSlip:
+    """The compiled general slip of one model and its tolerances (built once per run)."""
+
+    def __init__(self, model, rtol: float, atol: np.ndarray, v_reg: float, v_low: float):
+        import casadi as ca
+
+        from ..kernel import ns
+        from .motor import ideal_angles
+
+        self.P, self.v_low = model, v_low
+        self.scale = np.asarray(atol, float)
+        sig = ca.SX.sym("sigma")
+        x = ca.SX.sym("x", 6)
+        p = ca.SX.sym("p", 12)  # t_a, D, theta0 (3), omega0 (3), alpha (3), t_kin
+        t = p[0] + sig * p[1]
+        th, om = ideal_angles(t - p[11], p[2:5], p[5:8], p[8:11])
+        ops = ns(x)
+        sn, cs = ops.sin(th), ops.cos(th)
+        Fx, Fy, Mz, N = model.drive_terms(
+            [sn[i] for i in range(3)], [cs[i] for i in range(3)], [om[i] for i in range(3)]
+        )
+        y = [x[i] * float(self.scale[i]) for i in range(6)]
+        rates = model.slip_rates(y, Fx, Fy, Mz, N, ops, v_reg)
+        ode = ca.vertcat(*[p[1] * rates[i] / float(self.scale[i]) for i in range(6)])
+        dae = {"x": x, "p": p, "t": sig, "ode": ode}
+        # nonlin_conv_coeff: a stricter Newton test than SUNDIALS' 0.1 (with 0.1 the
+        # stuck state past a stop can stall the steps at the regularisation's time scale)
+        opts = {"reltol": rtol, "abstol": 1.0, "max_num_steps": 200000, "nonlin_conv_coeff": 0.03}
+        self._sig = SIGMA
+        self._grid = ca.integrator("slip_grid", "cvodes", dae, 0.0, list(SIGMA[1:]), opts)
+        self._rates = ca.Function("slip_rates", [sig, x, p], [ode])
+        self._one = ca.integrator("slip_one", "cvodes", dae, 0.0, [1.0], opts)
+        self._dae, self._opts = dae, opts
+        self.calls = 0
+        self.last = None  # duration of the last slip phase that stopped [s]
+
+    # ------------------------------------------------------------------------ integration
+    @staticmethod
+    def params(kin, t_a: float, D: float) -> np.ndarray:
+        return np.r_[t_a, D, kin.theta0, kin.w0, kin.alpha, kin.t0]
+
+    def grid(self, kin, t_a: float, y_a: np.ndarray, D: float):
+        """Times t_a + D SIGMA and the states there (len(SIGMA), 6)."""
+        self.calls += 1
+        out = self._grid(x0=y_a / self.scale, p=self.params(kin, t_a, D))["xf"]
+        Y = np.asarray(out).T * self.scale
+        return t_a + D * self._sig, np.vstack([y_a, Y])
+
+    def rates(self, kin, t: float, y: np.ndarray) -> np.ndarray:
+        """dy/dt (6,) at (t, y): the compiled right-hand side."""
+        out = self._rates(0.0, y / self.scale, self.params(kin, t, 1.0))
+        return np.asarray(out).ravel() * self.scale
+
+    def one(self, kin, t_a: float, y_a: np.ndarray, t_b: float) -> np.ndarray:
+        """The state at t_b from y_a at t_a."""
+        if t_b == t_a:
+            return np.array(y_a, float)
+        self.calls += 1
+        out = self._one(x0=y_a / self.scale, p=self.params(kin, t_a, t_b - t_a))["xf"]
+        return np.asarray(out).ravel() * self.scale
+
+    def many(self, kin, t_a: float, y_a: np.ndarray, ts: np.ndarray) -> np.ndarray:
+        """States (n, 6) at the sorted times ts > t_a, in one integration."""
+        import casadi as ca
+
+        D = float(ts[-1] - t_a)
+        sig = list((ts - t_a) / D)
+        sig[-1] = 1.0
+        integ = ca.integrator("slip_many", "cvodes", self._dae, 0.0, sig, self._opts)
+        self.calls += 1
+        out = integ(x0=y_a / self.scale, p=self.params(kin, t_a, D))["xf"]
+        return np.asarray(out).T * self.scale
+
+    # ------------------------------------------------------------------------- the phase
+    def run(self, kin, t0: float, t1: float, y0: np.ndarray, period: float):
+        """Integrate a slip phase from (t0, y0) until every support stops or t1.
+
+        Returns
+        -------
+        t_end [s], y_end (6,), stopped (bool), GridSolution over [t0, t_end]
+        """
+        ts_all, ys_all = [np.array([t0])], [np.asarray(y0, float)[None]]
+        t_a, y_a = t0, np.asarray(y0, float)
+        above = bool(self._speed(y_a[None])[0] > self.v_low)
+        # the first window reaches a little past where the last slip ended (the stuck
+        # state past a stop is stiff and costly for the solver); later ones 1/8 revolution
+        guess = 0.5 * period if self.last is None else 1.01 * self.last + period / 256
+        D = guess
+        while True:
+            D = min(t1 - t_a, D, period)
+            ts, Y = self.grid(kin, t_a, y_a, D)
+            sp = self._speed(Y)
+            j = _first_stop(sp, self.v_low, above)
+            if j is None:
+                ts_all.append(ts[1:])
+                ys_all.append(Y[1:])
+                t_a, y_a = float(ts[-1]), Y[-1]
+                above = above or bool(np.any(sp > self.v_low))
+                if t_a >= t1 or D <= 0.0:
+                    sol = GridSolution(self, kin, np.concatenate(ts_all), np.vstack(ys_all))
+                    return t_a, y_a, False, sol
+                D = period / 8
+                continue
+            # the stop lies in (ts[j-1], ts[j]]; where that interval is coarse, integrate it
+            # again on the grid (its last 5 % fine)
+            tf, Yf, i = ts, Y, j
+            if ts[j] - ts[j - 1] > 2e-4 * D:
+                tf, Yf = self.grid(kin, float(ts[j - 1]), Y[j - 1], float(ts[j] - ts[j - 1]))
+                i = _first_stop(self._speed(Yf), self.v_low, True)
+            if i is None:  # below V_LOW at ts[j] but not on the finer grid: take ts[j]
+                t_end, y_end = float(ts[j]), Y[j]
+            else:
+                t_end, y_end = self._stop(kin, float(tf[i - 1]), Yf[i - 1], float(tf[i]))
+            keep = ts[1:j] if j > 1 else ts[:0]
+            ts_all.append(keep)
+            ys_all.append(Y[1:j])
+            ts_all.append(np.array([t_end]))
+            ys_all.append(y_end[None])
+            sol = GridSolution(self, kin, np.concatenate(ts_all), np.vstack(ys_all))
+            self.last = t_end - t0
+            return t_end, y_end, True, sol
+
+    def _stop(self, kin, ta, ya, tb):
+        """The stop in (ta, tb], a short interval whose far end is already stuck: the state
+        by a second-order Taylor step from (ta, ya) (on the sliding side; its cubic term is
+        below 1e-14 m over such an interval), the instant where its largest contact speed
+        falls to V_LOW (secant steps; the speed falls linearly into a stop)."""
+        a = self.rates(kin, ta, ya)
+        acc = np.r_[a[3:], 0.0, 0.0, 0.0]
+
+        def state(h):
+            return ya + h * a + 0.5 * h * h * acc
+
+        def f(h):
+            return float(self._speed(state(h)[None])[0]) - self.v_low
+
+        h0, f0 = 0.0, f(0.0)
+        h1 = 1e-3 * (tb - ta)
+        f1 = f(h1)
+        for _ in range(8):
+            if f1 == f0:
+                break
+            h2 = min(max(h1 - f1 * (h1 - h0) / (f1 - f0), 0.0), tb - ta)
+            h0, f0, h1 = h1, f1, h2
+            f1 = f(h1)
+            if abs(h1 - h0) <= 1e-15 * (tb - ta) + 1e-300:
+                break
+        return float(ta + h1), state(h1)
+
+    def _speed(self, Y: np.ndarray) -> np.ndarray:
+        return self.P.contact_speeds(Y).max(axis=1)
+
+
+def _first_stop(sp: np.ndarray, v_low: float, above: bool):
+    """Index j >= 1 of the first grid point at or below v_low after one above it (the
+    downward crossing of the LSODA path's event), or None."""
+    hi = sp > v_low
+    if above:
+        hi = hi.copy()
+        hi[0] = True
+    k = np.nonzero(hi[:-1] & ~hi[1:])[0]
+    return int(k[0]) + 1 if k.size else None
+
+
+class GridSolution:
+    """Dense output of a CVODES slip phase: the stored grid states, and the state at any
+    other time re-integrated from the grid state before it (same tolerances)."""
+
+    def __init__(self, solver: CvodesSlip, kin, ts: np.ndarray, ys: np.ndarray):
+        self.solver, self.kin, self.ts, self.ys = solver, kin, ts, ys
+
+    def __call__(self, t):
+        scalar = np.ndim(t) == 0
+        t = np.atleast_1d(np.asarray(t, float))
+        out = np.empty((t.size, 6))
+        j = np.clip(np.searchsorted(self.ts, t, side="right") - 1, 0, self.ts.size - 1)
+        exact = self.ts[j] == t
+        out[exact] = self.ys[j[exact]]
+        rest = np.nonzero(~exact)[0]
+        if rest.size > 8:
+            # many times (a trace): one integration from the first grid state through all
+            order = rest[np.argsort(t[rest])]
+            j0 = int(j[order[0]])
+            tt = t[order]
+            uniq, inv = np.unique(tt, return_inverse=True)
+            Y = self.solver.many(self.kin, float(self.ts[j0]), self.ys[j0], uniq)
+            out[order] = Y[inv]
+        else:
+            for i in rest:
+                k = int(j[i])
+                out[i] = self.solver.one(self.kin, float(self.ts[k]), self.ys[k], float(t[i]))
+        return out[0] if scalar else out.T
