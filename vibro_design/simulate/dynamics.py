@@ -219,10 +219,11 @@ class PlatformModel:
         return np.hypot(Y[:, 3:4] - Y[:, 5:6] * ry, Y[:, 4:5] + Y[:, 5:6] * rx)
 
     # ---------------------------------------------------------------------- stick margin
-    def utilisation(
-        self, F: np.ndarray, Mz: np.ndarray, N: np.ndarray, iters: int = 200, tol: float = 1e-14
-    ):
+    def utilisation(self, F: np.ndarray, Mz: np.ndarray, N: np.ndarray):
         """Friction utilisation lambda* of a body at rest, and the slip twist xi*.
+
+        Computed by :class:`.stickmargin.Utilisation` (damped Newton and the three pivot
+        twists, compiled once per model).
 
         Parameters
         ----------
@@ -237,59 +238,11 @@ class PlatformModel:
         xi : array (n, 3)
             Maximising twist (vx [m/s], vy [m/s], omega L [m/s]), scaled so that w . xi = 1.
         """
-        F = np.atleast_2d(F)
-        n = F.shape[0]
-        Mz = np.reshape(Mz, (n,))
-        muN = self.mu * np.maximum(np.reshape(N, (n, 3)), 0.0)
-        L = self.L
-        w = np.column_stack([F, Mz / L])  # (n, 3): power per (vx, vy, omega L)
-        ww = np.einsum("ij,ij->i", w, w)
-        lam = np.zeros(n)
-        xi = np.zeros((n, 3))
-        ok = ww > (1e-13 * muN.sum(1)) ** 2  # a drive below 1e-13 of the capacity is none
-        if not np.any(ok):
-            return lam, xi
-        w, ww, muN = w[ok], ww[ok], muN[ok]
-        m = w.shape[0]
-        xi0 = w / ww[:, None]
-        # orthonormal basis B (m, 3, 2) of the plane w . xi = 0
-        e = np.zeros((m, 3))
-        e[np.arange(m), np.argmin(np.abs(w), axis=1)] = 1.0
-        b1 = np.cross(w, e)
-        b1 /= np.linalg.norm(b1, axis=1)[:, None]
-        b2 = np.cross(w, b1)
-        b2 /= np.linalg.norm(b2, axis=1)[:, None]
-        B = np.stack([b1, b2], axis=2)
-        # contact velocity of support k for twist xi: A_k xi, A_k = [[1, 0, -y_k/L], [0, 1, x_k/L]]
-        rc = self.rc / L
-        A = np.zeros((3, 2, 3))
-        A[:, 0, 0] = 1.0
-        A[:, 1, 1] = 1.0
-        A[:, 0, 2] = -rc[:, 1]
-        A[:, 1, 2] = rc[:, 0]
-        c0 = np.einsum("kab,mb->mka", A, xi0)  # (m, 3, 2)
-        AB = np.einsum("kab,mbc->mkac", A, B)  # (m, 3, 2, 2)
-        z = np.zeros((m, 2))
-        scale = np.sqrt(1.0 / ww)  # velocity scale of xi0
-        D_old = np.full(m, np.inf)
-        for _ in range(iters):
-            res = c0 + np.einsum("mkac,mc->mka", AB, z)
-            nr = np.linalg.norm(res, axis=2)  # (m, 3)
-            D = (muN * nr).sum(1)
-            if np.all(np.abs(D_old - D) <= tol * D):
-                break
-            D_old = D
-            q = muN / np.maximum(nr, 1e-13 * scale[:, None])
-            H = np.einsum("mk,mkac,mkad->mcd", q, AB, AB)
-            g = np.einsum("mk,mkac,mka->mc", q, AB, c0)
-            H = H + 1e-300 * np.eye(2)
-            z = -np.linalg.solve(H, g[..., None])[..., 0]
-        res = c0 + np.einsum("mkac,mc->mka", AB, z)
-        D = (muN * np.linalg.norm(res, axis=2)).sum(1)
-        with np.errstate(divide="ignore"):
-            lam[ok] = np.where(D > 0, 1.0 / D, np.inf)
-        xi[ok] = xi0 + np.einsum("mbc,mc->mb", B, z)
-        return lam, xi
+        if not hasattr(self, "_util"):
+            from .stickmargin import Utilisation
+
+            self._util = Utilisation(self.rc / self.L, self.mu, self.L)
+        return self._util(F, Mz, N)
 
     def ratio(self, F, Mz, N, xi) -> float:
         """Drive power over friction capacity for one twist xi = (vx, vy, omega L) [-].

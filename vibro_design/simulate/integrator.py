@@ -276,8 +276,9 @@ class Integrator:
         evs = [stop, drift]
         y = state.y
         z0 = np.r_[y[:3], self._sigma(y, xi)]
-        if self.general or drift(t0, z0) > 0.0:
-            # not a consistent glide (the body does not keep this twist): general slip
+        if self.general or drift(t0, z0) > 0.0 or drift(t0 + 1e-6 * period, z0) > 0.0:
+            # not a consistent glide (the body does not keep this twist, or keeps it less
+            # than 1e-6 revolution: the general slip integrates that stretch as well)
             cv, _, _ = self._contact_vel(y)
             sp = np.linalg.norm(cv, axis=1)
             if sp.min() <= 0.0:
