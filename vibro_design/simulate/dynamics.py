@@ -123,6 +123,24 @@ class PlatformModel:
         -------
         Fx, Fy [N], Mz [N m], (N_A, N_B, N_C) [N] (frame B)
         """
+        th, om = theta.tolist(), omega.tolist()
+        return self.drive_terms([math.sin(x) for x in th], [math.cos(x) for x in th], om)
+
+    def drive_terms(self, sn, cs, om):
+        """The affine maps of :meth:`drive` and :meth:`normals` written out element by
+        element, on plain floats or CasADi symbols alike (only + and *): the one place the
+        general slip's forces are formed, numerically (:meth:`drive_scalar`) and
+        symbolically (:mod:`.slipode`).
+
+        Parameters
+        ----------
+        sn, cs : sequences of 3  sin and cos of the mass angles theta_i
+        om : sequence of 3  signed speeds omega_i [rad/s]
+
+        Returns
+        -------
+        Fx, Fy [N], Mz [N m], (N_A, N_B, N_C) [N] (frame B)
+        """
         if not hasattr(self, "_lists"):
             self._lists = (
                 self.u.tolist(),
@@ -134,10 +152,7 @@ class PlatformModel:
             )
         u, yaw, N0, Kc, Ks, Kg = self._lists
         mr = self.mr
-        th, om = theta.tolist(), omega.tolist()
-        sn = [math.sin(x) for x in th]
-        cs = [math.cos(x) for x in th]
-        w2 = [x * x for x in om]
+        w2 = [om[i] * om[i] for i in range(3)]
         fh = [mr * w2[i] * sn[i] for i in range(3)]
         Fx = fh[0] * u[0][0] + fh[1] * u[1][0] + fh[2] * u[2][0]
         Fy = fh[0] * u[0][1] + fh[1] * u[1][1] + fh[2] * u[2][1]
@@ -159,11 +174,56 @@ class PlatformModel:
         )
         return Fx, Fy, Mz, N
 
+    def slip_rates(self, y, Fx, Fy, Mz, N, ops, v_reg: float):
+        """Time derivative of the state y = (x, y, psi, vx, vy, psi_dot) in general slip:
+        the Newton-Euler equations (eqs. 4-5) with Coulomb friction -mu N_k c_k / |c_k| at
+        every support, its direction regularised as c_k / sqrt(|c_k|^2 + v_reg^2).
+
+        On plain floats (``ops`` = :data:`vibro_design.kernel.MATH`) or CasADi symbols
+        (``kernel.ns`` of them): one formula for the LSODA and the CVODES paths.
+
+        Parameters
+        ----------
+        y : sequence of 6  the state [m, m, rad, m/s, m/s, rad/s] (inertial frame)
+        Fx, Fy, Mz, N : the drive in frame B [N, N, N m] and the reactions [N]
+            (:meth:`drive_terms`)
+        v_reg : float  [m/s]
+
+        Returns
+        -------
+        list of 6 derivatives [SI]
+        """
+        mu, rc = self.mu, self.rc.tolist()
+        vr2 = v_reg * v_reg
+        c, s = ops.cos(y[2]), ops.sin(y[2])
+        vx, vy, wz = y[3], y[4], y[5]
+        fxs = fys = mt = 0.0
+        for k in range(3):
+            rx = c * rc[k][0] - s * rc[k][1]
+            ry = s * rc[k][0] + c * rc[k][1]
+            cx, cy = vx - wz * ry, vy + wz * rx
+            kf = -mu * ops.fmax(N[k], 0.0) / ops.sqrt(cx * cx + cy * cy + vr2)
+            fx, fy = kf * cx, kf * cy
+            fxs = fxs + fx
+            fys = fys + fy
+            mt = mt + rx * fy - ry * fx
+        ax = (c * Fx - s * Fy + fxs) / self.mass
+        ay = (s * Fx + c * Fy + fys) / self.mass
+        return [vx, vy, wz, ax, ay, (Mz + mt) / self.inertia]
+
+    def contact_speeds(self, Y: np.ndarray) -> np.ndarray:
+        """Speeds |c_k| [m/s] of the three supports for states Y (n, 6) (inertial frame)."""
+        c, s = np.cos(Y[:, 2]), np.sin(Y[:, 2])
+        rx = c[:, None] * self.rc[:, 0] - s[:, None] * self.rc[:, 1]
+        ry = s[:, None] * self.rc[:, 0] + c[:, None] * self.rc[:, 1]
+        return np.hypot(Y[:, 3:4] - Y[:, 5:6] * ry, Y[:, 4:5] + Y[:, 5:6] * rx)
+
     # ---------------------------------------------------------------------- stick margin
-    def utilisation(
-        self, F: np.ndarray, Mz: np.ndarray, N: np.ndarray, iters: int = 200, tol: float = 1e-14
-    ):
+    def utilisation(self, F: np.ndarray, Mz: np.ndarray, N: np.ndarray):
         """Friction utilisation lambda* of a body at rest, and the slip twist xi*.
+
+        Computed by :class:`.stickmargin.Utilisation` (damped Newton and the three pivot
+        twists, compiled once per model).
 
         Parameters
         ----------
@@ -178,59 +238,11 @@ class PlatformModel:
         xi : array (n, 3)
             Maximising twist (vx [m/s], vy [m/s], omega L [m/s]), scaled so that w . xi = 1.
         """
-        F = np.atleast_2d(F)
-        n = F.shape[0]
-        Mz = np.reshape(Mz, (n,))
-        muN = self.mu * np.maximum(np.reshape(N, (n, 3)), 0.0)
-        L = self.L
-        w = np.column_stack([F, Mz / L])  # (n, 3): power per (vx, vy, omega L)
-        ww = np.einsum("ij,ij->i", w, w)
-        lam = np.zeros(n)
-        xi = np.zeros((n, 3))
-        ok = ww > (1e-13 * muN.sum(1)) ** 2  # a drive below 1e-13 of the capacity is none
-        if not np.any(ok):
-            return lam, xi
-        w, ww, muN = w[ok], ww[ok], muN[ok]
-        m = w.shape[0]
-        xi0 = w / ww[:, None]
-        # orthonormal basis B (m, 3, 2) of the plane w . xi = 0
-        e = np.zeros((m, 3))
-        e[np.arange(m), np.argmin(np.abs(w), axis=1)] = 1.0
-        b1 = np.cross(w, e)
-        b1 /= np.linalg.norm(b1, axis=1)[:, None]
-        b2 = np.cross(w, b1)
-        b2 /= np.linalg.norm(b2, axis=1)[:, None]
-        B = np.stack([b1, b2], axis=2)
-        # contact velocity of support k for twist xi: A_k xi, A_k = [[1, 0, -y_k/L], [0, 1, x_k/L]]
-        rc = self.rc / L
-        A = np.zeros((3, 2, 3))
-        A[:, 0, 0] = 1.0
-        A[:, 1, 1] = 1.0
-        A[:, 0, 2] = -rc[:, 1]
-        A[:, 1, 2] = rc[:, 0]
-        c0 = np.einsum("kab,mb->mka", A, xi0)  # (m, 3, 2)
-        AB = np.einsum("kab,mbc->mkac", A, B)  # (m, 3, 2, 2)
-        z = np.zeros((m, 2))
-        scale = np.sqrt(1.0 / ww)  # velocity scale of xi0
-        D_old = np.full(m, np.inf)
-        for _ in range(iters):
-            res = c0 + np.einsum("mkac,mc->mka", AB, z)
-            nr = np.linalg.norm(res, axis=2)  # (m, 3)
-            D = (muN * nr).sum(1)
-            if np.all(np.abs(D_old - D) <= tol * D):
-                break
-            D_old = D
-            q = muN / np.maximum(nr, 1e-13 * scale[:, None])
-            H = np.einsum("mk,mkac,mkad->mcd", q, AB, AB)
-            g = np.einsum("mk,mkac,mka->mc", q, AB, c0)
-            H = H + 1e-300 * np.eye(2)
-            z = -np.linalg.solve(H, g[..., None])[..., 0]
-        res = c0 + np.einsum("mkac,mc->mka", AB, z)
-        D = (muN * np.linalg.norm(res, axis=2)).sum(1)
-        with np.errstate(divide="ignore"):
-            lam[ok] = np.where(D > 0, 1.0 / D, np.inf)
-        xi[ok] = xi0 + np.einsum("mbc,mc->mb", B, z)
-        return lam, xi
+        if not hasattr(self, "_util"):
+            from .stickmargin import Utilisation
+
+            self._util = Utilisation(self.rc / self.L, self.mu, self.L)
+        return self._util(F, Mz, N)
 
     def ratio(self, F, Mz, N, xi) -> float:
         """Drive power over friction capacity for one twist xi = (vx, vy, omega L) [-].
