@@ -97,49 +97,72 @@ def _watch_parent(ppid: int) -> None:
 
 def worker_init(parent: int) -> None:
     """Initialiser of a pool worker: end with the ``parent`` process (its pid, given by the
-    parent: a parent killed while this worker starts is noticed too), leave Ctrl-C to it."""
+    parent: a parent killed while this worker starts is noticed too), leave Ctrl-C to it,
+    and die of SIGTERM (a forked worker inherits the parent's handler, which unwinds)."""
     import signal
     import threading
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if os.getppid() != parent:
         os._exit(1)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
+def preload() -> None:
+    """Import what a point's solve needs (the optimiser, CasADi and IPOPT's plugin): in the
+    main process before a ``fork`` pool starts, so that its workers begin with it; in a
+    ``spawn`` worker as its first task."""
+    import casadi
+
+    from ..optimise import pipeline  # noqa: F401
+
+    casadi.load_nlpsol("ipopt")
+
+
 def _warm() -> int:
-    """A worker's first task, sent when the pool starts: import the optimiser and CasADi
-    while the main process is still reading the study (the first solve then starts warm)."""
-    import casadi  # noqa: F401
-
-    from ..optimise import problem  # noqa: F401
-
+    """A spawned worker's first task: import the optimiser while the main process is still
+    reading the study (the first solve then starts warm)."""
+    preload()
     return os.getpid()
 
 
+def start_method() -> str:
+    """``fork`` on Linux: a worker starts in a few milliseconds with the main process's
+    modules (the optimiser and CasADi, imported first; the pool is made before any solve,
+    lock or progress thread exists in this process). Elsewhere ``spawn`` (macOS's system
+    libraries are not safe to use after a fork): each worker imports the optimiser."""
+    import sys
+
+    return "fork" if sys.platform.startswith("linux") else "spawn"
+
+
 class ProcessExecutor(Executor):
-    """A local pool of ``workers`` processes (``spawn``: no state inherited by fork), warm:
-    started and importing the optimiser as soon as the pool is made. A pool pays for its
-    start (about 0.3 s a worker) from a few dozen solves on; the shipped default study
-    (26 solves) runs serially."""
+    """A local pool of ``workers`` processes, all started when the pool is made (see
+    :func:`start_method`). Forked workers start with the optimiser imported; a warm epsilon
+    point solves in about 10 ms, so a pool pays from a few dozen solves on."""
 
     kind = "processes"
 
-    def __init__(self, workers: int):
+    def __init__(self, workers: int, method: str | None = None):
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
 
         self.workers = workers
+        self.method = method or start_method()
+        if self.method == "fork":
+            preload()
         self._pool = ProcessPoolExecutor(
             max_workers=workers,
-            mp_context=mp.get_context("spawn"),
+            mp_context=mp.get_context(self.method),
             initializer=worker_init,
             initargs=(os.getpid(),),
         )
-        # warm workers: each submit finds no idle worker and starts one, so every worker is
-        # started (and imports) now, in parallel with the main process's own start
+        # every worker is started now: a forked pool starts them all at the first submit;
+        # a spawned one starts one per submit that finds no idle worker, and each imports
+        # the optimiser in parallel with the main process's own start
         for _ in range(workers):
-            self._pool.submit(_warm)
+            self._pool.submit(_warm if self.method != "fork" else os.getpid)
 
     def imap(self, fn, items):
         from concurrent.futures import FIRST_COMPLETED, wait

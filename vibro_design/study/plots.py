@@ -6,6 +6,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
+
 from .. import provenance
 from ..design import DESIGN_VARIABLES, PARAMETERS
 from . import store as _store
@@ -64,8 +66,11 @@ def _var_label(var: str) -> tuple[str, float]:
 def front_figure(study, front, points, bounds: dict, what: str | None = None):
     """The front (speed against resolution, the paper's design marked) and, beside it, each
     free design variable along the front with its bounds (dotted); titled ``what`` (the
-    study's name and what the command line changed)."""
+    study's name and what the command line changed). ``front`` and ``points``: the study's
+    tables (:class:`~vibro_design.study.tables.Table`, or DataFrames read from its CSV
+    files; ``points`` needs ``on_front`` and ``excluded``)."""
     from .schema import column
+    from .tables import groups
 
     free = [v for v in DESIGN_VARIABLES if v in bounds]
     gcol = f"sweep_{column(study.sweep.parameter)}" if study.sweep else None
@@ -84,17 +89,28 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None):
         wspace=0.17,
         hspace=0.12,
     )
-    groups = list(front.groupby(gcol, sort=False)) if gcol else [(None, front)]
-    pts_groups = list(points.groupby(gcol, sort=False)) if gcol else [(None, points)]
+    cols = ["resolution_m", "velocity_m_s", *(column(v) for v in free)]
+    f = {c: np.asarray(front[c], dtype=float) for c in cols}
+    fronts = [(val, {c: x[ix] for c, x in f.items()}) for val, ix in groups(front, gcol)]
     log = study.front.spacing == "log" or study.front.hypervolume == "log"
     ax = fig.add_subplot(gs[:, 0])
-    _front_panel(ax, study, groups, pts_groups, log)
+    _front_panel(ax, study, fronts, _dominated(points, gcol), log)
     ax.set_title(f"Pareto front — {what or study.study.name}")
-    _variable_panels(fig, gs, free, groups, bounds, log)
+    _variable_panels(fig, gs, free, fronts, bounds, log)
     return fig
 
 
-def _front_panel(ax, study, groups, pts_groups, log: bool) -> None:
+def _dominated(points, gcol) -> list[tuple]:
+    """Each group's checked points that are not on its front: (resolution, speed) arrays."""
+    from .tables import groups, included
+
+    off = included(points) & ~np.asarray(points["on_front"], dtype=bool)
+    res = np.asarray(points["resolution_m"], dtype=float)
+    speed = np.asarray(points["velocity_m_s"], dtype=float)
+    return [(res[ix[off[ix]]], speed[ix[off[ix]]]) for _, ix in groups(points, gcol)]
+
+
+def _front_panel(ax, study, fronts, dominated, log: bool) -> None:
     """Speed against resolution: each group's front and staircase, the dominated points,
     the paper's design."""
     from ..design import paper_design
@@ -102,7 +118,7 @@ def _front_panel(ax, study, groups, pts_groups, log: bool) -> None:
 
     sweep = study.sweep
     colors = _colors()
-    for i, (val, grp) in enumerate(groups):
+    for i, (val, grp) in enumerate(fronts):
         c = colors[i % len(colors)]
         name = _LABEL.get(sweep.parameter, sweep.parameter) if sweep else ""
         lab = "front" if val is None else f"front, {name} = {val:g}"
@@ -110,12 +126,11 @@ def _front_panel(ax, study, groups, pts_groups, log: bool) -> None:
         edge = "edge of the dominated region" if i == 0 else None
         ax.step(x, y, where="post", color=c, alpha=0.35, lw=1, label=edge)
         ax.plot(x, y, "o-", color=c, ms=4, label=lab)
-    for i, (_, grp) in enumerate(pts_groups):
-        off = grp[~grp["on_front"] & (grp["excluded"] == "")]
-        if len(off):
+    for i, (res, speed) in enumerate(dominated):
+        if len(res):
             lab = "dominated point" if i == 0 else None
-            x, y = off["resolution_m"] * 1e9, off["velocity_m_s"] * 1e3
-            ax.plot(x, y, "x", ms=5, alpha=0.6, color=colors[i % len(colors)], label=lab)
+            ax.plot(res * 1e9, speed * 1e3, "x", ms=5, alpha=0.6, color=colors[i % len(colors)],
+                    label=lab)  # fmt: skip
     p = performance(paper_design(), "translation", study.model.delta_omega, study.model.margin)
     if math.isfinite(p.speed) and math.isfinite(p.resolution):
         lab = f"paper's design ({p.resolution * 1e9:.1f} nm, {p.speed * 1e3:.3f} mm/s)"
@@ -129,7 +144,7 @@ def _front_panel(ax, study, groups, pts_groups, log: bool) -> None:
     ax.legend(loc="upper left", fontsize=8)
 
 
-def _variable_panels(fig, gs, free, groups, bounds, log: bool) -> None:
+def _variable_panels(fig, gs, free, fronts, bounds, log: bool) -> None:
     """Each free design variable along the front, its bounds dotted."""
     from .schema import column
 
@@ -139,7 +154,7 @@ def _variable_panels(fig, gs, free, groups, bounds, log: bool) -> None:
         a = fig.add_subplot(gs[k, 1], sharex=first)
         first = first or a
         label, f = _var_label(var)
-        for i, (_, grp) in enumerate(groups):
+        for i, (_, grp) in enumerate(fronts):
             a.plot(grp["resolution_m"] * 1e9, grp[column(var)] * f, "o-", ms=3,
                    color=colors[i % len(colors)])  # fmt: skip
         lo, hi = bounds[var]

@@ -19,6 +19,8 @@ import platform
 import time
 from pathlib import Path
 
+import numpy as np
+
 from .. import provenance
 from ..errors import InputError
 from . import store as _store
@@ -28,7 +30,7 @@ from .plan import front_tasks_total, run_front  # noqa: F401
 from .schema import Study
 from .solve import CHECK_RTOL, solve_point  # noqa: F401
 from .space import file_label, group_spaces, resolve_space
-from .tables import front_table, hypervolumes, points_table
+from .tables import Table, front_table, hypervolumes, included, points_table
 
 #: figure formats of a study (one per run; ``None``: no figure)
 FIGURE_FORMATS = ("png", "svg", "pdf")
@@ -70,7 +72,8 @@ def label(study: Study, changes=()) -> str:
 
 def write_table(df, folder: Path, name: str, what: str, parquet: bool = True) -> None:
     """``name.csv`` (provenance as ``#`` comment lines) and ``name.parquet`` (provenance in
-    the schema's metadata), each written atomically."""
+    the schema's metadata), each written atomically; ``df``: a :class:`.tables.Table` or a
+    pandas DataFrame."""
     head = provenance.comment_lines(what)
     _store.atomic_write_text(folder / f"{name}.csv", head + df.to_csv(index=False))
     if parquet:
@@ -79,7 +82,10 @@ def write_table(df, folder: Path, name: str, what: str, parquet: bool = True) ->
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.Table.from_pandas(df, preserve_index=False)
+        if isinstance(df, Table):
+            table = df.to_arrow()
+        else:
+            table = pa.Table.from_pandas(df, preserve_index=False)
         meta = {**(table.schema.metadata or {}), b"vibro-design": json.dumps(provenance.info(what))}
         table = table.replace_schema_metadata(meta)
         _store.atomic_save(folder / f"{name}.parquet", lambda p: pq.write_table(table, p))
@@ -224,11 +230,41 @@ def run(
         if study.study.kind == "baseline":
             summary = {**meta, **_baseline(study, study_path, inputs, out, fmt, what, prev)}
         else:
+            early = _import_early(executor, fmt)
             summary = {**meta, **_front(study, inputs, out, executor, force, solve, progress)}
+            if early is not None:
+                early.join()
             _front_outputs(study, summary, out, fmt, what, prev)
         summary["timings"]["wall_s"] = time.perf_counter() - t0
         write_json(summary, out / "study.json", what)
     return summary
+
+
+def _import_outputs(fmt) -> None:
+    """Import the writers of a front's outputs: pyarrow's Parquet writer and, when there is
+    a figure, matplotlib (a third of a second)."""
+    try:
+        import pyarrow.parquet  # noqa: F401
+
+        if fmt is not None:
+            import matplotlib.figure  # noqa: F401
+            import matplotlib.ticker  # noqa: F401
+    except Exception:  # noqa: BLE001 (the writer's own import reports it, in the main thread)
+        pass
+
+
+def _import_early(executor, fmt):
+    """While pool workers solve, this process only waits: import the outputs' writers then,
+    in a thread (joined before they are used). Serially the solves hold the interpreter, so
+    nothing is gained: no thread (None). The pool's workers were started before it (a fork
+    never copies a half-done import)."""
+    import threading
+
+    if executor.kind == "serial":
+        return None
+    t = threading.Thread(target=_import_outputs, args=(fmt,), daemon=True)
+    t.start()
+    return t
 
 
 def _front(study, spaces, out, executor, force, solve, progress) -> dict:
@@ -246,12 +282,12 @@ def _front(study, spaces, out, executor, force, solve, progress) -> dict:
         "space": spaces[0].as_dict() if study.sweep is None else _sweep_space(study, spaces),
         "front_points": len(front),
         "evaluated_points": len(points),
-        "excluded_points": int((points["excluded"] != "").sum()),
+        "excluded_points": int((~included(points)).sum()),
         "hypervolume": hypervolumes(study, front),
         "solver": {
             "statuses": statuses,
-            "iterations": float(points["iterations"].sum(skipna=True)),
-            "solve_time_s": float(points["solve_time_s"].sum(skipna=True)),
+            "iterations": float(np.nansum(points["iterations"])),
+            "solve_time_s": float(np.nansum(points["solve_time_s"])),
             "check_rtol": CHECK_RTOL,
         },
         "timings": {
@@ -293,7 +329,7 @@ def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev:
 
         return front_figure(study, front, points, summary["space"]["bounds"], what)
 
-    shown = points.drop(columns=["solve_time_s"]).to_csv(index=False)
+    shown = points.drop("solve_time_s").to_csv()
     key = _store.key_of({"points": shown, "title": what, "version": provenance.info()["version"]})
     summary["figure"] = _figure("front", draw, out, fmt, what, key, prev)
 

@@ -3,15 +3,156 @@
 The front is the non-dominated subset of the points that were solved and confirmed by the
 cycle model (anchors included); a point whose solve failed, or whose speed or resolution the
 cycle model does not confirm within 0.5 %, stays in ``points.csv`` with the reason.
+
+The tables are :class:`Table` objects: named columns of declared kinds, written to CSV with
+the standard library and to Parquet with pyarrow. A front study imports no pandas (a quarter
+of a second of its run); :meth:`Table.to_pandas` gives a DataFrame to whoever wants one.
 """
 
 from __future__ import annotations
 
+import csv
+import io
 import math
+
+import numpy as np
 
 from ..design import DESIGN_VARIABLES
 from .front import hypervolume, nondominated
 from .schema import Study, column
+
+#: the kinds of a column: numbers (NaN for none), whole numbers (none allowed), booleans, text
+KINDS = ("float", "int", "bool", "str")
+
+
+def _missing(v) -> bool:
+    return v is None or (isinstance(v, float) and math.isnan(v))
+
+
+def _cell(kind: str, v) -> str:
+    """One CSV cell: floats by repr (they read back exactly), none as an empty cell."""
+    if _missing(v):
+        return ""
+    if kind == "float":
+        return repr(float(v))
+    if kind == "int":
+        return str(int(v))
+    if kind == "bool":
+        return "True" if v else "False"
+    return str(v)
+
+
+def _arrow(kind: str, values: list):
+    """One column as a pyarrow array, from its buffers (validity bitmap, offsets, data)."""
+    import pyarrow as pa
+
+    n = len(values)
+    valid = np.array([not _missing(v) for v in values], dtype=bool)
+    mask = None if valid.all() else pa.py_buffer(np.packbits(valid, bitorder="little"))
+    if kind == "bool":
+        bits = np.packbits(np.array([bool(v) for v in values], dtype=bool), bitorder="little")
+        return pa.Array.from_buffers(pa.bool_(), n, [None, pa.py_buffer(bits)])
+    if kind == "str":
+        raw = [b"" if _missing(v) else str(v).encode() for v in values]
+        offsets = np.cumsum([0, *map(len, raw)]).astype(np.int32)
+        bufs = [mask, pa.py_buffer(offsets), pa.py_buffer(b"".join(raw))]
+        return pa.Array.from_buffers(pa.string(), n, bufs)
+    if kind == "int":
+        data = np.array([0 if _missing(v) else int(v) for v in values], dtype=np.int64)
+        return pa.Array.from_buffers(pa.int64(), n, [mask, pa.py_buffer(data)])
+    data = np.array([math.nan if _missing(v) else float(v) for v in values], dtype=np.float64)
+    return pa.Array.from_buffers(pa.float64(), n, [mask, pa.py_buffer(data)])
+
+
+class Table:
+    """Columns of equal length by name, each of a kind in :data:`KINDS`: what the study's
+    tables need of a DataFrame.
+
+    Parameters
+    ----------
+    data : dict of str to list
+        The columns, in order.
+    kinds : dict of str to str
+        The kind of each column.
+    """
+
+    def __init__(self, data: dict[str, list], kinds: dict[str, str]):
+        sizes = {len(v) for v in data.values()}
+        if len(sizes) > 1:
+            raise ValueError(f"columns of unequal lengths {sorted(sizes)}")
+        if set(data) != set(kinds) or not set(kinds.values()) <= set(KINDS):
+            raise ValueError("every column needs a kind in KINDS")
+        self.data = {k: list(v) for k, v in data.items()}
+        self.kinds = dict(kinds)
+
+    @classmethod
+    def from_rows(cls, rows: list[dict], kinds: dict[str, str]) -> Table:
+        """A table of ``rows`` (dicts with the keys of ``kinds``, in that order)."""
+        return cls({k: [r[k] for r in rows] for k in kinds}, kinds)
+
+    @property
+    def columns(self) -> list[str]:
+        return list(self.data)
+
+    def __len__(self) -> int:
+        return len(next(iter(self.data.values()), []))
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.data
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """A column as an array: float (NaN for none) for numbers, bool, object for text."""
+        kind, v = self.kinds[name], self.data[name]
+        if kind in ("float", "int"):
+            return np.array([math.nan if x is None else x for x in v], dtype=float)
+        if kind == "bool":
+            return np.array(v, dtype=bool)
+        return np.array(["" if x is None else x for x in v], dtype=object)
+
+    def take(self, idx) -> Table:
+        """The rows ``idx`` (indices, or a boolean mask), in that order."""
+        idx = np.asarray(idx)
+        if idx.dtype == bool:
+            idx = np.flatnonzero(idx)
+        return Table({k: [v[i] for i in idx] for k, v in self.data.items()}, self.kinds)
+
+    def drop(self, *names: str) -> Table:
+        keep = [k for k in self.data if k not in names]
+        return Table({k: self.data[k] for k in keep}, {k: self.kinds[k] for k in keep})
+
+    def set(self, name: str, values, kind: str) -> None:
+        """Add (or replace) the column ``name``."""
+        values = list(values)
+        if self.data and len(values) != len(self):
+            raise ValueError(f"column {name}: {len(values)} values for {len(self)} rows")
+        self.data[name], self.kinds[name] = values, kind
+
+    def to_csv(self, index: bool = False) -> str:
+        """The table as CSV text: a header, a line per row, floats by repr, none empty."""
+        if index:
+            raise ValueError("a Table has no index")
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(self.columns)
+        cols = [(self.kinds[k], v) for k, v in self.data.items()]
+        for i in range(len(self)):
+            w.writerow([_cell(kind, v[i]) for kind, v in cols])
+        return buf.getvalue()
+
+    def to_arrow(self):
+        """The table as a ``pyarrow.Table`` (float64, int64, bool, string; none as null),
+        built from its buffers: pyarrow's converters from Python or numpy import pandas."""
+        import pyarrow as pa
+
+        return pa.Table.from_arrays(
+            [_arrow(self.kinds[k], v) for k, v in self.data.items()], names=self.columns
+        )
+
+    def to_pandas(self):
+        """The table as a pandas DataFrame (numbers as float, text as object)."""
+        import pandas as pd
+
+        return pd.DataFrame({k: self[k] for k in self.data})
 
 
 def reason(rec: dict) -> str:
@@ -26,6 +167,25 @@ def reason(rec: dict) -> str:
     return "" if chk.get("ok") else chk.get("reason", "not checked")
 
 
+def point_kinds(study: Study) -> dict[str, str]:
+    """The columns of ``points.csv`` and their kinds, in order."""
+    kinds = {f"sweep_{column(study.sweep.parameter)}": "float"} if study.sweep else {}
+    kinds.update({"role": "str", "index": "int", "max_resolution_m": "float"})
+    kinds.update({column(k): "float" for k in DESIGN_VARIABLES})
+    for c in ("omega_rad_s", "velocity_m_s", "resolution_m", "step_m"):
+        kinds[c] = "float"
+    kinds["limited_by"] = "str"
+    kinds.update({"nlp_velocity_m_s": "float", "nlp_resolution_m": "float", "status": "str"})
+    kinds.update({"success": "bool", "check_ok": "bool", "excluded": "str"})
+    kinds.update({"solve_time_s": "float", "iterations": "int", "key": "str"})
+    return kinds
+
+
+def _number(v) -> float:
+    """A stored number (NaN for none or a non-number)."""
+    return float(v) if isinstance(v, int | float) and not isinstance(v, bool) else math.nan
+
+
 def _row(study: Study, t, rec: dict) -> dict:
     result = rec.get("result") or {}
     d = result.get("design", {})
@@ -34,16 +194,17 @@ def _row(study: Study, t, rec: dict) -> dict:
     row = {}
     if study.sweep is not None:
         row[f"sweep_{column(study.sweep.parameter)}"] = study.sweep.values[t.group]
+    iterations = (result.get("stats") or {}).get("iterations")
     row.update(
         {
             "role": t.role,
             "index": t.index,
             "max_resolution_m": t.inputs["max_resolution"],
             **{column(k): d.get(k, math.nan) for k in DESIGN_VARIABLES},
-            "omega_rad_s": chk.get("omega_max_rad_s", math.nan),
-            "velocity_m_s": chk.get("speed_m_s", math.nan),
-            "resolution_m": chk.get("resolution_m", math.nan),
-            "step_m": chk.get("step_max_m", math.nan),
+            "omega_rad_s": _number(chk.get("omega_max_rad_s")),
+            "velocity_m_s": _number(chk.get("speed_m_s")),
+            "resolution_m": _number(chk.get("resolution_m")),
+            "step_m": _number(chk.get("step_max_m")),
             "limited_by": chk.get("limited_by", ""),
             "nlp_velocity_m_s": nlp.get("velocity_m_s", math.nan),
             "nlp_resolution_m": nlp.get("resolution_m", math.nan),
@@ -52,47 +213,60 @@ def _row(study: Study, t, rec: dict) -> dict:
             "check_ok": bool(chk.get("ok", False)),
             "excluded": reason(rec),
             "solve_time_s": rec.get("solve_time_s", math.nan),
-            "iterations": (result.get("stats") or {}).get("iterations", math.nan),
+            "iterations": iterations if isinstance(iterations, int) else None,
             "key": t.key,
         }
     )
     return row
 
 
-def points_table(study: Study, records: dict, tasks: list):
-    """Every evaluated point as a DataFrame (one row per task, in plan order)."""
-    import pandas as pd
-
-    df = pd.DataFrame([_row(study, t, records[t.key]) for t in tasks])
-    for c in ("omega_rad_s", "step_m", "velocity_m_s", "resolution_m"):
-        df[c] = pd.to_numeric(df[c], errors="coerce")
-    return df
+def points_table(study: Study, records: dict, tasks: list) -> Table:
+    """Every evaluated point (one row per task, in plan order)."""
+    kinds = point_kinds(study)
+    return Table.from_rows([_row(study, t, records[t.key]) for t in tasks], kinds)
 
 
 def _group_col(study: Study) -> str | None:
     return f"sweep_{column(study.sweep.parameter)}" if study.sweep else None
 
 
-def front_table(study: Study, points):
-    """The non-dominated, checked points of each sweep value, by increasing resolution;
-    marks ``points["on_front"]``."""
-    import numpy as np
-    import pandas as pd
+def groups(table, gcol: str | None) -> list[tuple[object, np.ndarray]]:
+    """The rows of each value of the column ``gcol`` (in order of first appearance), as
+    (value, row indices); one group of every row without ``gcol``. ``table``: a
+    :class:`Table` or a pandas DataFrame."""
+    n = len(table)
+    if gcol is None:
+        return [(None, np.arange(n))]
+    vals = list(np.asarray(table[gcol]))
+    order: dict = {}
+    for i, v in enumerate(vals):
+        order.setdefault(v, []).append(i)
+    return [(v, np.array(ix, dtype=int)) for v, ix in order.items()]
 
-    gcol = _group_col(study)
-    ok = points[points["excluded"] == ""]
-    parts = []
-    for _, grp in ok.groupby(gcol, sort=False) if gcol else [(None, ok)]:
-        idx = nondominated(grp["velocity_m_s"].to_numpy(), grp["resolution_m"].to_numpy())
-        parts.append(grp.iloc[idx])
-    front = pd.concat(parts) if parts else ok.iloc[:0]
+
+def included(table) -> np.ndarray:
+    """The rows that are not excluded (an empty or missing ``excluded``), as a mask."""
+    return np.array([not (isinstance(e, str) and e) for e in np.asarray(table["excluded"])])
+
+
+def front_table(study: Study, points: Table) -> Table:
+    """The non-dominated, checked points of each sweep value, by increasing resolution;
+    adds the column ``on_front`` to ``points``."""
+    ok = np.flatnonzero(included(points))
+    speed, res = points["velocity_m_s"], points["resolution_m"]
+    rows: list[int] = []
+    for _, ix in groups(points.take(ok), _group_col(study)):
+        sub = ok[ix]
+        rows += [int(sub[i]) for i in nondominated(speed[sub], res[sub])]
     # no timings in front.csv: the same study gives the same file, byte for byte
-    front = front.drop(columns=["excluded", "success", "solve_time_s"]).reset_index(drop=True)
-    points["on_front"] = points["key"].isin(front["key"]) & np.asarray(points["excluded"] == "")
+    front = points.take(np.array(rows, dtype=int)).drop("excluded", "success", "solve_time_s")
+    keys = set(front.data["key"])
+    on = [bool(k in keys and m) for k, m in zip(points.data["key"], included(points), strict=True)]
+    points.set("on_front", on, "bool")
     return front
 
 
-def hypervolumes(study: Study, front) -> dict:
+def hypervolumes(study: Study, front: Table) -> dict:
     """Hypervolume of each front (per sweep value), with the reference point."""
     ref = study.front.reference
     scale = study.front.hypervolume
@@ -102,14 +276,15 @@ def hypervolumes(study: Study, front) -> dict:
         "scale": scale,
         "unit": "decades*m/s" if scale == "log" else "m*m/s",
     }
+    speed, res = front["velocity_m_s"], front["resolution_m"]
 
-    def hv(f) -> float:
-        return hypervolume(f["velocity_m_s"], f["resolution_m"], ref.speed, ref.resolution, scale)
+    def hv(ix) -> float:
+        return hypervolume(speed[ix], res[ix], ref.speed, ref.resolution, scale)
 
     if study.sweep:
-        got = {v: g for v, g in front.groupby(_group_col(study), sort=False)}
+        got = {v: ix for v, ix in groups(front, _group_col(study))}
         # a sweep value without a feasible design has an empty front: 0
         out["values"] = {f"{v:g}": hv(got[v]) if v in got else 0.0 for v in study.sweep.values}
     else:
-        out["value"] = hv(front)
+        out["value"] = hv(np.arange(len(front)))
     return out
