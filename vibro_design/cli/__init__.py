@@ -116,14 +116,6 @@ def message(exc: Exception) -> str:
     return re.sub(r"`([A-Za-z_][A-Za-z0-9_]*)`", lambda m: flag_for(m.group(1)), text)
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM: unwinds like Ctrl-C (workers stopped, locks released, stored points kept)."""
-
-
-def _terminate(signum, frame):
-    raise Terminated()
-
-
 def main(argv: list[str] | None = None) -> None:
     """Entry point: one line on stderr and exit status 2 for bad input, 3 for a result
     outside the model's validity (or not confirmed by it), 4 for a solver that failed, 1 for
@@ -134,11 +126,12 @@ def main(argv: list[str] | None = None) -> None:
     import warnings
 
     from .. import provenance
+    from ..interrupts import on_sigterm
 
     provenance.set_command(["vibro-design", *(sys.argv[1:] if argv is None else argv)])
     _RUNNING.clear()
     in_main = threading.current_thread() is threading.main_thread()
-    old = signal.signal(signal.SIGTERM, _terminate) if in_main else None
+    old = signal.signal(signal.SIGTERM, on_sigterm) if in_main else None
     try:
         with warnings.catch_warnings():
             # numpy's floating-point warnings are no message for a user: results outside the
@@ -164,6 +157,7 @@ def main(argv: list[str] | None = None) -> None:
 def _run(argv) -> int:
     """Run the command line; the exit status (see :func:`main`)."""
     from ..errors import InputError, SolverError, ValidityError, VibroError
+    from ..interrupts import Terminated
 
     try:
         rv = cli.main(args=argv, prog_name="vibro-design", standalone_mode=False)

@@ -194,7 +194,9 @@ _CACHE: dict[Spec, Built] = {}
 def build(spec: Spec) -> Built:
     """The NLP of a spec, built on first use and cached for the process."""
     if spec not in _CACHE:
-        _CACHE[spec] = _build(spec)
+        from ..interrupts import through
+
+        _CACHE[spec] = through(_build, spec)
     return _CACHE[spec]
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry import Command
+from ..interrupts import through
 from ..reduced import reduce
 from ..settings import DELTA_OMEGA, MARGIN, check_delta_omega, check_margin
 from . import formulation as fm
@@ -231,7 +232,7 @@ def run(b: fm.Built, x0, p, bnds, start: int = 0, lam=None, note: str = "") -> R
     args = dict(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
     if lam is not None:
         args.update(lam_x0=lam[0], lam_g0=lam[1])
-    sol = b.solver(**args)
+    sol = through(b.solver, **args)
     stats = b.solver.stats()
     x, g, f = np.array(sol["x"]).ravel(), np.array(sol["g"]).ravel(), float(sol["f"])
     viol = violation(g, x, bnds)

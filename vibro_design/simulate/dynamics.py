@@ -239,9 +239,10 @@ class PlatformModel:
             Maximising twist (vx [m/s], vy [m/s], omega L [m/s]), scaled so that w . xi = 1.
         """
         if not hasattr(self, "_util"):
+            from ..interrupts import through
             from .stickmargin import Utilisation
 
-            self._util = Utilisation(self.rc / self.L, self.mu, self.L)
+            self._util = through(Utilisation, self.rc / self.L, self.mu, self.L)
         return self._util(F, Mz, N)
 
     def ratio(self, F, Mz, N, xi) -> float:

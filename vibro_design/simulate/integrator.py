@@ -511,9 +511,10 @@ class Integrator:
 
     def _slip_cvodes(self, kin, t0, t1, state, period):
         if self._cvodes is None:
+            from ..interrupts import through
             from .slipode import CvodesSlip
 
-            self._cvodes = CvodesSlip(self.P, self.rtol_slip, self.atol, V_REG, V_LOW)
+            self._cvodes = through(CvodesSlip, self.P, self.rtol_slip, self.atol, V_REG, V_LOW)
         t_end, y, stopped, sol = self._cvodes.run(kin, t0, t1, state.y, period)
         return self._end_slip(kin, t0, t_end, y, stopped, sol, state, period)
 

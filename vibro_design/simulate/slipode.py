@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..interrupts import through
+
 # output times of a window, in units of its length: 160 over the first 95 %, 256 over the
 # last 5 % (where a stop is expected: a window ends just past the last slip's length)
 SIGMA = np.r_[np.linspace(0.0, 0.95, 161), np.linspace(0.95, 1.0, 257)[1:]]
@@ -76,7 +78,7 @@ class CvodesSlip:
     def grid(self, kin, t_a: float, y_a: np.ndarray, D: float):
         """Times t_a + D SIGMA and the states there (len(SIGMA), 6)."""
         self.calls += 1
-        out = self._grid(x0=y_a / self.scale, p=self.params(kin, t_a, D))["xf"]
+        out = through(self._grid, x0=y_a / self.scale, p=self.params(kin, t_a, D))["xf"]
         Y = np.asarray(out).T * self.scale
         return t_a + D * self._sig, np.vstack([y_a, Y])
 
@@ -90,7 +92,7 @@ class CvodesSlip:
         if t_b == t_a:
             return np.array(y_a, float)
         self.calls += 1
-        out = self._one(x0=y_a / self.scale, p=self.params(kin, t_a, t_b - t_a))["xf"]
+        out = through(self._one, x0=y_a / self.scale, p=self.params(kin, t_a, t_b - t_a))["xf"]
         return np.asarray(out).ravel() * self.scale
 
     def many(self, kin, t_a: float, y_a: np.ndarray, ts: np.ndarray) -> np.ndarray:
@@ -102,7 +104,7 @@ class CvodesSlip:
         sig[-1] = 1.0
         integ = ca.integrator("slip_many", "cvodes", self._dae, 0.0, sig, self._opts)
         self.calls += 1
-        out = integ(x0=y_a / self.scale, p=self.params(kin, t_a, D))["xf"]
+        out = through(integ, x0=y_a / self.scale, p=self.params(kin, t_a, D))["xf"]
         return np.asarray(out).T * self.scale
 
     # ------------------------------------------------------------------------- the phase

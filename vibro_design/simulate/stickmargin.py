@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..interrupts import through
+
 _ALPHAS = (1.0, 0.5, 0.25, 0.125, 1.0 / 16, 1.0 / 64)  # Newton step lengths (and 0: keep)
 
 
@@ -270,7 +272,7 @@ class Utilisation:
             f = self.f if n == 1 else self.f.map(n)
             if len(self._maps) < 64:
                 self._maps[n] = f
-        out = np.asarray(f(U)).reshape(4, n)
+        out = np.asarray(through(f, U)).reshape(4, n)
         return out[0].copy(), out[1:].T.copy()
 
 

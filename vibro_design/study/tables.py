@@ -227,7 +227,10 @@ def _row(study: Study, t, rec: dict) -> dict:
 def points_table(study: Study, records: dict, tasks: list) -> Table:
     """Every evaluated point (one row per task, in plan order)."""
     kinds = point_kinds(study)
-    return Table.from_rows([_row(study, t, records[t.key]) for t in tasks], kinds)
+    rows = [_row(study, t, records[t.key]) for t in tasks]
+    for r in rows:  # a multi-mode study's operating speeds [rad/s], where a row has them
+        kinds.update({k: "float" for k in r if k not in kinds})
+    return Table.from_rows([{k: r.get(k, math.nan) for k in kinds} for r in rows], kinds)
 
 
 def _group_col(study: Study) -> str | None:
