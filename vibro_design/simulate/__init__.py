@@ -122,7 +122,8 @@ def simulate(
     SimResult
     """
     from .dynamics import PlatformModel
-    from .integrator import Integrator, State
+    from .integrator import Integrator
+    from .states import State
 
     if isinstance(schedule, Segment):
         schedule = [schedule]

@@ -272,7 +272,7 @@ class PureSegment:
     def run(self, t0, t1, state):
         """Advance ``state`` from t0 to t1, appending the phases; returns the new state or
         None when a glide enters with a twist not of this command (the caller falls back)."""
-        from .integrator import Phase, State
+        from .states import Phase, State
 
         integ, kin, w = self.integ, self.kin, self.w
         phases = integ.phases

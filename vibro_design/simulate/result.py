@@ -190,7 +190,7 @@ def build_trace(integ, t: np.ndarray):
                 dy = s[:, None] * ch[:, 0] + c[:, None] * ch[:, 1]
                 sl = np.ones((sel.size, 3), bool)
             else:  # general slip: the regularised direction the model integrates
-                from .integrator import V_LOW, V_REG
+                from .states import V_LOW, V_REG
 
                 den = np.sqrt(sp * sp + V_REG * V_REG)
                 dx, dy = cvx / den, cvy / den
