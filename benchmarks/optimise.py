@@ -20,7 +20,7 @@ Then issue 12's rows (``--robust-only``): the multi-mode and robust commands aga
 the same worst-case objective (target: within 0.5 %, under 3 s whole process), and `check`
 with 1,000 samples (target: under 5 s).
 
-    python benchmarks/optimise.py [--repeat 3] [--seeds 3] [--quick] [--robust-only]
+    python benchmarks/optimise.py [--repeat 3] [--seeds 3] [--quick] [--robust-only] [--json]
 """
 
 from __future__ import annotations
@@ -281,6 +281,66 @@ def robust_rows(repeat: int, seeds: int) -> None:
               f"5 s), feasible_fraction {frac}")  # fmt: skip
 
 
+def _suite(quick: bool) -> list:
+    """The suite (its first three spaces when ``quick``), the area space written out."""
+    tmp = Path(tempfile.mkdtemp())
+    (tmp / "area.toml").write_text(AREA_SPACE)
+    suite = SUITE[:3] if quick else SUITE
+    return [
+        (lab, [str(tmp / "area.toml") if a == "AREA_SPACE" else a for a in c]) for lab, c in suite
+    ]
+
+
+def run_suite(suite, repeat: int, seeds: int, echo=print) -> tuple[list, list, float]:
+    """Each space against DE (one table row each, through ``echo``): (whole-process ratios,
+    in-process ratios, worst gap)."""
+    cols = (("NLP", 12), ("DE best", 12), ("gap", 8), ("NLP s", 6), ("in-proc", 7),
+            ("DE budget", 9), ("DE s", 6), ("ratio", 6), ("in-proc", 7))  # fmt: skip
+    head = f"{'space':<36} " + " ".join(f"{c:>{w}}" for c, w in cols)
+    echo(head + "\n" + "-" * len(head))
+    ratios, inner_ratios, worst = [], [], 0.0
+    for label, cargs in suite:
+        space, st = _problem(cargs)
+        t_nlp, t_in, out = cli(cargs, repeat)
+        nlp = float(out.get("objective_value") or math.nan) if out.get("optimal") else math.nan
+        budget, t_de, values = cheapest(space, st, nlp, seeds, LADDER)
+        extra = [de_run(space, st, 15, 100, 100 + s, True)[0] for s in range(seeds)]
+        feas = [v for v in values + extra if math.isfinite(v) and v > 0]
+        best = (min if st.objective == "resolution" else max)(feas) if feas else math.nan
+        g = gap(nlp, best, st.objective)
+        worst = max(worst, g) if math.isfinite(g) else math.inf
+        ratios.append(t_de / t_nlp)
+        inner_ratios.append(t_de / t_in)
+        bud = f"{budget[0]}x{budget[1]}" if budget else "none"
+        echo(f"{label:<36} {nlp:>12.6g} {best:>12.6g} {100 * g:>7.3f}% {t_nlp:>6.2f} "
+             f"{t_in:>7.3f} {bud:>9} {t_de:>6.2f} {ratios[-1]:>6.1f} {inner_ratios[-1]:>7.1f}"
+             f"  [{out.get('objective_unit', '')}] exit {out['exit']}")  # fmt: skip
+    return ratios, inner_ratios, worst
+
+
+def rows(quick: bool = False, repeat: int = 3, seeds: int = 3, echo=print) -> list[dict]:
+    """The performance issue's optimiser rows, measured now (dicts with ``figure``,
+    ``project``, ``baseline``, ``ratio``, ``target``, ``unit``, ``met``)."""
+    ratios, inner, worst = run_suite(_suite(quick), repeat, seeds, echo)
+    t_a, t_b, ratio = floor_ratio(max(repeat, 7))
+    n = len(ratios)
+    med, med_in = statistics.median(ratios), statistics.median(inner)
+    return [
+        {"figure": "`optimise --objective speed --json` whole process against the floor "
+         "`python -c \"import numpy, casadi\"` (medians, run in turn)", "project": t_a,
+         "baseline": t_b, "ratio": ratio, "target": 3.0, "unit": "s", "met": ratio <= 3.0,
+         "comparison": "<=", "target_of": "ratio"},
+        {"figure": f"cheapest DE reaching the NLP's objective within 0.1 %, median over {n} "
+         "spaces: DE's time over the command's whole process", "project": None,
+         "baseline": None, "ratio": med, "target": 20.0, "unit": "x", "met": med >= 20.0},
+        {"figure": "the same over the command's in-process solve time", "project": None,
+         "baseline": None, "ratio": med_in, "target": 20.0, "unit": "x", "met": med_in >= 20.0},
+        {"figure": f"worst gap over {n} spaces, DE better by", "project": 100 * worst,
+         "baseline": None, "ratio": None, "target": 0.1, "unit": "%", "met": worst <= 1e-3,
+         "comparison": "<="},
+    ]  # fmt: skip
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3, help="runs of each command (median)")
@@ -289,50 +349,30 @@ def main(argv=None):
     ap.add_argument("--warm-only", action="store_true", help="the warm-start sweep only")
     ap.add_argument("--robust-only", action="store_true",
                     help="the multi-mode and robust rows only (issue 12)")  # fmt: skip
+    ap.add_argument("--json", action="store_true",
+                    help="the performance issue's rows only, as JSON on stdout")  # fmt: skip
     args = ap.parse_args(argv)
     if args.warm_only:
         return warm_starts()
     if args.robust_only:
         return robust_rows(args.repeat, args.seeds)
-    suite = SUITE[:3] if args.quick else SUITE
-    tmp = Path(tempfile.mkdtemp())
-    (tmp / "area.toml").write_text(AREA_SPACE)
-    suite = [
-        (lab, [str(tmp / "area.toml") if a == "AREA_SPACE" else a for a in c]) for lab, c in suite
-    ]
-    cols = (("NLP", 12), ("DE best", 12), ("gap", 8), ("NLP s", 6), ("in-proc", 7),
-            ("DE budget", 9), ("DE s", 6), ("ratio", 6), ("in-proc", 7))  # fmt: skip
-    head = f"{'space':<36} " + " ".join(f"{c:>{w}}" for c, w in cols)
-    print(head + "\n" + "-" * len(head))
-    ratios, inner_ratios, worst = [], [], 0.0
-    for label, cargs in suite:
-        space, st = _problem(cargs)
-        t_nlp, t_in, out = cli(cargs, args.repeat)
-        nlp = float(out.get("objective_value") or math.nan) if out.get("optimal") else math.nan
-        budget, t_de, values = cheapest(space, st, nlp, args.seeds, LADDER)
-        extra = [de_run(space, st, 15, 100, 100 + s, True)[0] for s in range(args.seeds)]
-        feas = [v for v in values + extra if math.isfinite(v) and v > 0]
-        best = (min if st.objective == "resolution" else max)(feas) if feas else math.nan
-        g = gap(nlp, best, st.objective)
-        worst = max(worst, g) if math.isfinite(g) else math.inf
-        ratios.append(t_de / t_nlp)
-        inner_ratios.append(t_de / t_in)
-        bud = f"{budget[0]}x{budget[1]}" if budget else "none"
-        print(f"{label:<36} {nlp:>12.6g} {best:>12.6g} {100 * g:>7.3f}% {t_nlp:>6.2f} "
-              f"{t_in:>7.3f} {bud:>9} {t_de:>6.2f} {ratios[-1]:>6.1f} {inner_ratios[-1]:>7.1f}"
-              f"  [{out.get('objective_unit', '')}] exit {out['exit']}")  # fmt: skip
-    t_a, t_b, ratio = floor_ratio(max(args.repeat, 7))
+    if args.json:
+        out = rows(args.quick, args.repeat, args.seeds, echo=lambda *a: None)
+        print(json.dumps(out, indent=1))
+        return None
+    r = rows(args.quick, args.repeat, args.seeds)
     print()
-    print(f"worst gap (DE better by): {100 * worst:.4f} % (target: NLP within 0.1 % or better)")
-    print(f"`optimise --objective speed --json` whole process {t_a:.3f} s against the floor "
-          f'`python -c "import numpy, casadi"` {t_b:.3f} s (medians, run in turn): '
-          f"{ratio:.2f}x (target <= 3x)")  # fmt: skip
-    med, med_in = statistics.median(ratios), statistics.median(inner_ratios)
+    print(f"worst gap (DE better by): {r[3]['project']:.4f} % (target: NLP within 0.1 % or "
+          "better)")  # fmt: skip
+    print(f"`optimise --objective speed --json` whole process {r[0]['project']:.3f} s against "
+          f'the floor `python -c "import numpy, casadi"` {r[0]["baseline"]:.3f} s (medians, run '
+          f"in turn): {r[0]['ratio']:.2f}x (target <= 3x)")  # fmt: skip
     print(f"cheapest DE reaching the NLP's objective (one design per model call), median over "
-          f"the suite: {med:.1f}x the NLP's whole process, {med_in:.1f}x its in-process time "
-          f"(target >= 20x)")  # fmt: skip
+          f"the suite: {r[1]['ratio']:.1f}x the NLP's whole process, {r[2]['ratio']:.1f}x its "
+          "in-process time (target >= 20x)")  # fmt: skip
     warm_starts()
     robust_rows(args.repeat, args.seeds)
+    return None
 
 
 if __name__ == "__main__":

@@ -2,6 +2,8 @@
 from any folder, listed and copied by `vibro-design examples`."""
 
 import json
+import subprocess
+import sys
 import tomllib
 from pathlib import Path
 
@@ -46,6 +48,34 @@ def test_resolve_prefers_an_existing_file_and_else_the_example(tmp_path, monkeyp
     assert ex.resolve("sub/none.toml", "study") == Path("sub/none.toml")  # the reader's message
     with pytest.raises(InputError, match="no study example of that name.*speed_vs_resolution"):
         ex.resolve("open_loop_example", "study")  # a plan, not a study
+
+
+def test_a_folder_named_like_an_example_does_not_hide_it(tmp_path, monkeypatch):
+    """A user's results folder called like the example (``--out speed_vs_resolution``) does
+    not shadow the bare name; any other folder given as a file is one clear error."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "speed_vs_resolution").mkdir()
+    (tmp_path / "open_loop_example.toml").mkdir()
+    (tmp_path / "results").mkdir()
+    assert ex.resolve("speed_vs_resolution", "study") == ex.folder() / "speed_vs_resolution.toml"
+    assert ex.resolve("open_loop_example.toml", "plan").parent == ex.folder()
+    with pytest.raises(InputError, match="results: is a folder, not a study file"):
+        ex.resolve("results", "study")
+    with pytest.raises(InputError, match="is a folder"):
+        ex.resolve(tmp_path / "results", "plan")
+
+
+def test_plan_takes_the_example_beside_a_folder_of_its_name(tmp_path):
+    (tmp_path / "open_loop_example").mkdir()
+    proc = subprocess.run([sys.executable, "-m", "vibro_design", "plan", "open_loop_example",
+                           "--json"], capture_output=True, text=True, cwd=tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)
+    (tmp_path / "folder").mkdir()
+    proc = subprocess.run([sys.executable, "-m", "vibro_design", "plan", "folder"],
+                          capture_output=True, text=True, cwd=tmp_path)  # fmt: skip
+    assert_one_line_error(proc, "folder: is a folder, not a plan file")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["folder", "open_loop_example"]
 
 
 def test_examples_lists_them_and_prints_one():

@@ -98,7 +98,8 @@ def get(name: str, kind: str | None = None) -> Example:
 
 
 def resolve(path: str | Path, kind: str | None = None) -> Path:
-    """``path`` when it is a file; else, for a bare name, the shipped example of that name.
+    """``path`` when it is a file; else, for a bare name (even one a folder in the working
+    directory also has), the shipped example of that name.
 
     Parameters
     ----------
@@ -110,9 +111,14 @@ def resolve(path: str | Path, kind: str | None = None) -> Path:
     Raises
     ------
     InputError
-        Neither a file nor an example (the message lists the examples).
+        Neither a file nor an example (the message lists the examples); a folder.
     """
     p = Path(path)
+    if p.is_dir():  # a folder named like an example (e.g. the results of a run of it)
+        if len(p.parts) == 1 and any(e.name == p.name or e.path.name == p.name
+                                     for e in examples()):  # fmt: skip
+            return get(str(p), kind).path
+        raise InputError(f"{p}: is a folder, not a {kind + ' ' if kind else ''}file")
     if p.exists() or len(p.parts) != 1:
         return p  # a file (or a path the reader will name as missing)
     return get(str(p), kind).path

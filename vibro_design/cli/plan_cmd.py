@@ -24,7 +24,7 @@ def _write_atomic(path: Path, text: str) -> None:
 
 
 @click.command("plan")
-@click.argument("plan_file", metavar="FILE", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("plan_file", metavar="FILE", type=click.Path(path_type=Path))
 @design_options
 @click.option(
     "--out",
