@@ -88,7 +88,7 @@ def report(
     from ..errors import InputError
     from ..report import build_report
     from ..report.build import check_output
-    from ..report.collect import design_from_result
+    from ..report.common import design_from_result
 
     check_output(out)
     unc = uncertainty_from(uncertain, speed_error)[0] if uncertain or speed_error else None

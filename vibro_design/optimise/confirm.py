@@ -17,10 +17,7 @@ import numpy as np
 from .. import phases
 from ..design import Design
 from ..metrics import Performance
-
-#: relative agreement of the NLP's objective with the cycle model's. IPOPT solves to 1e-10
-#: and the cycle model's limits and phase ends are exact to ~1e-13, so 1e-6 is loose.
-CHECK_RTOL = 1e-6
+from .evaluate import CHECK_RTOL, evaluate
 
 OUTCOMES = ("optimal", "not_confirmed", "solver_failed")
 
@@ -70,8 +67,6 @@ def verdict(design: Design, st, value: float, points: dict, outputs: dict | None
         The NLP's outputs (robust design: its commanded speeds and worst cases, for the
         scenarios it misses).
     """
-    from .evaluate import evaluate
-
     try:
         ev = evaluate(design, st)
     except Exception as exc:  # noqa: BLE001 - a model failure is a verdict, never hidden

@@ -20,6 +20,10 @@ from ..design import Design
 from ..metrics import Performance, performance
 from ..robust.worst import INSIDE
 
+#: relative agreement of the NLP's objective with the cycle model's. IPOPT solves to 1e-10
+#: and the cycle model's limits and phase ends are exact to ~1e-13, so 1e-6 is loose.
+CHECK_RTOL = 1e-6
+
 UNIT = {"translation": ("m", "m/s"), "rotation": ("rad", "rad/s")}
 
 
@@ -109,8 +113,6 @@ def _required(st, mode: str, perf: Performance, ev: Evaluation) -> None:
 
 
 def _limits(st, ev: Evaluation) -> None:
-    from .confirm import CHECK_RTOL
-
     su, vu = UNIT[st.mode]
     checks = [
         ("min_speed", st.min_speed, ev.speed(st.mode), 1, vu),

@@ -17,6 +17,7 @@ from ..design import Design, paper_design
 from ..errors import InputError, VibroError
 from ..metrics import performance
 from ..settings import DELTA_OMEGA, check_delta_omega, check_margin
+from .common import unavailable
 
 #: the speed of the paper's Fig. 7 [rad/s]
 FIG7_OMEGA = 2250.0 * 2.0 * math.pi / 60.0
@@ -27,11 +28,6 @@ COMMANDS = (
     ("translation 240°", "translation", 240, False),
     ("rotation anticlockwise", "rotation", 0, False),
 )
-
-
-def unavailable(reason: str) -> dict:
-    """An optional section that the report lists as unavailable, with the reason."""
-    return {"available": False, "reason": reason}
 
 
 def _import(name: str):
@@ -185,25 +181,6 @@ def paper_numbers(d: Design) -> dict:
 
 
 # -------------------------------------------------------------------------- optimisation
-def design_from_result(result: dict) -> Design:
-    """The optimum of an ``OptResult.to_json()`` dict as a :class:`Design` (InputError when
-    the dict is not one)."""
-    if not isinstance(result, dict) or not isinstance(result.get("design"), dict):
-        raise InputError(
-            "result_file: not an optimisation result (no 'design' table)", "result_file"
-        )
-    from ..optimise.result import design_of
-
-    try:
-        d = design_of(result)
-        d = d.replace(name=d.name or f"optimum ({result.get('objective', '?')})")
-    except (TypeError, ValueError, AttributeError) as exc:
-        raise InputError(f"result_file: bad design values ({exc})", "result_file") from None
-    except InputError as exc:
-        raise InputError(f"result_file: {exc}", "result_file") from None
-    return d
-
-
 def optimisation_numbers(d: Design, result: dict | None, margin: float, delta_omega: float):
     """The optimisation result (an ``OptResult.to_json()`` dict), re-checked by the cycle
     model."""

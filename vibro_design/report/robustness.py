@@ -8,7 +8,7 @@ from __future__ import annotations
 from .. import fmt
 from ..design import Design
 from ..fmt import SYMBOL
-from .collect import design_from_result, unavailable
+from .common import design_from_result, unavailable
 
 #: Monte Carlo samples of the report's robustness section
 ROBUST_SAMPLES = 1000

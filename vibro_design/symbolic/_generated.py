@@ -7,7 +7,7 @@ subexpressions eliminated. Each function takes an optional back end `_f` (defaul
 numpy; pass the casadi module for symbolic CasADi evaluation).
 """
 
-SOURCE_HASH = "330dd1233de77058"
+SOURCE_HASH = "24c241fe932ce4de"
 ARGS = {
     'excess': ('s', 'th', 'A', 'B', 'muW', 'mu'),
     'G': ('s', 'th0', 'th', 'A', 'B', 'muW', 'mu'),
@@ -28,7 +28,7 @@ ARGS = {
 
 
 def _np():
-    from .codegen import numpy_backend
+    from .backend import numpy_backend
 
     return numpy_backend()
 

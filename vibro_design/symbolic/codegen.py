@@ -4,8 +4,8 @@ The expressions are derived in :mod:`.derive`, reduced with ``sympy.cse`` and wr
 time into :mod:`vibro_design.symbolic._generated` (``python -m vibro_design.symbolic.codegen
 --write``), so that nothing imports sympy at run time. The generated source is written once
 for both back ends: it calls elementary functions through a namespace argument ``_f``, which
-is :func:`numpy_backend` or the ``casadi`` module. A second, independent route, :func:`to_casadi`,
-walks a sympy expression tree into CasADi SX directly; the tests compare the two.
+is :func:`.backend.numpy_backend` or the ``casadi`` module. A second, independent route,
+:func:`to_casadi`, walks a sympy expression tree into CasADi SX directly; the tests compare the two.
 
 The errata table is cached the same way (``_errata.json``, keyed by a hash of the symbolic
 sources) so that ``vibro-design derive`` answers at once.
@@ -39,18 +39,6 @@ SOURCES = (
 DESIGN_ARGS = ("r", "m", "M", "l", "h_o", "a", "mu", "g")
 #: arguments of the generated phase integrals (vibro_design.kernel's take A, mu*B, muW)
 PHASE_ARGS = ("s", "th0", "th", "A", "B", "muW", "mu")
-
-
-class _Numpy:
-    """numpy namespace with the names the generated code calls."""
-
-    def __init__(self):
-        import numpy as np
-
-        self.sin, self.cos, self.tan = np.sin, np.cos, np.tan
-        self.asin, self.acos, self.atan = np.arcsin, np.arccos, np.arctan
-        self.atan2, self.sqrt, self.fabs = np.arctan2, np.sqrt, np.abs
-        self.exp, self.log = np.exp, np.log
 
 
 def source_hash() -> str:
@@ -284,7 +272,7 @@ def generate_source() -> str:
         "",
         "",
         "def _np():",
-        "    from .codegen import numpy_backend",
+        "    from .backend import numpy_backend",
         "",
         "    return numpy_backend()",
         "",
@@ -330,16 +318,6 @@ def errata_cached(fresh: bool = False) -> dict:
 
 
 # ------------------------------------------------------------------------- run time
-_BACKEND = []
-
-
-def numpy_backend() -> _Numpy:
-    """The numpy namespace of the generated code (built once)."""
-    if not _BACKEND:
-        _BACKEND.append(_Numpy())
-    return _BACKEND[0]
-
-
 def numpy_functions() -> dict:
     """name -> numpy function of the generated module (argument order: ``_generated.ARGS``)."""
     from . import _generated as G
