@@ -158,7 +158,8 @@ def test_worst_case_bounds_the_samples():
     """The check's located worst case (the cycle model over the whole box) bounds its own
     samples: no sample is slower than its speed (1e-12), the samples are all feasible where
     the commanded speed lies in its window, and some fail where it does not (at 0.99 x
-    tipping with a 2 % speed error the band crosses tipping)."""
+    tipping with a 2 % speed error the band crosses tipping; the worst speed is then none,
+    not the speed of the scenarios that still move)."""
     d = paper_design(r=0.004).replace(M=0.02, mu=0.3, a=0.0533)
     unc = Uncertainty.parse(["mu=20%", "M=5%", "r=3%"], "2%")
     tip = omega_tip(d).omega
@@ -167,5 +168,23 @@ def test_worst_case_bounds_the_samples():
                   simulate=0)["translation"]  # fmt: skip
         wc = r.to_dict()["worst_case"]
         assert wc["commanded_works"] is works
-        assert np.nanmin(r.speed) >= wc["speed_m_s"] * (1 - 1e-12)
+        if works:
+            assert np.nanmin(r.speed) >= wc["speed_m_s"] * (1 - 1e-12)
+        else:  # a scenario tips at the slowest actual speed: no worst speed, never a number
+            assert wc["speed_m_s"] is None
         assert (r.feasible_fraction == 1.0) is works
+
+
+def test_a_design_that_tips_at_the_commanded_speed_has_no_speeds():
+    """Commanded above the nominal tipping speed: every sample tips, and neither the nominal
+    speed nor the worst case is a number (the cycle model's limits, not only its cycle)."""
+    d = paper_design()
+    w = 1.2 * omega_tip(d).omega
+    unc = Uncertainty.parse(["mu=20%"], None)
+    r = check(d, unc, 200, seed=1, omega={"translation": w}, modes=("translation",), simulate=0)
+    r = r["translation"]
+    out = r.to_dict()
+    assert out["failures"]["tipping"] == 200 and out["feasible_fraction"] == 0.0
+    assert out["nominal_speed_m_s"] is None and out["nominal_pattern"] == "tipping"
+    assert out["worst_case"]["speed_m_s"] is None and not out["worst_case"]["commanded_works"]
+    assert out["speed_p50_m_s"] is None

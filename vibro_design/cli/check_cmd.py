@@ -78,6 +78,13 @@ def _fmt(x, mode, kind):
     return fmt.speed(x, mode) if kind == "speed" else fmt.step(x, mode)
 
 
+def _nominal_text(r) -> str:
+    """The nominal design's speed at the commanded one, or why it has none."""
+    if r.nominal_pattern in ("tipping", "lift-off", "motor-limit"):
+        return f"— (the nominal design: {r.nominal_pattern} at this speed)"
+    return _fmt(r.nominal_speed, r.mode, "speed")
+
+
 def _show(d, results, unc, samples, seed) -> None:
     from rich.console import Console
     from rich.table import Table
@@ -95,7 +102,7 @@ def _show(d, results, unc, samples, seed) -> None:
         ("feasible fraction", lambda r: f"{r.feasible_fraction:.1%}"),
         ("speed p05 / p50 / p95", lambda r: " / ".join(
             _fmt(r.percentile(r.speed, q), r.mode, "speed") for q in (5, 50, 95))),
-        ("nominal speed", lambda r: _fmt(r.nominal_speed, r.mode, "speed")),
+        ("nominal speed", _nominal_text),
         ("resolution p95", lambda r: _fmt(r.percentile(r.resolution, 95), r.mode, "step")),
         ("nominal resolution", lambda r: _fmt(r.nominal_resolution, r.mode, "step")),
         ("worst case over the box (cycle model)", _worst_text),

@@ -56,6 +56,8 @@ class ModeCheck:
     cause: np.ndarray  #: failure cause per sample ("" where feasible)
     nominal_speed: float
     nominal_resolution: float
+    #: the nominal design's cycle at omega: a pattern, or tipping / lift-off / motor-limit
+    nominal_pattern: str = ""
     simulated: dict = field(default_factory=dict)
     worst: object = None  #: the cycle model's located worst cases (robust.worst.ModeWorst)
 
@@ -84,6 +86,7 @@ class ModeCheck:
             f"{p}failures": {c: int(np.sum(self.cause == c)) for c in CAUSES},
             f"{p}nominal_speed_{su}": _num(self.nominal_speed),
             f"{p}nominal_resolution_{u}": _num(self.nominal_resolution),
+            f"{p}nominal_pattern": self.nominal_pattern,
             f"{p}simulated": self.simulated or None,
             f"{p}worst_case": self._worst(),
         }
@@ -147,7 +150,9 @@ def check_mode(
     cr = phases.solve(red, np.where(res_ok, w_res, 0.0))
     resolution = np.where(res_ok, cr.step, np.nan)
     nom = reduce(d, mode)
-    cn = phases.solve(nom, [omega, float(omega_onset(nom)) + delta_omega])
+    # the nominal design's figures, NaN at or beyond its own limits (it may tip at omega)
+    cn = phases.solve(nom, [omega, float(omega_onset(nom)) + delta_omega], omega_tip(nom).omega,
+                      omega_hop(nom), nom.omega_motor)  # fmt: skip
     return ModeCheck(
         mode=mode,
         omega=float(omega),
@@ -158,6 +163,7 @@ def check_mode(
         cause=cause,
         nominal_speed=float(cn.velocity[0]) if cn.valid[0] else math.nan,
         nominal_resolution=float(cn.step[1]) if cn.valid[1] else math.nan,
+        nominal_pattern=str(cn.pattern[0]),
     )
 
 

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import phases
+from ..cycle import cycle
 from ..design import Design
 from ..metrics import performance
 from ..reduced import reduce
@@ -257,8 +258,7 @@ class Evaluator:
         has no moving cycle: at or beyond a limit, or below the onset)."""
 
         def f(U):
-            batch = self.unc.at(self.d, U)
-            c = phases.solve(reduce(batch, self.mode), omega)
+            c = cycle(self.unc.at(self.d, U), omega, self.mode)  # limits checked
             return np.where(c.valid, c.velocity, np.nan)
 
         return f
@@ -347,7 +347,7 @@ def worst_case(
     nom = performance(d, mode, delta_omega, margin)
     nom_speed = math.nan
     if math.isfinite(w):
-        c = phases.solve(reduce(d, mode), w)
+        c = cycle(d, w, mode)  # NaN at or beyond a limit: the nominal design tips there
         nom_speed = float(c.velocity[0]) if c.valid[0] else math.nan
     if effects:
         for wc, fun in ((lim, ev.limit), (on, ev.onset), (sp, speed_fun), (res, ev.resolution)):
