@@ -83,3 +83,20 @@ def test_report_of_a_robust_design_file_uses_its_tolerances(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["sections"]["robustness"] is True
     assert "[uncertainty]" in proc.stderr  # says where the tolerances came from
+
+
+def test_the_section_says_none_for_an_empty_window_and_a_tipping_nominal():
+    """An empty window (lo above hi) and a nominal design that tips at the commanded speed
+    are said in words, never printed as a range or a number."""
+    from vibro_design.report.robustness import _mode_rows
+
+    wc = {"commanded_works": False, "speed_m_s": None, "omega_slow_rad_s": 245.0,
+          "omega_lo_rad_s": 136.4, "omega_hi_rad_s": 134.4, "worst_cases": {}}  # fmt: skip
+    m = {"omega_rad_s": 250.0, "samples": 10, "feasible_fraction": 0.0,
+         "failures": {"tipping": 10}, "nominal_speed_m_s": None, "nominal_pattern": "tipping",
+         "worst_case": wc}  # fmt: skip
+    rows = {r["item"]: r["value"] for r in _mode_rows(m, "translation")}
+    assert rows["window of commanded speeds (no margin)"].startswith("none")
+    assert rows["nominal speed at the commanded speed"] == (
+        "none (the nominal design: tipping at this speed)"
+    )

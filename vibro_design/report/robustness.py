@@ -98,6 +98,22 @@ def _where(w: dict) -> str:
     return ", ".join(at) or "any (it depends on no uncertain parameter)"
 
 
+def _nominal(m: dict, mode: str, su: str) -> str:
+    """The nominal design's speed at the commanded one, or why it has none."""
+    pattern = m.get("nominal_pattern")
+    if pattern in ("tipping", "lift-off", "motor-limit"):
+        return f"none (the nominal design: {pattern} at this speed)"
+    return fmt.speed(m.get(f"nominal_speed_{su}"), mode)
+
+
+def _window(w: dict) -> str:
+    """The commanded speeds that work in every scenario, or "none" (an empty window)."""
+    lo, hi = w.get("omega_lo_rad_s"), w.get("omega_hi_rad_s")
+    if lo is None or hi is None or lo > hi:
+        return "none: no commanded speed works in every scenario"
+    return f"{fmt.rpm(lo)} to {fmt.rpm(hi)}"
+
+
 def _mode_rows(m: dict, mode: str) -> list[dict]:
     su = "m_s" if mode == "translation" else "rad_s"
     u = "m" if mode == "translation" else "rad"
@@ -109,7 +125,7 @@ def _mode_rows(m: dict, mode: str) -> list[dict]:
         ("feasible fraction", f"{fmt.percent(m['feasible_fraction'])} of {m['samples']} "
          f"(failures: {fails})"),
         ("speed p05 / p50 / p95", " / ".join(fmt.speed(x, mode) for x in pct)),
-        ("nominal speed at the commanded speed", fmt.speed(m.get(f"nominal_speed_{su}"), mode)),
+        ("nominal speed at the commanded speed", _nominal(m, mode, su)),
         ("resolution p95", fmt.step(m.get(f"resolution_p95_{u}"), mode)),
     ]  # fmt: skip
     if w:
@@ -119,8 +135,7 @@ def _mode_rows(m: dict, mode: str) -> list[dict]:
             ("worst speed over the box (cycle model)",
              f"{fmt.speed(w.get(f'speed_{su}'), mode)} at the slowest actual speed "
              f"{fmt.rpm(w.get('omega_slow_rad_s'))}; {works} at the commanded speed"),
-            ("window of commanded speeds (no margin)",
-             f"{fmt.rpm(w.get('omega_lo_rad_s'))} to {fmt.rpm(w.get('omega_hi_rad_s'))}"),
+            ("window of commanded speeds (no margin)", _window(w)),
             ("where the worst cases lie", "; ".join(
                 f"{q}: {_where(wc[q])}" for q in ("speed", "limit", "onset", "resolution")
                 if q in wc)),
