@@ -188,3 +188,13 @@ def test_a_design_that_tips_at_the_commanded_speed_has_no_speeds():
     assert out["nominal_speed_m_s"] is None and out["nominal_pattern"] == "tipping"
     assert out["worst_case"]["speed_m_s"] is None and not out["worst_case"]["commanded_works"]
     assert out["speed_p50_m_s"] is None
+
+
+@pytest.mark.parametrize("tol, words", [
+    ("mu=200%", ["--uncertain mu:", "below 100 %"]),
+    ("mu=2g", ["--uncertain mu:", "not a number or a percentage"]),
+])  # fmt: skip
+def test_a_bad_tolerance_is_named_as_the_tolerance(tol, words):
+    """A tolerance's error names --uncertain (what the user typed), never --set."""
+    line = assert_one_line_error(run("check", "--uncertain", tol), *words)
+    assert "--set" not in line

@@ -154,3 +154,9 @@ def test_no_arguments_prints_the_help():
         run("cycle", "--omega", "2250rpm", "--mode", "rotation", "--direction", "120"),
         "translation only",
     )
+
+
+def test_margin_takes_a_percentage_like_the_other_fractions():
+    """`--margin 5%` is `--margin 0.05` (as `--tolerance` and `--speed-error` take 5%)."""
+    assert run_json("range", "--margin", "5%") == run_json("range", "--margin", "0.05")
+    assert run_json("range", "--margin", "12%") != run_json("range", "--margin", "0.05")

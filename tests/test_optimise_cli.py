@@ -254,3 +254,20 @@ def test_cli_infeasible_metric_limit_is_named(capsys):
     assert exc.value.code == 2
     assert len(err.strip().splitlines()) == 1
     assert "infeasible" in err and "speed >= min_speed" in err
+
+
+@pytest.mark.parametrize("bound, words", [
+    ("r=2kg:3kg", ["--bound r=2kg:3kg:", "a mass, but r is a length"]),
+    ("mu=-1:2", ["--bound mu=-1:2:", "must be > 0"]),
+])  # fmt: skip
+def test_a_bad_bound_is_named_as_the_bound(bound, words):
+    """A bound's value error names --bound (the option the user typed), never --set."""
+    line = assert_one_line_error(run("optimise", "--bound", bound), *words)
+    assert "--set" not in line
+
+
+def test_a_bound_at_the_edge_of_the_parameter_domain_solves():
+    """M's domain starts at 1e-6 kg: a bound there is accepted (IPOPT's relaxed bounds do
+    not push the optimum out of the domain) and the optimum lies within the bound."""
+    out = run_json("optimise", "--bound", "M=1e-6:1")
+    assert out["optimal"] and 1e-6 <= out["design"]["M"] <= 1.0

@@ -217,8 +217,10 @@ def _in_domain(key: str, v) -> None:
         raise InputError(f"mu: the friction coefficient must be > 0 (got {v:g})", "mu")
     if v <= 0:
         raise InputError(f"{key}: must be a positive number [{unit}] (got {v:g})", key)
-    if not lo <= v <= hi:
-        raise InputError(f"{key}: must lie in [{lo:g}, {hi:g}]{u} (got {v:g}{u})", key)
+    # the domain is a sanity range, not physics: a value a round-off (1e-12) past an edge,
+    # e.g. exp(log(lo)) of an optimiser's bound, is at that edge
+    if not lo * (1.0 - 1e-12) <= v <= hi * (1.0 + 1e-12):
+        raise InputError(f"{key}: must lie in [{lo:g}, {hi:g}]{u} (got {v:.12g}{u})", key)
 
 
 def _toml_string(text: str) -> str:

@@ -60,9 +60,11 @@ def quiet_option(f):
 
 
 def _check_margin(ctx, param, value):
+    """--margin: a fraction (0.05) or a percentage (5%), in [0, 1)."""
     from ..settings import check_margin
+    from .servo_options import parse_fraction
 
-    return None if value is None else check_margin(value)
+    return None if value is None else check_margin(parse_fraction(value, "--margin"))
 
 
 def _check_delta_omega(ctx, param, value):
@@ -75,11 +77,13 @@ def margin_option(default: float | None = 0.05, help: str | None = None):
     """--margin: omega_max = (1 - margin) x the first limit; checked to lie in [0, 1)."""
     return click.option(
         "--margin",
-        type=float,
+        type=str,
+        metavar="FRACTION",
         default=default,
         show_default=default is not None,
         callback=_check_margin,
-        help=help or "Safety margin below the first limit: omega_max = (1 - margin) * limit.",
+        help=help
+        or "Safety margin below the first limit: omega_max = (1 - margin) * limit (0.05 or 5%).",
     )
 
 

@@ -71,8 +71,13 @@ def _space(space_file, design_file, sets, bounds):
             raise InputError(f"--bound {key}: unknown parameter (free variables: {known})")
         lo_s, hi_s = rng.split(":", 1)
         probe = paper_design()
-        lo = getattr(apply_settings(probe, [f"{key}={lo_s}"]), key)
-        hi = getattr(apply_settings(probe, [f"{key}={hi_s}"]), key)
+        try:
+            lo = getattr(apply_settings(probe, [f"{key}={lo_s}"]), key)
+            hi = getattr(apply_settings(probe, [f"{key}={hi_s}"]), key)
+        except InputError as exc:  # the bound's error, not a --set's
+            text = str(exc)
+            text = text[len(key) + 2 :] if text.startswith(f"{key}: ") else text
+            raise InputError(f"--bound {item}: {text}") from None
         try:
             space = space.replace(bounds={key: (lo, hi)})
         except InputError as exc:

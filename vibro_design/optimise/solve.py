@@ -236,6 +236,9 @@ def run(b: fm.Built, x0, p, bnds, start: int = 0, lam=None, note: str = "") -> R
     stats = b.solver.stats()
     x, g, f = np.array(sol["x"]).ravel(), np.array(sol["g"]).ravel(), float(sol["f"])
     viol = violation(g, x, bnds)
+    # IPOPT relaxes the bounds (bound_relax_factor): a solution a hair past a bound is at it
+    # (the cycle model's confirmation is of this design)
+    x = np.clip(x, lbx, ubx)
     ok = np.all(np.isfinite(x)) and math.isfinite(f)
     return Run(
         spec=b.spec,

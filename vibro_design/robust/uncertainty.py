@@ -123,7 +123,10 @@ class Uncertainty:
                 )
             if key in params:
                 raise InputError(f"uncertain {key}: given twice", "uncertain")
-            params[key] = _tolerance(key, text, PARAMETERS[key][0])
+            try:
+                params[key] = _tolerance(key, text, PARAMETERS[key][0])
+            except InputError as exc:  # a tolerance's error, not the parameter's (--set)
+                raise InputError(f"uncertain {exc}", "uncertain") from None
         speed = (
             Tolerance(0.0, True)
             if speed_error is None
