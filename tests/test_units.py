@@ -46,3 +46,15 @@ def test_parse_rejects(text, dim, words):
         parse(text, dim, "r")
     assert words in str(exc.value)
     assert str(exc.value).startswith("r:")
+
+
+def test_display_units_follow_the_size_of_the_number():
+    """What a person reads: nm below 1 µm, µm/s below 10 µm/s, and no exponent for a
+    length or angle below a picometre / picoradian (an ideal run's zero error)."""
+    from vibro_design import fmt
+
+    assert fmt.length(2.749e-8) == "27.49 nm" and fmt.length(4.4e-20) == "< 1 pm"
+    assert fmt.angle(-2e-17) == "< 1 prad" and fmt.angle(2.35e-7) == "235 nrad"
+    assert fmt.speed(3.652e-7, "translation") == "0.3652 µm/s"
+    assert fmt.speed(9.245e-3, "translation") == "9.245 mm/s"
+    assert fmt.speed(2e-6, "rotation") == "2 µrad/s" and fmt.speed(0.0, "translation") == "0 mm/s"

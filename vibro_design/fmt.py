@@ -45,10 +45,13 @@ def rpm(omega) -> str:
 
 
 def length(x, digits: int = 4) -> str:
-    """A length [m]: nm below 1 µm, µm below 1 mm, else mm."""
+    """A length [m]: nm below 1 µm, µm below 1 mm, else mm; "< 1 pm" below a picometre
+    (far below anything the model resolves, e.g. an ideal run's pose error)."""
     if missing(x):
         return "—"
     a = abs(x)
+    if 0 < a < 1e-12:
+        return "< 1 pm"
     if a < 1e-6:
         return f"{x * 1e9:.{digits}g} nm"
     if a < 1e-3:
@@ -57,9 +60,12 @@ def length(x, digits: int = 4) -> str:
 
 
 def angle(x, digits: int = 4) -> str:
-    """A small angle [rad]: mrad, µrad below 1 mrad, nrad below 1 µrad."""
+    """A small angle [rad]: mrad, µrad below 1 mrad, nrad below 1 µrad; "< 1 prad" below a
+    picoradian."""
     if missing(x):
         return "—"
+    if 0 < abs(x) < 1e-12:
+        return "< 1 prad"
     if abs(x) < 1e-6:
         return f"{x * 1e9:.{digits}g} nrad"
     if abs(x) < 1e-3:
@@ -73,10 +79,14 @@ def step(x, mode: str) -> str:
 
 
 def speed(x, mode: str) -> str:
-    """A velocity in mm/s (translation) or mrad/s (rotation) [SI in]."""
+    """A velocity in mm/s (translation) or mrad/s (rotation), µm/s or µrad/s below 0.01 of
+    those [SI in]."""
     if missing(x):
         return "—"
-    return f"{x * 1e3:.4g} mm/s" if mode == "translation" else f"{x * 1e3:.4g} mrad/s"
+    unit = "m/s" if mode == "translation" else "rad/s"
+    if x != 0 and abs(x) < 1e-5:
+        return f"{x * 1e6:.4g} µ{unit}"
+    return f"{x * 1e3:.4g} m{unit}"
 
 
 def param(key: str, value) -> str:

@@ -75,10 +75,11 @@ def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
     if as_json:
         emit_json(out)
         return
-    if mode == "translation":
-        f = lambda x: f"{x * 1e6:.6g} µm"  # noqa: E731
-    else:
-        f = lambda x: f"{x * 1e3:.6g} mrad"  # noqa: E731
+    from .. import fmt
+
+    def f(x):  # six digits: the inverse's target and its achieved step side by side
+        return fmt.length(x, 6) if mode == "translation" else fmt.angle(x, 6)
+
     rows = [
         ("target step", f(inv.target)),
         ("omega", f"{inv.omega_rpm:.3f} rpm ({inv.omega:.4f} rad/s)"),

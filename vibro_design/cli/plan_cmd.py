@@ -195,6 +195,13 @@ def _length(x: float, digits: int = 6) -> str:
     return length(x, digits)
 
 
+def _angle(x: float, digits: int = 6) -> str:
+    """An angle for a person: mrad, µrad or nrad (:func:`vibro_design.fmt.angle`)."""
+    from ..fmt import angle
+
+    return angle(x, digits)
+
+
 def _outputs(sched, run, out) -> dict:
     """File name -> text (or a matplotlib figure for PNG); computed before any write."""
     import csv
@@ -266,7 +273,7 @@ def _print(sched, run, files) -> None:
             (
                 "pose error",
                 f"position {_length(e['position_m'])} "
-                f"({_pct(e['position_rel'])} of the path), psi {e['dpsi_rad'] * 1e3:.4f} mrad "
+                f"({_pct(e['position_rel'])} of the path), psi {_angle(e['dpsi_rad'])} "
                 f"({_pct(e['psi_rel'])} of the rotation)",
             )
         )
