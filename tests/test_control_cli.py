@@ -159,3 +159,17 @@ def test_closed_loop_options_refused_with_one_line(args, words):
     from cli_util import run as run_cli
 
     assert_one_line_error(run_cli(*args), *words)
+
+
+def test_tune_says_when_a_speed_is_outside_the_operating_range():
+    """Tuning at 5000 rpm (past the paper's design's tipping speed) runs, and says the
+    platform does not run there; past the motor's limit the refusal names both speeds."""
+    from vibro_design.limits import omega_tip
+
+    tip_rpm = omega_tip(paper_design()).omega * 30 / math.pi
+    p = run("tune", "--omega", "5000rpm", "--model-error", "0", "--json")
+    assert p.returncode in (0, 3), p.stderr
+    assert f"first limit (tipping at {tip_rpm:.1f} rpm" in p.stderr
+    p = run("tune", "--omega", "20000rpm")
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert "--omega 20000.0 rpm" in p.stderr and "motor's speed limit 9000.0 rpm" in p.stderr

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from .common import _clean, design_options, emit_json, get_design, table, warn
+from .common import _clean, design_options, emit_json, get_design, rpm_str, table, warn
 from .servo_options import build_speed_control, progress_bar, speed_control_options
 from .servo_options import parse_fraction as _fraction
 
@@ -88,7 +88,9 @@ def tune(
             raise InputError(f"--omega {omega!r}: give one or more speeds")
         speeds = [parse(p, "angular_speed", "--omega") for p in parts]
         if d.omega_motor_max and max(speeds) > d.omega_motor_max:
-            raise InputError("--omega: beyond the motor's speed limit")
+            raise InputError(f"--omega {rpm_str(max(speeds))}: beyond the motor's speed limit "
+                             f"{rpm_str(d.omega_motor_max)}")  # fmt: skip
+        _warn_outside_range(d, speeds)
     base = build_speed_control(None, None, None, sample_rate, sensor, feedforward, seed)
     from ..simulate.tune import check_settings
 
@@ -111,6 +113,22 @@ def tune(
             f"target {tgt:.3%} (try a finer sensor, a higher rate or --feedforward)"
         )
         raise click.exceptions.Exit(3)
+
+
+def _warn_outside_range(d, speeds) -> None:
+    """A speed past the design's first limit (tipping, lift-off) or below its net-motion
+    onset is tuned for, but said: the platform does not run there."""
+    from ..limits import operating_range
+
+    rng = operating_range(d, margin=0.0)
+    first, onset = float(rng.first_limit), float(rng.omega_onset)
+    for w in speeds:
+        if w >= first:
+            warn(f"--omega {rpm_str(w)}: at or past the design's first limit ({rng.limited_by} "
+                 f"at {rpm_str(first)}): the platform does not run there")  # fmt: skip
+        elif w < onset:
+            warn(f"--omega {rpm_str(w)}: below the design's net-motion onset "
+                 f"({rpm_str(onset)}): the platform does not move there")  # fmt: skip
 
 
 def _print(res, out) -> None:
