@@ -138,6 +138,9 @@ def plan(
         files = _outputs(sched, run, {**out, "design_name": d.name})
     if out_dir is not None:
         out_dir.mkdir(exist_ok=True)
+        old = [n for n in files if (out_dir / n).is_file()]
+        if old:
+            warn(f"--out {out_dir}: replacing the existing {', '.join(old)}")
         for name, content in files.items():
             if name.endswith(".png"):
                 from ..control.figure import save_figure

@@ -7,7 +7,16 @@ from pathlib import Path
 
 import click
 
-from .common import _clean, design_options, emit_json, get_design, rpm_str, table, warn
+from .common import (
+    _clean,
+    design_options,
+    emit_json,
+    get_design,
+    replacing,
+    rpm_str,
+    table,
+    warn,
+)
 from .servo_options import build_speed_control, progress_bar, speed_control_options
 from .servo_options import parse_fraction as _fraction
 
@@ -101,6 +110,7 @@ def tune(
     if out is not None:
         from ..atomic import atomic_write_text
 
+        replacing(out, "--out")
         atomic_write_text(out, json.dumps(_clean(data), indent=2) + "\n")
         data["out"] = str(out)
     if as_json:
