@@ -364,3 +364,20 @@ def test_build_report_returns_the_path_and_a_summary(tmp_path):
     tr = operating_range(paper_design())
     assert math.isclose(s["omega_max_rad_s"], tr.omega_max, rel_tol=1e-12)
     assert len(json.dumps(s)) < 1000  # a summary, not the report's data
+
+
+def test_sources_never_overwrite_a_user_s_files(tmp_path, capsys):
+    """--sources into a folder of someone else's files is refused before anything is
+    written (the file kept, no PDF); an earlier report's sources are replaced, saying so."""
+    mine = tmp_path / "s" / "report.typ"
+    mine.parent.mkdir()
+    mine.write_text("my own template\n")
+    out = tmp_path / "r.pdf"
+    code, _, err = call(capsys, "report", "-o", str(out), "--sources", str(mine.parent),
+                        "--no-errata")  # fmt: skip
+    assert code == 2 and "holds other files (report.typ)" in err
+    assert mine.read_text() == "my own template\n" and not out.exists()
+    fresh = tmp_path / "t"
+    assert call(capsys, "report", "-o", str(out), "--sources", str(fresh), "--no-errata")[0] == 0
+    code, _, err = call(capsys, "report", "-o", str(out), "--sources", str(fresh), "--no-errata")
+    assert code == 0 and "replacing the sources of an earlier report" in err

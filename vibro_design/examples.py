@@ -150,7 +150,8 @@ def copy(name: str, to: str | Path = ".", force: bool = False) -> list[Path]:
     e = get(name)
     dest = Path(to)
     if not dest.is_dir():
-        raise InputError(f"to {dest}: no such folder", "to")
+        why = "a file, not a folder" if dest.exists() else "no such folder"
+        raise InputError(f"to {dest}: {why}", "to")
     todo = [e, *references(e)]
     targets = [dest / x.path.name for x in todo]
     clash = [t for t in targets if t.exists()]

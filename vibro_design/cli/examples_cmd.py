@@ -52,7 +52,8 @@ def examples(name, do_copy, to, force, as_json):
             click.echo(text, nl=False)
         return
     if not to.is_dir():
-        raise InputError(f"--to {to}: no such folder")
+        why = "a file, not a folder" if to.exists() else "no such folder"
+        raise InputError(f"--to {to}: {why}")
     needed = [e, *ex.references(e)]
     clash = [to / x.path.name for x in needed if (to / x.path.name).exists()]
     if clash and not force:

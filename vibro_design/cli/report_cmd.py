@@ -14,6 +14,7 @@ from .common import (
     get_design,
     margin_option,
     replacing,
+    warn,
 )
 from .robust_options import uncertainty_from, uncertainty_options
 
@@ -162,6 +163,7 @@ def report(
         if sets:
             source += " with " + ", ".join(sets)
     replacing(out, "-o")
+    _check_sources(sources)
     summary = build_report(
         out,
         d,
@@ -217,3 +219,28 @@ def _check_result(result, path) -> None:
             check_delta_omega(settings["delta_omega_rad_s"])
     except InputError as exc:
         raise InputError(f"--result {path}: settings.{exc}") from None
+
+
+def _check_sources(sources) -> None:
+    """--sources: a new or empty folder, or one holding an earlier report's sources (its
+    ``data.json`` says vibro-design wrote it), which are replaced (a warning); a folder of
+    other files is refused before anything is written."""
+    from ..errors import InputError
+
+    if sources is None:
+        return
+    p = Path(sources)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"--sources {p}: exists and is not a folder")
+    held = [f.name for f in p.iterdir() if not f.name.startswith(".")] if p.is_dir() else []
+    if not held:
+        return
+    data = p / "data.json"
+    try:
+        ours = data.is_file() and '"vibro-design' in data.read_text(errors="replace")[:4000]
+    except OSError:
+        ours = False
+    if not ours:
+        names = ", ".join(sorted(held)[:3]) + (", ..." if len(held) > 3 else "")
+        raise InputError(f"--sources {p}: holds other files ({names}); give a new or empty folder")
+    warn(f"--sources {p}: replacing the sources of an earlier report")

@@ -235,10 +235,10 @@ def _read_study(study_dir: Path):
     front_csv, summary_json = study_dir / "front.csv", study_dir / "study.json"
     for p in (front_csv, summary_json):
         if not p.is_file():
-            raise InputError(
-                f"study_dir {study_dir}: {p.name} is missing (not a study results folder)",
-                "study_dir",
-            )
+            what = "not a study results folder"
+            if p is front_csv and (study_dir / "baseline.csv").is_file():
+                what = "a baseline study's results: the report takes a front study's"
+            raise InputError(f"study_dir {study_dir}: {p.name} is missing ({what})", "study_dir")
     import pandas as pd
 
     try:
