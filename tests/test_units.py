@@ -58,3 +58,13 @@ def test_display_units_follow_the_size_of_the_number():
     assert fmt.speed(3.652e-7, "translation") == "0.3652 µm/s"
     assert fmt.speed(9.245e-3, "translation") == "9.245 mm/s"
     assert fmt.speed(2e-6, "rotation") == "2 µrad/s" and fmt.speed(0.0, "translation") == "0 mm/s"
+
+
+@pytest.mark.parametrize("text", ["6250 g mm^2", "6250 g mm²", "6250 g·mm²", "6250g*mm^2",
+                                  "6.25e-6 kg m^2"])  # fmt: skip
+def test_an_inertia_as_the_tool_prints_it_is_read_back(text):
+    """`range` prints I as "6250 g mm²": that text (and its spaced or dotted forms) is a
+    valid input, 6.25e-6 kg m^2 (the paper preset's M l^2 / 12)."""
+    from vibro_design.units import parse
+
+    assert parse(text, "inertia", "I") == pytest.approx(6.25e-6, rel=1e-12)

@@ -121,6 +121,8 @@ def parse(value: str | float | int, dimension: str, name: str = "value") -> floa
             raise InputError(f"{name}: {value!r} is not a number with an optional unit", name)
         number, unit = match.groups()
         x = float(number)
+        if unit not in UNITS:  # the tool's own way of printing it: "g mm²", "kg·m^2"
+            unit = re.sub(r"\s*[·*\s]\s*", "*", unit.replace("²", "^2"))
         if unit:
             if unit not in UNITS:
                 known = ", ".join(u for u, (d, _) in UNITS.items() if d == dimension)
