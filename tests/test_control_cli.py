@@ -173,3 +173,13 @@ def test_tune_says_when_a_speed_is_outside_the_operating_range():
     p = run("tune", "--omega", "20000rpm")
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
     assert "--omega 20000.0 rpm" in p.stderr and "motor's speed limit 9000.0 rpm" in p.stderr
+
+
+def test_the_loop_s_options_without_the_loop_are_said_to_do_nothing():
+    """--sensor (or any of the speed loop's settings) without --speed-control pi: a warning
+    naming it; without them, no warning."""
+    p = run("simulate", "--omega", "2250rpm", "--duration", "0.05s", "--sensor", "encoder:12")
+    assert p.returncode == 0, p.stderr
+    assert "--sensor: the speed loop's settings, unused without --speed-control pi" in p.stderr
+    p = run("simulate", "--omega", "2250rpm", "--duration", "0.05s")
+    assert p.returncode == 0 and "unused" not in p.stderr, p.stderr

@@ -141,3 +141,11 @@ def test_a_relative_space_file_is_read_from_the_study_s_folder(tmp_path):
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((cwd / "r" / "study.json").read_text())
     assert "r" not in summary["space"]["bounds"], summary["space"]  # narrow.toml's, not default's
+
+
+def test_to_and_force_go_with_copy(tmp_path):
+    """--to or --force without --copy would do nothing: refused, nothing written."""
+    for extra in (["--to", str(tmp_path)], ["--force"]):
+        proc = run("examples", "paper_baseline", *extra)
+        assert_one_line_error(proc, extra[0], "goes with --copy")
+    assert list(tmp_path.iterdir()) == []

@@ -28,9 +28,15 @@ def examples(name, do_copy, to, force, as_json):
     --to, with any example it refers to). Every command that reads a study or plan file also
     takes an example's bare name: `vibro-design study speed_vs_resolution`.
     """
+    from click.core import ParameterSource
+
     from .. import examples as ex
     from ..errors import InputError
 
+    ctx = click.get_current_context()
+    for opt in ("to", "force"):
+        if not do_copy and ctx.get_parameter_source(opt) == ParameterSource.COMMANDLINE:
+            raise InputError(f"--{opt}: goes with --copy (vibro-design examples NAME --copy)")
     if name is None:
         if do_copy:
             raise InputError("--copy: name the example to copy (vibro-design examples NAME --copy)")

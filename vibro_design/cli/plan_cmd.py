@@ -8,7 +8,12 @@ from pathlib import Path
 import click
 
 from .common import design_options, emit_json, get_design, margin_option, table, warn
-from .servo_options import build_speed_control, loop_rows, speed_control_options
+from .servo_options import (
+    build_speed_control,
+    loop_rows,
+    speed_control_options,
+    warn_unused_loop_options,
+)
 
 #: default of --tolerance: the largest pose error, relative to the plan's path and rotation
 TOLERANCE = 0.05
@@ -102,6 +107,7 @@ def plan(
         p = p.model_copy(update={"plan": p.plan.model_copy(update={"margin": margin})})
     motor = motor or p.simulation.motor
     closed = (speed_control or p.simulation.speed_control) == "pi"
+    warn_unused_loop_options(closed)
     if closed and motor != "dc":
         raise InputError("--speed-control pi: controls DC motors; use it with --motor dc")
     compensate = p.simulation.compensate if compensate is None else compensate

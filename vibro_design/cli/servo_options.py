@@ -203,3 +203,23 @@ class progress_bar:
         if self.bar is not None:
             self.bar.stop()
         return False
+
+
+#: the loop's own options (all but --speed-control)
+LOOP_OPTIONS = ("kp", "ki", "k_phase", "sample_rate", "sensor", "feedforward", "model_error")
+
+
+def warn_unused_loop_options(closed: bool) -> None:
+    """Without the speed loop, its options given on the command line do nothing: say so (a
+    warning line) rather than ignore them."""
+    from click.core import ParameterSource
+
+    from .common import warn
+
+    ctx = click.get_current_context(silent=True)
+    if closed or ctx is None:
+        return
+    given = [p for p in LOOP_OPTIONS if ctx.get_parameter_source(p) == ParameterSource.COMMANDLINE]
+    if given:
+        flags = ", ".join("--" + p.replace("_", "-") for p in given)
+        warn(f"{flags}: the speed loop's settings, unused without --speed-control pi")

@@ -7,7 +7,13 @@ import math
 import click
 
 from .common import design_options, emit_json, get_design, replacing, rpm_str, table
-from .servo_options import build_speed_control, loop_rows, progress_bar, speed_control_options
+from .servo_options import (
+    build_speed_control,
+    loop_rows,
+    progress_bar,
+    speed_control_options,
+    warn_unused_loop_options,
+)
 
 RPM = 2.0 * math.pi / 60.0
 
@@ -170,6 +176,7 @@ def simulate_(
         if omega is None and voltage is None:
             raise InputError("--omega: required (or --voltage)")
     closed = speed_control == "pi"
+    warn_unused_loop_options(closed)
     if motor is None:
         motor = "dc" if (voltage is not None or closed) else "ideal"
     if closed and motor != "dc":
