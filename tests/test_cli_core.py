@@ -160,3 +160,16 @@ def test_margin_takes_a_percentage_like_the_other_fractions():
     """`--margin 5%` is `--margin 0.05` (as `--tolerance` and `--speed-error` take 5%)."""
     assert run_json("range", "--margin", "5%") == run_json("range", "--margin", "0.05")
     assert run_json("range", "--margin", "12%") != run_json("range", "--margin", "0.05")
+
+
+@pytest.mark.parametrize("args, words", [
+    (["inverse", "--step", "-5um"], ["--step -5 µm: must be a positive number"]),
+    (["range", "--delta-omega", "-5rpm"], ["--delta-omega -0.523599 rad/s (-5 rpm)"]),
+    (["optimise", "--min-speed", "1mm/s", "--min-translation-speed", "5mm/s"],
+     ["--min-speed 1 mm/s and --min-translation-speed 5 mm/s"]),
+])  # fmt: skip
+def test_errors_show_values_in_the_units_a_person_typed(args, words):
+    """A refused value is shown as a person reads it (µm, rpm, mm/s), not as raw SI floats
+    like -4.9999999999999996e-06."""
+    line = assert_one_line_error(run(*args), *words)
+    assert "e-0" not in line

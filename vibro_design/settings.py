@@ -40,5 +40,6 @@ def check_delta_omega(delta_omega) -> float:
             f"delta_omega {delta_omega!r}: must be a speed > 0 [rad/s]", "delta_omega"
         ) from None
     if not (math.isfinite(v) and v > 0):
-        raise InputError(f"delta_omega {v:g} rad/s: must be > 0", "delta_omega")
+        rpm = f" ({v * 30 / math.pi:.6g} rpm)" if math.isfinite(v) else ""
+        raise InputError(f"delta_omega {v:.6g} rad/s{rpm}: must be > 0", "delta_omega")
     return v

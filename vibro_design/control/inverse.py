@@ -331,8 +331,9 @@ def inverse(
     name = "step" if mode == "translation" else "rotation"
     if not (isinstance(step, int | float) and math.isfinite(step) and step > 0):
         unit = "m" if mode == "translation" else "rad"
+        shown = _fmt(step, mode) if isinstance(step, int | float) else repr(step)
         raise InputError(
-            f"{name} {step!r}: must be a positive number [{unit}]"
+            f"{name} {shown}: must be a positive number [{unit}]"
             " (the sense is chosen by the command, not by the sign)",
             name,
         )

@@ -193,9 +193,13 @@ def _requirements(space, mode: str, require, mode_limits) -> tuple[tuple, dict]:
 def _one_of(name: str, arg, other, mode: str):
     """A main-mode limit given as an argument or by mode; both: they must agree."""
     if arg is not None and other is not None and not math.isclose(arg, other, rel_tol=1e-12):
+        from .. import fmt
+
         by_mode = f"{name.split('_')[0]}_{mode}_{name.split('_', 1)[1]}"
-        raise InputError(f"{name} {arg:g} and `{by_mode}` {other:g}: the same limit twice [SI]; "
-                         "give one", name)  # fmt: skip
+        show = (lambda v: fmt.speed(v, mode)) if name.endswith("speed") else (
+            lambda v: fmt.step(v, mode))  # fmt: skip
+        raise InputError(f"{name} {show(arg)} and `{by_mode}` {show(other)}: the same limit "
+                         "twice with different values; give one", name)  # fmt: skip
     return arg if arg is not None else other
 
 
