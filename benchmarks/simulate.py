@@ -1,6 +1,6 @@
 """Benchmark: the simulator's cycles per second of wall time against what a user writes.
 
-Run: ``python benchmarks/simulate.py [--repeat 3] [--full]``
+Run: ``python benchmarks/simulate.py [--repeat 3] [--full] [--json]``
 
 Issue 14's row. The paper preset translating at 2300 rpm; *marginal* cycles per second of
 wall time (the cycles of a long run minus those of a short one, over the difference of
@@ -12,8 +12,8 @@ measured in this run:
   integrals, :mod:`vibro_design.simulate.closedform`);
 - the simulator's event-driven glide (``closed_form=False``: DOP853 on the glide's 1-DOF
   equation; what the closed form replaced), 10 s minus 2 s;
-- the general 3-DOF path (``glide=False``: LSODA on the full equations, every slip), 4 s
-  minus 1 s;
+- the general 3-DOF path (``glide=False``: CVODES on the full equations, compiled by
+  CasADi, every slip), 4 s minus 1 s;
 - the baseline a user would write: ``solve_ivp`` LSODA on the 1-DOF translation (the
   reduced model's coefficients, :func:`vibro_design.reduced.reduce`) with the friction
   smoothed by tanh(v / v_eps), v_eps = 3e-8 m/s, rtol 1e-6, atol 1e-9, 20 cycles per call
@@ -29,6 +29,7 @@ from 1e-5 to 1e-8 m/s. The machine is shared: quote medians and ratios.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import statistics
 import time
@@ -96,11 +97,8 @@ def marginal(fn, short, long, repeat):
     return statistics.median(rates), step
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3, help="runs per figure (median)")
-    ap.add_argument("--full", action="store_true", help="also the v_eps table and the creep")
-    args = ap.parse_args()
+def measure(repeat: int):
+    """The rows (name, cycles/s, mean steady step [m]) and the cycle model's step [m]."""
     d = paper_design()
     w = 2300 * RPM
     ref = float(cycle(d, w).step[0])
@@ -108,14 +106,50 @@ def main():
     ours(d, w, 0.1, glide=False)
     baseline(d, w, 4)
     rows = []
-    r, s = marginal(lambda T: ours(d, w, T), 5.0, 45.0, args.repeat)
+    r, s = marginal(lambda T: ours(d, w, T), 5.0, 45.0, repeat)
     rows.append(("simulator (closed form, glide path)", r, s))
-    r, s = marginal(lambda T: ours(d, w, T, closed_form=False), 2.0, 10.0, args.repeat)
+    r, s = marginal(lambda T: ours(d, w, T, closed_form=False), 2.0, 10.0, repeat)
     rows.append(("simulator, event-driven glide (DOP853)", r, s))
-    r, s = marginal(lambda T: ours(d, w, T, glide=False), 1.0, 4.0, max(1, args.repeat - 1))
-    rows.append(("simulator, general 3-DOF path (LSODA)", r, s))
-    r, s = marginal(lambda n: baseline(d, w, n), 40, 400, args.repeat)
+    r, s = marginal(lambda T: ours(d, w, T, glide=False), 1.0, 4.0, repeat)
+    rows.append(("simulator, general 3-DOF path (glide=False)", r, s))
+    r, s = marginal(lambda n: baseline(d, w, n), 40, 400, repeat)
     rows.append(("baseline: solve_ivp LSODA 1-DOF tanh 3e-8", r, s))
+    return rows, ref
+
+
+def json_rows(rows, ref):
+    """Issue 14's two simulator rows as dicts (the aggregator's format)."""
+    base = rows[-1][1]
+    out = []
+    for (name, rate, step), target in ((rows[0], 10.0), (rows[2], 1.0)):
+        error = abs(step / ref - 1.0)
+        out.append(
+            {
+                "figure": name,
+                "project": rate,
+                "baseline": base,
+                "ratio": rate / base,
+                "target": target,
+                "unit": "cycles/s",
+                "met": bool(rate / base >= target and error <= 1e-6),
+                "error": error,
+            }
+        )
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3, help="runs per figure (median)")
+    ap.add_argument("--full", action="store_true", help="also the v_eps table and the creep")
+    ap.add_argument("--json", action="store_true", help="print the two issue rows as JSON only")
+    args = ap.parse_args()
+    rows, ref = measure(max(1, args.repeat))
+    if args.json:
+        print(json.dumps(json_rows(rows, ref), indent=1))
+        return
+    d = paper_design()
+    w = 2300 * RPM
     base = rows[-1][1]
     print(
         f"paper preset, translation at 2300 rpm; cycle model step {ref * 1e6:.9f} µm; "
@@ -126,9 +160,11 @@ def main():
         print(f"{name:44s} {rate:10.0f} {step / ref - 1:11.1e} {rate / base:11.2f}x")
     print()
     print(f"{'figure':44s} {'project':>10s} {'baseline':>10s} {'ratio':>8s} {'target':>8s}")
-    for name, rate, _step in (rows[0], rows[2]):
-        target = "10x" if rows.index((name, rate, _step)) == 0 else "1x"
-        print(f"{name:44s} {rate:10.0f} {base:10.0f} {rate / base:7.2f}x {target:>8s}")
+    for row in json_rows(rows, ref):
+        print(
+            f"{row['figure']:44s} {row['project']:10.0f} {row['baseline']:10.0f} "
+            f"{row['ratio']:7.2f}x {row['target']:7.0f}x"
+        )
     if args.full:
         w_low = 1900 * RPM
         print("\nbaseline's error and creep (1 s simulated; creep at 1900 rpm, true: 0)")
