@@ -38,6 +38,7 @@ The base's inertial force is taken in the ground plane, as in :mod:`vibro_design
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -79,6 +80,7 @@ class Integrator(GlideMixin):
         self.n_rhs = 0
         self.progress = None  # callable(t [s]) or None
         self.closed_form = True  # False: the event-driven phases even where closed forms hold
+        self._memo = None  # (kin, t, lambda*, xi*) of the last instant asked (_util_at)
 
     # ----------------------------------------------------------------- kinematics helpers
     def _contact_vel(self, y):
@@ -88,6 +90,36 @@ class Integrator(GlideMixin):
         ry = s * rc[:, 0] + c * rc[:, 1]
         cv = np.column_stack([y[3] - y[5] * ry, y[4] + y[5] * rx])
         return cv, rx, ry
+
+    def _util_at(self, kin, t: float):
+        """lambda* and xi* (3,) at one instant; the last instant asked is remembered (a
+        stop, the stick after it and a re-slip's start share it)."""
+        memo = self._memo
+        if memo is not None and memo[0] is kin and memo[1] == t:
+            return memo[2], memo[3]
+        th, om = kin.scalar(t)
+        F, Mz, N = self.P.drive(th, om)
+        lam, xi = self.P.utilisation(F[None], np.array([Mz]), N[None])
+        self._memo = (kin, t, float(lam[0]), xi[0])
+        return float(lam[0]), xi[0]
+
+    def _lam_samples(self, kin, ts: np.ndarray) -> np.ndarray:
+        """lambda* at the times ts, exact wherever it can exceed 0.97: elsewhere the cheaper
+        upper bound max_k |f_k| / (mu N_k) of the least-squares friction distribution that
+        balances the drive (:meth:`PlatformModel.stick_friction`; for any twist the drive's
+        power is minus that friction's, at most the bound times the capacity), which is
+        below 0.97 there and so decides nothing in :meth:`_stick`."""
+        Pm = self.P
+        F, Mz, N = Pm.drive(*kin(ts))
+        f = Pm.stick_friction(F, Mz, N)
+        cap = Pm.mu * N
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bound = np.where(cap > 0, np.linalg.norm(f, axis=2) / cap, np.inf).max(axis=1)
+        lam = np.where(np.isfinite(bound), bound, 1e300)
+        need = np.nonzero(~(bound <= 0.97))[0]
+        if need.size:
+            lam[need] = Pm.utilisation(F[need], Mz[need], N[need])[0]
+        return lam
 
     # ----------------------------------------------------------------------- right sides
     def _slip_rhs(self, kin):
@@ -163,10 +195,7 @@ class Integrator(GlideMixin):
         y = state.y.copy()
         y[3:] = 0.0
         if xi is None:
-            th, om = kin.scalar(t)
-            F, Mz, N = self.P.drive(th, om)
-            _, xis = self.P.utilisation(F[None], np.array([Mz]), N[None])
-            xi = xis[0]
+            xi = self._util_at(kin, t)[1]
         L = self.P.L
         xi = np.array([xi[0], xi[1], xi[2] / L]) / np.linalg.norm(xi)
         return State("glide", y, state.lifted, xi)
@@ -208,6 +237,8 @@ class Integrator(GlideMixin):
                 for i in mins:
                     if lo is not None and ts[i] >= lo:
                         break
+                    if _vertex(g[i - 1], g[i], g[i + 1]) > 1e-3 * Pm.design.W:
+                        continue  # the minimum between the samples stays clear of zero
                     r = minimize_scalar(
                         nj,
                         bounds=(ts[i - 1], ts[i + 1]),
@@ -238,11 +269,7 @@ class Integrator(GlideMixin):
 
         Pm = self.P
 
-        def util(t):
-            th, om = kin(np.atleast_1d(t))
-            F, Mz, N = Pm.drive(th, om)
-            lam, xi = Pm.utilisation(F, Mz, N)
-            return lam[0], xi[0]
+        util = functools.partial(self._util_at, kin)
 
         lam_b, xi = util(b)
         for _ in range(8):
@@ -264,25 +291,18 @@ class Integrator(GlideMixin):
     def _stick(self, kin, t0, t1, state, period):
         from scipy.optimize import minimize_scalar
 
-        Pm = self.P
         y = state.y.copy()
         y[3:] = 0.0
 
-        def lam_of(t):
-            th, om = kin(np.atleast_1d(t))
-            F, Mz, N = Pm.drive(th, om)
-            return Pm.utilisation(F, Mz, N)[0], N
-
         h = period / self.samples_per_rev
-        lam0, _ = lam_of(t0)
-        if lam0[0] > 1.0:
+        if self._util_at(kin, t0)[0] > 1.0:
             self.phases.append(Phase(t0, t0, "stick", kin, y))
             return t0, self._start_from_rest(kin, t0, State("stick", y, lifted=state.lifted))
         ta = t0
         while ta < t1:
             tb = min(t1, ta + 32 * h)
             ts = np.linspace(ta, tb, max(2, int(round((tb - ta) / h)) + 1))
-            lam, N = lam_of(ts)
+            lam = self._lam_samples(kin, ts)
             lam = np.where(np.isfinite(lam), lam, 1e300)
             t_hit, why = None, None
             # reactions reaching zero
@@ -300,7 +320,7 @@ class Integrator(GlideMixin):
                 if i_slip is not None and i >= i_slip:
                     break
                 r = minimize_scalar(
-                    lambda tt: -lam_of(tt)[0][0],
+                    lambda tt: -self._util_at(kin, tt)[0],
                     bounds=(ts[i - 1], ts[i + 1]),
                     method="bounded",
                     options={"xatol": 1e-14 * period},
@@ -393,12 +413,10 @@ class Integrator(GlideMixin):
     def _contact_stopped_all(self, kin, t, y, state):
         y = y.copy()
         y[3:] = 0.0
-        th, om = kin.scalar(t)
-        F, Mz, N = self.P.drive(th, om)
-        lam, xi = self.P.utilisation(F[None], np.array([Mz]), N[None])
-        if lam[0] <= 1.0:
+        lam, xi = self._util_at(kin, t)
+        if lam <= 1.0:
             return State("stick", y, lifted=state.lifted)
-        return self._start_from_rest(kin, t, State("stick", y, lifted=state.lifted), xi[0])
+        return self._start_from_rest(kin, t, State("stick", y, lifted=state.lifted), xi)
 
     # -------------------------------------------------------------------- dense sampling
     def sample(self, ph: Phase, t: np.ndarray) -> np.ndarray:
@@ -413,3 +431,17 @@ class Integrator(GlideMixin):
             z = ph.sol(t)
             return np.array([self._glide_state(z[:, i], ph.xi) for i in range(t.size)])
         raise RuntimeError(f"unknown phase {ph.kind!r}")
+
+
+def _vertex(a: float, b: float, c: float) -> float:
+    """The extreme value of the parabola through three equally spaced samples a, b, c.
+
+    Screens a sampled minimum of the reactions before refining it: the reactions are sums
+    of first harmonics of the motor angles, and for A cos(theta) sampled 96 times per
+    revolution (the fastest motor's) the vertex is within 4.3e-7 A of the true minimum, so
+    a vertex above 1e-3 W cannot hide a zero between the samples for any amplitude below
+    2000 W."""
+    curv = a - 2.0 * b + c
+    if curv <= 0.0:
+        return b
+    return b - (c - a) ** 2 / (8.0 * curv)
