@@ -29,6 +29,10 @@ import numpy as np
 
 from ..interrupts import through
 
+# a window predicted to end at a stop ends this many revolutions short of it: the Taylor
+# step across (cubic term jerk h^3 / 6, below 1e-17 m at 2300 rpm) closes the phase
+HOLD = 4e-6
+
 # output times of a window, in units of its length: 160 over the first 95 %, 256 over the
 # last 5 % (where a stop is expected: a window ends just past the last slip's length)
 SIGMA = np.r_[np.linspace(0.0, 0.95, 161), np.linspace(0.95, 1.0, 257)[1:]]
@@ -69,6 +73,7 @@ class CvodesSlip:
         self._dae, self._opts = dae, opts
         self.calls = 0
         self.last = None  # duration of the last slip phase that stopped [s]
+        self._seen = {}  # motor angles (mod 2 pi, rounded) at a slip's start -> its duration
 
     # ------------------------------------------------------------------------ integration
     @staticmethod
@@ -118,10 +123,18 @@ class CvodesSlip:
         ts_all, ys_all = [np.array([t0])], [np.asarray(y0, float)[None]]
         t_a, y_a = t0, np.asarray(y0, float)
         above = bool(self._speed(y_a[None])[0] > self.v_low)
-        # the first window reaches a little past where the last slip ended (the stuck
-        # state past a stop is stiff and costly for the solver); later ones 1/8 revolution
-        guess = 0.5 * period if self.last is None else 1.01 * self.last + period / 256
-        D = guess
+        # the first window: where a slip from the same motor angles stopped before, it ends
+        # just short of that stop (HOLD before; the solver never meets the stop's kink nor
+        # the stiff stuck state past it) and the stop follows by a Taylor step; otherwise it
+        # reaches a little past where the last slip ended; later windows 1/8 revolution
+        key = self._key(kin, t0)
+        hold = HOLD * period
+        seen = self._seen.get(key)
+        if seen is not None and seen > 2.0 * hold:
+            D = seen - hold
+        else:
+            seen = None
+            D = 0.5 * period if self.last is None else 1.01 * self.last + period / 256
         while True:
             D = min(t1 - t_a, D, period)
             ts, Y = self.grid(kin, t_a, y_a, D)
@@ -135,6 +148,13 @@ class CvodesSlip:
                 if t_a >= t1 or D <= 0.0:
                     sol = GridSolution(self, kin, np.concatenate(ts_all), np.vstack(ys_all))
                     return t_a, y_a, False, sol
+                if seen is not None:
+                    seen = None
+                    stop = self._stop(kin, t_a, y_a, min(t1, t_a + 2.0 * hold), sure=False)
+                    if stop is not None:
+                        ts_all.append(np.array([stop[0]]))
+                        ys_all.append(stop[1][None])
+                        return self._stopped(kin, t0, key, stop, ts_all, ys_all)
                 D = period / 8
                 continue
             # the stop lies in (ts[j-1], ts[j]]; where that interval is coarse, integrate it
@@ -152,15 +172,33 @@ class CvodesSlip:
             ys_all.append(Y[1:j])
             ts_all.append(np.array([t_end]))
             ys_all.append(y_end[None])
-            sol = GridSolution(self, kin, np.concatenate(ts_all), np.vstack(ys_all))
-            self.last = t_end - t0
-            return t_end, y_end, True, sol
+            return self._stopped(kin, t0, key, (t_end, y_end), ts_all, ys_all)
 
-    def _stop(self, kin, ta, ya, tb):
+    def _stopped(self, kin, t0, key, stop, ts_all, ys_all):
+        """The end of a slip phase that stopped at ``stop`` = (t_end, y_end)."""
+        t_end, y_end = stop
+        sol = GridSolution(self, kin, np.concatenate(ts_all), np.vstack(ys_all))
+        self.last = t_end - t0
+        if len(self._seen) >= 64:
+            self._seen.clear()
+        self._seen[key] = self.last
+        return t_end, y_end, True, sol
+
+    @staticmethod
+    def _key(kin, t: float):
+        """The motor angles at t, mod 2 pi, to 1e-6 rad: slips from the same angles (a
+        steady periodic motion) stop after the same time."""
+        th = np.asarray(kin.scalar(t)[0], float)
+        return tuple(np.round(np.mod(th, 2.0 * np.pi), 6)) + tuple(np.round(kin.w0, 9))
+
+    def _stop(self, kin, ta, ya, tb, sure: bool = True):
         """The stop in (ta, tb], a short interval whose far end is already stuck: the state
         by a second-order Taylor step from (ta, ya) (on the sliding side; its cubic term is
         below 1e-14 m over such an interval), the instant where its largest contact speed
-        falls to V_LOW (secant steps; the speed falls linearly into a stop)."""
+        falls to V_LOW (secant steps; the speed falls linearly into a stop).
+
+        ``sure=False``: the far end is not known to be stuck; returns None unless the Taylor
+        step's speed falls to V_LOW within the interval."""
         a = self.rates(kin, ta, ya)
         acc = np.r_[a[3:], 0.0, 0.0, 0.0]
 
@@ -170,6 +208,13 @@ class CvodesSlip:
         def f(h):
             return float(self._speed(state(h)[None])[0]) - self.v_low
 
+        if not sure:
+            # the linear speed's zero (the Taylor velocity's closest approach to rest)
+            v, dv = ya[3:], a[3:]
+            h_min = -float(v @ dv) / float(dv @ dv) if float(dv @ dv) > 0 else -1.0
+            if not 0.0 < h_min <= tb - ta or f(h_min) > 0.0:
+                return None
+            tb = ta + h_min
         h0, f0 = 0.0, f(0.0)
         h1 = 1e-3 * (tb - ta)
         f1 = f(h1)
