@@ -29,9 +29,10 @@ import numpy as np
 
 from ..interrupts import through
 
-# a window predicted to end at a stop ends this many revolutions short of it: the Taylor
-# step across (cubic term jerk h^3 / 6, below 1e-17 m at 2300 rpm) closes the phase
-HOLD = 4e-6
+# a window predicted to end at a stop ends this many revolutions short of it (1e-8 s at
+# 2300 rpm): the Taylor step across closes the phase (its cubic term, jerk h^3 / 6, is
+# below 1e-20 m; its velocity misses rest by jerk h^2 / 2, below V_LOW)
+HOLD = 4e-7
 
 # output times of a window, in units of its length: 160 over the first 95 %, 256 over the
 # last 5 % (where a stop is expected: a window ends just past the last slip's length)
@@ -210,7 +211,8 @@ class CvodesSlip:
 
         if not sure:
             # the linear speed's zero (the Taylor velocity's closest approach to rest)
-            v, dv = ya[3:], a[3:]
+            w = np.array([1.0, 1.0, self.P.L])  # the twist in m/s
+            v, dv = ya[3:] * w, a[3:] * w
             h_min = -float(v @ dv) / float(dv @ dv) if float(dv @ dv) > 0 else -1.0
             if not 0.0 < h_min <= tb - ta or f(h_min) > 0.0:
                 return None
