@@ -80,7 +80,7 @@ class Integrator(GlideMixin):
         self.n_rhs = 0
         self.progress = None  # callable(t [s]) or None
         self.closed_form = True  # False: the event-driven phases even where closed forms hold
-        self._memo = None  # (kin, t, lambda*, xi*) of the last instant asked (_util_at)
+        self._memo, self._memo_kin = {}, None  # t -> (lambda*, xi*) under one kin
 
     # ----------------------------------------------------------------- kinematics helpers
     def _contact_vel(self, y):
@@ -92,16 +92,23 @@ class Integrator(GlideMixin):
         return cv, rx, ry
 
     def _util_at(self, kin, t: float):
-        """lambda* and xi* (3,) at one instant; the last instant asked is remembered (a
-        stop, the stick after it and a re-slip's start share it)."""
-        memo = self._memo
-        if memo is not None and memo[0] is kin and memo[1] == t:
-            return memo[2], memo[3]
+        """lambda* and xi* (3,) at one instant; the latest instants are remembered (a stop,
+        the stick after it and a re-slip's start share them, the onset its samples')."""
+        memo = self._remember(kin)
+        hit = memo.get(t)
+        if hit is not None:
+            return hit
         th, om = kin.scalar(t)
         F, Mz, N = self.P.drive(th, om)
         lam, xi = self.P.utilisation(F[None], np.array([Mz]), N[None])
-        self._memo = (kin, t, float(lam[0]), xi[0])
-        return float(lam[0]), xi[0]
+        memo[t] = (float(lam[0]), xi[0])
+        return memo[t]
+
+    def _remember(self, kin) -> dict:
+        """The instants' (lambda*, xi*) known under ``kin`` (a few, the latest)."""
+        if self._memo_kin is not kin or len(self._memo) > 64:
+            self._memo_kin, self._memo = kin, {}
+        return self._memo
 
     def _lam_samples(self, kin, ts: np.ndarray) -> np.ndarray:
         """lambda* at the times ts, exact wherever it can exceed 0.97: elsewhere the cheaper
@@ -118,7 +125,10 @@ class Integrator(GlideMixin):
         lam = np.where(np.isfinite(bound), bound, 1e300)
         need = np.nonzero(~(bound <= 0.97))[0]
         if need.size:
-            lam[need] = Pm.utilisation(F[need], Mz[need], N[need])[0]
+            lam[need], xi = Pm.utilisation(F[need], Mz[need], N[need])
+            memo = self._remember(kin)
+            for i, k in enumerate(need):
+                memo[float(ts[k])] = (float(lam[k]), xi[i])
         return lam
 
     # ----------------------------------------------------------------------- right sides
