@@ -44,7 +44,7 @@ def _revolutions(kin, t0, t1, i_ref, n_fine=64):
         w = abs(kin.w0[i_ref])
         n = int(math.floor((t1 - t0) * w / TWO_PI + 1e-9))
         return [t0 + k * TWO_PI / w for k in range(1, n + 1)]
-    from scipy.optimize import brentq
+    from .scalar import brentq
 
     ts = np.linspace(t0, t1, max(2, n_fine * 64))
     turned = np.abs(kin(ts)[0][:, i_ref] - th0) / TWO_PI

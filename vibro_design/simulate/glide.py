@@ -21,8 +21,6 @@ class GlideMixin:
 
     def _glide(self, kin, t0, t1, state, period):
         """Slide along a fixed body twist direction xi (all supports stop together)."""
-        from scipy.integrate import solve_ivp
-
         Pm = self.P
         xi = state.xi
         cb = self._body_contact(xi)
@@ -101,6 +99,8 @@ class GlideMixin:
                 cv, _, _ = self._contact_vel(y)
                 sp = np.linalg.norm(cv, axis=1)
             return t0, State("slip", y, lifted=state.lifted)
+        from scipy.integrate import solve_ivp
+
         sol = solve_ivp(
             rhs,
             (t0, t1),

@@ -46,6 +46,7 @@ import numpy as np
 from ..geometry import CONTACTS
 from .dynamics import PlatformModel
 from .glide import GlideMixin
+from .scalar import brentq, fminbound
 from .states import V_LOW, V_REG, Phase, RawEvent, State
 
 
@@ -217,8 +218,6 @@ class Integrator(GlideMixin):
         the weight is refined (bounded Brent), so brief dips below zero between samples are
         found too; the crossing itself by Brent's method. Returns (t, j) or None.
         """
-        from scipy.optimize import brentq, minimize_scalar
-
         Pm = self.P
         if b <= a:
             return None
@@ -249,14 +248,9 @@ class Integrator(GlideMixin):
                         break
                     if _vertex(g[i - 1], g[i], g[i + 1]) > 1e-3 * Pm.design.W:
                         continue  # the minimum between the samples stays clear of zero
-                    r = minimize_scalar(
-                        nj,
-                        bounds=(ts[i - 1], ts[i + 1]),
-                        method="bounded",
-                        options={"xatol": 1e-13 * period},
-                    )
-                    if r.fun <= 0.0:
-                        lo, hi = ts[i - 1], r.x
+                    x, fx = fminbound(nj, ts[i - 1], ts[i + 1], xatol=1e-13 * period)
+                    if fx <= 0.0:
+                        lo, hi = ts[i - 1], x
                         break
             if lo is None:
                 continue
@@ -275,8 +269,6 @@ class Integrator(GlideMixin):
         a lower bound of lambda* that is exact at its maximiser; repeated with the maximiser
         at the root until lambda* - 1 <= 1e-13 there (one round for a fixed slip twist).
         """
-        from scipy.optimize import brentq
-
         Pm = self.P
 
         util = functools.partial(self._util_at, kin)
@@ -299,8 +291,6 @@ class Integrator(GlideMixin):
         return b
 
     def _stick(self, kin, t0, t1, state, period):
-        from scipy.optimize import minimize_scalar
-
         y = state.y.copy()
         y[3:] = 0.0
 
@@ -329,15 +319,11 @@ class Integrator(GlideMixin):
             for i in cand:
                 if i_slip is not None and i >= i_slip:
                     break
-                r = minimize_scalar(
-                    lambda tt: -self._util_at(kin, tt)[0],
-                    bounds=(ts[i - 1], ts[i + 1]),
-                    method="bounded",
-                    options={"xatol": 1e-14 * period},
+                ts_peak, fx = fminbound(
+                    lambda tt: -self._util_at(kin, tt)[0], ts[i - 1], ts[i + 1], 1e-14 * period
                 )
-                if -r.fun > 1.0:
+                if -fx > 1.0:
                     # crossing between ts[i-1] and the peak
-                    ts_peak = r.x
                     tc = self._onset(kin, ts[i - 1], ts_peak)
                     if t_hit is None or tc < t_hit:
                         t_hit, why = tc, ("slip", None)
