@@ -25,6 +25,8 @@ the nearest stored grid state to each time asked for, at the same tolerances.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..interrupts import through
@@ -90,7 +92,7 @@ class CvodesSlip:
 
     def rates(self, kin, t: float, y: np.ndarray) -> np.ndarray:
         """dy/dt (6,) at (t, y): the compiled right-hand side."""
-        out = self._rates(0.0, y / self.scale, self.params(kin, t, 1.0))
+        out = through(self._rates, 0.0, y / self.scale, self.params(kin, t, 1.0))
         return np.asarray(out).ravel() * self.scale
 
     def one(self, kin, t_a: float, y_a: np.ndarray, t_b: float) -> np.ndarray:
@@ -199,15 +201,27 @@ class CvodesSlip:
         falls to V_LOW (secant steps; the speed falls linearly into a stop).
 
         ``sure=False``: the far end is not known to be stuck; returns None unless the Taylor
-        step's speed falls to V_LOW within the interval."""
+        step's speed falls to V_LOW within the interval.
+
+        The contact velocities are those of the Taylor velocity at the yaw psi(ta) (the yaw
+        turns by psi_dot h < 1e-12 rad over such a step, which moves them by < 1e-20 m/s)."""
         a = self.rates(kin, ta, ya)
         acc = np.r_[a[3:], 0.0, 0.0, 0.0]
 
         def state(h):
             return ya + h * a + 0.5 * h * h * acc
 
+        c, s = np.cos(ya[2]), np.sin(ya[2])
+        rc = self.P.rc
+        rx, ry = c * rc[:, 0] - s * rc[:, 1], s * rc[:, 0] + c * rc[:, 1]
+        c0 = np.column_stack([ya[3] - ya[5] * ry, ya[4] + ya[5] * rx])  # (3, 2) [m/s]
+        c1 = np.column_stack([a[3] - a[5] * ry, a[4] + a[5] * rx])  # their rates [m/s^2]
+        q0, q1, q2 = (c0 * c0).sum(1).tolist(), (2 * c0 * c1).sum(1).tolist(), (c1 * c1).sum(1)
+        q2 = q2.tolist()
+
         def f(h):
-            return float(self._speed(state(h)[None])[0]) - self.v_low
+            sq = max(q0[k] + h * (q1[k] + h * q2[k]) for k in range(3))
+            return math.sqrt(max(sq, 0.0)) - self.v_low
 
         if not sure:
             # the linear speed's zero (the Taylor velocity's closest approach to rest)
