@@ -223,7 +223,8 @@ class PlatformModel:
         """Friction utilisation lambda* of a body at rest, and the slip twist xi*.
 
         Computed by :class:`.stickmargin.Utilisation` (damped Newton and the three pivot
-        twists, compiled once per model).
+        twists, compiled once per geometry and friction coefficient: models of the same
+        design share it).
 
         Parameters
         ----------
@@ -239,10 +240,9 @@ class PlatformModel:
             Maximising twist (vx [m/s], vy [m/s], omega L [m/s]), scaled so that w . xi = 1.
         """
         if not hasattr(self, "_util"):
-            from ..interrupts import through
-            from .stickmargin import Utilisation
+            from .stickmargin import compiled
 
-            self._util = through(Utilisation, self.rc / self.L, self.mu, self.L)
+            self._util = compiled(self.rc / self.L, self.mu, self.L)
         return self._util(F, Mz, N)
 
     def ratio(self, F, Mz, N, xi) -> float:

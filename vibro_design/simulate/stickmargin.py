@@ -276,6 +276,22 @@ class Utilisation:
         return out[0].copy(), out[1:].T.copy()
 
 
+_COMPILED: dict = {}
+
+
+def compiled(rc, mu: float, L: float) -> Utilisation:
+    """The :class:`Utilisation` of these supports (rc / L, shape (3, 2)), friction
+    coefficient and size, built once per process (a build takes ~50 ms; a sweep of
+    simulations of one design shares it)."""
+    key = (np.asarray(rc, float).tobytes(), float(mu), float(L))
+    util = _COMPILED.get(key)
+    if util is None:
+        if len(_COMPILED) >= 16:
+            _COMPILED.clear()
+        util = _COMPILED[key] = through(Utilisation, np.asarray(rc, float), mu, L)
+    return util
+
+
 def utilisation_irls(rc, mu: float, L: float, F, Mz, N, iters: int = 200, tol: float = 1e-14):
     """:func:`utilisation` by reweighted least squares alone (linear convergence, up to
     ``iters`` steps until D changes by less than ``tol`` relative): the reference."""
