@@ -1,8 +1,9 @@
-"""The simulator's scalar Brent methods (:mod:`vibro_design.simulate.scalar`) against
-scipy's (an independent implementation of the same algorithms).
+"""The simulator's scalar Brent methods against scipy's (an independent implementation of
+the same algorithms): :func:`vibro_design.roots.brent` at the simulator's tolerances and
+:func:`vibro_design.simulate.scalar.fminbound`.
 
-Roots: the same root to the requested tolerance (xtol 1e-15, rtol 1e-15: both stop within
-xtol + rtol |x| of a sign change, so they agree to twice that). Minima: the minimiser
+Roots: the same root to the requested tolerance (xtol 1e-15, rtol 1e-15: each stops within
+xtol + 2 rtol |x| of a sign change, so they agree to twice that). Minima: the minimiser
 within 2 (sqrt(eps) |x| + xatol / 3) of scipy's (each stops inside such an interval around
 the true minimiser of a unimodal function), the values equal to 1e-12 of the function's
 scale.
@@ -17,7 +18,9 @@ import pytest
 from scipy.optimize import brentq as sp_brentq
 from scipy.optimize import minimize_scalar
 
-from vibro_design.simulate.scalar import brentq, fminbound
+from vibro_design.errors import VibroError
+from vibro_design.roots import brent as brentq
+from vibro_design.simulate.scalar import fminbound
 
 ROOTS = [
     (lambda x: x * x - 2.0, 0.0, 2.0),
@@ -34,12 +37,12 @@ def test_brentq_matches_scipy(f, a, b):
     tol = 1e-15
     ours = brentq(f, a, b, xtol=tol, rtol=tol)
     ref = sp_brentq(f, a, b, xtol=tol, rtol=tol)
-    assert abs(ours - ref) <= 2 * (tol + tol * abs(ref)) + 4e-16 * abs(ref)
+    assert abs(ours - ref) <= 2 * (tol + 2 * tol * abs(ref)) + 4e-16 * abs(ref)
     assert brentq(f, b, a, xtol=tol, rtol=tol) == pytest.approx(ref, abs=1e-14)
 
 
 def test_brentq_needs_a_sign_change():
-    with pytest.raises(ValueError):
+    with pytest.raises(VibroError):
         brentq(lambda x: x * x + 1.0, -1.0, 1.0)
     assert brentq(lambda x: x, 0.0, 1.0) == 0.0  # a root at an end is returned as is
 

@@ -44,7 +44,7 @@ def _revolutions(kin, t0, t1, i_ref, n_fine=64):
         w = abs(kin.w0[i_ref])
         n = int(math.floor((t1 - t0) * w / TWO_PI + 1e-9))
         return [t0 + k * TWO_PI / w for k in range(1, n + 1)]
-    from .scalar import brentq
+    from ..roots import brent
 
     ts = np.linspace(t0, t1, max(2, n_fine * 64))
     turned = np.abs(kin(ts)[0][:, i_ref] - th0) / TWO_PI
@@ -54,7 +54,7 @@ def _revolutions(kin, t0, t1, i_ref, n_fine=64):
         if j == 0:
             continue
         out.append(
-            brentq(
+            brent(
                 lambda t, k=k: abs(kin.scalar(t)[0][i_ref] - th0) / TWO_PI - k,
                 ts[j - 1],
                 ts[j],

@@ -44,9 +44,10 @@ import math
 import numpy as np
 
 from ..geometry import CONTACTS
+from ..roots import brent
 from .dynamics import PlatformModel
 from .glide import GlideMixin
-from .scalar import brentq, fminbound
+from .scalar import fminbound
 from .states import V_LOW, V_REG, Phase, RawEvent, State
 
 
@@ -255,7 +256,7 @@ class Integrator(GlideMixin):
             if lo is None:
                 continue
             f = (lambda t, nj=nj: -nj(t)) if lifted[j] else nj
-            tj = hi if f(hi) == 0.0 else brentq(f, lo, hi, xtol=1e-15)
+            tj = hi if f(hi) == 0.0 else brent(f, lo, hi, xtol=1e-15)
             if tj <= a:
                 continue
             if best is None or tj < best[0]:
@@ -283,7 +284,7 @@ class Integrator(GlideMixin):
 
             if g(a) >= 0.0:
                 return a
-            t_r = brentq(g, a, b, xtol=1e-15, rtol=1e-15)
+            t_r = brent(g, a, b, xtol=1e-15, rtol=1e-15)
             lam_r, xi_r = util(t_r)
             if lam_r - 1.0 <= 1e-13:
                 return t_r
