@@ -1,0 +1,54 @@
+"""The general slip's stop (issue 14's simulator row): the step of a steady translation
+forced through the general 3-DOF slip against the cycle model (the kernel's closed forms,
+an independent method), with the predicted stop (a window ending 4e-7 revolution short of
+the last stop from the same motor angles, closed by a Taylor step) and without it (every
+stop found on the fine output grid, the solver integrating past it).
+
+Tolerance: the simulator's exactness, 1e-6 of the step for the mean over the steady
+cycles (observed 8.4e-7 predicted, 9.5e-7 on the grid: the regularisation of the friction
+direction below 1e-11 m/s dominates), 1.5e-6 for any one cycle (observed 1.24e-6 and
+1.19e-6); the two paths agree to 3e-7 of the step (observed 1.1e-7).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vibro_design.cycle import cycle
+from vibro_design.design import paper_design
+from vibro_design.simulate import segment, simulate, slipode
+
+W = 2300 * math.pi / 30
+
+
+def _steps(d):
+    res = simulate(d, [segment(None, "translation", W, 0.4)], record=False, glide=False)
+    return res.cycles["step"].to_numpy()[1:]
+
+
+def test_general_slip_stop_is_exact_with_and_without_the_prediction(monkeypatch):
+    d = paper_design()
+    ref = float(cycle(d, W).step[0])
+    taylor = []
+    stop = slipode.CvodesSlip._stop
+
+    def counted(self, *args, sure=True):
+        out = stop(self, *args, sure=sure)
+        taylor.append(not sure and out is not None)
+        return out
+
+    monkeypatch.setattr(slipode.CvodesSlip, "_stop", counted)
+    predicted = _steps(d)
+    # every stop after the first slip's is the predicted one
+    assert len(taylor) == predicted.size + 1 and all(taylor[1:])
+    monkeypatch.setattr(slipode, "HOLD", 1.0)  # no window is ever held short of a stop
+    taylor.clear()
+    on_grid = _steps(d)
+    assert not any(taylor)
+    for steps in (predicted, on_grid):
+        err = steps / ref - 1.0
+        assert abs(err.mean()) <= 1e-6, err.mean()
+        assert np.abs(err).max() <= 1.5e-6, np.abs(err).max()
+    assert np.abs(predicted - on_grid).max() <= 3e-7 * ref
