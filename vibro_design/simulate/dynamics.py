@@ -250,12 +250,25 @@ class PlatformModel:
 
         A lower bound of :meth:`utilisation`'s lambda*, equal to it at the maximiser.
         """
+        N = np.asarray(N, float).tolist()
+        return self.ratio_along(xi)(float(F[0]), float(F[1]), float(Mz), N)
+
+    def ratio_along(self, xi):
+        """:meth:`ratio` for one fixed twist xi, as a function of the drive (Fx, Fy [N],
+        Mz [N m], (N_A, N_B, N_C) [N], plain floats as :meth:`drive_scalar` gives them):
+        the onset search's hot path, and the one place the ratio is formed."""
         rc = self.rc / self.L
         cx = xi[0] - xi[2] * rc[:, 1]
         cy = xi[1] + xi[2] * rc[:, 0]
-        D = self.mu * float(np.maximum(N, 0.0) @ np.sqrt(cx * cx + cy * cy))
-        P = F[0] * xi[0] + F[1] * xi[1] + Mz / self.L * xi[2]
-        return P / D if D > 0 else math.inf
+        s0, s1, s2 = (self.mu * np.sqrt(cx * cx + cy * cy)).tolist()
+        a0, a1, a2 = float(xi[0]), float(xi[1]), float(xi[2]) / self.L
+
+        def r(Fx, Fy, Mz, N):
+            D = s0 * max(N[0], 0.0) + s1 * max(N[1], 0.0) + s2 * max(N[2], 0.0)
+            P = Fx * a0 + Fy * a1 + Mz * a2
+            return P / D if D > 0 else math.inf
+
+        return r
 
     def stick_friction(self, F: np.ndarray, Mz: np.ndarray, N: np.ndarray) -> np.ndarray:
         """One admissible friction distribution that holds the body at rest [N], (n, 3, 2).

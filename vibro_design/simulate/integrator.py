@@ -276,11 +276,10 @@ class Integrator(GlideMixin):
 
         lam_b, xi = util(b)
         for _ in range(8):
+            ratio = Pm.ratio_along(xi)
 
-            def g(t, xi=xi):
-                th, om = kin.scalar(t)
-                F, Mz, N = Pm.drive(th, om)
-                return Pm.ratio(F, Mz, N, xi) - 1.0
+            def g(t, ratio=ratio):
+                return ratio(*Pm.drive_scalar(*kin.scalar(t))) - 1.0
 
             if g(a) >= 0.0:
                 return a
