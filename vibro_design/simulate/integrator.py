@@ -20,10 +20,12 @@ The motion is a sequence of phases, each smooth, integrated by
 ``slip``
     Any other sliding (unequal speeds, phase offsets, yaw): the full 3-DOF Newton-Euler
     equations (eqs. 4-5) with Coulomb friction whose direction is regularised only below
-    V_REG = 1e-11 m/s, c / sqrt(|c|^2 + V_REG^2), integrated by LSODA (the sliding direction
-    of a slow support is stiff: its time constant is ~ m |c| / (mu N)). The phase ends when
-    every support is slower than V_LOW = 1e-10 m/s, and the stick test decides between stick
-    and a new slip.
+    V_REG = 1e-11 m/s, c / sqrt(|c|^2 + V_REG^2), integrated by CVODES on the compiled
+    equations for ideal motors (:mod:`.slipode`), else LSODA (the sliding direction of a slow
+    support is stiff: its time constant is ~ m |c| / (mu N)). The phase ends when every
+    support is slower than V_LOW = 1e-10 m/s (a steady slip's stop predicted from the last
+    one from the same motor angles and closed by a Taylor step), and the stick test decides
+    between stick and a new slip.
 
 Partial stick (one support held while the others slide, the body pivoting about it) is
 carried by the regularised slip: the held support creeps at speeds below ~V_REG, i.e. less
