@@ -24,9 +24,9 @@ Each row gives the mean step of its steady cycles against the cycle model
 exactness, the general path >= 1x. ``--full`` adds the old table: the baseline's error and
 its creep below the slip threshold (1900 rpm, where the true motion is none) for v_eps
 from 1e-5 to 1e-8 m/s. ``--json`` prints only issue 14's two rows (the closed form and the
-general path) as a JSON list: figure, project, baseline, ratio, target, unit, met (the
-ratio reaches the target and the error is <= 1e-6), error (|mean step / cycle model - 1|).
-The machine is shared: quote medians and ratios.
+general path) as a JSON list: figure, project, baseline, ratio, target (of the ratio:
+``target_of``), unit, met (the ratio reaches the target and the error is <= 1e-6), error
+(|mean step / cycle model - 1|). The machine is shared: quote medians and ratios.
 """
 
 from __future__ import annotations
@@ -133,6 +133,7 @@ def json_rows(rows, ref):
                 "baseline": base,
                 "ratio": rate / base,
                 "target": target,
+                "target_of": "ratio",  # the target bounds the ratio, not the cycles/s
                 "unit": "cycles/s",
                 "met": bool(rate / base >= target and error <= 1e-6),
                 "error": error,
