@@ -106,6 +106,7 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
             plots=fmt is not None,
             figure=fmt or "png",
             changes=changes,
+            while_drawing=None if as_json else _import_table,
             **base,
         )
     if as_json:
@@ -118,6 +119,14 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
         return
     _print_summary(st, folder, summary)
     sys.stdout.flush()
+
+
+def _import_table() -> None:
+    """Import the summary's printer (rich, a tenth of a second): called while the figure is
+    drawn in another process."""
+    import rich.console  # noqa: F401
+    import rich.markup  # noqa: F401
+    import rich.table  # noqa: F401
 
 
 def _total(st) -> int:

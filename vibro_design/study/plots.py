@@ -3,7 +3,9 @@ along it; a baseline's step and velocity against omega with its limits."""
 
 from __future__ import annotations
 
+import functools
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -17,9 +19,15 @@ _DISPLAY = {"length": ("mm", 1e3), "mass": ("g", 1e3), "dimensionless": ("", 1.0
 _LABEL = {"h_o": "h_o", "mu": "μ"}
 
 
-def _figure(layout="constrained", **kw):
+def _figure(layout="constrained", pyplot: bool = True, **kw):
     """A pyplot figure (a notebook displays it with its own backend; no backend is selected
-    here: headless runs fall back to Agg by themselves); :func:`save` closes it."""
+    here: headless runs fall back to Agg by themselves; :func:`save` closes it), or with
+    ``pyplot=False`` a bare :class:`matplotlib.figure.Figure` (for a file: no pyplot, no
+    backend, nothing to close)."""
+    if not pyplot:
+        from matplotlib.figure import Figure
+
+        return Figure(layout=layout, **kw)
     import matplotlib.pyplot as plt
 
     return plt.figure(layout=layout, **kw)
@@ -39,9 +47,10 @@ def save(fig, path: Path, what: str | None = None, fmt: str | None = None) -> No
     title = fig.get_suptitle() or (fig.axes[0].get_title() if fig.axes else None)
     meta = provenance.figure_metadata(fmt, what, title or what)
     _store.atomic_save(path, lambda p: fig.savefig(p, format=fmt, dpi=150, metadata=meta))
-    import matplotlib.pyplot as plt
+    if "matplotlib.pyplot" in sys.modules:  # a pyplot figure: closed (a bare one: a no-op)
+        import matplotlib.pyplot as plt
 
-    plt.close(fig)
+        plt.close(fig)
 
 
 def _log_nm_axis(ax) -> None:
@@ -64,13 +73,14 @@ def _var_label(var: str) -> tuple[str, float]:
 
 
 def front_figure(study, front, points, bounds: dict, what: str | None = None,
-                 robust: bool = False):  # fmt: skip
+                 robust: bool = False, pyplot: bool = True):  # fmt: skip
     """The front (speed against resolution, the paper's design marked) and, beside it, each
     free design variable along the front with its bounds (dotted); titled ``what`` (the
     study's name and what the command line changed). ``front`` and ``points``: the study's
     tables (:class:`~vibro_design.study.tables.Table`, or DataFrames read from its CSV
     files; ``points`` needs ``on_front`` and ``excluded``). ``robust``: the front's speeds
-    and resolutions are worst cases over the tolerances (the axes say so)."""
+    and resolutions are worst cases over the tolerances (the axes say so). ``pyplot``:
+    a pyplot figure (shown by a notebook), else a bare Figure (to write a file)."""
     from .schema import column
     from .tables import groups
 
@@ -79,7 +89,7 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None,
     nrow = max(len(free), 1)
     # fixed margins, not a layout engine: the constrained layout was half the drawing time
     height = max(4.8, 1.45 * nrow + 0.8)
-    fig = _figure(layout=None, figsize=(11, height))
+    fig = _figure(layout=None, pyplot=pyplot, figsize=(11, height))
     gs = fig.add_gridspec(
         nrow,
         2,
@@ -112,12 +122,20 @@ def _dominated(points, gcol) -> list[tuple]:
     return [(res[ix[off[ix]]], speed[ix[off[ix]]]) for _, ix in groups(points, gcol)]
 
 
-def _front_panel(ax, study, fronts, dominated, log: bool, robust: bool = False) -> None:
-    """Speed against resolution: each group's front and staircase, the dominated points,
-    the paper's design."""
+@functools.lru_cache(maxsize=8)
+def paper_point(delta_omega: float, margin: float) -> tuple[float, float]:
+    """The paper's design's speed [m/s] and resolution [m] (the cycle model's
+    :func:`~vibro_design.metrics.performance`), as the front figure marks it."""
     from ..design import paper_design
     from ..metrics import performance
 
+    p = performance(paper_design(), "translation", delta_omega, margin)
+    return float(p.speed), float(p.resolution)
+
+
+def _front_panel(ax, study, fronts, dominated, log: bool, robust: bool = False) -> None:
+    """Speed against resolution: each group's front and staircase, the dominated points,
+    the paper's design."""
     sweep = study.sweep
     colors = _colors()
     for i, (val, grp) in enumerate(fronts):
@@ -133,11 +151,11 @@ def _front_panel(ax, study, fronts, dominated, log: bool, robust: bool = False) 
             lab = "dominated point" if i == 0 else None
             ax.plot(res * 1e9, speed * 1e3, "x", ms=5, alpha=0.6, color=colors[i % len(colors)],
                     label=lab)  # fmt: skip
-    p = performance(paper_design(), "translation", study.model.delta_omega, study.model.margin)
-    if math.isfinite(p.speed) and math.isfinite(p.resolution):
-        lab = f"paper's design ({p.resolution * 1e9:.1f} nm, {p.speed * 1e3:.3f} mm/s)"
+    speed, resolution = paper_point(study.model.delta_omega, study.model.margin)
+    if math.isfinite(speed) and math.isfinite(resolution):
+        lab = f"paper's design ({resolution * 1e9:.1f} nm, {speed * 1e3:.3f} mm/s)"
         lab = lab.replace("design (", "design, nominal (") if robust else lab
-        ax.plot(p.resolution * 1e9, p.speed * 1e3, "*", color="k", ms=13, zorder=5, label=lab)
+        ax.plot(resolution * 1e9, speed * 1e3, "*", color="k", ms=13, zorder=5, label=lab)
     if log:
         _log_nm_axis(ax)
     rpm = study.model.delta_omega * 30 / math.pi
@@ -182,11 +200,12 @@ def _variable_panels(fig, gs, free, fronts, bounds, log: bool) -> None:
             a.set_title("design variables along the front (dotted: bounds)", fontsize=10)
 
 
-def baseline_figure(df, rng, design, what: str | None = None):
+def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = True):
     """Step and velocity against omega [rpm], with omega_sl_min, omega_onset, omega_tip,
-    omega_hop and omega_max marked; the speeds where the model does not hold hatched."""
+    omega_hop and omega_max marked; the speeds where the model does not hold hatched.
+    ``pyplot``: a pyplot figure (shown by a notebook), else a bare Figure (for a file)."""
     rpm = 60.0 / (2.0 * math.pi)
-    fig = _figure(figsize=(8.5, 6.8))
+    fig = _figure(pyplot=pyplot, figsize=(8.5, 6.8))
     a1, a2 = fig.subplots(2, 1, sharex=True)
     a1.plot(df["omega_rpm"], df["step_m"] * 1e6, color="C0")
     a2.plot(df["omega_rpm"], df["velocity_m_s"] * 1e3, color="C1")

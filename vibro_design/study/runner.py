@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import provenance
 from ..errors import InputError
+from . import drawer as _drawer
 from . import store as _store
 from .baseline import baseline_design, baseline_table  # noqa: F401
 from .folder import StudyFolder, check, remove_outputs
@@ -117,21 +118,21 @@ def _previous(out: Path) -> dict:
     return data if isinstance(data, dict) else {}
 
 
-def _figure(kind: str, draw, out: Path, fmt: str | None, what: str, key: str, prev: dict):
-    """Draw and save ``<kind>.<fmt>`` unless the same figure is there already (a no-op
-    resume redraws nothing); returns the record for study.json."""
+def _figure(kind: str, job, out: Path, fmt: str | None, what: str, key: str, prev: dict,
+            drawer=None):  # fmt: skip
+    """Submit ``<kind>.<fmt>`` to ``drawer`` (``job``: a module-level function returning a
+    bare Figure, and its arguments) unless the same figure is there already (a no-op resume
+    redraws nothing); returns the record for study.json. ``drawer.wait()`` writes it."""
     if fmt is None:
         return None
     path = out / f"{kind}.{fmt}"
     rec = {"file": path.name, "key": key}
     if prev.get("figure") == rec and path.is_file():
         return rec
-    from .plots import save
-
     for other in FIGURE_FORMATS:  # one figure per folder: no stale one of another format
         if other != fmt:
             (out / f"{kind}.{other}").unlink(missing_ok=True)
-    save(draw(), path, what, fmt)
+    drawer.submit(job[0], job[1], path, what, fmt)
     return rec
 
 
@@ -182,6 +183,7 @@ def run(
     figure: str = "png",
     design_file=None,
     sets=(),
+    while_drawing=None,
 ) -> dict:
     """Run a study into ``out``; returns the summary written to ``study.json``.
 
@@ -209,6 +211,9 @@ def run(
         The figure's format.
     design_file, sets
         A baseline study's ``--design`` and ``--set`` (a front study takes them in its space).
+    while_drawing : callable, optional
+        Called (no arguments) while another process draws a front's figure, once its tables
+        are written (the command line imports its summary's printer then).
 
     Raises
     ------
@@ -228,41 +233,49 @@ def run(
     with StudyFolder(out):
         prev = _previous(out)
         if study.study.kind == "baseline":
-            summary = {**meta, **_baseline(study, study_path, inputs, out, fmt, what, prev)}
+            with _drawer.Drawer() as dr:
+                summary = {**meta, **_baseline(study, study_path, inputs, out, fmt, what, prev, dr)}
+                dr.wait()
         else:
-            early = _import_early(executor, fmt)
-            summary = {**meta, **_front(study, inputs, out, executor, force, solve, progress)}
-            if early is not None:
-                early.join()
-            _front_outputs(study, summary, out, fmt, what, prev)
+            # the figure's process imports matplotlib while this one solves (a fork: started
+            # before any solve, so that it copies no half-done CasADi call)
+            prepare = (_plots_point, (study.model.delta_omega, study.model.margin))
+            with _drawer.start(fmt, prepare) as dr:
+                early = _import_early(executor)
+                summary = {**meta, **_front(study, inputs, out, executor, force, solve, progress)}
+                if early is not None:
+                    early.join()
+                _front_outputs(study, summary, out, fmt, what, prev, dr, while_drawing)
         summary["timings"]["wall_s"] = time.perf_counter() - t0
         write_json(summary, out / "study.json", what)
     return summary
 
 
-def _import_outputs(fmt) -> None:
-    """Import the writers of a front's outputs: pyarrow's Parquet writer and, when there is
-    a figure, matplotlib (a third of a second)."""
+def _plots_point(delta_omega: float, margin: float) -> None:
+    """The paper's design's point of the front figure, computed ahead (in the drawer)."""
+    from .plots import paper_point
+
+    paper_point(delta_omega, margin)
+
+
+def _import_outputs() -> None:
+    """Import the tables' Parquet writer (pyarrow, a tenth of a second)."""
     try:
         import pyarrow.parquet  # noqa: F401
-
-        if fmt is not None:
-            import matplotlib.figure  # noqa: F401
-            import matplotlib.ticker  # noqa: F401
     except Exception:  # noqa: BLE001 (the writer's own import reports it, in the main thread)
         pass
 
 
-def _import_early(executor, fmt):
-    """While pool workers solve, this process only waits: import the outputs' writers then,
-    in a thread (joined before they are used). Serially the solves hold the interpreter, so
+def _import_early(executor):
+    """While pool workers solve, this process only waits: import the tables' writer then,
+    in a thread (joined before it is used). Serially the solves hold the interpreter, so
     nothing is gained: no thread (None). The pool's workers were started before it (a fork
     never copies a half-done import)."""
     import threading
 
     if executor.kind == "serial":
         return None
-    t = threading.Thread(target=_import_outputs, args=(fmt,), daemon=True)
+    t = threading.Thread(target=_import_outputs, daemon=True)
     t.start()
     return t
 
@@ -308,8 +321,10 @@ def _sweep_space(study: Study, spaces: list) -> dict:
     return d
 
 
-def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev: dict) -> None:
-    """Write the front's tables and figure; an empty front writes ``points.csv`` only."""
+def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev: dict,
+                   drawer, while_drawing=None) -> None:  # fmt: skip
+    """Write the front's tables and figure (drawn by ``drawer`` while the tables are
+    written); an empty front writes ``points.csv`` only."""
     points, front, keys = summary.pop("_tables")
     if len(front) == 0:
         remove_outputs(out)
@@ -321,33 +336,29 @@ def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev:
             f"({reasons[0] if reasons else 'no point could be solved'}); wrote only "
             f"{out / 'points.csv'} (every point with its reason)"
         )
-    write_table(front, out, "front", what)
-    write_table(points, out, "points", what, parquet=False)
+    from .plots import front_figure
 
-    def draw():
-        from .plots import front_figure
-
-        robust = bool(summary["space"].get("uncertainty"))
-        return front_figure(study, front, points, summary["space"]["bounds"], what, robust)
-
+    robust = bool(summary["space"].get("uncertainty"))
+    job = (front_figure, (study, front, points, summary["space"]["bounds"], what, robust, False))
     shown = points.drop("solve_time_s").to_csv()
     key = _store.key_of({"points": shown, "title": what, "version": provenance.info()["version"]})
-    summary["figure"] = _figure("front", draw, out, fmt, what, key, prev)
+    summary["figure"] = _figure("front", job, out, fmt, what, key, prev, drawer)
+    write_table(front, out, "front", what)
+    write_table(points, out, "points", what, parquet=False)
+    if while_drawing is not None and isinstance(drawer, _drawer.ForkedDrawer):
+        while_drawing()
+    drawer.wait()
 
 
-def _baseline(study: Study, study_path, d, out: Path, fmt, what: str, prev: dict) -> dict:
+def _baseline(study: Study, study_path, d, out: Path, fmt, what: str, prev: dict, drawer):
     from .baseline import baseline_summary
+    from .plots import baseline_figure
 
     df, rng = baseline_table(study, d, study_path)
     summary = baseline_summary(study, d, rng)
     write_table(df, out, "baseline", what, parquet=False)
-
-    def draw():
-        from .plots import baseline_figure
-
-        return baseline_figure(df, rng, d, what)
-
     key = _store.key_of({"table": df.to_csv(index=False), "title": what})
-    summary["figure"] = _figure("baseline", draw, out, fmt, what, key, prev)
+    job = (baseline_figure, (df, rng, d, what, False))
+    summary["figure"] = _figure("baseline", job, out, fmt, what, key, prev, drawer)
     summary["timings"] = {}
     return summary
