@@ -46,7 +46,15 @@ def save(fig, path: Path, what: str | None = None, fmt: str | None = None) -> No
     fmt = fmt or path.suffix.lstrip(".")
     title = fig.get_suptitle() or (fig.axes[0].get_title() if fig.axes else None)
     meta = provenance.figure_metadata(fmt, what, title or what)
-    _store.atomic_save(path, lambda p: fig.savefig(p, format=fmt, dpi=150, metadata=meta))
+    # no time stamp and fixed SVG ids: the same figure is the same bytes (a rerun, a resume)
+    meta.update({"svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(fmt, {}))
+    import matplotlib as mpl
+
+    def write(p):
+        with mpl.rc_context({"svg.hashsalt": "vibro-design"}):
+            fig.savefig(p, format=fmt, dpi=150, metadata=meta)
+
+    _store.atomic_save(path, write)
     if "matplotlib.pyplot" in sys.modules:  # a pyplot figure: closed (a bare one: a no-op)
         import matplotlib.pyplot as plt
 
