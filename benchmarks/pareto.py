@@ -1,7 +1,7 @@
 """The study runner against NSGA-II, and the study's own times (issue 14, the study rows).
 
     python benchmarks/pareto.py [STUDY.toml] [--n-gen 150] [--seed 1] [--repeat 3]
-                                [--points 65] [--no-parallel]
+                                [--points 65] [--no-parallel] [--json]
 
 Rows printed (the project's figure, the baseline measured in the same run, the ratio, the
 target):
@@ -21,6 +21,11 @@ maximise speed and minimise resolution (metrics.performance, the cycle model), u
 optimiser's constraints: a non-empty operating range, the paper's forward-reverse pattern at
 omega_max and at the resolution speed, and the space's geometric rules. The machine may be
 shared: quote the medians and the ratios.
+
+``--json`` prints only a JSON list of the rows on stdout, each ``{"figure", "project",
+"baseline", "ratio", "target", "unit", "met"}`` (:func:`rows_json`); with ``--repeat 1`` it
+takes about 40 s on two shared cores (the one-design-at-a-time NSGA-II, 80 generations,
+20 s of it).
 """
 
 from __future__ import annotations
@@ -223,6 +228,62 @@ def row(name, project, baseline, ratio, target):
     print(f"{name:52s} {project:>8s} {baseline:>24s} {ratio:>8s} {target:>8s}")
 
 
+def rows_json(study, med, hv_run, traces, par, room, repeat: int) -> list[dict]:
+    """The rows as data: ``project`` and ``baseline`` in ``unit``; ``target`` bounds the
+    ratio (baseline / project) where there is a baseline, else ``project``; ``met`` says
+    whether it holds (a lower bound that holds counts). ``traces``: (label, NSGA-II trace,
+    generations) per variant; ``par``: (serial times, 2-worker times, front points)."""
+    out = [
+        {
+            "figure": f"default study ({study.study.name}), whole process, median of "
+            f"{repeat} run(s) into fresh folders",
+            "project": med,
+            "baseline": None,
+            "ratio": None,
+            "target": 1.5,
+            "unit": "s",
+            "met": med <= 1.5,
+        }
+    ]
+    for label, tr, n_gen in traces:
+        reach = next(((t, n) for t, n, hv in tr if hv >= hv_run), None)
+        base = reach[0] if reach is not None else tr[-1][0]
+        text = (
+            f"NSGA-II ({label}, pymoo defaults, population 100) time to the runner's "
+            "hypervolume against the default study's whole process"
+        )
+        if reach is None:
+            text += f" (not reached in {n_gen} generations: baseline and ratio lower bounds)"
+        out.append(
+            {
+                "figure": text,
+                "project": med,
+                "baseline": base,
+                "ratio": base / med,
+                "target": 50.0,
+                "unit": "s",
+                "met": base / med >= 50.0,
+            }
+        )
+    if par is not None:
+        serial, procs, n_wide = par
+        ms, mp = statistics.median(serial), statistics.median(procs)
+        out.append(
+            {
+                "figure": f"study workers: {n_wide}-point front, 2 worker processes against "
+                f"serial, whole process, median of {repeat} (the machine's own 2-process "
+                f"speed-up then: {room:.2f}x)",
+                "project": mp,
+                "baseline": ms,
+                "ratio": ms / mp,
+                "target": 1.6,
+                "unit": "s",
+                "met": ms / mp >= 1.6,
+            }
+        )
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("study", nargs="?", default=str(ROOT / "studies" / "speed_vs_resolution.toml"))
@@ -234,6 +295,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--points", type=int, default=65, help="points of the parallel front")
     ap.add_argument("--no-parallel", action="store_true", help="skip the workers' row")
+    ap.add_argument("--json", action="store_true", help="print the rows as a JSON list only")
     a = ap.parse_args(argv)
 
     import pandas as pd
@@ -247,6 +309,7 @@ def main(argv=None) -> int:
         print("benchmarks/pareto.py: give a study without [sweep]", file=sys.stderr)
         return 2
     ref, scale = study.front.reference, study.front.hypervolume
+    room = math.nan
     with tempfile.TemporaryDirectory() as tmp_s:
         tmp = Path(tmp_s)
         t_study, out = study_times(a.study, a.repeat, tmp)
@@ -262,7 +325,12 @@ def main(argv=None) -> int:
             room = machine_parallelism()
 
     med = statistics.median(t_study)
-    t_ga, n_ga, hv_ga = trace[-1]
+    if a.json:
+        import json
+
+        traces = [("one design at a time", each, a.n_gen_each), ("vectorised", trace, a.n_gen)]
+        print(json.dumps(rows_json(study, med, hv_run, traces, par, room, a.repeat), indent=2))
+        return 0
     k = 1e3 if scale == "log" else 1e12
     unit = "decades*mm/s" if scale == "log" else "nm*mm/s"
     print(f"study {study.study.name}: {len(s_run)} front points, hypervolume "

@@ -18,6 +18,7 @@ address in a study file alone is refused (:func:`choose_address`).
 from __future__ import annotations
 
 import os
+from collections import deque
 from collections.abc import Callable, Iterator
 
 from ..errors import InputError, VibroError
@@ -74,9 +75,19 @@ class Executor:
     def close(self, abort: bool = False) -> None:
         """Release the workers (``abort``: stop them now, the study is ending)."""
 
-    def imap(self, fn: Callable, items: list[tuple[str, dict]]) -> Iterator[tuple[str, dict]]:
-        for key, task in items:
-            yield key, fn(task)
+    def imap(
+        self, fn: Callable, items: list[tuple[str, dict]], then: Callable | None = None
+    ) -> Iterator[tuple[str, dict]]:
+        """``(key, fn(task))`` for each item as it finishes; ``then(key, result)``, called
+        as each result arrives, returns more ``(key, task)`` items to run (tasks that
+        waited for that result)."""
+        queue = deque(items)
+        while queue:
+            key, task = queue.popleft()
+            res = fn(task)
+            if then is not None:
+                queue.extend(then(key, res))
+            yield key, res
 
     def describe(self) -> dict:
         return {"kind": self.kind, "workers": self.workers}
@@ -164,12 +175,18 @@ class ProcessExecutor(Executor):
         for _ in range(workers):
             self._pool.submit(_warm if self.method != "fork" else os.getpid)
 
-    def imap(self, fn, items):
+    def imap(self, fn, items, then=None):
         from concurrent.futures import FIRST_COMPLETED, wait
         from concurrent.futures.process import BrokenProcessPool
 
-        futures = {self._pool.submit(fn, task): key for key, task in items}
-        pending = set(futures)
+        futures: dict = {}
+
+        def submit(batch) -> set:
+            new = {self._pool.submit(fn, task): key for key, task in batch}
+            futures.update(new)
+            return set(new)
+
+        pending = submit(items)
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in sorted(done, key=lambda f: futures[f]):
@@ -180,7 +197,10 @@ class ProcessExecutor(Executor):
                         "study: a worker process ended unexpectedly; the points finished so "
                         "far are stored (run the study again to resume)"
                     ) from None
-                yield futures[fut], res
+                key = futures.pop(fut)
+                if then is not None:
+                    pending |= submit(then(key, res))
+                yield key, res
 
     def close(self, abort: bool = False):
         if abort:
@@ -232,14 +252,18 @@ class DaskExecutor(Executor):
             )
             self._client = Client(self._cluster)
 
-    def imap(self, fn, items):
+    def imap(self, fn, items, then=None):
         from distributed import as_completed
 
-        futures = [
-            self._client.submit(fn, task, key=f"vibro-{key}", pure=False) for key, task in items
-        ]
-        keys = {f.key: key for f, (key, _) in zip(futures, items, strict=True)}
-        for fut in as_completed(futures):
+        keys: dict = {}
+
+        def submit(batch) -> list:
+            futs = [self._client.submit(fn, t, key=f"vibro-{k}", pure=False) for k, t in batch]
+            keys.update({f.key: k for f, (k, _) in zip(futs, batch, strict=True)})
+            return futs
+
+        done = as_completed(submit(items))
+        for fut in done:
             try:
                 res = fut.result()
             except Exception as exc:  # e.g. KilledWorker: the task killed every worker tried
@@ -247,7 +271,11 @@ class DaskExecutor(Executor):
                     f"study: a point failed on the Dask cluster ({type(exc).__name__}: {exc}); "
                     "the points finished so far are stored (run the study again to resume)"
                 ) from None
-            yield keys[fut.key], res
+            key = keys.pop(fut.key)
+            if then is not None:
+                for f in submit(then(key, res)):
+                    done.add(f)
+            yield key, res
 
     def describe(self):
         workers = len(self._client.scheduler_info().get("workers", {})) or self.workers

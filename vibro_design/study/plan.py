@@ -6,8 +6,9 @@
    each: maximise speed subject to resolution <= epsilon. The last one is the speed anchor.
 3. Warm starts by bisection: the ends are solved first (the first warm-started from the
    resolution anchor); then, level after level, the midpoint of each gap between solved
-   points, warm-started from the nearer solved neighbour. A level's points are independent
-   tasks, run in parallel. Then ``refine`` rounds: each adds ``refine_points`` points at the
+   points, warm-started from the nearer solved neighbour. Each point starts as soon as its
+   warm start is solved (with workers, a level's points run in parallel, and a point runs
+   beside the rest of its parent's level). Then ``refine`` rounds: each adds ``refine_points`` points at the
    middle of the gaps of the front that lose the most hypervolume, warm-started from the
    gap's finer end (a deterministic function of the results so far).
 4. Each finished point is stored at once under a key hashing every input that determines it
@@ -140,27 +141,41 @@ class Runner:
         self.records: dict[str, dict] = {}
 
     def run(self, tasks: list[Task]) -> None:
-        """Solve the tasks that are not stored yet (in parallel), store each as it ends."""
-        todo = []
+        """Solve the tasks that are not stored yet, store each as it ends. A task whose warm
+        start is another task of ``tasks`` starts when that one's result is in (not when a
+        whole level is done): its record is the same whichever order they ran in."""
+        todo, waiting, computing = [], {}, set()
         for t in tasks:
             rec = self.store.get(t.key)
             if rec is not None:
                 self.records[t.key] = rec
                 self.stats.reused += 1
                 self._advance()
+            elif t.parent in computing:
+                waiting.setdefault(t.parent, []).append(t)
+                computing.add(t.key)
             else:
-                warm = self.records.get(t.parent) if t.parent else None
-                todo.append((t.key, {**t.inputs, "warm_start": warm}))
+                todo.append((t.key, self._task(t)))
+                computing.add(t.key)
+
+        def then(key: str, rec: dict) -> list:
+            self.records[key] = {**rec, "key": key}
+            return [(c.key, self._task(c)) for c in waiting.pop(key, [])]
+
         t0 = time.perf_counter()
-        for key, rec in self.executor.imap(self.solve, todo):
+        for key, rec in self.executor.imap(self.solve, todo, then):
             self.store.put(key, rec)
             self.records[key] = {**rec, "key": key}
             self.stats.computed += 1
             self.stats.solve_time_s += float(rec.get("solve_time_s", 0.0))
             self._advance()
         self.stats.batches.append(
-            {"tasks": len(tasks), "computed": len(todo), "wall_s": time.perf_counter() - t0}
+            {"tasks": len(tasks), "computed": len(computing), "wall_s": time.perf_counter() - t0}
         )
+
+    def _task(self, t: Task) -> dict:
+        """The inputs of a task's solve: its own and its warm start's record."""
+        return {**t.inputs, "warm_start": self.records.get(t.parent) if t.parent else None}
 
     def _advance(self, k: int = 1) -> None:
         if self.progress is not None:
@@ -211,16 +226,14 @@ def _epsilon_levels(plan: FrontPlan, runner: Runner, anchors, n: int) -> list[Ta
             continue  # speed and resolution do not conflict: the front is one point
         grids[g] = eps_grid(r_lo, r_hi, n, study.front.spacing)
         keys[g] = {n - 1: a_s.key, -1: a_r.key}
-    tasks: list[Task] = []
+    tasks: list[Task] = []  # level after level; each point waits only for its warm start
     for level in bisection_levels(n):
-        batch = []
         for g in grids:
             for idx, parent in level:
                 t = plan.task("epsilon", g, idx, "speed", grids[g][idx], keys[g][parent])
                 keys[g][idx] = t.key
-                batch.append(t)
-        runner.run(batch)
-        tasks += batch
+                tasks.append(t)
+    runner.run(tasks)
     return tasks
 
 
