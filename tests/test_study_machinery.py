@@ -246,3 +246,36 @@ def test_results_folder_has_every_file_and_no_tmp(tmp_path):
     assert len(stored) == summary["evaluated_points"]
     assert all(json.loads(p.read_text())["key"] == p.stem for p in stored)
     assert os.path.getsize(folder / "front.png") > 10_000
+
+
+def _double(task):
+    return {"x": 2 * task["x"], "pid": os.getpid()}
+
+
+@pytest.mark.parametrize("kind", ["serial", "processes"])
+def test_a_task_waiting_for_a_result_runs_when_it_arrives(kind):
+    """imap's ``then``: the tasks returned for a result run with it (a chain a -> ab -> abb,
+    each doubling its parent's result: 1, 2, 4, 8 computed by hand), beside the others."""
+    from vibro_design.study.executors import make_executor
+
+    def then(key, res):
+        return [(key + "b", {"x": res["x"]})] if key in ("a", "ab") else []
+
+    with make_executor(kind, 2) as ex:
+        got = dict(ex.imap(_double, [("a", {"x": 1}), ("z", {"x": 5})], then))
+    assert {k: v["x"] for k, v in got.items()} == {"a": 2, "ab": 4, "abb": 8, "z": 10}
+    assert (got["a"]["pid"] == os.getpid()) == (kind == "serial")
+
+
+def test_each_epsilon_point_gets_its_own_warm_start_whatever_ran_first(tmp_path):
+    """The points no longer wait for their whole level: with a pool each still starts from
+    its planned neighbour (the stand-in records the warm start's r), as serially."""
+    run_tiny(tmp_path, "s", study=tiny(points=9))
+    run_tiny(tmp_path, "p", study=tiny(points=9), kind="processes", workers=2)
+
+    def warm_r(name):
+        recs = [json.loads(f.read_text()) for f in (tmp_path / name / "points").glob("*.json")]
+        return {r["key"]: r["result"]["stats"]["warm_r"] for r in recs}
+
+    serial = warm_r("s")
+    assert len(serial) == front_tasks_total(tiny(points=9)) and warm_r("p") == serial
