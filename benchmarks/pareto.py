@@ -23,7 +23,8 @@ omega_max and at the resolution speed, and the space's geometric rules. The mach
 shared: quote the medians and the ratios.
 
 ``--json`` prints only a JSON list of the rows on stdout, each ``{"figure", "project",
-"baseline", "ratio", "target", "unit", "met"}`` (:func:`rows_json`); with ``--repeat 1`` it
+"baseline", "ratio", "target", "unit", "met", "comparison", "target_of"}``
+(:func:`rows_json`); with ``--repeat 1`` it
 takes about 40 s on two shared cores (the one-design-at-a-time NSGA-II, 80 generations,
 20 s of it).
 """
@@ -190,15 +191,25 @@ def parallel_times(study_path: str, points: int, repeat: int, tmp: Path):
     f = tmp / "wide.toml"
     f.write_text("\n".join(lines) + "\n")
     common = ["study", str(f), "--figure", "none", "--quiet", "--force"]
-    serial, procs = [], []
+    serial, procs, phase = [], [], []
     for i in range(repeat + 1):
         s = cli([*common, "--out", str(tmp / "wide-s"), "--executor", "serial"])
+        s_solve = solve_phase(tmp / "wide-s")
         p = cli([*common, "--out", str(tmp / "wide-p"), "--executor", "processes",
                  "--workers", "2"])  # fmt: skip
         if i:
             serial.append(s)
             procs.append(p)
-    return serial, procs, tmp / "wide-s"
+            phase.append(s_solve / solve_phase(tmp / "wide-p"))
+    return serial, procs, tmp / "wide-s", statistics.median(phase)
+
+
+def solve_phase(out: Path) -> float:
+    """The wall time of a run's solves [s] (its batches, from study.json)."""
+    import json
+
+    data = json.loads((out / "study.json").read_text())
+    return sum(b["wall_s"] for b in data["timings"]["batches"])
 
 
 def _burn(n: int) -> int:
@@ -229,10 +240,11 @@ def row(name, project, baseline, ratio, target):
 
 
 def rows_json(study, med, hv_run, traces, par, room, repeat: int) -> list[dict]:
-    """The rows as data: ``project`` and ``baseline`` in ``unit``; ``target`` bounds the
-    ratio (baseline / project) where there is a baseline, else ``project``; ``met`` says
-    whether it holds (a lower bound that holds counts). ``traces``: (label, NSGA-II trace,
-    generations) per variant; ``par``: (serial times, 2-worker times, front points)."""
+    """The rows as data: ``project`` and ``baseline`` in ``unit``; ``target`` bounds what
+    ``target_of`` names (the ratio baseline / project, or ``project``) as ``comparison``
+    says; ``met`` says whether it holds (a lower bound that holds counts). ``traces``:
+    (label, NSGA-II trace, generations) per variant; ``par``: (serial times, 2-worker
+    times, front points, the solves' own speed-up)."""
     out = [
         {
             "figure": f"default study ({study.study.name}), whole process, median of "
@@ -243,6 +255,8 @@ def rows_json(study, med, hv_run, traces, par, room, repeat: int) -> list[dict]:
             "target": 1.5,
             "unit": "s",
             "met": med <= 1.5,
+            "comparison": "<=",
+            "target_of": "project",
         }
     ]
     for label, tr, n_gen in traces:
@@ -263,22 +277,26 @@ def rows_json(study, med, hv_run, traces, par, room, repeat: int) -> list[dict]:
                 "target": 50.0,
                 "unit": "s",
                 "met": base / med >= 50.0,
+                "comparison": ">=",
+                "target_of": "ratio",
             }
         )
     if par is not None:
-        serial, procs, n_wide = par
+        serial, procs, n_wide, phase = par
         ms, mp = statistics.median(serial), statistics.median(procs)
         out.append(
             {
                 "figure": f"study workers: {n_wide}-point front, 2 worker processes against "
-                f"serial, whole process, median of {repeat} (the machine's own 2-process "
-                f"speed-up then: {room:.2f}x)",
+                f"serial, whole process, median of {repeat} (the solves alone: "
+                f"{phase:.2f}x; the machine's own 2-process speed-up then: {room:.2f}x)",
                 "project": mp,
                 "baseline": ms,
                 "ratio": ms / mp,
                 "target": 1.6,
                 "unit": "s",
                 "met": ms / mp >= 1.6,
+                "comparison": ">=",
+                "target_of": "ratio",
             }
         )
     return out
@@ -321,7 +339,7 @@ def main(argv=None) -> int:
         each = nsga2(space, study, a.n_gen_each, a.seed, ref, each=True)[0]
         par = None if a.no_parallel else parallel_times(a.study, a.points, a.repeat, tmp)
         if par is not None:
-            par = (*par[:2], len(pd.read_csv(par[2] / "front.csv", comment="#")))
+            par = (*par[:2], len(pd.read_csv(par[2] / "front.csv", comment="#")), par[3])
             room = machine_parallelism()
 
     med = statistics.median(t_study)
@@ -355,10 +373,11 @@ def main(argv=None) -> int:
             row(name, f"{med:.2f}", f"> {tr[-1][0]:.2f} (not reached)",
                 f"> {tr[-1][0] / med:.1f}x", ">= 50x")  # fmt: skip
     if par is not None:
-        serial, procs, n_wide = par
+        serial, procs, n_wide, phase = par
         ms, mp = statistics.median(serial), statistics.median(procs)
         row(f"workers: {n_wide}-point front, 2 workers vs serial [s]", f"{mp:.2f}",
             f"{ms:.2f}", f"{ms / mp:.2f}x", ">= 1.6x")  # fmt: skip
+        row("  (the solves alone, from study.json)", "", "", f"{phase:.2f}x", "")
         row("  (this machine now: 2 processes of a pure-Python loop)", "", "", f"{room:.2f}x",
             "2x")  # fmt: skip
     print()
