@@ -80,6 +80,7 @@ class ForkedDrawer(Drawer):
 
         super().__init__()
         self._path = None
+        self._answered = False  # the process answered: it is ending by itself
         here, there = Pipe(duplex=True)
         parent = os.getpid()
         for stream in (sys.stdout, sys.stderr):  # nothing buffered is written twice
@@ -107,6 +108,7 @@ class ForkedDrawer(Drawer):
         path, self._path = self._path, None
         try:
             status, text = self._conn.recv()
+            self._answered = True
         except (OSError, EOFError):
             status, text = "died", self._ended()
         if status != "ok":
@@ -146,16 +148,15 @@ class ForkedDrawer(Drawer):
         self.pid = None
 
     def close(self):
-        """End the process (at once, if its figure is not written: the study is ending) and
-        reap it."""
+        """End the process (at once, unless it answered: no figure is wanted, or the study
+        is ending) and reap it."""
         if self.pid is None:
             return
-        done = self._path is None
         try:
-            self._conn.close()  # a process still waiting for a figure ends
+            self._conn.close()
         except OSError:
             pass
-        self._reap(kill=not done)
+        self._reap(kill=not self._answered)
 
 
 def _child(conn, parent: int, prepare) -> None:
