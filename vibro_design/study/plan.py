@@ -8,9 +8,10 @@
    resolution anchor); then, level after level, the midpoint of each gap between solved
    points, warm-started from the nearer solved neighbour. Each point starts as soon as its
    warm start is solved (with workers, a level's points run in parallel, and a point runs
-   beside the rest of its parent's level). Then ``refine`` rounds: each adds ``refine_points`` points at the
-   middle of the gaps of the front that lose the most hypervolume, warm-started from the
-   gap's finer end (a deterministic function of the results so far).
+   beside the rest of its parent's level). Then ``refine`` rounds: each adds
+   ``refine_points`` points at the middle of the gaps of the front that lose the most
+   hypervolume, warm-started from the gap's finer end (a deterministic function of the
+   results so far).
 4. Each finished point is stored at once under a key hashing every input that determines it
    (the resolved space, the model's settings and version, the solver's options, the warm
    start's key): a study started again computes only the missing or changed points.

@@ -142,7 +142,7 @@ def _meta(study: Study, study_path, study_text: str, executor, changes) -> dict:
         "study_text": study_text,
         "study": study.model_dump(mode="json"),
         "changes": list(changes),
-        "versions": versions(),
+        "versions": None,  # filled in while the figure is drawn (a few hundredths of a second)
         "seed": study.study.seed,
         "executor": executor.describe(),
     }
@@ -245,7 +245,15 @@ def run(
                 summary = {**meta, **_front(study, inputs, out, executor, force, solve, progress)}
                 if early is not None:
                     early.join()
-                _front_outputs(study, summary, out, fmt, what, prev, dr, while_drawing)
+
+                def idle():
+                    summary["versions"] = versions()
+                    if while_drawing is not None and isinstance(dr, _drawer.ForkedDrawer):
+                        while_drawing()
+
+                _front_outputs(study, summary, out, fmt, what, prev, dr, idle)
+        if summary["versions"] is None:
+            summary["versions"] = versions()
         summary["timings"]["wall_s"] = time.perf_counter() - t0
         write_json(summary, out / "study.json", what)
     return summary
@@ -324,7 +332,7 @@ def _sweep_space(study: Study, spaces: list) -> dict:
 def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev: dict,
                    drawer, while_drawing=None) -> None:  # fmt: skip
     """Write the front's tables and figure (drawn by ``drawer`` while the tables are
-    written); an empty front writes ``points.csv`` only."""
+    written, and ``while_drawing()`` runs); an empty front writes ``points.csv`` only."""
     points, front, keys = summary.pop("_tables")
     if len(front) == 0:
         remove_outputs(out)
@@ -345,7 +353,7 @@ def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev:
     summary["figure"] = _figure("front", job, out, fmt, what, key, prev, drawer)
     write_table(front, out, "front", what)
     write_table(points, out, "points", what, parquet=False)
-    if while_drawing is not None and isinstance(drawer, _drawer.ForkedDrawer):
+    if while_drawing is not None:
         while_drawing()
     drawer.wait()
 
