@@ -88,12 +88,49 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None,
     tables (:class:`~vibro_design.study.tables.Table`, or DataFrames read from its CSV
     files; ``points`` needs ``on_front`` and ``excluded``). ``robust``: the front's speeds
     and resolutions are worst cases over the tolerances (the axes say so). ``pyplot``:
-    a pyplot figure (shown by a notebook), else a bare Figure (to write a file)."""
+    a pyplot figure (shown by a notebook), else a bare Figure (to write a file; its axes
+    come from :func:`front_ahead` when that drew them)."""
+    lay = _AHEAD.pop(_ahead_key(study, bounds, what, robust), None) if not pyplot else None
+    if lay is None:
+        lay = _front_layout(study, bounds, what, robust, pyplot)
     from .schema import column
     from .tables import groups
 
+    cols = ["resolution_m", "velocity_m_s", *(column(v) for v in lay["free"])]
+    f = {c: np.asarray(front[c], dtype=float) for c in cols}
+    fronts = [(val, {c: x[ix] for c, x in f.items()}) for val, ix in groups(front, lay["gcol"])]
+    _front_panel(lay["ax"], study, fronts, _dominated(points, lay["gcol"]), robust)
+    colors = _colors()
+    for a, var, scale in lay["panels"]:
+        for i, (_, grp) in enumerate(fronts):
+            a.plot(grp["resolution_m"] * 1e9, grp[column(var)] * scale, "o-", ms=3,
+                   color=colors[i % len(colors)])  # fmt: skip
+    return lay["fig"]
+
+
+#: bare figures' axes drawn ahead (in the figure's process, while the study solves)
+_AHEAD: dict = {}
+
+
+def _ahead_key(study, bounds, what, robust) -> str:
+    import json
+
+    return json.dumps([study.model_dump(mode="json"), bounds, what, robust], default=str)
+
+
+def front_ahead(study, bounds: dict, what: str | None = None, robust: bool = False) -> None:
+    """Draw the axes of :func:`front_figure`'s bare figure now, before the tables exist (all
+    but the data: the same figure, sooner once they come)."""
+    _AHEAD[_ahead_key(study, bounds, what, robust)] = _front_layout(
+        study, bounds, what, robust, False
+    )
+
+
+def _front_layout(study, bounds: dict, what, robust: bool, pyplot: bool) -> dict:
+    """The front figure without its data: the axes, labels, bounds, log axes, ticks."""
+    from .schema import column
+
     free = [v for v in DESIGN_VARIABLES if v in bounds]
-    gcol = f"sweep_{column(study.sweep.parameter)}" if study.sweep else None
     nrow = max(len(free), 1)
     # fixed margins, not a layout engine: the constrained layout was half the drawing time
     height = max(4.8, 1.45 * nrow + 0.8)
@@ -109,15 +146,21 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None,
         wspace=0.17,
         hspace=0.12,
     )
-    cols = ["resolution_m", "velocity_m_s", *(column(v) for v in free)]
-    f = {c: np.asarray(front[c], dtype=float) for c in cols}
-    fronts = [(val, {c: x[ix] for c, x in f.items()}) for val, ix in groups(front, gcol)]
     log = study.front.spacing == "log" or study.front.hypervolume == "log"
     ax = fig.add_subplot(gs[:, 0])
-    _front_panel(ax, study, fronts, _dominated(points, gcol), log, robust)
+    _front_axes(ax, study, log, robust)
     ax.set_title(f"Pareto front — {what or study.study.name}")
-    _variable_panels(fig, gs, free, fronts, bounds, log)
-    return fig
+    panels = _variable_panels(fig, gs, free, bounds, log)
+    for a in fig.axes:  # a log axis's ticks made now, not while the figure is written
+        a.xaxis.get_major_ticks(12)
+        a.yaxis.get_major_ticks(8)
+    return {
+        "fig": fig,
+        "ax": ax,
+        "panels": panels,
+        "free": free,
+        "gcol": f"sweep_{column(study.sweep.parameter)}" if study.sweep else None,
+    }
 
 
 def _dominated(points, gcol) -> list[tuple]:
@@ -141,9 +184,24 @@ def paper_point(delta_omega: float, margin: float) -> tuple[float, float]:
     return float(p.speed), float(p.resolution)
 
 
-def _front_panel(ax, study, fronts, dominated, log: bool, robust: bool = False) -> None:
+def _front_axes(ax, study, log: bool, robust: bool) -> None:
+    """The front panel's axes: log resolution axis, labels, grid."""
+    if log:
+        _log_nm_axis(ax)
+    rpm = study.model.delta_omega * 30 / math.pi
+    if robust:  # worst cases over the tolerances (README, "Multi-mode and robust design")
+        ax.set_xlabel(f"worst-case resolution: largest step at ω_onset + {rpm:g} rpm [nm]")
+        ax.set_ylabel(f"worst-case speed over the tolerances (margin {study.model.margin:.0%})"
+                      " [mm/s]")  # fmt: skip
+    else:
+        ax.set_xlabel(f"resolution: step at ω_onset + {rpm:g} rpm [nm]")
+        ax.set_ylabel(f"speed: velocity at ω_max (margin {study.model.margin:.0%}) [mm/s]")
+    ax.grid(True, alpha=0.3)
+
+
+def _front_panel(ax, study, fronts, dominated, robust: bool = False) -> None:
     """Speed against resolution: each group's front and staircase, the dominated points,
-    the paper's design."""
+    the paper's design, the legend."""
     sweep = study.sweep
     colors = _colors()
     for i, (val, grp) in enumerate(fronts):
@@ -164,36 +222,21 @@ def _front_panel(ax, study, fronts, dominated, log: bool, robust: bool = False) 
         lab = f"paper's design ({resolution * 1e9:.1f} nm, {speed * 1e3:.3f} mm/s)"
         lab = lab.replace("design (", "design, nominal (") if robust else lab
         ax.plot(resolution * 1e9, speed * 1e3, "*", color="k", ms=13, zorder=5, label=lab)
-    if log:
-        _log_nm_axis(ax)
-    rpm = study.model.delta_omega * 30 / math.pi
-    if robust:  # worst cases over the tolerances (README, "Multi-mode and robust design")
-        ax.set_xlabel(f"worst-case resolution: largest step at ω_onset + {rpm:g} rpm [nm]")
-        ax.set_ylabel(f"worst-case speed over the tolerances (margin {study.model.margin:.0%})"
-                      " [mm/s]")  # fmt: skip
-    else:
-        ax.set_xlabel(f"resolution: step at ω_onset + {rpm:g} rpm [nm]")
-        ax.set_ylabel(f"speed: velocity at ω_max (margin {study.model.margin:.0%}) [mm/s]")
-    ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
 
 
-def _variable_panels(fig, gs, free, fronts, bounds, log: bool) -> None:
-    """Each free design variable along the front, its bounds dotted."""
-    from .schema import column
-
-    colors = _colors()
+def _variable_panels(fig, gs, free, bounds, log: bool) -> list:
+    """The axes of each free design variable along the front, its bounds dotted (drawn over
+    the data, which :func:`front_figure` adds); [(axes, variable, display factor)]."""
     first = None
+    panels = []
     for k, var in enumerate(free):
         a = fig.add_subplot(gs[k, 1], sharex=first)
         first = first or a
         label, f = _var_label(var)
-        for i, (_, grp) in enumerate(fronts):
-            a.plot(grp["resolution_m"] * 1e9, grp[column(var)] * f, "o-", ms=3,
-                   color=colors[i % len(colors)])  # fmt: skip
         lo, hi = bounds[var]
         for b in (lo, hi):
-            a.axhline(b * f, ls=":", color="0.5", lw=1)
+            a.axhline(b * f, ls=":", color="0.5", lw=1, zorder=2.01)
         pad = 0.08 * (hi - lo) * f
         a.set_ylim(lo * f - pad, hi * f + pad)
         a.set_ylabel(label)
@@ -206,6 +249,8 @@ def _variable_panels(fig, gs, free, fronts, bounds, log: bool) -> None:
             a.set_xlabel("resolution [nm]")
         if k == 0:
             a.set_title("design variables along the front (dotted: bounds)", fontsize=10)
+        panels.append((a, var, f))
+    return panels
 
 
 def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = True):

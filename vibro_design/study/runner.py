@@ -239,8 +239,9 @@ def run(
         else:
             # the figure's process imports matplotlib while this one solves (a fork: started
             # before any solve, so that it copies no half-done CasADi call)
-            prepare = (_plots_point, (study.model.delta_omega, study.model.margin))
-            with _drawer.start(fmt, prepare) as dr:
+            space = inputs[0].as_dict() if study.sweep is None else _sweep_space(study, inputs)
+            ahead = (study, space["bounds"], what, bool(space.get("uncertainty")))
+            with _drawer.start(fmt, (_draw_ahead, ahead)) as dr:
                 early = _import_early(executor)
                 summary = {**meta, **_front(study, inputs, out, executor, force, solve, progress)}
                 if early is not None:
@@ -259,11 +260,13 @@ def run(
     return summary
 
 
-def _plots_point(delta_omega: float, margin: float) -> None:
-    """The paper's design's point of the front figure, computed ahead (in the drawer)."""
-    from .plots import paper_point
+def _draw_ahead(study: Study, bounds: dict, what: str, robust: bool) -> None:
+    """In the figure's process, while the study solves: the front figure's axes and the
+    paper's design's point (all of the figure that needs no result)."""
+    from .plots import front_ahead, paper_point
 
-    paper_point(delta_omega, margin)
+    paper_point(study.model.delta_omega, study.model.margin)
+    front_ahead(study, bounds, what, robust)
 
 
 def _import_outputs() -> None:
