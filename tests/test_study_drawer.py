@@ -24,6 +24,14 @@ def _boom():
     raise ValueError("no such axis")
 
 
+def _small():
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(2, 2))
+    fig.add_subplot().plot([1, 2], [2, 1])
+    return fig
+
+
 def _gone(pid: int) -> bool:
     try:
         os.waitpid(pid, os.WNOHANG)
@@ -62,6 +70,14 @@ def test_a_failure_in_the_figure_process_is_one_error(tmp_path):
         with pytest.raises(VibroError, match=r"front.png could not be drawn \(ValueError: no such"):
             d.wait()
     assert _gone(pid) and not path.exists()
+
+
+def test_a_failure_of_the_work_done_ahead_is_left_to_the_figure(tmp_path):
+    path = tmp_path / "small.png"
+    with drawer_mod.start("png", prepare=(_boom, ())) as d:
+        d.submit(_small, (), path, "t", "png")
+        d.wait()
+    assert path.read_bytes().startswith(b"\x89PNG")
 
 
 def test_a_killed_figure_process_is_said_and_reaped(tmp_path):

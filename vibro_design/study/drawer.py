@@ -170,10 +170,13 @@ def _child(conn, parent: int, prepare) -> None:
         sys.stdout = sys.stderr = open(2, "w", buffering=1, closefd=False)  # noqa: SIM115
         try:
             _imports()
-            if prepare is not None:
-                prepare[0](*prepare[1])
         except Exception as exc:  # noqa: BLE001 (said when the figure is asked for)
             failed = exc
+        if failed is None and prepare is not None:
+            try:
+                prepare[0](*prepare[1])
+            except Exception:  # noqa: BLE001 (work done ahead only: the figure does it again)
+                pass
         try:
             job = conn.recv()
         except (OSError, EOFError):  # the study needs no figure, or ended
@@ -200,10 +203,14 @@ def start(fmt: str | None, prepare=None) -> Drawer:
     fmt : {"png", "svg", "pdf"} or None
     prepare : (callable, tuple), optional
         Called in the drawing process after its imports, while the study solves (work of the
-        figure that needs no result, e.g. the paper's design's performance).
+        figure that needs no result, e.g. its axes; a failure there is left to the figure,
+        which does that work again).
     """
     from .executors import start_method
 
     if fmt is None or start_method() != "fork":
         return Drawer()
-    return ForkedDrawer(prepare)
+    try:
+        return ForkedDrawer(prepare)
+    except OSError:  # no process to be had (a limit on processes): drawn here
+        return Drawer()
