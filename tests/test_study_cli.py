@@ -219,9 +219,30 @@ def test_infeasible_study_exits_2_with_the_reason(tmp_path):
 
     f = tmp_path / "inf.toml"
     f.write_text(
-        f'[study]\nname = "inf"\noutput = "{tmp_path / "out"}"\n'
+        '[study]\nname = "inf"\n'
         '[space]\nbase = "default"\nfixed = { mu = 3 }\n'
         '[front]\npoints = 3\nrefine = 0\n[executor]\nkind = "serial"\n'
     )
-    line = assert_one_line_error(run("study", str(f)), "no feasible design", "tipping")
+    proc = run("study", str(f), "--out", str(tmp_path / "out"))
+    line = assert_one_line_error(proc, "no feasible design", "tipping")
     assert "points.csv" in line
+
+
+@pytest.mark.parametrize("output", ["/tmp/elsewhere", "../escaped", "a/../../b"])
+def test_a_study_file_cannot_write_outside_the_current_directory(tmp_path, output):
+    """A study file's [study] output names a folder below the current directory; an
+    absolute path or '..' is refused before anything is written (--out may go anywhere)."""
+    import subprocess
+    import sys
+
+    from cli_util import assert_one_line_error
+
+    f = tmp_path / "s.toml"
+    f.write_text(f'[study]\nname = "s"\noutput = "{output}"\n[space]\nbase = "default"\n'
+                 '[front]\npoints = 3\nrefine = 0\n')  # fmt: skip
+    work = tmp_path / "work"
+    work.mkdir()
+    proc = subprocess.run([sys.executable, "-m", "vibro_design", "study", str(f)], cwd=work,
+                          capture_output=True, text=True)  # fmt: skip
+    assert_one_line_error(proc, "study.output", "below the current directory", "--out")
+    assert list(work.iterdir()) == [] and not (tmp_path / "escaped").exists()

@@ -11,7 +11,7 @@ from .common import design_options, emit_json, quiet_option
 
 
 @click.command("study")
-@click.argument("file", type=click.Path(dir_okay=False, path_type=Path), metavar="FILE.toml")
+@click.argument("file", type=click.Path(path_type=Path), metavar="FILE.toml")
 @click.option(
     "--out",
     type=click.Path(file_okay=False, path_type=Path),
@@ -89,7 +89,7 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
         if str(exc).startswith("executor.address"):
             raise InputError(f"study file {file}: {exc}") from None
         raise
-    folder = output_folder(st, out)
+    folder = output_folder(st, out, file)
     fmt = None if figure == "none" else figure
     base = {} if front else {"design_file": design_file, "sets": sets}
     validate(st, file, folder, fmt, **base)  # before a pool or a cluster starts

@@ -59,7 +59,7 @@ def run_study(
 
     path = Path(path)
     study = load_study(path)
-    folder = output_folder(study, Path(out) if out is not None else None)
+    folder = output_folder(study, Path(out) if out is not None else None, path)
     file_address = study.executor.address if executor == "dask" else ""
     addr = choose_address(file_address, address or None)
     with make_executor(executor, workers, addr) as ex:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import platform
 import time
-from pathlib import Path
+from pathlib import Path, PurePath, PureWindowsPath
 
 import numpy as np
 
@@ -100,11 +100,22 @@ def write_json(obj: dict, path: Path, what: str) -> None:
     _store.atomic_write_text(path, json.dumps(_store._nan_to_none(data), indent=2) + "\n")
 
 
-def output_folder(study: Study, out: str | Path | None) -> Path:
-    """The results folder: ``--out``, else ``[study] output``, else ``results/<name>``."""
+def output_folder(study: Study, out: str | Path | None, study_path=None) -> Path:
+    """The results folder: ``--out``, else ``[study] output``, else ``results/<name>``.
+
+    A study file may come from anyone: its ``output`` names a folder below the current
+    directory (no absolute path, no ``..``); only the user's own ``--out`` writes elsewhere.
+    """
     if out is not None:
         return Path(out)
-    return Path(study.study.output or f"results/{study.study.name}")
+    v = study.study.output
+    if v and (PurePath(v).is_absolute() or PureWindowsPath(v).is_absolute()
+              or ".." in PurePath(v).parts):  # fmt: skip
+        where = f"study file {study_path}" if study_path else "study file"
+        raise InputError(f"{where}: study.output {v!r}: must be a folder below the current "
+                         "directory (no absolute path, no '..'); give --out to write "
+                         "elsewhere")  # fmt: skip
+    return Path(v or f"results/{study.study.name}")
 
 
 def _previous(out: Path) -> dict:
