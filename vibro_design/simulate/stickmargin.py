@@ -95,6 +95,26 @@ def _norm(x, y, ops):
     return ops.sqrt(x * x + y * y)
 
 
+def _grad_hess(q, m1, m2, res, z, ops, skip=None):
+    """Gradient (g0, g1) and Hessian [[a, b], [b, c]] in z of sum_j q_j |r_j(z)| over the
+    supports (all but ``skip``); the Hessian of |r| is (I - u u^T) / |r| = u_perp u_perp^T
+    / |r| in the plane, u = r / |r|."""
+    a = b = c = g0 = g1 = 0.0
+    for j in range(3):
+        if j == skip:
+            continue
+        rx, ry = res(j, z)
+        nr = ops.fmax(_norm(rx, ry, ops), 1e-300)
+        ux, uy = rx / nr, ry / nr
+        g0 = g0 + q[j] * (m1[j][0] * ux + m1[j][1] * uy)
+        g1 = g1 + q[j] * (m2[j][0] * ux + m2[j][1] * uy)
+        p0 = -m1[j][0] * uy + m1[j][1] * ux
+        p1 = -m2[j][0] * uy + m2[j][1] * ux
+        h = q[j] / nr
+        a, b, c = a + h * p0 * p0, b + h * p0 * p1, c + h * p1 * p1
+    return g0, g1, a, b, c
+
+
 def _near_kink(k, q, c0, m1, m2, res, ops, bisect: int = 10):
     """The minimiser of q_k |u| + the quadratic model of the other two terms at the pivot
     point of support k, u = M_k (z - z_k) the support's velocity: u = -(H + m I)^-1 g with
@@ -105,19 +125,7 @@ def _near_kink(k, q, c0, m1, m2, res, ops, bisect: int = 10):
     # M_k^-1 = [[i00, i01], [i10, i11]]
     i00, i01, i10, i11 = m2[k][1] / det, -m2[k][0] / det, -m1[k][1] / det, m1[k][0] / det
     zk = (-(i00 * c0[k][0] + i01 * c0[k][1]), -(i10 * c0[k][0] + i11 * c0[k][1]))
-    a = b = c = g0 = g1 = 0.0
-    for j in range(3):
-        if j == k:
-            continue
-        rx, ry = res(j, zk)
-        nr = ops.fmax(_norm(rx, ry, ops), 1e-300)
-        ux, uy = rx / nr, ry / nr
-        g0 = g0 + q[j] * (m1[j][0] * ux + m1[j][1] * uy)
-        g1 = g1 + q[j] * (m2[j][0] * ux + m2[j][1] * uy)
-        p0 = -m1[j][0] * uy + m1[j][1] * ux
-        p1 = -m2[j][0] * uy + m2[j][1] * ux
-        h = q[j] / nr
-        a, b, c = a + h * p0 * p0, b + h * p0 * p1, c + h * p1 * p1
+    g0, g1, a, b, c = _grad_hess(q, m1, m2, res, zk, ops, skip=k)
     # in u: g_u = M^-T g, H_u = M^-T H M^-1
     gu0, gu1 = i00 * g0 + i10 * g1, i01 * g0 + i11 * g1
     t00, t01 = i00 * a + i10 * b, i00 * b + i10 * c  # (M^-T H) rows
@@ -210,18 +218,7 @@ def margin(F0, F1, Mz, N, rc, mu: float, L: float, ops, newton: int = 6):
         z = (where(better, zk[0], z[0]), where(better, zk[1], z[1]))
         Dz = where(better, Dk, Dz)
     for _ in range(newton):
-        a = b = c = g0 = g1 = 0.0
-        for k in range(3):
-            rx, ry = res(k, z)
-            nr = ops.fmax(_norm(rx, ry, ops), 1e-300)
-            ux, uy = rx / nr, ry / nr
-            g0 = g0 + q[k] * (m1[k][0] * ux + m1[k][1] * uy)
-            g1 = g1 + q[k] * (m2[k][0] * ux + m2[k][1] * uy)
-            # Hessian of |r|: (I - u u^T) / |r| = u_perp u_perp^T / |r| in the plane
-            p0 = -m1[k][0] * uy + m1[k][1] * ux
-            p1 = -m2[k][0] * uy + m2[k][1] * ux
-            h = q[k] / nr
-            a, b, c = a + h * p0 * p0, b + h * p0 * p1, c + h * p1 * p1
+        g0, g1, a, b, c = _grad_hess(q, m1, m2, res, z, ops)
         d0, d1 = _solve2(a, b, c, g0, g1)
         for s in _ALPHAS:
             zs = (z[0] - s * d0, z[1] - s * d1)
