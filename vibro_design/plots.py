@@ -41,7 +41,7 @@ PAPER_ROTATION_POINTS = ((2196.0, 0.2e-3, "paper: 0.2 mrad at 2196 rpm"),)
 
 
 def _axes(ax, figsize=(6.0, 3.6)):
-    # no matplotlib.use() here or anywhere in the library: a notebook keeps its inline
+    # no backend is selected here or anywhere in the library: a notebook keeps its inline
     # backend (headless runs fall back to Agg by themselves; the report draws on
     # matplotlib.figure.Figure objects and never touches pyplot)
     import matplotlib.pyplot as plt
