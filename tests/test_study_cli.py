@@ -246,3 +246,25 @@ def test_a_study_file_cannot_write_outside_the_current_directory(tmp_path, outpu
                           capture_output=True, text=True)  # fmt: skip
     assert_one_line_error(proc, "study.output", "below the current directory", "--out")
     assert list(work.iterdir()) == [] and not (tmp_path / "escaped").exists()
+
+
+def test_a_baseline_says_when_its_sweep_misses_the_design_s_landmarks(tmp_path):
+    """The shipped baseline sweeps 1800-2800 rpm; with r = 3 mm the slip and net-motion
+    onsets fall below it (the cycle model's own onsets): a warning names each, the run still
+    writes its table. The paper's own design: no warning."""
+    import subprocess
+    import sys
+
+    from vibro_design.design import paper_design
+    from vibro_design.limits import operating_range
+
+    rng = operating_range(paper_design(r=0.003))
+    run = [sys.executable, "-m", "vibro_design", "study", "paper_baseline", "--quiet"]
+    p = subprocess.run([*run, "--out", str(tmp_path / "a"), "--set", "r=3mm"],
+                       capture_output=True, text=True)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    onset = rng.omega_onset * 30 / 3.141592653589793
+    assert f"the net-motion onset at {onset:.1f} rpm lies outside the sweep" in p.stderr
+    assert "the slip onset at" in p.stderr and (tmp_path / "a" / "baseline.csv").is_file()
+    p = subprocess.run([*run, "--out", str(tmp_path / "b")], capture_output=True, text=True)
+    assert p.returncode == 0 and "outside the sweep" not in p.stderr, p.stderr

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from .common import design_options, emit_json, quiet_option
+from .common import design_options, emit_json, quiet_option, warn
 
 
 @click.command("study")
@@ -109,6 +109,8 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
             while_drawing=None if as_json else _import_table,
             **base,
         )
+    for msg in summary.get("outside_sweep") or ():
+        warn(f"study {st.study.name}: {msg} (widen [baseline] omega_min / omega_max)")
     if as_json:
         emit_json(
             {

@@ -64,6 +64,22 @@ def baseline_table(study: Study, d, study_path=None):
     return df, rng
 
 
+def outside_sweep(rng, lo: float, hi: float) -> list[str]:
+    """The design's landmarks (slip onset, net-motion onset, omega_max, its first limit) that
+    a baseline's sweep [lo, hi] [rad/s] leaves out: each as a short sentence (none: [])."""
+    rpm = 30.0 / math.pi
+    marks = [("the slip onset", rng.omega_sl_min), ("the net-motion onset", rng.omega_onset),
+             ("omega_max", rng.omega_max), (f"the first limit ({rng.limited_by})",
+                                            rng.first_limit)]  # fmt: skip
+    out = []
+    for name, w in marks:
+        w = float(w)
+        if math.isfinite(w) and not lo <= w <= hi:
+            out.append(f"{name} at {w * rpm:.1f} rpm lies outside the sweep "
+                       f"{lo * rpm:.0f}–{hi * rpm:.0f} rpm")  # fmt: skip
+    return out
+
+
 def baseline_summary(study: Study, d, rng) -> dict:
     """The design and its performance (limits, speed, resolution) for study.json, in their
     own serialisation (:meth:`Design.to_dict`, :meth:`Performance.to_dict`)."""

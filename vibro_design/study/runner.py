@@ -373,11 +373,13 @@ def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev:
 
 
 def _baseline(study: Study, study_path, d, out: Path, fmt, what: str, prev: dict, drawer):
-    from .baseline import baseline_summary
+    from .baseline import baseline_summary, outside_sweep
     from .plots import baseline_figure
 
     df, rng = baseline_table(study, d, study_path)
     summary = baseline_summary(study, d, rng)
+    w = df["omega_rad_s"]
+    summary["outside_sweep"] = outside_sweep(rng, float(w.iloc[0]), float(w.iloc[-1]))
     write_table(df, out, "baseline", what, parquet=False)
     key = _store.key_of({"table": df.to_csv(index=False), "title": what})
     job = (baseline_figure, (df, rng, d, what, False))
