@@ -1,0 +1,61 @@
+"""Ctrl-C and SIGTERM around CasADi calls (`vibro_design.interrupts`): noted inside a held
+block, handed to the signal's own handler when the outermost block ends, untouched outside.
+The end-to-end check (a long simulation stopped by either signal: one line, exit 130/143) is
+`tests/test_study_reliability.py::test_a_long_simulation_stops_cleanly_on_a_signal`."""
+
+import os
+import signal
+
+import pytest
+
+from vibro_design.interrupts import Terminated, held, on_sigterm, through
+
+
+def _send(sig):
+    os.kill(os.getpid(), sig)
+
+
+def test_a_signal_inside_waits_for_the_block_to_end():
+    """SIGINT inside a (nested) held block raises nothing there; KeyboardInterrupt comes
+    when the outermost block ends, once."""
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with held():
+            with held():
+                _send(signal.SIGINT)
+                reached.append("inner")
+            reached.append("outer")  # the inner block's end is not the outermost
+    assert reached == ["inner", "outer"]
+    with held():  # nothing left over from the last one
+        pass
+
+
+def test_through_hands_sigterm_to_its_handler_and_returns_nothing_lost():
+    old = signal.signal(signal.SIGTERM, on_sigterm)
+    try:
+        with pytest.raises(Terminated):
+            through(_send, signal.SIGTERM)
+        assert through(lambda a, b=0: a + b, 2, b=3) == 5
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def test_outside_a_block_a_signal_goes_straight_to_its_handler():
+    with held():
+        pass  # the noting handler is in front now
+    with pytest.raises(KeyboardInterrupt):
+        _send(signal.SIGINT)
+        for _ in range(1000):  # the handler runs at the next bytecode boundary
+            pass
+
+
+def test_a_user_handler_installed_later_is_honoured():
+    got = []
+    old = signal.signal(signal.SIGINT, lambda s, f: got.append(s))
+    try:
+        with held():
+            _send(signal.SIGINT)
+            assert got == []
+        assert got == [signal.SIGINT]
+    finally:
+        signal.signal(signal.SIGINT, old)
