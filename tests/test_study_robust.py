@@ -87,3 +87,20 @@ def test_shipped_robust_studies_resolve(name):
     space = resolve_space(load_study(path), path)
     assert space.uncertainty is not None and space.uncertainty.params["mu"].value == 0.2
     assert bool(space.requirements) is (name == "three_dof_front")
+
+
+def test_the_front_figure_says_when_the_paper_s_design_lacks_a_required_mode():
+    """three_dof_front requires rotation: at margin 0 the paper's design has a rotation range
+    (no note), at 5 % it has none (the cycle model's range) and the marker says so."""
+    from vibro_design import examples
+    from vibro_design.design import paper_design
+    from vibro_design.limits import operating_range
+    from vibro_design.study.plots import _paper_lacks
+    from vibro_design.study.schema import load_study
+
+    st = load_study(examples.get("three_dof_front").path)
+    for margin in (0.0, 0.05):
+        s = st.model_copy(update={"model": st.model.model_copy(update={"margin": margin})})
+        has = operating_range(paper_design(), "rotation", margin).feasible
+        assert _paper_lacks(s) == ([] if has else ["rotation"])
+    assert _paper_lacks(st.model_copy(update={"requirements": None})) == []

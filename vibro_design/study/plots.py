@@ -184,6 +184,17 @@ def paper_point(delta_omega: float, margin: float) -> tuple[float, float]:
     return float(p.speed), float(p.resolution)
 
 
+def _paper_lacks(study) -> list[str]:
+    """The modes the study requires (its ``[requirements]``) in which the paper's design has
+    no operating range at the study's margin: the marker is then no candidate."""
+    from ..design import paper_design
+    from ..limits import operating_range
+
+    req = [m for m in ((study.requirements or {}).get("require") or ()) if m != "translation"]
+    d = paper_design()
+    return [m for m in req if not operating_range(d, m, study.model.margin).feasible]
+
+
 def _front_axes(ax, study, log: bool, robust: bool) -> None:
     """The front panel's axes: log resolution axis, labels, grid."""
     if log:
@@ -221,6 +232,8 @@ def _front_panel(ax, study, fronts, dominated, robust: bool = False) -> None:
     if math.isfinite(speed) and math.isfinite(resolution):
         lab = f"paper's design ({resolution * 1e9:.1f} nm, {speed * 1e3:.3f} mm/s)"
         lab = lab.replace("design (", "design, nominal (") if robust else lab
+        lacks = _paper_lacks(study)
+        lab = lab[:-1] + f"; no {' or '.join(lacks)} range)" if lacks else lab
         ax.plot(resolution * 1e9, speed * 1e3, "*", color="k", ms=13, zorder=5, label=lab)
     ax.legend(loc="upper left", fontsize=8)
 
