@@ -198,3 +198,12 @@ def test_a_bad_tolerance_is_named_as_the_tolerance(tol, words):
     """A tolerance's error names --uncertain (what the user typed), never --set."""
     line = assert_one_line_error(run("check", "--uncertain", tol), *words)
     assert "--set" not in line
+
+
+def test_the_cli_check_past_tipping_with_simulated_draws():
+    """The whole command past tipping, with its simulated draws (phase offsets: the general
+    path): the JSON says tipping, no speed, and the draws stopped by their events."""
+    out = run_json("check", "--uncertain", "mu=20%", "--omega", "5000rpm", "--simulate", "2")
+    assert out["nominal_pattern"] == "tipping" and out["nominal_speed_m_s"] is None
+    assert out["worst_case"]["speed_m_s"] is None and out["feasible_fraction"] == 0.0
+    assert out["simulated"]["stopped_by_event"] == out["simulated"]["samples"] == 2

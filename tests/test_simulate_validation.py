@@ -119,3 +119,19 @@ def test_closed_form_phases_agree_with_the_integrated_glide(mode, rpm):
     assert np.abs(a.cycles["step"] - b.cycles["step"]).iloc[1:].max() < 1e-8 * scale + 1e-18
     k = 2 if mode == "rotation" else 0
     assert abs(a.pose[k] - b.pose[k]) < 1e-8 * scale * len(a.cycles) + 1e-18
+
+
+@pytest.mark.parametrize("omega, phase", [("5000rpm", "10"), ("4000rpm", "45")])
+def test_a_phase_offset_past_tipping_stops_at_the_event(omega, phase):
+    """Past tipping with a phase offset (the general path, its stick test screened by the
+    least-squares friction bound, which does not exist once a support unloads): the run
+    stops at the tipping event, exit 3 with one line, never an internal error."""
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-m", "vibro_design", "simulate", "--omega", omega, "--phase", phase,
+           "--duration", "0.3s"]  # fmt: skip
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    assert p.returncode == 3, p.stderr
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "tipping of" in lines[0] and "internal error" not in lines[0]

@@ -276,7 +276,8 @@ class PlatformModel:
         The three-support problem is statically indeterminate (six unknowns, three
         equations); this returns the distribution that minimises sum |f_k|^2 / (mu N_k),
         which spreads the load like the normal reactions (the paper's assumption (vii) for
-        equal N_k). Frame B.
+        equal N_k). Frame B. NaN where fewer than two supports carry load (no distribution
+        of this kind exists; :meth:`utilisation` decides there).
         """
         F = np.atleast_2d(F)
         n = F.shape[0]
@@ -292,7 +293,14 @@ class PlatformModel:
         GQ = G[None] * Q[:, None, :]  # (n, 3, 6)
         S = np.einsum("nij,kj->nik", GQ, G)
         rhs = -np.column_stack([F, Mz])
-        lamb = np.linalg.solve(S, rhs[..., None])[..., 0]
+        # where fewer than two supports carry load (a tipping or lifted platform) no such
+        # distribution exists: S is singular to round-off (its determinant, relative to the
+        # product of its diagonal, ~ the unloaded supports' share): NaN, decided exactly
+        diag = np.einsum("nii->ni", S).prod(axis=1)
+        ok = np.abs(np.linalg.det(S)) > 1e-12 * diag
+        lamb = np.full((n, 3), np.nan)
+        if ok.any():
+            lamb[ok] = np.linalg.solve(S[ok], rhs[ok][..., None])[..., 0]
         f = np.einsum("nij,ni->nj", GQ, lamb)
         return f.reshape(n, 3, 2)
 
