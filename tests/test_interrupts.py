@@ -59,3 +59,19 @@ def test_a_user_handler_installed_later_is_honoured():
         assert got == [signal.SIGINT]
     finally:
         signal.signal(signal.SIGINT, old)
+
+
+def test_a_checkpoint_hands_a_noted_signal_on_inside_the_block():
+    """Between two CasADi calls of a long held block (an optimisation's starts) a noted
+    Ctrl-C is raised at the checkpoint, not only when the block ends."""
+    from vibro_design.interrupts import checkpoint
+
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with held():
+            _send(signal.SIGINT)
+            reached.append("noted")
+            checkpoint()
+            reached.append("past the checkpoint")
+    assert reached == ["noted"]
+    checkpoint()  # nothing noted: nothing happens

@@ -74,6 +74,18 @@ def _leave() -> None:
         h(s, None)
 
 
+def checkpoint() -> None:
+    """A point inside held blocks where stopping is safe (no CasADi call under way): a
+    signal noted so far is handed on now, not when the outermost block ends."""
+    if _NOTED and threading.current_thread() is threading.main_thread():
+        s = _NOTED[0]
+        _NOTED.clear()
+        h = signal.getsignal(s)
+        h = h.prev if isinstance(h, _Noting) else h
+        if callable(h):
+            h(s, None)
+
+
 class held:
     """``with held():`` SIGINT and SIGTERM noted, not raised, inside the block; the first
     one noted is handled as it would have been when the outermost block ends."""

@@ -156,7 +156,13 @@ def optimise(
     opts = pipeline.Options(
         multistart, seed, warm_start, bool(lexicographic), verbose, log, bool(round_design)
     )
-    return pipeline.run_optimisation(space, st, opts, t0)
+    from ..interrupts import held
+
+    # CasADi swallows a signal's exception in any of its calls (solves, evaluations,
+    # sensitivities): the whole optimisation holds Ctrl-C and SIGTERM, handed on at each
+    # start (interrupts.checkpoint) and when it returns
+    with held():
+        return pipeline.run_optimisation(space, st, opts, t0)
 
 
 MODES = ("translation", "rotation")

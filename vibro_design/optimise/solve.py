@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry import Command
-from ..interrupts import through
+from ..interrupts import checkpoint, through
 from ..reduced import reduce
 from ..settings import DELTA_OMEGA, MARGIN, check_delta_omega, check_margin
 from . import formulation as fm
@@ -226,6 +226,7 @@ def violation(g, x, bnds) -> float:
 
 def run(b: fm.Built, x0, p, bnds, start: int = 0, lam=None, note: str = "") -> Run:
     """One IPOPT solve from x0 (and, for a warm start, the multipliers ``lam``)."""
+    checkpoint()  # a Ctrl-C noted during the last start stops here, between solves
     t0 = time.perf_counter()
     lbx, ubx, lbg, ubg = bnds
     x0 = np.clip(np.asarray(x0, float), lbx, ubx)

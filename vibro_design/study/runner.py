@@ -15,6 +15,7 @@ empty writes only ``points.csv`` (each point with its reason) and raises
 
 from __future__ import annotations
 
+import contextlib
 import platform
 import time
 from pathlib import Path, PurePath, PureWindowsPath
@@ -241,9 +242,11 @@ def run(
     if study.study.kind == "baseline" and inputs.name:  # the design's name says what changed
         what = f"{study.study.name}: {inputs.name}"
     meta = _meta(study, study_path, study_text, executor, changes)
-    with StudyFolder(out):
+    writing = [False]  # the outputs are being written: an interrupt now removes them all
+    with StudyFolder(out), _outputs_whole(out, writing):
         prev = _previous(out)
         if study.study.kind == "baseline":
+            writing[0] = True
             with _drawer.Drawer() as dr:
                 summary = {**meta, **_baseline(study, study_path, inputs, out, fmt, what, prev, dr)}
                 dr.wait()
@@ -263,12 +266,26 @@ def run(
                     if while_drawing is not None and isinstance(dr, _drawer.ForkedDrawer):
                         while_drawing()
 
+                writing[0] = True
                 _front_outputs(study, summary, out, fmt, what, prev, dr, idle)
         if summary["versions"] is None:
             summary["versions"] = versions()
         summary["timings"]["wall_s"] = time.perf_counter() - t0
         write_json(summary, out / "study.json", what)
     return summary
+
+
+@contextlib.contextmanager
+def _outputs_whole(out: Path, writing: list):
+    """Ctrl-C or SIGTERM while the outputs are written removes those written so far (a new
+    front.csv beside an old study.json would pass for a finished run); the stored points
+    stay, so a resume writes them again at once."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        if writing[0]:
+            remove_outputs(out)
+        raise
 
 
 def _draw_ahead(study: Study, bounds: dict, what: str, robust: bool) -> None:
