@@ -532,3 +532,20 @@ def test_progress_lines_off_a_terminal_and_quiet(capsys, monkeypatch):
     with study_cmd._progress(3, "s", quiet=True) as advance:
         assert advance is None
     assert capsys.readouterr().err == ""
+
+
+def test_an_interrupt_while_writing_the_outputs_removes_them(tmp_path):
+    """Ctrl-C in the output phase leaves no mix of new and old outputs (the stored points
+    stay for the resume); before that phase an earlier run's outputs are left as they are."""
+    from vibro_design.study.runner import _outputs_whole
+
+    for writing, kept in ((True, False), (False, True)):
+        for name in ("front.csv", "study.json"):
+            (tmp_path / name).write_text("x\n")
+        (tmp_path / "points").mkdir(exist_ok=True)
+        (tmp_path / "points" / "p.json").write_text("{}\n")
+        with pytest.raises(KeyboardInterrupt), _outputs_whole(tmp_path, [writing]):
+            raise KeyboardInterrupt
+        assert (tmp_path / "front.csv").exists() is kept
+        assert (tmp_path / "study.json").exists() is kept
+        assert (tmp_path / "points" / "p.json").exists()
