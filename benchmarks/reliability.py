@@ -1,6 +1,7 @@
 """Reliability figures of the command line and the study runner (README, "Reliability").
 
-    python benchmarks/reliability.py [--kills 18] [--orphans 5] [--locks 5] [--seed 0]
+    python benchmarks/reliability.py [--kills 18] [--interrupts 20] [--orphans 5] [--locks 5]
+                                     [--seed 0]
 
 Prints:
 
@@ -13,6 +14,8 @@ Prints:
   byte-identical to an uninterrupted run's;
 - orphans: the study on a pool of 2 worker processes, its main process killed (SIGKILL, then
   SIGTERM) while the pool works: how many trials leave a worker alive 5 s later;
+- Ctrl-C or SIGTERM at a random moment of the shipped default study: how many stop with
+  the signal's status, one line and no half-written outputs;
 - the lock: two studies started into one folder: how many times the second is refused with
   one line while the first finishes its front.
 """
@@ -149,6 +152,51 @@ def kills(n: int, rng: random.Random, tmp: Path) -> tuple[int, int, float, list[
     return same, n, full, when
 
 
+#: a finished default study's results folder
+OUTPUTS = {"front.csv", "front.parquet", "front.png", "points", "points.csv", "study.json"}
+
+
+def interrupts(n: int, rng: random.Random, tmp: Path) -> tuple[int, int, int, float, list]:
+    """Ctrl-C or SIGTERM (chosen at random) at a uniformly random moment of the shipped
+    default study (its figure drawn by its own process, so every phase — solves, figure,
+    outputs — can be hit): (clean stops, trials, runs that had finished first, the
+    uninterrupted run's time, what each unclean stop did). Clean: status 130 / 143 for the
+    signal sent, one line on stderr, and the outputs none (beside the stored points: an
+    output phase cut short removes what it wrote) or all; or, where the run's work was done
+    before the signal, status 0 and every output. Never a part of the outputs."""
+    cmd = [sys.executable, "-m", "vibro_design", "study", "speed_vs_resolution", "--quiet"]
+    t0 = time.perf_counter()
+    subprocess.run([*cmd, "--out", str(tmp / "int-ref")], capture_output=True, env=ENV)
+    full = time.perf_counter() - t0
+    clean = finished = 0
+    bad = []
+    for i in range(n):
+        out = tmp / f"int-{i}"
+        sig = rng.choice([signal.SIGINT, signal.SIGTERM])
+        p = subprocess.Popen([*cmd, "--out", str(out)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, env=ENV)  # fmt: skip
+        t = rng.uniform(0.0, full)
+        time.sleep(t)
+        p.send_signal(sig)
+        _, err = p.communicate()
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        files = set(f.name for f in out.iterdir()) if out.is_dir() else set()
+        whole = files == OUTPUTS
+        if p.returncode == 0:  # it had finished (or the signal came after its work was done)
+            finished += 1
+            ok = whole and not lines
+        else:
+            want = 130 if sig == signal.SIGINT else 143
+            word = "interrupted" if sig == signal.SIGINT else "terminated"
+            ok = p.returncode == want and lines == [f"vibro-design: {word}"]
+            ok = ok and (files <= {"points"} or whole)  # never a part of the outputs
+        clean += ok
+        if not ok:
+            bad.append(f"{signal.Signals(sig).name} at {t:.2f} s: exit {p.returncode}, "
+                       f"{lines[-1:] or 'no message'}, {files}")  # fmt: skip
+    return clean, n, finished, full, bad
+
+
 def _children(pid: int) -> list:
     import psutil
 
@@ -222,6 +270,7 @@ def locks(n: int, tmp: Path) -> tuple[int, int]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--kills", type=int, default=18)
+    ap.add_argument("--interrupts", type=int, default=20)
     ap.add_argument("--orphans", type=int, default=5)
     ap.add_argument("--locks", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
@@ -238,6 +287,11 @@ def main(argv=None) -> int:
               f"point: {when[0]}, with some points stored: {when[1]}, with all stored, while "
               f"writing: {when[2]}), then resumed: {same} / {n} fronts byte-identical to an "
               "uninterrupted run's")  # fmt: skip
+        ok, n, fin, full, bad_int = interrupts(a.interrupts, random.Random(a.seed), tmp)
+        print(f"Ctrl-C or SIGTERM at a random moment of the default study ({full:.1f} s, its "
+              f"figure in its own process): {ok} / {n} clean stops (130/143 and one line, or 0 "
+              f"where its work was done first ({fin}); the outputs none or all)"
+              + (f"; not clean: {'; '.join(bad_int)}" if bad_int else ""))  # fmt: skip
         for sig in (signal.SIGKILL, signal.SIGTERM):
             left, n = orphans(a.orphans, sig, tmp)
             print(f"{signal.Signals(sig).name} of the main process with 2 pool workers: "

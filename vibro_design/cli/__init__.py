@@ -149,7 +149,12 @@ def main(argv: list[str] | None = None) -> None:
         )
         code = 1
     finally:
-        if in_main:
+        if in_main and argv is None:
+            # the process's own command line, its work done and its status decided: a late
+            # Ctrl-C or SIGTERM (while the interpreter shuts down) changes nothing of either
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        elif in_main:
             signal.signal(signal.SIGTERM, old)
     sys.exit(code)
 
