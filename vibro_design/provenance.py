@@ -65,8 +65,34 @@ def figure_metadata(fmt: str, design: str | None = None, title: str | None = Non
     fmt = fmt.lower().lstrip(".")
     if fmt == "png":
         return {"Software": text, "Title": title or (design or "vibro-design figure")}
+    # no time stamp in SVG and PDF: the same figure is the same bytes (a rerun, a resume)
     if fmt == "svg":
-        return {"Creator": text, "Title": title or (design or "vibro-design figure")}
+        return {"Creator": text, "Title": title or (design or "vibro-design figure"), "Date": None}
     if fmt == "pdf":
-        return {"Creator": text, "Title": title or (design or "vibro-design figure")}
+        return {
+            "Creator": text,
+            "Title": title or (design or "vibro-design figure"),
+            "CreationDate": None,
+        }
     return {}
+
+
+def write_figure(fig, path, fmt: str, design: str | None = None, title: str | None = None,
+                 **savefig) -> None:  # fmt: skip
+    """``fig.savefig(path, format=fmt, ...)`` with :func:`figure_metadata` and fixed SVG
+    element ids (``svg.hashsalt``): a figure drawn twice is written as the same bytes.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or Path or file object  where to write (callers write a temporary file and
+        rename it, :func:`vibro_design.atomic.atomic_save`)
+    fmt : str  "png", "svg" or "pdf"
+    design, title : str, optional  recorded in the file's metadata
+    **savefig  further :meth:`~matplotlib.figure.Figure.savefig` arguments (dpi, bbox_inches)
+    """
+    import matplotlib as mpl
+
+    meta = figure_metadata(fmt, design, title)
+    with mpl.rc_context({"svg.hashsalt": "vibro-design"}):
+        fig.savefig(path, format=fmt, metadata=meta, **savefig)

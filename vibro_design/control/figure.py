@@ -146,7 +146,6 @@ def save_figure(fig, path, design: str | None = None, title: str | None = None) 
     """Write a figure as PNG atomically (tmp file + os.replace), stamped with where it came
     from (:func:`vibro_design.provenance.figure_metadata`)."""
     from ..atomic import atomic_save
-    from ..provenance import figure_metadata
+    from ..provenance import write_figure
 
-    meta = figure_metadata("png", design, title)
-    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png", metadata=meta))
+    atomic_save(path, lambda tmp: write_figure(fig, tmp, "png", design, title, dpi=130))

@@ -23,15 +23,10 @@ def _figure(figsize, rows: int = 1, cols: int = 1):
 
 
 def _save(fig, folder: Path, name: str, design: str, title: str) -> str:
-    from ..provenance import figure_metadata
+    from ..provenance import write_figure
 
     path = folder / f"{name}.svg"
-    fig.savefig(
-        path,
-        format="svg",
-        bbox_inches="tight",
-        metadata=figure_metadata("svg", design, f"{title}: {design}"),
-    )
+    write_figure(fig, path, "svg", design, f"{title}: {design}", bbox_inches="tight")
     return path.name
 
 

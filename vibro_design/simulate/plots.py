@@ -274,7 +274,7 @@ def fig2(run, axes=None):
 def save_figure(fig, path, design: str | None = None, title: str | None = None) -> Path:
     """Save a figure (PNG, SVG or PDF by suffix) atomically, stamped with where it came from
     (:func:`vibro_design.provenance.figure_metadata`)."""
-    from ..provenance import figure_metadata
+    from ..provenance import write_figure
 
     p = Path(path)
     suffix = p.suffix.lower()
@@ -283,8 +283,7 @@ def save_figure(fig, path, design: str | None = None, title: str | None = None) 
     if not p.parent.is_dir():
         raise InputError(f"plot {path}: no such directory {p.parent}", "plot")
     fmt = suffix.lstrip(".")
-    meta = figure_metadata(fmt, design, title)
-    atomic_save(p, lambda tmp: fig.savefig(tmp, dpi=130, format=fmt, metadata=meta))
+    atomic_save(p, lambda tmp: write_figure(fig, tmp, fmt, design, title, dpi=130))
     return p
 
 
