@@ -59,10 +59,21 @@ def quiet_option(f):
     return click.option("--quiet", "-q", is_flag=True, help="No progress on stderr.")(f)
 
 
+def parse_fraction(text, name: str) -> float:
+    """'10%' or 0.1 -> 0.1."""
+    t = str(text).strip()
+    try:
+        v = float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
+    except ValueError:
+        raise InputError(f"{name} {text!r}: must be a fraction like 0.1 or 10%") from None
+    if not math.isfinite(v):
+        raise InputError(f"{name} {text!r}: must be finite")
+    return v
+
+
 def _check_margin(ctx, param, value):
     """--margin: a fraction (0.05) or a percentage (5%), in [0, 1)."""
     from ..settings import check_margin
-    from .servo_options import parse_fraction
 
     return None if value is None else check_margin(parse_fraction(value, "--margin"))
 

@@ -178,7 +178,7 @@ def plan(
 def _tolerance(text) -> float:
     """--tolerance: a fraction (0.05) or a percentage (5%), > 0."""
     from ..errors import InputError
-    from .servo_options import parse_fraction
+    from .common import parse_fraction
 
     v = parse_fraction(text, "--tolerance")
     if not v > 0:

@@ -7,6 +7,8 @@ import re
 
 import click
 
+from .common import parse_fraction, warn
+
 _RATE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(Hz|kHz|MHz)?\s*$")
 
 
@@ -108,20 +110,6 @@ def speed_control_options(with_switch: bool = True):
     return deco
 
 
-def parse_fraction(text, name: str) -> float:
-    """'10%' or 0.1 -> 0.1."""
-    from ..errors import InputError
-
-    t = str(text).strip()
-    try:
-        v = float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
-    except ValueError:
-        raise InputError(f"{name} {text!r}: must be a fraction like 0.1 or 10%") from None
-    if not math.isfinite(v):
-        raise InputError(f"{name} {text!r}: must be finite")
-    return v
-
-
 def build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed, model_error="0"):
     """The library's :class:`SpeedControl` from the options."""
     from ..simulate.control import SpeedControl
@@ -213,8 +201,6 @@ def warn_unused_loop_options(closed: bool) -> None:
     """Without the speed loop, its options given on the command line do nothing: say so (a
     warning line) rather than ignore them."""
     from click.core import ParameterSource
-
-    from .common import warn
 
     ctx = click.get_current_context(silent=True)
     if closed or ctx is None:

@@ -17,8 +17,8 @@ from .common import (
     table,
     warn,
 )
+from .common import parse_fraction as _fraction
 from .servo_options import build_speed_control, progress_bar, speed_control_options
-from .servo_options import parse_fraction as _fraction
 
 
 @click.command("tune")
