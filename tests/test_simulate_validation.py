@@ -1,12 +1,18 @@
 """Validation of the simulator against the cycle model (issue 4, deliverable 6).
 
-The simulator integrates the full planar model (three supports, reactions from statics,
-friction per support, stick test over the three friction cones) and knows nothing of the
-reduced 1-DOF model; the cycle model (:mod:`vibro_design.cycle`) integrates the reduced model
-in closed form. For pure translation and rotation they must agree.
+The simulator's event-driven path (``closed_form=False``) integrates the full planar model
+(three supports, reactions from statics, friction per support, stick test over the three
+friction cones, DOP853 on every glide) and knows nothing of the reduced 1-DOF model; the cycle
+model (:mod:`vibro_design.cycle`) integrates the reduced model in closed form. For pure
+translation and rotation they must agree. The simulator's default path for pure commands of
+ideal motors (``closed_form=True``, :mod:`vibro_design.simulate.closedform`) uses the
+kernel's phase integrals G and X, as the cycle model does, over its own harmonic force
+coefficients: it is checked over the same sweep, but the independent check is the
+event-driven one.
 
 Tolerance (the issue's): per-cycle step within 0.5 %, or 1 nm where the step is near zero
-(rotation: 1 nm of arc at the supports). Observed agreement is ~1e-9 relative.
+(rotation: 1 nm of arc at the supports); the worst relative error over the sweep below 1e-6
+(the performance issue's bound for the simulator against the cycle model).
 """
 
 from __future__ import annotations
@@ -31,9 +37,10 @@ def _speeds(d, mode):
     return np.linspace(lo, hi, N_SPEEDS)
 
 
+@pytest.mark.parametrize("closed_form", [True, False], ids=["closed-form", "event-driven"])
 @pytest.mark.parametrize("r", [0.002, 0.004])
 @pytest.mark.parametrize("mode", ["translation", "rotation"])
-def test_simulator_matches_cycle_model(mode, r):
+def test_simulator_matches_cycle_model(mode, r, closed_form):
     d = paper_design(r)
     speeds = _speeds(d, mode)
     ref = cycle(d, speeds, mode)
@@ -43,7 +50,8 @@ def test_simulator_matches_cycle_model(mode, r):
     worst = 0.0
     patterns = set()
     for w, step, pat in zip(speeds, ref.step, ref.pattern):
-        res = simulate(d, [segment(None, mode, w, N_CYCLES * 2 * math.pi / w)], record=False)
+        seg = [segment(None, mode, w, N_CYCLES * 2 * math.pi / w)]
+        res = simulate(d, seg, record=False, closed_form=closed_form)
         assert not res.events
         steps = res.cycles["step"].to_numpy()
         assert steps.size == N_CYCLES
