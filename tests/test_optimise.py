@@ -84,6 +84,32 @@ def test_rotation_speed_optimum(default_space):
     assert j["objective_unit"] == "rad/s" and "speed_rad_s" in j and "speed_m_s" not in j
 
 
+def test_resolution_optimum_agrees_with_global_search(default_space):
+    """The finest resolution over the whole default space: DE over the cycle model's
+    resolution (6 free variables) finds no finer design."""
+    r = optimise(default_space, "resolution", multistart=2)
+    assert r.optimal and r.confirmed
+    _agrees_with_de(r, default_space, Settings(objective="resolution"))
+
+
+def test_area_rule_optimum_agrees_with_global_search():
+    """The area size rule (a 5 cm^2 base: l <= 3.4 cm) with a 6 mm motor, l, a and mu free:
+    the NLP's side bound comes from the area, DE's projection clips l to the same bound by
+    another route (tests/de_baseline.project), and finds no faster design."""
+    space = DesignSpace.from_dict(
+        {
+            "bounds": {"l": ["3cm", "6cm"], "a": [0.0, 1 / 6], "mu": [0.3, 0.8]},
+            "fixed": {"r": "3mm", "m": "1g", "M": "30g", "h_o": "4mm"},
+            "constraints": {"size_rule": "area", "motor_length": "6mm", "motor_diameter": "3mm"},
+        }
+    )
+    r = optimise(space, "speed", multistart=2)
+    assert r.optimal and r.confirmed
+    area = math.sqrt(3) / 4 * r.design.l**2
+    assert area <= space.constraints["max_area"] * (1 + 1e-9)
+    _agrees_with_de(r, space, Settings(size_rule="area"))
+
+
 def test_resolution_ties_broken_by_speed(default_space):
     """The finest resolution is flat in l, h_o and a (they do not enter it): the
     lexicographic solve returns the fastest of the finest designs. Independently: with r, M,
