@@ -74,7 +74,7 @@ def test_rows_hold_at_the_cycle_models_solutions(mode):
     """At the cycle model's steady cycle (phases.solve: safeguarded Newton on each slip end,
     Newton on the continuous fixed point) every equality row of the NLP vanishes (1e-9: the
     angles are exact to ~1e-15, the rows O(1)), every pattern and first-crossing row holds,
-    and the NLP's step and speed equal the cycle model's (1e-9 relative). Both branches
+    and the NLP's step and speed equal the cycle model's (1e-10 relative). Both branches
     occur among the designs (mu down to 0.05)."""
     designs = _designs(12, 1 if mode == "translation" else 2)
     # low friction near the tipping limit: continuous sliding at omega_max
@@ -90,29 +90,30 @@ def test_rows_hold_at_the_cycle_models_solutions(mode):
                 assert np.all(g[rows] >= -1e-9), (name, g[rows])
         c = phases.solve(reduce(d, mode), [out["omega"]])
         assert str(c.pattern[0]) == branches[""]
-        assert out["step"] == pytest.approx(float(c.step[0]), rel=1e-9)
-        assert out["velocity"] == pytest.approx(float(c.velocity[0]), rel=1e-9)
+        assert out["step"] == pytest.approx(float(c.step[0]), rel=1e-10)
+        assert out["velocity"] == pytest.approx(float(c.velocity[0]), rel=1e-10)
     if mode == "translation":
         assert seen == {"forward-reverse", "continuous"}
 
 
 def test_onset_and_resolution_rows():
     """The resolution point: the onset row vanishes at limits.omega_onset's beta and the
-    NLP's omega_onset and resolution step equal the cycle model's (1e-9)."""
+    NLP's omega_onset (1e-9) and resolution step (1e-10) equal the cycle model's."""
     for d, _, b, g, out in _evaluate(_designs(6, 3, mu=(0.2, 0.8)), "translation", res=True):
         assert abs(g[b.rows["onset_res"]][0]) < 1e-9
         assert out["omega_onset_res"] == pytest.approx(omega_onset(d), rel=1e-9)
         w = omega_onset(d) + Settings().delta_omega
         assert out["omega_res"] == pytest.approx(w, rel=1e-12)
         c = phases.solve(reduce(d), [w])
-        assert out["step_res"] == pytest.approx(float(c.step[0]), rel=1e-9)
+        assert out["step_res"] == pytest.approx(float(c.step[0]), rel=1e-10)
 
 
 @pytest.mark.parametrize("mode", ["translation", "rotation"])
 def test_limit_rows_change_sign_at_the_cycle_models_limits(mode):
-    """Just below omega_max (1 - 1e-6) every limit row holds; just above, the row of the
-    limit that sets omega_max fails (limits.omega_tip: the closed-form quadratic root;
-    here: the reactions' minima over a cycle, in the NLP)."""
+    """Just below omega_max (1 - 1e-9) every limit row holds; just above (1 + 1e-9), the
+    row of the limit that sets omega_max fails (limits.omega_tip: the closed-form quadratic
+    root; here: the reactions' minima over a cycle, in the NLP). 1e-9 as the NLP's tipping
+    speed was held to limits.omega_tip before the kernel."""
     st = Settings(mode=mode)
     for d in _designs(5, 4 if mode == "translation" else 5, mu=(0.3, 0.8)):
         rng = operating_range(d, mode)
@@ -121,7 +122,7 @@ def test_limit_rows_change_sign_at_the_cycle_models_limits(mode):
         b = fm.build(spec)
         p = parameters(b, BOX, st)
         fam = {"tipping": "tipping", "lift-off": "lift-off", "motor": "motor"}[rng.limited_by]
-        for factor, holds in ((1 - 1e-6, True), (1 + 1e-6, False)):
+        for factor, holds in ((1 - 1e-9, True), (1 + 1e-9, False)):
             v = dict(vals, log_omega=math.log(rng.omega_max * factor))
             g = np.array(b.constraints(x_from_values(b, v), p)).ravel()
             for name in ("tipping", "lift-off", "motor"):
