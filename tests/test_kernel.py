@@ -139,7 +139,9 @@ def test_harmonics_reproduce_the_reactions_over_a_cycle():
 
 
 def test_kernel_limits_match_the_sympy_derivation():
-    """Slip onset, lift-off and tipping of every support against the generated oracle."""
+    """Slip onset, lift-off and tipping of every support against the generated oracle
+    (the tipping speed squared to 2e-12: 1e-12 in omega, the level the NLP's tipping speed
+    was held to against sympy before the kernel)."""
     for _ in range(20):
         d = paper_design().replace(
             r=RNG.uniform(1e-3, 5e-3), M=RNG.uniform(0.01, 0.08), l=RNG.uniform(0.03, 0.07),
@@ -158,7 +160,7 @@ def test_kernel_limits_match_the_sympy_derivation():
                                                                   red.bc)))  # fmt: skip
             want = np.array(gen.omega_tip_supports(*args, *cmd.senses), float) ** 2
             finite = np.isfinite(want)
-            assert np.allclose(w2[finite], want[finite], rtol=1e-10)
+            assert np.allclose(w2[finite], want[finite], rtol=2e-12)
 
 
 def test_rotation_drive_comes_from_the_geometry():
