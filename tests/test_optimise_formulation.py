@@ -98,9 +98,10 @@ def test_rows_hold_at_the_cycle_models_solutions(mode):
 
 def test_onset_and_resolution_rows():
     """The resolution point: the onset row vanishes at limits.omega_onset's beta and the
-    NLP's omega_onset (1e-9) and resolution step (1e-10) equal the cycle model's."""
+    NLP's omega_onset (1e-9) and resolution step (1e-10) equal the cycle model's (the onset
+    row to 1e-12, as before the kernel)."""
     for d, _, b, g, out in _evaluate(_designs(6, 3, mu=(0.2, 0.8)), "translation", res=True):
-        assert abs(g[b.rows["onset_res"]][0]) < 1e-9
+        assert abs(g[b.rows["onset_res"]][0]) < 1e-12
         assert out["omega_onset_res"] == pytest.approx(omega_onset(d), rel=1e-9)
         w = omega_onset(d) + Settings().delta_omega
         assert out["omega_res"] == pytest.approx(w, rel=1e-12)
