@@ -84,6 +84,20 @@ def test_rotation_speed_optimum(default_space):
     assert j["objective_unit"] == "rad/s" and "speed_rad_s" in j and "speed_m_s" not in j
 
 
+def test_speed_optimum_matches_the_cycle_model(speed_opt):
+    """The NLP's speed, its omega and its active set against the cycle model at its design
+    (metrics.performance, with its own omega_max): IPOPT solves to 1e-10 and the kernel's
+    tipping speed is a closed-form root, so 1e-6 relative is loose. The default optimum is
+    held by tipping, the side rule and the bounds on r, M and mu, each multiplier a gain."""
+    r = speed_opt
+    p = performance(r.design, "translation", Settings().delta_omega, MARGIN)
+    assert r.objective_value == pytest.approx(p.speed, rel=1e-6)
+    assert r.omega == pytest.approx(p.range.omega_max, rel=1e-6)
+    names = {a["name"] for a in r.active}
+    assert {"tipping", "size_side", "r", "M", "mu"} <= names
+    assert all(a["sensitivity"] is None or a["sensitivity"] > 0 for a in r.active)
+
+
 def test_resolution_optimum_agrees_with_global_search(default_space):
     """The finest resolution over the whole default space: DE over the cycle model's
     resolution (6 free variables) finds no finer design."""
@@ -153,6 +167,8 @@ def _simulated(r, n, skip, mode="translation"):
     assert s["cycles"] == n
     assert s["mean_step"] == pytest.approx(r.step, rel=1e-6)
     assert s["mean_rate"] == pytest.approx(r.velocity, rel=1e-6)
+    if mode == "translation":  # straight along the command's axis (+x): no drift across it
+        assert abs(s["mean_dy_m"]) < 1e-6 * abs(r.step)
 
 
 # --------------------------------------------------------------------------- sensitivities
