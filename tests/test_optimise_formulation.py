@@ -171,6 +171,32 @@ def test_branch_edge_is_one_cycle():
     assert abs(g[b.rows["pattern_edge"]][0]) < 1e-9
 
 
+def test_pattern_rows_fail_below_the_onset():
+    """Below the net-motion onset (2100 rpm on the paper's design: back and forth, no net
+    step) the forward slip ends before the reverse window opens: at the cycle model's own
+    slip end the forward-reverse branch's first pattern row (theta2 - the window's start) is
+    negative, so the NLP cannot take that cycle for the paper's pattern. Above the onset
+    (2300 rpm) the same row holds."""
+    d = paper_design()
+    red = reduce(d)
+    st = Settings()
+    spec = st.spec(FREE)
+    vals, branches = initial_values([d], spec, st.margin, st.delta_omega)[0]
+    b = fm.build(spec.with_branch("", "forward-reverse"))
+    p = parameters(b, BOX, st)
+    for rpm, holds in ((2100.0, False), (2300.0, True)):
+        w = rpm * math.pi / 30
+        c = phases.solve(red, [w])
+        assert str(c.pattern[0]) == ("forward-reverse" if holds else "symmetric")
+        beta = math.asin(float(kernel.sin_beta(red.kA, red.nB, red.mu, red.W, red.mr, w)))
+        t2 = float(c.theta2[0])
+        v = dict(vals, log_omega=math.log(w), beta=beta, t2=t2, t3=t2 + 1.0)
+        g = np.array(b.constraints(x_from_values(b, v), p)).ravel()
+        row = float(g[b.rows["pattern"]][0])
+        assert (row >= 0) is holds, (rpm, row)
+        assert abs(row) > 1e-3  # decided with room: not a rounding of the window's edge
+
+
 def test_rounding_grid_inside_the_bounds():
     """Rounded candidates lie on the grid and inside the bounds, next to the value."""
     for q in PRECISION.values():
