@@ -30,6 +30,7 @@ import math
 import numpy as np
 
 from ..interrupts import through
+from .stepover import StepOver
 
 # a window predicted to end at a stop ends this many revolutions short of it (1e-8 s at
 # 2300 rpm): the Taylor step across closes the phase (its cubic term, jerk h^3 / 6, is
@@ -38,16 +39,34 @@ HOLD = 4e-7
 
 # output times of a window, in units of its length: 160 over the first 95 %, 256 over the
 # last 5 % (where a stop is expected: a window ends just past the last slip's length)
+# a window predicted to end at a reversal ends this many revolutions short of it, and the
+# step-over across restarts CVODES as far past it (1e-8 s at 2300 rpm; every contact then
+# slides at ~6e-8 m/s, far above V_REG, and the step-over spans ~2e-8 s)
+OVER = 4e-7
+
+# a start from rest is stepped over for this many revolutions (1e-5 s at 2300 rpm: CVODES
+# starts where every contact is ~1e-5 m/s, far above V_REG)
+START = 4e-4
+
 SIGMA = np.r_[np.linspace(0.0, 0.95, 161), np.linspace(0.95, 1.0, 257)[1:]]
 
 
 class CvodesSlip:
     """The compiled general slip of one model and its tolerances (built once per run)."""
 
-    def __init__(self, model, rtol: float, atol: np.ndarray, v_reg: float, v_low: float):
+    def __init__(
+        self,
+        model,
+        rtol: float,
+        atol: np.ndarray,
+        v_reg: float,
+        v_low: float,
+        compile: bool = True,
+    ):
         import casadi as ca
 
         from ..kernel import ns
+        from .compiled import compiled
         from .motor import ideal_angles
 
         self.P, self.v_low = model, v_low
@@ -65,18 +84,29 @@ class CvodesSlip:
         y = [x[i] * float(self.scale[i]) for i in range(6)]
         rates = model.slip_rates(y, Fx, Fy, Mz, N, ops, v_reg)
         ode = ca.vertcat(*[p[1] * rates[i] / float(self.scale[i]) for i in range(6)])
+        self._rates = ca.Function("vd_slip", [sig, x, p], [ode])
         dae = {"x": x, "p": p, "t": sig, "ode": ode}
+        ext = compiled("vd_slip", self._rates) if compile else None
+        self.compiled = ext is not None
+        if ext is not None:  # the same expressions as machine code (:mod:`.compiled`)
+            X, Pm, S = ca.MX.sym("x", 6), ca.MX.sym("p", 12), ca.MX.sym("sigma")
+            self._rates = ext
+            dae = {"x": X, "p": Pm, "t": S, "ode": ext(S, X, Pm)}
         # nonlin_conv_coeff: a stricter Newton test than SUNDIALS' 0.1 (with 0.1 the
         # stuck state past a stop can stall the steps at the regularisation's time scale)
         opts = {"reltol": rtol, "abstol": 1.0, "max_num_steps": 200000, "nonlin_conv_coeff": 0.03}
         self._sig = SIGMA
         self._grid = ca.integrator("slip_grid", "cvodes", dae, 0.0, list(SIGMA[1:]), opts)
-        self._rates = ca.Function("slip_rates", [sig, x, p], [ode])
         self._one = ca.integrator("slip_one", "cvodes", dae, 0.0, [1.0], opts)
         self._dae, self._opts = dae, opts
         self.calls = 0
         self.last = None  # duration of the last slip phase that stopped [s]
         self._seen = {}  # motor angles (mod 2 pi, rounded) at a slip's start -> its duration
+        # ... -> the offsets of its reversal, earliest and latest (None: the step-over
+        # declined there)
+        self._rev, self._crossed = {}, None
+        self.v_reg, self.step_over = v_reg, True  # False: plain CVODES throughout
+        self._over = StepOver(self, v_reg)
 
     # ------------------------------------------------------------------------ integration
     @staticmethod
@@ -125,21 +155,45 @@ class CvodesSlip:
         """
         ts_all, ys_all = [np.array([t0])], [np.asarray(y0, float)[None]]
         t_a, y_a = t0, np.asarray(y0, float)
-        above = bool(self._speed(y_a[None])[0] > self.v_low)
-        # the first window: where a slip from the same motor angles stopped before, it ends
-        # just short of that stop (HOLD before; the solver never meets the stop's kink nor
-        # the stiff stuck state past it) and the stop follows by a Taylor step; otherwise it
-        # reaches a little past where the last slip ended; later windows 1/8 revolution
+        hold, gap = HOLD * period, OVER * period
         key = self._key(kin, t0)
-        hold = HOLD * period
+        over = self._over if self.step_over else None
+        if over is not None and self._speed(y_a[None])[0] < self.v_reg and t1 - t0 > 4.0 * gap:
+            # a start from rest: stepped over (:mod:`.stepover`) where the twist keeps its
+            # direction, CVODES started past the regularisation's scale
+            out = over.start(kin, t0, y_a, min(START * period, 0.5 * (t1 - t0)))
+            if out is not None:
+                t_a, y_a = out
+                ts_all.append(np.array([t_a]))
+                ys_all.append(y_a[None])
+        above = bool(self._speed(y_a[None])[0] > self.v_low)
+        # where a slip from the same motor angles stopped before, a window ends just short
+        # of that stop (HOLD before; the solver never meets the stop's kink nor the stiff
+        # stuck state past it) and the stop follows by a Taylor step; where it reversed
+        # (every support through zero, :mod:`.stepover`), a window ends HOLD short of the
+        # reversal; otherwise a window reaches a little past where the last slip ended;
+        # later windows 1/8 revolution
         seen = self._seen.get(key)
-        if seen is not None and seen > 2.0 * hold:
-            D = seen - hold
+        t_stop = t0 + seen - hold if seen is not None and seen > 2.0 * hold else None
+        if t_stop is not None and t_stop <= t_a + hold:
+            t_stop = None
+        rev = self._rev.get(key) if over is not None else None
+        t_rev = t0 + rev[0] - gap if rev is not None else None
+        if t_rev is not None and (
+            t_rev <= t_a + gap or (t_stop is not None and t_rev + 3.0 * gap >= t_stop)
+        ):
+            t_rev = None
+        self._crossed = None
+        if t_rev is not None:
+            end, kind = t_rev, "rev"
+        elif t_stop is not None:
+            end, kind = t_stop, "stop"
         else:
-            seen = None
             D = 0.5 * period if self.last is None else 1.01 * self.last + period / 256
+            end, kind = t0 + D, None
         while True:
-            D = min(t1 - t_a, D, period)
+            D = min(t1 - t_a, end - t_a, period)
+            reached = D == end - t_a
             ts, Y = self.grid(kin, t_a, y_a, D)
             sp = self._speed(Y)
             j = _first_stop(sp, self.v_low, above)
@@ -151,14 +205,29 @@ class CvodesSlip:
                 if t_a >= t1 or D <= 0.0:
                     sol = GridSolution(self, kin, np.concatenate(ts_all), np.vstack(ys_all))
                     return t_a, y_a, False, sol
-                if seen is not None:
-                    seen = None
+                if kind == "rev" and reached:
+                    out = over.reversal(
+                        kin, t_a, y_a, gap, min(t0 + rev[1] + gap - t_a, period / 64)
+                    )
+                    if out is not None:
+                        (t_c, y_c), (t_a, y_a) = out
+                        self._crossed = (t_c - t0, t_c - t0)
+                        ts_all.append(np.array([t_c, t_a]))
+                        ys_all.append(np.vstack([y_c, y_a]))
+                    else:
+                        self._rev[key] = None  # declined: not tried again from these angles
+                    if t_stop is not None and t_stop > t_a + hold:
+                        end, kind = t_stop, "stop"
+                    else:
+                        end, kind = t_a + period / 8, None
+                    continue
+                if kind == "stop" and reached:
                     stop = self._stop(kin, t_a, y_a, min(t1, t_a + 2.0 * hold), sure=False)
                     if stop is not None:
                         ts_all.append(np.array([stop[0]]))
                         ys_all.append(stop[1][None])
                         return self._stopped(kin, t0, key, stop, ts_all, ys_all)
-                D = period / 8
+                end, kind = t_a + period / 8, None
                 continue
             # the stop lies in (ts[j-1], ts[j]]; where that interval is coarse, integrate it
             # again on the grid (its last 5 % fine)
@@ -184,7 +253,12 @@ class CvodesSlip:
         self.last = t_end - t0
         if len(self._seen) >= 64:
             self._seen.clear()
+            self._rev.clear()
         self._seen[key] = self.last
+        if self.step_over and self._rev.get(key, 0.0) is not None:
+            rev = self._crossed if self._crossed is not None else _reversal(sol, self.P.L)
+            if rev is not None:
+                self._rev[key] = rev
         return t_end, y_end, True, sol
 
     @staticmethod
@@ -246,6 +320,18 @@ class CvodesSlip:
 
     def _speed(self, Y: np.ndarray) -> np.ndarray:
         return self.P.contact_speeds(Y).max(axis=1)
+
+
+def _reversal(sol, L: float):
+    """The offsets [s] from the phase's start of the stored points before and after its
+    first reversal (the twist (vx, vy, omega L) turning by more than 90 degrees between
+    two points), or None."""
+    tw = sol.ys[:, 3:] * np.array([1.0, 1.0, L])
+    dots = np.einsum("ij,ij->i", tw[:-1], tw[1:])
+    k = np.nonzero(dots < 0.0)[0]
+    if not k.size:
+        return None
+    return float(sol.ts[k[0]] - sol.ts[0]), float(sol.ts[k[0] + 1] - sol.ts[0])
 
 
 def _first_stop(sp: np.ndarray, v_low: float, above: bool):

@@ -1,0 +1,199 @@
+"""Step-overs of the general slip: its start from rest and a reversal, with the friction
+direction frozen (exact where the sliding twist keeps its direction), CVODES restarted past.
+
+At both places every contact velocity passes through (or starts from) zero while the drive
+exceeds friction, so the regularised friction direction c / sqrt(|c|^2 + V_REG^2) turns
+over ~V_REG / accel ~ 1e-12 s and BDF shrinks its steps to that scale and ramps back up
+(~60-90 of the ~350 CVODES steps of a steady translation cycle each). Where the body's
+twist keeps one direction u through the interval (a pure translation, by symmetry) the
+friction of every support is -mu N_k times a fixed unit vector on each side of the zero, and
+the motion is a quadrature of the accelerations a(t) evaluated with that direction: the
+compiled right-hand side at a probe state of twist u (|c_k| ~ 1 m/s, so its regularisation
+is 1e-22 relative) at the Gauss-Legendre nodes of the interval.
+
+Error bound. Six Gauss-Legendre nodes integrate polynomials of degree 11 exactly; a(t) is a
+sum of the motor angles' first harmonics, so for an interval h with omega h <= 0.1 the
+quadrature's relative error is below (omega h)^12 / 12! < 1e-20. The frozen direction is
+checked, not assumed: the step is declined (None; the caller goes on with plain CVODES)
+unless the acceleration twist at every node is parallel to u to PARALLEL = 1e-9 (then
+every contact's friction direction is within ~1e-9 rad of the frozen one: a velocity error
+below mu g 1e-9 h < 1e-12 m/s over h < 1e-4 s, i.e. < 3e-14 m over the rest of a cycle),
+the twist at the far end points along the frozen direction on that side with every contact
+faster than SPEED_MIN = 1000 V_REG (where CVODES restarts, the regularisation is inactive),
+and, for a reversal, the twist at the crossing is below V_REG / 100 (all three supports at
+rest together; a twist passing *beside* zero turns there instead, which the regularised
+CVODES integration must resolve). The sharp friction differs from the regularised one it
+replaces only where |c| < ~V_REG: at a crossing, where c is linear in time, the
+difference is odd about the zero and cancels to second order; at a start from rest the
+regularised model slides with less than full friction for the first ~V_REG / accel, a
+velocity difference ~ mu g V_REG / accel (the sharp step-over is the Coulomb limit).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+E_V = 1e-14  # [m/s] bound of the velocity error of the frozen friction direction
+SPEED_MIN_FACTOR = 1e3  # every contact faster than this many V_REG where CVODES restarts
+CROSS_FACTOR = 1e-2  # a reversal's twist at the crossing below this many V_REG
+_S, _W = np.polynomial.legendre.leggauss(6)
+NODES = np.r_[0.5 * (_S + 1.0), 1.0]  # Gauss-Legendre nodes on [0, 1] and the far end
+WEIGHTS = 0.5 * _W
+# the interpolating polynomial through the nodes: its monomial coefficients in s from the
+# node values (degree 6 on [0, 1]: a condition number ~1e4, far from any rounding concern
+# at these sizes)
+_MONO = np.linalg.inv(np.vander(NODES, NODES.size, increasing=True))
+_J = np.arange(NODES.size)
+
+
+def _rows(s: float):
+    """Rows (3, len(NODES)) giving, from the node values, the interpolant at s, its
+    integral from 0 to s and its double integral (per unit span)."""
+    p = s ** (_J + 0.0)
+    return (
+        p @ _MONO,
+        (p * s / (_J + 1.0)) @ _MONO,
+        (p * s * s / ((_J + 1.0) * (_J + 2.0))) @ _MONO,
+    )
+
+
+def node_function(model, v_reg: float):
+    """The accelerations at the nodes with a frozen friction direction, as one CasADi
+    Function: (p (12): t_a, h, the motor parameters as :meth:`.slipode.CvodesSlip.params`;
+    y_a (6); u (3), a twist) -> acc (3, len(NODES)) [SI], sum N (1, len(NODES)) [N]: the
+    kernel's formulas (:meth:`PlatformModel.drive_terms`, :meth:`~PlatformModel.slip_rates`)
+    at t_a + NODES h, psi advanced at its rate, the friction of twist u (scaled to 1 m/s,
+    its regularisation 1e-22 relative)."""
+    import casadi as ca
+
+    from ..kernel import ns
+    from .motor import ideal_angles
+
+    p, y, u = ca.SX.sym("p", 12), ca.SX.sym("y", 6), ca.SX.sym("u", 3)
+    ops = ns(p)
+    n = ops.sqrt(u[0] * u[0] + u[1] * u[1] + (model.L * u[2]) ** 2)
+    acc, nsum = [], []
+    for s in NODES.tolist():
+        th, om = ideal_angles(p[0] + s * p[1] - p[11], p[2:5], p[5:8], p[8:11])
+        sn, cs = ops.sin(th), ops.cos(th)
+        Fx, Fy, Mz, N = model.drive_terms(
+            [sn[i] for i in range(3)], [cs[i] for i in range(3)], [om[i] for i in range(3)]
+        )
+        yy = [y[0], y[1], y[2] + y[5] * s * p[1], u[0] / n, u[1] / n, u[2] / n]
+        r = model.slip_rates(yy, Fx, Fy, Mz, N, ops, v_reg)
+        acc.append(ca.vertcat(r[3], r[4], r[5]))
+        nsum.append(ops.fmax(N[0], 0.0) + ops.fmax(N[1], 0.0) + ops.fmax(N[2], 0.0))
+    return ca.Function("vd_nodes", [p, y, u], [ca.horzcat(*acc), ca.horzcat(*nsum)])
+
+
+class StepOver:
+    """Frozen-direction steps for one :class:`.slipode.CvodesSlip` (its compiled rates)."""
+
+    def __init__(self, solver, v_reg: float):
+        from .compiled import Buffered
+
+        self.S, self.v_reg = solver, v_reg
+        self._nodes = Buffered(node_function(solver.P, v_reg))
+        self.w = np.array([1.0, 1.0, solver.P.L])  # the twist (vx, vy, omega L) in m/s
+        self.taken = self.declined = 0
+
+    def _acc(self, kin, t_a: float, y_a: np.ndarray, u: np.ndarray, h: float):
+        """Accelerations (len(NODES), 3) at t_a + NODES h with the friction of twist u (psi
+        advanced at its rate), and the largest friction per mass there [m/s^2]
+        (:func:`node_function`, one buffered call)."""
+        P = self.S.P
+        acc, nsum = self._nodes(self.S.params(kin, t_a, h), y_a, u)
+        return acc.reshape(NODES.size, 3), P.mu * float(nsum.max()) / P.mass
+
+    def _advance(self, y_a: np.ndarray, acc: np.ndarray, h: float) -> np.ndarray:
+        """The state after h by the quadrature of the node accelerations."""
+        g = acc[:-1]
+        y = np.empty(6)
+        y[3:] = y_a[3:] + h * (WEIGHTS @ g)
+        y[:3] = y_a[:3] + h * y_a[3:] + h * h * ((WEIGHTS * (1.0 - NODES[:-1])) @ g)
+        return y
+
+    def _unit(self, v: np.ndarray) -> np.ndarray:
+        """v (a twist (vx, vy, omega) [m/s, m/s, rad/s]) scaled to |(vx, vy, omega L)| = 1."""
+        n = float(np.linalg.norm(v * self.w))
+        return v / n if n > 0.0 else v
+
+    def _leaves(self, y: np.ndarray, u: np.ndarray) -> bool:
+        """The twist of y along +u with every contact faster than SPEED_MIN."""
+        if float((y[3:] * self.w) @ (self._unit(u) * self.w)) <= 0.0:
+            return False
+        return bool(self.S.P.contact_speeds(y[None])[0].min() >= SPEED_MIN_FACTOR * self.v_reg)
+
+    def _frozen(self, kin, t_a, y_a, u, h):
+        """Node accelerations over (t_a, t_a + h) with the friction of twist u, or None
+        unless the frozen direction holds to E_V: the friction per mass times the largest
+        node acceleration across u relative to the mean along it (the angle the motion
+        turns by, at most) times h bounds the velocity error, and is at most E_V."""
+        acc, fric = self._acc(kin, t_a, y_a, u, h)
+        uh = self._unit(u) * self.w
+        aw = acc[:-1] * self.w
+        along = aw @ uh
+        perp = float(np.linalg.norm(aw - np.outer(along, uh), axis=1).max())
+        mean = abs(float(WEIGHTS @ along))
+        if not mean > 0.0 or fric * perp / mean * h > E_V:
+            return None
+        return acc
+
+    def start(self, kin, t0: float, y0: np.ndarray, h: float):
+        """From a start at rest (the twist of y0 ~ V_START along the slip twist) to t0 + h:
+        (t, y), or None (declined)."""
+        u = np.asarray(y0[3:], float)  # the slip twist
+        if not np.any(u):
+            return self._no()
+        acc = self._frozen(kin, t0, y0, u, h)
+        if acc is None:
+            return self._no()
+        y = self._advance(y0, acc, h)
+        if not self._leaves(y, u):
+            return self._no()
+        self.taken += 1
+        return t0 + h, y
+
+    def reversal(self, kin, t_a: float, y_a: np.ndarray, h_after: float, h_max: float):
+        """Across the zero of the twist ahead of (t_a, y_a) (within h_max; omega h_max
+        <= 0.1), to h_after past it: ((t_c, y_c), (t_b, y_b)) at the crossing and past it,
+        or None (declined)."""
+        if not np.any(y_a[3:]):
+            return self._no()
+        u = self._unit(np.asarray(y_a[3:], float))  # the direction of motion
+        uh = u * self.w
+        g = float((y_a[3:] * self.w) @ uh)  # the speed along u, to fall to zero
+        # the crossing: the accelerations over the span interpolated (degree 6 through the
+        # nodes, the quadrature's polynomial), Newton on the speed along u
+        H = h_max
+        acc = self._frozen(kin, t_a, y_a, u, H)
+        if acc is None:
+            return self._no()
+        au = (acc * self.w) @ uh  # along u at the nodes
+        s_c = min(g / -float(au[-1]) / H, 1.0)
+        for _ in range(12):
+            r0, r1, _ = _rows(s_c)
+            ds = (g + H * float(r1 @ au)) / (H * float(r0 @ au))
+            s_c -= ds
+            if not 0.0 < s_c < 1.0:
+                return self._no()  # no crossing within the span
+            if abs(ds) <= 1e-15:
+                break
+        h = s_c * H
+        _, r1, r2 = _rows(s_c)
+        y_c = np.r_[y_a[:3] + h * y_a[3:] + H * H * (r2 @ acc), y_a[3:] + H * (r1 @ acc)]
+        if np.linalg.norm(y_c[3:] * self.w) > CROSS_FACTOR * self.v_reg:
+            return self._no()  # the twist passes beside zero
+        t_c = t_a + h
+        acc = self._frozen(kin, t_c, y_c, -u, h_after)
+        if acc is None:
+            return self._no()
+        y_b = self._advance(y_c, acc, h_after)
+        if not self._leaves(y_b, -u):
+            return self._no()
+        self.taken += 1
+        return (t_c, y_c), (t_c + h_after, y_b)
+
+    def _no(self):
+        self.declined += 1
+        return None
