@@ -228,6 +228,8 @@ class Integrator(GlideMixin):
         ts = np.linspace(a, b, n)
         N = Pm.normals(*kin(ts))
         small = 0.05 * Pm.design.W
+        if not np.any(lifted) and float(N.min()) > small:
+            return None  # every sample loaded above 5 % of the weight: nothing to refine
         best = None
         for j in range(3):
 

@@ -54,6 +54,8 @@ SIGMA = np.r_[np.linspace(0.0, 0.95, 161), np.linspace(0.95, 1.0, 257)[1:]]
 class CvodesSlip:
     """The compiled general slip of one model and its tolerances (built once per run)."""
 
+    step_over = True  # False: plain CVODES throughout (the reference of the step-overs)
+
     def __init__(
         self,
         model,
@@ -99,13 +101,14 @@ class CvodesSlip:
         self._grid = ca.integrator("slip_grid", "cvodes", dae, 0.0, list(SIGMA[1:]), opts)
         self._one = ca.integrator("slip_one", "cvodes", dae, 0.0, [1.0], opts)
         self._dae, self._opts = dae, opts
+        self._rates_buf = None
         self.calls = 0
         self.last = None  # duration of the last slip phase that stopped [s]
         self._seen = {}  # motor angles (mod 2 pi, rounded) at a slip's start -> its duration
         # ... -> the offsets of its reversal, earliest and latest (None: the step-over
         # declined there)
         self._rev, self._crossed = {}, None
-        self.v_reg, self.step_over = v_reg, True  # False: plain CVODES throughout
+        self.v_reg = v_reg
         self._over = StepOver(self, v_reg)
 
     # ------------------------------------------------------------------------ integration
@@ -122,8 +125,12 @@ class CvodesSlip:
 
     def rates(self, kin, t: float, y: np.ndarray) -> np.ndarray:
         """dy/dt (6,) at (t, y): the compiled right-hand side."""
-        out = through(self._rates, 0.0, y / self.scale, self.params(kin, t, 1.0))
-        return np.asarray(out).ravel() * self.scale
+        if self._rates_buf is None:
+            from .compiled import Buffered
+
+            self._rates_buf = Buffered(self._rates)
+        out = self._rates_buf(0.0, y / self.scale, self.params(kin, t, 1.0))[0]
+        return out * self.scale
 
     def one(self, kin, t_a: float, y_a: np.ndarray, t_b: float) -> np.ndarray:
         """The state at t_b from y_a at t_a."""

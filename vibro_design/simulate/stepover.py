@@ -23,10 +23,16 @@ faster than SPEED_MIN = 1000 V_REG (where CVODES restarts, the regularisation is
 and, for a reversal, the twist at the crossing is below V_REG / 100 (all three supports at
 rest together; a twist passing *beside* zero turns there instead, which the regularised
 CVODES integration must resolve). The sharp friction differs from the regularised one it
-replaces only where |c| < ~V_REG: at a crossing, where c is linear in time, the
-difference is odd about the zero and cancels to second order; at a start from rest the
-regularised model slides with less than full friction for the first ~V_REG / accel, a
-velocity difference ~ mu g V_REG / accel (the sharp step-over is the Coulomb limit).
+replaces only where |c| < ~V_REG: at a crossing by ~ mu g V_REG / |a| in velocity (the
+regularised body lingers near zero with less friction; 8e-12 m/s in a steady translation
+of the paper preset against a tight integration of the regularised equations, 6e-14 m of
+position per cycle); at a start from rest the
+regularised model slides with less than full friction: its friction deficit mu g V_REG^2 /
+(2 c^2) drives c^3 ~ 1.5 mu g V_REG^2 t until the sharp speed j t^2 / 2 (j the excess
+drive's rate) overtakes it at t* ~ (2 / j)^(3/5) (1.5 mu g V_REG^2)^(1/5), an excess speed
+~ (1.5 mu g V_REG^2 t*)^(1/3) ~ 1e-9 m/s for the paper preset (1.6e-6 s, j ~ 700 m/s^3).
+The sharp step-over is the Coulomb limit without it: the general path's mean steady step
+against the cycle model goes from +9.1e-7 (plain CVODES) to -1.2e-7.
 """
 
 from __future__ import annotations

@@ -266,11 +266,14 @@ class Utilisation:
         U = np.column_stack([F, np.reshape(Mz, (n,)), np.reshape(N, (n, 3))]).T
         f = self._maps.get(n)
         if f is None:
-            f = self.f if n == 1 else self.f.map(n)
+            from .compiled import Buffered
+
+            # called through its buffer: no conversion per call
+            f = Buffered(self.f if n == 1 else self.f.map(n))
             if len(self._maps) < 64:
                 self._maps[n] = f
-        out = np.asarray(through(f, U)).reshape(4, n)
-        return out[0].copy(), out[1:].T.copy()
+        out = f(U.T)[0].reshape(n, 4)
+        return out[:, 0].copy(), out[:, 1:].copy()
 
 
 _COMPILED: dict = {}
