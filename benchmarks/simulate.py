@@ -12,8 +12,9 @@ measured in this run:
   integrals, :mod:`vibro_design.simulate.closedform`);
 - the simulator's event-driven glide (``closed_form=False``: DOP853 on the glide's 1-DOF
   equation; what the closed form replaced), 10 s minus 2 s;
-- the general 3-DOF path (``glide=False``: CVODES on the full equations, compiled by
-  CasADi, every slip), 4 s minus 1 s;
+- the general 3-DOF path (``glide=False``: CVODES on the full equations, compiled to C
+  where a compiler runs, every slip; its start from rest and its reversal stepped over),
+  4 s minus 1 s; also its CVODES steps per cycle and the step-overs taken (untimed);
 - the baseline a user would write: ``solve_ivp`` LSODA on the 1-DOF translation (the
   reduced model's coefficients, :func:`vibro_design.reduced.reduce`) with the friction
   smoothed by tanh(v / v_eps), v_eps = 3e-8 m/s, rtol 1e-6, atol 1e-9, 20 cycles per call
@@ -88,6 +89,33 @@ def baseline(d, w, n_cycles, v_eps=3e-8, rtol=1e-6, atol=1e-9, per_call=20):
     wall = time.perf_counter() - t0
     steps = np.diff(xs)
     return wall, n_cycles, float(steps[1:].mean()), abs(xs[-1])
+
+
+def general_steps(d, w, duration=1.0):
+    """CVODES steps per cycle of the general path and its step-overs taken / declined (an
+    untimed run: the count wraps each integration window)."""
+    from vibro_design.simulate import slipode
+
+    made, steps = [], [0]
+    init, grid = slipode.CvodesSlip.__init__, slipode.CvodesSlip.grid
+
+    def init2(self, *a, **k):
+        init(self, *a, **k)
+        made.append(self)
+
+    def grid2(self, *a):
+        out = grid(self, *a)
+        steps[0] += int(self._grid.stats()["nsteps"])
+        return out
+
+    slipode.CvodesSlip.__init__, slipode.CvodesSlip.grid = init2, grid2
+    try:
+        res = simulate(d, [segment(None, "translation", w, duration)], record=False, glide=False)
+    finally:
+        slipode.CvodesSlip.__init__, slipode.CvodesSlip.grid = init, grid
+    over = getattr(made[-1], "_over", None)
+    taken = (over.taken, over.declined) if over is not None else (0, 0)
+    return steps[0] / len(res.cycles), taken
 
 
 def marginal(fn, short, long, repeat):
@@ -169,6 +197,11 @@ def main():
             f"{row['figure']:44s} {row['project']:10.0f} {row['baseline']:10.0f} "
             f"{row['ratio']:7.2f}x {row['target']:7.0f}x"
         )
+    n, (taken, declined) = general_steps(d, w)
+    print(
+        f"\ngeneral path: {n:.0f} CVODES steps per cycle; step-overs taken {taken}, "
+        f"declined {declined} (1 s)"
+    )
     if args.full:
         w_low = 1900 * RPM
         print("\nbaseline's error and creep (1 s simulated; creep at 1900 rpm, true: 0)")

@@ -21,6 +21,8 @@ class GlideMixin:
 
     def _glide(self, kin, t0, t1, state, period):
         """Slide along a fixed body twist direction xi (all supports stop together)."""
+        if self.general:
+            return self._to_slip(t0, state)
         Pm = self.P
         xi = state.xi
         cb = self._body_contact(xi)
@@ -85,20 +87,10 @@ class GlideMixin:
         evs = [stop, drift]
         y = state.y
         z0 = np.r_[y[:3], self._sigma(y, xi)]
-        if self.general or drift(t0, z0) > 0.0 or drift(t0 + 1e-6 * period, z0) > 0.0:
+        if drift(t0, z0) > 0.0 or drift(t0 + 1e-6 * period, z0) > 0.0:
             # not a consistent glide (the body does not keep this twist, or keeps it less
             # than 1e-6 revolution: the general slip integrates that stretch as well)
-            cv, _, _ = self._contact_vel(y)
-            sp = np.linalg.norm(cv, axis=1)
-            if sp.min() <= 0.0:
-                y = y.copy()
-                c, s = math.cos(y[2]), math.sin(y[2])
-                vb = V_START * xi[:2] / np.linalg.norm(xi * np.array([1, 1, L]))
-                y[3:5] = [c * vb[0] - s * vb[1], s * vb[0] + c * vb[1]]
-                y[5] = V_START * xi[2] / np.linalg.norm(xi * np.array([1, 1, L]))
-                cv, _, _ = self._contact_vel(y)
-                sp = np.linalg.norm(cv, axis=1)
-            return t0, State("slip", y, lifted=state.lifted)
+            return self._to_slip(t0, state)
         from scipy.integrate import solve_ivp
 
         sol = solve_ivp(
@@ -131,6 +123,19 @@ class GlideMixin:
         if fired[0] == 0:
             return t_end, self._contact_stopped_all(kin, t_end, yn, state)
         return t_end, State("slip", yn, lifted=state.lifted)
+
+    def _to_slip(self, t0, state):
+        """Hand over to the general slip: a body at rest starts at V_START along xi."""
+        y, xi = state.y, state.xi
+        cv, _, _ = self._contact_vel(y)
+        if np.linalg.norm(cv, axis=1).min() <= 0.0:
+            L = self.P.L
+            y = y.copy()
+            c, s = math.cos(y[2]), math.sin(y[2])
+            vb = V_START * xi[:2] / np.linalg.norm(xi * np.array([1, 1, L]))
+            y[3:5] = [c * vb[0] - s * vb[1], s * vb[0] + c * vb[1]]
+            y[5] = V_START * xi[2] / np.linalg.norm(xi * np.array([1, 1, L]))
+        return t0, State("slip", y, lifted=state.lifted)
 
     def _sigma(self, y, xi):
         c, s = math.cos(y[2]), math.sin(y[2])

@@ -68,7 +68,7 @@ class CvodesSlip:
         import casadi as ca
 
         from ..kernel import ns
-        from .compiled import compiled
+        from .compiled import Buffered, compiled
         from .motor import ideal_angles
 
         self.P, self.v_low = model, v_low
@@ -101,7 +101,10 @@ class CvodesSlip:
         self._grid = ca.integrator("slip_grid", "cvodes", dae, 0.0, list(SIGMA[1:]), opts)
         self._one = ca.integrator("slip_one", "cvodes", dae, 0.0, [1.0], opts)
         self._dae, self._opts = dae, opts
-        self._rates_buf = None
+        self._rates_buf = Buffered(self._rates)
+        # the integrations called through their buffers (no conversion of the 416 x 6
+        # outputs per call)
+        self._grid_buf, self._one_buf = Buffered(self._grid), Buffered(self._one)
         self.calls = 0
         self.last = None  # duration of the last slip phase that stopped [s]
         self._seen = {}  # motor angles (mod 2 pi, rounded) at a slip's start -> its duration
@@ -119,16 +122,12 @@ class CvodesSlip:
     def grid(self, kin, t_a: float, y_a: np.ndarray, D: float):
         """Times t_a + D SIGMA and the states there (len(SIGMA), 6)."""
         self.calls += 1
-        out = through(self._grid, x0=y_a / self.scale, p=self.params(kin, t_a, D))["xf"]
-        Y = np.asarray(out).T * self.scale
+        out = self._grid_buf(y_a / self.scale, (), self.params(kin, t_a, D))[0]
+        Y = out.reshape(-1, 6) * self.scale
         return t_a + D * self._sig, np.vstack([y_a, Y])
 
     def rates(self, kin, t: float, y: np.ndarray) -> np.ndarray:
         """dy/dt (6,) at (t, y): the compiled right-hand side."""
-        if self._rates_buf is None:
-            from .compiled import Buffered
-
-            self._rates_buf = Buffered(self._rates)
         out = self._rates_buf(0.0, y / self.scale, self.params(kin, t, 1.0))[0]
         return out * self.scale
 
@@ -137,8 +136,7 @@ class CvodesSlip:
         if t_b == t_a:
             return np.array(y_a, float)
         self.calls += 1
-        out = through(self._one, x0=y_a / self.scale, p=self.params(kin, t_a, t_b - t_a))["xf"]
-        return np.asarray(out).ravel() * self.scale
+        return self._one_buf(y_a / self.scale, (), self.params(kin, t_a, t_b - t_a))[0] * self.scale
 
     def many(self, kin, t_a: float, y_a: np.ndarray, ts: np.ndarray) -> np.ndarray:
         """States (n, 6) at the sorted times ts > t_a, in one integration."""
