@@ -105,7 +105,7 @@ def general_steps(d, w, duration=1.0):
 
     def grid2(self, *a):
         out = grid(self, *a)
-        steps[0] += int(self._grid.stats()["nsteps"])
+        steps[0] += int(self._grid_buf.stats()["nsteps"])
         return out
 
     slipode.CvodesSlip.__init__, slipode.CvodesSlip.grid = init2, grid2

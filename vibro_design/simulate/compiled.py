@@ -90,6 +90,10 @@ class Buffered:
         for i, a in enumerate(self.outs):
             self._buf.set_res(i, memoryview(a))
 
+    def stats(self) -> dict:
+        """The statistics of the last call (an integrator's steps: ``nsteps``)."""
+        return self._buf.stats()
+
     def __call__(self, *args):
         from ..interrupts import through
 
