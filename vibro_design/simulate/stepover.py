@@ -11,22 +11,23 @@ the motion is a quadrature of the accelerations a(t) evaluated with that directi
 compiled right-hand side at a probe state of twist u (|c_k| ~ 1 m/s, so its regularisation
 is 1e-22 relative) at the Gauss-Legendre nodes of the interval.
 
-Error bound. Six Gauss-Legendre nodes integrate polynomials of degree 11 exactly; a(t) is a
-sum of the motor angles' first harmonics, so for an interval h with omega h <= 0.1 the
+Error bound. Six Gauss-Legendre nodes integrate polynomials of degree 11 exactly; a(t) is
+a sum of the motor angles' first harmonics, so for an interval h with omega h <= 0.1 the
 quadrature's relative error is below (omega h)^12 / 12! < 1e-20. The frozen direction is
 checked, not assumed: the step is declined (None; the caller goes on with plain CVODES)
-unless the acceleration twist at every node is parallel to u to PARALLEL = 1e-9 (then
-every contact's friction direction is within ~1e-9 rad of the frozen one: a velocity error
-below mu g 1e-9 h < 1e-12 m/s over h < 1e-4 s, i.e. < 3e-14 m over the rest of a cycle),
-the twist at the far end points along the frozen direction on that side with every contact
-faster than SPEED_MIN = 1000 V_REG (where CVODES restarts, the regularisation is inactive),
-and, for a reversal, the twist at the crossing is below V_REG / 100 (all three supports at
-rest together; a twist passing *beside* zero turns there instead, which the regularised
-CVODES integration must resolve). The sharp friction differs from the regularised one it
-replaces only where |c| < ~V_REG: at a crossing by ~ mu g V_REG / |a| in velocity (the
-regularised body lingers near zero with less friction; 8e-12 m/s in a steady translation
-of the paper preset against a tight integration of the regularised equations, 6e-14 m of
-position per cycle); at a start from rest the
+unless the frozen direction holds to a velocity error E_V = 1e-14 m/s: the largest node
+acceleration across u, relative to the mean along it, bounds the angle the motion turns
+by, and the friction per mass times that angle times h is at most E_V (CVODES's velocity
+tolerance is 1e-12 m/s; it also admits the ~1e-14 rad/s yaw-rate noise CVODES leaves in a
+translation); the twist at the far end points along the frozen direction on that side with
+every contact faster than SPEED_MIN_FACTOR V_REG = 1e-8 m/s (where CVODES restarts, the
+regularisation is inactive); and, for a reversal, the twist at the crossing is below V_REG
+/ 100 (all three supports at rest together; a twist passing *beside* zero turns there
+instead, which the regularised CVODES integration must resolve). The sharp friction
+differs from the regularised one it replaces only where |c| < ~V_REG: at a crossing by ~
+mu g V_REG / |a| in velocity (the regularised body lingers near zero with less friction;
+8e-12 m/s in a steady translation of the paper preset against a tight integration of the
+regularised equations, 6e-14 m of position per cycle); at a start from rest the
 regularised model slides with less than full friction: its friction deficit mu g V_REG^2 /
 (2 c^2) drives c^3 ~ 1.5 mu g V_REG^2 t until the sharp speed j t^2 / 2 (j the excess
 drive's rate) overtakes it at t* ~ (2 / j)^(3/5) (1.5 mu g V_REG^2)^(1/5), an excess speed
@@ -125,7 +126,7 @@ class StepOver:
         return v / n if n > 0.0 else v
 
     def _leaves(self, y: np.ndarray, u: np.ndarray) -> bool:
-        """The twist of y along +u with every contact faster than SPEED_MIN."""
+        """The twist of y along +u with every contact faster than SPEED_MIN_FACTOR V_REG."""
         if float((y[3:] * self.w) @ (self._unit(u) * self.w)) <= 0.0:
             return False
         return bool(self.S.P.contact_speeds(y[None])[0].min() >= SPEED_MIN_FACTOR * self.v_reg)
