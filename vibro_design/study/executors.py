@@ -76,11 +76,16 @@ class Executor:
         """Release the workers (``abort``: stop them now, the study is ending)."""
 
     def imap(
-        self, fn: Callable, items: list[tuple[str, dict]], then: Callable | None = None
+        self,
+        fn: Callable,
+        items: list[tuple[str, dict]],
+        then: Callable | None = None,
+        started: Callable | None = None,
     ) -> Iterator[tuple[str, dict]]:
         """``(key, fn(task))`` for each item as it finishes; ``then(key, result)``, called
         as each result arrives, returns more ``(key, task)`` items to run (tasks that
-        waited for that result)."""
+        waited for that result); ``started()``, called once the items are with the workers
+        and this process only waits (never serially: here the tasks run in this process)."""
         queue = deque(items)
         while queue:
             key, task = queue.popleft()
@@ -175,7 +180,7 @@ class ProcessExecutor(Executor):
         for _ in range(workers):
             self._pool.submit(_warm if self.method != "fork" else os.getpid)
 
-    def imap(self, fn, items, then=None):
+    def imap(self, fn, items, then=None, started=None):
         from concurrent.futures import FIRST_COMPLETED, wait
         from concurrent.futures.process import BrokenProcessPool
 
@@ -187,6 +192,8 @@ class ProcessExecutor(Executor):
             return set(new)
 
         pending = submit(items)
+        if started is not None and pending:
+            started()
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in sorted(done, key=lambda f: futures[f]):
@@ -252,7 +259,7 @@ class DaskExecutor(Executor):
             )
             self._client = Client(self._cluster)
 
-    def imap(self, fn, items, then=None):
+    def imap(self, fn, items, then=None, started=None):
         from distributed import as_completed
 
         keys: dict = {}
@@ -263,6 +270,8 @@ class DaskExecutor(Executor):
             return futs
 
         done = as_completed(submit(items))
+        if started is not None and items:
+            started()
         for fut in done:
             try:
                 res = fut.result()

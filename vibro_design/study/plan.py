@@ -27,7 +27,7 @@ from ..settings import MODEL_VERSION
 from . import store as _store
 from .front import nondominated
 from .schema import Study, solves_total
-from .solve import solve_point
+from .solve import prepare, solve_point
 
 #: epsilon of the first front point, relative to the minimum resolution: headroom so that the
 #: constraint resolution <= epsilon stays feasible within IPOPT's tolerance
@@ -123,6 +123,16 @@ def refine_gaps(study: Study, tasks: list[Task], records: dict, k: int) -> list[
     return [(mid, key) for _, _, mid, key in gaps[:k]]
 
 
+#: key prefix of the jobs done ahead (a task's key is 16 hex digits)
+AHEAD = "ahead-"
+
+
+def call(job: tuple):
+    """Run one job of the executor: ``(function, task)``, both plain picklable data."""
+    fn, task = job
+    return fn(task)
+
+
 @dataclass
 class RunStats:
     """What a run computed and reused, and the wall time of each batch."""
@@ -141,10 +151,14 @@ class Runner:
         self.stats = RunStats()
         self.records: dict[str, dict] = {}
 
-    def run(self, tasks: list[Task]) -> None:
+    def run(self, tasks: list[Task], ahead=(), started=None) -> None:
         """Solve the tasks that are not stored yet, store each as it ends. A task whose warm
         start is another task of ``tasks`` starts when that one's result is in (not when a
-        whole level is done): its record is the same whichever order they ran in."""
+        whole level is done): its record is the same whichever order they ran in.
+
+        ``ahead``: (function, task) pairs queued behind the tasks when some are computed (a
+        worker that is free early builds what later tasks need, :func:`.solve.prepare`);
+        their results are dropped. ``started``: passed to the executor's ``imap``."""
         todo, waiting, computing = [], {}, set()
         for t in tasks:
             rec = self.store.get(t.key)
@@ -160,11 +174,18 @@ class Runner:
                 computing.add(t.key)
 
         def then(key: str, rec: dict) -> list:
+            if key.startswith(AHEAD):
+                return []
             self.records[key] = {**rec, "key": key}
-            return [(c.key, self._task(c)) for c in waiting.pop(key, [])]
+            return [(c.key, (self.solve, self._task(c))) for c in waiting.pop(key, [])]
 
+        jobs = [(k, (self.solve, task)) for k, task in todo]
+        if jobs:
+            jobs += [(f"{AHEAD}{i}", job) for i, job in enumerate(ahead)]
         t0 = time.perf_counter()
-        for key, rec in self.executor.imap(self.solve, todo, then):
+        for key, rec in self.executor.imap(call, jobs, then, started):
+            if key.startswith(AHEAD):
+                continue
             self.store.put(key, rec)
             self.records[key] = {**rec, "key": key}
             self.stats.computed += 1
@@ -259,9 +280,21 @@ def _refinements(plan: FrontPlan, runner: Runner, tasks: list[Task], n: int) -> 
     return new_tasks
 
 
-def run_front(study: Study, spaces: list, executor, store, solve=solve_point, progress=None):
+def _ahead(plan: FrontPlan, executor) -> list:
+    """What the workers left free by the anchors do meanwhile: build the epsilon points'
+    NLPs (one job per worker but one; a worker that takes a second finds them built).
+    Serially nothing: each NLP is built when first solved, at the same cost."""
+    if executor.kind == "serial" or plan.study.front.points < 2:
+        return []
+    inputs = plan.task("epsilon", 0, 0, "speed", None, None).inputs
+    return [(prepare, inputs)] * max(1, int(executor.workers or 1) - 1)
+
+
+def run_front(study: Study, spaces: list, executor, store, solve=solve_point, progress=None,
+              started=None):  # fmt: skip
     """Run a front study over the resolved space of each sweep group; returns (records by
-    key, tasks in plan order, run statistics)."""
+    key, tasks in plan order, run statistics). ``started``: called (no arguments) once the
+    anchors are with the workers (see :meth:`.executors.Executor.imap`)."""
     plan = FrontPlan(study, spaces)
     runner = Runner(store, executor, solve, progress)
     anchors = [
@@ -272,7 +305,7 @@ def run_front(study: Study, spaces: list, executor, store, solve=solve_point, pr
         for g in range(len(spaces))
     ]
     tasks = [t for pair in anchors for t in pair]
-    runner.run(tasks)
+    runner.run(tasks, _ahead(plan, executor), started)
     n = study.front.points
     tasks += _epsilon_levels(plan, runner, anchors, n)
     tasks += _refinements(plan, runner, tasks, n)

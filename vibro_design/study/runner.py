@@ -256,13 +256,13 @@ def run(
             space = inputs[0].as_dict() if study.sweep is None else _sweep_space(study, inputs)
             ahead = (study, space["bounds"], what, bool(space.get("uncertainty")))
             with _drawer.start(fmt, (_draw_ahead, ahead)) as dr:
-                early = _import_early(executor)
-                summary = {**meta, **_front(study, inputs, out, executor, force, solve, progress)}
-                if early is not None:
-                    early.join()
+                early = _Early(executor)
+                summary = {**meta, **_front(study, inputs, out, executor, force, solve, progress,
+                                            early.start)}  # fmt: skip
+                summary["versions"] = early.join()
 
                 def idle():
-                    summary["versions"] = versions()
+                    summary["versions"] = summary["versions"] or versions()
                     if while_drawing is not None and isinstance(dr, _drawer.ForkedDrawer):
                         while_drawing()
 
@@ -297,33 +297,46 @@ def _draw_ahead(study: Study, bounds: dict, what: str, robust: bool) -> None:
     front_ahead(study, bounds, what, robust)
 
 
-def _import_outputs() -> None:
-    """Import the tables' Parquet writer (pyarrow, a tenth of a second)."""
-    try:
-        import pyarrow.parquet  # noqa: F401
-    except Exception:  # noqa: BLE001 (the writer's own import reports it, in the main thread)
-        pass
+class _Early:
+    """While pool workers solve, this process only waits: import the tables' writer
+    (pyarrow, a tenth of a second) and look up the package versions then, in a thread
+    started once the first tasks are with the workers (:meth:`start`, the executor's
+    ``started``: before, the thread would slow the tasks' preparation) and joined before
+    the outputs. Serially the solves hold the interpreter, so nothing is gained: no thread.
+    The pool's workers were forked before it (a fork never copies a half-done import)."""
+
+    def __init__(self, executor):
+        self.serial = executor.kind == "serial"
+        self.thread = None
+        self.versions = None
+
+    def start(self) -> None:
+        import threading
+
+        if self.serial or self.thread is not None:
+            return
+        self.thread = threading.Thread(target=self._work, daemon=True)
+        self.thread.start()
+
+    def _work(self) -> None:
+        try:
+            import pyarrow.parquet  # noqa: F401
+        except Exception:  # noqa: BLE001 (the writer's own import reports it, in the main thread)
+            pass
+        self.versions = versions()
+
+    def join(self) -> dict | None:
+        """The package versions, when the thread looked them up (else None)."""
+        if self.thread is not None:
+            self.thread.join()
+        return self.versions
 
 
-def _import_early(executor):
-    """While pool workers solve, this process only waits: import the tables' writer then,
-    in a thread (joined before it is used). Serially the solves hold the interpreter, so
-    nothing is gained: no thread (None). The pool's workers were started before it (a fork
-    never copies a half-done import)."""
-    import threading
-
-    if executor.kind == "serial":
-        return None
-    t = threading.Thread(target=_import_outputs, daemon=True)
-    t.start()
-    return t
-
-
-def _front(study, spaces, out, executor, force, solve, progress) -> dict:
+def _front(study, spaces, out, executor, force, solve, progress, started=None) -> dict:
     store = _store.PointStore(out)
     if force:
         store.clear()
-    records, tasks, stats = run_front(study, spaces, executor, store, solve, progress)
+    records, tasks, stats = run_front(study, spaces, executor, store, solve, progress, started)
     points = points_table(study, records, tasks)
     front = front_table(study, points)
     statuses: dict[str, int] = {}

@@ -101,6 +101,28 @@ def _failed(head: dict, status: str, message: str, t0: float) -> dict:
     }
 
 
+def prepare(task: dict) -> int:
+    """Build, in this process, the NLPs an epsilon point of ``task``'s space solves (maximise
+    speed subject to resolution <= epsilon: its cold and warm-started variants), and solve
+    nothing; returns this process's id.
+
+    :func:`~vibro_design.optimise.formulation.build` caches each NLP for the process, so a
+    pool worker that would otherwise wait for the resolution anchor builds them ahead of the
+    epsilon points (about 0.1 s). Results do not change: the same NLP is built either way.
+    Robust and multi-mode spaces (whose NLPs depend on their scenarios) are left alone.
+    """
+    import os
+
+    from ..optimise import formulation as fm
+
+    space = task_space(task)
+    if not space.requirements and space.uncertainty is None:
+        base = fm.spec_for(space.free, "translation", main=True, res=True)
+        for warm in (False, True):
+            fm.build(base.variant(warm=warm))
+    return os.getpid()
+
+
 def solve_point(task: dict) -> dict:
     """Solve one point of a front: a deterministic function of ``task`` (a JSON-able dict).
 
