@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
-import click
+# numpy's BLAS starts one thread per core when it loads (40-60 ms of a study's start on two
+# shared cores) for linear algebra a study never does on matrices large enough to thread:
+# one thread, unless the user chose (set before numpy is first imported, just below)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from .common import design_options, emit_json, quiet_option, warn
+import click  # noqa: E402
+
+from .common import design_options, emit_json, quiet_option, warn  # noqa: E402
 
 
 @click.command("study")
