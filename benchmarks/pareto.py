@@ -1,6 +1,7 @@
 """The study runner against NSGA-II, and the study's own times (issue 14, the study rows).
 
-    python benchmarks/pareto.py [STUDY.toml] [--n-gen 150] [--seed 1] [--repeat 3]
+    python benchmarks/pareto.py [STUDY.toml] [--n-gen 150] [--n-gen-each 300]
+                                [--budget-each 120] [--seed 1] [--repeat 3]
                                 [--points 65] [--no-parallel] [--json]
 
 Rows printed (the project's figure, the baseline measured in the same run, the ratio, the
@@ -13,6 +14,14 @@ target):
   its hypervolume recorded after every generation) against the runner's whole process;
   target >= 50x. When NSGA-II does not reach it in --n-gen generations, its time is a lower
   bound (">") and so is the ratio;
+- the same with one design at a time (``performance(design)`` per candidate, as a user of
+  pymoo's ElementwiseProblem writes it): it stops once it has reached the runner's
+  hypervolume, else after --n-gen-each generations or --budget-each seconds (a lower bound
+  then). With the same seed the two variants do not follow quite the same trajectory: the
+  batched and the scalar cycle model agree to about 1e-12 (not to the bit), so the
+  populations' F agree to that for the first generations (9 with seed 1), until a near-tie
+  in NSGA-II's ranking falls the other way and the runs part; the run prints how long they
+  agree. Each variant's time to the hypervolume is its own measurement;
 - study workers: a front of --points points (the study with ``points`` set, no refinement),
   2 worker processes against serial, whole process, median; target >= 1.6x.
 
@@ -25,8 +34,8 @@ shared: quote the medians and the ratios.
 ``--json`` prints only a JSON list of the rows on stdout, each ``{"figure", "project",
 "baseline", "ratio", "target", "unit", "met", "comparison", "target_of"}``
 (:func:`rows_json`); with ``--repeat 1`` it
-takes about 40 s on two shared cores (the one-design-at-a-time NSGA-II, 80 generations,
-20 s of it).
+takes about 45 s on two shared cores (the one-design-at-a-time NSGA-II, about 85
+generations to the runner's hypervolume, 20 s of it).
 """
 
 from __future__ import annotations
@@ -113,13 +122,19 @@ def evaluate_each(X, free, space, delta_omega, margin):
     return np.array(F), np.array(G)
 
 
-def nsga2(space, study, n_gen: int, seed: int, ref, each: bool = False):
+def nsga2(space, study, n_gen: int, seed: int, ref, each: bool = False, until_hv=None,
+          budget_s=None, history=None):  # fmt: skip
     """NSGA-II with pymoo's defaults (``each``: one design at a time, else vectorised over the
     population); the hypervolume of its feasible non-dominated set after each generation,
-    with the wall time since the start: [(t, n_eval, hv)], and its last front."""
+    with the wall time since the start: [(t, n_eval, hv)], and its last front.
+
+    It stops after ``n_gen`` generations, or the generation after its hypervolume reaches
+    ``until_hv``, or the first after ``budget_s`` seconds. ``history``: a list that receives
+    the population's objectives F after each generation."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.callback import Callback
     from pymoo.core.problem import Problem
+    from pymoo.core.termination import Termination
     from pymoo.optimize import minimize
 
     from vibro_design.study.front import hypervolume
@@ -148,10 +163,33 @@ def nsga2(space, study, n_gen: int, seed: int, ref, each: bool = False):
             F = F[feas] if F is not None and feas is not None else np.zeros((0, 2))
             hv = hypervolume(-F[:, 0], 10.0 ** F[:, 1], ref.speed, ref.resolution, scale)
             trace.append((time.perf_counter() - t0, algorithm.evaluator.n_eval, hv))
+            if history is not None:
+                history.append(algorithm.pop.get("F").copy())
 
-    res = minimize(Front(), NSGA2(), ("n_gen", n_gen), seed=seed, callback=Trace(), verbose=False)
+    class Budget(Termination):  # sees the trace up to the generation before
+        def _update(self, algorithm):
+            if trace and until_hv is not None and trace[-1][2] >= until_hv:
+                return 1.0
+            if trace and budget_s is not None and trace[-1][0] >= budget_s:
+                return 1.0
+            return algorithm.n_gen / n_gen if algorithm.n_gen else 0.0
+
+    res = minimize(Front(), NSGA2(), Budget(), seed=seed, callback=Trace(), verbose=False)
     F = np.atleast_2d(res.F) if res.F is not None else np.zeros((0, 2))
     return trace, -F[:, 0], 10.0 ** F[:, 1]
+
+
+def trajectories(h_a: list, h_b: list, tol: float = 1e-9) -> tuple[int, float]:
+    """How long two NSGA-II runs agree: the number of leading generations whose populations'
+    F agree within ``tol`` (absolute; F is -speed [m/s] and log10 resolution), and the
+    largest difference over them."""
+    n, worst = 0, 0.0
+    for fa, fb in zip(h_a, h_b):
+        d = float(np.max(np.abs(fa - fb))) if fa.shape == fb.shape else math.inf
+        if not d <= tol:
+            break
+        n, worst = n + 1, max(worst, d)
+    return n, worst
 
 
 # ------------------------------------------------------------------------ the runner
@@ -307,8 +345,12 @@ def main(argv=None) -> int:
     ap.add_argument("study", nargs="?", default=str(ROOT / "studies" / "speed_vs_resolution.toml"))
     ap.add_argument("--n-gen", type=int, default=150, help="NSGA-II generations (population 100)")
     ap.add_argument(
-        "--n-gen-each", type=int, default=80, help="generations of the one-at-a-time NSGA-II"
+        "--n-gen-each",
+        type=int,
+        default=300,
+        help="most generations of the one-at-a-time NSGA-II (it stops at the runner's HV)",
     )
+    ap.add_argument("--budget-each", type=float, default=120.0, help="its wall-time budget [s]")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--points", type=int, default=65, help="points of the parallel front")
@@ -335,8 +377,11 @@ def main(argv=None) -> int:
         s_run, r_run = front["velocity_m_s"].to_numpy(), front["resolution_m"].to_numpy()
         hv_run = hypervolume(s_run, r_run, ref.speed, ref.resolution, scale)
         space = resolve_space(study, a.study)
-        trace, s_ga, r_ga = nsga2(space, study, a.n_gen, a.seed, ref)
-        each = nsga2(space, study, a.n_gen_each, a.seed, ref, each=True)[0]
+        h_vec, h_each = [], []
+        trace, s_ga, r_ga = nsga2(space, study, a.n_gen, a.seed, ref, history=h_vec)
+        each = nsga2(space, study, a.n_gen_each, a.seed, ref, each=True, until_hv=hv_run,
+                     budget_s=a.budget_each, history=h_each)[0]  # fmt: skip
+        agree = trajectories(h_vec, h_each)
         par = None if a.no_parallel else parallel_times(a.study, a.points, a.repeat, tmp)
         if par is not None:
             par = (*par[:2], len(pd.read_csv(par[2] / "front.csv", comment="#")), par[3])
@@ -346,7 +391,7 @@ def main(argv=None) -> int:
     if a.json:
         import json
 
-        traces = [("one design at a time", each, a.n_gen_each), ("vectorised", trace, a.n_gen)]
+        traces = [("one design at a time", each, len(each)), ("vectorised", trace, a.n_gen)]
         print(json.dumps(rows_json(study, med, hv_run, traces, par, room, a.repeat), indent=2))
         return 0
     k = 1e3 if scale == "log" else 1e12
@@ -360,6 +405,8 @@ def main(argv=None) -> int:
         print(f"NSGA-II, {label} (pymoo defaults, population 100, seed {a.seed}): "
               f"{len(tr)} generations, {n} evaluations, {t:.1f} s; last hypervolume "
               f"{hv * k:.6g} {unit} ({hv / hv_run:.2%} of the runner's)")  # fmt: skip
+    print(f"the two NSGA-II runs' populations: F within {agree[1]:.1e} for the first "
+          f"{agree[0]} generations, then apart")  # fmt: skip
     print()
     row("figure", "project", "baseline", "ratio", "target")
     row("default study, whole process [s]", f"{med:.2f}", "—", "—", "<= 1.5")
