@@ -34,8 +34,9 @@ shared: quote the medians and the ratios.
 ``--json`` prints only a JSON list of the rows on stdout, each ``{"figure", "project",
 "baseline", "ratio", "target", "unit", "met", "comparison", "target_of"}``
 (:func:`rows_json`); with ``--repeat 1`` it
-takes about 45 s on two shared cores (the one-design-at-a-time NSGA-II, about 85
-generations to the runner's hypervolume, 20 s of it).
+takes about 1 to 1.5 min on two shared cores, most of it the one-design-at-a-time NSGA-II
+(with seed 1 it reaches the runner's hypervolume in its 152nd generation, 15,200
+evaluations: 35 to 65 s as the machine is loaded).
 """
 
 from __future__ import annotations
