@@ -255,7 +255,7 @@ def _epsilon_levels(plan: FrontPlan, runner: Runner, anchors, n: int) -> list[Ta
                 t = plan.task("epsilon", g, idx, "speed", grids[g][idx], keys[g][parent])
                 keys[g][idx] = t.key
                 tasks.append(t)
-    runner.run(tasks)
+    runner.run(tasks, _ahead(plan, runner.executor) if grids else ())
     return tasks
 
 
@@ -281,8 +281,10 @@ def _refinements(plan: FrontPlan, runner: Runner, tasks: list[Task], n: int) -> 
 
 
 def _ahead(plan: FrontPlan, executor) -> list:
-    """What the workers left free by the anchors do meanwhile: build the epsilon points'
-    NLPs (one job per worker but one; a worker that takes a second finds them built).
+    """Jobs for the workers a batch leaves free at first: build the epsilon points' NLPs
+    (one job per worker but one; a worker that finds them built is done at once). Behind
+    the anchors, the worker done with the speed anchor takes it; behind the first epsilon
+    point (every other descends from it), the worker done with the resolution anchor.
     Serially nothing: each NLP is built when first solved, at the same cost."""
     if executor.kind == "serial" or plan.study.front.points < 2:
         return []
