@@ -8,6 +8,7 @@ import os
 import pytest
 from study_util import run_tiny, tiny
 
+from vibro_design.errors import InputError
 from vibro_design.optimise import DesignSpace
 from vibro_design.optimise import formulation as fm
 from vibro_design.study.executors import make_executor
@@ -90,6 +91,15 @@ def test_prepare_leaves_robust_spaces_alone(fresh_cache):
     robust = dataclasses.replace(space, uncertainty=parse_uncertainty({"mu": "10%"}, "test"))
     assert prepare({**t, "space": robust.as_dict()}) == os.getpid()
     assert not fm._CACHE
+
+
+def test_prepare_never_fails(fresh_cache):
+    """A job done ahead that fails would stop the study: its error is left to the points."""
+    bad = task("speed", None, None)
+    bad["space"] = {**bad["space"], "bounds": {"r": [0.004, 0.002]}}  # an empty box
+    with pytest.raises(InputError, match="bounds.r"):
+        DesignSpace.from_data(bad["space"])
+    assert prepare(bad) == os.getpid()
 
 
 def _double(task):

@@ -180,8 +180,9 @@ class Runner:
             return [(c.key, (self.solve, self._task(c))) for c in waiting.pop(key, [])]
 
         jobs = [(k, (self.solve, task)) for k, task in todo]
-        if jobs:
-            jobs += [(f"{AHEAD}{i}", job) for i, job in enumerate(ahead)]
+        if jobs:  # keys of their own in each batch (a Dask key names one computation)
+            b = len(self.stats.batches)
+            jobs += [(f"{AHEAD}{b}-{i}", job) for i, job in enumerate(ahead)]
         t0 = time.perf_counter()
         for key, rec in self.executor.imap(call, jobs, then, started):
             if key.startswith(AHEAD):

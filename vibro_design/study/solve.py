@@ -109,17 +109,21 @@ def prepare(task: dict) -> int:
     :func:`~vibro_design.optimise.formulation.build` caches each NLP for the process, so a
     pool worker that would otherwise wait for the resolution anchor builds them ahead of the
     epsilon points (about 0.1 s). Results do not change: the same NLP is built either way.
-    Robust and multi-mode spaces (whose NLPs depend on their scenarios) are left alone.
+    Robust and multi-mode spaces (whose NLPs depend on their scenarios) are left alone. It
+    never fails: an error here is left to the points, whose records then say it.
     """
     import os
 
     from ..optimise import formulation as fm
 
-    space = task_space(task)
-    if not space.requirements and space.uncertainty is None:
-        base = fm.spec_for(space.free, "translation", main=True, res=True)
-        for warm in (False, True):
-            fm.build(base.variant(warm=warm))
+    try:
+        space = task_space(task)
+        if not space.requirements and space.uncertainty is None:
+            base = fm.spec_for(space.free, "translation", main=True, res=True)
+            for warm in (False, True):
+                fm.build(base.variant(warm=warm))
+    except Exception:  # noqa: BLE001 (work done ahead only: each point builds what it needs)
+        pass
     return os.getpid()
 
 
