@@ -28,7 +28,7 @@ def test_phase_offset_general_slip_limits_and_symmetries():
     """A phase offset leaves the exact glide path: the general 3-DOF slip takes over.
 
     - a vanishing offset (0.01 deg) gives the in-phase step (second integration path, the
-      regularised LSODA slip, against the exact glide): within 1e-5;
+      regularised CVODES slip, against the exact glide): within 1e-5;
     - offsetting F by +phi equals offsetting D by +phi (a time shift of the same cycle);
     - offsetting F by -phi is the mirror image about the x axis (dy and dpsi flip).
     """

@@ -87,8 +87,8 @@ def test_zero_net_motion_between_sl_min_and_onset():
 
 @pytest.mark.parametrize("mode", ["translation", "rotation"])
 def test_general_3dof_slip_matches_cycle_model(mode):
-    """The same check through the general 3-DOF slip (no glide phases): LSODA on the full
-    planar equations with the friction direction regularised below 1e-11 m/s. Every third
+    """The same check through the general 3-DOF slip (no glide phases): CVODES on the full
+    planar equations (ideal motors) with the friction direction regularised below 1e-11 m/s. Every third
     speed of the upper half of the sweep at r = 2 mm (where the platform moves); same
     tolerance (observed: 1e-6 in translation, 3e-4 in rotation)."""
     d = paper_design()
