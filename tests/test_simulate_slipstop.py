@@ -4,10 +4,11 @@ an independent method), with the predicted stop (a window ending 4e-7 revolution
 the last stop from the same motor angles, closed by a Taylor step) and without it (every
 stop found on the fine output grid, the solver integrating past it).
 
-Tolerance: the simulator's exactness, 1e-6 of the step for the mean over the steady
-cycles (observed 8.4e-7 predicted, 9.5e-7 on the grid: the regularisation of the friction
-direction below 1e-11 m/s dominates), 1.5e-6 for any one cycle (observed 1.24e-6 and
-1.19e-6); the two paths agree to 3e-7 of the step (observed 1.1e-7).
+Tolerance: the simulator's exactness, 1e-6 of the step for any one cycle (issue 14; observed
+1.1e-7 predicted, 1.5e-7 on the grid) and 2e-7 for the mean over the steady cycles (observed
+-5.1e-8 and -5.8e-8: what is left is the regularisation of the friction direction below
+1e-11 m/s, since the start from rest and the reversal are stepped over, ``stepover``; before
+them the mean was 8.4e-7); the two paths agree to 3e-7 of the step (observed 9.7e-8).
 """
 
 from __future__ import annotations
@@ -49,6 +50,6 @@ def test_general_slip_stop_is_exact_with_and_without_the_prediction(monkeypatch)
     assert not any(taylor)
     for steps in (predicted, on_grid):
         err = steps / ref - 1.0
-        assert abs(err.mean()) <= 1e-6, err.mean()
-        assert np.abs(err).max() <= 1.5e-6, np.abs(err).max()
+        assert abs(err.mean()) <= 2e-7, err.mean()
+        assert np.abs(err).max() <= 1e-6, np.abs(err).max()
     assert np.abs(predicted - on_grid).max() <= 3e-7 * ref

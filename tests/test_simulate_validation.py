@@ -88,9 +88,12 @@ def test_zero_net_motion_between_sl_min_and_onset():
 @pytest.mark.parametrize("mode", ["translation", "rotation"])
 def test_general_3dof_slip_matches_cycle_model(mode):
     """The same check through the general 3-DOF slip (no glide phases): CVODES on the full
-    planar equations (ideal motors) with the friction direction regularised below 1e-11 m/s. Every third
-    speed of the upper half of the sweep at r = 2 mm (where the platform moves); same
-    tolerance (observed: 1e-6 in translation, 3e-4 in rotation)."""
+    planar equations (ideal motors) with the friction direction regularised below 1e-11 m/s.
+    Every third speed of the upper half of the sweep at r = 2 mm (where it moves): each cycle
+    within 1e-6 of the step (the simulator's exactness, issue 14; observed 4.8e-7 in
+    translation, 1.7e-7 in rotation since the start from rest and the reversal are stepped
+    over; before, 3e-4 in rotation) or 1 nm (1 nm over 2H/3 in rotation) where the model's
+    step is zero."""
     d = paper_design()
     speeds = _speeds(d, mode)[8::3]
     ref = cycle(d, speeds, mode)
@@ -100,7 +103,7 @@ def test_general_3dof_slip_matches_cycle_model(mode):
             d, [segment(None, mode, w, N_CYCLES * 2 * math.pi / w)], record=False, glide=False
         )
         for s in res.cycles["step"].to_numpy()[1:]:
-            assert abs(s - step) <= max(5e-3 * abs(step), tol_abs), (w * 30 / math.pi, s, step)
+            assert abs(s - step) <= max(1e-6 * abs(step), tol_abs), (w * 30 / math.pi, s, step)
 
 
 @pytest.mark.parametrize(

@@ -45,14 +45,9 @@ def save(fig, path: Path, what: str | None = None, fmt: str | None = None) -> No
     path = Path(path)
     fmt = fmt or path.suffix.lstrip(".")
     title = fig.get_suptitle() or (fig.axes[0].get_title() if fig.axes else None)
-    meta = provenance.figure_metadata(fmt, what, title or what)
-    # no time stamp and fixed SVG ids: the same figure is the same bytes (a rerun, a resume)
-    meta.update({"svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(fmt, {}))
-    import matplotlib as mpl
 
-    def write(p):
-        with mpl.rc_context({"svg.hashsalt": "vibro-design"}):
-            fig.savefig(p, format=fmt, dpi=150, metadata=meta)
+    def write(p):  # no time stamp, fixed SVG ids: the same figure is the same bytes
+        provenance.write_figure(fig, p, fmt, what, title or what, dpi=150)
 
     _store.atomic_save(path, write)
     if "matplotlib.pyplot" in sys.modules:  # a pyplot figure: closed (a bare one: a no-op)
