@@ -12,9 +12,9 @@ measured in this run:
   integrals, :mod:`vibro_design.simulate.closedform`);
 - the simulator's event-driven glide (``closed_form=False``: DOP853 on the glide's 1-DOF
   equation; what the closed form replaced), 10 s minus 2 s;
-- the general 3-DOF path (``glide=False``: CVODES on the full equations, compiled to C
-  where a compiler runs, every slip; its start from rest and its reversal stepped over),
-  4 s minus 1 s; also its CVODES steps per cycle and the step-overs taken (untimed);
+- the general 3-DOF path (``glide=False``: CVODES on the full equations, every slip; its
+  start from rest and its reversal stepped over), 4 s minus 1 s; also its CVODES steps per
+  cycle and the step-overs taken (untimed);
 - the baseline a user would write: ``solve_ivp`` LSODA on the 1-DOF translation (the
   reduced model's coefficients, :func:`vibro_design.reduced.reduce`) with the friction
   smoothed by tanh(v / v_eps), v_eps = 3e-8 m/s, rtol 1e-6, atol 1e-9, 20 cycles per call

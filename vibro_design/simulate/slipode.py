@@ -63,12 +63,11 @@ class CvodesSlip:
         atol: np.ndarray,
         v_reg: float,
         v_low: float,
-        compile: bool = True,
     ):
         import casadi as ca
 
         from ..kernel import ns
-        from .compiled import Buffered, compiled
+        from .buffered import Buffered
         from .motor import ideal_angles
 
         self.P, self.v_low = model, v_low
@@ -86,14 +85,8 @@ class CvodesSlip:
         y = [x[i] * float(self.scale[i]) for i in range(6)]
         rates = model.slip_rates(y, Fx, Fy, Mz, N, ops, v_reg)
         ode = ca.vertcat(*[p[1] * rates[i] / float(self.scale[i]) for i in range(6)])
-        self._rates = ca.Function("vd_slip", [sig, x, p], [ode])
+        self._rates = ca.Function("slip_rates", [sig, x, p], [ode])
         dae = {"x": x, "p": p, "t": sig, "ode": ode}
-        ext = compiled("vd_slip", self._rates) if compile else None
-        self.compiled = ext is not None
-        if ext is not None:  # the same expressions as machine code (:mod:`.compiled`)
-            X, Pm, S = ca.MX.sym("x", 6), ca.MX.sym("p", 12), ca.MX.sym("sigma")
-            self._rates = ext
-            dae = {"x": X, "p": Pm, "t": S, "ode": ext(S, X, Pm)}
         # nonlin_conv_coeff: a stricter Newton test than SUNDIALS' 0.1 (with 0.1 the
         # stuck state past a stop can stall the steps at the regularisation's time scale)
         opts = {"reltol": rtol, "abstol": 1.0, "max_num_steps": 200000, "nonlin_conv_coeff": 0.03}

@@ -8,8 +8,8 @@ over ~V_REG / accel ~ 1e-12 s and BDF shrinks its steps to that scale and ramps 
 twist keeps one direction u through the interval (a pure translation, by symmetry) the
 friction of every support is -mu N_k times a fixed unit vector on each side of the zero, and
 the motion is a quadrature of the accelerations a(t) evaluated with that direction: the
-compiled right-hand side at a probe state of twist u (|c_k| ~ 1 m/s, so its regularisation
-is 1e-22 relative) at the Gauss-Legendre nodes of the interval.
+kernel's right-hand side (in CasADi) at a probe state of twist u (|c_k| ~ 1 m/s, so its
+regularisation is 1e-22 relative) at the Gauss-Legendre nodes of the interval.
 
 Error bound. Six Gauss-Legendre nodes integrate polynomials of degree 11 exactly; a(t) is
 a sum of the motor angles' first harmonics, so for an interval h with omega h <= 0.1 the
@@ -97,7 +97,7 @@ class StepOver:
     """Frozen-direction steps for one :class:`.slipode.CvodesSlip` (its compiled rates)."""
 
     def __init__(self, solver, v_reg: float):
-        from .compiled import Buffered
+        from .buffered import Buffered
 
         self.S, self.v_reg = solver, v_reg
         self._nodes = Buffered(node_function(solver.P, v_reg))

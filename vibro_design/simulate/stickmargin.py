@@ -266,7 +266,7 @@ class Utilisation:
         U = np.column_stack([F, np.reshape(Mz, (n,)), np.reshape(N, (n, 3))]).T
         f = self._maps.get(n)
         if f is None:
-            from .compiled import Buffered
+            from .buffered import Buffered
 
             # called through its buffer: no conversion per call
             f = Buffered(self.f if n == 1 else self.f.map(n))
