@@ -50,6 +50,11 @@ reference = { speed = 0, resolution = "1um" }
 multistart = 2
 multistart_warm = 1
 """
+#: the lock's first study: long enough (about 40 solves after it takes the lock) that the
+#: second, started once the lock file exists, meets it while it runs (with STUDY's 6 solves
+#: the first could finish during the second's start-up, 0.6 s: 3 of 5 trials then, on a slow
+#: machine, were no overlap at all)
+LOCK_STUDY = STUDY.replace("points = 4", "points = 40")
 ENV = {**os.environ, "MPLBACKEND": "Agg"}
 ENV.pop("VIBRO_DESIGN_SCHEDULER", None)
 
@@ -248,7 +253,7 @@ def locks(n: int, tmp: Path) -> tuple[int, int]:
     for i in range(n):
         cwd = tmp / f"lock-{i}"
         cwd.mkdir()
-        (cwd / "s.toml").write_text(STUDY)
+        (cwd / "s.toml").write_text(LOCK_STUDY)
         first = _study(cwd, "--executor", "serial")
         deadline = time.monotonic() + 60
         while not (cwd / "res" / ".vibro-design.lock").exists() and time.monotonic() < deadline:
