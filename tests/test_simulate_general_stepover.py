@@ -30,7 +30,7 @@ import pytest
 
 from vibro_design.cycle import cycle
 from vibro_design.design import paper_design
-from vibro_design.simulate import segment, simulate, slipode
+from vibro_design.simulate import segment, simulate, slipode, stepover
 from vibro_design.simulate.states import V_REG
 
 RPM = math.pi / 30.0
@@ -91,7 +91,10 @@ def test_one_reversal_matches_cvodes_across_it(monkeypatch):
     decel = abs(y_b[3] - y_c[3]) / (t_b - t_c2)
     assert abs(t_c2 - t_c) <= 10 * 1e-12 / decel
     ref = S.one(kin, t_a, y_a, t_b)
-    assert np.abs(y_b[:3] - ref[:3]).max() <= 1e-9 * abs(y_b[0])  # CVODES's rtol
+    # positions to a few of CVODES's absolute tolerance (1e-15 m; the displacement over the
+    # interval is only ~3e-14 m; observed 2.2e-15 m; a double integral with the wrong
+    # weights gives 3e-14)
+    assert np.abs(y_b[:2] - ref[:2]).max() <= 5e-15
     assert np.abs(y_b[3:5] - ref[3:5]).max() <= 2e-11
     # at the crossing CVODES's speed is at the regularisation's scale
     assert abs(S.one(kin, t_a, y_a, t_c)[3]) <= 10 * V_REG
@@ -132,6 +135,60 @@ def test_declines_beside_zero_before_a_stop_and_off_the_slip_twist(monkeypatch):
     y[5] = 1e-13 / S.P.L
     assert S._over.start(kin, t0, y, slipode.START * period) is None
     assert S._over.declined == n0 + 4
+
+
+def test_each_check_declines_on_its_own(monkeypatch):
+    """Each acceptance check of the step-overs declines a case by itself (the others
+    switched off where they would also decline it)."""
+    S, kin, t0, y0, period, sol = _steady(monkeypatch)
+    gap = slipode.OVER * period
+    t_g, y_g = _before_reversal(S, sol)
+    assert S._over.reversal(kin, t_g, y_g, gap, period / 64) is not None
+    beside = y_g.copy()
+    beside[4] = 1e-9  # passes 1e-9 m/s beside zero
+    # the crossing's check alone (the frozen direction's bound switched off)
+    monkeypatch.setattr(stepover, "E_V", 1.0)
+    assert S._over.reversal(kin, t_g, beside, gap, period / 64) is None
+    monkeypatch.setattr(stepover, "E_V", 1e-14)
+    # the frozen direction's bound alone (the crossing's check switched off)
+    monkeypatch.setattr(stepover, "CROSS_FACTOR", 1e9)
+    assert S._over.reversal(kin, t_g, beside, gap, period / 64) is None
+    monkeypatch.setattr(stepover, "CROSS_FACTOR", 1e-2)
+    # the restart speed: a step past the crossing capped at gap / 100 cannot bring every
+    # contact to SPEED_MIN_FACTOR V_REG
+    assert S._over.reversal(kin, t_g, y_g, gap, period / 64, gap / 100) is None
+    # a start found 1e-6 s early: the speed along the twist dips below rest (by ~3e-10 m/s)
+    # within the span, though the far end leaves faster than 1e-8 m/s
+    h = slipode.START * period
+    assert S._over.start(kin, t0, y0, h) is not None
+    assert S._over.start(kin, t0 - 1e-6, y0, h) is None
+
+
+def test_dense_output_follows_the_step_overs(monkeypatch):
+    """Inside a stepped-over span the phase's dense output is the step-over's polynomial
+    (it meets the stored states at the span's ends to 1e-15 m/s); a trace's integration
+    past a span starts from the span's end, not through it: just past each span it equals
+    the integration from that stored state to CVODES's velocity tolerance (1e-12 m/s, ten
+    times; through the span instead it would carry the regularised start's ~1e-9 m/s)."""
+    S, kin, t0, y0, period, _ = _steady(monkeypatch)
+    S.step_over = True
+    for _ in range(2):  # the second run knows the reversal: every step-over taken
+        _, _, stopped, sol = S.run(kin, t0, t0 + period, y0, period)
+    assert stopped and len(sol.spans) == 3
+    for span in sol.spans:
+        t_lo, t_hi = span[4], span[5]
+        k = int(np.searchsorted(sol.ts, t_hi))
+        assert sol.ts[k] == t_hi
+        end = stepover.span_state(span, t_hi)
+        # to the interpolant's error (~1e-16 m/s) and a rounding of t (1e-18 s at 0.01 s,
+        # times ~10 m/s^2)
+        assert np.abs(end[3:5] - sol.ys[k][3:5]).max() <= 1e-15
+        mid = sol(0.5 * (t_lo + t_hi))
+        assert np.array_equal(mid, stepover.span_state(span, 0.5 * (t_lo + t_hi)))
+        tt = t_hi + np.linspace(1e-9, 1e-7, 12)
+        trace = sol(tt).T  # more than MANY times: the trace path
+        one = np.array([S.one(kin, t_hi, sol.ys[k], float(x)) for x in tt])
+        assert np.abs(trace[:, 3:5] - one[:, 3:5]).max() <= 1e-11
 
 
 @pytest.mark.parametrize("mode, rpm", [("translation", 2300), ("rotation", 2196)])

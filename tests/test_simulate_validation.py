@@ -90,7 +90,7 @@ def test_general_3dof_slip_matches_cycle_model(mode):
     """The same check through the general 3-DOF slip (no glide phases): CVODES on the full
     planar equations (ideal motors) with the friction direction regularised below 1e-11 m/s.
     Every third speed of the upper half of the sweep at r = 2 mm (where it moves): each cycle
-    within 1e-6 of the step (the simulator's exactness, issue 14; observed 4.8e-7 in
+    within 1e-6 of the step (the simulator's exactness, issue 14; observed 2.7e-7 in
     translation, 1.7e-7 in rotation since the start from rest and the reversal are stepped
     over; before, 3e-4 in rotation) or 1 nm (1 nm over 2H/3 in rotation) where the model's
     step is zero."""

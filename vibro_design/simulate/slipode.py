@@ -37,17 +37,17 @@ from .stepover import StepOver
 # below 1e-20 m; its velocity misses rest by jerk h^2 / 2, below V_LOW)
 HOLD = 4e-7
 
-# output times of a window, in units of its length: 160 over the first 95 %, 256 over the
-# last 5 % (where a stop is expected: a window ends just past the last slip's length)
 # a window predicted to end at a reversal ends this many revolutions short of it, and the
-# step-over across restarts CVODES as far past it (1e-8 s at 2300 rpm; every contact then
-# slides at ~6e-8 m/s, far above V_REG, and the step-over spans ~2e-8 s)
+# step-over across restarts CVODES at least as far past it (1e-8 s at 2300 rpm; longer where
+# the contacts need longer to pass SPEED_MIN_FACTOR V_REG = 1e-8 m/s, :mod:`.stepover`)
 OVER = 4e-7
 
 # a start from rest is stepped over for this many revolutions (1e-5 s at 2300 rpm: CVODES
-# starts where every contact is ~1e-5 m/s, far above V_REG)
+# starts where every contact slides at ~7e-8 m/s, far above V_REG)
 START = 4e-4
 
+# output times of a window, in units of its length: 160 over the first 95 %, 256 over the
+# last 5 % (where a stop is expected: a window ends just past the last slip's length)
 SIGMA = np.r_[np.linspace(0.0, 0.95, 161), np.linspace(0.95, 1.0, 257)[1:]]
 
 
@@ -152,6 +152,7 @@ class CvodesSlip:
         t_end [s], y_end (6,), stopped (bool), GridSolution over [t0, t_end]
         """
         ts_all, ys_all = [np.array([t0])], [np.asarray(y0, float)[None]]
+        spans = []  # the stepped-over spans (:func:`.stepover.span_state`)
         t_a, y_a = t0, np.asarray(y0, float)
         hold, gap = HOLD * period, OVER * period
         key = self._key(kin, t0)
@@ -162,6 +163,7 @@ class CvodesSlip:
             out = over.start(kin, t0, y_a, min(START * period, 0.5 * (t1 - t0)))
             if out is not None:
                 t_a, y_a = out
+                spans += over.spans
                 ts_all.append(np.array([t_a]))
                 ys_all.append(y_a[None])
         above = bool(self._speed(y_a[None])[0] > self.v_low)
@@ -201,18 +203,22 @@ class CvodesSlip:
                 t_a, y_a = float(ts[-1]), Y[-1]
                 above = above or bool(np.any(sp > self.v_low))
                 if t_a >= t1 or D <= 0.0:
-                    sol = GridSolution(self, kin, np.concatenate(ts_all), np.vstack(ys_all))
+                    sol = GridSolution(self, kin, np.concatenate(ts_all), np.vstack(ys_all), spans)
                     return t_a, y_a, False, sol
                 if kind == "rev" and reached:
-                    out = over.reversal(
-                        kin, t_a, y_a, gap, min(t0 + rev[1] + gap - t_a, period / 64)
-                    )
+                    # the crossing searched within the stored reversal's interval (one gap
+                    # to spare) and the step past it, each within 1/64 revolution and the
+                    # phase's end
+                    room = t1 - t_a
+                    h_max = min(t0 + rev[1] + gap - t_a, period / 64, 0.5 * room)
+                    out = over.reversal(kin, t_a, y_a, gap, h_max, min(period / 64, 0.5 * room))
                     if out is not None:
                         (t_c, y_c), (t_a, y_a) = out
+                        spans += over.spans
                         self._crossed = (t_c - t0, t_c - t0)
                         ts_all.append(np.array([t_c, t_a]))
                         ys_all.append(np.vstack([y_c, y_a]))
-                    else:
+                    elif room > period / 16:
                         self._rev[key] = None  # declined: not tried again from these angles
                     if t_stop is not None and t_stop > t_a + hold:
                         end, kind = t_stop, "stop"
@@ -224,7 +230,7 @@ class CvodesSlip:
                     if stop is not None:
                         ts_all.append(np.array([stop[0]]))
                         ys_all.append(stop[1][None])
-                        return self._stopped(kin, t0, key, stop, ts_all, ys_all)
+                        return self._stopped(kin, t0, key, stop, ts_all, ys_all, spans)
                 end, kind = t_a + period / 8, None
                 continue
             # the stop lies in (ts[j-1], ts[j]]; where that interval is coarse, integrate it
@@ -242,12 +248,12 @@ class CvodesSlip:
             ys_all.append(Y[1:j])
             ts_all.append(np.array([t_end]))
             ys_all.append(y_end[None])
-            return self._stopped(kin, t0, key, (t_end, y_end), ts_all, ys_all)
+            return self._stopped(kin, t0, key, (t_end, y_end), ts_all, ys_all, spans)
 
-    def _stopped(self, kin, t0, key, stop, ts_all, ys_all):
+    def _stopped(self, kin, t0, key, stop, ts_all, ys_all, spans):
         """The end of a slip phase that stopped at ``stop`` = (t_end, y_end)."""
         t_end, y_end = stop
-        sol = GridSolution(self, kin, np.concatenate(ts_all), np.vstack(ys_all))
+        sol = GridSolution(self, kin, np.concatenate(ts_all), np.vstack(ys_all), spans)
         self.last = t_end - t0
         if len(self._seen) >= 64:
             self._seen.clear()
@@ -344,28 +350,45 @@ def _first_stop(sp: np.ndarray, v_low: float, above: bool):
 
 
 class GridSolution:
-    """Dense output of a CVODES slip phase: the stored grid states, and the state at any
-    other time re-integrated from the grid state before it (same tolerances)."""
+    """Dense output of a CVODES slip phase: the stored grid states; inside a stepped-over
+    span the step-over's own polynomial (:func:`.stepover.span_state`); at any other time
+    the state integrated again at the same tolerances, from the stored state before it (a
+    few times) or (a trace: more than MANY times) through each stretch between the spans
+    from the stored state where the stretch begins. Integrated again, the regularised slip
+    meets the stored states to ~1e-7 of the velocity (CVODES's error through a reversal
+    that is not stepped over; the stored states are the ones the phase goes on from)."""
 
-    def __init__(self, solver: CvodesSlip, kin, ts: np.ndarray, ys: np.ndarray):
+    MANY = 8
+
+    def __init__(self, solver: CvodesSlip, kin, ts: np.ndarray, ys: np.ndarray, spans=()):
         self.solver, self.kin, self.ts, self.ys = solver, kin, ts, ys
+        self.spans = list(spans)
 
     def __call__(self, t):
+        from .stepover import span_state
+
         scalar = np.ndim(t) == 0
         t = np.atleast_1d(np.asarray(t, float))
         out = np.empty((t.size, 6))
         j = np.clip(np.searchsorted(self.ts, t, side="right") - 1, 0, self.ts.size - 1)
-        exact = self.ts[j] == t
-        out[exact] = self.ys[j[exact]]
-        rest = np.nonzero(~exact)[0]
-        if rest.size > 8:
-            # many times (a trace): one integration from the first grid state through all
-            order = rest[np.argsort(t[rest])]
-            j0 = int(j[order[0]])
-            tt = t[order]
-            uniq, inv = np.unique(tt, return_inverse=True)
-            Y = self.solver.many(self.kin, float(self.ts[j0]), self.ys[j0], uniq)
-            out[order] = Y[inv]
+        done = self.ts[j] == t
+        out[done] = self.ys[j[done]]
+        for span in self.spans:
+            inside = np.nonzero(~done & (t >= span[4]) & (t <= span[5]))[0]
+            for i in inside:
+                out[i] = span_state(span, float(t[i]))
+            done[inside] = True
+        rest = np.nonzero(~done)[0]
+        if rest.size > self.MANY:
+            cuts = np.array(sorted(sp[5] for sp in self.spans))
+            stretch = np.searchsorted(cuts, t[rest], side="right")
+            for g in np.unique(stretch):
+                sel = rest[stretch == g]
+                order = sel[np.argsort(t[sel])]
+                k0 = int(j[order[0]])
+                uniq, inv = np.unique(t[order], return_inverse=True)
+                Y = self.solver.many(self.kin, float(self.ts[k0]), self.ys[k0], uniq)
+                out[order] = Y[inv]
         else:
             for i in rest:
                 k = int(j[i])

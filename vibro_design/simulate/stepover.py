@@ -13,16 +13,22 @@ regularisation is 1e-22 relative) at the Gauss-Legendre nodes of the interval.
 
 Error bound. Six Gauss-Legendre nodes integrate polynomials of degree 11 exactly; a(t) is
 a sum of the motor angles' first harmonics, so for an interval h with omega h <= 0.1 the
-quadrature's relative error is below (omega h)^12 / 12! < 1e-20. The frozen direction is
+quadrature's relative error is below (omega h)^12 / 12! < 1e-20. The crossing of a reversal
+and the dense output inside a span use the interpolant through the six nodes and the far
+end (degree 6): its error is below (omega h)^7 / 7! < 2e-11 relative to the acceleration's
+amplitude, ~1e-16 m/s over such a span. The frozen direction is
 checked, not assumed: the step is declined (None; the caller goes on with plain CVODES)
 unless the frozen direction holds to a velocity error E_V = 1e-14 m/s: the largest node
 acceleration across u, relative to the mean along it, bounds the angle the motion turns
 by, and the friction per mass times that angle times h is at most E_V (CVODES's velocity
 tolerance is 1e-12 m/s; it also admits the ~1e-14 rad/s yaw-rate noise CVODES leaves in a
-translation); the twist at the far end points along the frozen direction on that side with
-every contact faster than SPEED_MIN_FACTOR V_REG = 1e-8 m/s (where CVODES restarts, the
-regularisation is inactive); and, for a reversal, the twist at the crossing is below V_REG
-/ 100 (all three supports at rest together; a twist passing *beside* zero turns there
+translation); the twist at the far end has a positive component along the frozen direction
+on that side (its angle to it is already bounded by E_V) with every contact faster than
+SPEED_MIN_FACTOR V_REG = 1e-8 m/s (where CVODES restarts, the regularisation is inactive;
+past a reversal the step lasts long enough for that, twice the time the acceleration at the
+crossing needs); at a start, the speed along the slip twist is positive at every node (a
+start found early would dip below rest); and, for a reversal, the twist at the crossing is
+below V_REG / 100 (all three supports at rest together; a twist passing *beside* zero turns there
 instead, which the regularised CVODES integration must resolve). The sharp friction
 differs from the regularised one it replaces only where |c| < ~V_REG: at a crossing by ~
 mu g V_REG / |a| in velocity (the regularised body lingers near zero with less friction;
@@ -103,6 +109,9 @@ class StepOver:
         self._nodes = Buffered(node_function(solver.P, v_reg))
         self.w = np.array([1.0, 1.0, solver.P.L])  # the twist (vx, vy, omega L) in m/s
         self.taken = self.declined = 0
+        # the spans of the last step taken, for dense output: (t_o, H, y_o, acc, t_lo, t_hi),
+        # the state at t in [t_lo, t_hi] is :func:`span_state` at s = (t - t_o) / H
+        self.spans: list = []
 
     def _acc(self, kin, t_a: float, y_a: np.ndarray, u: np.ndarray, h: float):
         """Accelerations (len(NODES), 3) at t_a + NODES h with the friction of twist u (psi
@@ -126,7 +135,8 @@ class StepOver:
         return v / n if n > 0.0 else v
 
     def _leaves(self, y: np.ndarray, u: np.ndarray) -> bool:
-        """The twist of y along +u with every contact faster than SPEED_MIN_FACTOR V_REG."""
+        """The twist of y has a positive component along +u, and every contact is faster than
+        SPEED_MIN_FACTOR V_REG."""
         if float((y[3:] * self.w) @ (self._unit(u) * self.w)) <= 0.0:
             return False
         return bool(self.S.P.contact_speeds(y[None])[0].min() >= SPEED_MIN_FACTOR * self.v_reg)
@@ -155,16 +165,29 @@ class StepOver:
         acc = self._frozen(kin, t0, y0, u, h)
         if acc is None:
             return self._no()
+        # the speed along u stays positive at every node (a start found early would dip
+        # below rest, where the body sticks, and could still leave by the far end)
+        uh = self._unit(u) * self.w
+        g = float((y0[3:] * self.w) @ uh)
+        au = (acc * self.w) @ uh
+        if not all(g + h * float(_rows(s)[1] @ au) > 0.0 for s in NODES.tolist()):
+            return self._no()
         y = self._advance(y0, acc, h)
         if not self._leaves(y, u):
             return self._no()
         self.taken += 1
+        self.spans = [(t0, h, np.array(y0, float), acc, t0, t0 + h)]
         return t0 + h, y
 
-    def reversal(self, kin, t_a: float, y_a: np.ndarray, h_after: float, h_max: float):
+    def reversal(self, kin, t_a: float, y_a: np.ndarray, h_after: float, h_max: float, h_cap=None):
         """Across the zero of the twist ahead of (t_a, y_a) (within h_max; omega h_max
-        <= 0.1), to h_after past it: ((t_c, y_c), (t_b, y_b)) at the crossing and past it,
-        or None (declined)."""
+        <= 0.1), to at least h_after past it: ((t_c, y_c), (t_b, y_b)) at the crossing and
+        past it, or None (declined).
+
+        The step past the crossing lasts h_after, or longer where every contact needs longer
+        to reach SPEED_MIN_FACTOR V_REG: twice the time the acceleration along the twist at
+        the crossing takes to bring the slowest contact there, up to ``h_cap`` (default
+        h_max; omega h_cap <= 0.1) and never past t_a + h_max + h_cap."""
         if not np.any(y_a[3:]):
             return self._no()
         u = self._unit(np.asarray(y_a[3:], float))  # the direction of motion
@@ -177,10 +200,14 @@ class StepOver:
         if acc is None:
             return self._no()
         au = (acc * self.w) @ uh  # along u at the nodes
-        s_c = min(g / -float(au[-1]) / H, 1.0)
+        a_end = -float(au[-1])
+        s_c = min(g / a_end / H, 1.0) if a_end > 0.0 else 0.5
         for _ in range(12):
             r0, r1, _ = _rows(s_c)
-            ds = (g + H * float(r1 @ au)) / (H * float(r0 @ au))
+            slope = H * float(r0 @ au)
+            if not slope < 0.0:
+                return self._no()  # the speed along u does not fall here
+            ds = (g + H * float(r1 @ au)) / slope
             s_c -= ds
             if not 0.0 < s_c < 1.0:
                 return self._no()  # no crossing within the span
@@ -192,15 +219,43 @@ class StepOver:
         if np.linalg.norm(y_c[3:] * self.w) > CROSS_FACTOR * self.v_reg:
             return self._no()  # the twist passes beside zero
         t_c = t_a + h
-        acc = self._frozen(kin, t_c, y_c, -u, h_after)
-        if acc is None:
+        acc2 = self._frozen(kin, t_c, y_c, -u, h_after)
+        if acc2 is None:
             return self._no()
-        y_b = self._advance(y_c, acc, h_after)
+        # past the crossing the twist grows as a (t - t_c) along -u (a: the acceleration
+        # with the friction turned, the drive's excess over it: small near the onset), the
+        # slowest contact at kappa times that (kappa: its speed for a unit twist); the step
+        # lasts twice the time it needs to reach SPEED_MIN_FACTOR V_REG, within h_cap
+        a = -float((acc2[0] * self.w) @ uh)
+        kappa = float(self.S.P.contact_speeds(np.r_[y_c[:3], u][None])[0].min())
+        if a > 0.0 and kappa > 0.0:
+            need = 2.0 * SPEED_MIN_FACTOR * self.v_reg / (kappa * a)
+            if need > h_after:
+                h_after = min(need, H if h_cap is None else h_cap)
+                acc2 = self._frozen(kin, t_c, y_c, -u, h_after)
+                if acc2 is None:
+                    return self._no()
+        y_b = self._advance(y_c, acc2, h_after)
         if not self._leaves(y_b, -u):
             return self._no()
         self.taken += 1
+        self.spans = [
+            (t_a, H, np.array(y_a, float), acc, t_a, t_c),
+            (t_c, h_after, y_c, acc2, t_c, t_c + h_after),
+        ]
         return (t_c, y_c), (t_c + h_after, y_b)
 
     def _no(self):
         self.declined += 1
         return None
+
+
+def span_state(span, t: float) -> np.ndarray:
+    """The state (6,) at t within a stepped-over span (t_o, H, y_o, acc, t_lo, t_hi): the
+    node accelerations' interpolant (degree 6 through the nodes) integrated once and twice
+    from (t_o, y_o) (at the span's end it differs from the quadrature of
+    :meth:`StepOver._advance` by the interpolant's error, ~1e-16 of the velocity change)."""
+    t_o, H, y_o, acc = span[:4]
+    s = (t - t_o) / H
+    _, r1, r2 = _rows(s)
+    return np.r_[y_o[:3] + s * H * y_o[3:] + H * H * (r2 @ acc), y_o[3:] + H * (r1 @ acc)]
