@@ -149,7 +149,7 @@ def plan(
             warn(f"--out {out_dir}: replacing the existing {', '.join(old)}")
         for name, content in files.items():
             if name.endswith(".png"):
-                from ..control.figure import save_figure
+                from ..simulate.plots import save_figure
 
                 save_figure(content, out_dir / name, design=d.name)
             else:

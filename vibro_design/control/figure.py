@@ -140,12 +140,3 @@ def plot_open_closed(open_run, closed_run, ax=None, title: str | None = None):
     ax[3].legend(loc="lower right", fontsize=8)
     ax[0].set_title(title or f"{sched.name or 'plan'}: DC motors open loop against closed loop")
     return fig
-
-
-def save_figure(fig, path, design: str | None = None, title: str | None = None) -> None:
-    """Write a figure as PNG atomically (tmp file + os.replace), stamped with where it came
-    from (:func:`vibro_design.provenance.figure_metadata`)."""
-    from ..atomic import atomic_save
-    from ..provenance import write_figure
-
-    atomic_save(path, lambda tmp: write_figure(fig, tmp, "png", design, title, dpi=130))

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..interrupts import through
+
 
 class Buffered:
     """A CasADi Function called through its buffer (:meth:`casadi.Function.buffer`):
@@ -26,8 +28,6 @@ class Buffered:
         return self._buf.stats()
 
     def __call__(self, *args):
-        from ..interrupts import through
-
         for a, x in zip(self.ins, args):
             a[:] = np.ravel(x)
         through(self._eval)
