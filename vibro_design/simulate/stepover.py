@@ -39,7 +39,8 @@ regularised model slides with less than full friction: its friction deficit mu g
 drive's rate) overtakes it at t* ~ (2 / j)^(3/5) (1.5 mu g V_REG^2)^(1/5), an excess speed
 ~ (1.5 mu g V_REG^2 t*)^(1/3) ~ 1e-9 m/s for the paper preset (1.6e-6 s, j ~ 700 m/s^3).
 The sharp step-over is the Coulomb limit without it: the general path's mean steady step
-against the cycle model goes from +9.1e-7 (plain CVODES) to -1.2e-7.
+against the cycle model goes from +8.4e-7 (plain CVODES) to -3.4e-8 (``benchmarks/simulate.py``,
+a 4 s run at 2300 rpm).
 """
 
 from __future__ import annotations
