@@ -10,11 +10,14 @@ measured in this run:
 - the simulator (:func:`vibro_design.simulate.simulate`, ``record=False``): a 45 s run
   minus a 5 s run. Pure commands of ideal motors run in closed form (the kernel's phase
   integrals, :mod:`vibro_design.simulate.closedform`);
-- the simulator's event-driven glide (``closed_form=False``: DOP853 on the glide's 1-DOF
-  equation; what the closed form replaced), 10 s minus 2 s;
-- the general 3-DOF path (``glide=False``: CVODES on the full equations, every slip; its
-  start from rest and its reversal stepped over), 4 s minus 1 s; also its CVODES steps per
-  cycle and the step-overs taken (untimed);
+- the simulator's event-driven glide (``closed_form=False, repeat=False``: DOP853 on the
+  glide's 1-DOF equation, every glide; what the closed form replaced), 10 s minus 2 s;
+- the general 3-DOF path (``glide=False``: CVODES on the full equations; its start from
+  rest and its reversal stepped over) as it runs by default, a stretch of motion from rest
+  that repeats one integrated before re-used (:mod:`vibro_design.simulate.repeat`), 45 s
+  minus 5 s;
+- the same with every stretch integrated (``repeat=False``), 4 s minus 1 s; also its CVODES
+  steps per cycle and the step-overs taken (untimed);
 - the baseline a user would write: ``solve_ivp`` LSODA on the 1-DOF translation (the
   reduced model's coefficients, :func:`vibro_design.reduced.reduce`) with the friction
   smoothed by tanh(v / v_eps), v_eps = 3e-8 m/s, rtol 1e-6, atol 1e-9, 20 cycles per call
@@ -22,12 +25,13 @@ measured in this run:
 
 Each row gives the mean step of its steady cycles against the cycle model
 (:func:`vibro_design.cycle.cycle`). Targets: the simulator >= 10x the baseline at its
-exactness, the general path >= 1x. ``--full`` adds the old table: the baseline's error and
-its creep below the slip threshold (1900 rpm, where the true motion is none) for v_eps
-from 1e-5 to 1e-8 m/s. ``--json`` prints only issue 14's two rows (the closed form and the
-general path) as a JSON list: figure, project, baseline, ratio, target (of the ratio:
-``target_of``), unit, met (the ratio reaches the target and the error is <= 1e-6), error
-(|mean step / cycle model - 1|). The machine is shared: quote medians and ratios.
+exactness, the general path >= 1x (both of its rows). ``--full`` adds the old table: the
+baseline's error and its creep below the slip threshold (1900 rpm, where the true motion is
+none) for v_eps from 1e-5 to 1e-8 m/s. ``--json`` prints only issue 14's rows (the closed
+form and the general path's two) as a JSON list: figure, project, baseline, ratio, target
+(of the ratio: ``target_of``), unit, met (the ratio reaches the target and the error is
+<= 1e-6), error (|mean step / cycle model - 1|). The machine is shared: quote medians and
+ratios.
 """
 
 from __future__ import annotations
@@ -110,7 +114,8 @@ def general_steps(d, w, duration=1.0):
 
     slipode.CvodesSlip.__init__, slipode.CvodesSlip.grid = init2, grid2
     try:
-        res = simulate(d, [segment(None, "translation", w, duration)], record=False, glide=False)
+        segs = [segment(None, "translation", w, duration)]
+        res = simulate(d, segs, record=False, glide=False, repeat=False)
     finally:
         slipode.CvodesSlip.__init__, slipode.CvodesSlip.grid = init, grid
     over = getattr(made[-1], "_over", None)
@@ -135,24 +140,27 @@ def measure(repeat: int):
     ref = float(cycle(d, w).step[0])
     ours(d, w, 0.2)  # warm-up: imports and caches outside the timings
     ours(d, w, 0.1, glide=False)
+    ours(d, w, 0.1, glide=False, repeat=False)
     baseline(d, w, 4)
     rows = []
     r, s = marginal(lambda T: ours(d, w, T), 5.0, 45.0, repeat)
     rows.append(("simulator (closed form, glide path)", r, s))
-    r, s = marginal(lambda T: ours(d, w, T, closed_form=False), 2.0, 10.0, repeat)
+    r, s = marginal(lambda T: ours(d, w, T, closed_form=False, repeat=False), 2.0, 10.0, repeat)
     rows.append(("simulator, event-driven glide (DOP853)", r, s))
-    r, s = marginal(lambda T: ours(d, w, T, glide=False), 1.0, 4.0, repeat)
+    r, s = marginal(lambda T: ours(d, w, T, glide=False), 5.0, 45.0, repeat)
     rows.append(("simulator, general 3-DOF path (glide=False)", r, s))
+    r, s = marginal(lambda T: ours(d, w, T, glide=False, repeat=False), 1.0, 4.0, repeat)
+    rows.append(("general path, every stretch integrated", r, s))
     r, s = marginal(lambda n: baseline(d, w, n), 40, 400, repeat)
     rows.append(("baseline: solve_ivp LSODA 1-DOF tanh 3e-8", r, s))
     return rows, ref
 
 
 def json_rows(rows, ref):
-    """Issue 14's two simulator rows as dicts (the aggregator's format)."""
+    """Issue 14's simulator rows as dicts (the aggregator's format)."""
     base = rows[-1][1]
     out = []
-    for (name, rate, step), target in ((rows[0], 10.0), (rows[2], 1.0)):
+    for (name, rate, step), target in ((rows[0], 10.0), (rows[2], 1.0), (rows[3], 1.0)):
         error = abs(step / ref - 1.0)
         out.append(
             {

@@ -53,7 +53,7 @@ def _run(monkeypatch, segs, step_over: bool):
     monkeypatch.setattr(slipode.CvodesSlip, "__init__", init2)
     monkeypatch.setattr(slipode.CvodesSlip, "run", run2)
     monkeypatch.setattr(slipode.CvodesSlip, "step_over", step_over)
-    res = simulate(paper_design(), segs, record=False, glide=False)
+    res = simulate(paper_design(), segs, record=False, glide=False, repeat=False)
     return res.cycles, made[-1], runs
 
 

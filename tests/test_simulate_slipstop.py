@@ -25,7 +25,9 @@ W = 2300 * math.pi / 30
 
 
 def _steps(d):
-    res = simulate(d, [segment(None, "translation", W, 0.4)], record=False, glide=False)
+    res = simulate(
+        d, [segment(None, "translation", W, 0.4)], record=False, glide=False, repeat=False
+    )
     return res.cycles["step"].to_numpy()[1:]
 
 

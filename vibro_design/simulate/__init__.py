@@ -79,6 +79,7 @@ def simulate(
     speed_control=None,
     progress=None,
     closed_form: bool = True,
+    repeat: bool = True,
 ) -> SimResult:
     """Simulate the platform under a motor schedule.
 
@@ -116,6 +117,11 @@ def simulate(
         Run pure commands of ideal motors at constant speed in closed form (default,
         :mod:`.closedform`: the kernel's phase integrals, no integration). False integrates
         their glides (DOP853) as any other kinematics (cross-checks, benchmarks).
+    repeat : bool
+        Ideal motors at constant speeds, event-driven phases: re-use a stretch of motion
+        from rest that starts at the motor angles (to 1e-9 rad) of one integrated before,
+        moved to the pose (the floor is uniform; :mod:`.repeat`). Default; False integrates
+        every stretch (cross-checks, benchmarks). ``stats["repeats"]`` counts the re-used.
 
     Returns
     -------
@@ -156,6 +162,8 @@ def simulate(
     integ.general = not glide
     integ.progress = progress
     integ.closed_form = closed_form
+    if not repeat:
+        integ.repeats = None
     state = State("stick", np.r_[pose0, 0.0, 0.0, 0.0])
     t = 0.0
     theta = np.zeros(3)
@@ -214,6 +222,7 @@ def simulate(
     stats = {
         "phases": len(integ.phases),
         "rhs_evaluations": integ.n_rhs,
+        "repeats": integ.repeats.hits if integ.repeats is not None else 0,
         "wall_s": time.perf_counter() - wall,
         "t_end_s": t,
         "motor": "ideal" if motor == "ideal" else "dc closed loop" if loop else "dc",

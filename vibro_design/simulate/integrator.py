@@ -49,6 +49,7 @@ from ..geometry import CONTACTS
 from ..roots import brent
 from .dynamics import PlatformModel
 from .glide import GlideMixin
+from .repeat import Repeats, at_rest, repeatable
 from .scalar import fminbound
 from .states import V_LOW, V_REG, Phase, RawEvent, State
 
@@ -85,6 +86,8 @@ class Integrator(GlideMixin):
         self.progress = None  # callable(t [s]) or None
         self.closed_form = True  # False: the event-driven phases even where closed forms hold
         self._memo, self._memo_kin = {}, None  # t -> (lambda*, xi*) under one kin
+        # stretches from rest that repeat, re-used (:mod:`.repeat`); None: integrate all
+        self.repeats: Repeats | None = Repeats()
 
     # ----------------------------------------------------------------- kinematics helpers
     def _contact_vel(self, y):
@@ -174,7 +177,8 @@ class Integrator(GlideMixin):
         """Advance the state from t0 to t1 under the motor kinematics ``kin``.
 
         A pure command at one constant speed of ideal motors runs in closed form
-        (:mod:`.closedform`); anything else through the event-driven phases below."""
+        (:mod:`.closedform`); anything else through the event-driven phases below, where a
+        stretch from rest that repeats one integrated before is re-used (:mod:`.repeat`)."""
         if not self.general and self.closed_form:
             from .closedform import pure_segment
 
@@ -184,8 +188,16 @@ class Integrator(GlideMixin):
                 return out
         t = t0
         zero_len = 0
+        reps = self.repeats if self.repeats is not None and repeatable(kin) else None
         while t < t1 and not self.stopped:
             t_prev = t
+            if reps is not None and at_rest(state):
+                hit = reps.at(self, kin, t, t1, state)
+                if hit is not None:  # a stretch that repeats: re-used (:mod:`.repeat`)
+                    t, state = hit
+                    if self.progress is not None:
+                        self.progress(t)
+                    continue
             if state.mode == "stick":
                 t, state = self._stick(kin, t, t1, state, period)
             elif state.mode == "slip":
@@ -202,6 +214,8 @@ class Integrator(GlideMixin):
                     raise RuntimeError(f"stick-slip integration stalled at t = {t:.9g} s")
             else:
                 zero_len = 0
+        if reps is not None:
+            reps.drop()
         return state
 
     def _start_from_rest(self, kin, t, state, xi=None) -> State:

@@ -1,0 +1,210 @@
+"""Stretches that repeat (:mod:`vibro_design.simulate.repeat`): re-used, moved to the pose,
+against every stretch integrated (``repeat=False``).
+
+Tolerances:
+
+- the premise, by the integrator alone: a run from a rotated and shifted pose is the run
+  from the origin moved rigidly, to the integration's error: the general slip's rtol 1e-9
+  of the pose (CVODES controls the error relative to the state, and the state holds the
+  pose) for each slip (observed 3.5e-12 m at 2.2e-3 m after 4 slips);
+- re-used against integrated: each cycle's step within 1e-6 of the largest step, the bound
+  the general path keeps against the cycle model per cycle (tests/test_simulate_slipstop;
+  an integrated cycle differs from the one re-used by its own error, observed up to 3e-7);
+  the final pose and the trace's positions within that bound summed over the cycles (the
+  errors of integrated cycles add up along the path; observed 3.5e-11 m over 38 cycles of
+  1.2e-5 m, i.e. 8e-8 of a step per cycle); the events the same, at the same instants to
+  1e-12 s (they fall in stretches that are integrated either way).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from vibro_design.design import paper_design
+from vibro_design.simulate import DCMotor, segment, simulate
+from vibro_design.simulate.motor import IdealKinematics
+from vibro_design.simulate.repeat import ANGLE_TOL, Repeats
+from vibro_design.simulate.states import State
+
+RPM = math.pi / 30.0
+W = 2300 * RPM
+
+CASES = {
+    # the general 3-DOF slip (CVODES) translating and rotating, from a turned pose
+    "general translation": ([segment(None, "translation", W, 0.8)], {"glide": False}),
+    "general rotation": (
+        [segment(None, "rotation", 2200 * RPM, 0.8)],
+        {"glide": False, "pose0": (1e-3, -2e-3, 0.7)},
+    ),
+    # a phase offset: no closed form; glides handed over to the general slip
+    "phase offset": (
+        [segment(None, "translation", W, 0.8, phase=(0.0, 0.3, 0.0))],
+        {"pose0": (0.0, 0.0, 0.2)},
+    ),
+    # the event-driven glide (DOP853), at 120 degrees
+    "event-driven glide": (
+        [segment(None, "translation", W, 0.8, direction=120)],
+        {"closed_form": False},
+    ),
+    # two segments: the stretches of one are not carried into the other
+    "two segments": (
+        [segment(None, "translation", W, 0.4), segment(None, "rotation", 2200 * RPM, 0.4)],
+        {"glide": False},
+    ),
+}
+
+
+def _pair(segs, kw, record=True):
+    a = simulate(paper_design(), segs, record=record, repeat=False, **kw)
+    b = simulate(paper_design(), segs, record=record, repeat=True, **kw)
+    return a, b
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_reused_stretches_match_every_stretch_integrated(name):
+    segs, kw = CASES[name]
+    a, b = _pair(segs, kw)
+    assert a.stats["repeats"] == 0
+    assert b.stats["repeats"] >= 0.5 * len(b.cycles)  # most cycles re-used
+    sa, sb = a.cycles["step"].to_numpy(), b.cycles["step"].to_numpy()
+    assert sa.size == sb.size and sa.size > 20
+    big = float(np.abs(sa).max())
+    assert np.abs(sb - sa).max() <= 1e-6 * big
+    path = 1e-6 * big * sa.size  # the per-cycle bound summed over the cycles
+    L = 0.05  # a length that turns an angle into metres (the base's size)
+    pa, pb = np.array(a.pose), np.array(b.pose)
+    if segs[-1].axis()[0] == "rotation":
+        assert abs(pb[2] - pa[2]) <= path
+        assert np.hypot(*(pb[:2] - pa[:2])) <= path * L
+    else:
+        assert np.hypot(*(pb[:2] - pa[:2])) <= path
+        assert abs(pb[2] - pa[2]) <= path / L
+    # the trace: positions at a's sample times (b's phase boundaries differ by < 1e-12 s)
+    t = a.trace["t"].to_numpy()
+    for col, tol in (("x", path), ("y", path), ("psi", path / L)):
+        ref = a.trace[col].to_numpy()
+        got = np.interp(t, b.trace["t"].to_numpy(), b.trace[col].to_numpy())
+        assert np.abs(got - ref).max() <= tol, col
+
+
+def test_the_motion_from_a_moved_pose_is_the_moved_motion():
+    """The premise, by the integrator alone: the equations do not see the pose."""
+    seg = [segment(None, "translation", W, 0.1, phase=(0.0, 0.3, 0.0))]
+    p0 = np.array([2e-3, -1e-3, 0.9])
+    a = simulate(paper_design(), seg, record=True, repeat=False, glide=False)
+    b = simulate(paper_design(), seg, record=True, repeat=False, glide=False, pose0=tuple(p0))
+    t = a.trace["t"].to_numpy()
+    c, s = math.cos(p0[2]), math.sin(p0[2])
+    x, y = a.trace["x"].to_numpy(), a.trace["y"].to_numpy()
+    want = np.column_stack([p0[0] + c * x - s * y, p0[1] + s * x + c * y])
+    got = np.column_stack(
+        [np.interp(t, b.trace["t"], b.trace["x"]), np.interp(t, b.trace["t"], b.trace["y"])]
+    )
+    assert float(np.hypot(x, y).max()) > 5e-5  # it travelled
+    # CVODES's error control is relative to the state, which holds the pose itself: each
+    # slip (n of them) is good to rtol 1e-9 of the pose's size
+    n = len(a.cycles) + 1
+    size = float(np.abs(want).max())
+    assert np.abs(got - want).max() <= 1e-9 * size * n
+    psi = np.interp(t, b.trace["t"], b.trace["psi"]) - p0[2]
+    assert np.abs(psi - a.trace["psi"].to_numpy()).max() <= 1e-9 * p0[2] * n
+
+
+def test_events_are_kept_and_found_at_the_same_instants():
+    """Tipping every cycle (2500 rpm, on_event="continue"): the stretches with an event are
+    never stored, so each event is integrated and found as before."""
+    seg = [segment(None, "translation", 2500 * RPM, 0.3)]
+    kw = {"on_event": "continue", "closed_form": False}
+    a, b = _pair(seg, kw, record=False)
+    assert len(a.events) == len(b.events) > 5
+    assert b.stats["repeats"] > 0
+    for ea, eb in zip(a.events, b.events):
+        assert ea.kind == eb.kind and ea.supports == eb.supports
+        assert abs(ea.t - eb.t) <= 1e-12
+
+
+def _ramp(seg, factor):
+    return dataclasses.replace(seg, omega_end=tuple(factor * w for w in seg.omega))
+
+
+@pytest.mark.parametrize(
+    "segs, kw",
+    [
+        ([_ramp(segment(None, "translation", W, 0.3), 1.04)], {"glide": False}),
+        ([segment(None, "translation", W, 0.3, voltage=1.5)], {"motor": DCMotor()}),
+    ],
+    ids=["ramp", "dc motor"],
+)
+def test_nothing_repeats_where_the_speeds_vary(segs, kw):
+    res = simulate(paper_design(), segs, record=False, **kw)
+    assert res.stats["repeats"] == 0
+
+
+def test_the_key_bins_the_angles():
+    reps = Repeats()
+    st = State("stick", np.zeros(6))
+    kin = IdealKinematics(0.0, 1.0, (0.1, 0.2, 0.3), (W, W, W))
+    k0 = reps.key(kin, 0.01, st)
+    # the same instant: the same key; the angles moved by two bins: another
+    assert reps.key(kin, 0.01, st) == k0
+    assert reps.key(kin, 0.01 + 2.0 * ANGLE_TOL / W, st) != k0
+    # the mode and the speeds are part of it
+    assert reps.key(kin, 0.01, State("glide", np.zeros(6))) != k0
+    kin2 = IdealKinematics(0.0, 1.0, (0.1, 0.2, 0.3), (W, W, 1.001 * W))
+    assert reps.key(kin2, 0.01, st) != k0
+
+
+def test_a_start_a_little_off_is_integrated_not_reused():
+    """A second segment restarting the motors 1e-4 rad off the first's start angles (the
+    state at rest, in a stick): its stretches are integrated, not taken from the first
+    segment's, so its lateral drift (the phase offset's) is the integrated one."""
+    T = 2 * math.pi / W
+    first = segment(None, "translation", W, 8.05 * T)  # ends inside a stick
+    second = segment(None, "translation", W, 8.0 * T, phase=(1e-4, 0.0, 0.0))
+    a, b = _pair([first, second], {"glide": False}, record=False)
+    sa, sb = a.cycles["step"].to_numpy(), b.cycles["step"].to_numpy()
+    big = float(np.abs(sa).max())
+    assert np.abs(sb - sa).max() <= 1e-6 * big
+    dy_a = a.cycles["dy"].to_numpy()[-6:]
+    assert np.abs(dy_a).min() > 1e-4 * big  # the offset steers the second segment
+    assert np.abs(b.cycles["dy"].to_numpy()[-6:] - dy_a).max() <= 1e-6 * big
+
+
+def test_the_move_turns_positions_and_velocities_about_the_start():
+    from vibro_design.simulate.repeat import Motion, MovedSolution
+
+    y_from = np.array([1.0, 0.0, 0.3, 0.0, 0.0, 0.0])
+    y_to = np.array([5.0, 6.0, 0.3 + math.pi / 2, 0.0, 0.0, 0.0])
+    mv = Motion(y_from, y_to, dt=2.0)
+    z = np.array([2.0, 0.0, 0.4, 1.0, 0.0, 7.0])  # 1 m ahead along x, moving along x
+    want = [5.0, 7.0, 0.4 + math.pi / 2, 0.0, 1.0, 7.0]
+    np.testing.assert_allclose(mv.rows(z, True), want, rtol=1e-15, atol=1e-15)
+    # a glide's rows (x, y, psi, sigma): sigma is body-frame and stays
+    want = [5.0, 7.0, 0.4 + math.pi / 2, 1.0]
+    np.testing.assert_allclose(mv.rows(z[:4], False), want, rtol=1e-15, atol=1e-15)
+    sol = MovedSolution(lambda t: np.outer(z, np.ones_like(t)) * (t == 1.0), mv, True)
+    np.testing.assert_allclose(sol(np.array([3.0]))[:, 0], mv.rows(z, True), atol=1e-15)
+
+
+def test_a_stretch_reused_after_a_turn_turns_its_velocities():
+    """Translate, rotate (4.4e-3 rad), translate again from the first segment's angles: the
+    third segment re-uses the first's stretches turned by the yaw between them. Velocities
+    within 1e-6 of the peak speed, the general path's per-cycle bound (observed 7.6e-8; an
+    unturned velocity would be off by 4.4e-3 of it)."""
+    T = 2 * math.pi / W
+    segs = [
+        segment(None, "translation", W, 6.05 * T),
+        segment(None, "rotation", 2200 * RPM, 20.0 * T),
+        segment(None, "translation", W, 6.0 * T),
+    ]
+    a, b = _pair(segs, {"glide": False})
+    assert b.stats["repeats"] > 0 and abs(a.pose[2]) > 4e-3
+    t = a.trace["t"].to_numpy()
+    vmax = float(np.hypot(a.trace["vx"], a.trace["vy"]).max())
+    for col in ("vx", "vy"):
+        got = np.interp(t, b.trace["t"].to_numpy(), b.trace[col].to_numpy())
+        assert np.abs(got - a.trace[col].to_numpy()).max() <= 1e-6 * vmax, col
