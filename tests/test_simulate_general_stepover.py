@@ -38,7 +38,8 @@ W = 2300 * RPM
 
 
 def _run(monkeypatch, segs, step_over: bool):
-    """(cycles, the CvodesSlip, the slip phases' (kin, t0, y0, period))."""
+    """(cycles, the CvodesSlip, the slip phases' (kin, t0, y0, period)); every slip
+    integrated (``repeat=False``: none re-used, :mod:`vibro_design.simulate.repeat`)."""
     made, runs = [], []
     init, run = slipode.CvodesSlip.__init__, slipode.CvodesSlip.run
 

@@ -50,7 +50,8 @@ CASES = {
         [segment(None, "translation", W, 0.8, direction=120)],
         {"closed_form": False},
     ),
-    # two segments: the stretches of one are not carried into the other
+    # two segments; the stored stretches are kept across segments (a stretch is keyed by
+    # the motor angles and speeds, not by its segment)
     "two segments": (
         [segment(None, "translation", W, 0.4), segment(None, "rotation", 2200 * RPM, 0.4)],
         {"glide": False},
@@ -70,25 +71,40 @@ def test_reused_stretches_match_every_stretch_integrated(name):
     a, b = _pair(segs, kw)
     assert a.stats["repeats"] == 0
     assert b.stats["repeats"] >= 0.5 * len(b.cycles)  # most cycles re-used
-    sa, sb = a.cycles["step"].to_numpy(), b.cycles["step"].to_numpy()
-    assert sa.size == sb.size and sa.size > 20
-    big = float(np.abs(sa).max())
-    assert np.abs(sb - sa).max() <= 1e-6 * big
-    path = 1e-6 * big * sa.size  # the per-cycle bound summed over the cycles
-    L = 0.05  # a length that turns an angle into metres (the base's size)
+    assert a.stats["held_support_s"] == b.stats["held_support_s"] == 0.0  # no partial stick
+    ca, cb = a.cycles, b.cycles
+    assert len(ca) == len(cb) > 20
+    # each cycle within 1e-6 of the largest step of its segment (metres or radians)
+    L = 0.05  # a length that turns an angle into metres (the base's size) [m]
+    tol_m = tol_rad = 0.0  # the per-cycle bounds summed along the path
+    for i, seg in enumerate(segs):
+        sa = ca["step"].to_numpy()[ca["segment"] == i]
+        sb = cb["step"].to_numpy()[cb["segment"] == i]
+        tol = 1e-6 * float(np.abs(sa).max())
+        assert np.abs(sb - sa).max() <= tol, i
+        rot = seg.axis()[0] == "rotation"
+        tol_m += sa.size * tol * (L if rot else 1.0)
+        tol_rad += sa.size * tol * (1.0 if rot else 1.0 / L)
     pa, pb = np.array(a.pose), np.array(b.pose)
-    if segs[-1].axis()[0] == "rotation":
-        assert abs(pb[2] - pa[2]) <= path
-        assert np.hypot(*(pb[:2] - pa[:2])) <= path * L
-    else:
-        assert np.hypot(*(pb[:2] - pa[:2])) <= path
-        assert abs(pb[2] - pa[2]) <= path / L
+    assert np.hypot(*(pb[:2] - pa[:2])) <= tol_m
+    assert abs(pb[2] - pa[2]) <= tol_rad
     # the trace: positions at a's sample times (b's phase boundaries differ by < 1e-12 s)
     t = a.trace["t"].to_numpy()
-    for col, tol in (("x", path), ("y", path), ("psi", path / L)):
+    for col, tol in (("x", tol_m), ("y", tol_m), ("psi", tol_rad)):
         ref = a.trace[col].to_numpy()
         got = np.interp(t, b.trace["t"].to_numpy(), b.trace[col].to_numpy())
         assert np.abs(got - ref).max() <= tol, col
+    # at the sample times both traces have: the motors and the reactions, which the
+    # re-used phases take from the segment they are re-used in (the same formulas at the
+    # same instants: 1e-12 of their scale; observed 0), and the same phase at 99 % of them
+    # (a slip's onset may start by a glide of 1e-6 revolution in one run and not the other)
+    _, ia, ib = np.intersect1d(t, b.trace["t"].to_numpy(), return_indices=True)
+    assert ia.size > 0.9 * t.size
+    A, B = a.trace.iloc[ia], b.trace.iloc[ib]
+    for col in ("theta_D", "theta_E", "theta_F", "omega_D", "omega_F", "N_A", "N_B", "N_C"):
+        ref, got = A[col].to_numpy(), B[col].to_numpy()
+        assert np.abs(got - ref).max() <= 1e-12 * (np.abs(ref).max() + 1.0), col
+    assert (A["phase"].to_numpy() == B["phase"].to_numpy()).mean() >= 0.99
 
 
 def test_the_motion_from_a_moved_pose_is_the_moved_motion():
@@ -142,6 +158,14 @@ def _ramp(seg, factor):
 def test_nothing_repeats_where_the_speeds_vary(segs, kw):
     res = simulate(paper_design(), segs, record=False, **kw)
     assert res.stats["repeats"] == 0
+
+
+def test_only_constant_speeds_of_ideal_motors_can_repeat():
+    from vibro_design.simulate.repeat import repeatable
+
+    assert repeatable(IdealKinematics(0.0, 1.0, (0.0, 0.0, 0.0), (W, -W, 0.0)))
+    # a ramp (its rest angles never recur, so the run above cannot tell)
+    assert not repeatable(IdealKinematics(0.0, 1.0, (0.0, 0.0, 0.0), (W, -W, 0.0), (W, -W, W)))
 
 
 def test_the_key_bins_the_angles():
@@ -208,3 +232,9 @@ def test_a_stretch_reused_after_a_turn_turns_its_velocities():
     for col in ("vx", "vy"):
         got = np.interp(t, b.trace["t"].to_numpy(), b.trace[col].to_numpy())
         assert np.abs(got - a.trace[col].to_numpy()).max() <= 1e-6 * vmax, col
+    # the re-used phases' motor angles and reactions are the third segment's (the same
+    # formulas at the same instants: 1e-12; the first segment's angles are 164 rad behind)
+    _, ia, ib = np.intersect1d(t, b.trace["t"].to_numpy(), return_indices=True)
+    for col in ("theta_D", "theta_F", "N_A", "N_B"):
+        ref, got = a.trace[col].to_numpy()[ia], b.trace[col].to_numpy()[ib]
+        assert np.abs(got - ref).max() <= 1e-12 * (np.abs(ref).max() + 1.0), col

@@ -25,6 +25,7 @@ W = 2300 * math.pi / 30
 
 
 def _steps(d):
+    # every slip integrated (repeat=False): the test counts the stops CVODES closes
     res = simulate(
         d, [segment(None, "translation", W, 0.4)], record=False, glide=False, repeat=False
     )

@@ -51,7 +51,8 @@ def test_simulator_matches_cycle_model(mode, r, closed_form):
     patterns = set()
     for w, step, pat in zip(speeds, ref.step, ref.pattern):
         seg = [segment(None, mode, w, N_CYCLES * 2 * math.pi / w)]
-        res = simulate(d, seg, record=False, closed_form=closed_form)
+        # every cycle integrated (repeat=False): the stretches that repeat are not re-used
+        res = simulate(d, seg, record=False, closed_form=closed_form, repeat=False)
         assert not res.events
         steps = res.cycles["step"].to_numpy()
         assert steps.size == N_CYCLES
@@ -99,9 +100,8 @@ def test_general_3dof_slip_matches_cycle_model(mode):
     ref = cycle(d, speeds, mode)
     tol_abs = 1e-9 if mode == "translation" else 1e-9 / (2.0 * d.H / 3.0)
     for w, step in zip(speeds, ref.step):
-        res = simulate(
-            d, [segment(None, mode, w, N_CYCLES * 2 * math.pi / w)], record=False, glide=False
-        )
+        seg = [segment(None, mode, w, N_CYCLES * 2 * math.pi / w)]
+        res = simulate(d, seg, record=False, glide=False, repeat=False)
         for s in res.cycles["step"].to_numpy()[1:]:
             assert abs(s - step) <= max(1e-6 * abs(step), tol_abs), (w * 30 / math.pi, s, step)
 
@@ -124,7 +124,7 @@ def test_closed_form_phases_agree_with_the_integrated_glide(mode, rpm):
     w = rpm * math.pi / 30
     seg = [segment(None, mode, w, 0.25)]
     a = simulate(d, seg, record=False)
-    b = simulate(d, seg, record=False, closed_form=False)
+    b = simulate(d, seg, record=False, closed_form=False, repeat=False)
     assert len(a.cycles) == len(b.cycles) and not a.events and not b.events
     scale = abs(float(cycle(d, w, mode).forward[0]))  # the forward slip (2000 rpm: no net)
     assert np.abs(a.cycles["step"] - b.cycles["step"]).iloc[1:].max() < 1e-8 * scale + 1e-18

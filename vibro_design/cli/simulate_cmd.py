@@ -252,6 +252,16 @@ def simulate_(
     if closed:  # the cycles of the spin-up, and one to settle, are not the steady motion
         skip = int((res.cycles["segment"] == 0).sum()) + 1
     summ = res.summary(skip=skip)
+    held = res.stats.get("held_support_s", 0.0)
+    if held > 0.0:
+        from .common import warn
+
+        warn(
+            f"a support was held while the others slid for {held * 1e3:.3g} ms of the run "
+            "(a partial stick, e.g. a pivot about a support): the general slip carries it "
+            "by regularised friction whose error there is not controlled (steps of cycles "
+            "that should be equal were seen 10 % apart); take the figures as estimates"
+        )
     if v3 is not None and not len(res.cycles) and not res.events:
         from .common import warn
 
@@ -279,6 +289,7 @@ def simulate_(
         "events": summ["events"],
         "stopped": res.stopped,
         "wall_s": res.stats["wall_s"],
+        "held_support_s": res.stats["held_support_s"],
         "motor": "ideal" if motor == "ideal" else "dc",
         "speed_control": res.control,
         "steady_from_cycle": skip,

@@ -223,6 +223,7 @@ def simulate(
         "phases": len(integ.phases),
         "rhs_evaluations": integ.n_rhs,
         "repeats": integ.repeats.hits if integ.repeats is not None else 0,
+        "held_support_s": integ.held_s,
         "wall_s": time.perf_counter() - wall,
         "t_end_s": t,
         "motor": "ideal" if motor == "ideal" else "dc closed loop" if loop else "dc",

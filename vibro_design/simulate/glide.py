@@ -27,6 +27,10 @@ class GlideMixin:
         xi = state.xi
         cb = self._body_contact(xi)
         sp = np.linalg.norm(cb, axis=1)  # contact speed per unit sigma
+        if not sp.min() > 1e-12 * sp.max():
+            # a pivot about a support (its speed is zero, its friction's direction free):
+            # not a glide of every support; the general slip carries the held support
+            return self._to_slip(t0, state)
         ch = cb / sp[:, None]
         g = np.column_stack([ch, -ch[:, 0] * Pm.rc[:, 1] + ch[:, 1] * Pm.rc[:, 0]])  # (3, 3)
         Mx = np.array([Pm.mass, Pm.mass, Pm.inertia]) * xi
@@ -87,7 +91,7 @@ class GlideMixin:
         evs = [stop, drift]
         y = state.y
         z0 = np.r_[y[:3], self._sigma(y, xi)]
-        if drift(t0, z0) > 0.0 or drift(t0 + 1e-6 * period, z0) > 0.0:
+        if not (drift(t0, z0) <= 0.0 and drift(t0 + 1e-6 * period, z0) <= 0.0):
             # not a consistent glide (the body does not keep this twist, or keeps it less
             # than 1e-6 revolution: the general slip integrates that stretch as well)
             return self._to_slip(t0, state)

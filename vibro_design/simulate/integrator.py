@@ -30,7 +30,12 @@ The motion is a sequence of phases, each smooth, integrated by
 Partial stick (one support held while the others slide, the body pivoting about it) is
 carried by the regularised slip: the held support creeps at speeds below ~V_REG, i.e. less
 than 1e-13 m over a 10 ms pivot. Checked on symmetric commands forced through the general
-slip (``Integrator.general = True``): steps within 3e-6 of the exact glide.
+slip (``Integrator.general = True``): steps within 3e-6 of the exact glide. Its friction,
+though, depends on a contact speed of ~V_REG that is a difference of body velocities a
+million times larger, which the tolerances do not control: where a support stays held
+(a slip that starts pivoting about it, as unequal speeds can give) cycles that should be
+equal come out up to 10 % apart. The time with a support held is counted (``held_s``,
+``SimResult.stats["held_support_s"]``) and the command line warns of it.
 
 Reactions reaching zero (tipping; all three: lift-off) are looked for in every phase: the
 reactions are sampled 96 times per revolution, each local minimum near zero is refined, so
@@ -52,6 +57,8 @@ from .glide import GlideMixin
 from .repeat import Repeats, at_rest, repeatable
 from .scalar import fminbound
 from .states import V_LOW, V_REG, Phase, RawEvent, State
+
+HELD = 1e-8  # [m/s] a support slower than this, while another is 100 times faster, is held
 
 
 class Integrator(GlideMixin):
@@ -83,6 +90,7 @@ class Integrator(GlideMixin):
         self.events: list[RawEvent] = []
         self.stopped = False
         self.n_rhs = 0
+        self.held_s = 0.0  # general slip with a support held, the others sliding [s]
         self.progress = None  # callable(t [s]) or None
         self.closed_form = True  # False: the event-driven phases even where closed forms hold
         self._memo, self._memo_kin = {}, None  # t -> (lambda*, xi*) under one kin
@@ -380,7 +388,19 @@ class Integrator(GlideMixin):
 
             self._cvodes = through(CvodesSlip, self.P, self.rtol_slip, self.atol, V_REG, V_LOW)
         t_end, y, stopped, sol = self._cvodes.run(kin, t0, t1, state.y, period)
+        self._count_held(sol.ts, sol.ys)
         return self._end_slip(kin, t0, t_end, y, stopped, sol, state, period)
+
+    def _count_held(self, ts: np.ndarray, Y: np.ndarray) -> None:
+        """Add to ``held_s`` the time [s] between stored states (ts, Y) at both of which a
+        support is held (slower than HELD) while another slides (faster than 100 HELD): a
+        partial stick, which the regularised slip carries with an error it does not control
+        (the held support's friction depends on a speed of ~V_REG, a difference of body
+        velocities a million times larger)."""
+        sp = self.P.contact_speeds(np.asarray(Y, float))
+        held = (sp.min(axis=1) < HELD) & (sp.max(axis=1) > 100.0 * HELD)
+        both = held[:-1] & held[1:]
+        self.held_s += float(np.diff(ts)[both].sum())
 
     def _end_slip(self, kin, t0, t_end, y, stopped, sol, state, period):
         """Close a slip phase: cut it where a support unloads, else hand over to the stick
@@ -422,6 +442,7 @@ class Integrator(GlideMixin):
             raise RuntimeError(f"slip phase failed at t = {t0:.9g} s: {sol.message}")
         t_end = float(sol.t[-1])
         y = sol.y[:, -1].copy()
+        self._count_held(sol.t, sol.y.T)
         return self._end_slip(kin, t0, t_end, y, sol.status == 1, sol.sol, state, period)
 
     def _contact_stopped_all(self, kin, t, y, state):

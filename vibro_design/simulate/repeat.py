@@ -9,12 +9,21 @@ phases from one rest to the next are integrated once and copied after that.
 
 A stretch is recorded from a state at rest (every velocity exactly zero, no support lifted)
 to the next state at rest, within one segment, when no event (tipping, lift-off) fell in
-it. It is re-used at a later state at rest of the same mode where every motor angle (mod
-2 pi) falls in the same ``ANGLE_TOL`` bin and the speeds are the same floats, provided it
-ends before the segment does. Angles in one bin differ by less than ``ANGLE_TOL``: the
-stretch is then shifted in time by at most ``ANGLE_TOL`` / omega (4e-12 s at 2300 rpm), a
-relative error of the order of ``ANGLE_TOL`` in its step, far below the integration's own
-(1e-6 per cycle). ``simulate(..., repeat=False)`` integrates every stretch (the reference).
+it and it is not of zero length; it is stored the second time it is integrated from its
+key (the first runs before the general slip has its predictions from earlier slips, the
+stop and the reversal of :mod:`.slipode`, which the later ones use). It is re-used at a
+later state at rest of the same mode where every motor angle (mod 2 pi) falls in the same
+``ANGLE_TOL`` bin and the speeds are the same floats, provided it ends before the segment
+does. Angles in one bin differ by less than ``ANGLE_TOL``: the stretch is then shifted in
+time by at most ``ANGLE_TOL`` / omega (4e-12 s at 2300 rpm), a relative error of the order
+of ``ANGLE_TOL`` in its step.
+
+Every copy carries the integration error of the stretch it copies: the copies' steps are
+all equal, so that error is a bias of the mean step rather than a scatter, within the
+general path's 1e-6 per cycle (2e-8 to 1e-7 in four cases against an integration at rtol
+1e-11). The time a support is held during the stretch (``Integrator.held_s``) is counted
+again for each copy. ``simulate(..., repeat=False)`` integrates every stretch (the
+reference).
 """
 
 from __future__ import annotations
@@ -51,6 +60,7 @@ class Stretch:
     phases: list  # of Phase
     t_end: float  # end [s]
     end: State  # the state at rest at t_end
+    held: float  # time with a support held in a general slip [s] (Integrator.held_s)
 
 
 class Repeats:
@@ -59,7 +69,9 @@ class Repeats:
     def __init__(self):
         self.store: dict = {}
         self.hits = 0  # stretches re-used
-        self._open = None  # (key, t0, y0, index of its first phase, events so far)
+        self._seen: set = set()  # the keys integrated once
+        # (key, t0, y0, index of its first phase, events so far, held time so far)
+        self._open = None
 
     @staticmethod
     def key(kin, t: float, state: State):
@@ -77,17 +89,25 @@ class Repeats:
         phases to ``integ.phases``), else start recording one (returns None)."""
         key = self.key(kin, t, state)
         if self._open is not None:
-            k0, ta, ya, i0, n_ev = self._open
-            if len(integ.events) == n_ev and len(integ.phases) > i0:
-                if len(self.store) >= MAX_STRETCHES:
-                    self.store.clear()
-                self.store[k0] = Stretch(ta, ya, integ.phases[i0:], t, _copy(state))
+            k0, ta, ya, i0, n_ev, held = self._open
+            if len(integ.events) == n_ev and len(integ.phases) > i0 and t > ta:
+                if k0 not in self._seen:
+                    self._seen.add(k0)
+                else:
+                    if len(self.store) >= MAX_STRETCHES:
+                        self.store.clear()
+                        self._seen.clear()
+                    phases = integ.phases[i0:]
+                    held = integ.held_s - held
+                    self.store[k0] = Stretch(ta, ya, phases, t, _copy(state), held)
             self._open = None
         hit = self.store.get(key)
         if hit is not None and t + (hit.t_end - hit.t0) < t1:
             self.hits += 1
+            integ.held_s += hit.held
             return _replay(hit, kin, t, state, integ.phases)
-        self._open = (key, t, state.y.copy(), len(integ.phases), len(integ.events))
+        n_ph, n_ev = len(integ.phases), len(integ.events)
+        self._open = (key, t, state.y.copy(), n_ph, n_ev, integ.held_s)
         return None
 
 
