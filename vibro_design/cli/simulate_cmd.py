@@ -252,6 +252,13 @@ def simulate_(
     if closed:  # the cycles of the spin-up, and one to settle, are not the steady motion
         skip = int((res.cycles["segment"] == 0).sum()) + 1
     summ = res.summary(skip=skip)
+    if res.stats.get("slip_fallbacks", 0):
+        from .common import warn
+
+        warn(
+            f"CVODES gave up on {res.stats['slip_fallbacks']} general slip phase(s) (its "
+            "message above); each was integrated again by LSODA on the same equations"
+        )
     held = res.stats.get("held_support_s", 0.0)
     if held > 0.0:
         from .common import warn
@@ -290,6 +297,7 @@ def simulate_(
         "stopped": res.stopped,
         "wall_s": res.stats["wall_s"],
         "held_support_s": res.stats["held_support_s"],
+        "slip_fallbacks": res.stats["slip_fallbacks"],
         "motor": "ideal" if motor == "ideal" else "dc",
         "speed_control": res.control,
         "steady_from_cycle": skip,

@@ -224,6 +224,7 @@ def simulate(
         "rhs_evaluations": integ.n_rhs,
         "repeats": integ.repeats.hits if integ.repeats is not None else 0,
         "held_support_s": integ.held_s,
+        "slip_fallbacks": integ.fallbacks,
         "wall_s": time.perf_counter() - wall,
         "t_end_s": t,
         "motor": "ideal" if motor == "ideal" else "dc closed loop" if loop else "dc",

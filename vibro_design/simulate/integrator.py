@@ -91,6 +91,7 @@ class Integrator(GlideMixin):
         self.stopped = False
         self.n_rhs = 0
         self.held_s = 0.0  # general slip with a support held, the others sliding [s]
+        self.fallbacks = 0  # general slips CVODES gave up on, integrated by LSODA
         self.progress = None  # callable(t [s]) or None
         self.closed_form = True  # False: the event-driven phases even where closed forms hold
         self._memo, self._memo_kin = {}, None  # t -> (lambda*, xi*) under one kin
@@ -387,7 +388,15 @@ class Integrator(GlideMixin):
             from .slipode import CvodesSlip
 
             self._cvodes = through(CvodesSlip, self.P, self.rtol_slip, self.atol, V_REG, V_LOW)
-        t_end, y, stopped, sol = self._cvodes.run(kin, t0, t1, state.y, period)
+        try:
+            t_end, y, stopped, sol = self._cvodes.run(kin, t0, t1, state.y, period)
+        except RuntimeError as exc:
+            if "CVode returned" not in str(exc):
+                raise
+            # CVODES gave up (its Newton iteration or error test, at a stiff instant of
+            # the regularised friction): the phase again by LSODA, the same equations
+            self.fallbacks += 1
+            return self._slip_lsoda(kin, t0, t1, state, period)
         self._count_held(sol.ts, sol.ys)
         return self._end_slip(kin, t0, t_end, y, stopped, sol, state, period)
 

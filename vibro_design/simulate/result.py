@@ -64,8 +64,10 @@ class SimResult:
     stopped : bool
         True when the run stopped at an event.
     stats : dict
-        Solver figures (phases, right-hand-side evaluations, stretches re-used
-        (:mod:`vibro_design.simulate.repeat`), wall time [s]).
+        Solver figures: phases, right-hand-side evaluations, stretches re-used
+        (:mod:`vibro_design.simulate.repeat`), the time a support was held in a general
+        slip [s], the general slips CVODES gave up on (integrated again by LSODA), wall
+        time [s].
     control : dict or None
         Closed-loop drive only: the loop's figures (speed and phase errors, voltages;
         :func:`vibro_design.simulate.loopfigures.loop_figures`).

@@ -1,0 +1,117 @@
+"""The general slip where it is hard.
+
+A slip that starts as a pivot about one support (the stick test's maximising twist holds
+that support at rest) is not a glide of every support: it goes to the general slip, and
+the time a support is held while the others slide (a partial stick, which the regularised
+slip carries with an error it does not control) is reported. Before, the glide divided by
+the held support's zero speed, its drift test compared NaN (False) and DOP853 ran on NaN:
+the run never ended.
+
+Where CVODES gives up on a slip (its Newton iteration or error test failing at a stiff
+instant), the phase is integrated again by LSODA on the same equations: the run goes on and
+agrees with LSODA throughout to 1e-6 of a step per cycle, the general path's bound (the
+same equations at the same tolerances; observed 1e-14 m and 9e-13 rad over 0.2 s).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from cli_util import run
+
+from vibro_design.design import paper_design
+from vibro_design.simulate import Segment, integrator, segment, simulate, slipode
+from vibro_design.simulate.dynamics import PlatformModel
+from vibro_design.simulate.integrator import Integrator
+from vibro_design.simulate.motor import IdealKinematics
+from vibro_design.simulate.states import State
+
+RPM = math.pi / 30.0
+# unequal speeds (2:1) and offsets: each slip starts pivoting about support A
+PIVOT = dict(omega=(2250 * RPM, 2250 * RPM, -1125 * RPM), phase=(0.0, 1.0, 2.0))
+
+
+def test_a_pivot_twist_is_handed_to_the_general_slip():
+    P = PlatformModel(paper_design())
+    integ = Integrator(P)
+    rA = P.rc[0]
+    xi = np.array([rA[1], -rA[0], 1.0])  # rotation about support A: c_A = 0
+    xi /= np.linalg.norm(xi * np.array([1.0, 1.0, P.L]))
+    assert np.linalg.norm(integ._body_contact(xi), axis=1)[0] < 1e-15
+    kin = IdealKinematics(0.0, 1.0, PIVOT["phase"], PIVOT["omega"])
+    T = 2 * math.pi / PIVOT["omega"][0]
+    t, st = integ._glide(kin, 0.0, T, State("glide", np.zeros(6), xi=xi), T)
+    assert t == 0.0 and st.mode == "slip" and not integ.phases  # no glide phase
+    assert np.all(np.isfinite(st.y))
+
+
+def test_a_pivoting_run_ends_and_reports_its_held_time():
+    res = simulate(paper_design(), [Segment(0.1, **PIVOT)], record=False, repeat=False)
+    assert np.all(np.isfinite(res.pose)) and len(res.cycles) == 3
+    # a support held during part of every slip (about 3.5 % of the run here)
+    assert 0.01 * 0.1 < res.stats["held_support_s"] < 0.1
+    # a command whose supports all slide (or all stop) holds none
+    plain = simulate(paper_design(), [segment(None, "translation", 2300 * RPM, 0.1)], glide=False)
+    assert plain.stats["held_support_s"] == 0.0
+
+
+def test_the_command_line_warns_of_a_held_support():
+    proc = run(
+        "simulate", "--mode", "custom", "--omega", "2250rpm,2250rpm,-1125rpm",
+        "--phase", "0,57.2958,114.5916", "--duration", "0.1s", "--json",
+        check=0, timeout=120,
+    )  # fmt: skip
+    assert "a support was held while the others slid" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert '"held_support_s"' in proc.stdout
+
+
+def _lsoda_everywhere(monkeypatch):
+    init = integrator.Integrator.__init__
+
+    def init2(self, *a, **k):
+        init(self, *a, **k)
+        self.slip_method = "lsoda"
+
+    monkeypatch.setattr(integrator.Integrator, "__init__", init2)
+
+
+TURN = [segment(None, "translation", 2300 * RPM, 0.1), segment(None, "rotation", 2200 * RPM, 0.1)]
+
+
+def _close(a, b):
+    """Poses and steps within 1e-6 of the largest step per cycle, summed over the cycles."""
+    n = len(a.cycles)
+    assert n == len(b.cycles) > 5
+    tr = a.cycles["segment"] == 0
+    s_m = float(np.abs(a.cycles["step"][tr]).max())
+    s_rad = float(np.abs(a.cycles["step"][~tr]).max())
+    assert np.abs(a.cycles["step"] - b.cycles["step"])[tr].max() <= 1e-6 * s_m
+    assert np.abs(a.cycles["step"] - b.cycles["step"])[~tr].max() <= 1e-6 * s_rad
+    assert np.hypot(*(np.array(a.pose[:2]) - b.pose[:2])) <= 1e-6 * s_m * n
+    assert abs(a.pose[2] - b.pose[2]) <= 1e-6 * s_rad * n
+
+
+def test_a_slip_cvodes_gives_up_on_is_integrated_by_lsoda(monkeypatch):
+    """Translating at 8 mm/s when a rotation segment begins: CVODES fails in the slip that
+    follows (its corrector, at sigma 0.78 of the window); LSODA carries it."""
+    a = simulate(paper_design(), TURN, record=False, closed_form=False, repeat=False)
+    assert a.stats["slip_fallbacks"] == 1
+    _lsoda_everywhere(monkeypatch)
+    b = simulate(paper_design(), TURN, record=False, closed_form=False, repeat=False)
+    assert b.stats["slip_fallbacks"] == 0
+    _close(a, b)
+
+
+def test_the_fallback_takes_over_whatever_slip_fails(monkeypatch):
+    """Every CVODES slip made to fail: each is integrated by LSODA, and counted."""
+    a = simulate(paper_design(), TURN, record=False, closed_form=False, repeat=False)
+
+    def fail(self, *args):
+        raise RuntimeError('CVode returned "CV_CONV_FAILURE" (made to fail)')
+
+    monkeypatch.setattr(slipode.CvodesSlip, "run", fail)
+    b = simulate(paper_design(), TURN, record=False, closed_form=False, repeat=False)
+    assert b.stats["slip_fallbacks"] >= 1
+    _close(a, b)
