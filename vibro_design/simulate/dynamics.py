@@ -218,6 +218,17 @@ class PlatformModel:
         ry = s[:, None] * self.rc[:, 0] + c[:, None] * self.rc[:, 1]
         return np.hypot(Y[:, 3:4] - Y[:, 5:6] * ry, Y[:, 4:5] + Y[:, 5:6] * rx)
 
+    def held_time(self, ts: np.ndarray, Y: np.ndarray, v_held: float) -> float:
+        """The time [s] between states Y (n, 6) at the sorted times ts at both of which a
+        support is held (slower than v_held) while another slides (faster than 100 v_held):
+        a partial stick. The regularised slip carries it with an error it does not control
+        (the held support's friction depends on a speed of ~V_REG, a difference of body
+        velocities a million times larger)."""
+        sp = self.contact_speeds(np.asarray(Y, float))
+        held = (sp.min(axis=1) < v_held) & (sp.max(axis=1) > 100.0 * v_held)
+        both = held[:-1] & held[1:]
+        return float(np.diff(np.asarray(ts, float))[both].sum())
+
     # ---------------------------------------------------------------------- stick margin
     def utilisation(self, F: np.ndarray, Mz: np.ndarray, N: np.ndarray):
         """Friction utilisation lambda* of a body at rest, and the slip twist xi*.

@@ -56,9 +56,7 @@ from .dynamics import PlatformModel
 from .glide import GlideMixin
 from .repeat import Repeats, at_rest, repeatable
 from .scalar import fminbound
-from .states import V_LOW, V_REG, Phase, RawEvent, State
-
-HELD = 1e-8  # [m/s] a support slower than this, while another is 100 times faster, is held
+from .states import HELD, V_LOW, V_REG, Phase, RawEvent, State
 
 
 class Integrator(GlideMixin):
@@ -401,15 +399,9 @@ class Integrator(GlideMixin):
         return self._end_slip(kin, t0, t_end, y, stopped, sol, state, period)
 
     def _count_held(self, ts: np.ndarray, Y: np.ndarray) -> None:
-        """Add to ``held_s`` the time [s] between stored states (ts, Y) at both of which a
-        support is held (slower than HELD) while another slides (faster than 100 HELD): a
-        partial stick, which the regularised slip carries with an error it does not control
-        (the held support's friction depends on a speed of ~V_REG, a difference of body
-        velocities a million times larger)."""
-        sp = self.P.contact_speeds(np.asarray(Y, float))
-        held = (sp.min(axis=1) < HELD) & (sp.max(axis=1) > 100.0 * HELD)
-        both = held[:-1] & held[1:]
-        self.held_s += float(np.diff(ts)[both].sum())
+        """Add the time a support is held in a general slip (:meth:`PlatformModel.held_time`;
+        the regularised slip does not control its error there) to ``held_s``."""
+        self.held_s += self.P.held_time(ts, Y, HELD)
 
     def _end_slip(self, kin, t0, t_end, y, stopped, sol, state, period):
         """Close a slip phase: cut it where a support unloads, else hand over to the stick

@@ -11,6 +11,7 @@ import numpy as np
 V_START = 1e-13  # [m/s] initial speed of a slip phase started from rest
 V_REG = 1e-11  # [m/s] general slip: friction direction c / sqrt(|c|^2 + V_REG^2)
 V_LOW = 1e-10  # [m/s] general slip: a support slower than this has stopped
+HELD = 1e-8  # [m/s] general slip: a support slower, while another is 100 times faster, is held
 
 
 @dataclass
