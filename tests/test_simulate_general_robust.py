@@ -7,10 +7,12 @@ slip carries with an error it does not control) is reported. Before, the glide d
 the held support's zero speed, its drift test compared NaN (False) and DOP853 ran on NaN:
 the run never ended.
 
-Where CVODES gives up on a slip (its Newton iteration or error test failing at a stiff
-instant), the phase is integrated again by LSODA on the same equations: the run goes on and
-agrees with LSODA throughout to 1e-6 of a step per cycle, the general path's bound (the
-same equations at the same tolerances; observed 1e-14 m and 9e-13 rad over 0.2 s).
+Each slip is integrated from the origin at zero yaw and moved to the pose (the equations do
+not see the pose), so the error control bounds the phase's own displacement. Where CVODES
+gives up on a slip (its Newton iteration or error test failing at a stiff instant), the
+phase is integrated again by LSODA on the same equations: the run goes on and agrees with
+LSODA throughout to 1e-6 of a step per cycle, the general path's bound (the same
+equations at the same tolerances; observed 1e-14 m and 9e-13 rad over 0.2 s).
 """
 
 from __future__ import annotations
@@ -93,11 +95,11 @@ def _close(a, b):
     assert abs(a.pose[2] - b.pose[2]) <= 1e-6 * s_rad * n
 
 
-def test_a_slip_cvodes_gives_up_on_is_integrated_by_lsoda(monkeypatch):
-    """Translating at 8 mm/s when a rotation segment begins: CVODES fails in the slip that
-    follows (its corrector, at sigma 0.78 of the window); LSODA carries it."""
+def test_a_slip_begun_translating_under_a_rotation_drive_matches_lsoda(monkeypatch):
+    """Translating at 8 mm/s when a rotation segment begins (CVODES gave up in the slip that
+    follows, at its corrector, before each phase was integrated in its own frame): the run
+    agrees with LSODA on every slip."""
     a = simulate(paper_design(), TURN, record=False, closed_form=False, repeat=False)
-    assert a.stats["slip_fallbacks"] == 1
     _lsoda_everywhere(monkeypatch)
     b = simulate(paper_design(), TURN, record=False, closed_form=False, repeat=False)
     assert b.stats["slip_fallbacks"] == 0
@@ -115,3 +117,17 @@ def test_the_fallback_takes_over_whatever_slip_fails(monkeypatch):
     b = simulate(paper_design(), TURN, record=False, closed_form=False, repeat=False)
     assert b.stats["slip_fallbacks"] >= 1
     _close(a, b)
+
+
+def test_far_from_the_origin_the_steps_are_those_at_the_origin():
+    """Each general slip is integrated from the origin at zero yaw and moved to the pose, so
+    CVODES's error control (relative to the state) bounds the phase's own displacement, not
+    the position: 0.3 m and 12 m away, turned by 2 and 100 rad, the steps are those at the
+    origin to 1e-7 of the step (observed 2.8e-8 and 9.4e-9, rounding-level differences in
+    the starts; integrating the absolute pose gave 5.5e-7 and 4.0e-7)."""
+    seg = [segment(None, "translation", 2300 * RPM, 0.6)]
+    ref = simulate(paper_design(), seg, record=False, glide=False, repeat=False)
+    big = float(np.abs(ref.cycles["step"]).max())
+    for pose in [(0.3, -0.2, 2.0), (10.0, -7.0, 100.0)]:
+        res = simulate(paper_design(), seg, record=False, glide=False, repeat=False, pose0=pose)
+        assert np.abs(res.cycles["step"] - ref.cycles["step"]).max() <= 1e-7 * big, pose

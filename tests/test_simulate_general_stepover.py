@@ -184,11 +184,15 @@ def test_dense_output_follows_the_step_overs(monkeypatch):
         # to the interpolant's error (~1e-16 m/s) and a rounding of t (1e-18 s at 0.01 s,
         # times ~10 m/s^2)
         assert np.abs(end[3:5] - sol.ys[k][3:5]).max() <= 1e-15
+        # the stored states are in the phase's own frame; the dense output is moved to
+        # the pose (sol.motion)
         mid = sol(0.5 * (t_lo + t_hi))
-        assert np.array_equal(mid, stepover.span_state(span, 0.5 * (t_lo + t_hi)))
+        poly = stepover.span_state(span, 0.5 * (t_lo + t_hi))
+        assert np.array_equal(mid, sol.motion.rows(poly, velocities=True))
         tt = t_hi + np.linspace(1e-9, 1e-7, 12)
         trace = sol(tt).T  # more than MANY times: the trace path
         one = np.array([S.one(kin, t_hi, sol.ys[k], float(x)) for x in tt])
+        one = sol.motion.rows(one.T, velocities=True).T
         assert np.abs(trace[:, 3:5] - one[:, 3:5]).max() <= 1e-11
 
 

@@ -147,10 +147,28 @@ class CvodesSlip:
     def run(self, kin, t0: float, t1: float, y0: np.ndarray, period: float):
         """Integrate a slip phase from (t0, y0) until every support stops or t1.
 
+        The phase is integrated from the origin at zero yaw (the velocities turned by the
+        yaw into that frame), then moved to the pose (:class:`.repeat.Motion`): the
+        equations do not see the pose, and CVODES's error control, relative to the state,
+        then bounds the error of the phase's own displacement rather than of the position
+        (rtol 1e-9 of a position 0.3 m from the origin would be 3e-10 m a phase).
+
         Returns
         -------
         t_end [s], y_end (6,), stopped (bool), GridSolution over [t0, t_end]
         """
+        from .repeat import Motion
+
+        y0 = np.asarray(y0, float)
+        c, s = math.cos(y0[2]), math.sin(y0[2])
+        home = np.array([0.0, 0.0, 0.0, c * y0[3] + s * y0[4], c * y0[4] - s * y0[3], y0[5]])
+        mv = Motion(np.zeros(6), y0, 0.0)
+        t_end, y_end, stopped, sol = self._run(kin, t0, t1, home, period)
+        sol.motion = mv
+        return t_end, mv.rows(y_end, velocities=True), stopped, sol
+
+    def _run(self, kin, t0: float, t1: float, y0: np.ndarray, period: float):
+        """:meth:`run` in the phase's own frame (y0 at the origin, zero yaw)."""
         ts_all, ys_all = [np.array([t0])], [np.asarray(y0, float)[None]]
         spans = []  # the stepped-over spans (:func:`.stepover.span_state`)
         t_a, y_a = t0, np.asarray(y0, float)
@@ -363,6 +381,8 @@ class GridSolution:
     def __init__(self, solver: CvodesSlip, kin, ts: np.ndarray, ys: np.ndarray, spans=()):
         self.solver, self.kin, self.ts, self.ys = solver, kin, ts, ys
         self.spans = list(spans)
+        # the stored states are in the phase's own frame; this moves them to the pose
+        self.motion = None
 
     def __call__(self, t):
         from .stepover import span_state
@@ -393,4 +413,5 @@ class GridSolution:
             for i in rest:
                 k = int(j[i])
                 out[i] = self.solver.one(self.kin, float(self.ts[k]), self.ys[k], float(t[i]))
-        return out[0] if scalar else out.T
+        out = out.T if self.motion is None else self.motion.rows(out.T, velocities=True)
+        return out[:, 0] if scalar else out
