@@ -91,10 +91,10 @@ def test_general_3dof_slip_matches_cycle_model(mode):
     """The same check through the general 3-DOF slip (no glide phases): CVODES on the full
     planar equations (ideal motors) with the friction direction regularised below 1e-11 m/s.
     Every third speed of the upper half of the sweep at r = 2 mm (where it moves): each cycle
-    within 1e-6 of the step (the simulator's exactness, issue 14; observed 2.7e-7 in
-    translation, 1.7e-7 in rotation since the start from rest and the reversal are stepped
-    over; before, 3e-4 in rotation) or 1 nm (1 nm over 2H/3 in rotation) where the model's
-    step is zero."""
+    within 1e-6 of the step (the simulator's exactness, issue 14; observed 2.5e-7 in
+    translation, 2.2e-8 in rotation with each slip in its own frame, 2.7e-7 and 1.7e-7
+    before; 3e-4 in rotation before the start from rest and the reversal were stepped
+    over) or 1 nm (1 nm over 2H/3 in rotation) where the model's step is zero."""
     d = paper_design()
     speeds = _speeds(d, mode)[8::3]
     ref = cycle(d, speeds, mode)
