@@ -17,6 +17,7 @@ equations at the same tolerances; observed 1e-14 m and 9e-13 rad over 0.2 s).
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -59,14 +60,21 @@ def test_a_pivoting_run_ends_and_reports_its_held_time():
 
 
 def test_the_command_line_warns_of_a_held_support():
+    """The warning, the JSON key; and, this custom command having no axis, its mean velocity
+    is the speed of the steady drift (it was the sum of NaN steps, 0): within 10 % of the
+    final pose over the time, which also holds the first cycle's transient and a partial
+    last cycle (one in 18)."""
     proc = run(
         "simulate", "--mode", "custom", "--omega", "2250rpm,2250rpm,-1125rpm",
-        "--phase", "0,57.2958,114.5916", "--duration", "0.1s", "--json",
+        "--phase", "0,57.2958,114.5916", "--duration", "0.5s", "--json",
         check=0, timeout=120,
     )  # fmt: skip
     assert "a support was held while the others slid" in proc.stderr
     assert "Traceback" not in proc.stderr
-    assert '"held_support_s"' in proc.stdout
+    data = json.loads(proc.stdout)
+    assert data["held_support_s"] > 0.0 and data["mean_step_m"] is None
+    net = math.hypot(data["net_velocity_x_m_s"], data["net_velocity_y_m_s"])
+    assert abs(data["mean_velocity_m_s"] / net - 1.0) < 0.1
 
 
 def _lsoda_everywhere(monkeypatch):

@@ -304,7 +304,9 @@ def simulate_(
     }
     dur = res.stats["t_end_s"]
     if lin:
-        out_json["mean_velocity_m_s"] = summ.get("mean_rate", math.nan)
+        v = summ.get("mean_rate", math.nan)
+        # a custom command without an axis: the mean velocity is the steady drift's speed
+        out_json["mean_velocity_m_s"] = v if math.isfinite(v) else summ.get("drift_speed", v)
         # final pose / time, the start-up transient and a partial last cycle included
         out_json["net_velocity_x_m_s"] = res.pose[0] / dur if dur > 0 else math.nan
         out_json["net_velocity_y_m_s"] = res.pose[1] / dur if dur > 0 else math.nan
@@ -353,7 +355,7 @@ def simulate_(
             "mean step (after the first cycle)"
             if skip == 1
             else f"mean step (from cycle {skip}, after the spin-up)",
-            u(summ.get("mean_step", math.nan)) if summ["cycles"] > skip and not res.events else "—",
+            _step_cell(summ, skip, res.events, u),
         ),
         (
             "final pose" if not res.events else "pose at the end (past the event: not valid)",
@@ -373,9 +375,13 @@ def simulate_(
     ]
     if lin:
         v = out_json["mean_velocity_m_s"]
+        axis = math.isfinite(summ.get("mean_rate", math.nan))
         rows.insert(
             5,
-            ("mean velocity", f"{v * 1e3:.4f} mm/s" if v is not None and math.isfinite(v) else "—"),
+            (
+                "mean velocity" if axis else "mean velocity (drift speed: no axis)",
+                f"{v * 1e3:.4f} mm/s" if v is not None and math.isfinite(v) else "—",
+            ),
         )
     if res.control is not None:
         rows += loop_rows(res.control)
@@ -385,6 +391,15 @@ def simulate_(
         ["stopped at the event (use --on-event continue to go on)"] if res.stopped else None,
     )
     _check_events(res)
+
+
+def _step_cell(summ: dict, skip: int, events, u) -> str:
+    """The table's mean step: "—" without steady cycles or past an event, "— (no axis)"
+    for a custom command that has none."""
+    if summ["cycles"] <= skip or events:
+        return "—"
+    step = summ["mean_step"]
+    return u(step) if math.isfinite(step) else "— (no axis)"
 
 
 def _check_events(res) -> None:

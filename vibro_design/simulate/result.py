@@ -92,7 +92,10 @@ class SimResult:
         return self.cycles.iloc[skip:]
 
     def summary(self, skip: int = 1) -> dict:
-        """Mean step and velocity over the cycles after the first ``skip`` [SI]."""
+        """Mean step and velocity over the cycles after the first ``skip`` [SI]:
+        ``mean_rate`` along the command's axis (NaN where a segment has none), and
+        ``drift_speed``, the speed of the mean displacement |sum (dx, dy)| over their time
+        [m/s]."""
         c = self.cycles
         steady = c.iloc[skip:] if len(c) > skip else c
         out = {
@@ -106,7 +109,11 @@ class SimResult:
             out["mean_dx_m"] = float(steady["dx"].mean())
             out["mean_dy_m"] = float(steady["dy"].mean())
             out["mean_dpsi_rad"] = float(steady["dpsi"].mean())
-            out["mean_rate"] = float(steady["step"].sum() / dur) if dur > 0 else math.nan
+            # min_count: steps without an axis (NaN) give NaN, not a sum of nothing (0)
+            step_sum = float(steady["step"].sum(min_count=len(steady)))
+            out["mean_rate"] = step_sum / dur if dur > 0 else math.nan
+            drift = math.hypot(float(steady["dx"].sum()), float(steady["dy"].sum()))
+            out["drift_speed"] = drift / dur if dur > 0 else math.nan
         return out
 
 
