@@ -156,6 +156,19 @@ def test_cli_bad_input_exit_2(args, capsys):
     assert err.count("\n") == 0 and "error" in err and "Traceback" not in err
 
 
+def test_cli_custom_rotation_senses_report_radians(capsys):
+    """A custom command whose three senses are one is a rotation: its steps are radians
+    (they were printed as µm and put in mean_step_m), the cycle model's to 1e-6."""
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", "--mode", "custom", "--omega=-2196rpm,-2196rpm,-2196rpm",
+              "--duration", "0.1s", "--json"])  # fmt: skip
+    assert exc.value.code == 0
+    data = json.loads(capsys.readouterr().out)
+    assert "mean_step_m" not in data and "mean_angular_velocity_rad_s" in data
+    ref = abs(float(cycle(paper_design(), 2196 * math.pi / 30, "rotation").step[0]))
+    assert abs(data["mean_step_rad"]) == pytest.approx(ref, rel=1e-6)
+
+
 def test_cli_json(tmp_path, capsys):
     out = tmp_path / "trace.csv"
     with pytest.raises(SystemExit) as exc:

@@ -4,9 +4,8 @@ against every stretch integrated (``repeat=False``).
 Tolerances:
 
 - the premise, by the integrator alone: a run from a rotated and shifted pose is the run
-  from the origin moved rigidly, to the integration's error: the general slip's rtol 1e-9
-  of the pose (CVODES controls the error relative to the state, and the state holds the
-  pose) for each slip (observed 3.5e-12 m at 2.2e-3 m after 4 slips);
+  from the origin moved rigidly, to 1e-7 of the step per cycle summed (each slip is
+  integrated in its own frame; observed 6e-13 m after 4 cycles of 12 µm);
 - re-used against integrated: each cycle's step within 1e-6 of the largest step, the bound
   the general path keeps against the cycle model per cycle (tests/test_simulate_slipstop;
   an integrated cycle differs from the one re-used by its own error, observed up to 3e-7);
@@ -108,7 +107,9 @@ def test_reused_stretches_match_every_stretch_integrated(name):
 
 
 def test_the_motion_from_a_moved_pose_is_the_moved_motion():
-    """The premise, by the integrator alone: the equations do not see the pose."""
+    """The premise, by the integrator alone: the simulation does not see the pose (its
+    stick test, the glides handed to the general slip, each slip integrated in its own
+    frame and moved)."""
     seg = [segment(None, "translation", W, 0.1, phase=(0.0, 0.3, 0.0))]
     p0 = np.array([2e-3, -1e-3, 0.9])
     a = simulate(paper_design(), seg, record=True, repeat=False, glide=False)
@@ -121,13 +122,15 @@ def test_the_motion_from_a_moved_pose_is_the_moved_motion():
         [np.interp(t, b.trace["t"], b.trace["x"]), np.interp(t, b.trace["t"], b.trace["y"])]
     )
     assert float(np.hypot(x, y).max()) > 5e-5  # it travelled
-    # CVODES's error control is relative to the state, which holds the pose itself: each
-    # slip (n of them) is good to rtol 1e-9 of the pose's size
+    # the two runs' slips start from states equal to rounding, each integrated in its own
+    # frame: 1e-7 of the step per cycle, summed (the bound of the far-from-the-origin test
+    # in tests/test_simulate_general_robust.py; observed 6e-13 m after 4 cycles of 12 µm,
+    # 1.3e-8 a cycle; L = 0.05 m turns it into yaw, observed 3.9e-13 rad)
     n = len(a.cycles) + 1
-    size = float(np.abs(want).max())
-    assert np.abs(got - want).max() <= 1e-9 * size * n
+    bound = 1e-7 * float(np.abs(a.cycles["step"]).max()) * n
+    assert np.abs(got - want).max() <= bound
     psi = np.interp(t, b.trace["t"], b.trace["psi"]) - p0[2]
-    assert np.abs(psi - a.trace["psi"].to_numpy()).max() <= 1e-9 * p0[2] * n
+    assert np.abs(psi - a.trace["psi"].to_numpy()).max() <= bound / 0.05
 
 
 def test_events_are_kept_and_found_at_the_same_instants():

@@ -257,7 +257,8 @@ def simulate_(
 
         warn(
             f"CVODES gave up on {res.stats['slip_fallbacks']} general slip phase(s) (its "
-            "message above); each was integrated again by LSODA on the same equations"
+            "message above, whose t is the fraction of its window); each was integrated "
+            "again by LSODA on the same equations"
         )
     held = res.stats.get("held_support_s", 0.0)
     if held > 0.0:
@@ -266,8 +267,8 @@ def simulate_(
         warn(
             f"a support was held while the others slid for {held * 1e3:.3g} ms of the run "
             "(a partial stick, e.g. a pivot about a support): the general slip carries it "
-            "by regularised friction whose error there is not controlled (steps of cycles "
-            "that should be equal were seen 10 % apart); take the figures as estimates"
+            "by regularised friction whose error there the tolerances do not control (a "
+            "few per cent in a case checked); take the figures as estimates"
         )
     if v3 is not None and not len(res.cycles) and not res.events:
         from .common import warn
@@ -277,7 +278,8 @@ def simulate_(
             "(0.8 V in Table 1) a shaft stalls against friction "
             "and the eccentric's weight"
         )
-    lin = mode != "rotation"
+    # a custom command whose senses are a rotation's steps in radians
+    lin = seg.axis()[0] != "rotation"
     key = "mean_step_m" if lin else "mean_step_rad"
     c = res.cycles
     out_json = {
@@ -329,7 +331,7 @@ def simulate_(
     if plot:
         from ..simulate.plots import fig7, fig_rotation, save_figure
 
-        if mode == "rotation":
+        if not lin:  # a rotation, or a custom command whose senses are one
             fig = fig_rotation(res, d)
         else:
             ax_dir = seg.axis()[1] if mode == "translation" else None

@@ -12,7 +12,8 @@ to the next state at rest, within one segment, when no event (tipping, lift-off)
 it and it is not of zero length; it is stored the second time it is integrated from its
 key (the first runs before the general slip has its predictions from earlier slips, the
 stop and the reversal of :mod:`.slipode`, which the later ones use). It is re-used at a
-later state at rest of the same mode where every motor angle (mod 2 pi) falls in the same
+later state at rest of the same kind (its ``mode``: stuck, or starting to glide; stretches
+are shared by segments of any command) where every motor angle (mod 2 pi) falls in the same
 ``ANGLE_TOL`` bin and the speeds are the same floats, provided it ends before the segment
 does. Angles in one bin differ by less than ``ANGLE_TOL``: the stretch is then shifted in
 time by at most ``ANGLE_TOL`` / omega (4e-12 s at 2300 rpm), a relative error of the order
