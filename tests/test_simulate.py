@@ -165,6 +165,7 @@ def test_cli_custom_rotation_senses_report_radians(capsys):
     assert exc.value.code == 0
     data = json.loads(capsys.readouterr().out)
     assert "mean_step_m" not in data and "mean_angular_velocity_rad_s" in data
+    assert data["axis"] == {"kind": "rotation", "direction_deg": None}
     ref = abs(float(cycle(paper_design(), 2196 * math.pi / 30, "rotation").step[0]))
     assert abs(data["mean_step_rad"]) == pytest.approx(ref, rel=1e-6)
 

@@ -73,6 +73,7 @@ def test_the_command_line_warns_of_a_held_support():
     assert "Traceback" not in proc.stderr
     data = json.loads(proc.stdout)
     assert data["held_support_s"] > 0.0 and data["mean_step_m"] is None
+    assert data["axis"] == {"kind": None, "direction_deg": None}
     net = math.hypot(data["net_velocity_x_m_s"], data["net_velocity_y_m_s"])
     assert abs(data["mean_velocity_m_s"] / net - 1.0) < 0.1
 

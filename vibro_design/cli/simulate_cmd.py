@@ -282,8 +282,11 @@ def simulate_(
     lin = seg.axis()[0] != "rotation"
     key = "mean_step_m" if lin else "mean_step_rad"
     c = res.cycles
+    ax_kind, ax_dir = seg.axis()
     out_json = {
         "mode": mode,
+        # what the steps are measured along (a custom command: inferred from its senses)
+        "axis": {"kind": ax_kind, "direction_deg": ax_dir},
         "duration_s": T,
         "t_end_s": res.stats["t_end_s"],
         "omega_rad_s": list(w3) if w3 else None,
@@ -345,7 +348,7 @@ def simulate_(
         return
     u = (lambda x: f"{x * 1e6:.4f} µm") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
     rows = [
-        ("mode", mode),
+        ("mode", mode if mode != "custom" else _custom_axis(seg)),
         (
             "speeds" if motor == "ideal" else "speeds (reference)" if closed else "speeds (set)",
             ", ".join(rpm_str(w) for w in w3) if w3 else "DC motors",
@@ -393,6 +396,16 @@ def simulate_(
         ["stopped at the event (use --on-event continue to go on)"] if res.stopped else None,
     )
     _check_events(res)
+
+
+def _custom_axis(seg) -> str:
+    """A custom command's row: the axis its senses give its steps, if any."""
+    kind, direction = seg.axis()
+    if kind == "translation":
+        return f"custom (senses of a translation along {direction:g}°: the steps are along it)"
+    if kind == "rotation":
+        return "custom (senses of a rotation: the steps are yaw)"
+    return "custom (no axis)"
 
 
 def _step_cell(summ: dict, skip: int, events, u) -> str:
