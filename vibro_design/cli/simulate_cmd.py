@@ -252,24 +252,7 @@ def simulate_(
     if closed:  # the cycles of the spin-up, and one to settle, are not the steady motion
         skip = int((res.cycles["segment"] == 0).sum()) + 1
     summ = res.summary(skip=skip)
-    if res.stats.get("slip_fallbacks", 0):
-        from .common import warn
-
-        warn(
-            f"CVODES gave up on {res.stats['slip_fallbacks']} general slip phase(s) (its "
-            "message above, whose t is the fraction of its window); each was integrated "
-            "again by LSODA on the same equations"
-        )
-    held = res.stats.get("held_support_s", 0.0)
-    if held > 0.0:
-        from .common import warn
-
-        warn(
-            f"a support was held while the others slid for {held * 1e3:.3g} ms of the run "
-            "(a partial stick, e.g. a pivot about a support): the general slip carries it "
-            "by regularised friction whose error there the tolerances do not control (a "
-            "few per cent in a case checked); take the figures as estimates"
-        )
+    _warn_solver(res.stats)
     if v3 is not None and not len(res.cycles) and not res.events:
         from .common import warn
 
@@ -278,11 +261,10 @@ def simulate_(
             "(0.8 V in Table 1) a shaft stalls against friction "
             "and the eccentric's weight"
         )
-    # a custom command whose senses are a rotation's steps in radians
-    lin = seg.axis()[0] != "rotation"
+    ax_kind, ax_dir = seg.axis()
+    lin = ax_kind != "rotation"  # a custom command whose senses are a rotation's: radians
     key = "mean_step_m" if lin else "mean_step_rad"
     c = res.cycles
-    ax_kind, ax_dir = seg.axis()
     out_json = {
         "mode": mode,
         # what the steps are measured along (a custom command: inferred from its senses)
@@ -348,7 +330,7 @@ def simulate_(
         return
     u = (lambda x: f"{x * 1e6:.4f} µm") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
     rows = [
-        ("mode", mode if mode != "custom" else _custom_axis(seg)),
+        ("mode", mode if mode != "custom" else _custom_axis(ax_kind, ax_dir)),
         (
             "speeds" if motor == "ideal" else "speeds (reference)" if closed else "speeds (set)",
             ", ".join(rpm_str(w) for w in w3) if w3 else "DC motors",
@@ -398,9 +380,28 @@ def simulate_(
     _check_events(res)
 
 
-def _custom_axis(seg) -> str:
+def _warn_solver(stats: dict) -> None:
+    """Warn of the general slips CVODES gave up on and of a support held in one."""
+    from .common import warn
+
+    if stats.get("slip_fallbacks", 0):
+        warn(
+            f"CVODES gave up on {stats['slip_fallbacks']} general slip phase(s) (its "
+            "message above, whose t is the fraction of its window); each was integrated "
+            "again by LSODA on the same equations"
+        )
+    held = stats.get("held_support_s", 0.0)
+    if held > 0.0:
+        warn(
+            f"a support was held while the others slid for {held * 1e3:.3g} ms of the run "
+            "(a partial stick, e.g. a pivot about a support): the general slip carries it "
+            "by regularised friction whose error there the tolerances do not control; take "
+            "the figures as estimates"
+        )
+
+
+def _custom_axis(kind, direction) -> str:
     """A custom command's row: the axis its senses give its steps, if any."""
-    kind, direction = seg.axis()
     if kind == "translation":
         return f"custom (senses of a translation along {direction:g}°: the steps are along it)"
     if kind == "rotation":

@@ -34,9 +34,9 @@ slip (``Integrator.general = True``): steps within 3e-6 of the exact glide. Its 
 though, depends on a contact speed of ~V_REG that is a difference of body velocities a
 million times larger, which the tolerances do not control: where a support stays held
 (a slip that starts pivoting about it, as unequal speeds can give) the steps depend on
-the integration by a few per cent (1.5 % between slip tolerances 1e-9 and 1e-11 in a case
-checked). The time with a support held is counted (``held_s``,
-``SimResult.stats["held_support_s"]``) and the command line warns of it.
+the integration by a few per cent (in a case checked). The time with a support held is
+counted (``held_s``, ``SimResult.stats["held_support_s"]``) and the command line warns of
+it.
 
 Reactions reaching zero (tipping; all three: lift-off) are looked for in every phase: the
 reactions are sampled 96 times per revolution, each local minimum near zero is refined, so

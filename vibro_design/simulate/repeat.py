@@ -21,10 +21,9 @@ of ``ANGLE_TOL`` in its step.
 
 Every copy carries the integration error of the stretch it copies: the copies' steps are
 all equal, so that error is a bias of the mean step rather than a scatter, within the
-general path's 1e-6 per cycle (2e-8 to 1e-7 in four cases against an integration at rtol
-1e-11). The time a support is held during the stretch (``Integrator.held_s``) is counted
-again for each copy. ``simulate(..., repeat=False)`` integrates every stretch (the
-reference).
+general path's 1e-6 per cycle. The time a support is held during the stretch
+(``Integrator.held_s``) is counted again for each copy. ``simulate(..., repeat=False)``
+integrates every stretch (the reference).
 """
 
 from __future__ import annotations

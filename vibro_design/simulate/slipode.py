@@ -30,6 +30,7 @@ import math
 import numpy as np
 
 from ..interrupts import through
+from .repeat import Motion
 from .stepover import StepOver
 
 # a window predicted to end at a stop ends this many revolutions short of it (1e-8 s at
@@ -157,11 +158,8 @@ class CvodesSlip:
         -------
         t_end [s], y_end (6,), stopped (bool), GridSolution over [t0, t_end]
         """
-        from .repeat import Motion
-
         y0 = np.asarray(y0, float)
-        c, s = math.cos(y0[2]), math.sin(y0[2])
-        home = np.array([0.0, 0.0, 0.0, c * y0[3] + s * y0[4], c * y0[4] - s * y0[3], y0[5]])
+        home = Motion(y0, np.zeros(6), 0.0).rows(y0, velocities=True)  # at the origin
         mv = Motion(np.zeros(6), y0, 0.0)
         t_end, y_end, stopped, sol = self._run(kin, t0, t1, home, period)
         sol.motion = mv
