@@ -196,7 +196,7 @@ def warm_starts(n: int = 20) -> None:
     from the neighbour's design (values), warm from its OptResult read back from its
     serialisation (values and multipliers, IPOPT's warm-start options)."""
     from vibro_design.optimise import DesignSpace, OptResult, optimise
-    from vibro_design.study.runner import bisection_levels
+    from vibro_design.study.plan import bisection_levels
 
     space = DesignSpace.default()
     ends = optimise(space, "resolution", multistart=4), optimise(space, "speed", multistart=4)

@@ -322,6 +322,17 @@ def test_lengths_print_in_nm_below_a_micrometre():
     assert fmt.length(float("nan")) == "—" and fmt.rpm(None) == "—"
 
 
+def test_fixed_point_zero_is_unsigned_and_counts_agree_in_number():
+    """A pose or step that rounds to zero prints without a sign (a yaw of -1e-12 rad read
+    "-0.00000 mrad"); signs that survive the rounding stay; one cycle, not "1 cycles"."""
+    assert fmt.fixed(-1e-12, 5, "mrad", 1e3) == "0.00000 mrad"
+    assert fmt.fixed(-2e-8, 5, "mrad", 1e3) == "-0.00002 mrad"
+    assert fmt.fixed(1.23456e-6, 4, "µm", 1e6) == "1.2346 µm"
+    assert fmt.fixed(float("nan"), 3, "µm", 1e6) == "—" and fmt.fixed(0.5, 2) == "0.50"
+    assert fmt.count(1, "cycle") == "1 cycle" and fmt.count(0, "cycle") == "0 cycles"
+    assert fmt.count(12, "cycle") == "12 cycles"
+
+
 def test_report_text_units_semicolons_appendix_and_provenance(tmp_path, capsys, monkeypatch):
     from pypdf import PdfReader
 

@@ -39,6 +39,22 @@ def num(x, digits: int = 4) -> str:
     return "—" if missing(x) else f"{x:.{digits}g}"
 
 
+def fixed(x, digits: int, unit: str = "", scale: float = 1.0) -> str:
+    """``x * scale`` with ``digits`` decimals and its unit; a value that rounds to zero
+    prints unsigned ("0.00000 mrad", not "-0.00000 mrad"); "—" when missing."""
+    if missing(x):
+        return "—"
+    s = f"{x * scale:.{digits}f}"
+    if s.startswith("-") and float(s) == 0.0:
+        s = s[1:]
+    return f"{s} {unit}".strip()
+
+
+def count(n: int, noun: str) -> str:
+    """'1 cycle', '3 cycles' (``noun`` singular; an English plural by "s")."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 def rpm(omega) -> str:
     """'2250.0 rpm' [rad/s in]."""
     return "—" if missing(omega) else f"{omega * RPM:.1f} rpm"

@@ -6,6 +6,7 @@ import math
 
 import click
 
+from .. import fmt
 from .common import Quantity, design_options, emit_json, get_design, rpm_str, table
 
 
@@ -103,7 +104,11 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
     if as_json:
         emit_json(out)
     else:
-        f = (lambda x: f"{x * 1e6:.4f} µm") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
+        f = (
+            (lambda x: fmt.fixed(x, 4, "µm", 1e6))
+            if lin
+            else (lambda x: fmt.fixed(x, 5, "mrad", 1e3))
+        )
         deg = lambda t: "—" if not math.isfinite(t) else f"{math.degrees(t):.2f} deg"  # noqa: E731
         rows = [
             ("omega", rpm_str(omega)),

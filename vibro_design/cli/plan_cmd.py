@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from .. import fmt
 from .common import design_options, emit_json, get_design, margin_option, table, warn
 from .servo_options import (
     build_speed_control,
@@ -266,7 +267,9 @@ def _print(sched, run, files) -> None:
             )
         )
     tx, ty, tpsi = sched.target
-    rows.append(("target pose", f"x {_length(tx)}, y {_length(ty)}, psi {tpsi * 1e3:.4f} mrad"))
+    rows.append(
+        ("target pose", f"x {_length(tx)}, y {_length(ty)}, psi {fmt.fixed(tpsi, 4, 'mrad', 1e3)}")
+    )
     notes = list(sched.notes)
     if run is not None:
         x, y, psi = run.pose
@@ -275,7 +278,7 @@ def _print(sched, run, files) -> None:
         rows.append(
             (
                 f"final pose ({label})",
-                f"x {_length(x)}, y {_length(y)}, psi {psi * 1e3:.4f} mrad",
+                f"x {_length(x)}, y {_length(y)}, psi {fmt.fixed(psi, 4, 'mrad', 1e3)}",
             )
         )
         rows.append(
@@ -290,7 +293,7 @@ def _print(sched, run, files) -> None:
             if a["mode"] == "translation":
                 got, want = _length(a["achieved"]), _length(a["commanded"])
             else:
-                got, want = f"{a['achieved'] * 1e3:.4f} mrad", f"{a['commanded'] * 1e3:.4f} mrad"
+                got, want = (fmt.fixed(a[k], 4, "mrad", 1e3) for k in ("achieved", "commanded"))
             rows.append(
                 (f"  command {a['index']}", f"achieved {got} of {want} ({a['rel_error']:+.2%})")
             )

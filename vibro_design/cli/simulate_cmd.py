@@ -6,6 +6,7 @@ import math
 
 import click
 
+from .. import fmt
 from .common import design_options, emit_json, get_design, replacing, rpm_str, table
 from .servo_options import (
     build_speed_control,
@@ -328,7 +329,7 @@ def simulate_(
         emit_json(out_json)
         _check_events(res)
         return
-    u = (lambda x: f"{x * 1e6:.4f} µm") if lin else (lambda x: f"{x * 1e3:.5f} mrad")
+    u = (lambda x: fmt.fixed(x, 4, "µm", 1e6)) if lin else (lambda x: fmt.fixed(x, 5, "mrad", 1e3))
     rows = [
         ("mode", mode if mode != "custom" else _custom_axis(ax_kind, ax_dir)),
         (
@@ -337,7 +338,7 @@ def simulate_(
         ),
         ("motor", "ideal" if motor == "ideal" else "DC (Table 1)"),
         ("voltage", ", ".join(f"{v:g} V" for v in v3) if v3 else "—"),
-        ("simulated", f"{dur:.4g} s, {summ['cycles']} cycles"),
+        ("simulated", f"{dur:.4g} s, {fmt.count(summ['cycles'], 'cycle')}"),
         (
             "mean step (after the first cycle)"
             if skip == 1
@@ -346,8 +347,8 @@ def simulate_(
         ),
         (
             "final pose" if not res.events else "pose at the end (past the event: not valid)",
-            f"x {res.pose[0] * 1e6:.3f} µm, y {res.pose[1] * 1e6:.3f} µm, "
-            f"psi {res.pose[2] * 1e3:.5f} mrad"
+            f"x {fmt.fixed(res.pose[0], 3, 'µm', 1e6)}, y {fmt.fixed(res.pose[1], 3, 'µm', 1e6)}, "
+            f"psi {fmt.fixed(res.pose[2], 5, 'mrad', 1e3)}"
             if not (res.events and not res.stopped)
             else "—",
         ),
