@@ -173,3 +173,24 @@ def test_errors_show_values_in_the_units_a_person_typed(args, words):
     like -4.9999999999999996e-06."""
     line = assert_one_line_error(run(*args), *words)
     assert "e-0" not in line
+
+
+@pytest.mark.parametrize(
+    "args", [("optimise",), ("derive",), ("cycle", "--omega", "2250rpm", "--json")]
+)
+def test_a_reader_that_goes_away_ends_the_command_quietly(args):
+    """`vibro-design ... | head`: stdout's reader closes before the command writes. The
+    command ends with 141 (128 + SIGPIPE, as a shell reports it), prints nothing on stderr,
+    and is not reported as an internal error (status 1; rich's own handler exits 1)."""
+    import subprocess
+    import sys
+
+    p = subprocess.Popen(
+        [sys.executable, "-m", "vibro_design", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    p.stdout.close()  # long before the command's first write (its imports take ~0.1 s)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 141, err
+    assert err == b""

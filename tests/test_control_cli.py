@@ -75,8 +75,28 @@ def test_plan_refuses_a_step_below_the_resolution_and_a_missing_out_folder(tmp_p
     f.write_text(text.replace('step = "5um"', 'step = "0.001um"', 1))
     assert_one_line_error(run("plan", str(f), "--no-simulate"), "below the design's resolution")
     out = tmp_path / "missing" / "dir"
-    assert_one_line_error(run("plan", str(f), "--out", str(out)), "no such folder")
+    # refused before any folder is made (a missing --out folder is made only to write)
+    assert_one_line_error(run("plan", str(f), "--out", str(out)), "below the design's resolution")
     assert not out.parent.exists()
+    (tmp_path / "a_file").write_text("")
+    assert_one_line_error(
+        run("plan", str(f), "--out", str(tmp_path / "a_file" / "dir")), "is a file, not a folder"
+    )
+
+
+def test_plan_makes_a_missing_out_folder_and_its_parents(tmp_path):
+    """As in the README's quick start, before any study made results/: the folders are made,
+    and the outputs written there."""
+    from cli_util import run
+
+    out = tmp_path / "results" / "open_loop"
+    p = run("plan", "open_loop_example", "--no-simulate", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    assert sorted(f.name for f in out.iterdir()) == [
+        "schedule.csv",
+        "schedule.json",
+        "summary.json",
+    ]
 
 
 def test_tune_json_and_delta_omega_from_it(tmp_path):
@@ -183,3 +203,32 @@ def test_the_loop_s_options_without_the_loop_are_said_to_do_nothing():
     assert "--sensor: the speed loop's settings, unused without --speed-control pi" in p.stderr
     p = run("simulate", "--omega", "2250rpm", "--duration", "0.05s")
     assert p.returncode == 0 and "unused" not in p.stderr, p.stderr
+
+
+def test_plan_outputs_that_fail_part_way_leave_no_file_and_no_folder(tmp_path):
+    """A write that fails after the first file (here a figure that cannot be saved) removes
+    the files this run wrote and the folders it made."""
+    from vibro_design.cli.plan_cmd import _write_outputs
+
+    out = tmp_path / "new" / "plan"
+    with pytest.raises(AttributeError):
+        _write_outputs(out, {"summary.json": "{}\n", "trajectory.png": object()}, None)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_paper_plan_does_not_survive_a_motor_model_error_of_10_percent():
+    """README ("Closed-loop speed control"): with the feed-forward's motor model 10 % off,
+    the PI loop leaves a speed error the platform cannot take: the plan's translations come
+    out backwards (relative error below -100 %), its rotation more than half short, and the
+    command says so (exit 3)."""
+    from cli_util import run
+
+    p = run("plan", "open_loop_example", "--motor", "dc", "--speed-control", "pi",
+            "--model-error", "10%", "--json")  # fmt: skip
+    assert p.returncode == 3, p.stderr
+    cmds = json.loads(p.stdout)["simulation"]["commands"]
+    trans = [c for c in cmds if c["mode"] == "translation"]
+    rot = [c for c in cmds if c["mode"] == "rotation"]
+    assert trans and rot
+    assert all(c["rel_error"] < -1.0 for c in trans), [c["rel_error"] for c in trans]
+    assert all(-1.0 < c["rel_error"] < -0.5 for c in rot), [c["rel_error"] for c in rot]

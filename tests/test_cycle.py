@@ -105,6 +105,26 @@ def test_step_grows_with_omega_above_onset(paper):
     assert np.all(np.diff(cycle(paper, w).step) > 0)
 
 
+@pytest.mark.parametrize("mode", ["translation", "rotation"])
+def test_velocity_rises_with_omega_from_onset_to_lift_off_at_every_friction(paper, mode):
+    """README ("Optimiser"): the velocity rises strictly with omega from the onset of net
+    motion to lift-off (past tipping too: the pattern map alone), so the speed optimum lies
+    at omega_max: 200 frictions from 0.01 to 2, 400 speeds each."""
+    from vibro_design import limits
+
+    checked = 0
+    for mu in np.geomspace(0.01, 2.0, 200):
+        d = paper.replace(mu=float(mu))
+        lo, hi = float(limits.omega_onset(d, mode)), float(limits.omega_hop(d, mode))
+        if not lo < hi:
+            continue
+        w = np.linspace(lo * (1 + 1e-4), hi * (1 - 1e-4), 400)
+        v = np.asarray(cycle(d, w, mode, check_limits=False).velocity)
+        assert np.all(np.isfinite(v)) and np.all(np.diff(v) > 0), mu
+        checked += 1
+    assert checked >= 150
+
+
 designs = st.fixed_dictionaries(
     {
         "r": st.floats(0.001, 0.005),

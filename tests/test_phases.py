@@ -117,6 +117,25 @@ def test_pattern_map_facts():
     assert np.all(kernel.onset_gap_slope(al, b1) < 0)
 
 
+def test_continuous_sliding_only_at_low_friction():
+    """README ("The per-cycle model"): continuous sliding needs translation mu below about
+    0.19. The pattern is a function of (alpha, beta) alone and continuous sliding comes last
+    along rising speed, so the widest case is beta just above alpha (just below lift-off):
+    the largest alpha with a continuous cycle there lies between the frictions 0.18 and 0.19
+    (alpha = atan(2 mu / sqrt 3)), and above it no beta in (alpha, pi/2) gives one."""
+    al = np.linspace(0.15, 0.25, 10001)
+    code = phases._steady(al, al + 1e-7)[0]
+    a_star = float(al[code == phases.CONTINUOUS].max())
+    mu_star = math.sqrt(3.0) / 2.0 * math.tan(a_star)
+    assert 0.18 < mu_star < 0.19
+    rng = np.random.default_rng(11)
+    A = rng.uniform(a_star + 1e-4, 1.5, 20000)
+    B = A + rng.uniform(1e-9, 1.0, A.size) * (math.pi / 2 - A)
+    assert not np.any(phases._steady(A, B)[0] == phases.CONTINUOUS)
+    below = rng.uniform(0.01, a_star, 2000)
+    assert np.all(phases._steady(below, below + 1e-7)[0] == phases.CONTINUOUS)
+
+
 def test_batch_of_designs_equals_one_at_a_time():
     """A Params batch through the same code gives what each design gives alone."""
     from vibro_design.design import Params

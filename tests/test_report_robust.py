@@ -100,3 +100,40 @@ def test_the_section_says_none_for_an_empty_window_and_a_tipping_nominal():
     assert rows["nominal speed at the commanded speed"] == (
         "none (the nominal design: tipping at this speed)"
     )
+
+
+def test_optimisation_section_of_a_robust_optimum_shows_its_objective_at_its_speed():
+    """A robust speed optimum is commanded below omega_max and its objective is a worst
+    case: the optimisation section gives the objective and the nominal speed at the
+    commanded speed (not the nominal speed at omega_max beside the commanded omega, as it
+    did), each re-checked from the design: the worst case is the velocity of the design
+    with mu x 1.2 at 0.98 x the commanded speed (the corner typed in by hand, 1e-9: the
+    NLP's confirmation is to 1e-6 of the objective); the nominal speed the cycle model's at
+    the commanded speed; and the speed at omega_max is labelled as such."""
+    from vibro_design.design import Design
+    from vibro_design.optimise import DesignSpace, optimise
+    from vibro_design.report.present import optimisation_text
+    from vibro_design.robust import Uncertainty
+
+    unc = Uncertainty.parse(["mu=20%"], "2%")
+    res = optimise(DesignSpace.default(), "speed", uncertainty=unc)
+    assert res.optimal
+    result = res.to_json()
+    d = Design.from_dict(res.design.to_dict())
+    n = collect(d, result=result, uncertainty=unc, errata=False)["optimisation"]
+    rob = n["robust"]
+    w = result["omega_rad_s"]
+    assert w < result["omega_max_rad_s"] * (1 - 1e-3)  # commanded below omega_max
+    corner = phases.solve(reduce(d.replace(mu=d.mu * 1.2)), [0.98 * w])
+    assert rob["check_objective_value"] == pytest.approx(float(corner.velocity[0]), rel=1e-9)
+    assert rob["objective_value"] == pytest.approx(rob["check_objective_value"], rel=1e-6)
+    nominal = phases.solve(reduce(d), [w])
+    assert rob["check_nominal_speed_m_s"] == pytest.approx(float(nominal.velocity[0]), rel=1e-12)
+    assert rob["nominal_speed_m_s"] == pytest.approx(rob["check_nominal_speed_m_s"], rel=1e-6)
+    rows = {r["item"]: r["value"] for r in optimisation_text(n, d.to_dict())["rows"]}
+    assert "operating point ω (commanded)" in rows
+    assert "objective: optimiser / cycle model's worst case at ω" in rows
+    assert "speed at ω_max (nominal): optimiser / cycle model re-check" in rows
+    # without tolerances to re-check with, the section says so instead of a number
+    bare = collect(d, result=result, errata=False)["optimisation"]["robust"]
+    assert bare["check_objective_value"] is None

@@ -32,6 +32,8 @@ PARAMETERS: dict[str, tuple[str, str]] = {
 
 MASS_MODELS = ("paper", "rigid")
 DESIGN_VARIABLES = ("r", "m", "M", "l", "h_o", "a", "mu")
+#: the parameters a tolerance may name (:mod:`vibro_design.robust.uncertainty`)
+UNCERTAIN = (*DESIGN_VARIABLES, "I")
 
 
 @dataclass(frozen=True)
@@ -361,17 +363,75 @@ def apply_settings(design: Design, settings: list[str] | tuple[str, ...]) -> Des
     return changed
 
 
+#: the keys of a design file's ``[operating]`` table: commanded speeds, read by ``check``
+OPERATING_KEYS = ("translation_omega", "rotation_omega")
+
+
+def file_tables() -> dict[str, tuple[str, ...]]:
+    """The tables a design file may carry besides ``[design]`` and the keys of each:
+    ``[operating]`` (commanded speeds) and ``[uncertainty]`` (the tolerances: an uncertain
+    parameter or ``speed_error``), as ``optimise --out`` writes them and ``check`` reads
+    them."""
+    return {"operating": OPERATING_KEYS, "uncertainty": (*UNCERTAIN, "speed_error")}
+
+
+def _check_tables(data: dict, path) -> None:
+    """Refuse what a design file with a ``[design]`` table may not hold: an unknown table,
+    an unknown key in ``[operating]`` or ``[uncertainty]``, a value outside the tables (a
+    typo is never silently ignored). The values themselves are checked where they are used
+    (``check`` reads the two tables)."""
+    extra = file_tables()
+    known = ", ".join(("design", *extra))
+    for key, value in data.items():
+        if key == "design":
+            continue
+        if key not in extra:
+            if isinstance(value, dict):
+                raise InputError(f"design file {path} [{key}]: unknown table (known: {known})")
+            raise InputError(
+                f"design file {path}: {key}: a value outside the tables (the parameters go in "
+                f"[design]; tables: {known})"
+            )
+        if not isinstance(value, dict):
+            raise InputError(f"design file {path}: [{key}] must be a table")
+        for k in value:
+            if k not in extra[key]:
+                what = "not an uncertain parameter" if key == "uncertainty" else "unknown key"
+                raise InputError(
+                    f"design file {path} [{key}] {k}: {what} (known: {', '.join(extra[key])})"
+                )
+
+
 def load(path: str | Path) -> Design:
     """Read a design file (TOML).
 
     The parameters sit in a ``[design]`` table or at the top level; values are SI numbers or
     strings with units (``r = "2mm"``). A ``preset = "paper"`` key starts from a preset.
+    Beside ``[design]`` a file may carry ``[operating]`` and ``[uncertainty]`` (see
+    :func:`file_tables`); any other table or key is refused.
+
+    Parameters
+    ----------
+    path : str or Path
+        The design file.
+
+    Returns
+    -------
+    Design
+
+    Raises
+    ------
+    InputError
+        Naming the file and the table or key, for a file that cannot be read, an unknown
+        table or key, or a parameter outside its domain.
     """
     from .tomlfile import read_toml
 
     p = Path(path)
     data = read_toml(p, f"design file {path}")
-    if "design" not in data:
+    if "design" in data:
+        _check_tables(data, path)
+    else:
         tables = [k for k, v in data.items() if isinstance(v, dict)]
         if tables:
             raise InputError(

@@ -49,6 +49,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
 _RUNNING: dict = {}
 
 
+class PipeClosed(Exception):
+    """stdout's reader went away while a command wrote (``vibro-design ... | head``)."""
+
+
 class LazyGroup(click.Group):
     """A click group whose commands are imported on first use."""
 
@@ -56,6 +60,14 @@ class LazyGroup(click.Group):
         name, cmd, rest = super().resolve_command(ctx, args)
         _RUNNING["command"] = cmd
         return name, cmd, rest
+
+    def invoke(self, ctx):
+        """The command; a broken pipe leaves it as :class:`PipeClosed` (click would turn it
+        into exit status 1, which this command line keeps for internal errors)."""
+        try:
+            return super().invoke(ctx)
+        except BrokenPipeError:
+            raise PipeClosed from None
 
     def list_commands(self, ctx):
         return sorted(COMMANDS)
@@ -80,8 +92,9 @@ class LazyGroup(click.Group):
 def cli():
     """Design vibration-motor mini-robots (SI units inside; units allowed on input).
 
-    Every command takes --design FILE.toml, repeated --set NAME=VALUE (r=2mm, M=30g, mu=0.5)
-    and --json. Without --design the paper's design (Table 2, r = 2 mm) is used.
+    Every command but examples takes --design FILE.toml and repeated --set NAME=VALUE
+    (r=2mm, M=30g, mu=0.5); every command takes --json. Without --design the paper's design
+    (Table 2, r = 2 mm) is used.
     """
 
 
@@ -132,12 +145,17 @@ def main(argv: list[str] | None = None) -> None:
     _RUNNING.clear()
     in_main = threading.current_thread() is threading.main_thread()
     old = signal.signal(signal.SIGTERM, on_sigterm) if in_main else None
+    code = 1
     try:
         with warnings.catch_warnings():
             # numpy's floating-point warnings are no message for a user: results outside the
             # model are reported as such (exit 3), never as raw warnings
             warnings.simplefilter("ignore", RuntimeWarning)
             code = _run(argv)
+            if code != PIPE_CLOSED:
+                sys.stdout.flush()  # the buffered output, here: its reader may have gone
+    except BrokenPipeError:
+        code = PIPE_CLOSED
     except Exception as exc:
         if os.environ.get("VIBRO_DESIGN_DEBUG"):
             raise
@@ -149,6 +167,8 @@ def main(argv: list[str] | None = None) -> None:
         )
         code = 1
     finally:
+        if code == PIPE_CLOSED:
+            _quiet_stdout()
         if in_main and argv is None:
             # the process's own command line, its work done and its status decided: a late
             # Ctrl-C or SIGTERM (while the interpreter shuts down) changes nothing of either
@@ -157,6 +177,23 @@ def main(argv: list[str] | None = None) -> None:
         elif in_main:
             signal.signal(signal.SIGTERM, old)
     sys.exit(code)
+
+
+#: exit status when the reader of stdout went away (``vibro-design ... | head``): 128 +
+#: SIGPIPE, as a shell reports a command ended by it; nothing is printed
+PIPE_CLOSED = 141
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's last flush into the closed pipe
+    (of output still buffered) neither fails nor prints."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # no real stdout (a test's capture): nothing to flush
+        pass
 
 
 def _run(argv) -> int:
@@ -196,6 +233,8 @@ def _run(argv) -> int:
     except VibroError as exc:
         click.echo(f"vibro-design: error: {message(exc)}", err=True)
         return 2
+    except (BrokenPipeError, PipeClosed):  # stdout's reader went away (`| head`): not ours
+        return PIPE_CLOSED
     except OSError as exc:  # a file named on the command line that cannot be used
         where = f"{exc.filename}: " if exc.filename else ""
         click.echo(f"vibro-design: error: {where}{exc.strerror or exc}", err=True)

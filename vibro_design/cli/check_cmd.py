@@ -22,7 +22,8 @@ from .robust_options import uncertainty_from, uncertainty_options
 
 def _operating_points(design_file) -> dict:
     """Commanded speeds stored in a design file's ``[operating]`` table, if any
-    (``translation_omega``, ``rotation_omega``; units allowed)."""
+    (``translation_omega``, ``rotation_omega``; units allowed) [rad/s], by mode; an error
+    names the file, the table and the key."""
     if design_file is None:
         return {}
     from ..errors import InputError
@@ -37,30 +38,105 @@ def _operating_points(design_file) -> dict:
     for mode in ("translation", "rotation"):
         key = f"{mode}_omega"
         if key in table:
-            out[mode] = parse(table[key], "angular_speed", f"design file {design_file}: {key}")
+            where = f"design file {design_file} [operating] {key}"
+            w = parse(table[key], "angular_speed", where)
+            if not (math.isfinite(w) and w > 0):
+                raise InputError(f"{where}: must be a speed > 0 (got {table[key]!r})")
+            out[mode] = w
     return out
 
 
-def _design_tolerances(design_file) -> tuple[list, str | None]:
-    """The tolerances a design file says it was designed for (its ``[uncertainty]`` table,
-    written by ``optimise --uncertain ... --out``), as --uncertain / --speed-error texts."""
-    if design_file is None:
-        return [], None
+def _in_file(where: str, key: str, exc) -> Exception:
+    """An error of one key of a design file's ``[uncertainty]`` table, said of that key:
+    the library's message names the option it would come from (``--uncertain``,
+    ``--speed-error``, a quoted `` `name` ``), which the user did not give."""
     from ..errors import InputError
-    from ..tomlfile import read_toml
 
+    text = str(exc).removeprefix("uncertain ").removeprefix("--speed-error ")
+    text = text.replace(f"`{key}`", key)
+    if not text.startswith(key):
+        text = f"{key}: {text}"
+    return InputError(f"{where} {text}")
+
+
+def _file_tolerances(design_file, d=None) -> tuple[list, str | None, dict | None]:
+    """The tolerances a design file says it was designed for (its ``[uncertainty]`` table,
+    written by ``optimise --uncertain ... --out``), checked: ``NAME=TOL`` texts as
+    --uncertain takes them, the speed error as a text (a ``tune --json`` file read) and
+    where it came from (as :func:`uncertainty_from`); nothing without a file or table.
+
+    Parameters
+    ----------
+    design_file : Path or None
+    d : Design, optional
+        When given, each tolerance is also checked to keep this design valid.
+
+    Raises
+    ------
+    InputError
+        Naming the file, the table and the key (not the --uncertain / --speed-error
+        options, which the user did not give).
+    """
+    from ..errors import InputError
+    from ..robust import Uncertainty
+    from ..tomlfile import read_toml
+    from .robust_options import speed_error_text
+
+    if design_file is None:
+        return [], None, None
     table = read_toml(design_file, f"design file {design_file}").get("uncertainty", {})
     if not isinstance(table, dict):
         raise InputError(f"design file {design_file}: [uncertainty] must be a table")
+    where = f"design file {design_file} [uncertainty]"
+    items = []
+    for k, v in table.items():
+        if k == "speed_error":
+            continue
+        try:
+            unc = Uncertainty.parse([f"{k}={v}"])
+            if d is not None:
+                unc.bounds(d)
+        except InputError as exc:
+            raise _in_file(where, k, exc) from None
+        items.append(f"{k}={v}")
+    se, source = None, None
+    if "speed_error" in table:
+        try:
+            se, source = speed_error_text(str(table["speed_error"]))
+            Uncertainty.parse((), se)
+        except InputError as exc:
+            raise _in_file(where, "speed_error", exc) from None
     if table:
         click.echo(
             f"vibro-design: note: the tolerances of {design_file} [uncertainty]: "
             + ", ".join(f"{k} {v}" for k, v in table.items()),
             err=True,
         )
-    items = [f"{k}={v}" for k, v in table.items() if k != "speed_error"]
-    se = table.get("speed_error")
-    return items, None if se is None else str(se)
+    return items, se, source
+
+
+def _design_tolerances(design_file) -> tuple[list, str | None]:
+    """:func:`_file_tolerances` as --uncertain / --speed-error texts (``report`` uses it)."""
+    items, se, _ = _file_tolerances(design_file)
+    return items, se
+
+
+def _no_range_reason(d, mode: str, margin: float) -> str:
+    """Why the nominal design has no ``mode`` operating range (so that ``check`` has no
+    default commanded speed for it): one clause, speeds in rpm."""
+    from ..limits import operating_range
+
+    r = operating_range(d, mode, margin)
+    if not r.slips_before_limit:
+        return (
+            f"the nominal design has no {mode} operating range: it reaches {r.limited_by} "
+            f"({rpm_str(r.first_limit)}) before it slips ({rpm_str(r.omega_sl_min)})"
+        )
+    return (
+        f"the nominal design has no {mode} operating range with a {margin:.0%} margin: net "
+        f"motion starts at {rpm_str(r.omega_onset)}, above omega_max = {rpm_str(r.omega_max)} "
+        f"({r.limited_by})"
+    )
 
 
 def _worst_text(r) -> str:
@@ -85,9 +161,10 @@ def _nominal_text(r) -> str:
     return _fmt(r.nominal_speed, r.mode, "speed")
 
 
-def _show(d, results, unc, samples, seed) -> None:
-    from rich.console import Console
+def _show(d, results, unc, samples, seed, unchecked) -> None:
     from rich.table import Table
+
+    from .common import console
 
     t = Table(
         title=f"Monte Carlo check — {d.name or 'design'} ({samples} samples, seed {seed})",
@@ -142,10 +219,13 @@ def _show(d, results, unc, samples, seed) -> None:
     speed = f"{100 * sp.value:.3g} %" if sp.relative else rpm_str(sp.value)
     t.caption = f"tolerances: {tol}; speed error ±{speed} (uniform, independent)"
     t.caption_justify = "left"
-    Console().print(t)
-    for m, r in results.items():
-        if r is None:
-            click.echo(f"{m}: the nominal design has no operating range: not checked")
+    console().print(t)
+    for m, why in unchecked.items():
+        click.echo(f"{m}: not checked: {why}")
+
+
+#: the option that gives each mode's commanded speed
+_SPEED_FLAGS = {"translation": "--omega", "rotation": "--rotation-omega"}
 
 
 @click.command("check")
@@ -195,14 +275,20 @@ def check(
     rotation_omega, simulate, phase_error, margin, delta_omega,
 ):  # fmt: skip
     """Monte Carlo check of a design under tolerances: feasible fraction, speed and resolution
-    percentiles through the cycle model, and a few draws through the 3-DOF simulator."""
+    percentiles through the cycle model, and a few draws through the 3-DOF simulator.
+    A mode with no operating range and no commanded speed is not checked (and said so);
+    exit status 3 when no mode is left to check."""
     from .. import provenance
     from ..robust.check import check as run_check
 
     d = get_design(design_file, sets)
     if not uncertain and speed_error is None:
-        uncertain, speed_error = _design_tolerances(design_file)
-    unc, speed_source = uncertainty_from(uncertain, speed_error)
+        from ..robust import Uncertainty
+
+        items, se, speed_source = _file_tolerances(design_file, d)
+        unc = Uncertainty.parse(items, se)
+    else:
+        unc, speed_source = uncertainty_from(uncertain, speed_error)
     stored = _operating_points(design_file)
     cmd = {**stored}
     if omega is not None:
@@ -213,6 +299,8 @@ def check(
     results = run_check(
         d, unc, samples, seed, cmd, modes, delta_omega, margin, simulate, phase_error
     )
+    # a mode without a range (and no commanded speed given) has nothing to sample
+    unchecked = {m: _no_range_reason(d, m, margin) for m in modes if results[m] is None}
     if as_json:
         out = {"design": d.to_dict(), "uncertainty": unc.describe(), "seed": seed,
                "delta_omega_rad_s": delta_omega, "delta_omega_source": delta_omega_source(),
@@ -225,8 +313,18 @@ def check(
                 p = "" if m == "translation" else "rotation_"
                 out[f"{p}samples"] = 0
                 out[f"{p}feasible_fraction"] = None
+        out["not_checked"] = unchecked
         out["provenance"] = provenance.info(d.name)
         emit_json(out)
-    else:
-        _show(d, results, unc, samples, seed)
+    elif len(unchecked) < len(modes):
+        _show(d, results, unc, samples, seed, unchecked)
         click.echo(f"speed-control precision (resolution): {precision_text(delta_omega)}")
+    if len(unchecked) == len(modes):  # not one mode checked: no table, no result
+        from ..errors import ValidityError
+
+        flags = " or ".join(_SPEED_FLAGS[m] for m in modes)
+        raise ValidityError(
+            "check: nothing to check: "
+            + "; ".join(unchecked.values())
+            + f" (give {flags} to check at a commanded speed)"
+        )

@@ -215,9 +215,23 @@ def emit_json(data: dict) -> None:
     sys.stdout.write(json.dumps(_clean(data), indent=2) + "\n")
 
 
+def console(**kwargs):
+    """A rich ``Console`` (its keyword arguments) whose broken pipe (stdout's reader gone:
+    ``vibro-design ... | head``) raises BrokenPipeError, which the command line ends quietly
+    with its own status (:data:`vibro_design.cli.PIPE_CLOSED`): rich's own handler exits
+    with status 1, which this command line keeps for internal errors."""
+    from rich.console import Console
+
+    class _Console(Console):
+        def on_broken_pipe(self) -> None:
+            self.quiet = True
+            raise BrokenPipeError
+
+    return _Console(**kwargs)
+
+
 def table(title: str, rows: list[tuple[str, str]], notes: list[str] | None = None) -> None:
     """A readable two-column table on stdout (rich)."""
-    from rich.console import Console
     from rich.markup import escape
     from rich.table import Table
 
@@ -226,10 +240,10 @@ def table(title: str, rows: list[tuple[str, str]], notes: list[str] | None = Non
     t.add_column()
     for k, v in rows:
         t.add_row(escape(str(k)), escape(str(v)))  # text, not markup: "[tipping]" stays
-    console = Console(soft_wrap=True)
-    console.print(t)
+    out = console(soft_wrap=True)
+    out.print(t)
     for n in notes or []:
-        console.print(escape(str(n)))
+        out.print(escape(str(n)))
 
 
 def warn(msg: str) -> None:

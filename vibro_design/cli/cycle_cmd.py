@@ -120,7 +120,7 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
             ("reverse", f(c.reverse[0]) if valid else "—"),
             ("net step per cycle", f(c.step[0]) if valid else "—"),
             (
-                "average velocity",
+                "average velocity" if lin else "average angular velocity",
                 (f"{c.velocity[0] * 1e3:.4f} mm/s" if lin else f"{c.velocity[0] * 1e3:.4f} mrad/s")
                 if valid
                 else "—",

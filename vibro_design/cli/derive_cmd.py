@@ -70,10 +70,11 @@ def derive(design_file, sets, as_json, equation, latex, fresh, quiet):
 
 
 def _print(rows, claims, latex):
-    from rich.console import Console
     from rich.table import Table
 
-    console = Console(soft_wrap=True)
+    from .common import console as make_console
+
+    console = make_console(soft_wrap=True)
     if rows:
         t = Table(title="Errata: derived vs printed (verdicts computed)", title_justify="left")
         for col in ("eq.", "verdict", "what"):

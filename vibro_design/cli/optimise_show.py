@@ -127,7 +127,10 @@ def show(res, margin: float) -> None:
         (f"objective: {'worst-case ' if robust else ''}{what}", value),
         ("operating speed omega" + (" (commanded)" if robust else ""), rpm_str(res.omega)),
         ("step per cycle" + nom, _step(res.step, m)),
-        ("average velocity" + nom, _speed(res.velocity, m)),
+        (
+            ("average velocity" if m == "translation" else "average angular velocity") + nom,
+            _speed(res.velocity, m),
+        ),
         ("speed (velocity at omega_max)" + nom, _speed(res.speed, m)),
         ("resolution (step at onset + delta_omega)", _step(res.resolution, m)),
         ("omega_onset", rpm_str(res.omega_onset)),

@@ -96,10 +96,8 @@ def plan(
     tol = _tolerance(tolerance)
     ctrl = build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed, model_error)
 
-    if out_dir is not None and not out_dir.absolute().parent.is_dir():
-        raise InputError(f"--out {out_dir}: no such folder {out_dir.absolute().parent}")
-    if out_dir is not None and out_dir.exists() and not out_dir.is_dir():
-        raise InputError(f"--out {out_dir}: exists and is not a folder")
+    if out_dir is not None:
+        _check_out(out_dir)
     from ..examples import resolve
 
     plan_file = resolve(plan_file, "plan")  # a bare name: the shipped example of that name
@@ -144,17 +142,7 @@ def plan(
     if out_dir is not None:
         files = _outputs(sched, run, {**out, "design_name": d.name})
     if out_dir is not None:
-        out_dir.mkdir(exist_ok=True)
-        old = [n for n in files if (out_dir / n).is_file()]
-        if old:
-            warn(f"--out {out_dir}: replacing the existing {', '.join(old)}")
-        for name, content in files.items():
-            if name.endswith(".png"):
-                from ..simulate.plots import save_figure
-
-                save_figure(content, out_dir / name, design=d.name)
-            else:
-                _write_atomic(out_dir / name, content)
+        _write_outputs(out_dir, files, d.name)
         out["files"] = sorted(str(out_dir / n) for n in files)
     if run is not None and (run.stopped or run.events):
         warn(
@@ -192,6 +180,53 @@ def _met(run, tol: float) -> bool:
     e = run.error
     rels = [e[k] for k in ("position_rel", "psi_rel") if math.isfinite(e[k])]
     return not run.events and all(r <= tol for r in rels)
+
+
+def _check_out(out_dir: Path) -> None:
+    """Refuse an output folder that cannot be made: a file in its place or on its path, or
+    a first existing folder on its path that is not writable (missing folders are made
+    when the outputs are written, as ``study`` does)."""
+    import os
+
+    from ..errors import InputError
+
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError(f"--out {out_dir}: exists and is not a folder")
+    first = out_dir.absolute().parent
+    while not first.exists():
+        first = first.parent
+    if not first.is_dir():
+        raise InputError(f"--out {out_dir}: {first} is a file, not a folder")
+    if not os.access(first, os.W_OK | os.X_OK):
+        raise InputError(f"--out {out_dir}: cannot write in {first}")
+
+
+def _write_outputs(out_dir: Path, files: dict, design_name) -> None:
+    """Write the files into ``out_dir``, making it and its missing parents; an error or an
+    interrupt part-way removes the files written and the folders made by this run."""
+    made = [p for p in (out_dir.absolute(), *out_dir.absolute().parents) if not p.exists()]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    old = [n for n in files if (out_dir / n).is_file()]
+    if old:
+        warn(f"--out {out_dir}: replacing the existing {', '.join(old)}")
+    written = []
+    try:
+        for name, content in files.items():
+            if name.endswith(".png"):
+                from ..simulate.plots import save_figure
+
+                save_figure(content, out_dir / name, design=design_name)
+            else:
+                _write_atomic(out_dir / name, content)
+            if name not in old:
+                written.append(out_dir / name)
+    except BaseException:
+        for f in written:
+            f.unlink(missing_ok=True)
+        for p in made:  # innermost first
+            if p.is_dir() and not any(p.iterdir()):
+                p.rmdir()
+        raise
 
 
 def _pct(x) -> str:

@@ -36,10 +36,10 @@ def _design_line(d) -> str:
 
 
 def _show(d, perf, margin, delta_omega) -> None:
-    from rich.console import Console
     from rich.table import Table
 
     from .. import fmt
+    from .common import console
 
     tr, rot = perf["translation"], perf["rotation"]
 
@@ -92,8 +92,9 @@ def _show(d, perf, margin, delta_omega) -> None:
     t.add_column("rotation")
     for label, (a, b) in rows:
         t.add_row(label, a, b)
-    Console().print(t)
-    Console().print(f"speed-control precision: {precision_text(delta_omega)}")
+    out = console()
+    out.print(t)
+    out.print(f"speed-control precision: {precision_text(delta_omega)}")
 
 
 @click.command("range")
@@ -110,7 +111,16 @@ def range_(design_file, sets, as_json, margin, delta_omega):
     out = {}
     for mode, prefix in MODES:
         out.update(perf[mode].to_dict(prefix))
-    out["delta_omega_source"] = delta_omega_source()
+    out["delta_omega_source"] = src = delta_omega_source()
+    if src is not None and src.get("meets_target") is False:
+        # the file's speed error is what that controller reached, a true precision, but not
+        # the one its tune was asked for: used as given, and said (not refused)
+        err = src.get("speed_error_max")
+        reached = f", worst speed error {err:.3%}" if isinstance(err, int | float) else ""
+        warn(
+            f"--delta-omega {src['file']}: its tune missed its target (meets_target false"
+            f"{reached}); used as the precision that drive reaches"
+        )
     for mode, p in perf.items():
         r = p.range
         if not r.slips_before_limit:

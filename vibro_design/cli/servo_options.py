@@ -27,8 +27,17 @@ def parse_rate(text, name: str = "--sample-rate") -> float:
     return x
 
 
-def speed_control_options(with_switch: bool = True):
-    """``--speed-control none|pi`` (optional) and the loop's settings."""
+def speed_control_options(with_switch: bool = True, with_gains: bool = True):
+    """``--speed-control none|pi`` (optional) and the loop's settings.
+
+    Parameters
+    ----------
+    with_switch : bool
+        Offer ``--speed-control`` and ``--model-error`` (``simulate``, ``plan``).
+    with_gains : bool
+        Offer the gains ``--kp``, ``--ki``, ``--k-phase``; ``tune``, which searches them,
+        leaves them out (an option a command would refuse is not offered).
+    """
 
     def deco(f):
         opts = [
@@ -70,28 +79,31 @@ def speed_control_options(with_switch: bool = True):
                 metavar="RATE",
                 help="Controller sampling rate (zero-order hold between samples).",
             ),
-            click.option(
-                "--k-phase",
-                type=float,
-                default=None,
-                metavar="GAIN",
-                help="Phase-loop gain [1/s] (default: crossover / 6).",
-            ),
-            click.option(
-                "--ki",
-                type=float,
-                default=None,
-                metavar="GAIN",
-                help="Integral gain [V/rad] (default: kp x crossover / 4).",
-            ),
-            click.option(
-                "--kp",
-                type=float,
-                default=None,
-                metavar="GAIN",
-                help="Proportional gain [V s/rad] (default: crossover f_s / 40).",
-            ),
         ]
+        if with_gains:
+            opts += [
+                click.option(
+                    "--k-phase",
+                    type=float,
+                    default=None,
+                    metavar="GAIN",
+                    help="Phase-loop gain [1/s] (default: crossover / 6).",
+                ),
+                click.option(
+                    "--ki",
+                    type=float,
+                    default=None,
+                    metavar="GAIN",
+                    help="Integral gain [V/rad] (default: kp x crossover / 4).",
+                ),
+                click.option(
+                    "--kp",
+                    type=float,
+                    default=None,
+                    metavar="GAIN",
+                    help="Proportional gain [V s/rad] (default: crossover f_s / 40).",
+                ),
+            ]
         if with_switch:
             opts.append(
                 click.option(

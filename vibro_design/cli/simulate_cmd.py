@@ -15,6 +15,16 @@ from .servo_options import (
     speed_control_options,
     warn_unused_loop_options,
 )
+from .simulate_show import (
+    check_events,
+    command_title,
+    custom_axis,
+    no_means,
+    phases_text,
+    voltage_row,
+    warn_solver,
+    warn_stall,
+)
 
 RPM = 2.0 * math.pi / 60.0
 
@@ -62,7 +72,8 @@ def _triple(text: str, dim: str, name: str) -> list[float]:
     "--voltage",
     default=None,
     metavar="V[,V,V]",
-    help="Drive the DC motor model (Table 1) with this voltage instead of a speed.",
+    help="Drive the DC motor model (Table 1) with this voltage instead of a speed; "
+    "custom: three signed voltages D,E,F.",
 )
 @click.option(
     "--phase",
@@ -195,6 +206,11 @@ def simulate_(
         vals = _triple(voltage, "voltage", "--voltage")
         if mode == "custom" and len(vals) != 3:
             raise InputError("--voltage: --mode custom needs three voltages D,E,F")
+        if mode != "custom" and len(vals) == 3:
+            raise InputError(
+                f"--voltage {voltage}: three voltages need --mode custom "
+                f"(--mode {mode} takes one, its senses from the mode)"
+            )
         v3 = vals if len(vals) == 3 else list(vals[0] * s)
         if len(vals) == 1 and vals[0] < 0:
             raise InputError("--voltage: give a magnitude >= 0 (the senses come from --mode)")
@@ -203,6 +219,11 @@ def simulate_(
         vals = _triple(omega, "angular_speed", "--omega")
         if mode == "custom" and len(vals) != 3:
             raise InputError("--omega: --mode custom needs three signed speeds D,E,F")
+        if mode != "custom" and len(vals) == 3:
+            raise InputError(
+                f"--omega {omega}: three speeds need --mode custom "
+                f"(--mode {mode} takes one, its senses from the mode)"
+            )
         if len(vals) == 1 and vals[0] <= 0:
             raise InputError(f"--omega: must be > 0 (got {vals[0]} rad/s)")
         w3 = vals if len(vals) == 3 else list(vals[0] * s)
@@ -253,19 +274,16 @@ def simulate_(
     if closed:  # the cycles of the spin-up, and one to settle, are not the steady motion
         skip = int((res.cycles["segment"] == 0).sum()) + 1
     summ = res.summary(skip=skip)
-    _warn_solver(res.stats)
-    if v3 is not None and not len(res.cycles) and not res.events:
-        from .common import warn
-
-        warn(
-            "the motors did not complete a revolution: below the starting voltage "
-            "(0.8 V in Table 1) a shaft stalls against friction "
-            "and the eccentric's weight"
-        )
+    warn_solver(res.stats)
+    if motor != "ideal" and not closed and not len(res.cycles) and not res.events:
+        warn_stall(motor, d, w3, v3)
     ax_kind, ax_dir = seg.axis()
     lin = ax_kind != "rotation"  # a custom command whose senses are a rotation's: radians
     key = "mean_step_m" if lin else "mean_step_rad"
     c = res.cycles
+    why = no_means(summ, skip, res.events)  # why the means are "—" (null), or None
+    # the first cycle's step: not from a cycle in which (or before whose end) an event fell
+    first = len(c) and not (res.events and res.events[0].t <= c["t_end"].iloc[0])
     out_json = {
         "mode": mode,
         # what the steps are measured along (a custom command: inferred from its senses)
@@ -278,7 +296,7 @@ def simulate_(
         "cycles": summ["cycles"],
         key: summ.get("mean_step", math.nan),
         f"first_cycle_step_{'m' if lin else 'rad'}": float(c["step"].iloc[0])
-        if len(c)
+        if first
         else math.nan,
         "final_pose": {"x_m": res.pose[0], "y_m": res.pose[1], "psi_rad": res.pose[2]},
         "events": summ["events"],
@@ -310,6 +328,9 @@ def simulate_(
                 out_json[k] = None
         if not res.stopped:
             out_json["final_pose"] = None
+    elif why:  # no cycle after the first (or the spin-up): no means over the steady cycles
+        means = (key, "yaw_per_cycle_rad", "mean_angular_velocity_rad_s", "mean_velocity_m_s")
+        out_json.update({k: None for k in means[: 4 if lin else 3] if k in out_json})
     if out:
         replacing(out, "--out")
         res.write(out)
@@ -317,40 +338,49 @@ def simulate_(
     if plot:
         from ..simulate.plots import fig7, fig_rotation, save_figure
 
+        what = command_title(mode, ax_kind, ax_dir, ph)
         if not lin:  # a rotation, or a custom command whose senses are one
-            fig = fig_rotation(res, d)
-        else:
-            ax_dir = seg.axis()[1] if mode == "translation" else None
-            fig = fig7(res, d, direction=ax_dir)
+            fig = fig_rotation(res, d, command=what)
+        else:  # along the command's axis; a custom command without one: the net motion's
+            fig = fig7(res, d, direction=ax_dir, command=what)
         replacing(plot, "--plot")
         save_figure(fig, plot, d.name)
         out_json["plot"] = str(plot)
     if as_json:
         emit_json(out_json)
-        _check_events(res)
+        check_events(res)
         return
     u = (lambda x: fmt.fixed(x, 4, "µm", 1e6)) if lin else (lambda x: fmt.fixed(x, 5, "mrad", 1e3))
+    v, step = out_json["mean_velocity_m_s"], summ.get("mean_step", math.nan)
+    vel = (  # the mean velocity along the axis (a custom command without one: the drift's)
+        "mean velocity" + (" (drift speed: no axis)" if ax_kind is None else ""),
+        f"{v * 1e3:.4f} mm/s" if v is not None and math.isfinite(v) else f"— ({why or 'n/a'})",
+    )
+    pose_label = "pose at the end" if res.events else "final pose"
+    pose = (
+        f"x {fmt.fixed(res.pose[0], 3, 'µm', 1e6)}, y {fmt.fixed(res.pose[1], 3, 'µm', 1e6)}, "
+        f"psi {fmt.fixed(res.pose[2], 5, 'mrad', 1e3)}"
+    )
     rows = [
-        ("mode", mode if mode != "custom" else _custom_axis(ax_kind, ax_dir)),
+        ("mode", mode if mode != "custom" else custom_axis(ax_kind, ax_dir)),
         (
             "speeds" if motor == "ideal" else "speeds (reference)" if closed else "speeds (set)",
             ", ".join(rpm_str(w) for w in w3) if w3 else "DC motors",
         ),
+        *([("phase offsets", phases_text(ph))] if any(ph) else []),
         ("motor", "ideal" if motor == "ideal" else "DC (Table 1)"),
-        ("voltage", ", ".join(f"{v:g} V" for v in v3) if v3 else "—"),
+        *voltage_row(motor, closed, w3, v3),
         ("simulated", f"{dur:.4g} s, {fmt.count(summ['cycles'], 'cycle')}"),
+        *([vel] if lin else []),
         (
             "mean step (after the first cycle)"
             if skip == 1
             else f"mean step (from cycle {skip}, after the spin-up)",
-            _step_cell(summ, skip, res.events, u),
+            f"— ({why})" if why else u(step) if math.isfinite(step) else "— (no axis)",
         ),
         (
-            "final pose" if not res.events else "pose at the end (past the event: not valid)",
-            f"x {fmt.fixed(res.pose[0], 3, 'µm', 1e6)}, y {fmt.fixed(res.pose[1], 3, 'µm', 1e6)}, "
-            f"psi {fmt.fixed(res.pose[2], 5, 'mrad', 1e3)}"
-            if not (res.events and not res.stopped)
-            else "—",
+            "pose at the event" if res.stopped else pose_label,
+            "— (past the event: not valid)" if res.events and not res.stopped else pose,
         ),
         (
             "events",
@@ -361,75 +391,14 @@ def simulate_(
         ),
         ("wall time", f"{res.stats['wall_s']:.2f} s"),
     ]
-    if lin:
-        v = out_json["mean_velocity_m_s"]
-        axis = math.isfinite(summ.get("mean_rate", math.nan))
-        rows.insert(
-            5,
-            (
-                "mean velocity" if axis else "mean velocity (drift speed: no axis)",
-                f"{v * 1e3:.4f} mm/s" if v is not None and math.isfinite(v) else "—",
-            ),
-        )
     if res.control is not None:
-        rows += loop_rows(res.control)
+        rows += loop_rows(res.control)  # with its "voltage" row: the voltages the loop set
     table(
         "simulation",
         rows,
         ["stopped at the event (use --on-event continue to go on)"] if res.stopped else None,
     )
-    _check_events(res)
-
-
-def _warn_solver(stats: dict) -> None:
-    """Warn of the general slips CVODES gave up on and of a support held in one."""
-    from .common import warn
-
-    if stats.get("slip_fallbacks", 0):
-        warn(
-            f"CVODES gave up on {stats['slip_fallbacks']} general slip phase(s) (its "
-            "message above, whose t is the fraction of its window); each was integrated "
-            "again by LSODA on the same equations"
-        )
-    held = stats.get("held_support_s", 0.0)
-    if held > 0.0:
-        warn(
-            f"a support was held while the others slid for {held * 1e3:.3g} ms of the run "
-            "(a partial stick, e.g. a pivot about a support): the general slip carries it "
-            "by regularised friction whose error there the tolerances do not control; take "
-            "the figures as estimates"
-        )
-
-
-def _custom_axis(kind, direction) -> str:
-    """A custom command's row: the axis its senses give its steps, if any."""
-    if kind == "translation":
-        return f"custom (senses of a translation along {direction:g}°: the steps are along it)"
-    if kind == "rotation":
-        return "custom (senses of a rotation: the steps are yaw)"
-    return "custom (no axis)"
-
-
-def _step_cell(summ: dict, skip: int, events, u) -> str:
-    """The table's mean step: "—" without steady cycles or past an event, "— (no axis)"
-    for a custom command that has none."""
-    if summ["cycles"] <= skip or events:
-        return "—"
-    step = summ["mean_step"]
-    return u(step) if math.isfinite(step) else "— (no axis)"
-
-
-def _check_events(res) -> None:
-    """Exit status 3 when the platform tipped or lifted off during the run."""
-    from ..errors import ValidityError
-
-    if res.events:
-        e = res.events[0]
-        raise ValidityError(
-            f"{e.kind} of {''.join(e.supports)} at t = {e.t * 1e3:.3f} ms"
-            + ("; the run stopped there" if res.stopped else "; the run went on past it")
-            + " (see `vibro-design range` for the operating range)"
-        )
+    check_events(res)
 
 
 def _split_numbers(text):

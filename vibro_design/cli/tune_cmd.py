@@ -49,9 +49,10 @@ from .servo_options import build_speed_control, progress_bar, speed_control_opti
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
     metavar="FILE.json",
-    help="Write the JSON here too (for --delta-omega FILE.json of range, inverse, optimise).",
+    help="Write the JSON here too (for --delta-omega FILE.json of range, inverse, optimise); "
+    "only when the target is met.",
 )
-@speed_control_options(with_switch=False)
+@speed_control_options(with_switch=False, with_gains=False)
 @click.option("--quiet", is_flag=True, help="No progress bar on stderr.")
 def tune(
     design_file,
@@ -61,9 +62,6 @@ def tune(
     target,
     model_error,
     out,
-    kp,
-    ki,
-    k_phase,
     sample_rate,
     sensor,
     feedforward,
@@ -72,7 +70,9 @@ def tune(
 ):
     """Gains of the closed-loop motor drive (PI speed loop with phase sync, the chosen sensor
     and sample rate) that keep the speed error below a target across the operating range;
-    the achieved error is the design's speed-control precision (--delta-omega FILE.json)."""
+    the achieved error is the design's speed-control precision (--delta-omega FILE.json).
+    Exit status 3 when the best gains miss the target: the figures are shown (and in --json,
+    ``meets_target`` false), but no --out file is written."""
     import json
 
     from .. import provenance
@@ -85,8 +85,6 @@ def tune(
             raise InputError(f"--out {out}: the suffix must be .json")
         if not out.absolute().parent.is_dir():
             raise InputError(f"--out {out}: no such folder {out.absolute().parent}")
-    if kp is not None or ki is not None or k_phase is not None:
-        raise InputError("--kp/--ki/--k-phase: tune searches the gains; give the sensor and rate")
     tgt = _fraction(target, "--target")
     me = _fraction(model_error, "--model-error")
     d = get_design(design_file, sets)
@@ -107,7 +105,10 @@ def tune(
     with progress_bar("tuning", 1.0, quiet) as progress:
         res = run_tune(d, omega=speeds, base=base, target=tgt, model_error=me, progress=progress)
     data = {"provenance": provenance.info(d.name), "design": d.name, **res.as_dict()}
-    if out is not None:
+    # a missed target is no speed-control precision to design with: nothing is written as if
+    # it were one (as optimise writes no --out on exit 3); the figures are still shown
+    written = out if out is not None and res.meets_target else None
+    if written is not None:
         from ..atomic import atomic_write_text
 
         replacing(out, "--out")
@@ -116,11 +117,12 @@ def tune(
     if as_json:
         emit_json(data)
     else:
-        _print(res, out)
+        _print(res, written)
     if not res.meets_target:
+        unwritten = f"; --out {out} not written" if out is not None else ""
         warn(
             f"the best gains found reach a speed error of {res.speed_error_max:.3%}, above the "
-            f"target {tgt:.3%} (try a finer sensor, a higher rate or --feedforward)"
+            f"target {tgt:.3%} (try a finer sensor, a higher rate or --feedforward){unwritten}"
         )
         raise click.exceptions.Exit(3)
 
@@ -142,6 +144,7 @@ def _warn_outside_range(d, speeds) -> None:
 
 
 def _print(res, out) -> None:
+    """The readable table of a tune result; ``out`` is the --out file written (None: none)."""
     c = res.control
     rows = [
         ("controller", c.describe()),
@@ -157,9 +160,12 @@ def _print(res, out) -> None:
     ]
     for w, a, b in zip(res.omega, res.error_max, res.error_rms):
         rows.append((f"  at {w * 30 / math.pi:.1f} rpm", f"largest {a:.3%}, RMS {b:.3%}"))
+    if res.meets_target:
+        use = f" or --delta-omega {out}" if out else " (or save --json and give the file)"
+    else:
+        use = " (the target is missed)"
     notes = list(res.notes) + [
         f"as the design's speed-control precision: --delta-omega "
-        f"{res.speed_error_max_rad_s:.4g}rad/s"
-        + (f" or --delta-omega {out}" if out else " (or save --json and give the file)")
+        f"{res.speed_error_max_rad_s:.4g}rad/s{use}"
     ]
     table("tune: closed-loop speed control", rows, notes)

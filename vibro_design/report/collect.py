@@ -181,9 +181,14 @@ def paper_numbers(d: Design) -> dict:
 
 
 # -------------------------------------------------------------------------- optimisation
-def optimisation_numbers(d: Design, result: dict | None, margin: float, delta_omega: float):
+def optimisation_numbers(
+    d: Design, result: dict | None, margin: float, delta_omega: float, uncertainty=None
+):
     """The optimisation result (an ``OptResult.to_json()`` dict), re-checked by the cycle
-    model."""
+    model: the nominal speed and resolution at omega_max and, for a robust optimum (its
+    ``modes[mode]["robust"]``), its objective (the worst case over the tolerances at the
+    commanded speed) and the nominal speed there, recomputed from the design under
+    ``uncertainty`` (:func:`vibro_design.robust.worst.worst_case`; None: not re-checked)."""
     if result is None:
         return unavailable(
             "no optimisation result was given (vibro-design report --optimise OBJECTIVE, or "
@@ -212,8 +217,10 @@ def optimisation_numbers(d: Design, result: dict | None, margin: float, delta_om
         if isinstance(b, list | tuple) and len(b) == 2
     }
     check = performance(d, "translation", delta_omega, margin)
+    robust = _robust_numbers(d, result, margin, delta_omega, uncertainty)
     return {
         "available": True,
+        "robust": robust,
         "objective": objective,
         "status": str(result.get("status", "?")),
         "success": bool(result.get("success", True)),
@@ -354,6 +361,37 @@ def versions() -> dict:
     return out
 
 
+def _robust_numbers(d: Design, result: dict, margin: float, delta_omega: float, unc):
+    """A robust optimum's objective and nominal speed at its commanded speed, as the
+    optimiser gives them and as the cycle model recomputes them (None: not robust)."""
+    mode = str(result.get("mode", "translation"))
+    rob = ((result.get("modes") or {}).get(mode) or {}).get("robust")
+    if not rob or result.get("objective") != "speed":
+        return None
+    from ..cycle import cycle
+
+    omega = result.get("omega_rad_s")
+    out = {
+        "mode": mode,
+        "omega_rad_s": omega,
+        "objective_value": result.get("objective_value"),
+        "nominal_speed_m_s": rob.get("nominal_speed_m_s"),
+        "check_objective_value": None,
+        "check_nominal_speed_m_s": None,
+    }
+    if isinstance(omega, int | float) and math.isfinite(omega):
+        c = cycle(d, float(omega), mode)
+        out["check_nominal_speed_m_s"] = float(c.velocity[0]) if c.valid[0] else None
+        if unc is not None:
+            from ..robust.worst import worst_case
+
+            w = worst_case(d, unc, mode, delta_omega, margin, omega=float(omega),
+                           resolution=False)  # fmt: skip
+            v = float(w.speed.value)
+            out["check_objective_value"] = v if math.isfinite(v) else None
+    return out
+
+
 # ---------------------------------------------------------------------------------- collect
 def collect(
     d: Design,
@@ -409,7 +447,7 @@ def collect(
         "phase": phase_numbers(d, w, why),
         "paper": paper_numbers(d),
         "paper_point": {"speed_m_s": pp.speed, "resolution_m": pp.resolution},
-        "optimisation": optimisation_numbers(d, result, margin, delta_omega),
+        "optimisation": optimisation_numbers(d, result, margin, delta_omega, uncertainty),
         "study": study,
         "errata": errata_numbers(d) if errata else unavailable("left out (--no-errata)"),
         "control": control_numbers(d, margin, delta_omega),

@@ -178,17 +178,35 @@ def optimisation_text(n: dict, design_si: dict) -> dict:
     """The optimisation result: status, operating point, the re-check, the active set."""
     if not n.get("available"):
         return n
+    rob = n.get("robust")
     rows = [
-        ("objective", n["objective"]),
+        ("objective", n["objective"] + (" (its worst case over the tolerances)" if rob else "")),
         ("solver status", n["status"] + ("" if n["success"] else " (not converged)")),
-        ("operating point ω", fmt.rpm(n["omega_rad_s"])),
+        ("operating point ω" + (" (commanded)" if rob else ""), fmt.rpm(n["omega_rad_s"])),
+    ]
+    if rob:
+        sp = lambda x: fmt.speed(x, rob["mode"])  # noqa: E731
+        chk = rob["check_objective_value"]
+        rows += [
+            (
+                "objective: optimiser / cycle model's worst case at ω",
+                f"{sp(rob['objective_value'])} / "
+                + (sp(chk) if chk is not None else "— (no tolerances given to re-check)"),
+            ),
+            (
+                "nominal speed at ω: optimiser / cycle model re-check",
+                f"{sp(rob['nominal_speed_m_s'])} / {sp(rob['check_nominal_speed_m_s'])}",
+            ),
+        ]
+    at = " at ω_max (nominal)" if rob else ""
+    rows += [
         (
-            "speed: optimiser / cycle model re-check",
+            f"speed{at}: optimiser / cycle model re-check",
             f"{fmt.speed(n['speed_m_s'], 'translation')} / "
             f"{fmt.speed(n['check_speed_m_s'], 'translation')}",
         ),
         (
-            "resolution: optimiser / cycle model re-check",
+            f"resolution{at}: optimiser / cycle model re-check",
             f"{fmt.length(n['resolution_m'])} / {fmt.length(n['check_resolution_m'])}",
         ),
     ]

@@ -14,13 +14,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..design import PARAMETERS, Design, Params, coerce
+from ..design import PARAMETERS, UNCERTAIN, Design, Params, coerce
 from ..errors import InputError
 from ..units import parse
 
-#: the parameters that may be uncertain (the others are geometry choices or constants)
-UNCERTAIN = ("r", "m", "M", "l", "h_o", "a", "mu", "I")
-#: the design parameters a scenario moves (I last: it may follow M and l)
+#: the parameters that may be uncertain: :data:`vibro_design.design.UNCERTAIN` (the others
+#: are geometry choices or constants); the design parameters a scenario moves (I last: it
+#: may follow M and l)
 SCENARIO_PARAMS = ("r", "m", "M", "l", "h_o", "a", "mu", "I")
 
 

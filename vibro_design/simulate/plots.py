@@ -35,16 +35,24 @@ def _command_axis(res):
 
 
 def _heading(res, design, what: str) -> str:
-    """Suptitle: the design, the command, the speed and the motors."""
-    tr = res.trace
-    w = np.abs(tr[["omega_D", "omega_E", "omega_F"]].to_numpy()).max(axis=1)
-    steady = w[len(w) // 2 :] if len(w) > 1 else w
-    rpm = float(np.median(steady)) * 30 / math.pi
+    """Suptitle: the design, the command, the speed and the motors (the speed of each
+    motor, signed, when the turning ones do not share one). Lines of ``what`` after its
+    first (a custom command's senses, phase offsets) go below."""
+    om = res.trace[["omega_D", "omega_E", "omega_F"]].to_numpy()
+    half = om[len(om) // 2 :] if len(om) > 1 else om
+    rpm = float(np.median(np.abs(half).max(axis=1))) * 30 / math.pi
+    each = np.median(half, axis=0) * 30 / math.pi  # per motor, signed [rpm]
+    on = np.abs(each)[np.abs(each) > 1e-3 * max(rpm, 1e-300)]
+    speed = f"{rpm:.1f} rpm"
+    if len(on) and np.ptp(on) > 1e-2 * rpm:  # e.g. a custom command, D 1000 and E 2000 rpm
+        speed = ", ".join(f"{k} {x:+.0f}" if round(x) else f"{k} 0" for k, x in zip("DEF", each))
+        speed += " rpm"
     motor = {"dc": "DC motors, open loop", "dc closed loop": "DC motors, closed loop"}.get(
         res.stats.get("motor"), "ideal motors"
     )
     name = design.name or "design"
-    return f"{name}: {what} at {rpm:.1f} rpm ({motor})"
+    head, _, rest = what.partition("\n")
+    return f"{name}: {head} at {speed} ({motor})" + (f"\n{rest}" if rest else "")
 
 
 def _event_marks(res, axes, t_scale=1e3) -> str | None:
@@ -84,7 +92,7 @@ def _legend_right(ax) -> None:
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", frameon=False)
 
 
-def fig7(res, design, axes=None, direction: float | None = None):
+def fig7(res, design, axes=None, direction: float | None = None, command: str | None = None):
     """The paper's Fig. 7 from a translation run.
 
     Panel 1: displacements x, y [µm] against time; panel 2: velocities vx, vy [mm/s];
@@ -92,8 +100,8 @@ def fig7(res, design, axes=None, direction: float | None = None):
     event): the lateral actuation force along the motion axis, the total friction force
     along it, the static friction limit (Coulomb level, +/- mu sum N) [N], and the
     centre-of-mass velocity along the axis [mm/s] (right axis). The title names the design,
-    the direction, the speed and the motors; a tipping or lift-off is marked where it
-    happened.
+    the command (by default: the direction), the speed and the motors; a tipping or
+    lift-off is marked where it happened.
 
     Parameters
     ----------
@@ -102,6 +110,9 @@ def fig7(res, design, axes=None, direction: float | None = None):
     axes : three matplotlib axes, optional
     direction : float, optional
         Motion axis [deg]; default: the direction of the net displacement.
+    command : str, optional
+        The command, for the title; lines after the first go below it (e.g. a custom
+        command's senses, phase offsets). Default: "translation along <direction>°".
     """
     if res.trace is None:
         raise InputError("fig7: the run has no trace (record=False)")
@@ -148,7 +159,7 @@ def fig7(res, design, axes=None, direction: float | None = None):
     _rate_axis(a3, tc, v, "CM velocity", "CM velocity along the axis [mm/s]")
     where = f"translation along {direction:g}°" if direction is not None else "translation"
     if axes is None:
-        fig.suptitle(_heading(res, design, where))
+        fig.suptitle(_heading(res, design, command or where))
     return fig
 
 
@@ -172,10 +183,11 @@ def _rate_axis(ax, t, v, label, ylabel) -> None:
     )
 
 
-def fig_rotation(res, design, axes=None):
+def fig_rotation(res, design, axes=None, command: str | None = None):
     """Fig. 7's layout for a rotation run: psi [mrad], psi_dot [mrad/s], and over the last
     complete cycle the drive yaw moment, the friction yaw moment and its Coulomb level
-    +/- mu L sum N [N m], with psi_dot on the right axis."""
+    +/- mu L sum N [N m], with psi_dot on the right axis. ``command``: the title's name of
+    the command (default "rotation")."""
     from ..geometry import contact_positions, cross2, motor_tips
 
     if res.trace is None:
@@ -219,7 +231,7 @@ def fig_rotation(res, design, axes=None):
     v = one["psi_dot"].to_numpy() * 1e3
     _rate_axis(a3, tc, v, "yaw rate", "yaw rate [mrad/s]")
     if axes is None:
-        fig.suptitle(_heading(res, design, "rotation"))
+        fig.suptitle(_heading(res, design, command or "rotation"))
     return fig
 
 

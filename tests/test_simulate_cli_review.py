@@ -1,0 +1,266 @@
+"""`vibro-design simulate` after a new user's review: a custom command's plot, per-motor
+speeds outside --mode custom, per-cycle figures from a cycle with an event or without a
+steady cycle, the mean velocity's label, and the voltage rows of the DC motor runs."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from vibro_design.cli import main
+from vibro_design.cycle import cycle
+from vibro_design.design import paper_design
+from vibro_design.simulate import Segment, identify_table1, simulate
+
+RPM = 2.0 * math.pi / 60.0
+CUSTOM = ["--mode", "custom", "--omega", "2250rpm,0,-2250rpm"]
+
+
+def _cli(capsys, monkeypatch, *args):
+    """Run `vibro-design simulate ARGS` in this process: (exit status, stdout, stderr); the
+    table is printed 200 columns wide so that no cell wraps."""
+    monkeypatch.setenv("COLUMNS", "200")
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", *args])
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
+def _rows(text: str) -> list[tuple[str, str]]:
+    """The table's (label, value) rows: the two columns are two or more spaces apart."""
+    rows = []
+    for line in text.splitlines()[1:]:  # the title first
+        parts = [p for p in line.strip().split("  ") if p.strip()]
+        if len(parts) >= 2:
+            rows.append((parts[0].strip(), "  ".join(parts[1:]).strip()))
+    return rows
+
+
+def _row(text: str, label: str) -> str:
+    found = [v for k, v in _rows(text) if k == label]
+    assert len(found) == 1, (label, text)
+    return found[0]
+
+
+def _one_line_error(code, err, *words):
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert code == 2 and len(lines) == 1, (code, err)
+    assert "Traceback" not in err and "internal error" not in err
+    for w in words:
+        assert w in lines[0], lines[0]
+
+
+# 1. a custom command's plot
+
+
+@pytest.fixture
+def titles(monkeypatch):
+    """The suptitle of every figure the command saves."""
+    from vibro_design.simulate import plots
+
+    seen, save = [], plots.save_figure
+
+    def spy(fig, path, *a, **k):
+        seen.append(fig._suptitle.get_text())
+        return save(fig, path, *a, **k)
+
+    monkeypatch.setattr(plots, "save_figure", spy)
+    return seen
+
+
+@pytest.mark.parametrize("phase", [None, "0,0,15"])
+def test_a_custom_command_writes_its_plot_and_table(tmp_path, capsys, monkeypatch, titles, phase):
+    """It was an internal error (exit 1; ax_dir set to None for custom mode, then formatted
+    with :g in the table's mode row) after the PNG was written. Now: exit 0, the plot, the
+    table's mode row, and a title that names the custom command, the axis its senses give
+    (180°) and the phase offsets, not "translation at 2250.0 rpm"."""
+    png = tmp_path / "cust.png"
+    args = [*CUSTOM, "--duration", "0.1s", "--plot", str(png)]
+    code, out, err = _cli(capsys, monkeypatch, *args, *(["--phase", phase] if phase else []))
+    assert code == 0, err
+    assert png.stat().st_size > 10_000
+    assert _row(out, "mode").startswith("custom (senses of a translation along 180°")
+    (title,) = titles
+    assert "custom command" in title and "along 180°" in title and "2250.0 rpm" in title
+    assert not title.split("\n")[0].endswith("translation at 2250.0 rpm (ideal motors)")
+    if phase:
+        assert "phase offsets D 0°, E 0°, F 15°" in title
+        assert _row(out, "phase offsets") == "D 0°, E 0°, F 15°"
+    else:
+        assert "phase" not in title and "phase offsets" not in out
+
+
+def test_a_custom_plot_names_unequal_speeds_per_motor(tmp_path, capsys, monkeypatch, titles):
+    """D 1000 rpm, E 2000 rpm, F at rest: no single speed (the title gave the largest,
+    "2000.0 rpm"), no axis (the force panel is along the net motion)."""
+    png = tmp_path / "c.png"
+    args = ["--mode", "custom", "--omega", "1000rpm,2000rpm,0", "--duration", "0.05s"]
+    code, _, err = _cli(capsys, monkeypatch, *args, "--plot", str(png))
+    assert code == 0, err
+    assert "at D +1000, E +2000, F 0 rpm (ideal motors)" in titles[0]
+    assert "no axis" in titles[0]
+
+
+# 2. three speeds (voltages) outside --mode custom
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--mode", "rotation", "--omega", "2250rpm,0,-2250rpm"], ["--omega", "--mode custom"]),
+        (["--omega", "1000rpm,2000rpm,0"], ["--omega 1000rpm,2000rpm,0", "--mode custom"]),
+        (["--voltage", "0.8,0,-0.8"], ["--voltage", "--mode custom"]),
+    ],
+)
+def test_three_speeds_need_the_custom_mode(tmp_path, capsys, monkeypatch, args, words):
+    """They were run and labelled as the mode's motion (a rotation with a 0.00000 mrad step
+    while the platform translated 43 µm; "translation" along 0° for 1000, 2000, 0 rpm):
+    one line, exit 2, no file written."""
+    png = tmp_path / "x.png"
+    code, out, err = _cli(capsys, monkeypatch, *args, "--duration", "0.1s", "--plot", str(png))
+    _one_line_error(code, err, *words)
+    assert out == "" and not png.exists()
+
+
+def test_three_phases_stay_offsets_of_the_modes_motors(capsys, monkeypatch):
+    """Phases are per mass (D,E,F) in every mode, as --help says: three of them with
+    --mode translation still run, and the table now shows them."""
+    args = ["--omega", "2250rpm", "--phase", "0,0,10", "--duration", "0.1s"]
+    code, out, err = _cli(capsys, monkeypatch, *args)
+    assert code == 0, err
+    assert _row(out, "mode") == "translation"
+    assert _row(out, "phase offsets") == "D 0°, E 0°, F 10°"
+
+
+# 3. per-cycle figures from a cycle with an event
+
+
+def test_the_first_cycle_step_is_null_when_an_event_falls_in_it(capsys, monkeypatch):
+    """2500 rpm tips B at 9.9 ms, in the first cycle (24 ms): its step was given as
+    6.1e-5 m; now null, as are the means, and exit 3."""
+    args = ["--omega", "2500rpm", "--duration", "0.06s", "--on-event", "continue"]
+    code, out, err = _cli(capsys, monkeypatch, *args, "--json")
+    assert code == 3, err
+    data = json.loads(out)
+    assert data["cycles"] >= 2 and data["events"][0]["t_s"] < 2 * math.pi / (2500 * RPM)
+    assert data["first_cycle_step_m"] is None
+    assert data["mean_step_m"] is None and data["mean_velocity_m_s"] is None
+    assert data["final_pose"] is None
+    code, out, err = _cli(capsys, monkeypatch, *args)
+    assert code == 3
+    reason = "— (tipping of B at 9.889 ms: out of validity)"
+    assert _row(out, "mean step (after the first cycle)") == reason
+    assert _row(out, "mean velocity") == reason
+    assert _row(out, "pose at the end") == "— (past the event: not valid)"
+
+
+def test_a_first_cycle_before_the_event_keeps_its_step(capsys, monkeypatch):
+    """DC motors at 0.8 V tip at 154 ms, cycles after the first one ended: its step stands
+    (0: the motors spin up from rest and the platform sticks)."""
+    d = paper_design()
+    m = identify_table1(m=d.m, g=d.g)
+    ref = simulate(d, [Segment(0.16, voltage=(-0.8, 0.0, 0.8))], motor=m, record=False)
+    assert ref.events and ref.cycles["t_end"].iloc[0] < ref.events[0].t
+    args = ["--voltage", "0.8V", "--duration", "0.16s", "--on-event", "continue", "--json"]
+    code, out, err = _cli(capsys, monkeypatch, *args)
+    assert code == 3, err
+    step = json.loads(out)["first_cycle_step_m"]
+    assert step is not None
+    assert step == pytest.approx(float(ref.cycles["step"].iloc[0]), abs=1e-12)
+
+
+def test_a_run_stopped_at_the_event_shows_the_pose_there(capsys, monkeypatch):
+    """The pose of a run stopped at the event is valid (the JSON gives it): the row was
+    called "past the event: not valid" while it showed the numbers."""
+    code, out, _ = _cli(capsys, monkeypatch, "--omega", "2500rpm", "--duration", "0.05s")
+    assert code == 3
+    assert _row(out, "pose at the event").startswith("x 34.7")
+    assert _row(out, "mean velocity") == "— (tipping of B at 9.889 ms: out of validity)"
+
+
+# 4. the mean velocity without a steady cycle
+
+
+def test_no_cycle_is_not_a_missing_axis(capsys, monkeypatch):
+    """0 cycles of a translation: the row was "mean velocity (drift speed: no axis)"."""
+    code, out, err = _cli(capsys, monkeypatch, "--omega", "2250rpm", "--duration", "1e-6s")
+    assert code == 0, err
+    assert "drift speed" not in out and "no axis" not in out
+    assert _row(out, "mean velocity") == "— (no complete cycle)"
+    assert _row(out, "mean step (after the first cycle)") == "— (no complete cycle)"
+
+
+def test_one_cycle_gives_no_means_but_its_own_step(capsys, monkeypatch):
+    """One cycle (30 ms at 2250 rpm): the JSON's means were that first cycle's (the
+    README: "the mean over the cycles after the first"; the table said "—")."""
+    code, out, err = _cli(
+        capsys, monkeypatch, "--omega", "2250rpm", "--duration", "0.03s", "--json"
+    )
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["cycles"] == 1
+    assert data["mean_step_m"] is None and data["mean_velocity_m_s"] is None
+    assert data["yaw_per_cycle_rad"] is None
+    ref = float(cycle(paper_design(), 2250 * RPM).step[0])
+    assert data["first_cycle_step_m"] == pytest.approx(ref, rel=1e-6)
+    code, out, _ = _cli(capsys, monkeypatch, "--omega", "2250rpm", "--duration", "0.03s")
+    assert _row(out, "mean velocity") == "— (no complete cycle after the first)"
+
+
+def test_a_custom_command_without_an_axis_keeps_the_drift_label(capsys, monkeypatch):
+    args = ["--mode", "custom", "--omega", "2250rpm,2250rpm,-1125rpm", "--duration", "0.1s"]
+    code, out, err = _cli(capsys, monkeypatch, *args)
+    assert code == 0, err
+    assert _row(out, "mean velocity (drift speed: no axis)").endswith("mm/s")
+
+
+# 5. the voltage rows
+
+
+def test_the_closed_loop_table_has_one_voltage_row(capsys, monkeypatch):
+    """Two rows were called "voltage": the command's ("—", the loop sets it) and the
+    loop's range; only the loop's stays."""
+    args = ["--motor", "dc", "--speed-control", "pi", "--omega", "2250rpm", "--duration", "0.1s"]
+    code, out, err = _cli(capsys, monkeypatch, *args)
+    assert code == 0, err
+    volts = [v for k, v in _rows(out) if "voltage" in k]
+    assert len(volts) == 1 and " V, saturated " in volts[0]
+
+
+def test_open_loop_dc_speeds_show_their_steady_voltage(capsys, monkeypatch):
+    """--motor dc --omega (open loop) drives the steady voltage of the speeds; the row said
+    "voltage —"."""
+    args = ["--motor", "dc", "--omega", "2250rpm", "--duration", "0.01s"]
+    code, out, err = _cli(capsys, monkeypatch, *args)
+    assert code == 0, err
+    v = identify_table1(m=paper_design().m, g=paper_design().g).voltage_for(2250 * RPM)
+    assert 0.5 < v < 1.0
+    assert _row(out, "voltage (steady, for the speeds)") == f"{-v:.4g} V, 0 V, {v:.4g} V"
+    assert len([k for k, _ in _rows(out) if "voltage" in k]) == 1
+
+
+def test_open_loop_dc_motors_below_their_starting_voltage_say_why_nothing_moved(
+    capsys, monkeypatch
+):
+    """`simulate --motor dc --omega 2250rpm` drives the steady voltage of the speed, 0.71 V,
+    below the starting voltage k V / R = T_f + m g r (0.8 V, Table 1's own figure for the
+    paper's eccentric): from rest no shaft turns, and the run said nothing. It now says
+    why, with the two voltages; a run above the starting voltage that is only too short to
+    complete a revolution is not called a stall."""
+    mot = identify_table1(m=paper_design().m, g=paper_design().g)
+    d = paper_design()
+    start = mot.R * (mot.T_f + d.m * d.g * d.r) / mot.k
+    assert start == pytest.approx(0.8, rel=1e-9)  # Table 1's starting voltage
+    code, out, err = _cli(capsys, monkeypatch, "--motor", "dc", "--omega", "2250rpm",
+                          "--duration", "0.2s")  # fmt: skip
+    assert code == 0 and _row(out, "simulated") == "0.2 s, 0 cycles"
+    lines = [ln for ln in err.splitlines() if "revolution" in ln]
+    assert len(lines) == 1, err
+    v = mot.voltage_for(2250 * RPM)
+    assert f"({v:.4g} V, steady for 2250.0 rpm)" in lines[0]
+    assert "below the starting voltage (0.8 V)" in lines[0]
+    code, out, err = _cli(capsys, monkeypatch, "--voltage", "0.9V", "--duration", "5ms")
+    assert code == 0, err
+    assert "in the simulated time" in err and "starting voltage" not in err
