@@ -268,3 +268,34 @@ def test_a_baseline_says_when_its_sweep_misses_the_design_s_landmarks(tmp_path):
     assert "the slip onset at" in p.stderr and (tmp_path / "a" / "baseline.csv").is_file()
     p = subprocess.run([*run, "--out", str(tmp_path / "b")], capture_output=True, text=True)
     assert p.returncode == 0 and "outside the sweep" not in p.stderr, p.stderr
+
+
+def test_baseline_figure_legend_lists_only_the_bands_it_shows_and_labels_stay_inside():
+    """The baseline figure's legend lists a band only where the sweep shows part of it (with
+    r = 3 mm the paper's sweep from 1800 rpm starts inside the operating range: no "slides
+    back and forth" band in view, which the legend listed), sits below the axes, and a mark
+    near the axis's left edge is labelled on its right (its label ran over the tick labels)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from vibro_design.design import paper_design
+    from vibro_design.examples import resolve
+    from vibro_design.study.baseline import baseline_table
+    from vibro_design.study.plots import baseline_figure
+    from vibro_design.study.schema import load_study
+
+    study = load_study(resolve("paper_baseline", "study"))
+    for d, back in ((paper_design(), True), (paper_design().replace(r=3e-3), False)):
+        df, rng = baseline_table(study, d)
+        fig = baseline_figure(df, rng, d, pyplot=False)
+        (leg,) = fig.legends
+        labels = [t.get_text() for t in leg.get_texts()]
+        assert ("slides back and forth, no net step" in labels) is back, labels
+        assert "operating range" in labels
+        assert not any(a.get_legend() for a in fig.axes)  # not over a curve
+        fig.canvas.draw()
+        a1 = fig.axes[0]
+        box = a1.get_window_extent()
+        for t in a1.texts:  # the marks' labels lie within the axes horizontally
+            e = t.get_window_extent()
+            assert e.x0 >= box.x0 - 1 and e.x1 <= box.x1 + 1, t.get_text()

@@ -245,6 +245,32 @@ def _subset(red: Reduced, shape, idx) -> Reduced:
 # ------------------------------------------------------------------------ the range
 LIMIT_NAMES = ("tipping", "lift-off", "motor", "validity")
 
+#: each limit as said in a sentence ("95 % of the motor's speed limit"); the names of
+#: :data:`LIMIT_NAMES` stay the values of ``limited_by`` (JSON, tables of names)
+LIMIT_WORDS = {
+    "tipping": "tipping",
+    "lift-off": "lift-off",
+    "motor": "the motor's speed limit",
+    "validity": "the end of the cycle model's validity",
+}
+
+
+def limit_words(name: str) -> str:
+    """A limit's name as said in a sentence.
+
+    Parameters
+    ----------
+    name : str
+        A value of :attr:`OperatingRange.limited_by` (one of :data:`LIMIT_NAMES`).
+
+    Returns
+    -------
+    str
+        Its words (:data:`LIMIT_WORDS`): ``motor`` -> "the motor's speed limit"; a name it
+        does not know is returned as it is.
+    """
+    return LIMIT_WORDS.get(str(name), str(name))
+
 
 @dataclass(frozen=True)
 class OperatingRange:

@@ -16,8 +16,43 @@ from .common import (
     margin_option,
     precision_text,
     rpm_str,
+    warn,
 )
-from .robust_options import uncertainty_from, uncertainty_options
+from .robust_options import check_box, parse_uncertainty, uncertainty_from, uncertainty_options
+
+
+class _Checked(Quantity):
+    """A quantity with a rule, refused with the value as the user typed it (``--omega
+    -100rpm: must be a speed > 0``), not in SI, and named by the option they used.
+
+    Parameters
+    ----------
+    dimension : str
+        As :class:`Quantity`.
+    ok : callable
+        The rule on the SI value: True when it holds.
+    rule : str
+        What the message says of a value that breaks it.
+    """
+
+    def __init__(self, dimension: str, ok, rule: str):
+        super().__init__(dimension)
+        self.ok, self.rule = ok, rule
+
+    def convert(self, value, param, ctx):
+        from ..errors import InputError
+
+        v = super().convert(value, param, ctx)
+        if not (math.isfinite(v) and self.ok(v)):
+            name = f"--{param.name.replace('_', '-')}" if param is not None else "value"
+            raise InputError(f"{name} {value}: {self.rule}")
+        return v
+
+
+#: a commanded speed: > 0
+_SPEED = _Checked("angular_speed", lambda v: v > 0, "must be a speed > 0 (e.g. 2250rpm)")
+#: the simulated draws' largest phase offset: in [0, pi]
+_PHASE = _Checked("angle", lambda v: 0 <= v <= math.pi, "must lie in [0, 180deg] ([0, pi] rad)")
 
 
 def _operating_points(design_file) -> dict:
@@ -78,7 +113,6 @@ def _file_tolerances(design_file, d=None) -> tuple[list, str | None, dict | None
         options, which the user did not give).
     """
     from ..errors import InputError
-    from ..robust import Uncertainty
     from ..tomlfile import read_toml
     from .robust_options import speed_error_text
 
@@ -93,9 +127,9 @@ def _file_tolerances(design_file, d=None) -> tuple[list, str | None, dict | None
         if k == "speed_error":
             continue
         try:
-            unc = Uncertainty.parse([f"{k}={v}"])
+            unc = parse_uncertainty([f"{k}={v}"])
             if d is not None:
-                unc.bounds(d)
+                check_box(unc, [(d, {})])
         except InputError as exc:
             raise _in_file(where, k, exc) from None
         items.append(f"{k}={v}")
@@ -103,7 +137,7 @@ def _file_tolerances(design_file, d=None) -> tuple[list, str | None, dict | None
     if "speed_error" in table:
         try:
             se, source = speed_error_text(str(table["speed_error"]))
-            Uncertainty.parse((), se)
+            parse_uncertainty((), se)
         except InputError as exc:
             raise _in_file(where, "speed_error", exc) from None
     if table:
@@ -123,20 +157,18 @@ def _design_tolerances(design_file) -> tuple[list, str | None]:
 
 def _no_range_reason(d, mode: str, margin: float) -> str:
     """Why the nominal design has no ``mode`` operating range (so that ``check`` has no
-    default commanded speed for it): one clause, speeds in rpm."""
+    default commanded speed for it): ``range``'s own warning of it, said of the nominal
+    design, speeds in rpm."""
     from ..limits import operating_range
+    from .range_cmd import _range_warning
 
-    r = operating_range(d, mode, margin)
-    if not r.slips_before_limit:
+    text = _range_warning(mode, operating_range(d, mode, margin), margin) or "no range"
+    body = text.removeprefix(f"{mode}: ")
+    if body.startswith("no operating range"):
         return (
-            f"the nominal design has no {mode} operating range: it reaches {r.limited_by} "
-            f"({rpm_str(r.first_limit)}) before it slips ({rpm_str(r.omega_sl_min)})"
+            f"the nominal design has no {mode} operating range" + body[len("no operating range") :]
         )
-    return (
-        f"the nominal design has no {mode} operating range with a {margin:.0%} margin: net "
-        f"motion starts at {rpm_str(r.omega_onset)}, above omega_max = {rpm_str(r.omega_max)} "
-        f"({r.limited_by})"
-    )
+    return f"the nominal design ({mode}): {body}"
 
 
 def _worst_text(r) -> str:
@@ -162,8 +194,10 @@ def _nominal_text(r) -> str:
 
 
 def _show(d, results, unc, samples, seed, unchecked) -> None:
+    """The readable table of the check's results, a column per mode checked."""
     from rich.table import Table
 
+    from .. import fmt
     from .common import console
 
     t = Table(
@@ -195,7 +229,8 @@ def _show(d, results, unc, samples, seed, unchecked) -> None:
         t.add_row(
             "3-DOF simulator",
             *(
-                f"{s['samples']} draws, phase offsets ±{math.degrees(s['phase_error_rad']):.3g}°, "
+                f"{fmt.count(s['samples'], 'draw')}, phase offsets "
+                f"±{math.degrees(s['phase_error_rad']):.3g}°, "
                 f"{s['stopped_by_event']} stopped by an event"
                 if s
                 else "—"
@@ -214,6 +249,15 @@ def _show(d, results, unc, samples, seed, unchecked) -> None:
                 for m, s in zip(modes, sim)
             ),
         )
+        # what the cycle model cannot see: the sideways drift (translation) and the yaw
+        t.add_row(
+            "  sideways drift per cycle, largest",
+            *(fmt.length(s.get("lateral_per_cycle_max_m")) if s else "—" for s in sim),
+        )
+        t.add_row(
+            "  yaw per cycle, largest",
+            *(fmt.angle(s.get("yaw_per_cycle_max_rad")) if s else "—" for s in sim),
+        )
     tol = ", ".join(f"{k} {v.text()}" for k, v in unc.params.items()) or "none"
     sp = unc.speed
     speed = f"{100 * sp.value:.3g} %" if sp.relative else rpm_str(sp.value)
@@ -222,6 +266,16 @@ def _show(d, results, unc, samples, seed, unchecked) -> None:
     console().print(t)
     for m, why in unchecked.items():
         click.echo(f"{m}: not checked: {why}")
+
+
+def _nothing_uncertain(samples: int, simulate: int) -> str:
+    """The warning of a check without one tolerance (no --uncertain, no --speed-error, no
+    [uncertainty] table, or every tolerance zero): its samples are the nominal design."""
+    sim = "; the simulated draws differ only in their phase offsets" if simulate else ""
+    return (
+        f"nothing is uncertain (no tolerance, or only zero ones): every Monte Carlo sample "
+        f"({samples}) is the nominal design{sim}; give --uncertain NAME=TOL or --speed-error E"
+    )
 
 
 #: the option that gives each mode's commanded speed
@@ -240,18 +294,22 @@ _SPEED_FLAGS = {"translation": "--omega", "rotation": "--rotation-omega"}
     type=click.Choice(["translation", "rotation", "both"]),
     default="both",
     show_default=True,
+    help="The motion checked: translation, rotation, or both (each at its own commanded "
+    "speed; a mode without an operating range is not checked, and said so).",
 )
 @click.option(
     "--omega",
-    type=Quantity("angular_speed"),
+    type=_SPEED,
     default=None,
+    metavar="SPEED",
     help="Commanded translation speed (default: the design file's [operating] "
     "translation_omega, else omega_max).",
 )
 @click.option(
     "--rotation-omega",
-    type=Quantity("angular_speed"),
+    type=_SPEED,
     default=None,
+    metavar="SPEED",
     help="Commanded rotation speed (default: [operating] rotation_omega, else omega_max).",
 )
 @click.option(
@@ -263,7 +321,8 @@ _SPEED_FLAGS = {"translation": "--omega", "rotation": "--rotation-omega"}
 )
 @click.option(
     "--phase-error",
-    type=Quantity("angle"),
+    type=_PHASE,
+    metavar="ANGLE",
     default="5deg",
     show_default=True,
     help="Largest phase offset between motors in the simulated draws.",
@@ -289,6 +348,7 @@ def check(
         unc = Uncertainty.parse(items, se)
     else:
         unc, speed_source = uncertainty_from(uncertain, speed_error)
+        check_box(unc, [(d, {})])
     stored = _operating_points(design_file)
     cmd = {**stored}
     if omega is not None:
@@ -301,6 +361,9 @@ def check(
     )
     # a mode without a range (and no commanded speed given) has nothing to sample
     unchecked = {m: _no_range_reason(d, m, margin) for m in modes if results[m] is None}
+    zero = all(t.value == 0 for t in (*unc.params.values(), unc.speed))
+    if zero and len(unchecked) < len(modes):  # a Monte Carlo of one design, said
+        warn(_nothing_uncertain(samples, simulate))
     if as_json:
         out = {"design": d.to_dict(), "uncertainty": unc.describe(), "seed": seed,
                "delta_omega_rad_s": delta_omega, "delta_omega_source": delta_omega_source(),

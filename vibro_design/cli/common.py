@@ -116,6 +116,9 @@ class _DeltaOmega(click.ParamType):
                 f"from {text}: the worst speed error of {source['controller']}",
                 err=True,
             )
+            missed = _missed_target(source)
+            if missed:
+                warn(missed)
             return v
         try:
             return parse(text, "angular_speed", "--delta-omega")
@@ -151,6 +154,24 @@ def _delta_omega_from_tune(path: Path) -> tuple[float, dict]:
         "meets_target": data.get("meets_target"),
     }
     return float(v), source
+
+
+def _missed_target(source: dict) -> str | None:
+    """The warning for a ``tune`` file whose tune missed its target (``meets_target``
+    false), else None. Its speed error is still what that drive reaches, a true precision,
+    only not the one its tune was asked for: used as given, and said (not refused)."""
+    if source.get("meets_target") is not False:
+        return None
+    err = source.get("speed_error_max")
+    reached = (
+        f", worst speed error {err:.3%}"
+        if isinstance(err, int | float) and not isinstance(err, bool) and math.isfinite(err)
+        else ""
+    )
+    return (
+        f"--delta-omega {source['file']}: its tune missed its target (meets_target false"
+        f"{reached}); used as the precision that drive reaches"
+    )
 
 
 def delta_omega_source() -> dict | None:

@@ -76,6 +76,7 @@ def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
         emit_json(out)
         return
     from .. import fmt
+    from ..limits import limit_words
 
     def f(x):  # six digits: the inverse's target and its achieved step side by side
         return fmt.length(x, 6) if mode == "translation" else fmt.angle(x, 6)
@@ -92,7 +93,7 @@ def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
         (
             "omega range",
             f"{rpm_str(lim.omega_min)} .. {rpm_str(lim.omega_max)} "
-            f"({lim.range.limited_by}, margin {margin:g})",
+            f"(by {limit_words(lim.range.limited_by)}, margin {margin:g})",
         ),
         ("speed-control precision", _precision_text(delta_omega)),
     ]

@@ -24,7 +24,7 @@ from .common import (
     warn,
 )
 from .optimise_show import out_text, show
-from .robust_options import uncertainty_from, uncertainty_options
+from .robust_options import check_box, uncertainty_from, uncertainty_options
 
 #: most starts of one optimisation (as a study's solver.multistart)
 MAX_MULTISTART = 256
@@ -89,9 +89,15 @@ def _space(space_file, design_file, sets, bounds):
 
 
 def _parse(text, dim: str, flag: str) -> float:
+    """A limit of the metrics in SI [m/s, rad/s, m, rad], checked to be > 0; a value that is
+    not is refused as typed (``--min-speed -1mm/s``), not in SI."""
+    from ..errors import InputError
     from ..units import parse
 
-    return parse(text, dim, flag)
+    v = parse(text, dim, flag)
+    if not v > 0:
+        raise InputError(f"{flag} {text}: must be > 0")
+    return v
 
 
 def _limits(mode, min_speed, max_resolution, min_step):
@@ -278,6 +284,11 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
     unc = None
     if uncertain or speed_error is not None:
         unc, _ = uncertainty_from(uncertain, speed_error)
+        check_box(unc, [
+            (space.design({k: b[end] for k, b in space.bounds.items()}),
+             {k: f" (the {side} end of its range)" for k in space.bounds})
+            for end, side in ((0, "low"), (1, "high"))
+        ])  # fmt: skip
     log = (
         (lambda line: click.echo(f"vibro-design: optimise: {line}", err=True)) if verbose else None
     )

@@ -21,6 +21,93 @@ from .common import (
 MODES = (("translation", ""), ("rotation", "rotation_"))
 
 
+def _own_limit(r) -> tuple[str, float]:
+    """The platform's own first limit, the motor's speed limit aside: (its name, its speed
+    [rad/s]). Up to it the cycle model describes the platform, so a speed below it (the slip
+    onset, the net-motion onset) is a property of the design even when the motor cannot
+    reach it; past it (a support lifts) the model's number describes no real motion."""
+    lim = {k: float(v) for k, v in r.limits.items() if k != "motor"}
+    name = min(lim, key=lim.get)
+    return name, lim[name]
+
+
+def _where(x, r) -> str:
+    """Where a speed [rad/s] lies: ``reached`` (below the first limit), ``past motor`` (past
+    the motor's speed limit, below the platform's own limits), ``never`` (infinite: no drive
+    in this mode) or ``past limit`` (past tipping, lift-off or the model's validity)."""
+    if x < r.first_limit:
+        return "reached"
+    if not math.isfinite(x):
+        return "never"
+    return "past motor" if x < _own_limit(r)[1] else "past limit"
+
+
+def _reached(x, r) -> str:
+    """A table cell: the speed, with a note when past the motor's speed limit, or "—" and why."""
+    from ..limits import limit_words
+
+    where = _where(x, r)
+    if where == "reached":
+        return rpm_str(x)
+    if where == "past motor":
+        return f"{rpm_str(x)}, past {limit_words('motor')}"
+    if where == "never":
+        return "— (never: no drive in this mode)"
+    return f"— ({limit_words(_own_limit(r)[0])} first)"
+
+
+def _resolution(p, lin: bool) -> str:
+    """The resolution cell: the step, or "—" and why (no range; onset + delta_omega above
+    omega_max)."""
+    from .. import fmt
+
+    r = p.range
+    w = r.omega_onset + p.delta_omega
+    if math.isfinite(p.resolution) or not r.feasible or not w > r.omega_max:
+        return fmt.step(p.resolution, "translation" if lin else "rotation")
+    return f"— (ω_onset + {p.delta_omega * 30 / math.pi:.3g} rpm = {fmt.rpm(w)}, above ω_max)"
+
+
+def _range_warning(mode: str, r, margin: float) -> str | None:
+    """The warning for a mode with no operating range (None when it has one); it quotes only
+    speeds the table shows (:func:`_reached`)."""
+    from ..limits import limit_words
+
+    first, limit = limit_words(r.limited_by), rpm_str(r.first_limit)
+    own, own_speed = _own_limit(r)
+    if not r.slips_before_limit:
+        where = _where(r.omega_sl_min, r)
+        if where == "never":
+            return f"{mode}: the platform never slips (no drive in this mode): no operating range"
+        if where == "past motor":
+            return (
+                f"{mode}: the platform reaches {first} ({limit}) before it slips "
+                f"({rpm_str(r.omega_sl_min)}): no operating range"
+            )
+        return (
+            f"{mode}: the platform reaches {limit_words(own)} ({rpm_str(own_speed)}) before it "
+            "slips: slip-before-tip (eq. 13) fails"
+        )
+    if r.feasible:
+        return None
+    where = _where(r.omega_onset, r)
+    if where == "reached":
+        return (
+            f"{mode}: no operating range with a {margin:.0%} margin: net motion starts at "
+            f"{rpm_str(r.omega_onset)}, above omega_max = {rpm_str(r.omega_max)} "
+            f"({1 - margin:.0%} of {first})"
+        )
+    if where == "past motor":
+        return (
+            f"{mode}: no operating range: net motion starts at {rpm_str(r.omega_onset)}, past "
+            f"{first} ({limit})"
+        )
+    return (
+        f"{mode}: no operating range: the platform reaches {limit_words(own)} "
+        f"({rpm_str(own_speed)}) before net motion starts"
+    )
+
+
 def _tip_note(r) -> str:
     if r.tip.kind == "lift-off":
         return "all supports at once (lift-off)"
@@ -39,6 +126,7 @@ def _show(d, perf, margin, delta_omega) -> None:
     from rich.table import Table
 
     from .. import fmt
+    from ..limits import limit_words
     from .common import console
 
     tr, rot = perf["translation"], perf["rotation"]
@@ -52,14 +140,9 @@ def _show(d, perf, margin, delta_omega) -> None:
     def speed(x, lin):
         return fmt.speed(x, "translation" if lin else "rotation")
 
-    def reached(x, r):
-        if x < r.first_limit:
-            return rpm_str(x)
-        return f"— ({r.limited_by} first)"
-
     rows = [
-        ("slip onset ω_sl_min", both(lambda p, _: reached(p.range.omega_sl_min, p.range))),
-        ("net-motion onset ω_onset", both(lambda p, _: reached(p.range.omega_onset, p.range))),
+        ("slip onset ω_sl_min", both(lambda p, _: _reached(p.range.omega_sl_min, p.range))),
+        ("net-motion onset ω_onset", both(lambda p, _: _reached(p.range.omega_onset, p.range))),
         ("tipping ω_tip", both(lambda p, _: rpm_str(p.range.omega_tip))),
         ("  which supports", both(lambda p, _: _tip_note(p.range))),
         ("lift-off ω_hop", both(lambda p, _: rpm_str(p.range.omega_hop))),
@@ -68,9 +151,8 @@ def _show(d, perf, margin, delta_omega) -> None:
             f"ω_max (margin {margin:.0%})",
             both(
                 lambda p, _: (
-                    f"{rpm_str(p.range.omega_max)}, by {p.range.limited_by}"
-                    if p.range.feasible
-                    else "no operating range"
+                    f"{rpm_str(p.range.omega_max)}, by {limit_words(p.range.limited_by)}"
+                    + ("" if p.range.feasible else ": no operating range")
                 )
             ),
         ),
@@ -78,7 +160,7 @@ def _show(d, perf, margin, delta_omega) -> None:
         ("speed (velocity at ω_max)", both(lambda p, lin: speed(p.speed, lin))),
         (
             f"resolution (step at ω_onset + {delta_omega * 30 / math.pi:.3g} rpm)",
-            both(lambda p, lin: step(p.resolution, lin)),
+            both(_resolution),
         ),
     ]
     t = Table(
@@ -111,29 +193,11 @@ def range_(design_file, sets, as_json, margin, delta_omega):
     out = {}
     for mode, prefix in MODES:
         out.update(perf[mode].to_dict(prefix))
-    out["delta_omega_source"] = src = delta_omega_source()
-    if src is not None and src.get("meets_target") is False:
-        # the file's speed error is what that controller reached, a true precision, but not
-        # the one its tune was asked for: used as given, and said (not refused)
-        err = src.get("speed_error_max")
-        reached = f", worst speed error {err:.3%}" if isinstance(err, int | float) else ""
-        warn(
-            f"--delta-omega {src['file']}: its tune missed its target (meets_target false"
-            f"{reached}); used as the precision that drive reaches"
-        )
+    out["delta_omega_source"] = delta_omega_source()  # a missed tune target: warned on parsing
     for mode, p in perf.items():
-        r = p.range
-        if not r.slips_before_limit:
-            warn(
-                f"{mode}: the platform reaches {r.limited_by} ({rpm_str(r.first_limit)}) before "
-                f"it slips ({rpm_str(r.omega_sl_min)}): slip-before-tip (eq. 13) fails"
-            )
-        elif not p.range.feasible:
-            warn(
-                f"{mode}: no operating range with a {margin:.0%} margin: net motion starts at "
-                f"{rpm_str(p.range.omega_onset)}, above omega_max = {rpm_str(p.range.omega_max)} "
-                f"({p.range.limited_by})"
-            )
+        msg = _range_warning(mode, p.range, margin)
+        if msg:
+            warn(msg)
     if as_json:
         emit_json(out)
     else:

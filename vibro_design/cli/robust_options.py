@@ -4,6 +4,8 @@ tolerances (``--uncertain NAME=TOL``, repeatable) and the motor speed error
 
 from __future__ import annotations
 
+import re
+
 import click
 
 
@@ -59,12 +61,89 @@ def speed_error_text(text):
                             "speed_error_max": v}  # fmt: skip
 
 
-def uncertainty_from(uncertain, speed_error):
-    """(Uncertainty, where the speed error came from) of the options."""
+def _as_typed(exc, param: str, text: str, name: str | None = None):
+    """The error of one tolerance, said of what the user typed: the parameter ``name`` as
+    typed (not as the `` `name` `` the library quotes, which the command line would show as
+    ``--set NAME``) and the tolerance's text (``(got '5kg')``) where the message does not
+    quote it already; ``param`` is the option's library name (``uncertain``)."""
+    from ..errors import InputError
+
+    msg = str(exc) if name is None else str(exc).replace(f"`{name}`", name)
+    if repr(text) not in msg:
+        msg += f" (got {text!r})"
+    return InputError(msg, getattr(exc, "param", None) or param)
+
+
+def parse_uncertainty(items, speed_error=None):
+    """:meth:`Uncertainty.parse` of ``NAME=TOL`` texts and a speed-error text, its errors
+    said of the tolerance as the user typed it (:func:`_as_typed`): ``--uncertain r: unit
+    'kg' is a mass, but r is a length [m] (got '5kg')``, never ``--set r``."""
+    from ..design import UNCERTAIN
+    from ..errors import InputError
     from ..robust import Uncertainty
 
+    for item in items:
+        key, _, text = (s.strip() for s in str(item).partition("="))
+        if "=" not in str(item) or key not in UNCERTAIN:  # said as typed already
+            continue
+        try:
+            Uncertainty.parse([item])
+        except InputError as exc:
+            raise _as_typed(exc, "uncertain", text, key) from None
+    if speed_error is not None:
+        try:
+            Uncertainty.parse((), speed_error)
+        except InputError as exc:
+            raise _as_typed(exc, "speed_error", str(speed_error)) from None
+    return Uncertainty.parse(items, speed_error)
+
+
+def _tolerance_text(key: str, tol) -> str:
+    """'±20 %' or '±3 mm': a tolerance in its parameter's display unit."""
+    from .. import fmt
+
+    return tol.text() if tol.relative else f"±{fmt.param(key, tol.value)}"
+
+
+def check_box(unc, designs) -> None:
+    """Each tolerance keeps each design valid at both ends of its box, else an
+    :class:`InputError` of ``--uncertain NAME`` with the values in the parameter's display
+    unit (mm, g: as a person typed them), not in SI.
+
+    Parameters
+    ----------
+    unc : Uncertainty
+    designs : list of (Design, dict)
+        The designs the box is drawn around, each with the words that say where a
+        parameter's value lies, by name (``{}`` for the design itself; ``{"mu": " (the low
+        end of its range)"}`` for a corner of a design space).
+    """
+    from .. import fmt
+    from ..design import coerce
+    from ..errors import InputError
+
+    for d, where in designs:
+        for k, tol in unc.params.items():
+            x = d.inertia if k == "I" else getattr(d, k)
+            h = tol.half_width(x)
+            for v in (x - h, x + h):
+                try:
+                    d.replace(**{k: coerce(k, v)})
+                except InputError as exc:
+                    rule = re.sub(r"\s*\(got [^()]*\)$", "", str(exc))
+                    rule = re.sub(rf"^{re.escape(k)}: ", "", rule)
+                    raise InputError(
+                        f"uncertain {k}: {_tolerance_text(k, tol)} around {fmt.param(k, x)}"
+                        f"{where.get(k, '')} leaves the parameter's domain ({k} would reach "
+                        f"{fmt.param(k, v)}; {rule})",
+                        "uncertain",
+                    ) from None
+
+
+def uncertainty_from(uncertain, speed_error):
+    """(Uncertainty, where the speed error came from) of the options."""
     text, source = speed_error_text(speed_error)
-    return Uncertainty.parse(uncertain, text), source
+    return parse_uncertainty(uncertain, text), source
 
 
 def describe(unc) -> str:

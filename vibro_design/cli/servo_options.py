@@ -123,20 +123,40 @@ def speed_control_options(with_switch: bool = True, with_gains: bool = True):
 
 
 def build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed, model_error="0"):
-    """The library's :class:`SpeedControl` from the options."""
+    """The library's :class:`SpeedControl` from the options; an error of --sensor or
+    --model-error quotes the text as typed (``--model-error 200%``), not its SI value."""
+    from ..errors import InputError
     from ..simulate.control import SpeedControl
-    from ..simulate.sensor import parse_sensor
 
+    me = parse_fraction(model_error, "--model-error")
+    if not abs(me) < 0.5:
+        raise InputError(f"--model-error {model_error}: must lie in (-50%, 50%), i.e. (-0.5, 0.5)")
     return SpeedControl(
         kp=kp,
         ki=ki,
         k_phase=k_phase,
         sample_rate=parse_rate(sample_rate),
-        sensor=parse_sensor(sensor),
+        sensor=_sensor(sensor),
         feedforward=feedforward,
         seed=seed,
-        model_error=parse_fraction(model_error, "--model-error"),
+        model_error=me,
     )
+
+
+def _sensor(text: str):
+    """:func:`parse_sensor` of --sensor; a value it refuses is named as typed
+    (``--sensor encoder:12:jitter=-1us: jitter must be >= 0 s``), not in SI."""
+    from ..errors import InputError
+    from ..simulate.sensor import parse_sensor
+
+    try:
+        return parse_sensor(text)
+    except InputError as exc:
+        msg = str(exc)
+        if not msg.startswith("sensor: "):  # names the text already: "sensor 'foo': ..."
+            raise
+        rule = re.sub(r"\s*\(got [^()]*\)$", "", msg.removeprefix("sensor: "))
+        raise InputError(f"--sensor {text}: {rule}") from None
 
 
 def loop_rows(fig: dict) -> list[tuple[str, str]]:

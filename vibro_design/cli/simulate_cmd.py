@@ -59,6 +59,7 @@ def _triple(text: str, dim: str, name: str) -> list[float]:
 @click.option(
     "--direction",
     default=None,
+    metavar="[0|120|240]",
     help="Translation direction [deg]: 0, 120 or 240 (default 0; translation only).",
 )
 @click.option("--reverse", is_flag=True, help="Reverse the senses (backwards / clockwise).")
@@ -66,6 +67,7 @@ def _triple(text: str, dim: str, name: str) -> list[float]:
     "--duration",
     default="0.5s",
     show_default=True,
+    metavar="TIME",
     help="Simulated time (0.5s, 200ms; at most 60 s).",
 )
 @click.option(

@@ -34,14 +34,17 @@ from .servo_options import build_speed_control, progress_bar, speed_control_opti
     "--target",
     default="1%",
     show_default=True,
-    help="Largest relative speed error wanted (worst over speeds and model errors).",
+    metavar="FRACTION",
+    help="Largest relative speed error wanted, 1% or 0.01 (worst over speeds and model errors).",
 )
 @click.option(
     "--model-error",
     default="10%",
     show_default=True,
-    help="Relative error of the controller's motor model the gains must tolerate (friction "
-    "and rotor inertia larger and torque constant smaller, and the reverse; 0: exact).",
+    metavar="FRACTION",
+    help="Relative error of the controller's motor model the gains must tolerate, 10% or 0.1 "
+    "(friction and rotor inertia larger and torque constant smaller, and the reverse; 0: "
+    "exact; below 50%).",
 )
 @click.option(
     "--out",
@@ -85,8 +88,7 @@ def tune(
             raise InputError(f"--out {out}: the suffix must be .json")
         if not out.absolute().parent.is_dir():
             raise InputError(f"--out {out}: no such folder {out.absolute().parent}")
-    tgt = _fraction(target, "--target")
-    me = _fraction(model_error, "--model-error")
+    tgt, me = _settings(target, model_error)
     d = get_design(design_file, sets)
     speeds = None
     if omega is not None:
@@ -94,14 +96,14 @@ def tune(
         if not parts:
             raise InputError(f"--omega {omega!r}: give one or more speeds")
         speeds = [parse(p, "angular_speed", "--omega") for p in parts]
+        for p, w in zip(parts, speeds):
+            if not w > 0:
+                raise InputError(f"--omega {p}: must be a speed > 0 (e.g. 2250rpm)")
         if d.omega_motor_max and max(speeds) > d.omega_motor_max:
             raise InputError(f"--omega {rpm_str(max(speeds))}: beyond the motor's speed limit "
                              f"{rpm_str(d.omega_motor_max)}")  # fmt: skip
         _warn_outside_range(d, speeds)
     base = build_speed_control(None, None, None, sample_rate, sensor, feedforward, seed)
-    from ..simulate.tune import check_settings
-
-    check_settings(tgt, me)
     with progress_bar("tuning", 1.0, quiet) as progress:
         res = run_tune(d, omega=speeds, base=base, target=tgt, model_error=me, progress=progress)
     data = {"provenance": provenance.info(d.name), "design": d.name, **res.as_dict()}
@@ -122,9 +124,38 @@ def tune(
         unwritten = f"; --out {out} not written" if out is not None else ""
         warn(
             f"the best gains found reach a speed error of {res.speed_error_max:.3%}, above the "
-            f"target {tgt:.3%} (try a finer sensor, a higher rate or --feedforward){unwritten}"
+            f"target {tgt:.3%} (try {_advice(feedforward)}){unwritten}"
         )
         raise click.exceptions.Exit(3)
+
+
+def _settings(target: str, model_error: str) -> tuple[float, float]:
+    """--target and --model-error as fractions, checked; an error quotes the text as typed
+    (``--target -1%``), not its fraction.
+
+    Returns
+    -------
+    (float, float)
+        The target [-] (> 0) and the model error [-] (in [0, 0.5)).
+    """
+    from ..errors import InputError
+    from ..simulate.tune import check_settings
+
+    tgt = _fraction(target, "--target")
+    me = _fraction(model_error, "--model-error")
+    if not tgt > 0:
+        raise InputError(f"--target {target}: must be a relative speed error > 0 (e.g. 1%)")
+    if not 0 <= me < 0.5:
+        raise InputError(f"--model-error {model_error}: must lie in [0, 50%), i.e. [0, 0.5)")
+    check_settings(tgt, me)
+    return tgt, me
+
+
+def _advice(feedforward: bool) -> str:
+    """What may bring a missed target within reach: a finer sensor, a higher rate, and the
+    feed-forward only where it is off (it is on by default)."""
+    tips = "a finer --sensor or a higher --sample-rate"
+    return tips if feedforward else "turning --feedforward on, " + tips
 
 
 def _warn_outside_range(d, speeds) -> None:

@@ -41,7 +41,7 @@ import numpy as np
 from .. import fmt, kernel
 from ..design import Design
 from ..errors import InputError
-from ..limits import OperatingRange, operating_range
+from ..limits import OperatingRange, limit_words, operating_range
 from ..metrics import performance
 from ..phases import solve
 from ..reduced import Reduced, reduce
@@ -104,14 +104,14 @@ class StepRange:
                 f"the design has no {self.mode} operating range with a {r.margin:.1%} margin: "
                 f"net {self.mode} starts at {rpm(r.omega_onset):.1f} rpm (plus "
                 f"{rpm(self.delta_omega):.3g} rpm speed precision), not below omega_max = "
-                f"{rpm(r.omega_max):.1f} rpm ({1 - r.margin:.1%} of {r.limited_by} at "
+                f"{rpm(r.omega_max):.1f} rpm ({1 - r.margin:.1%} of {limit_words(r.limited_by)} at "
                 f"{rpm(lim):.1f} rpm)"
             )
         return (
             f"achievable {self.mode} steps: {_fmt(self.step_min, self.mode)} (resolution, at "
             f"omega_onset + {rpm(self.delta_omega):.3g} rpm = {rpm(self.omega_min):.1f} rpm) to "
             f"{_fmt(self.step_max, self.mode)} (at omega_max = {rpm(self.omega_max):.1f} rpm, "
-            f"{1 - r.margin:.1%} of {r.limited_by} at {rpm(lim):.1f} rpm)"
+            f"{1 - r.margin:.1%} of {limit_words(r.limited_by)} at {rpm(lim):.1f} rpm)"
         )
 
 
@@ -245,7 +245,7 @@ def _above_range_note(d: Design, mode: str, target: float, lim: StepRange) -> st
         return ""
     red = reduce(d, mode)
     top = float(_step(red, raw.omega_max)[0])
-    first = raw.limited_by
+    first = limit_words(raw.limited_by)
     if target >= top:
         return (
             f"; even without margin the step exceeds {_fmt(top, mode)} (the step at "

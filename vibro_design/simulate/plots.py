@@ -223,7 +223,14 @@ def fig_rotation(res, design, axes=None, command: str | None = None):
     a3 = ax[2]
     a3.plot(tc, drive * 1e3, label="actuation moment", color="C0")
     a3.plot(tc, fric * 1e3, label="friction moment", color="C3")
-    a3.plot(tc, lim * 1e3, "--", color="0.4", lw=0.9, label="Coulomb level ±µLΣN")
+    a3.plot(
+        tc,
+        lim * 1e3,
+        "--",
+        color="0.4",
+        lw=0.9,
+        label="Coulomb level ±µLΣN (L: support radius)",
+    )
     a3.plot(tc, -lim * 1e3, "--", color="0.4", lw=0.9)
     a3.set_xlabel("time from the window's start [ms]")
     a3.set_ylabel("yaw moment [mN m]")

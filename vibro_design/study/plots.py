@@ -287,34 +287,39 @@ def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = Tru
             continue
         for a in (a1, a2):
             a.axvline(w * rpm, color=c, ls=ls, lw=1.2)
+        left = (w * rpm - lo) < 0.2 * (hi - lo)  # near the left edge: the label on the right
         a1.annotate(
             f"{name}\n{w * rpm:.0f} rpm",
             xy=(w * rpm, 0.97 - 0.16 * (k % 2)),
             xycoords=("data", "axes fraction"),
-            xytext=(-3, 0),
+            xytext=(3 if left else -3, 0),
             textcoords="offset points",
             va="top",
-            ha="right",
+            ha="left" if left else "right",
             fontsize=8,
             color=c,
             bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1},
         )
         k += 1
     first = min(rng.omega_tip, rng.omega_hop) * rpm
+
+    def shown(a_rpm: float, b_rpm: float) -> bool:  # a band that the axis shows a part of
+        return min(b_rpm, hi) > max(a_rpm, lo)
+
     for a in (a1, a2):
+        run = (rng.omega_onset * rpm, rng.omega_max * rpm)
         a.axvspan(
-            rng.omega_onset * rpm,
-            rng.omega_max * rpm,
+            *run,
             color="C0",
             alpha=0.08,
-            label="operating range" if a is a2 else None,
+            label="operating range" if a is a2 and shown(*run) else None,
         )
+        back = (rng.omega_sl_min * rpm, rng.omega_onset * rpm)
         a.axvspan(
-            rng.omega_sl_min * rpm,
-            rng.omega_onset * rpm,
+            *back,
             color="0.5",
             alpha=0.08,
-            label="slides back and forth, no net step" if a is a2 else None,
+            label="slides back and forth, no net step" if a is a2 and shown(*back) else None,
         )
         if first < hi:
             a.axvspan(
@@ -328,7 +333,8 @@ def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = Tru
             )
         a.grid(True, alpha=0.3)
         a.set_xlim(lo, hi)
-    a2.legend(loc="center left", fontsize=8)
+    # below the axes, where it hides no curve and no mark
+    fig.legend(loc="outside lower center", ncols=3, fontsize=8, frameon=False)
     a1.set_title(
         f"{what or design.name or 'design'}: step and velocity against motor speed", fontsize=10
     )
