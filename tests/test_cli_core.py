@@ -176,8 +176,10 @@ def test_errors_show_values_in_the_units_a_person_typed(args, words):
 
 
 @pytest.mark.parametrize(
-    "args", [("optimise",), ("derive",), ("cycle", "--omega", "2250rpm", "--json")]
-)
+    "args",
+    [("optimise",), ("derive",), ("cycle", "--omega", "2250rpm", "--json"), ("--help",),
+     ("--version",), ("range", "--help")],
+)  # fmt: skip
 def test_a_reader_that_goes_away_ends_the_command_quietly(args):
     """`vibro-design ... | head`: stdout's reader closes before the command writes. The
     command ends with 141 (128 + SIGPIPE, as a shell reports it), prints nothing on stderr,

@@ -145,7 +145,26 @@ def test_range_says_why_the_resolution_is_missing():
     assert tr.feasible and w > tr.omega_max  # a range, too narrow for 500 rpm
     cell = _row(p.stdout, "resolution (step at")
     assert f"— (ω_onset + 500 rpm = {fmt.rpm(w)}, above ω_max)" in cell
-    assert fmt.rpm(w) == "2683.9 rpm"  # the review's design: 2183.9 + 500 rpm
     assert (
         json.loads(run("range", "--delta-omega", "500rpm", "--json").stdout)["resolution_m"] is None
     )
+
+
+def test_a_speed_error_from_a_tune_file_that_missed_its_target_is_warned_of_too(tmp_path):
+    """--speed-error FILE reads the same tune files as --delta-omega: a missed target
+    (false, or the text "false") is said once, a met one or a file that does not say is
+    not."""
+    tune = tmp_path / "t.json"
+    args = ("check", "--samples", "20", "--simulate", "0", "--mode", "translation",
+            "--speed-error", str(tune), "--json")  # fmt: skip
+    for meets, warned in ((False, True), ("false", True), (True, False), (None, False)):
+        data = {"speed_error_max": 0.02, "controller": "PI"}
+        if meets is not None:
+            data["meets_target"] = meets
+        tune.write_text(json.dumps(data))
+        p = run(*args)
+        assert p.returncode == 0, p.stderr
+        missed = [ln for ln in _warnings(p) if "missed its target" in ln]
+        assert len(missed) == (1 if warned else 0), (meets, p.stderr)
+        if warned:
+            assert missed[0].startswith("vibro-design: warning: --speed-error " + str(tune))

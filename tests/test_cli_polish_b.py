@@ -175,3 +175,50 @@ def test_tune_offers_the_feedforward_only_where_it_is_off(ff, offered):
     assert line.startswith("vibro-design: warning: the best gains found")
     assert "--sensor" in line and "--sample-rate" in line
     assert ("--feedforward" in line) is offered, line
+
+
+def test_a_bad_loop_option_without_the_loop_is_one_error_line():
+    """A loop option given without --speed-control pi and also out of range was called
+    unused (a warning) and then refused: two lines. Its check comes first now."""
+    from cli_util import assert_one_line_error, run
+
+    p = run("simulate", "--omega", "2250rpm", "--model-error", "60%", "--duration", "10ms")
+    assert_one_line_error(p, "--model-error 60%")
+
+
+def test_the_check_caption_shows_absolute_tolerances_in_their_unit():
+    """The table's caption gave an absolute tolerance in bare SI (`r ±0.0001`)."""
+    from cli_util import run
+
+    p = run("check", "--uncertain", "r=0.1mm", "--uncertain", "mu=20%", "--simulate", "0")
+    assert p.returncode == 0, p.stderr
+    assert "r ±0.1 mm, mu ±20 %" in " ".join(p.stdout.split())
+
+
+def test_a_speed_error_not_below_the_commanded_speed_is_said_of_the_speed_error(tmp_path):
+    """±5000 rpm around the paper's 2300 rpm: the slowest actual speed is negative. It was
+    refused as `--omega: must be finite and >= 0` (an option not given); now it names
+    --speed-error, or the design file's key when the file gave it."""
+    from cli_util import assert_one_line_error, run
+
+    assert_one_line_error(run("check", "--speed-error", "5000rpm", "--simulate", "0"),
+                          "--speed-error", "not below the commanded")  # fmt: skip
+    f = tmp_path / "d.toml"
+    f.write_text('[design]\nr = "2mm"\n[uncertainty]\nspeed_error = "5000rpm"\n')
+    p = run("check", "--design", str(f), "--simulate", "0")
+    assert p.returncode == 2, p.stderr
+    err = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    assert len(err) == 1 and f"{f} [uncertainty] speed_error" in err[0], p.stderr
+    assert "--omega" not in p.stderr and "Traceback" not in p.stderr
+
+
+def test_a_known_table_beside_top_level_parameters_says_where_they_go(tmp_path):
+    """Parameters at the top level with an [operating] table: that table is known, so the
+    message says to put the parameters in [design] (it called [operating] unknown)."""
+    from cli_util import assert_one_line_error, run
+
+    f = tmp_path / "d.toml"
+    f.write_text('r = "3mm"\n[operating]\ntranslation_omega = "1500rpm"\n')
+    p = run("range", "--design", str(f))
+    assert_one_line_error(p, "[operating] beside parameters", "in a [design] table")
+    assert "unknown" not in p.stderr

@@ -232,3 +232,23 @@ def test_the_paper_plan_does_not_survive_a_motor_model_error_of_10_percent():
     assert trans and rot
     assert all(c["rel_error"] < -1.0 for c in trans), [c["rel_error"] for c in trans]
     assert all(-1.0 < c["rel_error"] < -0.5 for c in rot), [c["rel_error"] for c in rot]
+
+
+def test_plan_outputs_replace_all_files_or_none(tmp_path):
+    """Into a folder of an earlier run: a write that fails part-way leaves every earlier file
+    as it was (the files are renamed into place only once all are written) and no temporary
+    file; a figure's name taken by a folder is refused before anything is written."""
+    from vibro_design.cli.plan_cmd import _write_outputs
+    from vibro_design.errors import InputError
+
+    out = tmp_path / "plan"
+    _write_outputs(out, {"summary.json": "old\n", "schedule.csv": "old\n"}, None)
+    with pytest.raises(AttributeError):
+        _write_outputs(out, {"summary.json": "new\n", "schedule.csv": "new\n",
+                             "fig8.png": object()}, None)  # fmt: skip
+    assert sorted(p.name for p in out.iterdir()) == ["schedule.csv", "summary.json"]
+    assert {p.read_text() for p in out.iterdir()} == {"old\n"}
+    (out / "fig8.png").mkdir()
+    with pytest.raises(InputError, match="fig8.png exists and is not a file"):
+        _write_outputs(out, {"summary.json": "new\n", "fig8.png": object()}, None)
+    assert (out / "summary.json").read_text() == "old\n"

@@ -150,7 +150,9 @@ def test_the_first_cycle_step_is_null_when_an_event_falls_in_it(capsys, monkeypa
     assert data["final_pose"] is None
     code, out, err = _cli(capsys, monkeypatch, *args)
     assert code == 3
-    reason = "— (tipping of B at 9.889 ms: out of validity)"
+    ev = data["events"][0]
+    where = f"{ev['kind']} of {''.join(ev['supports'])} at {ev['t_s'] * 1e3:.3f} ms"
+    reason = f"— ({where}: out of validity)"
     assert _row(out, "mean step (after the first cycle)") == reason
     assert _row(out, "mean velocity") == reason
     assert _row(out, "pose at the end") == "— (past the event: not valid)"
@@ -174,10 +176,17 @@ def test_a_first_cycle_before_the_event_keeps_its_step(capsys, monkeypatch):
 def test_a_run_stopped_at_the_event_shows_the_pose_there(capsys, monkeypatch):
     """The pose of a run stopped at the event is valid (the JSON gives it): the row was
     called "past the event: not valid" while it showed the numbers."""
-    code, out, _ = _cli(capsys, monkeypatch, "--omega", "2500rpm", "--duration", "0.05s")
+    args = ["--omega", "2500rpm", "--duration", "0.05s"]
+    code, out, _ = _cli(capsys, monkeypatch, *args, "--json")
     assert code == 3
-    assert _row(out, "pose at the event").startswith("x 34.7")
-    assert _row(out, "mean velocity") == "— (tipping of B at 9.889 ms: out of validity)"
+    data = json.loads(out)
+    x, ev = data["final_pose"]["x_m"], data["events"][0]
+    assert x > 1e-6  # the platform moved before it tipped
+    code, out, _ = _cli(capsys, monkeypatch, *args)
+    assert code == 3
+    assert _row(out, "pose at the event").startswith(f"x {x * 1e6:.3f} µm")
+    where = f"{ev['kind']} of {''.join(ev['supports'])} at {ev['t_s'] * 1e3:.3f} ms"
+    assert _row(out, "mean velocity") == f"— ({where}: out of validity)"
 
 
 # 4. the mean velocity without a steady cycle
@@ -264,3 +273,7 @@ def test_open_loop_dc_motors_below_their_starting_voltage_say_why_nothing_moved(
     code, out, err = _cli(capsys, monkeypatch, "--voltage", "0.9V", "--duration", "5ms")
     assert code == 0, err
     assert "in the simulated time" in err and "starting voltage" not in err
+    # a set voltage below the starting voltage: said as set (this case crashed, exit 1)
+    code, out, err = _cli(capsys, monkeypatch, "--voltage", "0.5V", "--duration", "50ms")
+    assert code == 0, err
+    assert "(0.5 V, set) is below the starting voltage (0.8 V)" in err

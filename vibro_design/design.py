@@ -433,6 +433,11 @@ def load(path: str | Path) -> Design:
         _check_tables(data, path)
     else:
         tables = [k for k, v in data.items() if isinstance(v, dict)]
+        if tables and tables[0] in file_tables():
+            raise InputError(
+                f"design file {path}: [{tables[0]}] beside parameters at the top level: put "
+                "the parameters in a [design] table"
+            )
         if tables:
             raise InputError(
                 f"design file {path}: unknown table [{tables[0]}]"

@@ -61,6 +61,14 @@ class LazyGroup(click.Group):
         _RUNNING["command"] = cmd
         return name, cmd, rest
 
+    def make_context(self, info_name, args, parent=None, **extra):
+        """The group's context; its own --help and --version print here, so a broken pipe
+        is left as :class:`PipeClosed` here too (see :meth:`invoke`)."""
+        try:
+            return super().make_context(info_name, args, parent, **extra)
+        except BrokenPipeError:
+            raise PipeClosed from None
+
     def invoke(self, ctx):
         """The command; a broken pipe leaves it as :class:`PipeClosed` (click would turn it
         into exit status 1, which this command line keeps for internal errors)."""

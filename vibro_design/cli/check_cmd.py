@@ -18,7 +18,13 @@ from .common import (
     rpm_str,
     warn,
 )
-from .robust_options import check_box, parse_uncertainty, uncertainty_from, uncertainty_options
+from .robust_options import (
+    check_box,
+    parse_uncertainty,
+    tolerance_text,
+    uncertainty_from,
+    uncertainty_options,
+)
 
 
 class _Checked(Quantity):
@@ -94,7 +100,7 @@ def _in_file(where: str, key: str, exc) -> Exception:
     return InputError(f"{where} {text}")
 
 
-def _file_tolerances(design_file, d=None) -> tuple[list, str | None, dict | None]:
+def _file_tolerances(design_file, d=None, notes=None) -> tuple[list, str | None, dict | None]:
     """The tolerances a design file says it was designed for (its ``[uncertainty]`` table,
     written by ``optimise --uncertain ... --out``), checked: ``NAME=TOL`` texts as
     --uncertain takes them, the speed error as a text (a ``tune --json`` file read) and
@@ -141,11 +147,13 @@ def _file_tolerances(design_file, d=None) -> tuple[list, str | None, dict | None
         except InputError as exc:
             raise _in_file(where, "speed_error", exc) from None
     if table:
-        click.echo(
-            f"vibro-design: note: the tolerances of {design_file} [uncertainty]: "
-            + ", ".join(f"{k} {v}" for k, v in table.items()),
-            err=True,
+        note = f"vibro-design: note: the tolerances of {design_file} [uncertainty]: " + ", ".join(
+            f"{k} {v}" for k, v in table.items()
         )
+        if notes is None:
+            click.echo(note, err=True)
+        else:  # said by the caller once the tolerances have passed every check
+            notes.append(note)
     return items, se, source
 
 
@@ -160,9 +168,9 @@ def _no_range_reason(d, mode: str, margin: float) -> str:
     default commanded speed for it): ``range``'s own warning of it, said of the nominal
     design, speeds in rpm."""
     from ..limits import operating_range
-    from .range_cmd import _range_warning
+    from .range_words import range_warning
 
-    text = _range_warning(mode, operating_range(d, mode, margin), margin) or "no range"
+    text = range_warning(mode, operating_range(d, mode, margin), margin) or "no range"
     body = text.removeprefix(f"{mode}: ")
     if body.startswith("no operating range"):
         return (
@@ -258,7 +266,7 @@ def _show(d, results, unc, samples, seed, unchecked) -> None:
             "  yaw per cycle, largest",
             *(fmt.angle(s.get("yaw_per_cycle_max_rad")) if s else "—" for s in sim),
         )
-    tol = ", ".join(f"{k} {v.text()}" for k, v in unc.params.items()) or "none"
+    tol = ", ".join(f"{k} {tolerance_text(k, v)}" for k, v in unc.params.items()) or "none"
     sp = unc.speed
     speed = f"{100 * sp.value:.3g} %" if sp.relative else rpm_str(sp.value)
     t.caption = f"tolerances: {tol}; speed error ±{speed} (uniform, independent)"
@@ -338,13 +346,16 @@ def check(
     A mode with no operating range and no commanded speed is not checked (and said so);
     exit status 3 when no mode is left to check."""
     from .. import provenance
+    from ..errors import InputError
     from ..robust.check import check as run_check
 
     d = get_design(design_file, sets)
-    if not uncertain and speed_error is None:
+    from_file = not uncertain and speed_error is None
+    notes: list[str] = []
+    if from_file:
         from ..robust import Uncertainty
 
-        items, se, speed_source = _file_tolerances(design_file, d)
+        items, se, speed_source = _file_tolerances(design_file, d, notes)
         unc = Uncertainty.parse(items, se)
     else:
         unc, speed_source = uncertainty_from(uncertain, speed_error)
@@ -356,9 +367,17 @@ def check(
     if rotation_omega is not None:
         cmd["rotation"] = rotation_omega
     modes = ("translation", "rotation") if mode == "both" else (mode,)
-    results = run_check(
-        d, unc, samples, seed, cmd, modes, delta_omega, margin, simulate, phase_error
-    )
+    try:
+        results = run_check(
+            d, unc, samples, seed, cmd, modes, delta_omega, margin, simulate, phase_error
+        )
+    except InputError as exc:
+        if not (from_file and exc.param == "speed_error"):
+            raise
+        # the file's speed error, not an option the user gave
+        raise _in_file(f"design file {design_file} [uncertainty]", "speed_error", exc) from None
+    for note in notes:
+        click.echo(note, err=True)
     # a mode without a range (and no commanded speed given) has nothing to sample
     unchecked = {m: _no_range_reason(d, m, margin) for m in modes if results[m] is None}
     zero = all(t.value == 0 for t in (*unc.params.values(), unc.speed))

@@ -156,11 +156,12 @@ def _delta_omega_from_tune(path: Path) -> tuple[float, dict]:
     return float(v), source
 
 
-def _missed_target(source: dict) -> str | None:
-    """The warning for a ``tune`` file whose tune missed its target (``meets_target``
-    false), else None. Its speed error is still what that drive reaches, a true precision,
-    only not the one its tune was asked for: used as given, and said (not refused)."""
-    if source.get("meets_target") is not False:
+def _missed_target(source: dict, option: str = "--delta-omega") -> str | None:
+    """The warning for a ``tune`` file whose tune missed its target (``meets_target`` given
+    and not true: false, or a text such as "false"), else None. Its speed error is still
+    what that drive reaches, a true precision, only not the one its tune was asked for:
+    used as given, and said (not refused)."""
+    if source.get("meets_target") in (True, None):  # met, or a file that does not say
         return None
     err = source.get("speed_error_max")
     reached = (
@@ -169,7 +170,8 @@ def _missed_target(source: dict) -> str | None:
         else ""
     )
     return (
-        f"--delta-omega {source['file']}: its tune missed its target (meets_target false"
+        f"{option} {source['file']}: its tune missed its target (meets_target "
+        f"{json.dumps(source['meets_target'])}"
         f"{reached}); used as the precision that drive reaches"
     )
 

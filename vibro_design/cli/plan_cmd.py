@@ -23,12 +23,6 @@ TOLERANCE = 0.05
 MAX_STEPS = 10_000
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    from ..atomic import atomic_write_text
-
-    atomic_write_text(path, text)
-
-
 @click.command("plan")
 @click.argument("plan_file", metavar="FILE", type=click.Path(path_type=Path))
 @design_options
@@ -190,11 +184,14 @@ def _check_out(out_dir: Path) -> None:
 
     from ..errors import InputError
 
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InputError(f"--out {out_dir}: exists and is not a folder")
-    first = out_dir.absolute().parent
-    while not first.exists():
-        first = first.parent
+    try:
+        if out_dir.exists() and not out_dir.is_dir():
+            raise InputError(f"--out {out_dir}: exists and is not a folder")
+        first = out_dir.absolute()
+        while not first.exists():
+            first = first.parent
+    except OSError as exc:  # a name too long, a path the system refuses
+        raise InputError(f"--out {out_dir}: not a usable folder ({exc.strerror or exc})") from None
     if not first.is_dir():
         raise InputError(f"--out {out_dir}: {first} is a file, not a folder")
     if not os.access(first, os.W_OK | os.X_OK):
@@ -202,30 +199,47 @@ def _check_out(out_dir: Path) -> None:
 
 
 def _write_outputs(out_dir: Path, files: dict, design_name) -> None:
-    """Write the files into ``out_dir``, making it and its missing parents; an error or an
-    interrupt part-way removes the files written and the folders made by this run."""
+    """Write the files into ``out_dir``, making it and its missing parents, all or nothing:
+    each is written under a temporary name first and all are renamed once all are written,
+    so an error or an interrupt part-way leaves the folder as it was (the temporary files
+    and the folders this run made removed, the files it would replace untouched)."""
+    import os
+
+    from ..errors import InputError
+
     made = [p for p in (out_dir.absolute(), *out_dir.absolute().parents) if not p.exists()]
-    out_dir.mkdir(parents=True, exist_ok=True)
+    taken = [n for n in files if (out_dir / n).exists() and not (out_dir / n).is_file()]
+    if taken:  # refused before anything is written: a rename onto it would fail part-way
+        raise InputError(f"--out {out_dir}: {', '.join(taken)} exists and is not a file")
     old = [n for n in files if (out_dir / n).is_file()]
     if old:
         warn(f"--out {out_dir}: replacing the existing {', '.join(old)}")
-    written = []
+    temps = {}
     try:
+        out_dir.mkdir(parents=True, exist_ok=True)
         for name, content in files.items():
+            tmp = out_dir / f".tmp-{os.getpid()}-{name}"  # the suffix kept: the figure's format
+            temps[name] = tmp
             if name.endswith(".png"):
                 from ..simulate.plots import save_figure
 
-                save_figure(content, out_dir / name, design=design_name)
+                save_figure(content, tmp, design=design_name)
             else:
-                _write_atomic(out_dir / name, content)
-            if name not in old:
-                written.append(out_dir / name)
-    except BaseException:
-        for f in written:
-            f.unlink(missing_ok=True)
+                tmp.write_text(content)
+        for name, tmp in temps.items():
+            os.replace(tmp, out_dir / name)
+    except BaseException as exc:
+        for tmp in temps.values():
+            tmp.unlink(missing_ok=True)
         for p in made:  # innermost first
             if p.is_dir() and not any(p.iterdir()):
                 p.rmdir()
+        if isinstance(exc, OSError):
+            name = exc.filename2 or exc.filename  # a rename's destination, else the file
+            where = f" {name}" if name else ""
+            raise InputError(
+                f"--out {out_dir}: cannot write{where} ({exc.strerror or exc})"
+            ) from None
         raise
 
 

@@ -57,8 +57,15 @@ def speed_error_text(text):
         f"of {data.get('controller', 'a closed-loop drive')}",
         err=True,
     )
-    return f"{100 * v!r}%", {"file": str(p), "controller": data.get("controller"),
-                            "speed_error_max": v}  # fmt: skip
+    source = {"file": str(p), "controller": data.get("controller"), "speed_error_max": v}
+    if "meets_target" in data:
+        source["meets_target"] = data["meets_target"]
+    from .common import _missed_target, warn
+
+    missed = _missed_target(source, "--speed-error")
+    if missed:
+        warn(missed)
+    return f"{100 * v!r}%", source
 
 
 def _as_typed(exc, param: str, text: str, name: str | None = None):
@@ -98,7 +105,7 @@ def parse_uncertainty(items, speed_error=None):
     return Uncertainty.parse(items, speed_error)
 
 
-def _tolerance_text(key: str, tol) -> str:
+def tolerance_text(key: str, tol) -> str:
     """'±20 %' or '±3 mm': a tolerance in its parameter's display unit."""
     from .. import fmt
 
@@ -133,7 +140,7 @@ def check_box(unc, designs) -> None:
                     rule = re.sub(r"\s*\(got [^()]*\)$", "", str(exc))
                     rule = re.sub(rf"^{re.escape(k)}: ", "", rule)
                     raise InputError(
-                        f"uncertain {k}: {_tolerance_text(k, tol)} around {fmt.param(k, x)}"
+                        f"uncertain {k}: {tolerance_text(k, tol)} around {fmt.param(k, x)}"
                         f"{where.get(k, '')} leaves the parameter's domain ({k} would reach "
                         f"{fmt.param(k, v)}; {rule})",
                         "uncertain",
@@ -148,7 +155,7 @@ def uncertainty_from(uncertain, speed_error):
 
 def describe(unc) -> str:
     """'mu ±20 %; speed error ±2 %' for tables."""
-    tol = ", ".join(f"{k} {v.text()}" for k, v in unc.params.items()) or "no parameter"
+    tol = ", ".join(f"{k} {tolerance_text(k, v)}" for k, v in unc.params.items()) or "no parameter"
     sp = unc.speed
     if sp.relative:
         speed = f"±{100 * sp.value:.3g} %"

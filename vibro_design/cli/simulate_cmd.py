@@ -190,7 +190,6 @@ def simulate_(
         if omega is None and voltage is None:
             raise InputError("--omega: required (or --voltage)")
     closed = speed_control == "pi"
-    warn_unused_loop_options(closed)
     if motor is None:
         motor = "dc" if (voltage is not None or closed) else "ideal"
     if closed and motor != "dc":
@@ -202,6 +201,7 @@ def simulate_(
     if motor == "dc" and voltage is None and omega is None:
         raise InputError("--motor dc: give --omega (a reference or steady voltage) or --voltage")
     ctrl = build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed, model_error)
+    warn_unused_loop_options(closed)  # after their checks: a bad value is one error line
     motor = identify_table1(m=d.m, g=d.g) if motor == "dc" else "ideal"
     w3 = v3 = None
     if voltage is not None:

@@ -107,8 +107,11 @@ def warn_stall(motor, d, w3, v3) -> None:
     start = motor.R * (motor.T_f + d.m * d.g * d.r) / motor.k
     turning = [abs(v) for v in volts if v != 0.0]
     if turning and max(turning) < start:
-        rpms = dict.fromkeys(f"{abs(w) / RPM:.1f} rpm" for w in w3 if w)  # each speed once
-        how = "set" if v3 else f"steady for {', '.join(rpms)}"
+        if v3:
+            how = "set"
+        else:
+            rpms = dict.fromkeys(f"{abs(w) / RPM:.1f} rpm" for w in w3 if w)  # each speed once
+            how = f"steady for {', '.join(rpms)}"
         warn(
             f"the motors did not complete a revolution: their voltage ({max(turning):.4g} V, "
             f"{how}) is below the starting voltage ({start:.4g} V), at which a shaft "

@@ -283,6 +283,14 @@ def check(
         if w is None:
             out[mode] = None
             continue
+        f, o = unc.speed_factor(-1.0)
+        if not w * f + o > 0.0:  # the slowest actual speed: at rest or turning backwards
+            raise InputError(
+                f"speed_error: ±{unc.speed.value * 30 / math.pi:.4g} rpm is not below the "
+                f"commanded {mode} speed {w * 30 / math.pi:.4g} rpm (the slowest actual speed "
+                "must be > 0)",
+                "speed_error",
+            )
         rng = np.random.default_rng([seed, k])
         mc = check_mode(d, unc, mode, w, samples, rng, delta_omega)
         if simulate:
