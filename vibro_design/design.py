@@ -367,12 +367,13 @@ def apply_settings(design: Design, settings: list[str] | tuple[str, ...]) -> Des
 OPERATING_KEYS = ("translation_omega", "rotation_omega")
 
 
-def file_tables() -> dict[str, tuple[str, ...]]:
-    """The tables a design file may carry besides ``[design]`` and the keys of each:
-    ``[operating]`` (commanded speeds) and ``[uncertainty]`` (the tolerances: an uncertain
-    parameter or ``speed_error``), as ``optimise --out`` writes them and ``check`` reads
-    them."""
-    return {"operating": OPERATING_KEYS, "uncertainty": (*UNCERTAIN, "speed_error")}
+#: the tables a design file may carry besides ``[design]``, and the keys of each:
+#: ``[operating]`` (commanded speeds) and ``[uncertainty]`` (the tolerances: an uncertain
+#: parameter or ``speed_error``), as ``optimise --out`` writes them and ``check`` reads them
+FILE_TABLES: dict[str, tuple[str, ...]] = {
+    "operating": OPERATING_KEYS,
+    "uncertainty": (*UNCERTAIN, "speed_error"),
+}
 
 
 def _check_tables(data: dict, path) -> None:
@@ -380,7 +381,7 @@ def _check_tables(data: dict, path) -> None:
     an unknown key in ``[operating]`` or ``[uncertainty]``, a value outside the tables (a
     typo is never silently ignored). The values themselves are checked where they are used
     (``check`` reads the two tables)."""
-    extra = file_tables()
+    extra = FILE_TABLES
     known = ", ".join(("design", *extra))
     for key, value in data.items():
         if key == "design":
@@ -408,7 +409,7 @@ def load(path: str | Path) -> Design:
     The parameters sit in a ``[design]`` table or at the top level; values are SI numbers or
     strings with units (``r = "2mm"``). A ``preset = "paper"`` key starts from a preset.
     Beside ``[design]`` a file may carry ``[operating]`` and ``[uncertainty]`` (see
-    :func:`file_tables`); any other table or key is refused.
+    :data:`FILE_TABLES`); any other table or key is refused.
 
     Parameters
     ----------
@@ -433,7 +434,7 @@ def load(path: str | Path) -> Design:
         _check_tables(data, path)
     else:
         tables = [k for k, v in data.items() if isinstance(v, dict)]
-        if tables and tables[0] in file_tables():
+        if tables and tables[0] in FILE_TABLES:
             raise InputError(
                 f"design file {path}: [{tables[0]}] beside parameters at the top level: put "
                 "the parameters in a [design] table"

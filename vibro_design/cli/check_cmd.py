@@ -19,46 +19,15 @@ from .common import (
     warn,
 )
 from .robust_options import (
-    check_box,
     parse_uncertainty,
-    tolerance_text,
     uncertainty_from,
     uncertainty_options,
 )
 
-
-class _Checked(Quantity):
-    """A quantity with a rule, refused with the value as the user typed it (``--omega
-    -100rpm: must be a speed > 0``), not in SI, and named by the option they used.
-
-    Parameters
-    ----------
-    dimension : str
-        As :class:`Quantity`.
-    ok : callable
-        The rule on the SI value: True when it holds.
-    rule : str
-        What the message says of a value that breaks it.
-    """
-
-    def __init__(self, dimension: str, ok, rule: str):
-        super().__init__(dimension)
-        self.ok, self.rule = ok, rule
-
-    def convert(self, value, param, ctx):
-        from ..errors import InputError
-
-        v = super().convert(value, param, ctx)
-        if not (math.isfinite(v) and self.ok(v)):
-            name = f"--{param.name.replace('_', '-')}" if param is not None else "value"
-            raise InputError(f"{name} {value}: {self.rule}")
-        return v
-
-
 #: a commanded speed: > 0
-_SPEED = _Checked("angular_speed", lambda v: v > 0, "must be a speed > 0 (e.g. 2250rpm)")
+_SPEED = Quantity("angular_speed", lambda v: v > 0, "must be a speed > 0 (e.g. 2250rpm)")
 #: the simulated draws' largest phase offset: in [0, pi]
-_PHASE = _Checked("angle", lambda v: 0 <= v <= math.pi, "must lie in [0, 180deg] ([0, pi] rad)")
+_PHASE = Quantity("angle", lambda v: 0 <= v <= math.pi, "must lie in [0, 180deg] ([0, pi] rad)")
 
 
 def _operating_points(design_file) -> dict:
@@ -135,7 +104,7 @@ def _file_tolerances(design_file, d=None, notes=None) -> tuple[list, str | None,
         try:
             unc = parse_uncertainty([f"{k}={v}"])
             if d is not None:
-                check_box(unc, [(d, {})])
+                unc.bounds(d)
         except InputError as exc:
             raise _in_file(where, k, exc) from None
         items.append(f"{k}={v}")
@@ -266,7 +235,7 @@ def _show(d, results, unc, samples, seed, unchecked) -> None:
             "  yaw per cycle, largest",
             *(fmt.angle(s.get("yaw_per_cycle_max_rad")) if s else "—" for s in sim),
         )
-    tol = ", ".join(f"{k} {tolerance_text(k, v)}" for k, v in unc.params.items()) or "none"
+    tol = ", ".join(f"{k} {v.shown(k)}" for k, v in unc.params.items()) or "none"
     sp = unc.speed
     speed = f"{100 * sp.value:.3g} %" if sp.relative else rpm_str(sp.value)
     t.caption = f"tolerances: {tol}; speed error ±{speed} (uniform, independent)"
@@ -359,7 +328,7 @@ def check(
         unc = Uncertainty.parse(items, se)
     else:
         unc, speed_source = uncertainty_from(uncertain, speed_error)
-        check_box(unc, [(d, {})])
+        unc.bounds(d)  # before anything runs (the check validates it again)
     stored = _operating_points(design_file)
     cmd = {**stored}
     if omega is not None:

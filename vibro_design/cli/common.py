@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import sys
@@ -15,20 +16,35 @@ from ..units import parse
 
 
 class Quantity(click.ParamType):
-    """A click parameter with units, converted to SI (a bare number is SI)."""
+    """A click parameter with units, converted to SI (a bare number is SI).
 
-    def __init__(self, dimension: str):
+    Parameters
+    ----------
+    dimension : str
+        The unit's dimension (``angular_speed``, ``angle``, ...).
+    ok : callable, optional
+        A rule on the SI value, True when it holds; a value that breaks it is refused as the
+        user typed it (``--omega -100rpm: must be a speed > 0``), not in SI.
+    rule : str
+        What the message says of such a value.
+    """
+
+    def __init__(self, dimension: str, ok=None, rule: str = ""):
         self.dimension = dimension
         self.name = dimension.replace("_", " ")
+        self.ok, self.rule = ok, rule
 
     def convert(self, value, param, ctx):
         if isinstance(value, float):
             return value
         name = f"--{param.name.replace('_', '-')}" if param is not None else "value"
         try:
-            return parse(value, self.dimension, name)
+            v = parse(value, self.dimension, name)
         except InputError as exc:
             raise InputError(str(exc)) from None
+        if self.ok is not None and not (math.isfinite(v) and self.ok(v)):
+            raise InputError(f"{name} {value}: {self.rule}")
+        return v
 
 
 def design_options(f):
@@ -243,6 +259,12 @@ def console(**kwargs):
     ``vibro-design ... | head``) raises BrokenPipeError, which the command line ends quietly
     with its own status (:data:`vibro_design.cli.PIPE_CLOSED`): rich's own handler exits
     with status 1, which this command line keeps for internal errors."""
+    return _console_class()(**kwargs)
+
+
+@functools.cache
+def _console_class():
+    """:func:`console`'s class, made once (rich imported on first use)."""
     from rich.console import Console
 
     class _Console(Console):
@@ -250,7 +272,7 @@ def console(**kwargs):
             self.quiet = True
             raise BrokenPipeError
 
-    return _Console(**kwargs)
+    return _Console
 
 
 def table(title: str, rows: list[tuple[str, str]], notes: list[str] | None = None) -> None:

@@ -24,7 +24,7 @@ from .common import (
     warn,
 )
 from .optimise_show import out_text, show
-from .robust_options import check_box, uncertainty_from, uncertainty_options
+from .robust_options import uncertainty_from, uncertainty_options
 
 #: most starts of one optimisation (as a study's solver.multistart)
 MAX_MULTISTART = 256
@@ -283,12 +283,7 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
     })  # fmt: skip
     unc = None
     if uncertain or speed_error is not None:
-        unc, _ = uncertainty_from(uncertain, speed_error)
-        check_box(unc, [
-            (space.design({k: b[end] for k, b in space.bounds.items()}),
-             {k: f" (the {side} end of its range)" for k in space.bounds})
-            for end, side in ((0, "low"), (1, "high"))
-        ])  # fmt: skip
+        unc, _ = uncertainty_from(uncertain, speed_error)  # its box: checked by optimise
     log = (
         (lambda line: click.echo(f"vibro-design: optimise: {line}", err=True)) if verbose else None
     )

@@ -4,8 +4,6 @@ tolerances (``--uncertain NAME=TOL``, repeatable) and the motor speed error
 
 from __future__ import annotations
 
-import re
-
 import click
 
 
@@ -105,48 +103,6 @@ def parse_uncertainty(items, speed_error=None):
     return Uncertainty.parse(items, speed_error)
 
 
-def tolerance_text(key: str, tol) -> str:
-    """'±20 %' or '±3 mm': a tolerance in its parameter's display unit."""
-    from .. import fmt
-
-    return tol.text() if tol.relative else f"±{fmt.param(key, tol.value)}"
-
-
-def check_box(unc, designs) -> None:
-    """Each tolerance keeps each design valid at both ends of its box, else an
-    :class:`InputError` of ``--uncertain NAME`` with the values in the parameter's display
-    unit (mm, g: as a person typed them), not in SI.
-
-    Parameters
-    ----------
-    unc : Uncertainty
-    designs : list of (Design, dict)
-        The designs the box is drawn around, each with the words that say where a
-        parameter's value lies, by name (``{}`` for the design itself; ``{"mu": " (the low
-        end of its range)"}`` for a corner of a design space).
-    """
-    from .. import fmt
-    from ..design import coerce
-    from ..errors import InputError
-
-    for d, where in designs:
-        for k, tol in unc.params.items():
-            x = d.inertia if k == "I" else getattr(d, k)
-            h = tol.half_width(x)
-            for v in (x - h, x + h):
-                try:
-                    d.replace(**{k: coerce(k, v)})
-                except InputError as exc:
-                    rule = re.sub(r"\s*\(got [^()]*\)$", "", str(exc))
-                    rule = re.sub(rf"^{re.escape(k)}: ", "", rule)
-                    raise InputError(
-                        f"uncertain {k}: {tolerance_text(k, tol)} around {fmt.param(k, x)}"
-                        f"{where.get(k, '')} leaves the parameter's domain ({k} would reach "
-                        f"{fmt.param(k, v)}; {rule})",
-                        "uncertain",
-                    ) from None
-
-
 def uncertainty_from(uncertain, speed_error):
     """(Uncertainty, where the speed error came from) of the options."""
     text, source = speed_error_text(speed_error)
@@ -155,7 +111,7 @@ def uncertainty_from(uncertain, speed_error):
 
 def describe(unc) -> str:
     """'mu ±20 %; speed error ±2 %' for tables."""
-    tol = ", ".join(f"{k} {tolerance_text(k, v)}" for k, v in unc.params.items()) or "no parameter"
+    tol = ", ".join(f"{k} {v.shown(k)}" for k, v in unc.params.items()) or "no parameter"
     sp = unc.speed
     if sp.relative:
         speed = f"±{100 * sp.value:.3g} %"

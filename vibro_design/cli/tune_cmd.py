@@ -143,11 +143,13 @@ def _settings(target: str, model_error: str) -> tuple[float, float]:
 
     tgt = _fraction(target, "--target")
     me = _fraction(model_error, "--model-error")
-    if not tgt > 0:
-        raise InputError(f"--target {target}: must be a relative speed error > 0 (e.g. 1%)")
-    if not 0 <= me < 0.5:
-        raise InputError(f"--model-error {model_error}: must lie in [0, 50%), i.e. [0, 0.5)")
-    check_settings(tgt, me)
+    try:
+        check_settings(tgt, me)  # the library's rules, said of the text as typed
+    except InputError as exc:
+        flag, typed = (
+            ("--target", target) if exc.param == "target" else ("--model-error", model_error)
+        )
+        raise InputError(f"{flag} {typed}: {str(exc).split(': ', 1)[1]}") from None
     return tgt, me
 
 

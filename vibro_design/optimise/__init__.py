@@ -212,8 +212,9 @@ def _one_of(name: str, arg, other, mode: str):
 def _check_box(space, unc) -> None:
     """Every scenario of the box stays a valid design anywhere in the space (an absolute
     tolerance must not reach mu <= 0, a < 0, ...); raises InputError naming it."""
-    for end in (0, 1):
-        unc.bounds(space.design({k: b[end] for k, b in space.bounds.items()}))
+    for end, side in ((0, "low"), (1, "high")):
+        corner = space.design({k: b[end] for k, b in space.bounds.items()})
+        unc.bounds(corner, {k: f" (the {side} end of its range)" for k in space.bounds})
 
 
 def fastest(space: DesignSpace, **kwargs) -> OptResult:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,6 +58,13 @@ class Tolerance:
         if self.relative:
             return f"±{100 * self.value:.4g} %"
         return f"±{self.value:.4g}{(' ' + unit) if unit else ''}"
+
+    def shown(self, name: str) -> str:
+        """'±20 %' or '±3 mm': for a person, an absolute tolerance in the display unit of
+        the parameter ``name`` (:data:`vibro_design.fmt.DISPLAY`)."""
+        from .. import fmt
+
+        return self.text() if self.relative else f"±{fmt.param(name, self.value)}"
 
 
 def _tolerance(name: str, text: str, dimension: str) -> Tolerance:
@@ -138,9 +146,16 @@ class Uncertainty:
     def empty(self) -> bool:
         return not self.params and self.speed.value == 0.0
 
-    def bounds(self, d: Design) -> dict[str, tuple[float, float]]:
+    def bounds(self, d: Design, where: dict | None = None) -> dict[str, tuple[float, float]]:
         """name -> (lo, hi) of each uncertain parameter around the design [SI]; checked to
-        stay a valid design (e.g. mu > 0, a in [0, 1/3])."""
+        stay a valid design (e.g. mu > 0, a in [0, 1/3]).
+
+        ``where``: name -> the words that say where the design's value lies (``" (the low
+        end of its range)"``), for the message. A box that leaves the domain is an
+        InputError of ``uncertain``, its values in display units (mm, g: as a person types
+        them)."""
+        from .. import fmt
+
         out = {}
         for k, tol in self.params.items():
             x = d.inertia if k == "I" else getattr(d, k)
@@ -150,9 +165,11 @@ class Uncertainty:
                 try:
                     d.replace(**{k: coerce(k, v)})
                 except InputError as exc:
+                    rule = re.sub(r"\s*\(got [^()]*\)$", "", str(exc)).removeprefix(f"{k}: ")
                     raise InputError(
-                        f"uncertain {k}: {tol.text()} around {x:.6g} leaves the parameter's "
-                        f"domain ({exc})",
+                        f"uncertain {k}: {tol.shown(k)} around {fmt.param(k, x)}"
+                        f"{(where or {}).get(k, '')} leaves the parameter's domain ({k} would "
+                        f"reach {fmt.param(k, v)}; {rule})",
                         "uncertain",
                     ) from None
             out[k] = (lo, hi)

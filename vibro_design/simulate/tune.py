@@ -213,7 +213,9 @@ def check_settings(target: float, model_error: float) -> None:
     if not (math.isfinite(target) and target > 0):
         raise InputError(f"target {target!r}: must be a relative speed error > 0", "target")
     if not (math.isfinite(model_error) and 0 <= model_error < 0.5):
-        raise InputError(f"model_error {model_error!r}: must lie in [0, 0.5)", "model_error")
+        raise InputError(
+            f"model_error {model_error!r}: must lie in [0, 0.5) (below 50%)", "model_error"
+        )
 
 
 def tune(
