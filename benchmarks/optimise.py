@@ -37,6 +37,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from de_baseline import de_run, gap  # noqa: E402
+from nlp_cache import empty_cache_env, use_run_cache  # noqa: E402
 
 #: the suite: label, command-line arguments of `vibro-design optimise`
 SUITE = [
@@ -158,19 +159,25 @@ def cli(args: list[str], repeat: int) -> tuple[float, float, dict]:
     return statistics.median(times), statistics.median(inner), out
 
 
-def _wall(cmd: list[str]) -> float:
+def _wall(cmd: list[str], env=None) -> float:
     t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True)
+    subprocess.run(cmd, check=True, capture_output=True, env=env)
     return time.perf_counter() - t0
 
 
-def floor_ratio(repeat: int) -> tuple[float, float, float]:
+def floor_ratio(repeat: int, empty: bool = False) -> tuple[float, float, float]:
     """`optimise --objective speed --json` against `python -c "import numpy, casadi"`, run
-    in turn (A B A B ...): (median A, median B, median of the pairwise ratios A/B)."""
+    in turn (A B A B ...): (median A, median B, median of the pairwise ratios A/B). With
+    ``empty``, each run of A starts with an empty NLP cache (a first run after an install or
+    an edit: every graph built and stored); else the warm-up has filled the run's cache."""
     a_cmd = [sys.executable, "-m", "vibro_design", "optimise", "--objective", "speed", "--json"]
     b_cmd = [sys.executable, "-c", "import numpy, casadi"]
     _wall(a_cmd), _wall(b_cmd)  # warm-up
-    pairs = [(_wall(a_cmd), _wall(b_cmd)) for _ in range(repeat)]
+
+    def a_run():
+        return _wall(a_cmd, empty_cache_env() if empty else None)
+
+    pairs = [(a_run(), _wall(b_cmd)) for _ in range(repeat)]
     a, b = zip(*pairs)
     return statistics.median(a), statistics.median(b), statistics.median(x / y for x, y in pairs)
 
@@ -323,6 +330,7 @@ def rows(quick: bool = False, repeat: int = 3, seeds: int = 3, echo=print) -> li
     ``project``, ``baseline``, ``ratio``, ``target``, ``unit``, ``met``)."""
     ratios, inner, worst = run_suite(_suite(quick), repeat, seeds, echo)
     t_a, t_b, ratio = floor_ratio(max(repeat, 7))
+    e_a, e_b, e_ratio = floor_ratio(max(repeat, 7), empty=True)
     n = len(ratios)
     med, med_in = statistics.median(ratios), statistics.median(inner)
     return [
@@ -330,6 +338,9 @@ def rows(quick: bool = False, repeat: int = 3, seeds: int = 3, echo=print) -> li
          "`python -c \"import numpy, casadi\"` (medians, run in turn)", "project": t_a,
          "baseline": t_b, "ratio": ratio, "target": 3.0, "unit": "s", "met": ratio <= 3.0,
          "comparison": "<=", "target_of": "ratio"},
+        {"figure": "the same, each run with an empty NLP cache (a first run after an install "
+         "or an edit)", "project": e_a, "baseline": e_b, "ratio": e_ratio, "target": 3.0,
+         "unit": "s", "met": e_ratio <= 3.0, "comparison": "<=", "target_of": "ratio"},
         {"figure": f"cheapest DE reaching the NLP's objective within 0.1 %, median over {n} "
          "spaces: DE's time over the command's whole process", "project": None,
          "baseline": None, "ratio": med, "target": 20.0, "unit": "x", "met": med >= 20.0},
@@ -352,6 +363,7 @@ def main(argv=None):
     ap.add_argument("--json", action="store_true",
                     help="the performance issue's rows only, as JSON on stdout")  # fmt: skip
     args = ap.parse_args(argv)
+    use_run_cache()
     if args.warm_only:
         return warm_starts()
     if args.robust_only:
@@ -362,13 +374,14 @@ def main(argv=None):
         return None
     r = rows(args.quick, args.repeat, args.seeds)
     print()
-    print(f"worst gap (DE better by): {r[3]['project']:.4f} % (target: NLP within 0.1 % or "
+    print(f"worst gap (DE better by): {r[4]['project']:.4f} % (target: NLP within 0.1 % or "
           "better)")  # fmt: skip
     print(f"`optimise --objective speed --json` whole process {r[0]['project']:.3f} s against "
           f'the floor `python -c "import numpy, casadi"` {r[0]["baseline"]:.3f} s (medians, run '
-          f"in turn): {r[0]['ratio']:.2f}x (target <= 3x)")  # fmt: skip
+          f"in turn): {r[0]['ratio']:.2f}x (target <= 3x); with an empty NLP cache "
+          f"{r[1]['project']:.3f} s, {r[1]['ratio']:.2f}x")  # fmt: skip
     print(f"cheapest DE reaching the NLP's objective (one design per model call), median over "
-          f"the suite: {r[1]['ratio']:.1f}x the NLP's whole process, {r[2]['ratio']:.1f}x its "
+          f"the suite: {r[2]['ratio']:.1f}x the NLP's whole process, {r[3]['ratio']:.1f}x its "
           "in-process time (target >= 20x)")  # fmt: skip
     warm_starts()
     robust_rows(args.repeat, args.seeds)

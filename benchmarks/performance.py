@@ -114,6 +114,9 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="smaller samples, one repeat")
     ap.add_argument("--json", action="store_true", help="the rows as JSON on stdout")
     args = ap.parse_args(argv)
+    from nlp_cache import use_run_cache
+
+    use_run_cache()  # the benchmarks it starts share this run's NLP cache
     results, failed = [], False
     t0 = time.perf_counter()
     for area, f in SOURCES:

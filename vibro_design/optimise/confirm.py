@@ -95,7 +95,8 @@ def verdict(design: Design, st, value: float, points: dict, outputs: dict | None
 
 
 def _patterns(design: Design, st, points: dict, out: Verdict) -> None:
-    """The cycle model's pattern at each point with a cycle (its mode and scenario)."""
+    """The cycle model's pattern at each point with a cycle (its mode and scenario); the
+    points that see the same reduced model are solved in one call."""
     from ..design import Params
     from ..reduced import reduce
     from .formulation import Point
@@ -103,23 +104,29 @@ def _patterns(design: Design, st, points: dict, out: Verdict) -> None:
     from .points import Factors
 
     fac = Factors(st)
+    groups: dict[tuple, list] = {}
     for tag, entry in points.items():
         if isinstance(entry[0], Point):
             pt, omega, on_edge = entry
         else:
             omega, branch, on_edge = entry
             pt = Point(tag, "resolution" if tag == "_res" else "max", st.mode, branch)
-        if not pt.has_cycle:
-            continue
-        red = reduce(point_params(Params.of([design]), [design], pt, fac), pt.mode)
-        c = phases.solve(red, [omega])
-        name = str(np.asarray(c.pattern).ravel()[0])
-        out.patterns[tag] = name
-        if not _pattern_ok(name, pt.branch, on_edge):
-            where = "the resolution speed" if pt.kind == "resolution" else "the operating speed"
-            out.reasons.append(
-                f"the cycle model finds {name} at {where} of {tag or 'omega'}, the NLP {pt.branch}"
-            )
+        if pt.has_cycle:
+            groups.setdefault((pt.mode, pt.scenario), []).append((tag, pt, float(omega), on_edge))
+    for members in groups.values():
+        pt0 = members[0][1]
+        red = reduce(point_params(Params.of([design]), [design], pt0, fac), pt0.mode)
+        c = phases.solve(red, [m[2] for m in members])
+        names = np.asarray(c.pattern).ravel()
+        for (tag, pt, _, on_edge), name in zip(members, names, strict=True):
+            name = str(name)
+            out.patterns[tag] = name
+            if not _pattern_ok(name, pt.branch, on_edge):
+                where = "the resolution speed" if pt.kind == "resolution" else "the operating speed"
+                out.reasons.append(
+                    f"the cycle model finds {name} at {where} of {tag or 'omega'}, the NLP "
+                    f"{pt.branch}"
+                )
 
 
 #: a worst case is missing when the cycle model's is worse than the NLP's by this (relative)

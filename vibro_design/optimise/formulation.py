@@ -162,11 +162,12 @@ def spec_for(free, mode: str, main: bool, res: bool, branches=("forward-reverse"
 
 
 @dataclass
-class Built:
-    """A built NLP: the solver and where its variables, parameters and constraints are."""
+class Graph:
+    """An NLP's functions and where its variables, parameters and constraints are: what the
+    kernel on CasADi symbols gives, before IPOPT (the part kept on disk,
+    :mod:`.graph_cache`)."""
 
-    spec: Spec
-    solver: object
+    nlp: object  #: casadi Function (x, p) -> (f, g)
     x_names: list
     x_index: dict
     p_index: dict
@@ -181,7 +182,44 @@ class Built:
     constraints: object  #: casadi Function (x, p) -> g
     n_x: int
     n_p: int
-    build_time_s: float
+
+    _FUNCTIONS = ("nlp", "outputs", "constraints")
+    _ARRAYS = ("lbx", "ubx", "lbg", "ubg")
+
+    def to_data(self) -> dict:
+        """The graph as JSON data (the functions serialised by CasADi)."""
+        out = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if f.name in self._FUNCTIONS:
+                v = v.serialize()
+            elif f.name in self._ARRAYS:
+                v = v.tolist()
+            out[f.name] = v
+        return out
+
+    @classmethod
+    def from_data(cls, data: dict) -> Graph:
+        import casadi as ca
+
+        kw = {}
+        for f in dataclasses.fields(cls):
+            v = data[f.name]
+            if f.name in cls._FUNCTIONS:
+                v = ca.Function.deserialize(v)
+            elif f.name in cls._ARRAYS:
+                v = np.array(v, float)
+            kw[f.name] = v
+        return cls(**kw)
+
+
+@dataclass
+class Built(Graph):
+    """A built NLP: its graph and IPOPT's solver of it."""
+
+    spec: Spec = None
+    solver: object = None
+    build_time_s: float = 0.0
 
     @property
     def families(self) -> list[str]:
@@ -189,6 +227,7 @@ class Built:
 
 
 _CACHE: dict[Spec, Built] = {}
+_GRAPHS: dict[Spec, Graph] = {}
 
 
 def build(spec: Spec) -> Built:
@@ -198,6 +237,21 @@ def build(spec: Spec) -> Built:
 
         _CACHE[spec] = through(_build, spec)
     return _CACHE[spec]
+
+
+def graph(spec: Spec) -> Graph:
+    """The graph of a spec (shared by its warm and cold, quiet and verbose solvers): from
+    this process's cache, else from the disk's (:mod:`.graph_cache`), else built."""
+    from . import graph_cache
+
+    key = spec.variant(warm=False, verbose=False)
+    if key not in _GRAPHS:
+        g = graph_cache.load(key, Graph.from_data)
+        if g is None:
+            g = _graph(key)
+            graph_cache.save(key, g.to_data())
+        _GRAPHS[key] = g
+    return _GRAPHS[key]
 
 
 def scenario_params(ctx, params, name: str):
@@ -324,10 +378,9 @@ def ipopt_options(spec: Spec) -> dict:
     return opts
 
 
-def _build(spec: Spec) -> Built:
+def _graph(spec: Spec) -> Graph:
     import casadi as ca
 
-    t0 = time.perf_counter()
     reg = Registry(ca)
     ctx = fam.Context(reg, spec.elastic)
     params = design_params(reg, spec.free)
@@ -340,17 +393,15 @@ def _build(spec: Spec) -> Built:
     if spec.elastic:
         f = sum(ctx.eps.values())
     x, p, g = reg.vectors()
-    solver = ca.nlpsol("vibro_opt", "ipopt", {"x": x, "p": p, "f": f, "g": g}, ipopt_options(spec))
+    nlp = ca.Function("nlp", [x, p], [f, g], ["x", "p"], ["f", "g"])
     names = sorted(outs)
-    out_fun = ca.Function("outputs", [x, p], [outs[n] for n in names], ["x", "p"], names)
     index = reg.x_index if spec.elastic else reg.p_index
     lbx, ubx, lbg, ubg = reg.bounds()
-    return Built(
-        spec=spec,
-        solver=solver,
+    return Graph(
+        nlp=nlp,
         x_names=list(reg.x_names),
-        x_index=reg.x_index,
-        p_index=reg.p_index,
+        x_index=dict(reg.x_index),
+        p_index=dict(reg.p_index),
         rows=dict(reg.rows),
         kind=dict(reg.kind),
         lbx=lbx,
@@ -358,9 +409,18 @@ def _build(spec: Spec) -> Built:
         lbg=lbg,
         ubg=ubg,
         eps_index={k: index[f"eps_{k}"] for k in ctx.eps},
-        outputs=out_fun,
+        outputs=ca.Function("outputs", [x, p], [outs[n] for n in names], ["x", "p"], names),
         constraints=ca.Function("constraints", [x, p], [g], ["x", "p"], ["g"]),
         n_x=int(x.numel()),
         n_p=int(p.numel()),
-        build_time_s=time.perf_counter() - t0,
     )
+
+
+def _build(spec: Spec) -> Built:
+    import casadi as ca
+
+    t0 = time.perf_counter()
+    g = graph(spec)
+    solver = ca.nlpsol("vibro_opt", "ipopt", g.nlp, ipopt_options(spec))
+    fields = {f.name: getattr(g, f.name) for f in dataclasses.fields(Graph)}
+    return Built(**fields, spec=spec, solver=solver, build_time_s=time.perf_counter() - t0)
