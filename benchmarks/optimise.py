@@ -165,21 +165,24 @@ def _wall(cmd: list[str], env=None) -> float:
     return time.perf_counter() - t0
 
 
-def floor_ratio(repeat: int, empty: bool = False) -> tuple[float, float, float]:
+def floor_ratios(repeat: int) -> dict:
     """`optimise --objective speed --json` against `python -c "import numpy, casadi"`, run
-    in turn (A B A B ...): (median A, median B, median of the pairwise ratios A/B). With
-    ``empty``, each run of A starts with an empty NLP cache (a first run after an install or
-    an edit: every graph built and stored); else the warm-up has filled the run's cache."""
+    in turn (A E B A E B ...): A with the run's NLP cache (filled by the warm-up), E with an
+    empty one each time (a first run after an install or an edit: every graph built and
+    stored). Returns, for "cache" and "empty": (median of the command, median of the
+    floor, median of the pairwise ratios against the floor run beside it), and "A/E", the
+    median of the pairwise ratios of the two."""
     a_cmd = [sys.executable, "-m", "vibro_design", "optimise", "--objective", "speed", "--json"]
     b_cmd = [sys.executable, "-c", "import numpy, casadi"]
     _wall(a_cmd), _wall(b_cmd)  # warm-up
-
-    def a_run():
-        return _wall(a_cmd, empty_cache_env() if empty else None)
-
-    pairs = [(a_run(), _wall(b_cmd)) for _ in range(repeat)]
-    a, b = zip(*pairs)
-    return statistics.median(a), statistics.median(b), statistics.median(x / y for x, y in pairs)
+    runs = [(_wall(a_cmd), _wall(a_cmd, empty_cache_env()), _wall(b_cmd)) for _ in range(repeat)]
+    a, e, b = zip(*runs)
+    med = statistics.median
+    return {
+        "cache": (med(a), med(b), med(x / z for x, _, z in runs)),
+        "empty": (med(e), med(b), med(y / z for _, y, z in runs)),
+        "A/E": med(x / y for x, y, _ in runs),
+    }
 
 
 def cheapest(space, st, nlp: float, seeds: int, ladder) -> tuple:
@@ -329,8 +332,8 @@ def rows(quick: bool = False, repeat: int = 3, seeds: int = 3, echo=print) -> li
     """The performance issue's optimiser rows, measured now (dicts with ``figure``,
     ``project``, ``baseline``, ``ratio``, ``target``, ``unit``, ``met``)."""
     ratios, inner, worst = run_suite(_suite(quick), repeat, seeds, echo)
-    t_a, t_b, ratio = floor_ratio(max(repeat, 7))
-    e_a, e_b, e_ratio = floor_ratio(max(repeat, 7), empty=True)
+    fl = floor_ratios(max(repeat, 7))
+    (t_a, t_b, ratio), (e_a, e_b, e_ratio) = fl["cache"], fl["empty"]
     n = len(ratios)
     med, med_in = statistics.median(ratios), statistics.median(inner)
     return [
@@ -339,7 +342,8 @@ def rows(quick: bool = False, repeat: int = 3, seeds: int = 3, echo=print) -> li
          "baseline": t_b, "ratio": ratio, "target": 3.0, "unit": "s", "met": ratio <= 3.0,
          "comparison": "<=", "target_of": "ratio"},
         {"figure": "the same, each run with an empty NLP cache (a first run after an install "
-         "or an edit)", "project": e_a, "baseline": e_b, "ratio": e_ratio, "target": 3.0,
+         f"or an edit; the cached run takes {fl['A/E']:.2f} of it)", "project": e_a,
+         "baseline": e_b, "ratio": e_ratio, "target": 3.0,
          "unit": "s", "met": e_ratio <= 3.0, "comparison": "<=", "target_of": "ratio"},
         {"figure": f"cheapest DE reaching the NLP's objective within 0.1 %, median over {n} "
          "spaces: DE's time over the command's whole process", "project": None,

@@ -24,7 +24,10 @@ SIM = ["simulate", "--omega", "2250rpm", "--duration", "10ms", "--motor", "dc",
 
 # ----------------------------------------------------------- 1. values as they were typed
 @pytest.mark.parametrize("args, words, si", [
-    (["tune", "--target", "-1%"], ["--target -1%:", "> 0"], "-0.01"),
+    (["tune", "--target", "-1%"], ["--target -1%:", "above 0%"], "-0.01"),
+    (["tune", "--target", "200%"], ["--target 200%:", "below 100%"], "2.0"),
+    (["range", "--margin", "200%"], ["--margin 200%:", "[0, 1)"], "--margin 2:"),
+    (["optimise", "--margin", "-5%"], ["--margin -5%:", "[0, 1)"], "-0.05"),
     (["tune", "--model-error", "200%"], ["--model-error 200%:", "50%"], "2.0"),
     (["tune", "--omega", "-100rpm"], ["--omega -100rpm:", "> 0"], "-10.47"),
     (["tune", "--sensor", "encoder:12:jitter=-1us"],

@@ -114,3 +114,14 @@ def test_design_file_typos_are_named(tmp_path):
     p.write_text("")
     with pytest.raises(InputError, match="empty file"):
         load(p)
+
+
+def test_a_design_file_names_its_design_once(tmp_path):
+    """The name is the ``name`` key (the provenance lines of a written file name it too: a
+    comment repeating it was a third copy)."""
+    d = paper_design().replace(name="fast one  (rounded)")
+    text = d.to_toml()
+    assert text.count("fast one") == 1 and 'name = "fast one  (rounded)"' in text
+    p = tmp_path / "d.toml"
+    p.write_text(text)
+    assert load(p).name == d.name

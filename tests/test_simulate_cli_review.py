@@ -277,3 +277,19 @@ def test_open_loop_dc_motors_below_their_starting_voltage_say_why_nothing_moved(
     code, out, err = _cli(capsys, monkeypatch, "--voltage", "0.5V", "--duration", "50ms")
     assert code == 0, err
     assert "(0.5 V, set) is below the starting voltage (0.8 V)" in err
+
+
+@pytest.mark.parametrize("taken", ["plot", "out"])
+def test_a_folder_where_an_output_goes_is_refused_before_the_run(tmp_path, capsys,
+                                                                 monkeypatch, taken):  # fmt: skip
+    """`--out t.csv --plot dir.png` with dir.png a folder (or the other way round): exit 2 and
+    one line naming the option, before the run, so neither file is written."""
+    table, fig = tmp_path / "t.csv", tmp_path / "f.png"
+    (fig if taken == "plot" else table).mkdir()
+    code, out, err = _cli(capsys, monkeypatch, "--omega", "2250rpm", "--duration", "20ms",
+                          "--out", str(table), "--plot", str(fig))  # fmt: skip
+    opt = "--plot" if taken == "plot" else "--out"
+    assert code == 2 and out == ""
+    (line,) = err.strip().splitlines()
+    assert opt in line and "a folder of that name exists" in line, line
+    assert sorted(p.name for p in tmp_path.iterdir()) == [(fig if taken == "plot" else table).name]

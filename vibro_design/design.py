@@ -180,8 +180,7 @@ class Design:
     def to_toml(self) -> str:
         """Design file text that :func:`load` reads back (SI numbers)."""
         lines = ["# vibro-design design file (SI units)", "[design]"]
-        if self.name:
-            lines.insert(1, "# " + " ".join(self.name.split()))
+        if self.name:  # once: the provenance lines above name it too
             lines.append(f"name = {_toml_string(self.name)}")
         for key in PARAMETERS:
             value = getattr(self, key)

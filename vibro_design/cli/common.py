@@ -91,7 +91,14 @@ def _check_margin(ctx, param, value):
     """--margin: a fraction (0.05) or a percentage (5%), in [0, 1)."""
     from ..settings import check_margin
 
-    return None if value is None else check_margin(parse_fraction(value, "--margin"))
+    if value is None:
+        return None
+    try:
+        return check_margin(parse_fraction(value, "--margin"))
+    except InputError as exc:  # the library's rule, said of the text as typed (200%, not 2)
+        if getattr(exc, "param", None) != "margin":
+            raise
+        raise InputError(f"--margin {value}: must lie in [0, 1) (0% up to below 100%)") from None
 
 
 def _check_delta_omega(ctx, param, value):

@@ -167,6 +167,8 @@ def simulate_(
                 raise InputError(f"{opt} {path}: the suffix must be one of {', '.join(sfx)}")
             if not (p.parent if str(p.parent) else Path(".")).is_dir():
                 raise InputError(f"{opt} {path}: no such directory")
+            if p.is_dir():  # refused before the run: no --out beside a --plot that fails
+                raise InputError(f"{opt} {path}: a folder of that name exists")
     d = get_design(design_file, sets)
     if omega is not None and voltage is not None:
         raise InputError(

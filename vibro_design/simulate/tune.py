@@ -210,8 +210,12 @@ def _staggered(w, t_up, t_ramp, t_b):
 
 def check_settings(target: float, model_error: float) -> None:
     """InputError naming ``target`` or ``model_error`` when out of range."""
-    if not (math.isfinite(target) and target > 0):
-        raise InputError(f"target {target!r}: must be a relative speed error > 0", "target")
+    if not (math.isfinite(target) and 0 < target < 1):
+        raise InputError(
+            f"target {target!r}: must be a relative speed error in (0, 1) (above 0%, below "
+            "100%: an error as large as the speed holds nothing)",
+            "target",
+        )
     if not (math.isfinite(model_error) and 0 <= model_error < 0.5):
         raise InputError(
             f"model_error {model_error!r}: must lie in [0, 0.5) (below 50%)", "model_error"
