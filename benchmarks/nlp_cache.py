@@ -20,7 +20,7 @@ ENV = "VIBRO_DESIGN_CACHE"
 def use_run_cache() -> str:
     """Point ``VIBRO_DESIGN_CACHE`` at a new folder removed at exit, unless a parent benchmark
     (``performance.py``) already did; returns the folder."""
-    if os.environ.get(f"{ENV}_BENCHMARK"):
+    if os.environ.get(f"{ENV}_BENCHMARK") and os.environ.get(ENV):
         return os.environ[ENV]
     where = tempfile.mkdtemp(prefix="vibro-bench-nlp-")
     atexit.register(shutil.rmtree, where, True)

@@ -136,7 +136,7 @@ def _settings(target: str, model_error: str) -> tuple[float, float]:
     Returns
     -------
     (float, float)
-        The target [-] (> 0) and the model error [-] (in [0, 0.5)).
+        The target [-] (in (0, 1)) and the model error [-] (in [0, 0.5)).
     """
     from ..errors import InputError
     from ..simulate.tune import check_settings

@@ -104,7 +104,7 @@ def _patterns(design: Design, st, points: dict, out: Verdict) -> None:
     from .points import Factors
 
     fac = Factors(st)
-    groups: dict[tuple, list] = {}
+    cycles, groups = [], {}
     for tag, entry in points.items():
         if isinstance(entry[0], Point):
             pt, omega, on_edge = entry
@@ -112,21 +112,22 @@ def _patterns(design: Design, st, points: dict, out: Verdict) -> None:
             omega, branch, on_edge = entry
             pt = Point(tag, "resolution" if tag == "_res" else "max", st.mode, branch)
         if pt.has_cycle:
-            groups.setdefault((pt.mode, pt.scenario), []).append((tag, pt, float(omega), on_edge))
+            cycles.append((tag, pt, on_edge))
+            groups.setdefault((pt.mode, pt.scenario), []).append((tag, pt, float(omega)))
+    found = {}
     for members in groups.values():
         pt0 = members[0][1]
         red = reduce(point_params(Params.of([design]), [design], pt0, fac), pt0.mode)
-        c = phases.solve(red, [m[2] for m in members])
+        c = phases.solve(red, [w for _, _, w in members])
         names = np.asarray(c.pattern).ravel()
-        for (tag, pt, _, on_edge), name in zip(members, names, strict=True):
-            name = str(name)
-            out.patterns[tag] = name
-            if not _pattern_ok(name, pt.branch, on_edge):
-                where = "the resolution speed" if pt.kind == "resolution" else "the operating speed"
-                out.reasons.append(
-                    f"the cycle model finds {name} at {where} of {tag or 'omega'}, the NLP "
-                    f"{pt.branch}"
-                )
+        found.update({tag: str(n) for (tag, _, _), n in zip(members, names, strict=True)})
+    for tag, pt, on_edge in cycles:  # in the points' order
+        name = out.patterns[tag] = found[tag]
+        if not _pattern_ok(name, pt.branch, on_edge):
+            where = "the resolution speed" if pt.kind == "resolution" else "the operating speed"
+            out.reasons.append(
+                f"the cycle model finds {name} at {where} of {tag or 'omega'}, the NLP {pt.branch}"
+            )
 
 
 #: a worst case is missing when the cycle model's is worse than the NLP's by this (relative)

@@ -39,12 +39,14 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from ..geometry import Command
 from ..reduced import reduce
 from . import families as fam
+from . import graph_cache  # hashes the package's source now, beside the kernel's import
 from .variables import Registry, design_params
 
 KINDS = ("max", "resolution", "limits", "motion")
@@ -183,34 +185,42 @@ class Graph:
     n_x: int
     n_p: int
 
-    _FUNCTIONS = ("nlp", "outputs", "constraints")
-    _ARRAYS = ("lbx", "ubx", "lbg", "ubg")
+    _FUNCTIONS: ClassVar[tuple] = ("nlp", "outputs", "constraints")
+    _ARRAYS: ClassVar[tuple] = ("lbx", "ubx", "lbg", "ubg")
 
     def to_data(self) -> dict:
-        """The graph as JSON data (the functions serialised by CasADi)."""
+        """The graph's fields as JSON data (the functions serialised by CasADi)."""
         out = {}
-        for f in dataclasses.fields(self):
+        for f in dataclasses.fields(Graph):
             v = getattr(self, f.name)
-            if f.name in self._FUNCTIONS:
+            if f.name in Graph._FUNCTIONS:
                 v = v.serialize()
-            elif f.name in self._ARRAYS:
+            elif f.name in Graph._ARRAYS:
                 v = v.tolist()
             out[f.name] = v
         return out
 
-    @classmethod
-    def from_data(cls, data: dict) -> Graph:
+    @staticmethod
+    def from_data(data: dict) -> Graph:
+        """The graph of :meth:`to_data`'s data; ValueError when its parts disagree in size."""
         import casadi as ca
 
         kw = {}
-        for f in dataclasses.fields(cls):
+        for f in dataclasses.fields(Graph):
             v = data[f.name]
-            if f.name in cls._FUNCTIONS:
+            if f.name in Graph._FUNCTIONS:
                 v = ca.Function.deserialize(v)
-            elif f.name in cls._ARRAYS:
+            elif f.name in Graph._ARRAYS:
                 v = np.array(v, float)
             kw[f.name] = v
-        return cls(**kw)
+        g = Graph(**kw)
+        n_g = g.nlp.size1_out(1)
+        sizes = (len(g.lbx), len(g.ubx), len(g.x_names), g.nlp.size1_in(0), g.n_x,
+                 len(g.lbg), len(g.ubg), g.constraints.size1_out(0), g.nlp.size1_in(1),
+                 g.outputs.size1_in(1), g.constraints.size1_in(1))  # fmt: skip
+        if sizes != (g.n_x,) * 5 + (n_g,) * 3 + (g.n_p,) * 3:
+            raise ValueError(f"the graph's parts disagree in size: {sizes}")
+        return g
 
 
 @dataclass
@@ -242,15 +252,13 @@ def build(spec: Spec) -> Built:
 def graph(spec: Spec) -> Graph:
     """The graph of a spec (shared by its warm and cold, quiet and verbose solvers): from
     this process's cache, else from the disk's (:mod:`.graph_cache`), else built."""
-    from . import graph_cache
-
     key = spec.variant(warm=False, verbose=False)
     if key not in _GRAPHS:
-        g = graph_cache.load(key, Graph.from_data)
-        if g is None:
-            g = _graph(key)
-            graph_cache.save(key, g.to_data())
-        _GRAPHS[key] = g
+        gr = graph_cache.load(key, Graph.from_data)
+        if gr is None:
+            gr = _graph(key)
+            graph_cache.save(key, gr.to_data)
+        _GRAPHS[key] = gr
     return _GRAPHS[key]
 
 
@@ -420,7 +428,7 @@ def _build(spec: Spec) -> Built:
     import casadi as ca
 
     t0 = time.perf_counter()
-    g = graph(spec)
-    solver = ca.nlpsol("vibro_opt", "ipopt", g.nlp, ipopt_options(spec))
-    fields = {f.name: getattr(g, f.name) for f in dataclasses.fields(Graph)}
+    gr = graph(spec)
+    solver = ca.nlpsol("vibro_opt", "ipopt", gr.nlp, ipopt_options(spec))
+    fields = {f.name: getattr(gr, f.name) for f in dataclasses.fields(Graph)}
     return Built(**fields, spec=spec, solver=solver, build_time_s=time.perf_counter() - t0)
