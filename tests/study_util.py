@@ -8,6 +8,19 @@ from vibro_design.study.schema import Study
 
 R_LO, R_HI = 1e-3, 3e-3
 
+#: what a record or result holds that depends on the run, not on its task: wall times [s]
+TIMES = ("solve_time_s", "build_time_s", "ipopt_time_s")
+
+
+def untimed(x, drop=TIMES):
+    """A record without the keys ``drop`` (its timings), at any depth: every other field is
+    compared exactly."""
+    if isinstance(x, dict):
+        return {k: untimed(v, drop) for k, v in x.items() if k not in drop}
+    if isinstance(x, list):
+        return [untimed(v, drop) for v in x]
+    return x
+
 
 def standin(task):
     """A closed-form 'optimiser' over r in [R_LO, R_HI]: speed = 1e-3 (0.1 + x),

@@ -8,22 +8,14 @@ import subprocess
 import sys
 
 import pytest
+from study_util import TIMES, untimed
 
 from vibro_design.optimise import DesignSpace, optimise
 from vibro_design.optimise import formulation as fm
 from vibro_design.optimise import graph_cache as gc
 
-#: what a result holds that depends on the run, not on its inputs: wall times [s]
-TIMES = ("solve_time_s", "build_time_s", "ipopt_time_s", "timings", "provenance")
-
-
-def untimed(x):
-    """A result without its timings (every other field compared exactly)."""
-    if isinstance(x, dict):
-        return {k: untimed(v) for k, v in x.items() if k not in TIMES}
-    if isinstance(x, list):
-        return [untimed(v) for v in x]
-    return x
+#: what a result holds that depends on the run, not on its inputs
+RUN = (*TIMES, "timings", "provenance")
 
 
 @pytest.fixture
@@ -48,7 +40,9 @@ def forget():
 
 def _solve(objective="speed"):
     space = DesignSpace.default().replace(fixed={"mu": 0.3})
-    return json.dumps(untimed(optimise(space, objective, multistart=2).to_dict()), sort_keys=True)
+    return json.dumps(
+        untimed(optimise(space, objective, multistart=2).to_dict(), RUN), sort_keys=True
+    )
 
 
 def never_build(monkeypatch):
@@ -264,7 +258,7 @@ def test_a_new_process_reads_what_an_earlier_one_stored(tmp_path):
     def run(setting):
         env = {**os.environ, gc.ENV: setting}
         p = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
-        return json.dumps(untimed(json.loads(p.stdout)), sort_keys=True)
+        return json.dumps(untimed(json.loads(p.stdout), RUN), sort_keys=True)
 
     off = run("off")
     where = tmp_path / "nlp"

@@ -6,25 +6,13 @@ import json
 import os
 
 import pytest
-from study_util import run_tiny, tiny
+from study_util import run_tiny, tiny, untimed
 
 from vibro_design.errors import InputError
 from vibro_design.optimise import DesignSpace
 from vibro_design.optimise import formulation as fm
 from vibro_design.study.executors import make_executor
 from vibro_design.study.solve import prepare, solve_point
-
-#: what a record holds that depends on the run, not on its task: wall times [s]
-TIMES = ("solve_time_s", "build_time_s", "ipopt_time_s")
-
-
-def untimed(x):
-    """A record without its timings (every other field compared exactly)."""
-    if isinstance(x, dict):
-        return {k: untimed(v) for k, v in x.items() if k not in TIMES}
-    if isinstance(x, list):
-        return [untimed(v) for v in x]
-    return x
 
 
 def task(objective, eps, warm, multistart=1):
