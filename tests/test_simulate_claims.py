@@ -176,6 +176,21 @@ def test_dc_motor_identification_reproduces_table1():
     assert m.V_max == 1.6
 
 
+def test_the_starting_voltage_is_where_the_shaft_equation_first_turns_the_shaft():
+    """DCMotor.starting_voltage (k V / R = T_f + m g r) against the shaft equation itself:
+    from rest with the eccentric at its worst angle (theta = pi/2) the shaft is held 0.1 %
+    below it and accelerates 0.1 % above; for the paper's eccentric it is Table 1's 0.8 V."""
+    from vibro_design.design import paper_design
+
+    m, d = identify_table1(), paper_design()
+    v = m.starting_voltage(d)
+    assert v == pytest.approx(TABLE1["starting_voltage_V"], rel=1e-12)
+    J, mgr = m.inertia(d), d.m * d.g * d.r
+    held, turns = (m.accel(np.array([f * v]), np.array([np.pi / 2]), np.array([0.0]), J, mgr)
+                   for f in (0.999, 1.001))  # fmt: skip
+    assert held[0] == 0.0 and turns[0] > 0.0
+
+
 def test_dc_motor_spin_up_and_mean_speed():
     """The shaft dynamics against the first-order closed form at 1.3 V (the gravity ripple is
     ~1 % of the speed there): speed at t = tau within 2 %, final speed within 1 %."""

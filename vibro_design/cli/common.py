@@ -95,10 +95,17 @@ def _check_margin(ctx, param, value):
         return None
     try:
         return check_margin(parse_fraction(value, "--margin"))
-    except InputError as exc:  # the library's rule, said of the text as typed (200%, not 2)
+    except InputError as exc:
         if getattr(exc, "param", None) != "margin":
             raise
-        raise InputError(f"--margin {value}: must lie in [0, 1) (0% up to below 100%)") from None
+        raise as_typed(exc, "--margin", value) from None
+
+
+def as_typed(exc: InputError, option: str, typed: str) -> InputError:
+    """A library's refusal (``"name value: rule"``) said of the option and the text the user
+    typed (``--margin 200%: must lie in [0, 1)``, not ``margin 2``): the rule stays the
+    library's."""
+    return InputError(f"{option} {typed}: {str(exc).split(': ', 1)[-1]}")
 
 
 def _check_delta_omega(ctx, param, value):

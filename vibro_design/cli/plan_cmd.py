@@ -205,6 +205,7 @@ def _write_outputs(out_dir: Path, files: dict, design_name) -> None:
     and the folders this run made removed, the files it would replace untouched)."""
     import os
 
+    from ..atomic import TMP_PREFIX
     from ..errors import InputError
 
     made = [p for p in (out_dir.absolute(), *out_dir.absolute().parents) if not p.exists()]
@@ -218,7 +219,7 @@ def _write_outputs(out_dir: Path, files: dict, design_name) -> None:
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
         for name, content in files.items():
-            tmp = out_dir / f".tmp-{os.getpid()}-{name}"  # the suffix kept: the figure's format
+            tmp = out_dir / f"{TMP_PREFIX}{os.getpid()}-{name}"  # the suffix: the figure's format
             temps[name] = tmp
             if name.endswith(".png"):
                 from ..simulate.plots import save_figure

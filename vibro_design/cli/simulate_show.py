@@ -104,7 +104,7 @@ def warn_stall(motor, d, w3, v3) -> None:
     from .common import warn
 
     volts = list(v3) if v3 else [motor.voltage_for(w) if w != 0 else 0.0 for w in w3]
-    start = motor.R * (motor.T_f + d.m * d.g * d.r) / motor.k
+    start = motor.starting_voltage(d)
     turning = [abs(v) for v in volts if v != 0.0]
     if turning and max(turning) < start:
         if v3:

@@ -9,6 +9,7 @@ import click
 
 from .common import (
     _clean,
+    as_typed,
     design_options,
     emit_json,
     get_design,
@@ -149,7 +150,7 @@ def _settings(target: str, model_error: str) -> tuple[float, float]:
         flag, typed = (
             ("--target", target) if exc.param == "target" else ("--model-error", model_error)
         )
-        raise InputError(f"{flag} {typed}: {str(exc).split(': ', 1)[1]}") from None
+        raise as_typed(exc, flag, typed) from None
     return tgt, me
 
 

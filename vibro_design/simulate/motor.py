@@ -99,6 +99,11 @@ class DCMotor:
         w = (abs(V) - self.R * self.T_f / self.k) / self.k
         return math.copysign(max(w, 0.0), V)
 
+    def starting_voltage(self, d) -> float:
+        """The lowest voltage that turns the shaft from rest with the eccentric at its worst
+        angle, k V / R = T_f + m g r (assumption 3) [V]."""
+        return self.R * (self.T_f + d.m * d.g * d.r) / self.k
+
     def voltage_for(self, omega: float) -> float:
         """Steady voltage that gives the speed omega (gravity averaged out) [V]."""
         return math.copysign(self.k * abs(omega) + self.R * self.T_f / self.k, omega)
