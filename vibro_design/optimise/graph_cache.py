@@ -1,7 +1,7 @@
 """The NLPs' graphs kept on disk between processes.
 
-Building an NLP runs the kernel on CasADi symbols: about two thirds of a build, the rest
-being IPOPT's set-up, which is redone in every process (:func:`.formulation.build`). The
+Building an NLP runs the kernel on CasADi symbols, then IPOPT's set-up, which is redone
+in every process (:func:`.formulation.build`). The
 graph (the functions (x, p) -> (f, g), the outputs and the constraints, with the names and
 bounds of the rows) is the same in every process that runs the same source, so it is stored
 after its first build and read back by later processes: a graph read back is the serialised
@@ -30,7 +30,7 @@ from pathlib import Path
 
 #: bumped when the entry's layout changes
 FORMAT = 2
-#: entries kept (the oldest used are removed past this; an entry is 0.1-2 MB)
+#: entries kept (the oldest used are removed past this)
 MAX_ENTRIES = 64
 #: the environment variable naming the folder ("off": no cache)
 ENV = "VIBRO_DESIGN_CACHE"
