@@ -256,6 +256,46 @@ def test_warm_start_across_epsilon_points(default_space):
     assert warm.stats["iterations"] < cold.stats["iterations"]
 
 
+def test_warm_start_from_a_tie_broken_optimum_starts_at_its_design(default_space, monkeypatch):
+    """The study's first epsilon point starts from the resolution anchor, whose last solve
+    (the tie-break) held r, M and mu fixed. Its record carries the whole design, and the
+    warm start begins there: at the anchor's design and feasible to 1e-6 (the slip ends and
+    onset of the anchor's cycle hold), not at the lower bounds of the held variables; a
+    record of before, whose solution names only the tie-break's variables, too."""
+    import numpy as np
+
+    from vibro_design.optimise import pipeline, solve
+    from vibro_design.optimise.variables import from_z
+
+    anchor = optimise(default_space, "resolution", multistart=2, round_design=False)
+    assert set(anchor.stats["lexicographic"]["fixed"]) == {"r", "M", "mu"}
+    rec = OptResult.from_dict(anchor.to_dict())
+    held = {k: getattr(anchor.design, k) for k in default_space.bounds}
+    assert rec.solution["design"] == held
+
+    starts = []
+
+    def spy(b, x0, p, bnds, *args, **kw):
+        x = np.clip(x0, bnds[0], bnds[1])
+        g = np.array(b.constraints(x=x, p=p)["g"]).ravel()
+        starts.append(({k: from_z(k, x[b.x_index[k]]) for k in held}, solve.violation(g, x, bnds)))
+        return real(b, x0, p, bnds, *args, **kw)
+
+    real = solve.run
+    monkeypatch.setattr(solve, "run", spy)
+    monkeypatch.setattr(pipeline, "run", spy)
+    old = OptResult.from_dict(anchor.to_dict())  # a record of before: the tie-break's design
+    old.solution["design"] = {k: held[k] for k in ("l", "h_o", "a")}
+    for r in (rec, old):
+        starts.clear()
+        warm = optimise(default_space, "speed", max_resolution=anchor.resolution * 1.01,
+                        multistart=1, warm_start=r, round_design=False)  # fmt: skip
+        assert warm.optimal and warm.stats["notes"][0] == "warm start"
+        start, viol = starts[0]
+        assert start == pytest.approx(held, rel=1e-12)
+        assert viol <= 1e-6
+
+
 def test_to_dict_from_dict_round_trip(speed_opt):
     """One serialisation: to_dict -> from_dict -> to_dict is the identity, and the design
     read back is the design (name included)."""

@@ -49,7 +49,11 @@ def multistart(space, st, opts: Options) -> list:
     design = warm.design if isinstance(warm, OptResult) else warm
     runs = []
     if isinstance(warm, OptResult) and warm.solution:
-        runs += warm_runs(space, st, warm.solution, p_of, opts.log, opts.verbose)
+        # a record written before solutions carried the whole design: what a tie-break held
+        # fixed comes from the result's design
+        held = {k: getattr(design, k) for k in space.bounds if hasattr(design, k)}
+        sol = {**warm.solution, "design": {**held, **warm.solution.get("design", {})}}
+        runs += warm_runs(space, st, sol, p_of, opts.log, opts.verbose)
     warm_ok = any(r.converged and r.feasible for r in runs)
     designs = start_designs(space, opts.multistart, opts.seed, design)
     skip = (0,) if warm_ok and design is not None else ()  # solved from its solution
