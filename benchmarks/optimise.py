@@ -37,7 +37,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from de_baseline import de_run, gap  # noqa: E402
-from nlp_cache import empty_cache_env, use_run_cache  # noqa: E402
+from user_state import empty_cache_env, prepare  # noqa: E402
 
 #: the suite: label, command-line arguments of `vibro-design optimise`
 SUITE = [
@@ -367,7 +367,7 @@ def main(argv=None):
     ap.add_argument("--json", action="store_true",
                     help="the performance issue's rows only, as JSON on stdout")  # fmt: skip
     args = ap.parse_args(argv)
-    use_run_cache()
+    prepare()
     if args.warm_only:
         return warm_starts()
     if args.robust_only:

@@ -358,9 +358,9 @@ def main(argv=None) -> int:
     ap.add_argument("--no-parallel", action="store_true", help="skip the workers' row")
     ap.add_argument("--json", action="store_true", help="print the rows as a JSON list only")
     a = ap.parse_args(argv)
-    from nlp_cache import use_run_cache
+    from user_state import prepare
 
-    use_run_cache()
+    prepare()
     import pandas as pd
 
     from vibro_design.study.front import hypervolume, nondominated

@@ -114,9 +114,9 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="smaller samples, one repeat")
     ap.add_argument("--json", action="store_true", help="the rows as JSON on stdout")
     args = ap.parse_args(argv)
-    from nlp_cache import use_run_cache
+    from user_state import prepare
 
-    use_run_cache()  # the benchmarks it starts share this run's NLP cache
+    prepare()  # compiled, and the benchmarks it starts share this run's NLP cache
     results, failed = [], False
     t0 = time.perf_counter()
     for area, f in SOURCES:
