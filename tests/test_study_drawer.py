@@ -80,23 +80,6 @@ def test_a_failure_of_the_work_done_ahead_is_left_to_the_figure(tmp_path):
     assert path.read_bytes().startswith(b"\x89PNG")
 
 
-def test_a_failing_hint_is_left_to_the_figure(tmp_path):
-    """Work sent ahead (Drawer.hint) that fails costs nothing: the figure is drawn whole."""
-    path = tmp_path / "small.png"
-    with drawer_mod.start("png") as d:
-        d.hint(_boom, ())
-        d.hint(_small, ())
-        d.submit(_small, (), path, "t", "png")
-        d.wait()
-    here = tmp_path / "here.png"
-    with drawer_mod.Drawer() as d:
-        d.hint(_boom, ())  # in this process: nothing is done ahead
-        d.submit(_small, (), here, "t", "png")
-        d.wait()
-    assert path.read_bytes().startswith(b"\x89PNG")
-    assert path.read_bytes() == here.read_bytes()
-
-
 def test_a_killed_figure_process_is_said_and_reaped(tmp_path):
     with drawer_mod.start("png") as d:
         os.kill(d.pid, signal.SIGKILL)

@@ -3,9 +3,7 @@
 Importing matplotlib and drawing the front take about half a second of a default study's
 run; the solves hold the interpreter (CasADi/IPOPT), so a thread of this process gains
 nothing. On Linux a :class:`ForkedDrawer` forks a process when the study starts: it imports
-matplotlib and its PNG writer there, on the other core, while this process solves; work
-that needs only part of the results is sent to it as it can be done (:meth:`Drawer.hint`:
-the figure's background once the anchors are solved, :mod:`.background`); when the
+matplotlib and its PNG writer there, on the other core, while this process solves; when the
 tables are ready they are sent to it (:meth:`Drawer.submit`), it draws and writes the figure
 while this process writes the tables, and :meth:`Drawer.wait` returns when the file is
 written. Elsewhere (no safe ``fork``: see :func:`.executors.start_method`), and for a figure
@@ -59,10 +57,6 @@ class Drawer:
         self.close()
         return False
 
-    def hint(self, fn, args: tuple) -> None:
-        """Work ahead of the figure, ``fn(*args)``, done by a drawing process of its own while
-        this one solves (here: nothing; the figure does that work when drawn)."""
-
     def submit(self, fn, args: tuple, path: Path, what: str | None, fmt: str) -> None:
         """Draw ``fn(*args)`` into ``path`` in format ``fmt`` (titled by ``what``)."""
         self._pending = (fn, args, Path(path), what, fmt)
@@ -101,16 +95,10 @@ class ForkedDrawer(Drawer):
         there.close()
         self.pid, self._conn = pid, here
 
-    def hint(self, fn, args):
-        try:
-            self._conn.send(("hint", fn, args))
-        except (OSError, EOFError):  # it ended already: the figure's wait says how
-            pass
-
     def submit(self, fn, args, path, what, fmt):
         self._path = Path(path)
         try:
-            self._conn.send(("job", fn, args, self._path, what, fmt))
+            self._conn.send((fn, args, self._path, what, fmt))
         except (OSError, EOFError):  # it ended already: wait says how
             pass
 
@@ -172,8 +160,7 @@ class ForkedDrawer(Drawer):
 
 
 def _child(conn, parent: int, prepare) -> None:
-    """The drawing process: import, do the work ahead it is sent (:meth:`Drawer.hint`),
-    wait for one figure, draw it, answer; then exit."""
+    """The drawing process: import, wait for one figure, draw it, answer; then exit."""
     code, failed = 0, None
     try:
         from .executors import worker_init
@@ -190,19 +177,10 @@ def _child(conn, parent: int, prepare) -> None:
                 prepare[0](*prepare[1])
             except Exception:  # noqa: BLE001 (work done ahead only: the figure does it again)
                 pass
-        job = None
-        while job is None:
-            try:
-                msg = conn.recv()
-            except (OSError, EOFError):  # the study needs no figure, or ended
-                break
-            if msg[0] == "job":
-                job = msg[1:]
-            elif failed is None and not conn.poll():  # none once the figure is asked for
-                try:  # work ahead (a figure's background): the figure does it again if need be
-                    msg[1](*msg[2])
-                except Exception:  # noqa: BLE001
-                    pass
+        try:
+            job = conn.recv()
+        except (OSError, EOFError):  # the study needs no figure, or ended
+            job = None
         if job is not None:
             try:
                 if failed is not None:

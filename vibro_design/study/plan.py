@@ -294,11 +294,10 @@ def _ahead(plan: FrontPlan, executor) -> list:
 
 
 def run_front(study: Study, spaces: list, executor, store, solve=solve_point, progress=None,
-              started=None, anchored=None):  # fmt: skip
+              started=None):  # fmt: skip
     """Run a front study over the resolved space of each sweep group; returns (records by
     key, tasks in plan order, run statistics). ``started``: called (no arguments) once the
-    anchors are with the workers (see :meth:`.executors.Executor.imap`); ``anchored``:
-    called with (records by key, the anchors' tasks) once the anchors are solved."""
+    anchors are with the workers (see :meth:`.executors.Executor.imap`)."""
     plan = FrontPlan(study, spaces)
     runner = Runner(store, executor, solve, progress)
     anchors = [
@@ -310,8 +309,6 @@ def run_front(study: Study, spaces: list, executor, store, solve=solve_point, pr
     ]
     tasks = [t for pair in anchors for t in pair]
     runner.run(tasks, _ahead(plan, executor), started)
-    if anchored is not None:
-        anchored(runner.records, list(tasks))
     n = study.front.points
     tasks += _epsilon_levels(plan, runner, anchors, n)
     tasks += _refinements(plan, runner, tasks, n)

@@ -12,11 +12,7 @@ import numpy as np
 
 from .. import provenance
 from ..design import DESIGN_VARIABLES, PARAMETERS
-from . import background
 from . import store as _store
-
-#: the resolution figures are written at [dots per inch]
-DPI = 150
 
 #: display unit and factor per dimension
 _DISPLAY = {"length": ("mm", 1e3), "mass": ("g", 1e3), "dimensionless": ("", 1.0)}
@@ -51,10 +47,7 @@ def save(fig, path: Path, what: str | None = None, fmt: str | None = None) -> No
     title = fig.get_suptitle() or (fig.axes[0].get_title() if fig.axes else None)
 
     def write(p):  # no time stamp, fixed SVG ids: the same figure is the same bytes
-        meta = provenance.figure_metadata(fmt, what, title or what)
-        if fmt == "png" and background.write_png(fig, p, meta, DPI):
-            return
-        provenance.write_figure(fig, p, fmt, what, title or what, dpi=DPI)
+        provenance.write_figure(fig, p, fmt, what, title or what, dpi=150)
 
     _store.atomic_save(path, write)
     if "matplotlib.pyplot" in sys.modules:  # a pyplot figure: closed (a bare one: a no-op)
@@ -95,14 +88,6 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None,
     lay = _AHEAD.pop(_ahead_key(study, bounds, what, robust), None) if not pyplot else None
     if lay is None:
         lay = _front_layout(study, bounds, what, robust, pyplot)
-    _front_data(lay, study, front, points, robust)
-    if not pyplot:  # its background drawn ahead is used if the data keeps its limits
-        background.settle(lay["fig"])
-    return lay["fig"]
-
-
-def _front_data(lay: dict, study, front, points, robust: bool) -> None:
-    """Add the data to the front figure's axes (``lay``: :func:`_front_layout`'s)."""
     from .schema import column
     from .tables import groups
 
@@ -115,6 +100,7 @@ def _front_data(lay: dict, study, front, points, robust: bool) -> None:
         for i, (_, grp) in enumerate(fronts):
             a.plot(grp["resolution_m"] * 1e9, grp[column(var)] * scale, "o-", ms=3,
                    color=colors[i % len(colors)])  # fmt: skip
+    return lay["fig"]
 
 
 #: bare figures' axes drawn ahead (in the figure's process, while the study solves)
@@ -133,16 +119,6 @@ def front_ahead(study, bounds: dict, what: str | None = None, robust: bool = Fal
     _AHEAD[_ahead_key(study, bounds, what, robust)] = _front_layout(
         study, bounds, what, robust, False
     )
-
-
-def front_background(study, bounds: dict, what, robust: bool, front, points) -> None:
-    """Draw the background of :func:`front_ahead`'s figure now (:mod:`.background`): at the
-    limits that the tables ``front`` and ``points`` (the anchors' rows, solved first) give
-    it. The figure is then drawn over it, if the whole front keeps those limits."""
-    lay = _AHEAD.get(_ahead_key(study, bounds, what, robust))
-    if lay is not None:
-        sample = functools.partial(_front_data, lay, study, front, points, robust)
-        background.draw_ahead(lay["fig"], sample, DPI)
 
 
 def _front_layout(study, bounds: dict, what, robust: bool, pyplot: bool) -> dict:

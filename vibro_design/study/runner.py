@@ -257,9 +257,8 @@ def run(
             ahead = (study, space["bounds"], what, bool(space.get("uncertainty")))
             with _drawer.start(fmt, (_draw_ahead, ahead)) as dr:
                 early = _Early(executor)
-                anchored = _background(study, ahead, dr) if fmt == "png" else None
                 summary = {**meta, **_front(study, inputs, out, executor, force, solve, progress,
-                                            early.start, anchored)}  # fmt: skip
+                                            early.start)}  # fmt: skip
                 summary["versions"] = early.join()
 
                 def idle():
@@ -298,20 +297,6 @@ def _draw_ahead(study: Study, bounds: dict, what: str, robust: bool) -> None:
     front_ahead(study, bounds, what, robust)
 
 
-def _background(study: Study, ahead: tuple, drawer):
-    """Once the anchors are solved: their rows of the tables to the figure's process, which
-    draws the front figure's background at the limits they give it
-    (:func:`.plots.front_background`)."""
-
-    def anchored(records: dict, tasks: list) -> None:
-        from .plots import front_background
-
-        points = points_table(study, records, tasks)
-        drawer.hint(front_background, (*ahead, front_table(study, points), points))
-
-    return anchored
-
-
 class _Early:
     """While pool workers solve, this process only waits: import the tables' writer
     (pyarrow, a tenth of a second) and look up the package versions then, in a thread
@@ -347,13 +332,11 @@ class _Early:
         return self.versions
 
 
-def _front(study, spaces, out, executor, force, solve, progress, started=None,
-           anchored=None) -> dict:  # fmt: skip
+def _front(study, spaces, out, executor, force, solve, progress, started=None) -> dict:
     store = _store.PointStore(out)
     if force:
         store.clear()
-    records, tasks, stats = run_front(study, spaces, executor, store, solve, progress, started,
-                                      anchored)  # fmt: skip
+    records, tasks, stats = run_front(study, spaces, executor, store, solve, progress, started)
     points = points_table(study, records, tasks)
     front = front_table(study, points)
     statuses: dict[str, int] = {}
