@@ -258,10 +258,10 @@ def test_warm_start_across_epsilon_points(default_space):
 
 def test_warm_start_from_a_tie_broken_optimum_starts_at_its_design(default_space, monkeypatch):
     """The study's first epsilon point starts from the resolution anchor, whose last solve
-    (the tie-break) held r, M and mu fixed. Its record carries the whole design, and the
-    warm start begins there: at the anchor's design and feasible to 1e-6 (the slip ends and
-    onset of the anchor's cycle hold), not at the lower bounds of the held variables; a
-    record of before, whose solution names only the tie-break's variables, too."""
+    (the tie-break) held r, M and mu fixed, so its solution names only l, h_o and a. The
+    warm start begins at the anchor's whole design, read back from its record, and is
+    feasible there to 1e-6 (the slip ends and onset of the anchor's cycle hold), not at the
+    lower bounds of the held variables."""
     import numpy as np
 
     from vibro_design.optimise import pipeline, solve
@@ -270,8 +270,8 @@ def test_warm_start_from_a_tie_broken_optimum_starts_at_its_design(default_space
     anchor = optimise(default_space, "resolution", multistart=2, round_design=False)
     assert set(anchor.stats["lexicographic"]["fixed"]) == {"r", "M", "mu"}
     rec = OptResult.from_dict(anchor.to_dict())
+    assert set(rec.solution["design"]) == {"l", "h_o", "a"}
     held = {k: getattr(anchor.design, k) for k in default_space.bounds}
-    assert rec.solution["design"] == held
 
     starts = []
 
@@ -284,16 +284,12 @@ def test_warm_start_from_a_tie_broken_optimum_starts_at_its_design(default_space
     real = solve.run
     monkeypatch.setattr(solve, "run", spy)
     monkeypatch.setattr(pipeline, "run", spy)
-    old = OptResult.from_dict(anchor.to_dict())  # a record of before: the tie-break's design
-    old.solution["design"] = {k: held[k] for k in ("l", "h_o", "a")}
-    for r in (rec, old):
-        starts.clear()
-        warm = optimise(default_space, "speed", max_resolution=anchor.resolution * 1.01,
-                        multistart=1, warm_start=r, round_design=False)  # fmt: skip
-        assert warm.optimal and warm.stats["notes"][0] == "warm start"
-        start, viol = starts[0]
-        assert start == pytest.approx(held, rel=1e-12)
-        assert viol <= 1e-6
+    warm = optimise(default_space, "speed", max_resolution=anchor.resolution * 1.01,
+                    multistart=1, warm_start=rec, round_design=False)  # fmt: skip
+    assert warm.optimal and warm.stats["notes"][0] == "warm start"
+    start, viol = starts[0]
+    assert start == pytest.approx(held, rel=1e-12)
+    assert viol <= 1e-6
 
 
 def test_to_dict_from_dict_round_trip(speed_opt):

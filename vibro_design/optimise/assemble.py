@@ -69,10 +69,8 @@ def _stats(runs, r, t_build: float, seed: int) -> dict:
     }
 
 
-def solution_data(r, design: dict | None = None) -> dict:
-    """What a warm start needs: the NLP's key, branches, variables and multipliers by name,
-    and the design [SI]: ``design`` (every free variable of the space optimised over, also
-    those a tie-break solve held fixed), else the run's own free variables."""
+def solution_data(r) -> dict:
+    """What a warm start needs: the NLP's key, branches, variables and multipliers by name."""
     b = r.built
     return {
         "spec": r.spec.key,
@@ -80,7 +78,7 @@ def solution_data(r, design: dict | None = None) -> dict:
         "x": r.values(),
         "lam_x": dict(zip(b.x_names, map(float, r.lam_x))),
         "lam_g": [float(v) for v in r.lam_g],
-        "design": dict(design) if design is not None else r.design_values(),
+        "design": r.design_values(),
     }
 
 
@@ -164,7 +162,7 @@ def make_result(
         outcome=outcome,
         message=_message(outcome, v, r),
         pattern=r.spec.point(tag).branch if r.spec.point(tag) else "",
-        solution=solution_data(r, {k: getattr(design, k) for k in space.bounds}),
+        solution=solution_data(r),
     )
     if v.evaluation is not None:
         res.modes, res.operating = modes_data(st, v.evaluation)

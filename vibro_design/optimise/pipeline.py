@@ -49,10 +49,9 @@ def multistart(space, st, opts: Options) -> list:
     design = warm.design if isinstance(warm, OptResult) else warm
     runs = []
     if isinstance(warm, OptResult) and warm.solution:
-        # a record written before solutions carried the whole design: what a tie-break held
-        # fixed comes from the result's design
-        held = {k: getattr(design, k) for k in space.bounds if hasattr(design, k)}
-        sol = {**warm.solution, "design": {**held, **warm.solution.get("design", {})}}
+        # the start is the result's design: its last run's variables may be fewer (a
+        # tie-break solve holds r, m, M and mu fixed)
+        sol = {**warm.solution, "design": {k: getattr(design, k) for k in space.bounds}}
         runs += warm_runs(space, st, sol, p_of, opts.log, opts.verbose)
     warm_ok = any(r.converged and r.feasible for r in runs)
     designs = start_designs(space, opts.multistart, opts.seed, design)
