@@ -10,7 +10,7 @@ Operating points and cycles (the building blocks that several modes and scenario
     :func:`speed_variable` (log omega), :func:`within_limits` (tipping, lift-off, motor at
     omega / (1 - margin)), :func:`cycle` (the steady cycle at omega in one slip-pattern
     branch: its angles are variables, its equations equalities, its pattern inequalities;
-    returns the net step), :func:`onset` (omega_onset as an expression).
+    returns the net step), :func:`onset` (omega_onset as an expression, and its beta).
 Design rules
     :func:`geometry` (size rule, motors on the base and clear of each other, axis height,
     imbalance clearance) and :func:`slip_before_tip` (eq. 13, derived form).
@@ -45,6 +45,10 @@ BRANCHES = ("forward-reverse", "continuous")
 N_PATH = 8  #: samples per slip for the first-crossing guards
 LOG_OMEGA_BOUNDS = (math.log(1.0), math.log(1e5))  #: [log rad/s]
 BETA_BOUNDS = (1e-6, PI / 2.0)  #: [rad]
+#: a cycle near the onset (:func:`cycle`): beta_onset - beta [rad], log(t2 - the reverse
+#: window's start) [log rad]. Wide: a bound near the start would have IPOPT push it off
+DBETA_BOUNDS = (-PI / 2.0, PI / 2.0)
+LOG_U2_BOUNDS = (math.log(1e-15), math.log(TWO_PI))
 SIN120 = math.sin(2.0 * PI / 3.0)
 
 #: the point families (tipping ... at a point's speed) and the design-wide ones
@@ -188,10 +192,14 @@ def within_limits(ctx: Context, red, log_omega, tag: str) -> None:
 
 
 # ---------------------------------------------------------------------------------- cycle
-def _beta(ctx: Context, red, log_omega, tag: str):
-    """beta of a cycle, a variable tied to omega by sin(beta) = mu W / R(omega) (in logs)."""
+def _beta(ctx: Context, red, log_omega, tag: str, beta_onset=None):
+    """beta of a cycle, tied to omega by sin(beta) = mu W / R(omega) (an equality in logs): a
+    variable, or near the onset beta_onset - dbeta{tag} (see :func:`cycle`)."""
     ca = ctx.reg.ca
-    beta = ctx.reg.var(f"beta{tag}", *BETA_BOUNDS)
+    if beta_onset is None:
+        beta = ctx.reg.var(f"beta{tag}", *BETA_BOUNDS)
+    else:
+        beta = beta_onset - ctx.reg.var(f"dbeta{tag}", *DBETA_BOUNDS)
     rhs = ca.log(kernel.sin_beta(red.kA, red.nB, red.mu, red.W, red.mr, ca.exp(log_omega)))
     ctx.reg.add(f"speed{tag}", ca.log(ca.sin(beta)) - rhs, 0.0, 0.0, "eq")
     return beta
@@ -209,24 +217,35 @@ def _guards(ctx: Context, name: str, parts) -> None:
     ctx.reg.add(name, ca.vertcat(*rows), 0.0, math.inf, "hard")
 
 
-def cycle(ctx: Context, red, log_omega, tag: str, branch: str):
+def cycle(ctx: Context, red, log_omega, tag: str, branch: str, beta_onset=None):
     """The steady cycle at omega in one pattern branch; returns the net step [m] (rotation:
     [rad]) as an expression.
 
     Adds the variables beta{tag} and the branch's two angles, the equalities (the speed and
     the two slip ends), the families ``pattern{tag}`` and ``pattern_edge{tag}`` and the
     first-crossing guards.
+
+    ``beta_onset`` (a cycle just above the net-motion onset, whose beta is that): the
+    variables are taken relative to the onset, where the net step is small, the difference of
+    a forward and a reverse slip that nearly cancel. Its beta is beta_onset - dbeta{tag}, and
+    a forward-reverse cycle's t2 is the reverse window's start plus exp(log_u2{tag}). In
+    absolute angles a step the size of t2 minus the window's start (about 0.01 rad at onset
+    + 5 rpm) already changes the net step by its own size, and IPOPT's line search cut the
+    steps to that size for tens of iterations.
     """
     ca = ctx.reg.ca
     al = kernel.alpha(red.kA, red.nB, red.mu)
-    beta = _beta(ctx, red, log_omega, tag)
+    beta = _beta(ctx, red, log_omega, tag, beta_onset)
     forces = kernel.normalised(al, beta)
     th1 = kernel.theta1(al, beta)
     opens = kernel.reverse_window_start(al, beta)
     closes = kernel.reverse_window_end(al, beta)
     reg = ctx.reg
     if branch == "forward-reverse":
-        t2 = reg.var(f"t2{tag}", 0.0, TWO_PI)
+        if beta_onset is None:
+            t2 = reg.var(f"t2{tag}", 0.0, TWO_PI)
+        else:
+            t2 = opens + ca.exp(reg.var(f"log_u2{tag}", *LOG_U2_BOUNDS))
         t3 = reg.var(f"t3{tag}", 0.0, 1.5 * TWO_PI)
         ends = ca.vertcat(kernel.G(1.0, th1, t2, *forces), kernel.G(-1.0, t2, t3, *forces))
         reg.add(f"slip_ends{tag}", ends, 0.0, 0.0, "eq")
@@ -250,15 +269,15 @@ def cycle(ctx: Context, red, log_omega, tag: str, branch: str):
 
 
 def onset(ctx: Context, red, tag: str):
-    """omega_onset as an expression [rad/s]: the root beta_on in (alpha, pi/2) of the onset
-    gap (the forward slip ends exactly where the reverse window opens), a variable."""
+    """omega_onset as an expression [rad/s] and beta_on, the root in (alpha, pi/2) of the
+    onset gap (the forward slip ends exactly where the reverse window opens), a variable."""
     ca = ctx.reg.ca
     al = kernel.alpha(red.kA, red.nB, red.mu)
     b_on = ctx.reg.var(f"beta_onset{tag}", *BETA_BOUNDS)
     ctx.reg.add(f"onset{tag}", kernel.onset_gap(al, b_on), 0.0, 0.0, "eq")
     ctx.reg.add(f"onset_branch{tag}", b_on - al, 0.0, math.inf, "hard")
     R1 = kernel.drive_amplitude(red.kA, red.nB, red.mu, red.mr, 1.0)  # per omega^2
-    return ca.sqrt(red.mu * red.W / (R1 * ca.sin(b_on)))
+    return ca.sqrt(red.mu * red.W / (R1 * ca.sin(b_on))), b_on
 
 
 # ---------------------------------------------------------------------------- design rules

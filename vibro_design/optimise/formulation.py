@@ -114,6 +114,8 @@ class Spec:
     elastic: bool = False
     warm: bool = False  #: IPOPT's warm-start options (the start carries multipliers)
     verbose: bool = False  #: IPOPT prints its log
+    #: the resolution points' cycles in variables relative to the onset (``families.cycle``)
+    near_onset: bool = False
 
     def point(self, tag: str) -> Point | None:
         return next((p for p in self.points if p.tag == tag), None)
@@ -136,11 +138,10 @@ class Spec:
         pts = tuple(
             dataclasses.replace(p, branch=branch) if p.tag == tag else p for p in self.points
         )
-        return Spec(self.free, pts, self.elastic, self.warm, self.verbose)
+        return dataclasses.replace(self, points=pts)
 
     def variant(self, **kw) -> Spec:
-        base = dict(free=self.free, points=self.points, elastic=self.elastic, warm=self.warm)
-        return Spec(**{**base, "verbose": self.verbose, **kw})
+        return dataclasses.replace(self, **kw)
 
     @property
     def key(self) -> str:
@@ -149,10 +150,15 @@ class Spec:
             f"{p.tag or 'main'}:{p.kind}:{p.mode}:{p.branch}:{p.speed_of}:{p.scenario}"
             for p in self.points
         )
-        return f"{'+'.join(self.free)}|{pts}|{'elastic' if self.elastic else 'normal'}"
+        kind = ("elastic" if self.elastic else "normal") + (
+            "|near-onset" if self.near_onset else ""
+        )
+        return f"{'+'.join(self.free)}|{pts}|{kind}"
 
 
-def spec_for(free, mode: str, main: bool, res: bool, branches=("forward-reverse",) * 2) -> Spec:
+def spec_for(
+    free, mode: str, main: bool, res: bool, branches=("forward-reverse",) * 2, near_onset=False
+) -> Spec:
     """The spec of a single-mode optimisation: the operating point "" (when ``main``) and
     the resolution point "_res" (when ``res``), with their branches."""
     pts = []
@@ -160,7 +166,7 @@ def spec_for(free, mode: str, main: bool, res: bool, branches=("forward-reverse"
         pts.append(Point("", "max", mode, branches[0]))
     if res:
         pts.append(Point("_res", "resolution", mode, branches[1]))
-    return Spec(tuple(free), tuple(pts))
+    return Spec(tuple(free), tuple(pts), near_onset=near_onset)
 
 
 @dataclass
@@ -295,7 +301,7 @@ def _points(ctx, params, spec: Spec) -> tuple[dict, dict]:
             reds[key] = reduce(p, Command(pt.mode))
         red = reds[key]
         if pt.kind == "resolution":
-            w_on = fam.onset(ctx, red, pt.tag)
+            w_on, b_on = fam.onset(ctx, red, pt.tag)
             outs[f"omega_onset{pt.tag}"] = w_on
             lw = ca.log(w_on + ctx.par("delta_omega"))
         elif pt.speed_of is not None:
@@ -305,7 +311,7 @@ def _points(ctx, params, spec: Spec) -> tuple[dict, dict]:
         log_w[pt.tag] = lw
         outs[f"omega{pt.tag}"] = ca.exp(lw)
         if pt.kind == "motion":
-            w_on = fam.onset(ctx, red, pt.tag)
+            w_on, _ = fam.onset(ctx, red, pt.tag)
             outs[f"omega_onset{pt.tag}"] = w_on
             ctx.family(f"motion{pt.tag}", lw - ca.log(w_on))
             continue
@@ -313,7 +319,8 @@ def _points(ctx, params, spec: Spec) -> tuple[dict, dict]:
         fam.within_limits(ctx, red, safe, pt.tag)
         if pt.kind == "limits":
             continue
-        step = fam.cycle(ctx, red, lw, pt.tag, pt.branch)
+        near = b_on if pt.kind == "resolution" and spec.near_onset else None
+        step = fam.cycle(ctx, red, lw, pt.tag, pt.branch, near)
         outs[f"step{pt.tag}"] = step
         outs[f"velocity{pt.tag}"] = step * ca.exp(lw) / (2.0 * math.pi)
     return outs, reds

@@ -17,6 +17,7 @@ from .. import kernel, limits, phases
 from ..design import Design, Params
 from ..limits import range_of
 from ..reduced import reduce
+from .families import LOG_U2_BOUNDS
 from .formulation import Spec
 from .variables import to_z
 
@@ -174,6 +175,8 @@ def _one(spec: Spec, reds, ons, speeds, cycles, d: Design, j: int):
             return None
         vals.update(got[0])
         branches[pt.tag] = got[1]
+        if pt.kind == "resolution" and spec.near_onset:
+            vals = near_onset(vals, pt.tag, float(np.asarray(red.alpha).ravel()[j]))
         c = cycles[pt.tag]
         logs[pt.tag] = (math.log(max(float(c.velocity[0, j]), 1e-300)),
                         math.log(max(float(c.step[0, j]), 1e-300)))  # fmt: skip
@@ -186,9 +189,37 @@ def _one(spec: Spec, reds, ons, speeds, cycles, d: Design, j: int):
     return vals, branches
 
 
+def near_onset(vals: dict, tag: str, alpha: float) -> dict:
+    """A cycle's variables in absolute angles (beta, t2) mapped onto those relative to the
+    onset (dbeta = beta_onset - beta, log_u2 = log(t2 - the reverse window's start);
+    :func:`~vibro_design.optimise.families.cycle`)."""
+    out = dict(vals)
+    beta = out.pop(f"beta{tag}")
+    out[f"dbeta{tag}"] = out[f"beta_onset{tag}"] - beta
+    if f"t2{tag}" in out:
+        u2 = out.pop(f"t2{tag}") - float(kernel.reverse_window_start(alpha, beta))
+        out[f"log_u2{tag}"] = math.log(max(u2, math.exp(LOG_U2_BOUNDS[0])))
+    return out
+
+
+def absolute(vals: dict, tag: str, alpha: float) -> dict:
+    """The inverse of :func:`near_onset`."""
+    out = dict(vals)
+    beta = out[f"beta_onset{tag}"] - out.pop(f"dbeta{tag}")
+    out[f"beta{tag}"] = beta
+    if f"log_u2{tag}" in out:
+        opens = float(kernel.reverse_window_start(alpha, beta))
+        out[f"t2{tag}"] = opens + math.exp(out.pop(f"log_u2{tag}"))
+    return out
+
+
 def switch_values(vals: dict, tag: str, to: str, alpha: float) -> dict:
     """A cycle's variables mapped onto the other branch at their common edge (forward-reverse
-    with t3 = theta1 + 2 pi is continuous with a = theta1, b = t2)."""
+    with t3 = theta1 + 2 pi is continuous with a = theta1, b = t2); a cycle near the onset
+    stays in its variables relative to it."""
+    if f"dbeta{tag}" in vals:
+        got = switch_values(absolute(vals, tag, alpha), tag, to, alpha)
+        return near_onset(got, tag, alpha)
     out = dict(vals)
     beta = out[f"beta{tag}"]
     if to == "continuous":

@@ -107,9 +107,13 @@ class Settings:
         return not self.require and not self.robust
 
     def spec(self, free) -> fm.Spec:
+        """The NLP's spec; the resolution objective's has its cycles near the onset in
+        variables relative to it (``families.cycle``; the speed's problems, warm-started
+        along a front, are left in absolute angles)."""
+        near = self.objective == "resolution"
         if self.single:
-            return fm.spec_for(free, self.mode, bool(self.main), bool(self.res))
-        return fm.Spec(tuple(free), points(self))
+            return fm.spec_for(free, self.mode, bool(self.main), bool(self.res), near_onset=near)
+        return fm.Spec(tuple(free), points(self), near_onset=near)
 
 
 # ------------------------------------------------------------------------- vectors
