@@ -2,6 +2,7 @@
 cycle model's own solutions (random designs, both branches, both modes), the limits'
 boundaries, the onset, the branch edge, and the rounding grid."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -49,10 +50,13 @@ def _designs(n, seed, mu=(0.05, 0.9)):
     return out
 
 
-def _evaluate(designs, mode, res=False):
-    """The NLP's rows and outputs at each design's numeric cycles."""
+def _evaluate(designs, mode, res=False, near_onset=True):
+    """The NLP's rows and outputs at each design's numeric cycles, and the variables' values
+    (``near_onset=False``: the resolution objective's cycles in absolute angles)."""
     st = Settings(objective="resolution" if res else "speed", mode=mode)
     base = st.spec(FREE)
+    if not near_onset:
+        base = dataclasses.replace(base, near_onset=False)
     out = []
     for d, got in zip(designs, initial_values(designs, base, st.margin, st.delta_omega)):
         assert got is not None
@@ -65,7 +69,7 @@ def _evaluate(designs, mode, res=False):
         x = x_from_values(b, vals)
         g = np.array(b.constraints(x, p)).ravel()
         o = b.outputs.call({"x": x, "p": p})
-        out.append((d, branches, b, g, {k: float(o[k]) for k in b.outputs.name_out()}))
+        out.append((d, branches, b, g, {k: float(o[k]) for k in b.outputs.name_out()}, vals))
     return out
 
 
@@ -81,7 +85,7 @@ def test_rows_hold_at_the_cycle_models_solutions(mode):
     low = paper_design().replace(r=0.004, M=0.02, h_o=0.004, a=0.0533)
     designs += [low.replace(mu=mu) for mu in (0.1, 0.13, 0.16)]
     seen = set()
-    for d, branches, b, g, out in _evaluate(designs, mode):
+    for d, branches, b, g, out, _ in _evaluate(designs, mode):
         seen.add(branches[""])
         for name, rows in b.rows.items():
             if b.kind[name] == "eq":
@@ -100,7 +104,7 @@ def test_onset_and_resolution_rows():
     """The resolution point: the onset row vanishes at limits.omega_onset's beta and the
     NLP's omega_onset (1e-9) and resolution step (1e-10) equal the cycle model's (the onset
     row to 1e-12, as before the kernel)."""
-    for d, _, b, g, out in _evaluate(_designs(6, 3, mu=(0.2, 0.8)), "translation", res=True):
+    for d, _, b, g, out, _ in _evaluate(_designs(6, 3, mu=(0.2, 0.8)), "translation", res=True):
         assert abs(g[b.rows["onset_res"]][0]) < 1e-12
         assert out["omega_onset_res"] == pytest.approx(omega_onset(d), rel=1e-9)
         w = omega_onset(d) + Settings().delta_omega

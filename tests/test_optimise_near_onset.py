@@ -6,31 +6,13 @@ import math
 
 import numpy as np
 import pytest
-from test_optimise_formulation import BOX, FREE, _designs
+from test_optimise_formulation import FREE, _designs, _evaluate
 
 from vibro_design.optimise import DesignSpace, optimise, solve
 from vibro_design.optimise import formulation as fm
 from vibro_design.optimise.guess import absolute, initial_values, near_onset, switch_values
-from vibro_design.optimise.solve import Settings, parameters, x_from_values
+from vibro_design.optimise.solve import Settings, x_from_values
 from vibro_design.reduced import reduce
-
-
-def _rows_and_outputs(designs, spec, st):
-    out = []
-    for got in initial_values(designs, spec, st.margin, st.delta_omega):
-        assert got is not None
-        vals, branches = got
-        s = spec
-        for tag, br in branches.items():
-            s = s.with_branch(tag, br)
-        b = fm.build(s)
-        p = parameters(b, BOX, st)
-        x = x_from_values(b, vals)
-        assert x is not None, sorted(vals)
-        g = np.array(b.constraints(x, p)).ravel()
-        o = b.outputs.call({"x": x, "p": p})
-        out.append((vals, b, g, {k: float(o[k]) for k in b.outputs.name_out()}))
-    return out
 
 
 def test_the_resolution_objective_is_solved_near_the_onset():
@@ -49,13 +31,10 @@ def test_relative_variables_describe_the_same_cycle():
     onset, the resolution speed, the step, the velocity) equals the absolute NLP's to 1e-12
     relative: the same numbers through other variables. The mapping and its inverse agree to
     1e-14 rad."""
-    st = Settings(objective="resolution")
-    rel = st.spec(FREE)
-    ab = dataclasses.replace(rel, near_onset=False)
     designs = _designs(6, 3, mu=(0.2, 0.8))
-    for (vals, b, g, out), (vals_a, _, _, out_a), d in zip(
-        _rows_and_outputs(designs, rel, st), _rows_and_outputs(designs, ab, st), designs
-    ):
+    near = _evaluate(designs, "translation", res=True)
+    far = _evaluate(designs, "translation", res=True, near_onset=False)
+    for (d, _, b, g, out, vals), (_, _, _, _, out_a, vals_a) in zip(near, far):
         for name, rows in b.rows.items():
             if b.kind[name] == "eq":
                 assert np.all(np.abs(g[rows]) < 1e-9), (name, g[rows])
