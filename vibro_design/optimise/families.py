@@ -229,9 +229,8 @@ def cycle(ctx: Context, red, log_omega, tag: str, branch: str, beta_onset=None):
     variables are taken relative to the onset, where the net step is small, the difference of
     a forward and a reverse slip that nearly cancel. Its beta is beta_onset - dbeta{tag}, and
     a forward-reverse cycle's t2 is the reverse window's start plus exp(log_u2{tag}). In
-    absolute angles a step the size of t2 minus the window's start (about 0.01 rad at onset
-    + 5 rpm) already changes the net step by its own size, and IPOPT's line search cut the
-    steps to that size for tens of iterations.
+    absolute angles a step the size of t2 minus the window's start already changes the net
+    step by its own size, and IPOPT's line search cut the steps to that size.
     """
     ca = ctx.reg.ca
     al = kernel.alpha(red.kA, red.nB, red.mu)
