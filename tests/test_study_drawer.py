@@ -15,6 +15,7 @@ from test_study_reliability import REAL, _alive, _descendants, cli_env
 from vibro_design.errors import VibroError
 from vibro_design.study import drawer as drawer_mod
 from vibro_design.study.executors import make_executor
+from vibro_design.study.folder import clean_tmp
 from vibro_design.study.runner import run
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork: Linux")
@@ -134,4 +135,13 @@ def test_a_signal_to_the_study_leaves_no_figure_process(tmp_path, sig, code, wor
         time.sleep(0.05)
     assert not _alive(kids)
     assert not (out / "front.png").exists()
-    assert not [q for q in out.rglob("*") if q.name.startswith(".tmp-")]
+    left = [q for q in out.rglob("*") if q.name.startswith(".tmp-")]
+    if sig == signal.SIGKILL:
+        # no handler runs on SIGKILL: a kill inside a point's atomic write (its temporary
+        # file, then the rename) leaves that temporary file, whole files never. The next
+        # run into the folder removes it (study.folder.clean_tmp)
+        assert all(q.name.startswith(f".tmp-{p.pid}-") for q in left), left
+        if left:
+            assert clean_tmp(out) == len(left)
+            left = [q for q in out.rglob("*") if q.name.startswith(".tmp-")]
+    assert not left
