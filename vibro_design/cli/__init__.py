@@ -184,7 +184,56 @@ def main(argv: list[str] | None = None) -> None:
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
         elif in_main:
             signal.signal(signal.SIGTERM, old)
+    if in_main and argv is None:
+        _exit_now(code)
     sys.exit(code)
+
+
+def _exit_now(code: int) -> None:
+    """End this process now, its work done and its status decided (its own command line
+    only: a caller of :func:`main` in-process gets ``SystemExit``). The atexit handlers run
+    and every stream is flushed, Python's and C's; the interpreter's teardown is skipped
+    (tens of thousands of objects and the C++ libraries' destructors: about 60 ms of a
+    study's run, 20 ms of the bare numpy and CasADi import). Returns, for an ordinary exit,
+    while a thread that the interpreter would wait for still runs, or while a profiler, a
+    tracer or a debugger watches (``python -m cProfile -m vibro_design ...`` writes its
+    figures after this returns), or with ``VIBRO_DESIGN_DEBUG`` set."""
+    import atexit
+    import os
+    import threading
+
+    run_exitfuncs = getattr(atexit, "_run_exitfuncs", None)
+    main_thread = threading.main_thread()
+    waited = [t for t in threading.enumerate() if t is not main_thread and not t.daemon]
+    if (
+        run_exitfuncs is None
+        or any(t.is_alive() for t in waited)
+        or _watched()
+        or os.environ.get("VIBRO_DESIGN_DEBUG")
+    ):
+        return
+    run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError, AttributeError):  # a closed pipe or stream: nothing to add
+            pass
+    try:  # what a C extension wrote through stdio (IPOPT's log, printf)
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except Exception:  # noqa: BLE001 (no C library to name: nothing buffered there)
+        pass
+    os._exit(code)
+
+
+def _watched() -> bool:
+    """A profiler, tracer or debugger is attached (``sys.setprofile``, ``sys.settrace``, or
+    a ``sys.monitoring`` tool on Python 3.12 and later)."""
+    if sys.gettrace() is not None or sys.getprofile() is not None:
+        return True
+    mon = getattr(sys, "monitoring", None)
+    return mon is not None and any(mon.get_tool(i) is not None for i in range(6))
 
 
 #: exit status when the reader of stdout went away (``vibro-design ... | head``): 128 +
