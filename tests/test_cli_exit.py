@@ -14,13 +14,13 @@ import textwrap
 import pytest
 
 
-def _child(body: str, *argv: str, timeout: float = 120) -> subprocess.CompletedProcess:
+def _child(body: str, *argv: str, timeout: float = 120, **env) -> subprocess.CompletedProcess:
     code = textwrap.dedent(body) + (
         "\nimport sys\nfrom vibro_design.cli import main\n"
         f"sys.argv = ['vibro-design', *{list(argv)!r}]\nmain()\n"
     )
     # buffered streams, as a user's shell has them (PYTHONUNBUFFERED would flush each write)
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    env = {**{k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}, **env}
     return subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout, env=env
     )
@@ -102,3 +102,19 @@ def test_a_profiler_of_the_command_still_writes_its_figures(tmp_path):
     )
     assert p.returncode == 0, p.stderr
     assert out.is_file() and out.stat().st_size > 0
+
+
+TEARDOWN = """
+import os
+class Witness:
+    def __del__(self):  # runs only in the interpreter's teardown
+        os.write(1, b"teardown ran")
+witness = Witness()
+"""
+
+
+def test_the_teardown_is_skipped_unless_debugging():
+    fast = _child(TEARDOWN, "--version")
+    assert fast.returncode == 0 and "teardown ran" not in fast.stdout, fast.stdout
+    debug = _child(TEARDOWN, "--version", VIBRO_DESIGN_DEBUG="1")
+    assert debug.returncode == 0 and "teardown ran" in debug.stdout, debug.stdout

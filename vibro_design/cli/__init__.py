@@ -192,9 +192,8 @@ def main(argv: list[str] | None = None) -> None:
 def _exit_now(code: int) -> None:
     """End this process now, its work done and its status decided (its own command line
     only: a caller of :func:`main` in-process gets ``SystemExit``). The atexit handlers run
-    and every stream is flushed, Python's and C's; the interpreter's teardown is skipped
-    (tens of thousands of objects and the C++ libraries' destructors: about 60 ms of a
-    study's run, 20 ms of the bare numpy and CasADi import). Returns, for an ordinary exit,
+    and every stream is flushed, Python's and C's; the interpreter's teardown (freeing every
+    module's objects, the C++ libraries' destructors) is skipped. Returns, for an ordinary exit,
     while a thread that the interpreter would wait for still runs, or while a profiler, a
     tracer or a debugger watches (``python -m cProfile -m vibro_design ...`` writes its
     figures after this returns), or with ``VIBRO_DESIGN_DEBUG`` set."""
