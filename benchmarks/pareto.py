@@ -23,7 +23,8 @@ target):
   in NSGA-II's ranking falls the other way and the runs part; the run prints how long they
   agree. Each variant's time to the hypervolume is its own measurement;
 - study workers: a front of --points points (the study with ``points`` set, no refinement),
-  2 worker processes against serial, whole process, median; target >= 1.6x.
+  2 worker processes against serial, whole process, median; target >= 1.6x; beside it the
+  most two perfect workers could give the serial run (``perfect_workers``).
 
 Both methods solve the same problem: the free variables and bounds of the study's space,
 maximise speed and minimise resolution (metrics.performance, the cycle model), under the
@@ -230,17 +231,48 @@ def parallel_times(study_path: str, points: int, repeat: int, tmp: Path):
     f = tmp / "wide.toml"
     f.write_text("\n".join(lines) + "\n")
     common = ["study", str(f), "--figure", "none", "--quiet", "--force"]
-    serial, procs, phase = [], [], []
+    serial, procs, phase, bound = [], [], [], []
     for i in range(repeat + 1):
         s = cli([*common, "--out", str(tmp / "wide-s"), "--executor", "serial"])
         s_solve = solve_phase(tmp / "wide-s")
+        s_bound = perfect_workers(tmp / "wide-s", s)
         p = cli([*common, "--out", str(tmp / "wide-p"), "--executor", "processes",
                  "--workers", "2"])  # fmt: skip
         if i:
             serial.append(s)
             procs.append(p)
             phase.append(s_solve / solve_phase(tmp / "wide-p"))
-    return serial, procs, tmp / "wide-s", statistics.median(phase)
+            bound.append(s_bound)
+    bound = tuple(statistics.median(b[k] for b in bound) for k in range(2))
+    return serial, procs, tmp / "wide-s", statistics.median(phase), bound
+
+
+def perfect_workers(out: Path, whole: float) -> tuple[float, float]:
+    """The speed-up two perfect workers could give a serial run (its folder ``out``, its
+    whole-process time ``whole`` [s]): (whole process, the solves alone).
+
+    Perfect workers overlap everything but what a study must do in order: the process's
+    start and end and the writing of the outputs (the run's time outside its batches), the
+    longer anchor (the two anchors side by side), and the first epsilon point, which every
+    other descends from; the rest of the solves they halve, waiting for no warm start. So
+    the bound is optimistic: the measured speed-ups lie below it.
+    """
+    import csv
+    import json
+
+    timings = json.loads((out / "study.json").read_text())["timings"]
+    lines = (ln for ln in (out / "points.csv").read_text().splitlines() if not ln.startswith("#"))
+    solve = {}
+    for rec in csv.DictReader(lines):
+        solve[(rec["role"], int(rec["index"]))] = float(rec["solve_time_s"])
+    batches = [b["wall_s"] for b in timings["batches"]]
+    anchors = [t for (role, _), t in solve.items() if role.startswith("anchor")]
+    first = solve.get(("epsilon", 0), 0.0)
+    in_order = batches[0] - sum(anchors) + max(anchors) + first  # the anchors' batch: overhead too
+    halved = sum(batches) - batches[0] - first
+    solves = in_order + halved / 2.0
+    rest = whole - sum(batches)  # start, end and outputs
+    return whole / (rest + solves), sum(batches) / solves
 
 
 def solve_phase(out: Path) -> float:
@@ -283,7 +315,7 @@ def rows_json(study, med, hv_run, traces, par, room, repeat: int) -> list[dict]:
     ``target_of`` names (the ratio baseline / project, or ``project``) as ``comparison``
     says; ``met`` says whether it holds (a lower bound that holds counts). ``traces``:
     (label, NSGA-II trace, generations) per variant; ``par``: (serial times, 2-worker
-    times, front points, the solves' own speed-up)."""
+    times, front points, the solves' own speed-up, :func:`perfect_workers`' bounds)."""
     out = [
         {
             "figure": f"default study ({study.study.name}), whole process, median of "
@@ -321,13 +353,14 @@ def rows_json(study, med, hv_run, traces, par, room, repeat: int) -> list[dict]:
             }
         )
     if par is not None:
-        serial, procs, n_wide, phase = par
+        serial, procs, n_wide, phase, bound = par
         ms, mp = statistics.median(serial), statistics.median(procs)
         out.append(
             {
                 "figure": f"study workers: {n_wide}-point front, 2 worker processes against "
                 f"serial, whole process, median of {repeat} (the solves alone: "
-                f"{phase:.2f}x; the machine's own 2-process speed-up then: {room:.2f}x)",
+                f"{phase:.2f}x; the machine's own 2-process speed-up then: {room:.2f}x; "
+                f"perfect workers at most {bound[0]:.2f}x, the solves alone {bound[1]:.2f}x)",
                 "project": mp,
                 "baseline": ms,
                 "ratio": ms / mp,
@@ -387,7 +420,7 @@ def main(argv=None) -> int:
         agree = trajectories(h_vec, h_each)
         par = None if a.no_parallel else parallel_times(a.study, a.points, a.repeat, tmp)
         if par is not None:
-            par = (*par[:2], len(pd.read_csv(par[2] / "front.csv", comment="#")), par[3])
+            par = (*par[:2], len(pd.read_csv(par[2] / "front.csv", comment="#")), *par[3:])
             room = machine_parallelism()
 
     med = statistics.median(t_study)
@@ -423,11 +456,13 @@ def main(argv=None) -> int:
             row(name, f"{med:.2f}", f"> {tr[-1][0]:.2f} (not reached)",
                 f"> {tr[-1][0] / med:.1f}x", ">= 50x")  # fmt: skip
     if par is not None:
-        serial, procs, n_wide, phase = par
+        serial, procs, n_wide, phase, bound = par
         ms, mp = statistics.median(serial), statistics.median(procs)
         row(f"workers: {n_wide}-point front, 2 workers vs serial [s]", f"{mp:.2f}",
             f"{ms:.2f}", f"{ms / mp:.2f}x", ">= 1.6x")  # fmt: skip
         row("  (the solves alone, from study.json)", "", "", f"{phase:.2f}x", "")
+        row("  (perfect workers at most: whole process; solves)", "", "",
+            f"{bound[0]:.2f}x; {bound[1]:.2f}x", "")  # fmt: skip
         row("  (this machine now: 2 processes of a pure-Python loop)", "", "", f"{room:.2f}x",
             "2x")  # fmt: skip
     print()
