@@ -138,9 +138,10 @@ def message(exc: Exception) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Entry point: one line on stderr and exit status 2 for bad input, 3 for a result
-    outside the model's validity (or not confirmed by it), 4 for a solver that failed, 1 for
-    an internal error (a bug); no traceback."""
+    """Run a command line (``argv``; default ``sys.argv``) and raise ``SystemExit`` with its
+    status: one line on stderr and status 2 for bad input, 3 for a result outside the
+    model's validity (or not confirmed by it), 4 for a solver that failed, 1 for an internal
+    error (a bug); no traceback. The process stays its caller's (see :func:`console_main`)."""
     import os
     import signal
     import threading
@@ -184,19 +185,30 @@ def main(argv: list[str] | None = None) -> None:
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
         elif in_main:
             signal.signal(signal.SIGTERM, old)
-    if in_main and argv is None:
-        _exit_now(code)
     sys.exit(code)
 
 
+def console_main() -> None:
+    """The ``vibro-design`` command's own process (the installed script; ``python -m
+    vibro_design``): :func:`main` on ``sys.argv``, then the process ends at once
+    (:func:`_exit_now`). Code that runs a command inside its own process calls :func:`main`,
+    which raises ``SystemExit`` and leaves the process to its caller."""
+    import threading
+
+    try:
+        main()
+    except SystemExit as exc:
+        if isinstance(exc.code, int) and threading.current_thread() is threading.main_thread():
+            _exit_now(exc.code)
+        raise
+
+
 def _exit_now(code: int) -> None:
-    """End this process now, its work done and its status decided (its own command line
-    only: a caller of :func:`main` in-process gets ``SystemExit``). The atexit handlers run
+    """End this process now, its work done and its status decided. The atexit handlers run
     and every stream is flushed, Python's and C's; the interpreter's teardown (freeing every
-    module's objects, the C++ libraries' destructors) is skipped. Returns, for an ordinary exit,
-    while a thread that the interpreter would wait for still runs, or while a profiler, a
-    tracer or a debugger watches (``python -m cProfile -m vibro_design ...`` writes its
-    figures after this returns), or with ``VIBRO_DESIGN_DEBUG`` set."""
+    module's objects, the C++ libraries' destructors) is skipped. Returns, for an ordinary
+    exit, while a thread that the interpreter would wait for still runs, or while a profiler,
+    a tracer or a debugger watches, or with ``VIBRO_DESIGN_DEBUG`` set."""
     import atexit
     import os
     import threading
