@@ -183,3 +183,47 @@ def test_main_in_process_raises_system_exit():
     with pytest.raises(SystemExit) as exc:
         main(["--version"])
     assert exc.value.code == 0
+
+
+def test_main_in_process_leaves_the_signal_handlers_as_they_were():
+    import signal
+
+    from vibro_design.cli import main
+
+    before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    old_argv = sys.argv
+    try:
+        for argv in (["--version"], None):
+            sys.argv = ["vibro-design", "--version"]
+            with pytest.raises(SystemExit):
+                main(argv)
+            assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+    finally:
+        sys.argv = old_argv
+
+
+def test_the_command_ignores_a_late_signal_once_its_status_is_decided():
+    p = _console(
+        """
+        import atexit, signal
+        atexit.register(lambda: print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN,
+                                      signal.getsignal(signal.SIGTERM) is signal.SIG_IGN))
+        """,
+        "--version",
+    )
+    assert p.returncode == 0 and p.stdout.split()[-2:] == ["True", "True"], p.stdout
+
+
+def test_a_closed_stdout_is_one_line_and_status_2():
+    p = subprocess.run(
+        [sys.executable, "-m", "vibro_design", "range"],
+        stdout=None,
+        stderr=subprocess.PIPE,
+        text=True,
+        timeout=120,
+        preexec_fn=lambda: os.close(1),
+        env=_env(),
+    )
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "standard output is closed" in lines[0], p.stderr

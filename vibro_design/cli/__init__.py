@@ -152,6 +152,11 @@ def main(argv: list[str] | None = None) -> None:
 
     provenance.set_command(["vibro-design", *(sys.argv[1:] if argv is None else argv)])
     _RUNNING.clear()
+    if sys.stdout is None:  # started with stdout closed (``vibro-design ... >&-``)
+        if sys.stderr is not None:
+            click.echo("vibro-design: error: standard output is closed: nothing can be "
+                       "written (give it a file or a pipe)", err=True)  # fmt: skip
+        sys.exit(2)
     in_main = threading.current_thread() is threading.main_thread()
     old = signal.signal(signal.SIGTERM, on_sigterm) if in_main else None
     code = 1
@@ -178,14 +183,18 @@ def main(argv: list[str] | None = None) -> None:
     finally:
         if code == PIPE_CLOSED:
             _quiet_stdout()
-        if in_main and argv is None:
+        if in_main and _OWN_PROCESS:
             # the process's own command line, its work done and its status decided: a late
-            # Ctrl-C or SIGTERM (while the interpreter shuts down) changes nothing of either
+            # Ctrl-C or SIGTERM (while the process ends) changes nothing of either
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
         elif in_main:
             signal.signal(signal.SIGTERM, old)
     sys.exit(code)
+
+
+#: set by :func:`console_main`: :func:`main` runs the process's own command line
+_OWN_PROCESS = False
 
 
 def console_main() -> None:
@@ -195,6 +204,8 @@ def console_main() -> None:
     which raises ``SystemExit`` and leaves the process to its caller."""
     import threading
 
+    global _OWN_PROCESS
+    _OWN_PROCESS = True
     try:
         main()
     except SystemExit as exc:
