@@ -75,3 +75,37 @@ def test_a_checkpoint_hands_a_noted_signal_on_inside_the_block():
             reached.append("past the checkpoint")
     assert reached == ["noted"]
     checkpoint()  # nothing noted: nothing happens
+
+
+@pytest.mark.parametrize(
+    "signal_exc, code, word",
+    [(Terminated, 143, "terminated"), (KeyboardInterrupt, 130, "interrupted"), (None, 1, "")],
+)
+def test_a_signal_raised_inside_a_c_callback_is_still_that_signal(
+    monkeypatch, capsys, signal_exc, code, word
+):
+    """A handler that raises while C code calls back into Python (numpy taking a CasADi
+    matrix) surfaces as SystemError "returned a result with an exception set", chained to
+    the signal's exception: the command still ends with the signal's line and status; a
+    SystemError of any other cause stays an internal error."""
+    import vibro_design.metrics as metrics
+    from vibro_design.cli import main
+
+    def boom(*args, **kwargs):
+        text = "<function DM.__array__> returned a result with an exception set"
+        if signal_exc is None:
+            raise SystemError(text)
+        try:
+            raise signal_exc()
+        except KeyboardInterrupt as exc:
+            raise SystemError(text) from exc
+
+    monkeypatch.setattr(metrics, "performance", boom)
+    with pytest.raises(SystemExit) as exc:
+        main(["range", "--json"])
+    assert exc.value.code == code
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    if signal_exc is None:
+        assert len(err) == 1 and "internal error: SystemError" in err[0], err
+    else:
+        assert err == [f"vibro-design: {word}"], err

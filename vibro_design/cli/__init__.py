@@ -324,4 +324,24 @@ def _run(argv) -> int:
     except KeyboardInterrupt:
         click.echo("vibro-design: interrupted", err=True)
         return 130
+    except SystemError as exc:
+        # a signal whose handler raised while C code called back into Python (numpy taking
+        # a CasADi matrix: "returned a result with an exception set") is still that signal
+        sig = _signal_in(exc)
+        if sig is None:
+            raise
+        word, code = ("terminated", 143) if isinstance(sig, Terminated) else ("interrupted", 130)
+        click.echo(f"vibro-design: {word}", err=True)
+        return code
     return rv if isinstance(rv, int) else 0
+
+
+def _signal_in(exc: BaseException) -> KeyboardInterrupt | None:
+    """The Ctrl-C or SIGTERM (a ``KeyboardInterrupt``) that ``exc`` was raised from, if any."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
