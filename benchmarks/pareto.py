@@ -265,14 +265,14 @@ def perfect_workers(out: Path, whole: float) -> tuple[float, float]:
     solve = {}
     for rec in csv.DictReader(lines):
         solve[(rec["role"], int(rec["index"]))] = float(rec["solve_time_s"])
-    batches = [b["wall_s"] for b in timings["batches"]]
+    anchors_batch = timings["batches"][0]["wall_s"]
+    total = solve_phase(out)  # every batch
     anchors = [t for (role, _), t in solve.items() if role.startswith("anchor")]
     first = solve.get(("epsilon", 0), 0.0)
-    in_order = batches[0] - sum(anchors) + max(anchors) + first  # the anchors' batch: overhead too
-    halved = sum(batches) - batches[0] - first
-    solves = in_order + halved / 2.0
-    rest = whole - sum(batches)  # start, end and outputs
-    return whole / (rest + solves), sum(batches) / solves
+    in_order = anchors_batch - sum(anchors) + max(anchors) + first  # with the batch's overhead
+    solves = in_order + (total - anchors_batch - first) / 2.0
+    rest = whole - total  # start, end and outputs
+    return whole / (rest + solves), total / solves
 
 
 def solve_phase(out: Path) -> float:

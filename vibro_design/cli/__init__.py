@@ -142,6 +142,23 @@ def main(argv: list[str] | None = None) -> None:
     status: one line on stderr and status 2 for bad input, 3 for a result outside the
     model's validity (or not confirmed by it), 4 for a solver that failed, 1 for an internal
     error (a bug); no traceback. The process stays its caller's (see :func:`console_main`)."""
+    sys.exit(_status(argv, own_process=False))
+
+
+def console_main() -> None:
+    """The ``vibro-design`` command's own process (the installed script; ``python -m
+    vibro_design``): the command line ``sys.argv``, then the process ends at once
+    (:func:`_exit_now`). Code that runs a command inside its own process calls :func:`main`,
+    which raises ``SystemExit`` and leaves the process to its caller."""
+    code = _status(None, own_process=True)
+    _exit_now(code)
+    sys.exit(code)
+
+
+def _status(argv: list[str] | None, own_process: bool) -> int:
+    """Run the command line and return its exit status (:func:`main`). ``own_process``: the
+    process is the command's own, which ignores a late Ctrl-C or SIGTERM once its status is
+    decided; otherwise the caller's SIGTERM handler is restored."""
     import os
     import signal
     import threading
@@ -156,7 +173,7 @@ def main(argv: list[str] | None = None) -> None:
         if sys.stderr is not None:
             click.echo("vibro-design: error: standard output is closed: nothing can be "
                        "written (give it a file or a pipe)", err=True)  # fmt: skip
-        sys.exit(2)
+        return 2
     in_main = threading.current_thread() is threading.main_thread()
     old = signal.signal(signal.SIGTERM, on_sigterm) if in_main else None
     code = 1
@@ -183,43 +200,23 @@ def main(argv: list[str] | None = None) -> None:
     finally:
         if code == PIPE_CLOSED:
             _quiet_stdout()
-        if in_main and _OWN_PROCESS:
+        if in_main and own_process:
             # the process's own command line, its work done and its status decided: a late
             # Ctrl-C or SIGTERM (while the process ends) changes nothing of either
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
         elif in_main:
             signal.signal(signal.SIGTERM, old)
-    sys.exit(code)
-
-
-#: set by :func:`console_main`: :func:`main` runs the process's own command line
-_OWN_PROCESS = False
-
-
-def console_main() -> None:
-    """The ``vibro-design`` command's own process (the installed script; ``python -m
-    vibro_design``): :func:`main` on ``sys.argv``, then the process ends at once
-    (:func:`_exit_now`). Code that runs a command inside its own process calls :func:`main`,
-    which raises ``SystemExit`` and leaves the process to its caller."""
-    import threading
-
-    global _OWN_PROCESS
-    _OWN_PROCESS = True
-    try:
-        main()
-    except SystemExit as exc:
-        if isinstance(exc.code, int) and threading.current_thread() is threading.main_thread():
-            _exit_now(exc.code)
-        raise
+    return code
 
 
 def _exit_now(code: int) -> None:
     """End this process now, its work done and its status decided. The atexit handlers run
     and every stream is flushed, Python's and C's; the interpreter's teardown (freeing every
     module's objects, the C++ libraries' destructors) is skipped. Returns, for an ordinary
-    exit, while a thread that the interpreter would wait for still runs, or while a profiler,
-    a tracer or a debugger watches, or with ``VIBRO_DESIGN_DEBUG`` set."""
+    exit, outside the main thread, while a thread that the interpreter would wait for still
+    runs, while a profiler, a tracer or a debugger watches, or with ``VIBRO_DESIGN_DEBUG``
+    set."""
     import atexit
     import os
     import threading
@@ -229,6 +226,7 @@ def _exit_now(code: int) -> None:
     waited = [t for t in threading.enumerate() if t is not main_thread and not t.daemon]
     if (
         run_exitfuncs is None
+        or threading.current_thread() is not main_thread
         or any(t.is_alive() for t in waited)
         or _watched()
         or os.environ.get("VIBRO_DESIGN_DEBUG")
