@@ -15,6 +15,8 @@ import pandas as pd
 import pytest
 from study_util import read_csv
 
+from vibro_design.study.store import PointStore
+
 pytest.importorskip("distributed")
 
 STUDY = """[study]
@@ -146,7 +148,7 @@ def test_a_worker_killed_mid_study(cluster, study_file, reference, tmp_path):
     proc = _study(study_file, out, address)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and proc.poll() is None:
-        if (out / "points").is_dir() and len(list((out / "points").glob("*.json"))) >= 3:
+        if len(PointStore(out).keys()) >= 3:  # finished points, not writes under way
             break
         time.sleep(0.01)
     assert proc.poll() is None, "the study finished before a worker could be killed"

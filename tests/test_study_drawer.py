@@ -17,6 +17,7 @@ from vibro_design.study import drawer as drawer_mod
 from vibro_design.study.executors import make_executor
 from vibro_design.study.folder import clean_tmp
 from vibro_design.study.runner import run
+from vibro_design.study.store import PointStore
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork: Linux")
 
@@ -121,7 +122,7 @@ def test_a_signal_to_the_study_leaves_no_figure_process(tmp_path, sig, code, wor
     kids = []
     while time.monotonic() < deadline and p.poll() is None:
         kids = _descendants(p.pid)
-        if kids and (out / "points").is_dir() and list((out / "points").glob("*.json")):
+        if kids and PointStore(out).keys():  # a finished point, not a write under way
             break
         time.sleep(0.02)
     assert p.poll() is None and kids, "no figure process to find"

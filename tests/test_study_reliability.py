@@ -23,6 +23,7 @@ from vibro_design.study.executors import ADDRESS_ENV, choose_address, make_execu
 from vibro_design.study.folder import LOCK, StudyFolder
 from vibro_design.study.runner import InfeasibleStudy, run
 from vibro_design.study.schema import load_study
+from vibro_design.study.store import PointStore
 
 SPACE = """[bounds]
 r = ["1mm", "3mm"]
@@ -334,7 +335,7 @@ def test_killing_the_main_process_leaves_no_worker(tmp_path, sig):
     workers = []
     while time.monotonic() < deadline and main_proc.poll() is None:
         kids = _descendants(main_proc.pid)
-        stored = list((out / "points").glob("*.json")) if (out / "points").is_dir() else []
+        stored = PointStore(out).keys()  # finished points, not a write under way
         if len([k for k in kids if "resource_tracker" not in " ".join(k.cmdline())]) >= 2:
             workers = kids
             if stored:
