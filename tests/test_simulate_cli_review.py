@@ -293,3 +293,15 @@ def test_a_folder_where_an_output_goes_is_refused_before_the_run(tmp_path, capsy
     (line,) = err.strip().splitlines()
     assert opt in line and "a folder of that name exists" in line, line
     assert sorted(p.name for p in tmp_path.iterdir()) == [(fig if taken == "plot" else table).name]
+
+
+def test_a_rotation_table_shows_its_mean_angular_velocity(capsys, monkeypatch):
+    """The rotation's mean angular velocity is in the table as in the JSON (it was in the
+    JSON only: found by a second review)."""
+    args = ["--mode", "rotation", "--omega", "2196rpm", "--duration", "0.2s"]
+    code, out, _ = _cli(capsys, monkeypatch, *args, "--json")
+    assert code == 0
+    w = json.loads(out)["mean_angular_velocity_rad_s"]
+    code, out, _ = _cli(capsys, monkeypatch, *args)
+    assert code == 0
+    assert _row(out, "mean angular velocity") == f"{w * 1e3:.4f} mrad/s"

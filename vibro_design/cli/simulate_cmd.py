@@ -19,11 +19,13 @@ from .simulate_show import (
     check_events,
     command_title,
     custom_axis,
+    mean_step_label,
     no_means,
     phases_text,
     voltage_row,
     warn_solver,
     warn_stall,
+    warn_unsettled,
 )
 
 RPM = 2.0 * math.pi / 60.0
@@ -101,7 +103,7 @@ def _triple(text: str, dim: str, name: str) -> list[float]:
     "--plot",
     "plot",
     default=None,
-    metavar="FILE.png|FILE.svg",
+    metavar="FILE.png|FILE.svg|FILE.pdf",
     help="Write a Fig. 7-style plot (displacements, velocities, forces over a cycle).",
 )
 @click.option(
@@ -277,7 +279,10 @@ def simulate_(
         )
     if closed:  # the cycles of the spin-up, and one to settle, are not the steady motion
         skip = int((res.cycles["segment"] == 0).sum()) + 1
-    summ = res.summary(skip=skip)
+    # a pure command at constant speeds settles: its means over the settled cycles only
+    settle = mode != "custom" and not closed and not res.events
+    summ = res.summary(skip=skip, settle=settle)
+    skip = summ.get("steady_from", skip)
     warn_solver(res.stats)
     if motor != "ideal" and not closed and not len(res.cycles) and not res.events:
         warn_stall(motor, d, w3, v3)
@@ -311,6 +316,7 @@ def simulate_(
         "motor": "ideal" if motor == "ideal" else "dc",
         "speed_control": res.control,
         "steady_from_cycle": skip,
+        "settled": summ.get("settled"),  # None: a custom or closed-loop command, not judged
     }
     dur = res.stats["t_end_s"]
     if lin:
@@ -352,6 +358,7 @@ def simulate_(
         out_json["plot"] = str(plot)
     if as_json:
         emit_json(out_json)
+        warn_unsettled(summ, res.events)
         check_events(res)
         return
     u = (lambda x: fmt.fixed(x, 4, "µm", 1e6)) if lin else (lambda x: fmt.fixed(x, 5, "mrad", 1e3))
@@ -359,6 +366,13 @@ def simulate_(
     vel = (  # the mean velocity along the axis (a custom command without one: the drift's)
         "mean velocity" + (" (drift speed: no axis)" if ax_kind is None else ""),
         f"{v * 1e3:.4f} mm/s" if v is not None and math.isfinite(v) else f"— ({why or 'n/a'})",
+    )
+    w_mean = out_json.get("mean_angular_velocity_rad_s")
+    spin = (  # a rotation's mean angular velocity
+        "mean angular velocity",
+        f"{w_mean * 1e3:.4f} mrad/s"
+        if w_mean is not None and math.isfinite(w_mean)
+        else f"— ({why or 'n/a'})",
     )
     pose_label = "pose at the end" if res.events else "final pose"
     pose = (
@@ -375,11 +389,9 @@ def simulate_(
         ("motor", "ideal" if motor == "ideal" else "DC (Table 1)"),
         *voltage_row(motor, closed, w3, v3),
         ("simulated", f"{dur:.4g} s, {fmt.count(summ['cycles'], 'cycle')}"),
-        *([vel] if lin else []),
+        vel if lin else spin,
         (
-            "mean step (after the first cycle)"
-            if skip == 1
-            else f"mean step (from cycle {skip}, after the spin-up)",
+            mean_step_label(summ, skip, closed),
             f"— ({why})" if why else u(step) if math.isfinite(step) else "— (no axis)",
         ),
         (
@@ -402,6 +414,7 @@ def simulate_(
         rows,
         ["stopped at the event (use --on-event continue to go on)"] if res.stopped else None,
     )
+    warn_unsettled(summ, res.events)
     check_events(res)
 
 

@@ -81,6 +81,29 @@ def no_means(summ: dict, skip: int, events) -> str | None:
     return None
 
 
+def mean_step_label(summ: dict, skip: int, closed: bool) -> str:
+    """The mean step's row label: which cycles the mean is over."""
+    if summ.get("settled"):
+        return f"mean step (steady, from cycle {skip})"
+    if skip == 1:
+        return "mean step (after the first cycle)"
+    return f"mean step (from cycle {skip}{', after the spin-up' if closed else ''})"
+
+
+def warn_unsettled(summ: dict, events) -> None:
+    """Warn when a pure command's steps had not settled by the run's end: its means then
+    include the start-up transient (the steps of a platform that never rests within a
+    cycle converge over tens to hundreds of cycles at a low mu)."""
+    from .common import warn
+
+    if summ.get("settled") is False and not events and summ["cycles"] >= 2:
+        warn(
+            "the steps had not settled by the end of the run (the last two cycles differ by "
+            "more than 1e-6): the means include the start-up transient; a longer --duration "
+            "settles them"
+        )
+
+
 def check_events(res) -> None:
     """Exit status 3 when the platform tipped or lifted off during the run."""
     from ..errors import ValidityError

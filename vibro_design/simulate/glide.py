@@ -77,7 +77,9 @@ class GlideMixin:
             )
 
         def stop(t, z):
-            return z[3]
+            # from rest sigma is 0 at t0 itself: not a stop (a glide shorter than the
+            # integrator's first step would otherwise end there, found at t0, at once)
+            return z[3] if t > t0 else 1.0
 
         def drift(t, z):
             w, N = parts(t)

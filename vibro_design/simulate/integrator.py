@@ -328,6 +328,7 @@ class Integrator(GlideMixin):
         while ta < t1:
             tb = min(t1, ta + 32 * h)
             ts = np.linspace(ta, tb, max(2, int(round((tb - ta) / h)) + 1))
+            ts = self._with_dips(kin, ts)
             lam = self._lam_samples(kin, ts)
             lam = np.where(np.isfinite(lam), lam, 1e300)
             t_hit, why = None, None
@@ -370,6 +371,41 @@ class Integrator(GlideMixin):
             ta = tb
         self.phases.append(Phase(t0, t1, "stick", kin, y))
         return t1, State("stick", y, lifted=state.lifted)
+
+    def _with_dips(self, kin, ts: np.ndarray) -> np.ndarray:
+        """The stick test's sample times ``ts`` (equally spaced), with times added around
+        every dip of a support's reaction that is narrower than the spacing.
+
+        lambda* is about the drive over mu N, so where a reaction dips close to zero (just
+        below lift-off or tipping) it has features as narrow as the dip: width
+        delta = sqrt(2 N_min / N''), which at 96 samples a revolution is below the spacing
+        once N_min is within about 1 % of the reaction's swing. A slip window there can lie
+        between two samples (a design with a ~ 0.01 in rotation slips for 0.05 rad of the
+        revolution). Around each such dip (its minimum and curvature from the parabola
+        through three samples: the reactions are first harmonics of the motor angles) times
+        at offsets from delta / 8 to the spacing, geometrically spaced, 24 on each side,
+        resolve every scale between the dip's width and the grid's."""
+        if ts.size < 3:
+            return ts
+        N = self.P.normals(*kin(ts))  # (n, 3)
+        a, b, c = N[:-2], N[1:-1], N[2:]
+        curv = a - 2.0 * b + c
+        with np.errstate(divide="ignore", invalid="ignore"):
+            vert = b - (c - a) ** 2 / (8.0 * curv)
+            narrow = (b <= a) & (b <= c) & (curv > 0) & (vert > 0) & (vert < 2.0 * curv)
+        if not narrow.any():
+            return ts
+        h = ts[1] - ts[0]
+        extra = []
+        for i, j in zip(*np.nonzero(narrow), strict=True):
+            k = i + 1
+            t_dip = ts[k] + 0.5 * h * (a[i, j] - c[i, j]) / curv[i, j]
+            delta = h * math.sqrt(2.0 * vert[i, j] / curv[i, j])
+            off = np.geomspace(max(delta / 8.0, 1e-9 * h), h, 24)
+            extra.append(t_dip + np.concatenate([-off[::-1], [0.0], off]))
+        more = np.concatenate(extra)
+        more = more[(more > ts[0]) & (more < ts[-1])]
+        return np.unique(np.concatenate([ts, more]))
 
     def _slip(self, kin, t0, t1, state, period):
         """General slip (all supports sliding, no common twist), the friction direction
@@ -456,13 +492,17 @@ class Integrator(GlideMixin):
         return self._start_from_rest(kin, t, State("stick", y, lifted=state.lifted), xi)
 
     # -------------------------------------------------------------------- dense sampling
-    def sample(self, ph: Phase, t: np.ndarray) -> np.ndarray:
-        """States (n, 6) of a phase at the times t."""
+    def sample(self, ph: Phase, t: np.ndarray, nearest: bool = False) -> np.ndarray:
+        """States (n, 6) of a phase at the times t. ``nearest``: a CVODES slip's states each
+        from its stored state just before (:class:`.slipode.GridSolution`), as the phase
+        went on from them; else many times by one integration (a trace's)."""
         if ph.kind == "stick" or ph.sol is None:
             y = np.repeat(ph.y0[None], t.size, 0)
             y[:, 3:] = 0.0
             return y
         if ph.kind == "slip":
+            if nearest and getattr(ph.sol, "nearest", None) is not None:
+                return ph.sol.nearest(t).T
             return ph.sol(t).T
         if ph.kind == "glide":
             z = ph.sol(t)

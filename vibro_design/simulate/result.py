@@ -14,6 +14,12 @@ from ..geometry import CONTACTS, MOTORS
 
 TWO_PI = 2.0 * math.pi
 
+#: two cycles' steps agree (the motion has settled) within SETTLE_RTOL of the step or
+#: SETTLE_ATOL ([m], rotation [rad]): the simulator's accuracy against the cycle model
+#: (1e-6, README "Simulator") and the integration's floor on the smallest steps
+SETTLE_RTOL = 1e-6
+SETTLE_ATOL = 1e-12
+
 
 @dataclass(frozen=True)
 class Event:
@@ -91,18 +97,46 @@ class SimResult:
         """Cycles after the first ``skip`` ones (the start-up transient)."""
         return self.cycles.iloc[skip:]
 
-    def summary(self, skip: int = 1) -> dict:
+    def settled_from(self, skip: int = 1) -> int | None:
+        """The first cycle, ``skip`` or later, from which every step agrees with the last
+        cycle's (within SETTLE_RTOL or SETTLE_ATOL): where the start-up transient has died
+        out. None when no cycle before the last agrees with it (the run ends before the
+        motion settles: a platform that never rests within a cycle, the continuous pattern,
+        settles over tens to hundreds of cycles at a low mu) or the steps have no axis.
+        """
+        st = np.asarray(self.cycles["step"], float)
+        if st.size < skip + 2 or not np.all(np.isfinite(st[skip:])):
+            return None
+        last = st[-1]
+        off = np.abs(st[skip:-1] - last) > SETTLE_RTOL * abs(last) + SETTLE_ATOL
+        if off[-1]:
+            return None
+        bad = np.nonzero(off)[0]
+        return skip + (int(bad[-1]) + 1 if bad.size else 0)
+
+    def summary(self, skip: int = 1, settle: bool = False) -> dict:
         """Mean step and velocity over the cycles after the first ``skip`` [SI]:
         ``mean_rate`` along the command's axis (NaN where a segment has none), and
         ``drift_speed``, the speed of the mean displacement |sum (dx, dy)| over their time
-        [m/s]."""
+        [m/s].
+
+        ``settle``: the means over the settled cycles only (:meth:`settled_from`), with
+        ``settled`` (bool) and ``steady_from`` (the first cycle used) in the summary; when
+        the run ends before the motion settles, over the cycles after ``skip`` with
+        ``settled`` False (a pure command at constant speeds settles: a varying command's
+        steps need not)."""
         c = self.cycles
-        steady = c.iloc[skip:] if len(c) > skip else c
         out = {
             "cycles": int(len(c)),
             "events": [e.as_dict() for e in self.events],
             "stopped": self.stopped,
         }
+        if settle:
+            k = self.settled_from(skip)
+            out["settled"] = k is not None
+            skip = skip if k is None else k
+            out["steady_from"] = skip
+        steady = c.iloc[skip:] if len(c) > skip else c
         if len(steady):
             dur = float(steady["t_end"].iloc[-1] - steady["t_start"].iloc[0])
             out["mean_step"] = float(steady["step"].mean())
@@ -237,7 +271,8 @@ def build_trace(integ, t: np.ndarray):
 
 
 def pose_at(integ, t: np.ndarray) -> np.ndarray:
-    """Poses (n, 3) at the times t from the recorded phases."""
+    """Poses (n, 3) at the times t from the recorded phases (a slip's each from its
+    stored state just before: ``Integrator.sample(..., nearest=True)``)."""
     phases = [ph for ph in integ.phases if ph.t1 >= ph.t0]
     starts = np.array([ph.t0 for ph in phases])
     t = np.atleast_1d(np.asarray(t, float))
@@ -246,7 +281,7 @@ def pose_at(integ, t: np.ndarray) -> np.ndarray:
     for j in np.unique(idx):
         sel = np.nonzero(idx == j)[0]
         ph = phases[j]
-        out[sel] = integ.sample(ph, np.clip(t[sel], ph.t0, ph.t1))[:, :3]
+        out[sel] = integ.sample(ph, np.clip(t[sel], ph.t0, ph.t1), nearest=True)[:, :3]
     return out
 
 

@@ -382,7 +382,16 @@ class GridSolution:
         # the stored states are in the phase's own frame; this moves them to the pose
         self.motion = None
 
-    def __call__(self, t):
+    def nearest(self, t):
+        """The states at the times t, each from the stored state before it (never one
+        integration through many times): consistent with the stored states the phase went
+        on from, to CVODES's tolerance, however many times are asked for. A run's cycle
+        boundaries are taken so (:func:`.result.build_cycles`): one integration through
+        tens of revolutions drifts from the stored states by ~1e-8 m, which the last cycle,
+        ending on a stored state, would carry (1e-5 of a step, found by a review)."""
+        return self(t, many=False)
+
+    def __call__(self, t, many: bool = True):
         from .stepover import span_state
 
         scalar = np.ndim(t) == 0
@@ -397,7 +406,7 @@ class GridSolution:
                 out[i] = span_state(span, float(t[i]))
             done[inside] = True
         rest = np.nonzero(~done)[0]
-        if rest.size > self.MANY:
+        if many and rest.size > self.MANY:
             cuts = np.array(sorted(sp[5] for sp in self.spans))
             stretch = np.searchsorted(cuts, t[rest], side="right")
             for g in np.unique(stretch):
