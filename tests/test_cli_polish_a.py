@@ -123,7 +123,7 @@ def test_a_limit_reads_as_words_in_messages_and_stays_a_name_in_json():
     p = run("range", "--set", "omega_motor_max=2400rpm", check=0)
     assert "by the motor's speed limit" in _row(p.stdout, "ω_max (margin")
     p = run("inverse", "--step", "5um", "--set", "omega_motor_max=2400rpm", check=0)
-    assert "(by the motor's speed limit, margin 0.05)" in p.stdout
+    assert "(by the motor's speed limit, margin 5%)" in p.stdout
     p = run("range", "--set", "a=0", check=0)
     assert "(—)" not in p.stderr and "rotation: the platform never slips" in p.stderr
     assert "— (never: no drive in this mode)" in _row(p.stdout, "slip onset")

@@ -58,10 +58,13 @@ def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
         "omega_rpm": inv.omega_rpm,
         f"step_{u}": inv.step,
         "relative_error": inv.rel_error,
+        "pattern": inv.pattern,
         "theta1_rad": inv.theta1,
         "theta2_rad": inv.theta2,
         "theta3_rad": inv.theta3,
-        "residual_22": inv.residual,
+        "equations": inv.equations,
+        "residual": inv.residual,
+        "residual_22": inv.residual_22,
         "polished": inv.polished,
         f"step_min_{u}": lim.step_min,
         f"step_max_{u}": lim.step_max,
@@ -81,20 +84,39 @@ def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
     def f(x):  # six digits: the inverse's target and its achieved step side by side
         return fmt.length(x, 6) if mode == "translation" else fmt.angle(x, 6)
 
+    paper = inv.pattern == "forward-reverse"
     rows = [
         ("target step", f(inv.target)),
         ("omega", f"{inv.omega_rpm:.3f} rpm ({inv.omega:.4f} rad/s)"),
         ("step at omega (cycle model)", f"{f(inv.step)} (relative error {inv.rel_error:.1e})"),
+        ("slip pattern at omega", _PATTERN_WORDS.get(inv.pattern, inv.pattern)),
         (
-            "theta1, theta2, theta3",
+            "theta1, theta2, theta3" + (" (eq. 22)" if paper else " (the cycle's events)"),
             ", ".join(f"{t:.6f} rad" for t in (inv.theta1, inv.theta2, inv.theta3)),
         ),
+        ("equations solved", _equations_text(inv)),
         ("achievable steps", f"{f(lim.step_min)} .. {f(lim.step_max)}"),
         (
             "omega range",
             f"{rpm_str(lim.omega_min)} .. {rpm_str(lim.omega_max)} "
-            f"(by {limit_words(lim.range.limited_by)}, margin {margin:g})",
+            f"(by {limit_words(lim.range.limited_by)}, margin {fmt.percent(margin)})",
         ),
         ("speed-control precision", _precision_text(delta_omega)),
     ]
-    table(f"inverse map (eq. 22), {mode}", rows)
+    table(f"inverse map{' (eq. 22)' if paper else ''}, {mode}", rows)
+
+
+#: the slip patterns of a moving cycle below lift-off, in words
+_PATTERN_WORDS = {
+    "forward-reverse": "forward-reverse (the paper's: forward slip, reverse slip, stick)",
+    "continuous": "continuous (no stick: the reverse slip runs into the next forward slip)",
+}
+
+
+def _equations_text(inv) -> str:
+    """The system the angles solve, its residual and whether Newton polished them."""
+    how = "Newton-polished" if inv.polished else "the cycle model's angles, not polished"
+    text = f"{inv.equations}, residual {inv.residual:.1e} ({how})"
+    if inv.pattern != "forward-reverse":
+        text += "; (22) holds only in the forward-reverse pattern"  # README's errata
+    return text

@@ -309,7 +309,7 @@ def _print(sched, run, files) -> None:
             )
         else:
             sense = "clockwise" if c.reverse else "anticlockwise"
-            what = f"rotate {c.steps} x {c.step * 1e3:.4g} mrad {sense}"
+            what = f"rotate {c.steps} x {_angle(c.step, 4)} {sense}"
         rows.append(
             (
                 f"{c.index}: {c.motors}",

@@ -11,6 +11,17 @@ The paper's system (22) in the unknowns theta1, theta2, theta3 and omega, for th
 
 with step = (X_+(theta1, theta2) - X_-(theta2, theta3)) / (mass omega^2) (/ L for rotation).
 
+(22) holds only in that pattern. Below the translation friction of about 0.18 the cycle at
+the speed found may be ``continuous`` instead (README, "The per-cycle model"): the reverse
+slip runs into the next forward window, there is no stick, and the forward slip starts
+where the reverse one ends, inside the forward window, not where the drive first beats the
+Coulomb limit. Its angles solve f2, f3 and f4 of (22) with f1 replaced by the closure of
+the cycle (:func:`continuous_system`):
+
+    f1' = theta3 - theta1 - 2 pi                                               = 0
+
+The inverse map reports the pattern and the system its angles solve (:data:`EQUATIONS`).
+
 Solution method (two stages, so that the answer is consistent with
 :func:`vibro_design.cycle.cycle`):
 
@@ -19,10 +30,10 @@ Solution method (two stages, so that the answer is consistent with
    the tests for the paper preset, on 2000 speeds in each mode): a bracketed root (Brent,
    :func:`vibro_design.roots.brent`) of ``phases.solve(omega).step - target`` on
    [omega_onset, omega_max] gives omega;
-2. Newton polishing of the 4x4 system from that point (Jacobian by central differences),
-   with the equations scaled to O(1). The polished point is accepted only if its residual is
-   below 1e-10 and the cycle model reproduces the target at its omega to 1e-9 relative;
-   otherwise the stage-1 answer is kept (``polished`` False).
+2. Newton polishing of the pattern's 4x4 system from that point (Jacobian by central
+   differences), with the equations scaled to O(1). The polished point is accepted only if
+   its residual is below 1e-10 and the cycle model reproduces the target at its omega to
+   1e-9 relative; otherwise the stage-1 answer is kept (``polished`` False).
 
 The achievable range: the smallest step commandable reliably is the design's resolution (the
 net step at omega_onset + delta_omega, :mod:`vibro_design.metrics`); the largest is the
@@ -40,7 +51,7 @@ import numpy as np
 
 from .. import fmt, kernel
 from ..design import Design
-from ..errors import InputError
+from ..errors import InputError, ValidityError
 from ..limits import OperatingRange, limit_words, operating_range
 from ..metrics import performance
 from ..phases import solve
@@ -55,6 +66,11 @@ MODES = ("translation", "rotation")
 POLISH_RTOL = 1e-9
 #: scaled residual of (22) accepted as a root [-] (the equations are O(1) after scaling)
 RESIDUAL_TOL = 1e-10
+#: the system the angles of each moving pattern solve (the only two below lift-off)
+EQUATIONS = {
+    "forward-reverse": "(22)",
+    "continuous": "f2-f4 of (22), f1 (eq. 7) replaced by theta3 = theta1 + 2 pi",
+}
 
 
 def _fmt(x: float, mode: str) -> str:
@@ -101,17 +117,18 @@ class StepRange:
         lim = r.limits[r.limited_by]
         if not self.feasible:
             return (
-                f"the design has no {self.mode} operating range with a {r.margin:.1%} margin: "
-                f"net {self.mode} starts at {rpm(r.omega_onset):.1f} rpm (plus "
-                f"{rpm(self.delta_omega):.3g} rpm speed precision), not below omega_max = "
-                f"{rpm(r.omega_max):.1f} rpm ({1 - r.margin:.1%} of {limit_words(r.limited_by)} at "
+                f"the design has no {self.mode} operating range with a "
+                f"{fmt.percent(r.margin)} margin: net {self.mode} starts at "
+                f"{rpm(r.omega_onset):.1f} rpm (plus {rpm(self.delta_omega):.3g} rpm speed "
+                f"precision), not below omega_max = {rpm(r.omega_max):.1f} rpm "
+                f"({fmt.percent(1 - r.margin)} of {limit_words(r.limited_by)} at "
                 f"{rpm(lim):.1f} rpm)"
             )
         return (
             f"achievable {self.mode} steps: {_fmt(self.step_min, self.mode)} (resolution, at "
             f"omega_onset + {rpm(self.delta_omega):.3g} rpm = {rpm(self.omega_min):.1f} rpm) to "
             f"{_fmt(self.step_max, self.mode)} (at omega_max = {rpm(self.omega_max):.1f} rpm, "
-            f"{1 - r.margin:.1%} of {limit_words(r.limited_by)} at {rpm(lim):.1f} rpm)"
+            f"{fmt.percent(1 - r.margin)} of {limit_words(r.limited_by)} at {rpm(lim):.1f} rpm)"
         )
 
 
@@ -191,6 +208,38 @@ def system22(red: Reduced, target: float):
     return F
 
 
+def continuous_system(red: Reduced, target: float):
+    """The residual of the continuous cycle's system, scaled as :func:`system22`: f2, f3
+    and f4 of (22), and in place of f1 (eq. 7, which a continuous cycle does not meet: its
+    forward slip starts where the reverse one ends) the closure of the cycle, theta3 -
+    theta1 - 2 pi [rad] (the reverse slip ends where the next forward slip starts).
+
+    Parameters
+    ----------
+    red : Reduced
+        Reduced model of a forward command (kA > 0).
+    target : float
+        Desired net step [m] (translation) or [rad] (rotation), > 0.
+
+    Returns
+    -------
+    callable
+        ``F(x)`` with x = (theta1, theta2, theta3, omega) [rad, rad, rad, rad/s].
+    """
+    F22 = system22(red, target)
+
+    def F(x):
+        f = F22(x)
+        f[0] = x[2] - x[0] - 2.0 * math.pi
+        return f
+
+    return F
+
+
+#: the system of each moving pattern (:data:`EQUATIONS`)
+SYSTEMS = {"forward-reverse": system22, "continuous": continuous_system}
+
+
 @dataclass(frozen=True)
 class Inverse:
     """The speed that gives a desired step, and the solution of system (22).
@@ -203,15 +252,20 @@ class Inverse:
     omega : float
         The motor speed that produces it [rad/s].
     theta1, theta2, theta3 : float
-        Solution angles of (22) [rad].
+        The cycle's angles at ``omega`` [rad]: the forward slip from theta1 to theta2, the
+        reverse slip from theta2 to theta3; the solution of the system
+        :data:`EQUATIONS` names for the pattern.
     step : float
         The net step the event-driven cycle model gives at ``omega`` [m] or [rad].
     residual : float
-        max |f_i| of the scaled system (22) at the solution [-].
+        max |f_i| of the pattern's scaled system at the solution [-].
     polished : bool
-        True when the Newton polish of (22) was accepted.
+        True when the Newton polish of that system was accepted.
     limits : StepRange
         The achievable range used for the check.
+    pattern : str
+        The cycle's slip pattern at ``omega``: ``forward-reverse`` (the paper's, where
+        (22) holds) or ``continuous``.
     """
 
     mode: str
@@ -224,6 +278,18 @@ class Inverse:
     residual: float
     polished: bool
     limits: StepRange
+    pattern: str = "forward-reverse"
+
+    @property
+    def equations(self) -> str:
+        """The system the angles solve (:data:`EQUATIONS`)."""
+        return EQUATIONS[self.pattern]
+
+    @property
+    def residual_22(self) -> float:
+        """max |f_i| of the scaled system (22) itself [-]; NaN outside the forward-reverse
+        pattern, where (22) does not hold."""
+        return self.residual if self.pattern == "forward-reverse" else math.nan
 
     @property
     def omega_rpm(self) -> float:
@@ -357,24 +423,32 @@ def inverse(
     red = reduce(d, mode)
     w0 = _bracket(red, step, lim.range.omega_onset, lim.omega_max)
     c0 = solve(red, w0)
+    pattern = str(c0.pattern[0])
+    if pattern not in SYSTEMS:  # below lift-off a moving cycle is one of the two
+        raise ValidityError(
+            f"{what}: the cycle at {rpm(w0):.1f} rpm is {pattern}, a pattern the inverse "
+            "map does not cover"
+        )
     x0 = np.array([c0.theta1[0], c0.theta2[0], c0.theta3[0], w0])
-    F = system22(red, step)
-    polished = False
-    x = x0
-    if str(c0.pattern[0]) == "forward-reverse":
-        x1 = _newton(F, x0)
-        r0 = float(np.max(np.abs(F(x0))))
-        r1 = float(np.max(np.abs(F(x1)))) if np.all(np.isfinite(x1)) else math.inf
-        # x0 may already be a root to machine precision: judge by the residual
-        if r1 <= max(r0, RESIDUAL_TOL):
-            w1 = float(x1[3])
-            s1 = float(_step(red, w1)[0])
-            # accept only a root on the same branch that the cycle model confirms
-            if abs(s1 - step) <= POLISH_RTOL * step and abs(w1 - w0) <= 1e-6 * w0:
-                x, polished = x1, True
+    F = SYSTEMS[pattern](red, step)
+    x, polished = _polish(F, x0, red, step)
     w = float(x[3])
     achieved = float(_step(red, w)[0])
     res = float(np.max(np.abs(F(x))))
-    return Inverse(
-        mode, float(step), w, float(x[0]), float(x[1]), float(x[2]), achieved, res, polished, lim
-    )
+    return Inverse(mode, float(step), w, *map(float, x[:3]), achieved, res, polished, lim, pattern)
+
+
+def _polish(F, x0: np.ndarray, red: Reduced, step: float) -> tuple[np.ndarray, bool]:
+    """Stage 2: Newton on the pattern's system ``F`` from the cycle model's point ``x0``;
+    the polished point only when its residual is no worse and the cycle model reproduces
+    the target at its speed (``POLISH_RTOL``), on the same branch."""
+    x1 = _newton(F, x0)
+    r0 = float(np.max(np.abs(F(x0))))
+    r1 = float(np.max(np.abs(F(x1)))) if np.all(np.isfinite(x1)) else math.inf
+    # x0 may already be a root to machine precision: judge by the residual
+    if r1 <= max(r0, RESIDUAL_TOL):
+        w0, w1 = float(x0[3]), float(x1[3])
+        s1 = float(_step(red, w1)[0])
+        if abs(s1 - step) <= POLISH_RTOL * step and abs(w1 - w0) <= 1e-6 * w0:
+            return x1, True
+    return x0, False

@@ -32,7 +32,7 @@ Quantities are text with a unit or bare SI numbers. Every unknown key raises
 Frames. ``world``: a direction is the angle to the world x-axis, whatever the platform's
 heading; the schedule converts it to the body frame with the heading the plan has reached
 (open loop: the *planned* psi, not a measured one). ``body``: the angle to the body x-axis.
-The paper's third segment, "25 um at 1 mrad to the x-axis" after a 1 mrad rotation, is then
+The paper's third segment, "25 µm at 1 mrad to the x-axis" after a 1 mrad rotation, is then
 the body direction 0 deg in the world frame: a pure (D, F) command.
 """
 
@@ -44,6 +44,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
 
+from .. import fmt
 from ..errors import InputError
 from ..tomlfile import read_toml
 from ..units import parse
@@ -391,10 +392,9 @@ def build_schedule(d, plan: Plan):
         mode = "rotation" if seg.kind == "rotate" else "translation"
         res = lim(mode).step_min
         if seg.nominal_step < res * (1 - 1e-9):
-            unit, f = ("mrad", 1e3) if mode == "rotation" else ("um", 1e6)
             raise InputError(
-                f"segments[{i}]: a step of {seg.nominal_step * f:.4g} {unit} is below the "
-                f"design's resolution ({res * f:.4g} {unit}): use fewer, larger steps"
+                f"segments[{i}]: a step of {fmt.step(seg.nominal_step, mode)} is below the "
+                f"design's resolution ({fmt.step(res, mode)}): use fewer, larger steps"
             )
         if seg.kind == "rotate":
             step_min = lim("rotation").step_min
@@ -415,7 +415,7 @@ def build_schedule(d, plan: Plan):
                 notes.append(
                     f"segments[{i}]: body direction {math.degrees(phi_b) % 360:.6g} deg "
                     "decomposed into "
-                    + " + ".join(f"{c * 1e6:.6g} um along {60 * k} deg" for k, c in comps)
+                    + " + ".join(f"{fmt.length(c, 6)} along {60 * k} deg" for k, c in comps)
                 )
             step_min = lim("translation").step_min
             for k, c in comps:
@@ -423,8 +423,8 @@ def build_schedule(d, plan: Plan):
                     continue
                 if c < step_min:
                     notes.append(
-                        f"segments[{i}]: the {c * 1e6:.4g} um component along body "
-                        f"{60 * k} deg is below the resolution ({step_min * 1e6:.4g} um) "
+                        f"segments[{i}]: the {fmt.length(c)} component along body "
+                        f"{60 * k} deg is below the resolution ({fmt.length(step_min)}) "
                         "and is dropped"
                     )
                     continue

@@ -54,10 +54,73 @@ def multistart(space, st, opts: Options) -> list:
         sol = {**warm.solution, "design": {k: getattr(design, k) for k in space.bounds}}
         runs += warm_runs(space, st, sol, p_of, opts.log, opts.verbose)
     warm_ok = any(r.converged and r.feasible for r in runs)
-    designs = start_designs(space, opts.multistart, opts.seed, design)
-    skip = (0,) if warm_ok and design is not None else ()  # solved from its solution
-    runs += cold_starts(space, st, designs, p_of, opts.log, opts.verbose, skip)
+    designs, first, drawn, guesses = moving_starts(space, st, opts.multistart, opts.seed, design)
+    if not designs and not runs:
+        raise InfeasibleError(no_start_message(space, st, drawn, opts.seed, design))
+    skip = (0,) if warm_ok and first else ()  # the warm design, solved from its solution
+    runs += cold_starts(space, st, designs, p_of, opts.log, opts.verbose, skip, guesses)
     return runs
+
+
+#: start designs drawn per start asked for, at most, to find starts that move (their
+#: cycles are one vectorised call of the cycle model: about a millisecond per design)
+DRAWS_PER_START = 8
+#: and at least this many in all
+MIN_DRAWS = 64
+
+
+def moving_starts(space, st, n: int, seed: int, design=None) -> tuple[list, bool, int, list]:
+    """The first ``n`` start designs, in :func:`~.guess.start_designs` order (the warm
+    design, the box centre, seeded log-uniform draws), that move: the cycle model has a
+    steady moving cycle at every point of the NLP (robust design: at one commanded speed,
+    in every scenario the NLP has, across the speed error). A start that does not move has
+    no cycle to start IPOPT from; the next draw takes its place, up to
+    max(:data:`MIN_DRAWS`, :data:`DRAWS_PER_START` n) designs drawn.
+
+    Returns
+    -------
+    (list of Design, bool, int, list)
+        The starts (fewer than ``n`` when the draws ran out, none when no design drawn
+        moves), whether the first is the warm design, how many designs were drawn, and each
+        start's initial values (:func:`~.guess.initial_values`, for :func:`.solve.cold_starts`).
+    """
+    from .guess import initial_values
+    from .points import Factors
+
+    base = st.spec(space.free)
+    cap = max(MIN_DRAWS, DRAWS_PER_START * n) if space.bounds else 1 + (design is not None)
+    out, guesses, first, done, total = [], [], False, 0, min(n, cap)
+    while True:
+        drawn = start_designs(space, total, seed, design)  # seeded: a prefix is stable
+        moves = initial_values(drawn[done:], base, st.margin, st.delta_omega, Factors(st))
+        for i, got in enumerate(moves, done):
+            if got is not None and len(out) < n:
+                first = first or (i == 0 and design is not None)
+                out.append(drawn[i])
+                guesses.append(got)
+        done = len(drawn)
+        if len(out) >= n or done >= cap:
+            return out, first, done, guesses
+        total = min(cap, done + max(n, 16))
+
+
+def no_start_message(space, st, drawn: int, seed: int, design=None) -> str:
+    """Why there is nothing to solve: no start design drawn moves (see
+    :func:`moving_starts`). Only a space without free variables is known to have no design
+    that moves; otherwise the message says what was tried and what may help."""
+    what = f"move in {st.mode} below lift-off"
+    if st.robust:
+        what += " in every scenario of the tolerances at one commanded speed"
+    if not space.bounds:
+        return f"the design (the space has no free variable) does not {what}"
+    given = "the start design given, " if design is not None else ""
+    tol = " or narrow the tolerances" if st.robust else ""
+    return (
+        f"none of the {drawn} start designs drawn ({given}the box centre and log-uniform "
+        f"draws of seed {seed}) can {what}, so the solver has no steady cycle to start "
+        f"from; widen the space{tol}, or draw other starts (another `seed`, a larger "
+        "`multistart`)"
+    )
 
 
 def check(space, st, r) -> tuple[Verdict, dict]:
@@ -94,11 +157,8 @@ def pick(space, st, runs: list):
         runs.append(r2)
         if r2.converged and r2.feasible:
             return r2, check(space, st, r2)[0]
-    if not runs:
-        raise InfeasibleError(
-            f"no start design of the space moves in {st.mode} below lift-off (no drive, or "
-            "no net motion at any speed); widen the space"
-        )
+    if not runs:  # multistart raises first (no_start_message): kept for other callers
+        raise InfeasibleError(f"no start to solve from in {st.mode}")
     best = min(runs, key=lambda r: (r.violation, r.f))
     return best, Verdict(False, [f"IPOPT did not converge from any start ({best.status})"])
 

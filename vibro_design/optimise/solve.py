@@ -309,16 +309,21 @@ def walk(space, st: Settings, r: Run, p_of, log=None) -> list[Run]:
     return out
 
 
-def cold_starts(space, st: Settings, designs, p_of, log=None, verbose=False, skip=()):
-    """Runs from start designs (their cycles from the cycle model in one call), each with
-    its walk; the starts numbered in ``skip`` are left out."""
+def cold_starts(space, st: Settings, designs, p_of, log=None, verbose=False, skip=(),
+                guesses=None):  # fmt: skip
+    """Runs from start designs (their cycles from the cycle model in one call, unless
+    ``guesses`` gives them: :func:`.guess.initial_values` of ``designs``), each with its
+    walk; the starts numbered in ``skip`` are left out."""
     base = st.spec(space.free).variant(verbose=verbose)
     todo = [i for i in range(len(designs)) if i not in skip]
     if not todo:
         return []
-    guesses = initial_values(
-        [designs[i] for i in todo], base, st.margin, st.delta_omega, Factors(st)
-    )
+    if guesses is not None:
+        guesses = [guesses[i] for i in todo]
+    else:
+        guesses = initial_values(
+            [designs[i] for i in todo], base, st.margin, st.delta_omega, Factors(st)
+        )
     runs = []
     for i, got in zip(todo, guesses):
         if got is not None:
