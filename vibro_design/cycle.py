@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from .design import Design
 from .geometry import Command
-from .limits import omega_hop, omega_tip
+from .limits import omega_hop, omega_tip, tip_limit
 from .phases import PATTERNS, Cycle, solve
 from .reduced import reduce
 
@@ -52,4 +52,6 @@ def cycle(
     red = reduce(d, mode, direction, reverse)
     if not check_limits:
         return solve(red, omega)
-    return solve(red, omega, omega_tip(red).omega, omega_hop(red), red.omega_motor)
+    hop = omega_hop(red)
+    # tipping of every support at once is the lift-off: labelled so, as in `range`
+    return solve(red, omega, tip_limit(omega_tip(red), hop), hop, red.omega_motor)

@@ -171,6 +171,14 @@ def omega_tip(
     return Tip(_out(np.sqrt(wmin)), _out(theta), lifts)
 
 
+def tip_limit(tip: Tip, hop):
+    """The tipping speed as a limit of its own [rad/s]: inf where it is the lift-off (every
+    support unloads at once, at ``hop`` to TIE_RTOL), else ``tip.omega``."""
+    lifts_all = np.all(np.asarray(tip.lifts), -1)
+    same = lifts_all & (np.asarray(tip.omega) >= np.asarray(hop) * (1.0 - TIE_RTOL))
+    return _out(np.where(same, np.inf, tip.omega))
+
+
 def omega_hop(d: Design | Reduced, mode: str = "translation"):
     """Speed at which the whole platform leaves the ground [rad/s]: W = nB m r omega^2.
 
@@ -297,9 +305,7 @@ class OperatingRange:
     @property
     def _tip_limit(self):
         """Tipping as a limit of its own: not when it is the lift-off (all three at once)."""
-        lifts_all = np.all(np.asarray(self.tip.lifts), -1)
-        same = lifts_all & (np.asarray(self.tip.omega) >= np.asarray(self.omega_hop) * (1 - 1e-9))
-        return np.where(same, np.inf, self.tip.omega)
+        return tip_limit(self.tip, self.omega_hop)
 
     @property
     def limits(self) -> dict:
