@@ -22,7 +22,7 @@ from .common import design_options, emit_json, quiet_option, warn  # noqa: E402
     "--out",
     type=click.Path(file_okay=False, path_type=Path),
     default=None,
-    help="Results folder: new, empty, or a study's (default: the study's [study] output, "
+    help="Results folder: new, empty, or this study's (default: the study's [study] output, "
     "else results/NAME).",
 )
 @click.option(
@@ -44,7 +44,12 @@ from .common import design_options, emit_json, quiet_option, warn  # noqa: E402
     help="A Dask scheduler you trust, tcp://HOST:PORT (implies --executor dask; also "
     "VIBRO_DESIGN_SCHEDULER). A study file's address is used only when confirmed here.",
 )
-@click.option("--force", is_flag=True, help="Recompute every point (forget the stored ones).")
+@click.option(
+    "--force",
+    is_flag=True,
+    help="Recompute every point (forget the stored ones); take over a results folder of "
+    "another study (its outputs are removed).",
+)
 @click.option(
     "--figure",
     type=click.Choice(["png", "svg", "pdf", "none"]),
@@ -60,7 +65,8 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
 
     Finished points are stored as they finish: a study stopped and started again computes
     only the missing ones (and those whose inputs changed). One study at a time writes into a
-    results folder. --design FILE gives the values of the parameters that are not free;
+    results folder, and a folder holds one study's results (another study's: refused
+    unless --force). --design FILE gives the values of the parameters that are not free;
     --set NAME=VALUE fixes NAME (a front study: it leaves the free set). A baseline study
     takes --design and --set as its design.
     """
@@ -81,8 +87,6 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
         st = _fix(st, design_file, sets)
     kind = executor or ("dask" if address else st.executor.kind)
     n = workers if workers is not None else st.executor.workers
-    if n < 1:
-        raise InputError(f"--workers {n}: must be >= 1")
     if address and kind != "dask":
         raise InputError(f"--address: only with --executor dask (not {kind})")
     if address is not None and address.strip():
@@ -95,10 +99,12 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
         if str(exc).startswith("executor.address"):
             raise InputError(f"study file {file}: {exc}") from None
         raise
+    _check_workers(kind, n, addr, file if workers is None else None)
     folder = output_folder(st, out, file)
     fmt = None if figure == "none" else figure
     base = {} if front else {"design_file": design_file, "sets": sets}
-    validate(st, file, folder, fmt, **base)  # before a pool or a cluster starts
+    where = {"force": force, "out_given": out is not None}
+    validate(st, file, folder, fmt, **base, **where)  # before a pool or a cluster starts
     total = _total(st)
     with make_executor(kind, n, addr) as ex, _progress(total, st.study.name, quiet) as advance:
         summary = run(
@@ -114,9 +120,12 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
             changes=changes,
             while_drawing=None if as_json else _import_table,
             **base,
+            out_given=out is not None,
         )
     for msg in summary.get("outside_sweep") or ():
         warn(f"study {st.study.name}: {msg} (widen [baseline] omega_min / omega_max)")
+    for msg in summary.get("warnings") or ():
+        warn(msg)
     if as_json:
         emit_json(
             {
@@ -127,6 +136,21 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
         return
     _print_summary(st, folder, summary)
     sys.stdout.flush()
+
+
+def _check_workers(kind: str, n: int, address: str, from_file) -> None:
+    """Refuse a number of workers the executor cannot start, naming where it came from:
+    ``--workers``, or (``from_file``: the study file) its ``executor.workers``."""
+    from ..errors import InputError
+    from ..study.executors import check_workers
+
+    if from_file is None:
+        check_workers(kind, n, address, "workers")
+        return
+    try:
+        check_workers(kind, n, address, "executor.workers")
+    except InputError as exc:
+        raise InputError(f"study file {from_file}: {exc}; --workers overrides it") from None
 
 
 def _import_table() -> None:
@@ -148,9 +172,11 @@ def _fix(st, design_file, sets):
     (a design variable, or I, omega_motor_max, g, mass_model)."""
     from ..design import apply_settings, paper_design
     from ..errors import InputError
+    from ..study.space import design_option
 
     update = {}
     if design_file is not None:
+        design_option(design_file)  # its errors name --design, not the study's space.design
         update["design"] = str(Path(design_file).resolve())
     if sets:
         changed = apply_settings(paper_design(), list(sets))
@@ -221,16 +247,23 @@ class _progress:
         return False
 
 
-def _hv_text(hv: dict) -> str:
+def _hv_text(hv: dict, parameter: str | None = None) -> str:
+    """The hypervolume(s) with their unit; a sweep's per value of its ``parameter``
+    (``mu = 0.3: 0.01425, mu = 0.4: ...``)."""
+    from .. import fmt
+
     def f(v):
         return f"{v:.4g}" if isinstance(v, int | float) and math.isfinite(v) else "—"
 
     if "value" in hv:
         return f"{f(hv['value'])} {hv['unit']}"
-    return ", ".join(f"{k}: {f(v)}" for k, v in hv["values"].items()) + f" {hv['unit']}"
+    parts = [f"{parameter} = {fmt.param(parameter, float(k))}: {f(v)}"
+             for k, v in hv["values"].items()]  # fmt: skip
+    return ", ".join(parts) + f" {hv['unit']}"
 
 
 def _print_summary(st, folder, s):
+    from .. import fmt
     from .common import rpm_str, table
 
     fig = (s.get("figure") or {}).get("file")
@@ -250,6 +283,7 @@ def _print_summary(st, folder, s):
         table(f"study {st.study.name} (baseline)", rows)
         return
     hv = s["hypervolume"]
+    swept = st.sweep.parameter if st.sweep else None
     t = s["timings"]
     rows = [
         ("front points", str(s["front_points"])),
@@ -257,8 +291,8 @@ def _print_summary(st, folder, s):
         ("computed / reused", f"{t['computed_points']} / {t['reused_points']}"),
         (
             "hypervolume",
-            _hv_text(hv) + f"  [ref: {hv['reference_speed_m_s'] * 1e3:g} mm/s, "
-            f"{hv['reference_resolution_m'] * 1e9:g} nm]",
+            _hv_text(hv, swept) + f"  [ref: {hv['reference_speed_m_s'] * 1e3:g} mm/s, "
+            f"{fmt.length(hv['reference_resolution_m'])}]",
         ),
         ("wall time", f"{t['wall_s']:.1f} s"),
         (

@@ -47,7 +47,8 @@ def run_study(
         ``executor.address`` is used only when it is given here too (or in the environment
         variable ``VIBRO_DESIGN_SCHEDULER``).
     force : bool
-        Recompute every point instead of resuming.
+        Recompute every point instead of resuming; take over a results folder of another
+        study (its outputs and stored points are removed).
     plots : bool
         Draw the figure (front.png).
     figure : {"png", "svg", "pdf"}
@@ -72,4 +73,5 @@ def run_study(
             study_text=path.read_text(),
             plots=plots,
             figure=figure,
+            out_given=out is not None,
         )

@@ -9,7 +9,7 @@ import math
 from ..design import paper_design
 from ..errors import InputError
 from .schema import Study
-from .space import file_label, relative
+from .space import design_option, file_label, relative
 
 
 def baseline_design(study: Study, study_path, design_file=None, sets=()):
@@ -18,7 +18,7 @@ def baseline_design(study: Study, study_path, design_file=None, sets=()):
     from ..design import apply_settings, load
 
     if design_file is not None:
-        d = load(design_file)
+        d = design_option(design_file)
     else:
         name = study.baseline.design if study.baseline else "paper"
         if name == "paper":

@@ -300,17 +300,24 @@ class DaskExecutor(Executor):
             self._cluster.close()
 
 
+def check_workers(kind: str, workers: int, address: str = "", name: str = "workers") -> None:
+    """Refuse a number of workers the executor ``kind`` cannot start: below 1, or more local
+    processes than max(64, the cores); :class:`InputError` naming ``name`` (the parameter,
+    or the study file's key) otherwise."""
+    if not isinstance(workers, int) or workers < 1:
+        raise InputError(f"{name} {workers}: must be >= 1", name)
+    most = max(64, os.cpu_count() or 1)
+    if kind != "serial" and not address and workers > most:
+        raise InputError(f"{name} {workers}: at most {most} local worker processes", name)
+
+
 def make_executor(
     kind: str, workers: int = 2, address: str = "", processes: bool = True
 ) -> Executor:
     """The executor called ``kind`` (``serial``, ``processes`` or ``dask``)."""
     if kind not in KINDS:
         raise InputError(f"executor {kind!r}: must be one of {', '.join(KINDS)}", "executor")
-    if not isinstance(workers, int) or workers < 1:
-        raise InputError(f"workers {workers}: must be >= 1", "workers")
-    most = max(64, os.cpu_count() or 1)
-    if kind != "serial" and not address and workers > most:
-        raise InputError(f"workers {workers}: at most {most} local worker processes", "workers")
+    check_workers(kind, workers, address)
     if address and kind != "dask":
         raise InputError(f"address {address!r}: only with the dask executor", "address")
     if kind == "serial":

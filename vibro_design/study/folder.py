@@ -7,9 +7,12 @@
 - **Locked.** One study at a time writes into a folder: the lock is an ``flock`` on
   :data:`LOCK`, released by the kernel when the process ends however it ends (no stale
   lock after a SIGKILL); a second study is refused with the process that holds it.
+- **One study's.** The results in a folder name their study (``study.json``; an empty
+  front's ``points.csv``, in its provenance): another study is refused (:func:`other_study`)
+  unless forced, which removes the other study's outputs and stored points first.
 - **Cleaned of own files only.** Leftover temporaries are removed only where their names are
   this program's (``.tmp-<pid>-<own name>``), in the folder and ``points/``, not below;
-  ``--force`` removes only point files.
+  ``--force`` removes only point files (and, over another study's folder, its outputs).
 - **Nothing left by a refused run.** Folders this run created are removed again when it ends
   by an error before any point was stored.
 """
@@ -91,6 +94,54 @@ def check(out: Path) -> None:
         for p in pts.iterdir():
             if POINT_FILE.match(p.name) and not p.is_file():
                 raise InputError(f"{label}: {POINTS}/{p.name} is not a file")
+
+
+def read_summary(out: Path) -> dict:
+    """The ``study.json`` of a previous run in ``out`` ({} when there is none or it is not
+    a JSON object)."""
+    import json
+
+    try:
+        data = json.loads((Path(out) / "study.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def _points_label(out: Path) -> str | None:
+    """What an empty front's ``points.csv`` is about: the ``# design:`` line of its
+    provenance (``NAME`` or ``NAME (what the command line changed)``)."""
+    try:
+        with open(Path(out) / "points.csv", encoding="utf-8", errors="replace") as f:
+            for line in f:
+                if not line.startswith("#"):
+                    break
+                if line.startswith("# design: "):
+                    return line.removeprefix("# design: ").rstrip("\n")
+    except OSError:
+        pass
+    return None
+
+
+def other_study(out: Path, name: str) -> str | None:
+    """The study whose results ``out`` holds, when it is not the study ``name`` (else None).
+
+    A study's results name it: ``study.json`` its ``[study] name``; a study whose front was
+    empty wrote only ``points.csv``, whose provenance names it (``NAME``, or ``NAME (--set
+    ...)`` when the command line changed it). A folder with neither holds no study's results
+    (a stored point is reused only by the study whose inputs it hashes).
+    """
+    out = Path(out)
+    if (out / "study.json").is_file():
+        rec = read_summary(out).get("study")
+        info = rec.get("study") if isinstance(rec, dict) else None
+        owner = info.get("name") if isinstance(info, dict) else None
+        if isinstance(owner, str) and owner:
+            return None if owner == name else owner
+    what = _points_label(out)
+    if what is None or what == name or what.startswith(f"{name} ("):
+        return None
+    return what
 
 
 def clean_tmp(out: Path) -> int:

@@ -48,6 +48,17 @@ def nondominated(speed, resolution) -> np.ndarray:
     return np.array(keep, dtype=int)
 
 
+def counted(
+    speed, resolution, ref_speed: float, ref_resolution: float, scale: str = "log"
+) -> np.ndarray:
+    """Which points the hypervolume counts: those that dominate the reference point
+    (faster than ``ref_speed`` [m/s] and finer than ``ref_resolution`` [m]; a positive
+    resolution on the log scale), as a mask."""
+    s = np.asarray(speed, dtype=float)
+    r = np.asarray(resolution, dtype=float)
+    return (s > ref_speed) & (r < ref_resolution) & (r > 0 if scale == "log" else True)
+
+
 def hypervolume(
     speed, resolution, ref_speed: float, ref_resolution: float, scale: str = "log"
 ) -> float:
@@ -56,7 +67,7 @@ def hypervolume(
     r = np.asarray(resolution, dtype=float)
     idx = nondominated(s, r)
     s, r = s[idx], r[idx]
-    inside = (s > ref_speed) & (r < ref_resolution) & (r > 0 if scale == "log" else True)
+    inside = counted(s, r, ref_speed, ref_resolution, scale)
     s, r = s[inside], r[inside]
     if s.size == 0:
         return 0.0

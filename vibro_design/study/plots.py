@@ -281,26 +281,29 @@ def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = Tru
         (r"$\omega_{tip}$ (tipping)", rng.omega_tip, "C4", "-."),
         (r"$\omega_{hop}$ (lift-off)", rng.omega_hop, "C5", "-."),
     ]
-    k = 0
+    labels = []
     for name, w, c, ls in marks:
         if not (math.isfinite(w) and lo <= w * rpm <= hi):
             continue
         for a in (a1, a2):
             a.axvline(w * rpm, color=c, ls=ls, lw=1.2)
-        left = (w * rpm - lo) < 0.2 * (hi - lo)  # near the left edge: the label on the right
-        a1.annotate(
+        # placed again when drawn (_place_labels); until then beside the line, on its right
+        # near the axis's left edge
+        right = (w * rpm - lo) < 0.2 * (hi - lo)
+        label = a1.annotate(
             f"{name}\n{w * rpm:.0f} rpm",
-            xy=(w * rpm, 0.97 - 0.16 * (k % 2)),
+            xy=(w * rpm, 0.97),
             xycoords=("data", "axes fraction"),
-            xytext=(3 if left else -3, 0),
+            xytext=(_LABEL_GAP if right else -_LABEL_GAP, 0),
             textcoords="offset points",
             va="top",
-            ha="left" if left else "right",
+            ha="left" if right else "right",
             fontsize=8,
             color=c,
             bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1},
         )
-        k += 1
+        label.set_in_layout(False)  # placed inside the axes (_place_labels): no margin for it
+        labels.append(((w * rpm - lo) / (hi - lo), label))
     first = min(rng.omega_tip, rng.omega_hop) * rpm
 
     def shown(a_rpm: float, b_rpm: float) -> bool:  # a band that the axis shows a part of
@@ -338,4 +341,64 @@ def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = Tru
     a1.set_title(
         f"{what or design.name or 'design'}: step and velocity against motor speed", fontsize=10
     )
+    if labels:  # placed when the figure is drawn, on its final layout: none overlap
+        a1.add_artist(_placer_class()(labels))
     return fig
+
+
+#: the room between two limit labels and between a label and its line [points]
+_LABEL_GAP = 3.0
+
+
+@functools.cache
+def _placer_class():
+    """An invisible artist that places the limit labels while the figure draws, after its
+    layout (the axes' final size) and before the labels (a lower zorder): no extra pass."""
+    from matplotlib.artist import Artist
+
+    class LabelPlacer(Artist):
+        def __init__(self, labels):
+            super().__init__()
+            self.labels = labels
+            self.set_zorder(2.99)  # after the lines (2), before the texts (3)
+            self.set_in_layout(False)
+
+        def draw(self, renderer):
+            _place_labels(self.axes, self.labels, renderer)
+
+    return LabelPlacer
+
+
+def _place_labels(ax, labels: list, renderer) -> None:
+    """Place the limit labels of :func:`baseline_figure` so that no two overlap: each beside
+    its line (on its left; on its right near the axis's left edge, or where the left has no
+    room or is taken), in the top row where it fits, else one row lower. ``labels``: (the
+    line's position [axes fraction], the annotation) in the order of the speeds; their
+    sizes measured by ``renderer`` on the laid-out axes."""
+    box = ax.get_window_extent(renderer)
+    pad = renderer.points_to_pixels(_LABEL_GAP)
+    gap = pad / box.width  # [axes fraction]
+    sizes = [t.get_window_extent(renderer) for _, t in labels]
+    row_h = (max(e.height for e in sizes) + 2 * pad) / box.height
+    rows: list[list[tuple[float, float]]] = []  # per row: the spans taken [axes fraction]
+    for (x, t), e in zip(labels, sizes, strict=True):
+        w = e.width / box.width
+        left, right = (x - gap - w, x - gap), (x + gap, x + gap + w)
+        sides = [right, left] if x < 0.2 or left[0] < 0 else [left, right]
+        sides = [s for s in sides if s[0] >= 0 and s[1] <= 1] or sides[:1]
+        k, side = 0, None
+        while side is None:  # a new row is free: at most one row per label
+            if k == len(rows):
+                rows.append([])
+            side = next((s for s in sides if _free(s, rows[k], gap)), None)
+            k += side is None
+        rows[k].append(side)
+        on_right = side is right
+        t.xy = (t.xy[0], 0.97 - k * row_h)
+        t.set_position((_LABEL_GAP if on_right else -_LABEL_GAP, 0))
+        t.set_horizontalalignment("left" if on_right else "right")
+
+
+def _free(span: tuple[float, float], taken: list, gap: float) -> bool:
+    """``span`` keeps ``gap`` from every span in ``taken`` (intervals in axes fraction)."""
+    return all(span[1] + gap <= a or span[0] >= b + gap for a, b in taken)

@@ -27,12 +27,20 @@ from ..errors import InputError
 from . import drawer as _drawer
 from . import store as _store
 from .baseline import baseline_design, baseline_table  # noqa: F401
-from .folder import StudyFolder, check, remove_outputs
+from .folder import StudyFolder, check, other_study, read_summary, remove_outputs
 from .plan import front_tasks_total, run_front  # noqa: F401
 from .schema import Study
 from .solve import CHECK_RTOL, solve_point  # noqa: F401
 from .space import file_label, group_spaces, resolve_space
-from .tables import Table, front_table, hypervolumes, included, points_table
+from .tables import (
+    Table,
+    empty_fronts,
+    front_table,
+    hypervolumes,
+    included,
+    points_table,
+    uncounted_fronts,
+)
 
 #: figure formats of a study (one per run; ``None``: no figure)
 FIGURE_FORMATS = ("png", "svg", "pdf")
@@ -121,13 +129,51 @@ def output_folder(study: Study, out: str | Path | None, study_path=None) -> Path
 
 def _previous(out: Path) -> dict:
     """The study.json of a previous run in ``out`` ({} when there is none)."""
-    import json
+    return read_summary(out)
 
-    try:
-        data = json.loads((out / "study.json").read_text())
-    except (OSError, ValueError):
-        return {}
-    return data if isinstance(data, dict) else {}
+
+def folder_label(study: Study, study_path, out: Path, out_given: bool = True):
+    """How messages name the results folder, as the user gave it: the ``out`` argument
+    (``--out``), the study file's ``study.output``, or the default ``results/NAME``; and the
+    parameter the message is about (``"out"``, else None)."""
+    if out_given:
+        return f"out {out}", "out"
+    if study.study.output:
+        return f"{file_label(study_path)}: study.output {study.study.output!r}", None
+    return f"results folder {out}", None
+
+
+def check_owner(study: Study, study_path, out: Path, force: bool = False,
+                out_given: bool = True) -> str | None:  # fmt: skip
+    """Refuse a results folder that holds another study's results, unless ``force``; returns
+    the other study (None: the folder is this study's, or holds no study's results).
+
+    A study's results folder is its own: a changed study file of the same study (its
+    ``[study] name``) resumes into it and replaces its outputs; another study would leave
+    its files beside this one's (a front.csv beside a baseline's study.json).
+    """
+    other = other_study(out, study.study.name)
+    if other is None or force:
+        return other
+    where, param = folder_label(study, study_path, out, out_given)
+    hint = "give another folder" + ("" if out_given else " (`out`)")
+    raise InputError(
+        f"{where}: holds the results of the study {other}, not of {study.study.name}; {hint}, "
+        "or `force` to replace them (that study's outputs and stored points are removed)",
+        param,
+    )
+
+
+def _take_over(out: Path) -> None:
+    """Remove another study's outputs and stored points from ``out`` (``force``)."""
+    remove_outputs(out)
+    store = _store.PointStore(out)
+    store.remove(store.keys())
+
+
+def _writes(kind: str, fmt: str | None, tables: tuple[str, ...]) -> tuple[str, ...]:
+    """The outputs a run writes: its tables, study.json and its figure ``<kind>.<fmt>``."""
+    return (*tables, "study.json", *((f"{kind}.{fmt}",) if fmt else ()))
 
 
 def _figure(kind: str, job, out: Path, fmt: str | None, what: str, key: str, prev: dict,
@@ -161,9 +207,12 @@ def _meta(study: Study, study_path, study_text: str, executor, changes) -> dict:
 
 
 # ------------------------------------------------------------------------------ run
-def validate(study: Study, study_path, out: Path, figure="png", design_file=None, sets=()):
+def validate(study: Study, study_path, out: Path, figure="png", design_file=None, sets=(),
+             force: bool = False, out_given: bool = True):  # fmt: skip
     """Check every input of a study before anything is written or started; returns the
-    resolved spaces of a front study (one per sweep value) or a baseline study's design."""
+    resolved spaces of a front study (one per sweep value) or a baseline study's design.
+    ``force``: another study's results folder may be taken over; ``out_given``: ``out`` is
+    the caller's own (``--out``), for the messages (:func:`folder_label`)."""
     if figure is not None and figure not in FIGURE_FORMATS:
         raise InputError(f"figure {figure!r}: must be one of {', '.join(FIGURE_FORMATS)}", "figure")
     if study.study.kind == "front":
@@ -178,6 +227,7 @@ def validate(study: Study, study_path, out: Path, figure="png", design_file=None
 
         inputs = baseline_design(study, study_path, design_file, sets)
     check(out)
+    check_owner(study, study_path, out, force, out_given)
     return inputs
 
 
@@ -196,6 +246,7 @@ def run(
     design_file=None,
     sets=(),
     while_drawing=None,
+    out_given: bool = True,
 ) -> dict:
     """Run a study into ``out``; returns the summary written to ``study.json``.
 
@@ -205,10 +256,12 @@ def run(
     study_path : str or Path, optional
         The study file (paths in it are relative to its folder).
     out : Path
-        The results folder (new, empty or a study's results folder).
+        The results folder (new, empty or this study's results folder; another study's
+        with ``force``).
     executor : Executor
     force : bool
-        Forget the stored points first.
+        Forget the stored points first; take over a results folder of another study (its
+        outputs and stored points are removed).
     solve : callable
         The solve of one point (a module-level function of its task).
     progress : callable, optional
@@ -226,24 +279,31 @@ def run(
     while_drawing : callable, optional
         Called (no arguments) while another process draws a front's figure, once its tables
         are written (the command line imports its summary's printer then).
+    out_given : bool
+        ``out`` is the caller's own choice (``--out``), not the study file's: how messages
+        name it.
 
     Raises
     ------
     InputError
-        Bad input, found before anything is written.
+        Bad input, found before anything is written; a results folder of another study
+        (without ``force``).
     InfeasibleStudy
         The front is empty; only ``points.csv`` was written.
     """
     t0 = time.perf_counter()
     out = Path(out)
     fmt = figure if plots else None
-    inputs = validate(study, study_path, out, fmt, design_file, sets)
+    inputs = validate(study, study_path, out, fmt, design_file, sets, force, out_given)
     what = label(study, changes)
     if study.study.kind == "baseline" and inputs.name:  # the design's name says what changed
         what = f"{study.study.name}: {inputs.name}"
     meta = _meta(study, study_path, study_text, executor, changes)
     writing = [False]  # the outputs are being written: an interrupt now removes them all
     with StudyFolder(out), _outputs_whole(out, writing):
+        # again under the lock: another study may have finished into the folder meanwhile
+        if check_owner(study, study_path, out, force, out_given) is not None:
+            _take_over(out)
         prev = _previous(out)
         if study.study.kind == "baseline":
             writing[0] = True
@@ -390,6 +450,10 @@ def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev:
         )
     from .plots import front_figure
 
+    summary["warnings"] = front_warnings(study, summary["study_file"], points, front)
+    # an earlier run's file that this one does not write (a figure of --figure none, a
+    # baseline of the same study's earlier kind) would pass for one of this run
+    remove_outputs(out, keep=_writes("front", fmt, ("front.csv", "front.parquet", "points.csv")))
     robust = bool(summary["space"].get("uncertainty"))
     job = (front_figure, (study, front, points, summary["space"]["bounds"], what, robust, False))
     shown = points.drop("solve_time_s").to_csv()
@@ -402,12 +466,40 @@ def _front_outputs(study: Study, summary: dict, out: Path, fmt, what: str, prev:
     drawer.wait()
 
 
+def front_warnings(study: Study, study_path, points: Table, front: Table) -> list[str]:
+    """A line for each finding beside a (not empty) front: a sweep value without a feasible
+    design (its front is empty: the reason of its first point); a hypervolume reference
+    point that excludes every point of a front (its hypervolume is 0 by the reference
+    alone)."""
+    from .. import fmt
+
+    where = file_label(study_path)
+    p = study.sweep.parameter if study.sweep is not None else ""
+    out = [
+        f"{where}: sweep.values: {p} = {fmt.param(p, v)} has no feasible design, its front is "
+        f"empty ({why}); the fronts of the other values are written"
+        for v, why in empty_fronts(study, points)
+    ]
+    fronts = uncounted_fronts(study, front)
+    if fronts:
+        ref = study.front.reference
+        swept = [f"{p} = {fmt.param(p, v)}" for v in fronts if v is not None]
+        of = f" for {', '.join(swept)}" if swept else ""
+        out.append(
+            f"{where}: front.reference ({fmt.speed(ref.speed, 'translation')}, "
+            f"{fmt.length(ref.resolution)}) excludes every point of the front{of} (a point "
+            "counts when it is faster and finer than the reference): the hypervolume is 0"
+        )
+    return out
+
+
 def _baseline(study: Study, study_path, d, out: Path, fmt, what: str, prev: dict, drawer):
     from .baseline import baseline_summary, outside_sweep
     from .plots import baseline_figure
 
     df, rng = baseline_table(study, d, study_path)
     summary = baseline_summary(study, d, rng)
+    remove_outputs(out, keep=_writes("baseline", fmt, ("baseline.csv",)))
     w = df["omega_rad_s"]
     summary["outside_sweep"] = outside_sweep(rng, float(w.iloc[0]), float(w.iloc[-1]))
     write_table(df, out, "baseline", what, parquet=False)

@@ -33,6 +33,18 @@ def _named(study_path, key: str, exc: InputError) -> InputError:
     return InputError(f"{file_label(study_path)}: {key}: {exc}")
 
 
+def design_option(design_file):
+    """The design of the caller's own design file (``design_file``, ``--design``): its
+    errors name that argument, not a study file's key."""
+    from ..design import load
+
+    try:
+        return load(design_file)
+    except InputError as exc:
+        why = str(exc).removeprefix(f"design file {design_file}: ")
+        raise InputError(f"design_file {design_file}: {why}", "design_file") from None
+
+
 def base_space(study: Study, study_path):
     """The base design space (``"default"``, a space file), or None for ``"paper"``."""
     from ..optimise import DesignSpace

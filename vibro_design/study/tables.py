@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from ..design import DESIGN_VARIABLES
-from .front import hypervolume, nondominated
+from .front import counted, hypervolume, nondominated
 from .schema import Study, column
 
 #: the kinds of a column: numbers (NaN for none), whole numbers (none allowed), booleans, text
@@ -295,3 +295,29 @@ def hypervolumes(study: Study, front: Table) -> dict:
     else:
         out["value"] = hv(np.arange(len(front)))
     return out
+
+
+def empty_fronts(study: Study, points: Table) -> list[tuple[float, str]]:
+    """The sweep values whose front is empty (no point solved and confirmed), each with the
+    first reason its points give, in the sweep's order ([] without a sweep: an empty front
+    there is the whole study's, :class:`~.runner.InfeasibleStudy`)."""
+    if study.sweep is None:
+        return []
+    ok, excluded = included(points), np.asarray(points["excluded"])
+    out = []
+    for v, ix in groups(points, _group_col(study)):
+        if not ok[ix].any():
+            reasons = [e for e in excluded[ix] if isinstance(e, str) and e]
+            out.append((float(v), reasons[0] if reasons else "no point could be solved"))
+    return out
+
+
+def uncounted_fronts(study: Study, front: Table) -> list[float | None]:
+    """The fronts none of whose points the hypervolume's reference point counts (their
+    hypervolume is 0 by the reference alone): their sweep values, or ``[None]`` for the
+    front of a study without a sweep; empty fronts are not listed."""
+    ref, scale = study.front.reference, study.front.hypervolume
+    inside = counted(front["velocity_m_s"], front["resolution_m"], ref.speed, ref.resolution,
+                     scale)  # fmt: skip
+    return [None if v is None else float(v) for v, ix in groups(front, _group_col(study))
+            if len(ix) and not inside[ix].any()]  # fmt: skip
