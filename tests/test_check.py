@@ -203,7 +203,9 @@ def test_a_bad_tolerance_is_named_as_the_tolerance(tol, words):
 def test_the_cli_check_past_tipping_with_simulated_draws():
     """The whole command past tipping, with its simulated draws (phase offsets: the general
     path): the JSON says tipping, no speed, and the draws stopped by their events."""
-    out = run_json("check", "--uncertain", "mu=20%", "--omega", "5000rpm", "--simulate", "2")
+    p = run("check", "--uncertain", "mu=20%", "--omega", "5000rpm", "--simulate", "2", "--json")
+    assert_one_line_error(p, "past tipping", status=3)  # the nominal design tips there
+    out = json.loads(p.stdout)
     assert out["nominal_pattern"] == "tipping" and out["nominal_speed_m_s"] is None
     assert out["worst_case"]["speed_m_s"] is None and out["feasible_fraction"] == 0.0
     assert out["simulated"]["stopped_by_event"] == out["simulated"]["samples"] == 2

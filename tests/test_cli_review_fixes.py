@@ -57,7 +57,8 @@ def test_check_of_both_modes_still_checks_the_one_with_a_range():
     data = json.loads(p.stdout)
     assert data["samples"] == 200 and list(data["not_checked"]) == ["rotation"]
     p = run("check", "--uncertain", "mu=20%", "--simulate", "0", "--samples", "200", check=0)
-    assert "rotation: not checked: the nominal design has no rotation operating range" in p.stdout
+    assert "rotation: not checked: the nominal design has no rotation operating range" in p.stderr
+    assert "not checked" not in p.stdout
 
 
 # ------------------------------------------------------------ 2. unknown tables and keys

@@ -254,6 +254,23 @@ def test_simulator_check_agrees_with_the_cycle_model():
     assert not simulator_check(d, 2000.0 / RPM, 0.0)["available"]  # no net step to compare
 
 
+def test_simulator_check_of_the_continuous_pattern_is_steady():
+    """A platform that never rests within a cycle (mu = 0.1) carries its start-up transient
+    for tens of cycles: the mean of cycles 2-4 was 2 % off the cycle model's step. The
+    check now takes steady cycles: to the simulator's 1e-6 (README "Simulator")."""
+    from vibro_design.design import Design
+    from vibro_design.report.collect import simulator_check
+
+    d = Design(r=4e-3, m=1e-3, M=0.02, l=0.05, h_o=4e-3, a=0.0534, mu=0.1)
+    w = 146.25
+    c = cycle(d, w)
+    assert c.pattern[0] == "continuous"
+    step = float(c.step[0])
+    chk = simulator_check(d, w, step)
+    assert chk["available"] and chk["cycles"][0] > 2, chk
+    assert chk["rel_diff"] < 1e-6, chk
+
+
 # ------------------------------------------------------------------------ figures and text
 def _fig():
     from matplotlib.figure import Figure

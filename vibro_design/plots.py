@@ -184,30 +184,47 @@ def phase_plot(d: Design, omega: float, mode: str = "translation", ax=None):
 
 
 # ------------------------------------------------------------------- step against omega
+def _rpm0(omega: float) -> str:
+    return f"{omega * RPM:.0f} rpm"
+
+
+def no_range_reason(rng: OperatingRange, rpm=_rpm0) -> str | None:
+    """Why a mode has no operating range, for a panel's box headed "no operating range:"
+    (:func:`vibro_design.range_words.no_range`, the words of ``vibro-design range``); None
+    when it has one. ``rpm``: the formatter of a speed [rad/s -> text]."""
+    from .range_words import no_range
+
+    got = no_range(rng, rpm, "ω_max")
+    return None if got is None else got[1]
+
+
 def _mark_limits(ax, rng: OperatingRange, first: float, lo: float, hi: float) -> None:
-    """Vertical lines at omega_sl_min, omega_onset, omega_max and the first limit; when there
-    is no operating range, omega_max is labelled as such and the panel says so."""
+    """Vertical lines at omega_sl_min, omega_onset, omega_max and the first limit (those
+    inside [lo, hi] [rad/s]); when there is no operating range, omega_max is labelled as
+    such and one box says why, in the words of ``vibro-design range``
+    (:func:`no_range_reason`)."""
+    from .range_words import lies
+
+    below = (
+        " (below the onset: no range)" if lies(rng.omega_onset, rng) == "reached" else " (no range)"
+    )
     marks = [
         (rng.omega_sl_min, "ω_sl,min (slip)", "0.55", ":"),
         (rng.omega_onset, "ω_onset (net motion)", "C1", "--"),
-        (
-            rng.omega_max,
-            "ω_max" + ("" if rng.feasible else " (below the onset: no range)"),
-            "C2",
-            "-",
-        ),
+        (rng.omega_max, "ω_max" + ("" if rng.feasible else below), "C2", "-"),
         (first, f"{rng.limited_by}", "C3", "-."),
     ]
     for wv, name, color, ls in marks:
         if math.isfinite(wv) and lo <= wv <= hi:
             ax.axvline(wv * RPM, color=color, ls=ls, lw=1.0, label=f"{name}: {wv * RPM:.0f} rpm")
-    if not rng.feasible and math.isfinite(rng.omega_onset):
+    reason = no_range_reason(rng)
+    if reason is not None:
+        import textwrap
+
         ax.text(
             0.03,
             0.5,
-            f"no operating range:\nnet motion starts at {rng.omega_onset * RPM:.0f} rpm,\n"
-            f"above ω_max = {rng.omega_max * RPM:.0f} rpm\n"
-            f"({1 - rng.margin:.0%} of {rng.limited_by})",
+            "no operating range:\n" + textwrap.fill(reason, 42, break_on_hyphens=False),
             transform=ax.transAxes,
             ha="left",
             va="center",
@@ -240,20 +257,8 @@ def step_velocity_plot(
     first = min(rng.limits.values())
     lo = 0.95 * rng.omega_sl_min
     hi = min(first, rng.omega_hop)
-    no_slip = not (math.isfinite(lo) and lo < hi)
-    if no_slip:  # the first limit comes before any slip: show the speeds up to it
-        lo = 0.5 * hi
-        ax.text(
-            0.5,
-            0.5,
-            f"no slip below the first limit ({rng.limited_by}, "
-            f"{first * RPM:.0f} rpm):\nthe platform does not move",
-            transform=ax.transAxes,
-            ha="center",
-            va="center",
-            fontsize=8,
-            color="C3",
-        )
+    if not (math.isfinite(lo) and lo < hi):  # no slip before the first limit: the speeds up to
+        lo = 0.5 * hi  # it (the box of _mark_limits says why)
     end = hi + 0.04 * (hi - lo)  # room beyond the first limit for its line
     w = np.linspace(lo, hi, n, endpoint=False)
     c = cycle(d, w, mode)

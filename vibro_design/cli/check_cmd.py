@@ -34,6 +34,12 @@ def _operating_points(design_file) -> dict:
     """Commanded speeds stored in a design file's ``[operating]`` table, if any
     (``translation_omega``, ``rotation_omega``; units allowed) [rad/s], by mode; an error
     names the file, the table and the key."""
+    return {m: w for m, (w, _) in _operating_entries(design_file).items()}
+
+
+def _operating_entries(design_file) -> dict:
+    """:func:`_operating_points` with where each came from: mode -> (the speed [rad/s], the
+    file, the table, the key and its text as written)."""
     if design_file is None:
         return {}
     from ..errors import InputError
@@ -52,8 +58,73 @@ def _operating_points(design_file) -> dict:
             w = parse(table[key], "angular_speed", where)
             if not (math.isfinite(w) and w > 0):
                 raise InputError(f"{where}: must be a speed > 0 (got {table[key]!r})")
-            out[mode] = w
+            out[mode] = (w, f"{where} {table[key]!r}")
     return out
+
+
+def _commanded(d, stored: dict, given: dict, modes) -> dict:
+    """The commanded speed of each mode checked [rad/s]: the option (``given``: mode ->
+    speed or None), else the design file's (``stored``, :func:`_operating_entries`); none
+    for a mode left to the nominal design's omega_max.
+
+    Raises
+    ------
+    InputError
+        A commanded speed beyond the motor's speed limit (``omega_motor_max``), as
+        ``simulate`` and ``tune`` refuse it: the motor cannot be commanded there (the
+        samples' own speed errors past it are counted under ``motor-limit``); said of the
+        option or the file's key.
+    """
+    from ..errors import InputError
+
+    cmd = {}
+    for m in modes:
+        if given.get(m) is not None:
+            w, where = given[m], f"{_SPEED_FLAGS[m]} {rpm_str(given[m])}"
+        elif m in stored:
+            w, where = stored[m]
+        else:
+            continue
+        if w > d.omega_motor_max:
+            raise InputError(
+                f"{where}: beyond the motor's speed limit {rpm_str(d.omega_motor_max)} "
+                "(omega_motor_max)"
+            )
+        cmd[m] = w
+    return cmd
+
+
+def _refuse_other_mode(mode: str, omega, rotation_omega) -> None:
+    """A commanded speed of a mode not checked is refused (as ``cycle`` and ``simulate``
+    refuse ``--direction`` outside translation), rather than ignored."""
+    from ..errors import InputError
+
+    pairs = (("--omega", omega, "translation", "rotation"),
+             ("--rotation-omega", rotation_omega, "rotation", "translation"))  # fmt: skip
+    for flag, w, own, other in pairs:
+        if w is not None and mode == other:
+            raise InputError(
+                f"{flag}: applies to {own} only, not to --mode {mode} (the {mode} speed is "
+                f"{_SPEED_FLAGS[mode]})"
+            )
+
+
+#: the words of a nominal pattern outside the cycle model's validity (as ``cycle`` says them)
+_INVALID_WORDS = {
+    "tipping": "past tipping (a support unloads)",
+    "lift-off": "past lift-off (the platform leaves the ground)",
+    "motor-limit": "above the motor's speed limit",
+}
+
+
+def _invalid_nominal(r) -> str | None:
+    """Why the nominal design lies outside the cycle model's validity at the commanded
+    speed (None: it has a steady cycle there)."""
+    if r.nominal_valid:
+        return None
+    pat = r.nominal_pattern
+    why = _INVALID_WORDS.get(pat, f"in a pattern the model does not cover ({pat})")
+    return f"at the commanded {r.mode} speed {rpm_str(r.omega)} the nominal design is {why}"
 
 
 def _in_file(where: str, key: str, exc) -> Exception:
@@ -139,7 +210,7 @@ def _no_range_reason(d, mode: str, margin: float) -> str:
     from ..limits import operating_range
     from .range_words import range_warning
 
-    text = range_warning(mode, operating_range(d, mode, margin), margin) or "no range"
+    text = range_warning(mode, operating_range(d, mode, margin)) or "no range"
     body = text.removeprefix(f"{mode}: ")
     if body.startswith("no operating range"):
         return (
@@ -165,12 +236,49 @@ def _fmt(x, mode, kind):
 
 def _nominal_text(r) -> str:
     """The nominal design's speed at the commanded one, or why it has none."""
-    if r.nominal_pattern in ("tipping", "lift-off", "motor-limit"):
+    if not r.nominal_valid:
         return f"— (the nominal design: {r.nominal_pattern} at this speed)"
     return _fmt(r.nominal_speed, r.mode, "speed")
 
 
-def _show(d, results, unc, samples, seed, unchecked) -> None:
+def _nominal_resolution_text(r, margin: float) -> str:
+    """The nominal design's resolution, or "—" and, where it has no operating range (as
+    ``range`` defines the resolution: at omega_onset + delta_omega within it), so."""
+    from .. import fmt
+
+    if not r.nominal_has_range:
+        return f"— (no operating range with a {fmt.percent(margin)} margin)"
+    return _fmt(r.nominal_resolution, r.mode, "step")
+
+
+def _simulator_text(s) -> str:
+    """The simulated draws: how many, their phase offsets, those left out (stopped by an
+    event, or not settled within the longest run)."""
+    from .. import fmt
+
+    text = (
+        f"{fmt.count(s['samples'], 'draw')}, phase offsets "
+        f"±{math.degrees(s['phase_error_rad']):.3g}°, {s['stopped_by_event']} stopped by an event"
+    )
+    if s.get("unsettled"):
+        text += f", {s['unsettled']} not settled within {s['revolutions_max']} revolutions"
+    return text
+
+
+def _unsettled_text(r) -> str:
+    """The warning of simulated draws whose motion had not settled within the longest run:
+    left out of the simulated figures."""
+    from .. import fmt
+
+    s = r.simulated
+    return (
+        f"{r.mode}: {s['unsettled']} of {fmt.count(s['samples'], 'simulated draw')} had not "
+        f"settled within {s['revolutions_max']} revolutions (their steps still changing by "
+        f"more than {s['settle_rtol']:.0e} of the step): left out of the simulated figures"
+    )
+
+
+def _show(d, results, unc, samples, seed, margin) -> None:
     """The readable table of the check's results, a column per mode checked."""
     from rich.table import Table
 
@@ -192,7 +300,7 @@ def _show(d, results, unc, samples, seed, unchecked) -> None:
             _fmt(r.percentile(r.speed, q), r.mode, "speed") for q in (5, 50, 95))),
         ("nominal speed", _nominal_text),
         ("resolution p95", lambda r: _fmt(r.percentile(r.resolution, 95), r.mode, "step")),
-        ("nominal resolution", lambda r: _fmt(r.nominal_resolution, r.mode, "step")),
+        ("nominal resolution", lambda r: _nominal_resolution_text(r, margin)),
         ("worst case over the box (cycle model)", _worst_text),
         ("failures", lambda r: ", ".join(
             f"{c} {n}" for c, n in r.to_dict()[
@@ -203,19 +311,9 @@ def _show(d, results, unc, samples, seed, unchecked) -> None:
         t.add_row(label, *(f(results[m]) for m in modes))
     sim = [results[m].simulated for m in modes]
     if any(sim):
+        t.add_row("3-DOF simulator", *(_simulator_text(s) if s else "—" for s in sim))
         t.add_row(
-            "3-DOF simulator",
-            *(
-                f"{fmt.count(s['samples'], 'draw')}, phase offsets "
-                f"±{math.degrees(s['phase_error_rad']):.3g}°, "
-                f"{s['stopped_by_event']} stopped by an event"
-                if s
-                else "—"
-                for s in sim
-            ),
-        )
-        t.add_row(
-            "  step p05 / p50 (simulated)",
+            "  step p05 / p50 (simulated, steady)",
             *(
                 " / ".join(
                     _fmt(s.get(f"step_p{q}_{'m' if m == 'translation' else 'rad'}"), m, "step")
@@ -241,8 +339,6 @@ def _show(d, results, unc, samples, seed, unchecked) -> None:
     t.caption = f"tolerances: {tol}; speed error ±{speed} (uniform, independent)"
     t.caption_justify = "left"
     console().print(t)
-    for m, why in unchecked.items():
-        click.echo(f"{m}: not checked: {why}")
 
 
 def _nothing_uncertain(samples: int, simulate: int) -> str:
@@ -304,7 +400,10 @@ _SPEED_FLAGS = {"translation": "--omega", "rotation": "--rotation-omega"}
     show_default=True,
     help="Largest phase offset between motors in the simulated draws.",
 )
-@margin_option(help="Margin of the default commanded speed, omega_max = (1 - margin) limit.")
+@margin_option(
+    help="Margin of omega_max = (1 - margin) x the first limit: the default commanded speed, "
+    "and the operating range within which a resolution exists (as in `range`)."
+)
 @delta_omega_option()
 def check(
     design_file, sets, as_json, uncertain, speed_error, samples, seed, mode, omega,
@@ -313,11 +412,13 @@ def check(
     """Monte Carlo check of a design under tolerances: feasible fraction, speed and resolution
     percentiles through the cycle model, and a few draws through the 3-DOF simulator.
     A mode with no operating range and no commanded speed is not checked (and said so);
-    exit status 3 when no mode is left to check."""
+    exit status 3 when no mode is left to check, or when the nominal design lies outside the
+    cycle model's validity at a commanded speed (tipping, lift-off)."""
     from .. import provenance
     from ..errors import InputError
     from ..robust.check import check as run_check
 
+    _refuse_other_mode(mode, omega, rotation_omega)
     d = get_design(design_file, sets)
     from_file = not uncertain and speed_error is None
     notes: list[str] = []
@@ -329,13 +430,9 @@ def check(
     else:
         unc, speed_source = uncertainty_from(uncertain, speed_error)
         unc.bounds(d)  # before anything runs (the check validates it again)
-    stored = _operating_points(design_file)
-    cmd = {**stored}
-    if omega is not None:
-        cmd["translation"] = omega
-    if rotation_omega is not None:
-        cmd["rotation"] = rotation_omega
     modes = ("translation", "rotation") if mode == "both" else (mode,)
+    given = {"translation": omega, "rotation": rotation_omega}
+    cmd = _commanded(d, _operating_entries(design_file), given, modes)
     try:
         results = run_check(
             d, unc, samples, seed, cmd, modes, delta_omega, margin, simulate, phase_error
@@ -349,9 +446,17 @@ def check(
         click.echo(note, err=True)
     # a mode without a range (and no commanded speed given) has nothing to sample
     unchecked = {m: _no_range_reason(d, m, margin) for m in modes if results[m] is None}
+    checked = [results[m] for m in modes if results[m] is not None]
+    invalid = [w for w in map(_invalid_nominal, checked) if w]
     zero = all(t.value == 0 for t in (*unc.params.values(), unc.speed))
-    if zero and len(unchecked) < len(modes):  # a Monte Carlo of one design, said
-        warn(_nothing_uncertain(samples, simulate))
+    if checked and not invalid:  # (else the exit-3 line is the one line said)
+        if zero:  # a Monte Carlo of one design, said
+            warn(_nothing_uncertain(samples, simulate))
+        for m, why in unchecked.items():  # said once, as `range` warns of a mode without one
+            warn(f"{m}: not checked: {why}")
+        for r in checked:
+            if r.simulated and r.simulated.get("unsettled"):
+                warn(_unsettled_text(r))
     if as_json:
         out = {"design": d.to_dict(), "uncertainty": unc.describe(), "seed": seed,
                "delta_omega_rad_s": delta_omega, "delta_omega_source": delta_omega_source(),
@@ -367,12 +472,20 @@ def check(
         out["not_checked"] = unchecked
         out["provenance"] = provenance.info(d.name)
         emit_json(out)
-    elif len(unchecked) < len(modes):
-        _show(d, results, unc, samples, seed, unchecked)
+    elif checked:
+        _show(d, results, unc, samples, seed, margin)
         click.echo(f"speed-control precision (resolution): {precision_text(delta_omega)}")
-    if len(unchecked) == len(modes):  # not one mode checked: no table, no result
-        from ..errors import ValidityError
+    from ..errors import ValidityError
 
+    if invalid:  # the table's samples stand; the nominal design is out of the model there
+        rest = [f"{m}: not checked: {why}" for m, why in unchecked.items()]
+        raise ValidityError(
+            "check: "
+            + "; ".join(invalid)
+            + "; see `vibro-design range` for the operating range"
+            + "".join(f"; {x}" for x in rest)
+        )
+    if not checked:  # not one mode checked: no table, no result
         flags = " or ".join(_SPEED_FLAGS[m] for m in modes)
         raise ValidityError(
             "check: nothing to check: "

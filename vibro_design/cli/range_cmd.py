@@ -74,7 +74,7 @@ def _show(d, perf, margin, delta_omega) -> None:
         ("lift-off ω_hop", both(lambda p, _: rpm_str(p.range.omega_hop))),
         ("motor limit", both(lambda p, _: rpm_str(p.range.omega_motor))),
         (
-            f"ω_max (margin {margin:.0%})",
+            f"ω_max (margin {fmt.percent(margin)})",
             both(
                 lambda p, _: (
                     f"{rpm_str(p.range.omega_max)}, by {limit_words(p.range.limited_by)}"
@@ -121,7 +121,7 @@ def range_(design_file, sets, as_json, margin, delta_omega):
         out.update(perf[mode].to_dict(prefix))
     out["delta_omega_source"] = delta_omega_source()  # a missed tune target: warned on parsing
     for mode, p in perf.items():
-        msg = range_warning(mode, p.range, margin)
+        msg = range_warning(mode, p.range)
         if msg:
             warn(msg)
     if as_json:

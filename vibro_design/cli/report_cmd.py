@@ -64,6 +64,7 @@ from .robust_options import uncertainty_from, uncertainty_options
 @uncertainty_options
 @click.option(
     "--sources",
+    "sources_dir",
     type=click.Path(file_okay=False, path_type=Path),
     default=None,
     help="Also keep the Typst sources (template, data.json, figures) in this folder.",
@@ -81,7 +82,7 @@ def report(
     errata,
     uncertain,
     speed_error,
-    sources,
+    sources_dir,
 ):
     """Design report PDF: parameters and geometry, operating range, step and velocity against
     omega, one cycle (Fig. 7), the optimisation result, the Pareto front of a study, the
@@ -114,8 +115,9 @@ def report(
         if unc is not None and not unc.empty:  # nominal against robust: the robust one reported
             result = optimise(DesignSpace.default(), objective, uncertainty=unc, **kw).to_json()
             compare = {"nominal": nominal, "robust": result}
-            if not result.get("optimal"):
-                raise InputError(f"--optimise with the tolerances: {result.get('message')}")
+        # an optimum the optimiser does not confirm is still reported, titled as such, and
+        # the command then exits as `optimise` does (3 or 4: _check_confirmed)
+    sources = None
     if result is not None:
         # an optimum is reported with the optimiser's margin and speed precision, unless the
         # command line sets them
@@ -141,6 +143,8 @@ def report(
                 raise
             why = str(exc).removeprefix("result_file: ")
             raise InputError(f"--result {result_file}: {why}") from None
+        # "optimum of": the report says "result of" and "not a confirmed optimum" instead
+        # when it is not one (report.present)
         source = f"optimum of `vibro-design optimise --objective {result.get('objective')}`"
         operating = {
             k.removesuffix("_omega_rad_s"): v for k, v in (result.get("operating") or {}).items()
@@ -162,8 +166,11 @@ def report(
         source = str(design_file) if design_file else "the paper preset (Table 2, r = 2 mm)"
         if sets:
             source += " with " + ", ".join(sets)
+        from ..report.common import value_sources
+
+        sources = value_sources(design_file, sets)
     replacing(out, "-o")
-    _check_sources(sources)
+    _check_sources(sources_dir)
     summary = build_report(
         out,
         d,
@@ -172,12 +179,14 @@ def report(
         margin=margin,
         delta_omega=delta_omega,
         design_source=source,
-        keep_sources=sources,
+        keep_sources=sources_dir,
         errata=errata,
         uncertainty=unc,
         operating=operating,
         compare=compare,
+        sources=sources,
     )
+    _warn_no_range(d, margin)  # once every input is known good (bad input: one line only)
     if as_json:
         emit_json(summary)
     else:
@@ -188,6 +197,33 @@ def report(
         ]
         note = f" (sections unavailable: {', '.join(missing)})" if missing else ""
         click.echo(f"wrote {out}{note}")
+    _check_confirmed(summary, out)
+
+
+def _warn_no_range(d, margin: float) -> None:
+    """The warnings of `vibro-design range` for a mode of the design without an operating
+    range (the report says the same; the exit status stays 0, as range's)."""
+    from ..limits import operating_range
+    from .range_words import range_warning
+
+    for mode in ("translation", "rotation"):
+        msg = range_warning(mode, operating_range(d, mode, margin))
+        if msg:
+            warn(msg)
+
+
+def _check_confirmed(summary: dict, out: Path) -> None:
+    """An optimisation result that is not a confirmed optimum: the report is written and
+    titled so; the command exits as `vibro-design optimise` does for it (3: the cycle model
+    does not confirm it; 4: the solver failed), with one line."""
+    from ..errors import SolverError, ValidityError
+
+    opt = summary.get("optimum")
+    if opt is None or opt["confirmed"]:
+        return
+    err = SolverError if opt["outcome"] == "solver_failed" else ValidityError
+    why = opt["note"].removeprefix("Not a confirmed optimum: ").rstrip(".")
+    raise err(f"report: {out} is titled 'not a confirmed optimum': {why}")
 
 
 def _check_result(result, path) -> None:
@@ -211,6 +247,15 @@ def _check_result(result, path) -> None:
     for key in ("settings", "design_extra"):
         if result.get(key) is not None and not isinstance(result[key], dict):
             raise InputError(f"--result {path}: {key} must be a JSON object")
+    from ..report.collect import OBJECTIVES
+
+    if result.get("objective") not in OBJECTIVES:
+        raise InputError(
+            f"--result {path}: objective: {result.get('objective')!r} is not one of "
+            f"{', '.join(OBJECTIVES)} (`vibro-design optimise --json` writes it)"
+        )
+    if result.get("mode", "translation") not in ("translation", "rotation"):
+        raise InputError(f"--result {path}: mode: {result['mode']!r}: 'translation' or 'rotation'")
     settings = result.get("settings") or {}
     try:
         if settings.get("margin") is not None:

@@ -73,9 +73,21 @@ def compile_pdf(page: dict, folder: Path) -> bytes:
 
 
 def summary(out: Path, n: dict) -> dict:
-    """What a report holds, in short: its file, the design, which sections are there, and
-    the design's translation range, speed and resolution [SI]."""
+    """What a report holds, in short: its file, the design, which sections are there, the
+    design's translation range, speed and resolution [SI], and for an optimisation result
+    whether it is a confirmed optimum (``optimum``: ``confirmed``, ``outcome`` and the
+    report's ``note`` saying why not; None without a result)."""
+    from .present import confirmation_note
+
     tr = n["range"]["translation"]
+    opt = n["optimisation"]
+    optimum = None
+    if opt.get("available"):
+        optimum = {
+            "confirmed": opt["confirmed"],
+            "outcome": opt["outcome"],
+            "note": confirmation_note(opt),
+        }
     return {
         "report": str(out),
         "design": n["design"]["name"],
@@ -87,6 +99,7 @@ def summary(out: Path, n: dict) -> dict:
         "omega_max_rad_s": tr["omega_max_rad_s"],
         "speed_m_s": tr["velocity_max_m_s"],
         "resolution_m": tr["resolution_m"],
+        "optimum": optimum,
     }
 
 
@@ -104,6 +117,7 @@ def build_report(
     uncertainty=None,
     operating: dict | None = None,
     compare: dict | None = None,
+    sources: dict | None = None,
 ) -> dict:
     """Write the design report of ``d`` to ``out`` (PDF) and return a short summary.
 
@@ -131,12 +145,17 @@ def build_report(
     compare : dict, optional
         label -> ``OptResult.to_dict()``: optima checked under the same tolerances
         (nominal against robust).
+    sources : dict, optional
+        Where each design parameter came from (:func:`.common.value_sources`: the design
+        file, ``--set``, the preset); with ``result`` the optimiser and the design space
+        say it (:func:`.common.result_sources`).
 
     Returns
     -------
     dict
         :func:`summary`: ``report`` (the path), ``design``, ``sections`` (present or not),
-        ``omega_max_rad_s``, ``speed_m_s``, ``resolution_m``. The numbers themselves are
+        ``omega_max_rad_s``, ``speed_m_s``, ``resolution_m``, ``optimum`` (a result's
+        ``confirmed``, ``outcome``, ``note``; None without one). The numbers themselves are
         :func:`vibro_design.report.collect` (and ``data.json`` of ``keep_sources``).
 
     Raises
@@ -159,6 +178,7 @@ def build_report(
         uncertainty=uncertainty,
         operating=operating,
         compare=compare,
+        sources=sources,
     )
     page = present(n, design_source or (d.name or "design"))
     with tempfile.TemporaryDirectory(prefix="vibro-report-") as tmp:

@@ -38,15 +38,28 @@ def _import(name: str):
 
 
 # ------------------------------------------------------------------------------ the design
-def design_numbers(d: Design) -> dict:
-    """The design's parameters [SI], its design file and whether it is the paper preset."""
+def design_numbers(d: Design, sources: dict | None = None, result: dict | None = None) -> dict:
+    """The design's parameters [SI], its design file, whether it is the paper preset, and
+    where each parameter came from (``sources``: parameter -> ``{"kind", "detail"}``, see
+    :func:`.common.value_sources`; for an optimisation result :func:`.common.result_sources`;
+    neither: the paper preset's, or ``"given"`` by the caller)."""
+    from ..design import PARAMETERS
+    from .common import result_sources
+
+    is_paper = d == paper_design()
+    if result is not None:
+        sources = result_sources(result)
+    elif sources is None:
+        kind = "preset" if is_paper else "given"
+        sources = {k: {"kind": kind, "detail": ""} for k in PARAMETERS}
     return {
         "name": d.name or "design",
         "si": d.to_dict(),  #: the design file's data (Design.from_dict reads it back)
         "inertia_kg_m2": d.inertia,
         "inertia_given": d.I is not None,
         "toml": d.to_toml(),
-        "is_paper": d == paper_design(),
+        "is_paper": is_paper,
+        "sources": sources,
     }
 
 
@@ -74,8 +87,13 @@ def metric_keys(mode: str) -> tuple[str, str, str]:
 def range_numbers(d: Design, margin: float, delta_omega: float) -> dict:
     """Operating range, speed and resolution of translation and rotation [SI]: the keys of
     ``vibro-design range --json`` (:meth:`~vibro_design.metrics.Performance.to_dict`), and
-    the first limit and (1 - margin) times it, which the text quotes when there is no
-    range."""
+    the first limit and (1 - margin) times it; the slip and net-motion onsets as
+    ``vibro-design range`` shows them (``cells``: "—" and why where the platform does not
+    reach them) and, where there is no range, why (``no_range``, in range's words)."""
+    from .. import fmt
+    from ..plots import no_range_reason
+    from ..range_words import speed_cell
+
     out = {}
     for mode in ("translation", "rotation"):
         p = performance(d, mode, delta_omega, margin)
@@ -86,6 +104,11 @@ def range_numbers(d: Design, margin: float, delta_omega: float) -> dict:
             "tip_kind": r.tip.kind,
             "omega_limit_rad_s": first,
             "omega_max_bound_rad_s": first * (1.0 - margin),
+            "cells": {
+                "omega_sl_min": speed_cell(r.omega_sl_min, r, fmt.rpm),
+                "omega_onset": speed_cell(r.omega_onset, r, fmt.rpm),
+            },
+            "no_range": no_range_reason(r, fmt.rpm),
         }
     return out
 
@@ -93,8 +116,9 @@ def range_numbers(d: Design, margin: float, delta_omega: float) -> dict:
 # ------------------------------------------------------------------------------ one cycle
 def phase_omega(d: Design, rng_tr: dict, result: dict | None) -> tuple[float, str]:
     """The speed of the one-cycle plot [rad/s] and why it was chosen."""
-    if result is not None and result.get("omega_rad_s"):
-        return float(result["omega_rad_s"]), "the optimiser's operating point"
+    w = result.get("omega_rad_s") if result is not None else None
+    if isinstance(w, int | float) and 0 < w < rng_tr["omega_limit_rad_s"]:  # the model holds
+        return float(w), "the optimiser's operating point"
     if d == paper_design():
         return FIG7_OMEGA, "the speed of the paper's Fig. 7"
     if rng_tr["feasible"]:
@@ -126,29 +150,30 @@ def phase_numbers(d: Design, omega: float, why: str) -> dict:
     }
 
 
-def simulator_check(d: Design, omega: float, step: float, cycles: int = 4) -> dict:
+def simulator_check(d: Design, omega: float, step: float) -> dict:
     """The same operating point in the time-domain simulator (a second, independent method):
-    the mean step of the cycles after the first, against the cycle model's steady step."""
+    the mean step of three steady cycles (run from rest until the start-up transient has
+    died out: :func:`vibro_design.robust.check.steady_cycles`), against the cycle model's
+    steady step."""
     mod = _import("vibro_design.simulate")
     if mod is None or not hasattr(mod, "simulate"):
         return unavailable("the simulator (vibro_design.simulate) is not installed")
     if not (math.isfinite(step) and step > 0):
         return unavailable("no net step at this speed to compare")
+    from ..robust.check import steady_cycles
+
     try:
-        res = mod.simulate(
-            d, [mod.segment(None, "translation", omega, cycles * 2 * math.pi / omega)]
-        )
+        cyc, settled, runs = steady_cycles(d, "translation", omega, (0.0, 0.0, 0.0))
     except VibroError as exc:
         return unavailable(f"the simulator could not run this point ({exc})")
-    summary = res.summary(skip=1)
-    if res.stopped or "mean_step" not in summary:
-        return unavailable(
-            "the simulation stopped at an event: " + ", ".join(e.kind for e in res.events)
-        )
-    sim = summary["mean_step"]
+    if cyc is None:
+        return unavailable("the simulation stopped at an event (tipping or lift-off)")
+    if not settled:
+        return unavailable(f"the simulated steps had not settled within {runs} revolutions")
+    sim = float(cyc["step"].mean())
     return {
         "available": True,
-        "cycles": cycles,
+        "cycles": [int(cyc["cycle"].iloc[0]) + 1, int(cyc["cycle"].iloc[-1]) + 1],
         "step_m": sim,
         "rel_diff": abs(sim / step - 1),
     }
@@ -181,25 +206,66 @@ def paper_numbers(d: Design) -> dict:
 
 
 # -------------------------------------------------------------------------- optimisation
+#: the objectives of an optimisation result
+OBJECTIVES = ("speed", "resolution", "step")
+
+
+def _result_setting(result: dict, key: str, default: float) -> float:
+    """A setting of the optimisation result (``settings.margin``, ...), else ``default``."""
+    v = (result.get("settings") or {}).get(key)
+    return float(v) if isinstance(v, int | float) else default
+
+
+def _disagrees(claim, check, rtol: float) -> bool:
+    """The optimiser's number and the cycle model's differ: the claim is a number and the
+    check is none, or they differ by more than ``rtol`` (relative)."""
+    from .. import fmt
+
+    if fmt.missing(claim):
+        return False  # nothing claimed: nothing to contradict
+    if fmt.missing(check):
+        return True
+    return abs(claim - check) > rtol * abs(check)
+
+
 def optimisation_numbers(
     d: Design, result: dict | None, margin: float, delta_omega: float, uncertainty=None
 ):
     """The optimisation result (an ``OptResult.to_json()`` dict), re-checked by the cycle
-    model: the nominal speed and resolution at omega_max and, for a robust optimum (its
-    ``modes[mode]["robust"]``), its objective (the worst case over the tolerances at the
-    commanded speed) and the nominal speed there, recomputed from the design under
-    ``uncertainty`` (:func:`vibro_design.robust.worst.worst_case`; None: not re-checked)."""
+    model at the result's own margin and speed precision (its ``settings``; else
+    ``margin`` [-], ``delta_omega`` [rad/s]): the nominal speed and resolution at omega_max
+    in the result's mode and, for a robust optimum (its ``modes[mode]["robust"]``), its
+    objective (the worst case over the tolerances at the commanded speed) and the nominal
+    speed there, recomputed from the design under ``uncertainty``
+    (:func:`vibro_design.robust.worst.worst_case`; None: not re-checked).
+
+    ``confirmed`` is True only when the result says it is an optimum (``"optimal": true``:
+    IPOPT succeeded and the cycle model confirmed it) *and* every number it claims agrees
+    with this re-check within the optimiser's own tolerance
+    (:data:`vibro_design.optimise.evaluate.CHECK_RTOL`); ``disagreements`` lists those that
+    do not (quantity, the optimiser's value, the cycle model's [SI]) and ``outcome`` is
+    ``optimal``, ``not_confirmed`` or ``solver_failed``.
+    """
     if result is None:
         return unavailable(
             "no optimisation result was given (vibro-design report --optimise OBJECTIVE, or "
             "--result FILE with the JSON of vibro-design optimise --json)"
         )
-    try:
-        objective = str(result["objective"])
-    except (KeyError, TypeError):
+    from ..metrics import UNITS
+    from ..optimise.confirm import reference
+    from ..optimise.evaluate import CHECK_RTOL
+
+    objective = result.get("objective")
+    if objective not in OBJECTIVES:
+        why = "no 'objective' key" if objective is None else f"objective {objective!r}"
         raise InputError(
-            "result_file: not an optimisation result (no 'objective' key)", "result_file"
-        ) from None
+            f"result_file: not an optimisation result ({why}; one of {', '.join(OBJECTIVES)})",
+            "result_file",
+        )
+    mode = result.get("mode", "translation")
+    if not isinstance(mode, str) or mode not in UNITS:
+        raise InputError(f"result_file: mode {mode!r}: 'translation' or 'rotation'", "result_file")
+    step_u, speed_u = UNITS[mode]
     active = [
         {
             "name": str(a.get("name", "?")),
@@ -210,25 +276,64 @@ def optimisation_numbers(
             else None,
         }
         for a in result.get("active", []) or []
+        if isinstance(a, dict)
     ]
     bounds = {
         k: [float(b[0]), float(b[1])]
         for k, b in (result.get("bounds") or {}).items()
         if isinstance(b, list | tuple) and len(b) == 2
     }
-    check = performance(d, "translation", delta_omega, margin)
-    robust = _robust_numbers(d, result, margin, delta_omega, uncertainty)
+    m_chk = _result_setting(result, "margin", margin)
+    dw_chk = _result_setting(result, "delta_omega_rad_s", delta_omega)
+    check = performance(d, mode, dw_chk, m_chk)
+    robust = _robust_numbers(d, result, m_chk, dw_chk, uncertainty)
+    speed = result.get(f"speed_{speed_u}")
+    if speed is None and mode == "translation":
+        speed = result.get("velocity_m_s")
+    resolution = result.get(f"resolution_{step_u}")
+    pairs = [
+        ("speed", speed, float(check.speed)),
+        ("resolution", resolution, float(check.resolution)),
+    ]
+    if robust is not None:
+        pairs += [
+            ("objective", robust["objective_value"], robust["check_objective_value"]),
+            ("nominal speed at ω", robust["nominal_speed_m_s"], robust["check_nominal_speed_m_s"]),
+        ]
+        if robust["check_objective_value"] is None:
+            pairs.pop(-2)  # no tolerances to re-check the worst case with: not compared
+    elif not (result.get("settings") or {}).get("uncertainty"):  # a nominal objective
+        pairs.insert(0, ("objective", result.get("objective_value"), reference(check, objective)))
+    disagreements = [
+        {"quantity": q, "optimiser": a, "cycle_model": b}
+        for q, a, b in pairs
+        if _disagrees(a, b, CHECK_RTOL)
+    ]
+    off = {x["quantity"] for x in disagreements}
+    if robust is None and objective in off:  # the objective's own row says it already
+        disagreements = [x for x in disagreements if x["quantity"] != "objective"]
+    success = result.get("success") is not False and result.get("outcome") != "solver_failed"
+    claimed = result.get("optimal") is True and success
+    confirmed = claimed and not disagreements
     return {
         "available": True,
         "robust": robust,
-        "objective": objective,
+        "objective": str(objective),
+        "mode": mode,
         "status": str(result.get("status", "?")),
-        "success": bool(result.get("success", True)),
+        "success": success,
+        "claimed_optimal": claimed,
+        "confirmed": confirmed,
+        "outcome": "optimal" if confirmed else ("not_confirmed" if success else "solver_failed"),
+        "message": str(result.get("message") or ""),
+        "disagreements": disagreements,
+        "rtol": CHECK_RTOL,
+        "check_settings": {"margin": m_chk, "delta_omega_rad_s": dw_chk},
         "omega_rad_s": result.get("omega_rad_s"),
-        "speed_m_s": result.get("speed_m_s", result.get("velocity_m_s")),
-        "resolution_m": result.get("resolution_m"),
-        "check_speed_m_s": check.speed,
-        "check_resolution_m": check.resolution,
+        f"speed_{speed_u}": speed,
+        f"resolution_{step_u}": resolution,
+        f"check_speed_{speed_u}": check.speed,
+        f"check_resolution_{step_u}": check.resolution,
         "solve_time_s": result.get("solve_time_s"),
         "active": active,
         "bounds": bounds,
@@ -365,17 +470,21 @@ def _robust_numbers(d: Design, result: dict, margin: float, delta_omega: float, 
     """A robust optimum's objective and nominal speed at its commanded speed, as the
     optimiser gives them and as the cycle model recomputes them (None: not robust)."""
     mode = str(result.get("mode", "translation"))
-    rob = ((result.get("modes") or {}).get(mode) or {}).get("robust")
-    if not rob or result.get("objective") != "speed":
+    modes = result.get("modes")
+    entry = modes.get(mode) if isinstance(modes, dict) else None
+    rob = entry.get("robust") if isinstance(entry, dict) else None
+    if not isinstance(rob, dict) or not rob or result.get("objective") != "speed":
         return None
     from ..cycle import cycle
+    from ..metrics import UNITS
 
     omega = result.get("omega_rad_s")
     out = {
         "mode": mode,
         "omega_rad_s": omega,
         "objective_value": result.get("objective_value"),
-        "nominal_speed_m_s": rob.get("nominal_speed_m_s"),
+        # [m/s] or, in rotation, [rad/s] (the keys keep the translation's names)
+        "nominal_speed_m_s": rob.get(f"nominal_speed_{UNITS[mode][1]}"),
         "check_objective_value": None,
         "check_nominal_speed_m_s": None,
     }
@@ -404,6 +513,7 @@ def collect(
     uncertainty=None,
     operating: dict | None = None,
     compare: dict | None = None,
+    sources: dict | None = None,
 ) -> dict:
     """Every number the report shows, as one JSON-able dict [SI].
 
@@ -427,6 +537,9 @@ def collect(
         mode -> the commanded speed [rad/s] (default: each mode's omega_max).
     compare : dict, optional
         label -> ``OptResult.to_dict()``: optima checked under the same tolerances.
+    sources : dict, optional
+        Where each parameter came from (:func:`.common.value_sources`); with ``result``
+        the result's own (:func:`.common.result_sources`).
     """
     from .. import provenance
     from . import robustness
@@ -441,7 +554,7 @@ def collect(
         "provenance": provenance.info(d.name or None),
         "settings": {"margin": margin, "delta_omega_rad_s": delta_omega},
         "versions": versions(),
-        "design": design_numbers(d),
+        "design": design_numbers(d, sources, result),
         "geometry": geometry_numbers(d),
         "range": rng,
         "phase": phase_numbers(d, w, why),

@@ -29,3 +29,67 @@ def design_from_result(result: dict) -> Design:
     except InputError as exc:
         raise InputError(f"result_file: {exc}", "result_file") from None
     return d
+
+
+def value_sources(design_file=None, sets=()) -> dict[str, dict]:
+    """Where each design parameter of a report came from: the design file (the keys its
+    ``[design]`` table gives), ``--set`` (overriding the file) or, for the rest, the paper
+    preset (Table 2, r = 2 mm).
+
+    Parameters
+    ----------
+    design_file : path, optional
+        The design file, already read by :func:`vibro_design.design.load` (so valid).
+    sets : sequence of str
+        The ``NAME=VALUE`` items of ``--set``, as typed.
+
+    Returns
+    -------
+    dict
+        parameter -> ``{"kind": "preset" | "file" | "set", "detail": str}`` (the file's
+        name, the ``--set`` item; "" for the preset).
+    """
+    from ..design import PARAMETERS
+
+    in_file: set[str] = set()
+    if design_file is not None:
+        from ..tomlfile import read_toml
+
+        data = read_toml(design_file, f"design file {design_file}")
+        table = data.get("design", data)
+        in_file = {k for k in table if k in PARAMETERS} if isinstance(table, dict) else set()
+    typed = {s.split("=", 1)[0].strip(): s.strip() for s in sets if "=" in s}
+    out = {}
+    for key in PARAMETERS:
+        if key in typed:
+            out[key] = {"kind": "set", "detail": typed[key]}
+        elif key in in_file:
+            out[key] = {"kind": "file", "detail": str(design_file)}
+        else:
+            out[key] = {"kind": "preset", "detail": ""}
+    return out
+
+
+def result_sources(result: dict) -> dict[str, dict]:
+    """Where each design parameter of an optimisation result came from: the optimiser for
+    a free variable (its ``bounds``), the design space for the others.
+
+    Returns
+    -------
+    dict
+        parameter -> ``{"kind": "optimiser", "detail": [lo, hi]}`` (the bounds [SI]) or
+        ``{"kind": "space", "detail": the space's name}``.
+    """
+    from ..design import PARAMETERS
+
+    bounds = result.get("bounds") if isinstance(result.get("bounds"), dict) else {}
+    settings = result.get("settings") if isinstance(result.get("settings"), dict) else {}
+    space = str(settings.get("space") or "the optimiser's")
+    out = {}
+    for key in PARAMETERS:
+        b = bounds.get(key)
+        if isinstance(b, list | tuple) and len(b) == 2:
+            out[key] = {"kind": "optimiser", "detail": [float(b[0]), float(b[1])]}
+        else:
+            out[key] = {"kind": "space", "detail": space}
+    return out

@@ -4,16 +4,40 @@ Typst template lays out (the template does no arithmetic and no formatting)."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 from .. import fmt
-from ..design import PARAMETERS
+from ..design import PAPER_A, PARAMETERS
 from ..fmt import SYMBOL
 from . import robustness
 from .collect import metric_keys
 
 
+def source_text(key: str, src: dict, long: bool = False) -> str:
+    """Where a parameter's value came from (:func:`.collect.design_numbers`' ``sources``):
+    a table cell, or (``long``) the words that follow the value in a sentence ("from the
+    design file d.toml", "chosen by the optimiser (free in [0, 0.1667])")."""
+    kind, detail = src.get("kind"), src.get("detail")
+    if kind == "preset":
+        return "from the paper preset (Table 2)" if long else "paper preset"
+    if kind == "file":
+        return f"from the design file {detail}" if long else f"design file {Path(detail).name}"
+    if kind == "set":
+        return f"from the command line (--set {detail})" if long else f"--set {detail}"
+    if kind == "optimiser":
+        lo, hi = (fmt.param(key, b) for b in detail)
+        return (
+            f"chosen by the optimiser (free in [{lo}, {hi}])"
+            if long
+            else f"optimiser, [{lo}, {hi}]"
+        )
+    if kind == "space":
+        return f"fixed by the design space ({detail})" if long else f"fixed by space {detail}"
+    return "given with the design" if long else "given"
+
+
 def design_text(n: dict) -> dict:
-    """Parameters (Table 2 symbols) with their display values."""
+    """Parameters (Table 2 symbols) with their display values and where each came from."""
     rows = []
     for key, (_, text) in PARAMETERS.items():
         value = n["inertia_kg_m2"] if key == "I" else n["si"].get(key)
@@ -21,7 +45,12 @@ def design_text(n: dict) -> dict:
             given = " (given)" if n["inertia_given"] else " (not given: uniform plate M l²/12)"
             text = "yaw inertia about the centre" + given
         rows.append(
-            {"symbol": SYMBOL.get(key, key), "value": fmt.param(key, value), "description": text}
+            {
+                "symbol": SYMBOL.get(key, key),
+                "value": fmt.param(key, value),
+                "description": text,
+                "source": source_text(key, n["sources"].get(key, {})),
+            }
         )
     return {"name": n["name"], "rows": rows, "toml": n["toml"], "is_paper": n["is_paper"]}
 
@@ -69,17 +98,13 @@ def _range_mode_text(r: dict, mode: str, margin: float, delta_omega: float) -> d
     )
     keep = fmt.percent(1 - margin)
     bound = fmt.rpm(r["omega_max_bound_rad_s"])
-    wmax = (
-        f"{bound} ({keep} of {r['limited_by']})"
-        if r["feasible"]
-        else f"none: net motion starts at {fmt.rpm(r['omega_onset_rad_s'])}, above "
-        f"{bound} = {keep} of {r['limited_by']}"
-    )
+    # no range: why, in the words of `vibro-design range` (collect.range_numbers)
+    wmax = f"{bound} ({keep} of {r['limited_by']})" if r["feasible"] else f"none: {r['no_range']}"
     step_max, speed, resolution = (r[k] for k in metric_keys(mode))
     validity = r["omega_validity_rad_s"]
     rows = [
-        ("slip onset ω_sl,min (eq. 9)", fmt.rpm(r["omega_sl_min_rad_s"])),
-        ("net-motion onset ω_onset", fmt.rpm(r["omega_onset_rad_s"])),
+        ("slip onset ω_sl,min (eq. 9)", r["cells"]["omega_sl_min"]),
+        ("net-motion onset ω_onset", r["cells"]["omega_onset"]),
         ("tipping ω_tip", f"{fmt.rpm(r['omega_tip_min_rad_s'])}: {tip}"),
         ("lift-off ω_hop", fmt.rpm(r["omega_hop_rad_s"])),
         ("motor limit", fmt.rpm(r["omega_motor_rad_s"])),
@@ -102,7 +127,7 @@ def _range_mode_text(r: dict, mode: str, margin: float, delta_omega: float) -> d
             f"{fmt.step(resolution, mode)}, largest step {fmt.step(step_max, mode)}"
         )
     else:
-        summary = f"no operating range: {wmax.removeprefix('none: ')}"
+        summary = f"no operating range: {r['no_range']}"
     return {"summary": summary, "rows": [{"item": a, "value": b} for a, b in rows]}
 
 
@@ -128,7 +153,8 @@ def phase_text(n: dict) -> dict:
     sim = n["simulator"]
     sim_text = (
         f"time-domain simulator (3-DOF, stick-slip at each support): "
-        f"{fmt.length(sim['step_m'])} per cycle over cycles 2–{sim['cycles']}, "
+        f"{fmt.length(sim['step_m'])} per cycle over the steady cycles "
+        f"{sim['cycles'][0]}–{sim['cycles'][1]}, "
         f"{sim['rel_diff']:.1e} relative to the cycle model"
         if sim.get("available")
         else ""
@@ -174,42 +200,110 @@ def paper_text(n: dict) -> dict:
     return {"available": True, "rows": [dict(zip(("claim", "paper", "model"), r)) for r in rows]}
 
 
+def _quantity_text(q: str, x, n: dict) -> str:
+    """A number of the optimisation section in its unit: a speed, or a step (the
+    resolution; the objective in its own kind)."""
+    mode = n["mode"]
+    speedlike = q in ("speed", "nominal speed at ω") or (
+        q == "objective" and n["objective"] == "speed"
+    )
+    return fmt.speed(x, mode) if speedlike else fmt.step(x, mode)
+
+
+def confirmation_note(n: dict) -> str:
+    """Why an optimisation result is not a confirmed optimum, in words ("" when it is one):
+    the solver failed, the optimiser did not confirm it, or its numbers disagree with the
+    cycle model's re-check of the design (:func:`.collect.optimisation_numbers`)."""
+    if not n.get("available") or n["confirmed"]:
+        return ""
+    if not n["success"]:
+        parts = [f"the optimiser did not converge (solver status {n['status']})"]
+    elif not n["claimed_optimal"]:
+        why = f": {n['message']}" if n["message"] else ' (no "optimal": true in the result)'
+        parts = [f"the optimiser did not confirm it{why}"]
+    else:
+        parts = []
+    found = []
+    for x in n["disagreements"]:
+        q, a, b = x["quantity"], x["optimiser"], x["cycle_model"]
+        model = _quantity_text(q, b, n) if not fmt.missing(b) else "none"
+        rel = f" ({abs(a / b - 1):.2g} relative)" if not fmt.missing(b) and b else ""
+        found.append(f"{q} {model}, not the result's {_quantity_text(q, a, n)}{rel}")
+    if found:
+        parts.append("the cycle model's re-check of the design gives " + ", ".join(found))
+    return "Not a confirmed optimum: " + "; ".join(parts) + "."
+
+
 def optimisation_text(n: dict, design_si: dict) -> dict:
-    """The optimisation result: status, operating point, the re-check, the active set."""
+    """The optimisation result: status, operating point, the re-check (a number that
+    disagrees with the cycle model's marked so), the active set, and the note that says
+    when the result is not a confirmed optimum (:func:`confirmation_note`)."""
     if not n.get("available"):
         return n
     rob = n.get("robust")
+    mode = n["mode"]
+    step_u, speed_u = ("m", "m_s") if mode == "translation" else ("rad", "rad_s")
+    off = {x["quantity"] for x in n["disagreements"]}
+
+    def pair(q: str, a, b, missing: str = "—") -> str:
+        check = _quantity_text(q, b, n) if b is not None else missing
+        mark = " (disagree)" if q in off else ""
+        return f"{_quantity_text(q, a, n)} / {check}{mark}"
+
+    status = n["status"] + ("" if n["success"] else " (not converged)")
     rows = [
         ("objective", n["objective"] + (" (its worst case over the tolerances)" if rob else "")),
-        ("solver status", n["status"] + ("" if n["success"] else " (not converged)")),
+        ("solver status", status),
+        (
+            "confirmed optimum (IPOPT succeeded, the cycle model agrees)",
+            "yes" if n["confirmed"] else "no",
+        ),
         ("operating point ω" + (" (commanded)" if rob else ""), fmt.rpm(n["omega_rad_s"])),
     ]
     if rob:
-        sp = lambda x: fmt.speed(x, rob["mode"])  # noqa: E731
-        chk = rob["check_objective_value"]
         rows += [
             (
                 "objective: optimiser / cycle model's worst case at ω",
-                f"{sp(rob['objective_value'])} / "
-                + (sp(chk) if chk is not None else "— (no tolerances given to re-check)"),
+                pair(
+                    "objective",
+                    rob["objective_value"],
+                    rob["check_objective_value"],
+                    "— (no tolerances given to re-check)",
+                ),  # fmt: skip
             ),
             (
                 "nominal speed at ω: optimiser / cycle model re-check",
-                f"{sp(rob['nominal_speed_m_s'])} / {sp(rob['check_nominal_speed_m_s'])}",
+                pair(
+                    "nominal speed at ω", rob["nominal_speed_m_s"], rob["check_nominal_speed_m_s"]
+                ),
             ),
         ]
+    elif "objective" in off:  # the objective itself (speed, resolution: their rows below)
+        bad = next(x for x in n["disagreements"] if x["quantity"] == "objective")
+        rows.append(
+            (
+                "objective: optimiser / cycle model re-check",
+                pair("objective", bad["optimiser"], bad["cycle_model"]),
+            )
+        )
     at = " at ω_max (nominal)" if rob else ""
     rows += [
         (
             f"speed{at}: optimiser / cycle model re-check",
-            f"{fmt.speed(n['speed_m_s'], 'translation')} / "
-            f"{fmt.speed(n['check_speed_m_s'], 'translation')}",
+            pair("speed", n[f"speed_{speed_u}"], n[f"check_speed_{speed_u}"]),
         ),
         (
             f"resolution{at}: optimiser / cycle model re-check",
-            f"{fmt.length(n['resolution_m'])} / {fmt.length(n['check_resolution_m'])}",
+            pair("resolution", n[f"resolution_{step_u}"], n[f"check_resolution_{step_u}"]),
         ),
     ]
+    cs = n["check_settings"]
+    rows.append(
+        (
+            "re-checked at (the optimiser's settings)",
+            f"margin {fmt.percent(cs['margin'])}, Δω = {cs['delta_omega_rad_s'] * fmt.RPM:.3g} rpm",
+        )
+    )
     if n["solve_time_s"] is not None:
         rows.append(("solve time", f"{float(n['solve_time_s']):.2f} s"))
     active = [
@@ -232,6 +326,8 @@ def optimisation_text(n: dict, design_si: dict) -> dict:
         "active": active,
         "bounds": bounds,
         "success": n["success"],
+        "confirmed": n["confirmed"],
+        "note": confirmation_note(n),
     }
 
 
@@ -344,8 +440,10 @@ def control_text(n: dict, margin: float) -> dict:
     }
 
 
-def assumptions(design_si: dict, inertia_given: bool, margin: float, delta_omega: float):
-    """The modelling assumptions behind every number in the report."""
+def assumptions(design: dict, margin: float, delta_omega: float):
+    """The modelling assumptions behind every number in the report (``design``: the
+    :func:`.collect.design_numbers` of the design, with where each value came from)."""
+    design_si, inertia_given = design["si"], design["inertia_given"]
     mass = (
         '"paper": the base accelerates with M (and I), as eq. (4) is printed; the normal '
         "load counts M + 3m"
@@ -363,12 +461,12 @@ def assumptions(design_si: dict, inertia_given: bool, margin: float, delta_omega
             if inertia_given
             else "M l²/12, a uniform triangular plate (the paper gives none)."
         ),
-        f"Offset ratio a = {a:.4g}. "
+        f"Offset ratio a = {a:.4g}, {source_text('a', design['sources'].get('a', {}), True)}."
         + (
-            "The paper gives no a; the preset's 0.078 puts the paper's 0.2 mrad rotation step at "
-            "2196 rpm, and then reproduces its ~40 µm maximum step independently."
-            if abs(a - 0.078) < 1e-12
-            else "Set by the design file."
+            " The paper gives no a; the preset's 0.078 puts the paper's 0.2 mrad rotation step at"
+            " 2196 rpm, and then reproduces its ~40 µm maximum step independently."
+            if abs(a - PAPER_A) < 1e-12
+            else ""
         ),
         "Geometry: the paper's Fig. 4 is lost; the adopted layout (Section 2) keeps the "
         "threefold symmetry and agrees with eqs. (10)–(13) and (21).",
@@ -387,9 +485,18 @@ def present(n: dict, design_source: str = "") -> dict:
     s = n["settings"]
     margin, dw = s["margin"], s["delta_omega_rad_s"]
     prov = n["provenance"]
+    opt = optimisation_text(n["optimisation"], n["design"]["si"])
+    flag = ""
+    if opt.get("available") and not opt["confirmed"]:  # said in the title, the header, a note
+        flag = "not a confirmed optimum"
+        if design_source.startswith("optimum of "):
+            design_source = "result of " + design_source.removeprefix("optimum of ")
+        design_source += f" — {flag}"
     return {
         "meta": {
-            "title": "Design report",
+            "title": "Design report" + (f": {flag}" if flag else ""),
+            "flag": flag,
+            "note": opt.get("note", ""),
             "subtitle": n["design"]["name"],
             "version": prov["version"],
             "model_version": prov["model_version"],
@@ -404,10 +511,10 @@ def present(n: dict, design_source: str = "") -> dict:
         "range": range_text(n["range"], margin, dw),
         "phase": phase_text(n["phase"]),
         "paper": paper_text(n["paper"]),
-        "optimisation": optimisation_text(n["optimisation"], n["design"]["si"]),
+        "optimisation": opt,
         "study": study_text(n["study"]),
         "errata": errata_text(n["errata"]),
         "control": control_text(n["control"], margin),
         "robustness": robustness.text(n["robustness"]),
-        "assumptions": assumptions(n["design"]["si"], n["design"]["inertia_given"], margin, dw),
+        "assumptions": assumptions(n["design"], margin, dw),
     }

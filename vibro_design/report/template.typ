@@ -22,7 +22,7 @@
   header: context {
     if counter(page).get().first() > 1 [
       #set text(8pt, fill: luma(90))
-      vibro-design #meta.version — design report: #meta.subtitle
+      vibro-design #meta.version — design report: #meta.subtitle#if meta.flag != "" [ — *#meta.flag*]
     ]
   },
 )
@@ -57,6 +57,11 @@
   ]
 ]
 
+#let warning(body) = block(
+  fill: rgb("#fdecea"), stroke: 0.8pt + rgb("#c62828"), inset: 8pt, radius: 3pt, width: 100%,
+)[#text(fill: rgb("#8e0000"))[#body]]
+#if meta.note != "" { warning[*#meta.note*] }
+
 #let tr = d.range.translation
 #let rot = d.range.rotation
 #block(fill: luma(245), inset: 8pt, radius: 3pt, width: 100%)[
@@ -83,9 +88,9 @@
 // ----------------------------------------------------------------- design & geometry
 = Design parameters and geometry
 #table(
-  columns: (auto, auto, 1fr),
-  table.header([symbol], [value], [meaning]),
-  ..d.design.rows.map(r => ([#r.symbol], [#r.value], [#r.description])).flatten(),
+  columns: (auto, auto, 1fr, auto),
+  table.header([symbol], [value], [meaning], [from]),
+  ..d.design.rows.map(r => ([#r.symbol], [#r.value], [#r.description], [#r.source])).flatten(),
 )
 
 #grid(
@@ -119,8 +124,8 @@ A motor with sense s turns its mass as θ#sub[i] = s ω t; reversing a command n
     rotation (bottom), from the per-cycle model. Shaded: the operating range
     ω#sub[onset] … ω#sub[max]\; grey: beyond the first limit, where the curves end (the
     model does not hold there)#if d.design.is_paper [; squares: the paper's published points
-    (Sect. V–VI)]. Where there is no range, ω#sub[max] lies below ω#sub[onset] and the panel
-    says so.])
+    (Sect. V–VI)]. Where there is no range, the panel says why (as
+    `vibro-design range` does).])
 
 // --------------------------------------------------------------------------- one cycle
 = One cycle
@@ -148,7 +153,7 @@ net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
 = Optimisation result
 #let opt = d.optimisation
 #if opt.available [
-  #if not opt.success [*The optimiser did not converge: the design below is not an optimum.*]
+  #if opt.note != "" { warning[*#opt.note*] }
   #kv(opt.rows)
   #if opt.active.len() > 0 [
     *Active bounds and constraints.* Sensitivity: the relative gain of the objective per
@@ -163,7 +168,7 @@ net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
   #if opt.bounds.len() > 0 [
     #table(
       columns: (auto, auto, auto, auto),
-      table.header([variable], [lower], [optimum], [upper]),
+      table.header([variable], [lower], [result], [upper]),
       ..opt.bounds.map(b => ([#b.name], [#b.lower], [#b.value], [#b.upper])).flatten(),
     )
   ]

@@ -230,17 +230,21 @@ def _num(x):
 class Evaluator:
     """The cycle model's quantities of the scenarios of one design, mode and box."""
 
-    def __init__(self, d: Design, unc: Uncertainty, mode: str, delta_omega: float, margin):
+    def __init__(self, d: Design, unc: Uncertainty, mode: str, delta_omega: float, margin,
+                 resolution_margin=None):  # fmt: skip
         self.d, self.unc, self.mode = d, unc, mode
         self.delta_omega, self.margin = float(delta_omega), float(margin)
+        #: the margin of the operating range within which a resolution exists
+        self.resolution_margin = float(margin if resolution_margin is None else resolution_margin)
         self.k = len(unc.names)
         self._perf: dict = {}
 
-    def _performance(self, U):
-        key = np.asarray(U, float).tobytes()
+    def _performance(self, U, margin=None):
+        margin = self.margin if margin is None else margin
+        key = (margin, np.asarray(U, float).tobytes())
         if key not in self._perf:
             batch = self.unc.at(self.d, U)
-            self._perf[key] = performance(batch, self.mode, self.delta_omega, self.margin)
+            self._perf[key] = performance(batch, self.mode, self.delta_omega, margin)
         return self._perf[key]
 
     def limit(self, U):
@@ -251,7 +255,9 @@ class Evaluator:
         return np.asarray(self._performance(U).range.omega_onset, float)
 
     def resolution(self, U):
-        return np.asarray(self._performance(U).resolution, float)
+        """The step at each scenario's omega_onset + delta_omega, within its operating range
+        (:attr:`resolution_margin`) [m] or [rad]."""
+        return np.asarray(self._performance(U, self.resolution_margin).resolution, float)
 
     def speed(self, omega: float):
         """The velocity of each scenario at the speed ``omega`` (NaN where the cycle model
@@ -309,6 +315,7 @@ def worst_case(
     omega: float | None = None,
     resolution: bool = True,
     effects: bool = False,
+    resolution_margin: float | None = None,
 ) -> ModeWorst:
     """The robust figures of a design in one mode (see module docstring).
 
@@ -330,8 +337,12 @@ def worst_case(
     effects : bool
         Say, for each worst case, which parameters it does not depend on
         (:attr:`Worst.effect`).
+    resolution_margin : float, optional
+        The margin of the operating range within which a resolution exists (omega_onset +
+        delta_omega <= (1 - margin) x the first limit, as ``range``); default ``margin``.
+        ``check`` locates its window without a margin and its resolution with one.
     """
-    ev = Evaluator(d, unc, mode, delta_omega, margin)
+    ev = Evaluator(d, unc, mode, delta_omega, margin, resolution_margin)
     lim = ev.worst("limit", ev.limit)
     on = ev.worst("onset", ev.onset)
     lo, hi = window(unc, lim.value, on.value)
@@ -344,7 +355,7 @@ def worst_case(
     speed_fun = ev.speed(slow) if ok else (lambda U: np.full(len(U), np.nan))
     sp = ev.worst("speed", speed_fun)
     res = ev.worst("resolution", ev.resolution) if resolution else None
-    nom = performance(d, mode, delta_omega, margin)
+    nom = performance(d, mode, delta_omega, ev.resolution_margin)
     nom_speed = math.nan
     if math.isfinite(w):
         c = cycle(d, w, mode)  # NaN at or beyond a limit: the nominal design tips there
