@@ -372,8 +372,9 @@ def test_a_long_simulation_stops_cleanly_on_a_signal(tmp_path, sig, code, word):
     assert p.poll() is None, "the simulation ended before the signal"
     p.send_signal(sig)
     _, err = p.communicate(timeout=60)
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert p.returncode == code and lines == [f"vibro-design: {word}"], err
+    # exactly one line: no blank one before it either (click echoes one after a "^C"; on a
+    # pipe, as here, there is no "^C" to follow)
+    assert p.returncode == code and err.splitlines() == [f"vibro-design: {word}"], err
     assert list(tmp_path.iterdir()) == []
 
 

@@ -57,7 +57,7 @@ def count(n: int, noun: str) -> str:
 
 def rpm(omega) -> str:
     """'2250.0 rpm' [rad/s in]."""
-    return "—" if missing(omega) else f"{omega * RPM:.1f} rpm"
+    return fixed(omega, 1, "rpm", RPM)
 
 
 def length(x, digits: int = 4) -> str:

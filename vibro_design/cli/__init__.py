@@ -53,6 +53,10 @@ class PipeClosed(Exception):
     """stdout's reader went away while a command wrote (``vibro-design ... | head``)."""
 
 
+class Interrupted(BaseException):  # noqa: N818 (a signal, as KeyboardInterrupt)
+    """A Ctrl-C or SIGTERM (its ``KeyboardInterrupt``, ``args[0]``) that ended a command."""
+
+
 class LazyGroup(click.Group):
     """A click group whose commands are imported on first use."""
 
@@ -71,11 +75,14 @@ class LazyGroup(click.Group):
 
     def invoke(self, ctx):
         """The command; a broken pipe leaves it as :class:`PipeClosed` (click would turn it
-        into exit status 1, which this command line keeps for internal errors)."""
+        into exit status 1, which this command line keeps for internal errors), a Ctrl-C or
+        SIGTERM as :class:`Interrupted` (click would print a blank line first)."""
         try:
             return super().invoke(ctx)
         except BrokenPipeError:
             raise PipeClosed from None
+        except KeyboardInterrupt as exc:
+            raise Interrupted(exc) from exc
 
     def list_commands(self, ctx):
         return sorted(COMMANDS)
@@ -285,6 +292,13 @@ def _run(argv) -> int:
     except click.exceptions.NoArgsIsHelpError as exc:  # `vibro-design` alone: the help
         click.echo(exc.ctx.get_help())
         return 0
+    except Interrupted as exc:  # one line; on a terminal after the "^C" it echoed
+        if _isatty(sys.stderr):
+            click.echo(err=True)
+        sig = exc.args[0]
+        word, code = ("terminated", 143) if isinstance(sig, Terminated) else ("interrupted", 130)
+        click.echo(f"vibro-design: {word}", err=True)
+        return code
     except click.exceptions.Abort as exc:  # click turns Ctrl-C (and SIGTERM) into Abort
         if isinstance(exc.__cause__, Terminated):
             click.echo("vibro-design: terminated", err=True)
@@ -332,6 +346,13 @@ def _run(argv) -> int:
         click.echo(f"vibro-design: {word}", err=True)
         return code
     return rv if isinstance(rv, int) else 0
+
+
+def _isatty(stream) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError, OSError):
+        return False
 
 
 def _signal_in(exc: BaseException) -> KeyboardInterrupt | None:

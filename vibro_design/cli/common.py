@@ -10,6 +10,7 @@ from pathlib import Path
 
 import click
 
+from .. import fmt
 from ..design import Design, apply_settings, load, paper_design, physical_warnings
 from ..errors import InputError
 from ..units import parse
@@ -320,4 +321,4 @@ def rpm_str(omega: float) -> str:
     """'2250.0 rpm (235.62 rad/s)' or '—' for non-finite."""
     if omega is None or not math.isfinite(omega):
         return "—"
-    return f"{omega * 60 / (2 * math.pi):.1f} rpm ({omega:.2f} rad/s)"
+    return f"{fmt.fixed(omega, 1, 'rpm', fmt.RPM)} ({fmt.fixed(omega, 2, 'rad/s')})"

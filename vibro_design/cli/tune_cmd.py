@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from .. import fmt
 from .common import (
     _clean,
     as_typed,
@@ -125,7 +126,7 @@ def tune(
         unwritten = f"; --out {out} not written" if out is not None else ""
         warn(
             f"the best gains found reach a speed error of {res.speed_error_max:.3%}, above the "
-            f"target {tgt:.3%} (try {_advice(feedforward)}){unwritten}"
+            f"target {fmt.percent(tgt, 4)} (try {_advice(feedforward)}){unwritten}"
         )
         raise click.exceptions.Exit(3)
 
@@ -189,7 +190,7 @@ def _print(res, out) -> None:
             f"{res.speed_error_max_rad_s * 30 / math.pi:.3g} rpm), RMS {res.speed_error_rms:.3%}",
         ),
         ("default gains", f"largest {res.default_error_max:.3%}"),
-        ("target", f"{res.target:.3%}: {'met' if res.meets_target else 'NOT met'}"),
+        ("target", f"{fmt.percent(res.target, 4)}: {'met' if res.meets_target else 'NOT met'}"),
         ("model error tolerated", f"{res.model_error:.0%}"),
     ]
     for w, a, b in zip(res.omega, res.error_max, res.error_rms):
