@@ -57,7 +57,10 @@ class Cycle:
     Angles [rad], displacements [m] (translation) or [rad] (rotation). ``theta1`` is where
     the forward (drive-direction) slip starts, ``theta2`` where it stops, ``theta3`` where the
     reverse slip that follows stops, ``theta_reverse_start`` where that reverse slip starts;
-    NaN where the pattern has no such event. ``forward`` and ``reverse`` are the
+    NaN where the pattern has no such event. The events follow each other within one
+    revolution from the forward start: theta1 in [0, 2 pi) and
+    theta1 <= theta2 <= theta3 <= theta1 + 2 pi (so theta2 and theta3 may exceed 2 pi; a
+    continuous cycle's theta3 is theta1 + 2 pi). ``forward`` and ``reverse`` are the
     displacements of the two slips along the command's nominal axis; ``step`` their sum.
     """
 
