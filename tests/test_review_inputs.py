@@ -165,7 +165,7 @@ def test_a_good_design_file_with_both_tables_is_read(tmp_path):
     f = tmp_path / "f.toml"
     f.write_text('[design]\nname = "p"\n[operating]\ntranslation_omega = "2250rpm"\n'
                  '[uncertainty]\nmu = "20%"\nspeed_error = "2%"\n')  # fmt: skip
-    from vibro_design.design import read
+    from vibro_design.designfile import read
 
     got = read(f)
     assert got.design == load(f) == paper_design()

@@ -378,8 +378,8 @@ FILE_TABLES: dict[str, tuple[str, ...]] = {
 def _check_tables(data: dict, path) -> None:
     """Refuse what a design file with a ``[design]`` table may not hold: an unknown table,
     an unknown key in ``[operating]`` or ``[uncertainty]``, a value outside the tables (a
-    typo is never silently ignored). Their values are checked by :func:`file_operating` and
-    :func:`file_tolerances`, for every command that reads the file."""
+    typo is never silently ignored). Their values are checked by
+    :func:`vibro_design.designfile.read`, for every command that reads the file."""
     extra = FILE_TABLES
     known = ", ".join(("design", *extra))
     for key, value in data.items():
@@ -400,99 +400,6 @@ def _check_tables(data: dict, path) -> None:
                 raise InputError(
                     f"design file {path} [{key}] {k}: {what} (known: {', '.join(extra[key])})"
                 )
-
-
-def _in_file(where: str, key: str, exc, text: str | None = None) -> InputError:
-    """An error of one key of a design file's table, said of that key (not of the
-    ``--uncertain`` option the library's message names), with the value as written
-    (``text``) where the message does not quote it already."""
-    msg = str(exc).removeprefix("uncertain ").replace(f"`{key}`", key)
-    if not msg.startswith(key):
-        msg = f"{key}: {msg}"
-    if text is not None and repr(text) not in msg:
-        msg += f" (got {text!r})"
-    return InputError(f"{where} {msg}")
-
-
-def file_operating(data: dict, path) -> dict[str, float]:
-    """The commanded speeds of a design file's ``[operating]`` table [rad/s], by mode
-    (``translation_omega`` -> ``translation``): each a speed > 0, units allowed.
-
-    Raises
-    ------
-    InputError
-        Naming the file, the table and the key.
-    """
-    out = {}
-    for key, value in data.get("operating", {}).items():
-        where = f"design file {path} [operating]"
-        try:
-            w = parse(value, "angular_speed", key)
-        except InputError as exc:
-            raise _in_file(where, key, exc) from None
-        if not w > 0:
-            raise InputError(f"{where} {key}: must be a speed > 0 (got {value!r})")
-        out[key.removesuffix("_omega")] = w
-    return out
-
-
-def file_tolerances(data: dict, path, d: Design) -> tuple[list[str], str | None]:
-    """The tolerances of a design file's ``[uncertainty]`` table, checked: ``NAME=TOL``
-    texts as ``--uncertain`` takes them (each a tolerance that keeps the design ``d``
-    valid: :meth:`vibro_design.robust.Uncertainty.bounds`), and the ``speed_error`` text
-    (None without one). A speed error naming a ``tune --json`` file is read by the command
-    that uses it.
-
-    Raises
-    ------
-    InputError
-        Naming the file, the table and the key.
-    """
-    table = data.get("uncertainty", {})
-    if not table:
-        return [], None
-    from .robust.uncertainty import Uncertainty
-
-    where = f"design file {path} [uncertainty]"
-    items, speed_error = [], None
-    for key, value in table.items():
-        text = str(value)
-        try:
-            if key == "speed_error":
-                speed_error = text
-                if not text.endswith(".json"):
-                    Uncertainty.parse((), text)
-                continue
-            unc = Uncertainty.parse([f"{key}={text}"])
-        except InputError as exc:
-            raise _in_file(where, key, exc, text) from None
-        try:
-            unc.bounds(d)
-        except InputError as exc:  # says the tolerance and the value it reaches
-            raise _in_file(where, key, exc) from None
-        items.append(f"{key}={text}")
-    return items, speed_error
-
-
-@dataclass(frozen=True)
-class DesignFile:
-    """A design file, read and checked (:func:`read`).
-
-    Attributes
-    ----------
-    design : Design
-    operating : dict
-        Mode -> commanded speed of its ``[operating]`` table [rad/s].
-    tolerances : list of str
-        Its ``[uncertainty]`` tolerances, ``NAME=TOL`` as ``--uncertain`` takes them.
-    speed_error : str or None
-        Its ``[uncertainty]`` speed error, as ``--speed-error`` takes it.
-    """
-
-    design: Design
-    operating: dict
-    tolerances: list
-    speed_error: str | None
 
 
 def _top_level(data: dict, path) -> None:
@@ -520,30 +427,20 @@ def _top_level(data: dict, path) -> None:
         raise InputError(f"design file {path}: empty file (expected a [design] table)")
 
 
-def read(path: str | Path) -> DesignFile:
-    """Read a design file (TOML), every table checked: the one loader of design files.
+def parse_file(path: str | Path) -> tuple[dict, Design]:
+    """Read a design file (TOML): its tables as read, and its design.
 
     The parameters sit in a ``[design]`` table or at the top level; values are SI numbers or
     strings with units (``r = "2mm"``). A ``preset = "paper"`` key starts from a preset.
     Beside ``[design]`` a file may carry ``[operating]`` and ``[uncertainty]`` (see
-    :data:`FILE_TABLES`), their values checked by the rules of the commands that use them
-    (:func:`file_operating`, :func:`file_tolerances`); any other table or key is refused.
-
-    Parameters
-    ----------
-    path : str or Path
-        The design file.
-
-    Returns
-    -------
-    DesignFile
+    :data:`FILE_TABLES`); any other table or key is refused. Those two tables' values are
+    checked by :func:`vibro_design.designfile.read`, the loader every command uses.
 
     Raises
     ------
     InputError
         Naming the file and the table or key, for a file that cannot be read, an unknown
-        table or key, a parameter outside its domain, or a value of ``[operating]`` or
-        ``[uncertainty]`` that breaks its rule.
+        table or key, or a parameter outside its domain.
     """
     from .tomlfile import read_toml
 
@@ -553,14 +450,13 @@ def read(path: str | Path) -> DesignFile:
         _check_tables(data, path)
     else:
         _top_level(data, path)
-    d = _design_of(data, path, p.name)
-    items, speed_error = file_tolerances(data, path, d)
-    return DesignFile(d, file_operating(data, path), items, speed_error)
+    return data, _design_of(data, path, p.name)
 
 
 def load(path: str | Path) -> Design:
-    """The design of a design file (:func:`read`, which checks every table)."""
-    return read(path).design
+    """The design of a design file (:func:`parse_file`; :func:`vibro_design.designfile.read`
+    also checks the values of its ``[operating]`` and ``[uncertainty]`` tables)."""
+    return parse_file(path)[1]
 
 
 def _design_of(data: dict, path, default_name: str) -> Design:

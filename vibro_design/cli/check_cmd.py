@@ -39,27 +39,15 @@ def _operating_points(design_file) -> dict:
 
 def _operating_entries(design_file) -> dict:
     """:func:`_operating_points` with where each came from: mode -> (the speed [rad/s], the
-    file, the table, the key and its text as written)."""
+    file, the table and the key), read by the one loader of design files
+    (:func:`vibro_design.designfile.read`, which checks each speed > 0)."""
     if design_file is None:
         return {}
-    from ..errors import InputError
-    from ..tomlfile import read_toml
-    from ..units import parse
+    from ..designfile import read
 
-    data = read_toml(design_file, f"design file {design_file}")
-    table = data.get("operating", {})
-    if not isinstance(table, dict):
-        raise InputError(f"design file {design_file}: [operating] must be a table")
-    out = {}
-    for mode in ("translation", "rotation"):
-        key = f"{mode}_omega"
-        if key in table:
-            where = f"design file {design_file} [operating] {key}"
-            w = parse(table[key], "angular_speed", where)
-            if not (math.isfinite(w) and w > 0):
-                raise InputError(f"{where}: must be a speed > 0 (got {table[key]!r})")
-            out[mode] = (w, f"{where} {table[key]!r}")
-    return out
+    where = f"design file {design_file} [operating]"
+    speeds = read(design_file).operating
+    return {m: (w, f"{where} {m}_omega {rpm_str(w)}") for m, w in speeds.items()}
 
 
 def _commanded(d, stored: dict, given: dict, modes) -> dict:
@@ -127,19 +115,6 @@ def _invalid_nominal(r) -> str | None:
     return f"at the commanded {r.mode} speed {rpm_str(r.omega)} the nominal design is {why}"
 
 
-def _in_file(where: str, key: str, exc) -> Exception:
-    """An error of one key of a design file's ``[uncertainty]`` table, said of that key:
-    the library's message names the option it would come from (``--uncertain``,
-    ``--speed-error``, a quoted `` `name` ``), which the user did not give."""
-    from ..errors import InputError
-
-    text = str(exc).removeprefix("uncertain ").removeprefix("--speed-error ")
-    text = text.replace(f"`{key}`", key)
-    if not text.startswith(key):
-        text = f"{key}: {text}"
-    return InputError(f"{where} {text}")
-
-
 def _file_tolerances(design_file, d=None, notes=None) -> tuple[list, str | None, dict | None]:
     """The tolerances a design file says it was designed for (its ``[uncertainty]`` table,
     written by ``optimise --uncertain ... --out``), checked: ``NAME=TOL`` texts as
@@ -158,37 +133,33 @@ def _file_tolerances(design_file, d=None, notes=None) -> tuple[list, str | None,
         Naming the file, the table and the key (not the --uncertain / --speed-error
         options, which the user did not give).
     """
+    from ..designfile import file_error, read
     from ..errors import InputError
-    from ..tomlfile import read_toml
     from .robust_options import speed_error_text
 
     if design_file is None:
         return [], None, None
-    table = read_toml(design_file, f"design file {design_file}").get("uncertainty", {})
-    if not isinstance(table, dict):
-        raise InputError(f"design file {design_file}: [uncertainty] must be a table")
+    df = read(design_file)  # every tolerance parses and keeps the file's own design valid
     where = f"design file {design_file} [uncertainty]"
-    items = []
-    for k, v in table.items():
-        if k == "speed_error":
-            continue
-        try:
-            unc = parse_uncertainty([f"{k}={v}"])
-            if d is not None:
-                unc.bounds(d)
-        except InputError as exc:
-            raise _in_file(where, k, exc) from None
-        items.append(f"{k}={v}")
+    items = list(df.tolerances)
+    if d is not None:  # and the design as --set changed it
+        for item in items:
+            try:
+                parse_uncertainty([item]).bounds(d)
+            except InputError as exc:
+                raise file_error(where, item.split("=", 1)[0], exc) from None
     se, source = None, None
-    if "speed_error" in table:
+    if df.speed_error is not None:
         try:
-            se, source = speed_error_text(str(table["speed_error"]))
+            se, source = speed_error_text(df.speed_error)
             parse_uncertainty((), se)
         except InputError as exc:
-            raise _in_file(where, "speed_error", exc) from None
-    if table:
+            raise file_error(where, "speed_error", exc) from None
+    shown = [item.replace("=", " ", 1) for item in items]
+    shown += [] if df.speed_error is None else [f"speed_error {df.speed_error}"]
+    if shown:
         note = f"vibro-design: note: the tolerances of {design_file} [uncertainty]: " + ", ".join(
-            f"{k} {v}" for k, v in table.items()
+            shown
         )
         if notes is None:
             click.echo(note, err=True)
@@ -415,6 +386,7 @@ def check(
     exit status 3 when no mode is left to check, or when the nominal design lies outside the
     cycle model's validity at a commanded speed (tipping, lift-off)."""
     from .. import provenance
+    from ..designfile import file_error
     from ..errors import InputError
     from ..robust.check import check as run_check
 
@@ -441,7 +413,7 @@ def check(
         if not (from_file and exc.param == "speed_error"):
             raise
         # the file's speed error, not an option the user gave
-        raise _in_file(f"design file {design_file} [uncertainty]", "speed_error", exc) from None
+        raise file_error(f"design file {design_file} [uncertainty]", "speed_error", exc) from None
     for note in notes:
         click.echo(note, err=True)
     # a mode without a range (and no commanded speed given) has nothing to sample

@@ -11,7 +11,7 @@ from pathlib import Path
 import click
 
 from .. import fmt
-from ..design import Design, apply_settings, load, paper_design, physical_warnings
+from ..design import Design, apply_settings, paper_design, physical_warnings
 from ..errors import InputError
 from ..units import parse
 
@@ -242,8 +242,11 @@ def delta_omega_option(help: str | None = None):
 
 
 def get_design(design_file: Path | None, sets) -> Design:
-    """The design from --design and --set (the paper preset when no file is given)."""
-    d = load(design_file) if design_file is not None else paper_design()
+    """The design from --design and --set (the paper preset when no file is given); the
+    file read whole, every table checked (:func:`vibro_design.designfile.read`)."""
+    from ..designfile import read
+
+    d = read(design_file).design if design_file is not None else paper_design()
     d = apply_settings(d, list(sets))
     for w in physical_warnings(d):
         warn(w)

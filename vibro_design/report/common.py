@@ -39,7 +39,7 @@ def value_sources(design_file=None, sets=()) -> dict[str, dict]:
     Parameters
     ----------
     design_file : path, optional
-        The design file, already read by :func:`vibro_design.design.load` (so valid).
+        The design file, already read by :func:`vibro_design.designfile.read` (so valid).
     sets : sequence of str
         The ``NAME=VALUE`` items of ``--set``, as typed.
 
@@ -49,13 +49,11 @@ def value_sources(design_file=None, sets=()) -> dict[str, dict]:
         parameter -> ``{"kind": "preset" | "file" | "set", "detail": str}`` (the file's
         name, the ``--set`` item; "" for the preset).
     """
-    from ..design import PARAMETERS
+    from ..design import PARAMETERS, parse_file
 
     in_file: set[str] = set()
     if design_file is not None:
-        from ..tomlfile import read_toml
-
-        data = read_toml(design_file, f"design file {design_file}")
+        data, _ = parse_file(design_file)
         table = data.get("design", data)
         in_file = {k for k in table if k in PARAMETERS} if isinstance(table, dict) else set()
     typed = {s.split("=", 1)[0].strip(): s.strip() for s in sets if "=" in s}
