@@ -25,3 +25,10 @@ def test_a_half_percent_margin_is_written_as_such(tmp_path):
 
     p = run("range", "--set", "a=0.03", "--margin", "0.005", check=0)
     assert "with a 0.5% margin" in p.stderr and "(99.5% of lift-off)" in p.stderr, p.stderr
+
+
+def test_a_relative_error_that_rounds_to_zero_is_unsigned():
+    """`plan` printed "achieved 1.0000 mrad of 1.0000 mrad (-0.00%)" (a second review)."""
+    assert fmt.signed_percent(-1e-7) == "0.00%"
+    assert fmt.signed_percent(0.0123) == "+1.23%"
+    assert fmt.signed_percent(-0.0123) == "-1.23%"

@@ -283,3 +283,19 @@ def test_baseline_limit_labels_never_overlap(tmp_path):
                 dx = min(b.x1, c.x1) - max(b.x0, c.x0)
                 dy = min(b.y1, c.y1) - max(b.y0, c.y0)
                 assert dx <= 0.5 or dy <= 0.5, (omega_max, b, c)
+
+
+def test_a_commanded_speed_past_tipping_exits_3_as_check_does(tmp_path, capsys):
+    """A design file's [operating] speed past tipping: check exits 3; the report, which
+    samples the design there, did not (found by a second review). It is written (its
+    robustness section counts the samples' failures) and the command exits 3, one line."""
+    f = tmp_path / "d.toml"
+    f.write_text(
+        '[design]\n[operating]\ntranslation_omega = "3000rpm"\n[uncertainty]\nmu = "10%"\n'
+    )
+    out = tmp_path / "r.pdf"
+    code, _, err = call(capsys, "report", "--design", f, "-o", out)
+    assert code == 3 and out.is_file()
+    lines = [ln for ln in err.splitlines() if not ln.startswith("vibro-design: note:")]
+    assert len(lines) == 1 and "past tipping" in lines[0] and "3000.0 rpm" in lines[0], err
+    assert call(capsys, "check", "--design", f, "--samples", "10", "--simulate", "0")[0] == 3

@@ -141,6 +141,11 @@ BAD_FILES = [
     ('[uncertainty]\nmu = "abc"\n', "[uncertainty] mu", "not a number or a percentage"),
     ('[uncertainty]\nmu = 0.6\n', "[uncertainty] mu", "leaves the parameter's domain"),
     ('[uncertainty]\nspeed_error = "5kg"\n', "[uncertainty] speed_error", "angular speed"),
+    # found by a second review: range, cycle and report took what check refused
+    ('[operating]\ntranslation_omega = "9500rpm"\n', "[operating] translation_omega",
+     "beyond the motor's speed limit 9000.0 rpm"),
+    ('[uncertainty]\nspeed_error = "missing.json"\n', "[uncertainty] speed_error",
+     "missing.json: no such file"),
 ]  # fmt: skip
 COMMANDS = [
     ("range",),

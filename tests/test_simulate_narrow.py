@@ -59,3 +59,22 @@ def test_the_general_slip_finds_the_narrow_window(model_step):
 def test_the_closed_form_agrees(model_step):
     # the closed form solves the same glide analytically: to the same 1e-13 m
     assert _steps() == pytest.approx(model_step, abs=1e-13)
+
+
+@pytest.mark.parametrize(
+    ("phase_deg", "kw"),
+    [(60, {}), (-60, {}), (60, {"glide": False}), (0, {"samples_per_rev": 64})],
+)
+def test_a_dip_on_the_boundary_of_the_stick_tests_stretches_is_found(model_step, phase_deg, kw):
+    """The stick test samples in stretches of 32 spacings; a dip whose lowest sample fell
+    on a stretch's end was a minimum of neither stretch (found by a second review: with
+    the motors turned by 60 degrees, or 64 samples a revolution, the step was 0 again).
+    The reactions are now sampled one spacing beyond either end."""
+    ph = math.radians(phase_deg)
+    run = simulate(
+        NARROW, [segment(None, "rotation", OMEGA, 4 * 2 * math.pi / OMEGA, phase=(ph, ph, ph))],
+        record=False, closed_form=False, repeat=False, **kw,
+    )  # fmt: skip
+    # the bounds of the two tests above: 1e-13 m on the glide, 5e-12 m on the general slip
+    tol = 5e-12 if kw.get("glide") is False else 1e-13
+    assert run.cycles.step.values == pytest.approx(model_step, abs=tol)

@@ -129,3 +129,12 @@ def test_the_last_cycle_of_a_general_slip_is_as_exact_as_the_others():
     assert k is not None
     # the simulator's bound against the cycle model (README "Simulator"): 1e-6
     assert run.cycles["step"].values[k:] == pytest.approx(step, rel=1e-6)
+
+
+def test_too_few_cycles_are_not_judged(capsys):
+    """Two cycles (one after the first) cannot show a settled motion, nor an unsettled one:
+    settled is null and nothing is warned (a second review found a warning that the last
+    two cycles differed, where they agreed to 1e-15)."""
+    code, out, err = _run(capsys, "--omega", "2250rpm", "--duration", "0.06s", "--json")
+    data = json.loads(out)
+    assert code == 0 and err == "" and data["cycles"] == 2 and data["settled"] is None

@@ -15,7 +15,8 @@ from pathlib import Path
 
 from .design import Design, parse_file
 from .errors import InputError
-from .robust.uncertainty import Uncertainty
+from .fmt import speed_rpm
+from .robust.uncertainty import Uncertainty, tune_speed_error
 from .units import parse
 
 
@@ -40,7 +41,7 @@ def read(path: str | Path) -> DesignFile:
     """
     data, d = parse_file(path)
     items, speed_error = file_tolerances(data, path, d)
-    return DesignFile(d, file_operating(data, path), items, speed_error)
+    return DesignFile(d, file_operating(data, path, d), items, speed_error)
 
 
 def file_error(where: str, key: str, exc, text: str | None = None) -> InputError:
@@ -50,14 +51,16 @@ def file_error(where: str, key: str, exc, text: str | None = None) -> InputError
     msg = str(exc).removeprefix("uncertain ").replace(f"`{key}`", key)
     if not msg.startswith(key):
         msg = f"{key}: {msg}"
-    if text is not None and repr(text) not in msg:
+    if text is not None and text not in msg:
         msg += f" (got {text!r})"
     return InputError(f"{where} {msg}")
 
 
-def file_operating(data: dict, path) -> dict[str, float]:
+def file_operating(data: dict, path, d: Design) -> dict[str, float]:
     """The commanded speeds of a design file's ``[operating]`` table [rad/s], by mode
-    (``translation_omega`` -> ``translation``): each a speed > 0, units allowed.
+    (``translation_omega`` -> ``translation``): each a speed > 0, units allowed, and within
+    the motor's speed limit of the design ``d`` (the motor cannot be commanded beyond it:
+    ``check`` and ``simulate`` refuse such a speed given as an option).
 
     Raises
     ------
@@ -73,6 +76,11 @@ def file_operating(data: dict, path) -> dict[str, float]:
             raise file_error(where, key, exc) from None
         if not w > 0:
             raise InputError(f"{where} {key}: must be a speed > 0 (got {value!r})")
+        if w > d.omega_motor_max:
+            raise InputError(
+                f"{where} {key} {value!r}: beyond the motor's speed limit "
+                f"{speed_rpm(d.omega_motor_max)} (omega_motor_max)"
+            )
         out[key.removesuffix("_omega")] = w
     return out
 
@@ -99,7 +107,9 @@ def file_tolerances(data: dict, path, d: Design) -> tuple[list[str], str | None]
         try:
             if key == "speed_error":
                 speed_error = text
-                if not text.endswith(".json"):
+                if text.endswith(".json"):  # a `tune --json` file: it must hold one
+                    tune_speed_error(text)
+                else:
                     Uncertainty.parse((), text)
                 continue
             unc = Uncertainty.parse([f"{key}={text}"])

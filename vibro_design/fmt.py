@@ -60,6 +60,14 @@ def rpm(omega) -> str:
     return fixed(omega, 1, "rpm", RPM)
 
 
+def speed_rpm(omega) -> str:
+    """'2250.0 rpm (235.62 rad/s)' [rad/s in], the command line's speeds; "—" when missing."""
+    w = math.nan if omega is None else float(omega)
+    if not math.isfinite(w):
+        return "—"
+    return f"{fixed(w, 1, 'rpm', RPM)} ({fixed(w, 2, 'rad/s')})"
+
+
 def length(x, digits: int = 4) -> str:
     """A length [m]: nm below 1 µm, µm below 1 mm, else mm; "< 1 pm" below a picometre
     (far below anything the model resolves, e.g. an ideal run's pose error)."""
@@ -118,3 +126,12 @@ def param(key: str, value) -> str:
 def percent(x, digits: int = 2) -> str:
     """0.05 -> '5%' (up to ``digits`` decimals, trailing zeros dropped)."""
     return f"{round(x * 100, digits):g}%"
+
+
+def signed_percent(x, digits: int = 2) -> str:
+    """0.0123 -> '+1.23%' with ``digits`` decimals; a value that rounds to zero prints
+    unsigned ('0.00%'); "—" when missing."""
+    if missing(x):
+        return "—"
+    s = fixed(100.0 * x, digits)
+    return f"{'+' if float(s) > 0 else ''}{s}%"

@@ -322,6 +322,4 @@ def replacing(path, option: str) -> None:
 
 def rpm_str(omega: float) -> str:
     """'2250.0 rpm (235.62 rad/s)' or '—' for non-finite."""
-    if omega is None or not math.isfinite(omega):
-        return "—"
-    return f"{fmt.fixed(omega, 1, 'rpm', fmt.RPM)} ({fmt.fixed(omega, 2, 'rad/s')})"
+    return fmt.speed_rpm(omega)

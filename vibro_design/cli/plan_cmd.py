@@ -245,7 +245,7 @@ def _write_outputs(out_dir: Path, files: dict, design_name) -> None:
 
 
 def _pct(x) -> str:
-    return "—" if not math.isfinite(x) else f"{x:.2%}"
+    return "—" if not math.isfinite(x) else fmt.fixed(100.0 * x, 2) + "%"
 
 
 def _length(x: float, digits: int = 6) -> str:
@@ -345,7 +345,10 @@ def _print(sched, run, files) -> None:
             else:
                 got, want = (fmt.fixed(a[k], 4, "mrad", 1e3) for k in ("achieved", "commanded"))
             rows.append(
-                (f"  command {a['index']}", f"achieved {got} of {want} ({a['rel_error']:+.2%})")
+                (
+                    f"  command {a['index']}",
+                    f"achieved {got} of {want} ({fmt.signed_percent(a['rel_error'])})",
+                )
             )
         if run.speed_control:
             rows += loop_rows(run.speed_control)

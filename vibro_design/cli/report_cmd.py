@@ -14,6 +14,7 @@ from .common import (
     get_design,
     margin_option,
     replacing,
+    rpm_str,
     warn,
 )
 from .robust_options import uncertainty_from, uncertainty_options
@@ -186,7 +187,6 @@ def report(
         compare=compare,
         sources=sources,
     )
-    _warn_no_range(d, margin)  # once every input is known good (bad input: one line only)
     if as_json:
         emit_json(summary)
     else:
@@ -197,7 +197,30 @@ def report(
         ]
         note = f" (sections unavailable: {', '.join(missing)})" if missing else ""
         click.echo(f"wrote {out}{note}")
+    # an exit 3 says its one line; else range's warnings, once every input is known good
     _check_confirmed(summary, out)
+    _check_operating(d, operating, out)
+    _warn_no_range(d, margin)
+
+
+def _check_operating(d, operating: dict | None, out: Path) -> None:
+    """A commanded speed (a design file's ``[operating]``, a result's operating point) at
+    which the nominal design is outside the cycle model's validity: the report is written
+    (its robustness section counts the samples' failures there); the command exits 3 with
+    one line, as ``check`` does for the same speed."""
+    from ..cycle import cycle
+    from ..errors import ValidityError
+    from .check_cmd import _INVALID_WORDS
+
+    for mode, w in (operating or {}).items():
+        c = cycle(d, w, mode)
+        if not bool(c.valid[0]):
+            pat = str(c.pattern[0])
+            why = _INVALID_WORDS.get(pat, f"in a pattern the model does not cover ({pat})")
+            raise ValidityError(
+                f"report: {out}: at the commanded {mode} speed {rpm_str(w)} the nominal "
+                f"design is {why}; see `vibro-design range` for the operating range"
+            )
 
 
 def _warn_no_range(d, margin: float) -> None:

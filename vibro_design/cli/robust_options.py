@@ -32,32 +32,14 @@ def speed_error_text(text):
     (its ``speed_error_max``), with where it came from (None for a value given as such)."""
     if text is None or not str(text).endswith(".json"):
         return text, None
-    import json
-    from pathlib import Path
+    from ..robust.uncertainty import tune_speed_error
 
-    from ..errors import InputError
-
-    p = Path(text)
-    try:
-        data = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise InputError(f"--speed-error {text}: no such file") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"--speed-error {text}: not a JSON file ({exc})") from None
-    v = data.get("speed_error_max") if isinstance(data, dict) else None
-    if isinstance(v, bool) or not isinstance(v, int | float) or not (0 <= v < 1):
-        raise InputError(
-            f"--speed-error {text}: no relative speed_error_max in [0, 1) (give the output of "
-            "`vibro-design tune --json`)"
-        )
+    v, source = tune_speed_error(text)
     click.echo(
         f"vibro-design: note: speed error ±{100 * v:.3g} % from {text}: the worst speed error "
-        f"of {data.get('controller', 'a closed-loop drive')}",
+        f"of {source['controller'] or 'a closed-loop drive'}",
         err=True,
     )
-    source = {"file": str(p), "controller": data.get("controller"), "speed_error_max": v}
-    if "meets_target" in data:
-        source["meets_target"] = data["meets_target"]
     from .common import _missed_target, warn
 
     missed = _missed_target(source, "--speed-error")

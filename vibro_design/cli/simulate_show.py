@@ -82,12 +82,13 @@ def no_means(summ: dict, skip: int, events) -> str | None:
 
 
 def mean_step_label(summ: dict, skip: int, closed: bool) -> str:
-    """The mean step's row label: which cycles the mean is over."""
+    """The mean step's row label: which cycles the mean is over (``skip``: the index of the
+    first, from 0; the label counts from 1)."""
     if summ.get("settled"):
-        return f"mean step (steady, from cycle {skip})"
+        return f"mean step (steady, cycles {skip + 1} on)"
     if skip == 1:
         return "mean step (after the first cycle)"
-    return f"mean step (from cycle {skip}{', after the spin-up' if closed else ''})"
+    return f"mean step (cycles {skip + 1} on{', after the spin-up' if closed else ''})"
 
 
 def warn_unsettled(summ: dict, events) -> None:
@@ -96,7 +97,7 @@ def warn_unsettled(summ: dict, events) -> None:
     cycle converge over tens to hundreds of cycles at a low mu)."""
     from .common import warn
 
-    if summ.get("settled") is False and not events and summ["cycles"] >= 2:
+    if summ.get("settled") is False and not events:
         warn(
             "the steps had not settled by the end of the run (the last two cycles differ by "
             "more than 1e-6): the means include the start-up transient; a longer --duration "

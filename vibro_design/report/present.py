@@ -487,17 +487,20 @@ def present(n: dict, design_source: str = "") -> dict:
     prov = n["provenance"]
     opt = optimisation_text(n["optimisation"], n["design"]["si"])
     flag = ""
+    name = n["design"]["name"]
     if opt.get("available") and not opt["confirmed"]:  # said in the title, the header, a note
         flag = "not a confirmed optimum"
         if design_source.startswith("optimum of "):
             design_source = "result of " + design_source.removeprefix("optimum of ")
         design_source += f" — {flag}"
+        # the result's own name ("speed optimum, ...") says what it was meant to be
+        name = f"{name} (unconfirmed)"
     return {
         "meta": {
             "title": "Design report" + (f": {flag}" if flag else ""),
             "flag": flag,
             "note": opt.get("note", ""),
-            "subtitle": n["design"]["name"],
+            "subtitle": name,
             "version": prov["version"],
             "model_version": prov["model_version"],
             "command": prov["command"],

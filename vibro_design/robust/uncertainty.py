@@ -259,3 +259,37 @@ class Uncertainty:
             },
             "speed_error": {"tolerance": self.speed.value, "relative": self.speed.relative},
         }
+
+
+def tune_speed_error(path) -> tuple[float, dict]:
+    """The relative worst speed error of a closed-loop drive from a ``vibro-design tune
+    --json`` file (its ``speed_error_max``) [-], and what the file says of it (``file``,
+    ``controller``, ``speed_error_max``, and ``meets_target`` when it has one).
+
+    Raises
+    ------
+    InputError
+        Naming ``speed_error`` and the file: missing, not JSON, or without a relative
+        ``speed_error_max`` in [0, 1).
+    """
+    import json
+    from pathlib import Path
+
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise InputError(f"speed_error {path}: no such file", "speed_error") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(f"speed_error {path}: not a JSON file ({exc})", "speed_error") from None
+    v = data.get("speed_error_max") if isinstance(data, dict) else None
+    if isinstance(v, bool) or not isinstance(v, int | float) or not (0 <= v < 1):
+        raise InputError(
+            f"speed_error {path}: no relative speed_error_max in [0, 1) (give the output of "
+            "`vibro-design tune --json`)",
+            "speed_error",
+        )
+    source = {"file": str(p), "controller": data.get("controller"), "speed_error_max": v}
+    if "meets_target" in data:
+        source["meets_target"] = data["meets_target"]
+    return float(v), source

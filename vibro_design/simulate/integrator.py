@@ -328,7 +328,7 @@ class Integrator(GlideMixin):
         while ta < t1:
             tb = min(t1, ta + 32 * h)
             ts = np.linspace(ta, tb, max(2, int(round((tb - ta) / h)) + 1))
-            ts = self._with_dips(kin, ts)
+            ts = self._with_dips(kin, ts, h)
             lam = self._lam_samples(kin, ts)
             lam = np.where(np.isfinite(lam), lam, 1e300)
             t_hit, why = None, None
@@ -372,22 +372,29 @@ class Integrator(GlideMixin):
         self.phases.append(Phase(t0, t1, "stick", kin, y))
         return t1, State("stick", y, lifted=state.lifted)
 
-    def _with_dips(self, kin, ts: np.ndarray) -> np.ndarray:
-        """The stick test's sample times ``ts`` (equally spaced), with times added around
-        every dip of a support's reaction that is narrower than the spacing.
+    def _with_dips(self, kin, ts: np.ndarray, h: float) -> np.ndarray:
+        """The stick test's sample times ``ts`` (a stretch [ts[0], ts[-1]] sampled every
+        ``h`` [s] or less), with times added around every dip of a support's reaction that
+        is narrower than the spacing.
 
         lambda* is about the drive over mu N, so where a reaction dips close to zero (just
         below lift-off or tipping) it has features as narrow as the dip: width
         delta = sqrt(2 N_min / N''), which at 96 samples a revolution is below the spacing
         once N_min is within about 1 % of the reaction's swing. A slip window there can lie
         between two samples (a design with a ~ 0.01 in rotation slips for 0.05 rad of the
-        revolution). Around each such dip (its minimum and curvature from the parabola
-        through three samples: the reactions are first harmonics of the motor angles) times
-        at offsets from delta / 8 to the spacing, geometrically spaced, 24 on each side,
-        resolve every scale between the dip's width and the grid's."""
-        if ts.size < 3:
-            return ts
-        N = self.P.normals(*kin(ts))  # (n, 3)
+        revolution). The reactions are sampled every ``h`` from one spacing before the
+        stretch to one after it (so that a dip at either end is seen as a minimum, whichever
+        stretch it falls in); around each such dip (its minimum and curvature from the
+        parabola through three samples: the reactions are first harmonics of the motor
+        angles) times at offsets from delta / 8 to the spacing, geometrically spaced, 24 on
+        each side, resolve every scale between the dip's width and the grid's; those inside
+        the stretch are added."""
+        t0, t1 = float(ts[0]), float(ts[-1])
+        k = max(2, int(math.ceil((t1 - t0) / h)))
+        grid = np.linspace(t0, t1, k + 1)
+        step = grid[1] - grid[0]
+        grid = np.r_[t0 - step, grid, t1 + step]
+        N = self.P.normals(*kin(grid))  # (n, 3)
         a, b, c = N[:-2], N[1:-1], N[2:]
         curv = a - 2.0 * b + c
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -395,16 +402,14 @@ class Integrator(GlideMixin):
             narrow = (b <= a) & (b <= c) & (curv > 0) & (vert > 0) & (vert < 2.0 * curv)
         if not narrow.any():
             return ts
-        h = ts[1] - ts[0]
         extra = []
         for i, j in zip(*np.nonzero(narrow), strict=True):
-            k = i + 1
-            t_dip = ts[k] + 0.5 * h * (a[i, j] - c[i, j]) / curv[i, j]
-            delta = h * math.sqrt(2.0 * vert[i, j] / curv[i, j])
-            off = np.geomspace(max(delta / 8.0, 1e-9 * h), h, 24)
+            t_dip = grid[i + 1] + 0.5 * step * (a[i, j] - c[i, j]) / curv[i, j]
+            delta = step * math.sqrt(2.0 * vert[i, j] / curv[i, j])
+            off = np.geomspace(max(delta / 8.0, 1e-9 * step), step, 24)
             extra.append(t_dip + np.concatenate([-off[::-1], [0.0], off]))
         more = np.concatenate(extra)
-        more = more[(more > ts[0]) & (more < ts[-1])]
+        more = more[(more > t0) & (more < t1)]
         return np.unique(np.concatenate([ts, more]))
 
     def _slip(self, kin, t0, t1, state, period):

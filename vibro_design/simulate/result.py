@@ -121,10 +121,11 @@ class SimResult:
         [m/s].
 
         ``settle``: the means over the settled cycles only (:meth:`settled_from`), with
-        ``settled`` (bool) and ``steady_from`` (the first cycle used) in the summary; when
-        the run ends before the motion settles, over the cycles after ``skip`` with
-        ``settled`` False (a pure command at constant speeds settles: a varying command's
-        steps need not)."""
+        ``settled`` and ``steady_from`` (the index of the first cycle used, from 0) in the
+        summary; when the run ends before the motion settles, over the cycles after
+        ``skip`` with ``settled`` False; None (not judged) with fewer than ``skip`` + 2
+        cycles (a pure command at constant speeds settles: a varying command's steps need
+        not)."""
         c = self.cycles
         out = {
             "cycles": int(len(c)),
@@ -133,7 +134,8 @@ class SimResult:
         }
         if settle:
             k = self.settled_from(skip)
-            out["settled"] = k is not None
+            judged = len(c) >= skip + 2 and bool(np.all(np.isfinite(c["step"].iloc[skip:])))
+            out["settled"] = (k is not None) if judged else None
             skip = skip if k is None else k
             out["steady_from"] = skip
         steady = c.iloc[skip:] if len(c) > skip else c
