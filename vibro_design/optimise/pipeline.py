@@ -54,7 +54,9 @@ def multistart(space, st, opts: Options) -> list:
         sol = {**warm.solution, "design": {k: getattr(design, k) for k in space.bounds}}
         runs += warm_runs(space, st, sol, p_of, opts.log, opts.verbose)
     warm_ok = any(r.converged and r.feasible for r in runs)
-    designs, first, drawn, guesses = moving_starts(space, st, opts.multistart, opts.seed, design)
+    designs, first, drawn, guesses = moving_starts(
+        space, st, opts.multistart, opts.seed, design, warm_ok
+    )
     if not designs and not runs:
         raise InfeasibleError(no_start_message(space, st, drawn, opts.seed, design))
     skip = (0,) if warm_ok and first else ()  # the warm design, solved from its solution
@@ -69,13 +71,16 @@ DRAWS_PER_START = 8
 MIN_DRAWS = 64
 
 
-def moving_starts(space, st, n: int, seed: int, design=None) -> tuple[list, bool, int, list]:
+def moving_starts(space, st, n: int, seed: int, design=None, solved: bool = False
+                  ) -> tuple[list, bool, int, list]:  # fmt: skip
     """The first ``n`` start designs, in :func:`~.guess.start_designs` order (the warm
     design, the box centre, seeded log-uniform draws), that move: the cycle model has a
     steady moving cycle at every point of the NLP (robust design: at one commanded speed,
     in every scenario the NLP has, across the speed error). A start that does not move has
     no cycle to start IPOPT from; the next draw takes its place, up to
-    max(:data:`MIN_DRAWS`, :data:`DRAWS_PER_START` n) designs drawn.
+    max(:data:`MIN_DRAWS`, :data:`DRAWS_PER_START` n) designs drawn. ``solved``: the warm
+    design was solved from its solution (it moves, and is not started cold: its initial
+    values are not computed, its guess is None).
 
     Returns
     -------
@@ -90,6 +95,10 @@ def moving_starts(space, st, n: int, seed: int, design=None) -> tuple[list, bool
     base = st.spec(space.free)
     cap = max(MIN_DRAWS, DRAWS_PER_START * n) if space.bounds else 1 + (design is not None)
     out, guesses, first, done, total = [], [], False, 0, min(n, cap)
+    if solved and design is not None and n > 0:  # the first drawn: the warm design, clipped
+        out, guesses, first, done = start_designs(space, 1, seed, design)[:1], [None], True, 1
+    if len(out) >= n:
+        return out, first, done, guesses
     while True:
         drawn = start_designs(space, total, seed, design)  # seeded: a prefix is stable
         moves = initial_values(drawn[done:], base, st.margin, st.delta_omega, Factors(st))
