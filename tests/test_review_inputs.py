@@ -4,6 +4,8 @@ design file's one loader, and units in the plan and inverse tables."""
 import dataclasses
 import json
 import math
+import subprocess
+import sys
 
 import pytest
 
@@ -235,3 +237,57 @@ def test_a_start_that_does_not_move_is_replaced_by_the_next_draw(space):
     moved = [i for i, v in enumerate(initial_values(pool, st.spec(space.free), st.margin,
                                                     st.delta_omega, Factors(st))) if v]  # fmt: skip
     assert idx == moved[:8]
+
+
+# ------------------------------------------- third review: what a value is checked against
+def test_a_file_speed_is_checked_against_the_motor_limit_after_set(tmp_path):
+    """The motor limit of [operating] is the design's after --set (the loader compared it
+    with the file's own, refusing a file that --set omega_motor_max had made right)."""
+    f = tmp_path / "f.toml"
+    f.write_text('[design]\n[operating]\ntranslation_omega = "9500rpm"\n')
+    assert_one_line_error(run("range", "--design", str(f)), "beyond the motor's speed limit")
+    p = run("range", "--design", str(f), "--set", "omega_motor_max=10000rpm")
+    assert p.returncode == 0, p.stderr
+
+
+def test_a_file_tolerance_is_checked_against_the_design_after_set(tmp_path):
+    """mu = 0.3 with a tolerance of 0.35 leaves mu's domain; --set mu=0.5 makes it fit."""
+    f = tmp_path / "f.toml"
+    f.write_text("[design]\nmu = 0.3\n[uncertainty]\nmu = 0.35\n")
+    assert_one_line_error(run("range", "--design", str(f)), "[uncertainty] mu")
+    p = run("check", "--design", str(f), "--set", "mu=0.5", "--samples", "20", "--simulate", "0")
+    assert p.returncode == 0, p.stderr
+
+
+def test_a_tune_file_is_found_beside_the_design_file(tmp_path):
+    """A relative speed_error = "tune.json" is the design file's neighbour, as a study's
+    paths are its file's (it was looked for in the current folder)."""
+    sub = tmp_path / "st"
+    sub.mkdir()
+    (sub / "tune.json").write_text(json.dumps({"speed_error_max": 0.01, "controller": "PI"}))
+    (sub / "d.toml").write_text('[design]\n[uncertainty]\nmu = "10%"\nspeed_error = "tune.json"\n')
+    p = subprocess.run(
+        [sys.executable, "-m", "vibro_design", "check", "--design", "st/d.toml", "--samples",
+         "20", "--simulate", "0", "--json"],
+        capture_output=True, text=True, cwd=tmp_path, timeout=120,
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["uncertainty"]["speed_error"]["tolerance"] == pytest.approx(0.01)
+    assert out["speed_error_source"]["file"] == str(sub / "tune.json").replace(
+        str(tmp_path) + "/", ""
+    )
+
+
+@pytest.mark.parametrize("bad", [None, -5, "abc", {"foo_omega_rad_s": 100.0}])
+def test_a_result_with_a_bad_operating_point_is_refused_before_writing(tmp_path, bad):
+    """`report --result` passed a result's operating speeds unchecked to the cycle model,
+    after writing the PDF (exit 1 or an error naming no file)."""
+    res = json.loads(run("optimise", "--objective", "speed", "--json", check=0).stdout)
+    res["operating"] = bad if isinstance(bad, dict) else {"translation_omega_rad_s": bad}
+    f = tmp_path / "r.json"
+    f.write_text(json.dumps(res))
+    out = tmp_path / "r.pdf"
+    assert_one_line_error(run("report", "--result", str(f), "-o", str(out)), f"--result {f}",
+                          "operating.")  # fmt: skip
+    assert not out.exists()

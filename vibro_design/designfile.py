@@ -21,7 +21,10 @@ from .units import parse
 
 
 def read(path: str | Path) -> DesignFile:
-    """Read a design file (TOML), every table checked.
+    """Read a design file (TOML), every table checked: the speeds of ``[operating]`` parse
+    and are > 0, the tolerances of ``[uncertainty]`` parse, a ``tune --json`` file it names
+    holds a speed error. What depends on the design a command uses (after ``--set``) is
+    checked against that design by :meth:`DesignFile.check`.
 
     Parameters
     ----------
@@ -40,8 +43,16 @@ def read(path: str | Path) -> DesignFile:
         ``[uncertainty]`` that breaks its rule.
     """
     data, d = parse_file(path)
-    items, speed_error = file_tolerances(data, path, d)
-    return DesignFile(d, file_operating(data, path, d), items, speed_error)
+    items, speed_error = file_tolerances(data, path)
+    return DesignFile(path, d, file_operating(data, path), items, speed_error)
+
+
+def read_checked(path: str | Path) -> DesignFile:
+    """:func:`read`, and its values checked against its own design
+    (:meth:`DesignFile.check`): for a file used as it is, without ``--set``."""
+    df = read(path)
+    df.check(df.design)
+    return df
 
 
 def file_error(where: str, key: str, exc, text: str | None = None) -> InputError:
@@ -56,11 +67,9 @@ def file_error(where: str, key: str, exc, text: str | None = None) -> InputError
     return InputError(f"{where} {msg}")
 
 
-def file_operating(data: dict, path, d: Design) -> dict[str, float]:
+def file_operating(data: dict, path) -> dict[str, float]:
     """The commanded speeds of a design file's ``[operating]`` table [rad/s], by mode
-    (``translation_omega`` -> ``translation``): each a speed > 0, units allowed, and within
-    the motor's speed limit of the design ``d`` (the motor cannot be commanded beyond it:
-    ``check`` and ``simulate`` refuse such a speed given as an option).
+    (``translation_omega`` -> ``translation``): each a speed > 0, units allowed.
 
     Raises
     ------
@@ -76,21 +85,15 @@ def file_operating(data: dict, path, d: Design) -> dict[str, float]:
             raise file_error(where, key, exc) from None
         if not w > 0:
             raise InputError(f"{where} {key}: must be a speed > 0 (got {value!r})")
-        if w > d.omega_motor_max:
-            raise InputError(
-                f"{where} {key} {value!r}: beyond the motor's speed limit "
-                f"{speed_rpm(d.omega_motor_max)} (omega_motor_max)"
-            )
         out[key.removesuffix("_omega")] = w
     return out
 
 
-def file_tolerances(data: dict, path, d: Design) -> tuple[list[str], str | None]:
-    """The tolerances of a design file's ``[uncertainty]`` table, checked: ``NAME=TOL``
-    texts as ``--uncertain`` takes them (each a tolerance that keeps the design ``d``
-    valid: :meth:`vibro_design.robust.Uncertainty.bounds`), and the ``speed_error`` text
-    (None without one). A speed error naming a ``tune --json`` file is read by the command
-    that uses it.
+def file_tolerances(data: dict, path) -> tuple[list[str], str | None]:
+    """The tolerances of a design file's ``[uncertainty]`` table, parsed: ``NAME=TOL`` texts
+    as ``--uncertain`` takes them, and the ``speed_error`` text (None without one); a speed
+    error naming a ``tune --json`` file is that file's path, relative to the design file's
+    folder, and the file must hold a speed error.
 
     Raises
     ------
@@ -108,17 +111,15 @@ def file_tolerances(data: dict, path, d: Design) -> tuple[list[str], str | None]
             if key == "speed_error":
                 speed_error = text
                 if text.endswith(".json"):  # a `tune --json` file: it must hold one
-                    tune_speed_error(text)
+                    tune = Path(text)
+                    speed_error = str(tune if tune.is_absolute() else Path(path).parent / tune)
+                    tune_speed_error(speed_error)
                 else:
                     Uncertainty.parse((), text)
                 continue
-            unc = Uncertainty.parse([f"{key}={text}"])
+            Uncertainty.parse([f"{key}={text}"])
         except InputError as exc:
             raise file_error(where, key, exc, text) from None
-        try:
-            unc.bounds(d)
-        except InputError as exc:  # says the tolerance and the value it reaches
-            raise file_error(where, key, exc) from None
         items.append(f"{key}={text}")
     return items, speed_error
 
@@ -129,6 +130,8 @@ class DesignFile:
 
     Attributes
     ----------
+    path : str or Path
+        The file, as named.
     design : Design
     operating : dict
         Mode -> commanded speed of its ``[operating]`` table [rad/s].
@@ -138,7 +141,32 @@ class DesignFile:
         Its ``[uncertainty]`` speed error, as ``--speed-error`` takes it.
     """
 
+    path: object
     design: Design
     operating: dict
     tolerances: list
     speed_error: str | None
+
+    def check(self, d: Design) -> None:
+        """Its values against the design ``d`` a command uses (the file's, after ``--set``):
+        each commanded speed within the motor's speed limit (the motor cannot be commanded
+        beyond it: ``check`` and ``simulate`` refuse such a speed given as an option), each
+        tolerance keeping ``d`` valid (:meth:`vibro_design.robust.Uncertainty.bounds`).
+
+        Raises
+        ------
+        InputError
+            Naming the file, the table and the key.
+        """
+        for mode, w in self.operating.items():
+            if w > d.omega_motor_max:
+                raise InputError(
+                    f"design file {self.path} [operating] {mode}_omega {speed_rpm(w)}: beyond "
+                    f"the motor's speed limit {speed_rpm(d.omega_motor_max)} (omega_motor_max)"
+                )
+        where = f"design file {self.path} [uncertainty]"
+        for item in self.tolerances:
+            try:
+                Uncertainty.parse([item]).bounds(d)
+            except InputError as exc:  # says the tolerance and the value it reaches
+                raise file_error(where, item.split("=", 1)[0], exc) from None

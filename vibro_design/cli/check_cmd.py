@@ -139,19 +139,15 @@ def _file_tolerances(design_file, d=None, notes=None) -> tuple[list, str | None,
 
     if design_file is None:
         return [], None, None
-    df = read(design_file)  # every tolerance parses and keeps the file's own design valid
+    df = read(design_file)  # every tolerance parses
     where = f"design file {design_file} [uncertainty]"
     items = list(df.tolerances)
-    if d is not None:  # and the design as --set changed it
-        for item in items:
-            try:
-                parse_uncertainty([item]).bounds(d)
-            except InputError as exc:
-                raise file_error(where, item.split("=", 1)[0], exc) from None
+    if d is not None:  # and keeps the design valid as --set changed it
+        df.check(d)
     se, source = None, None
     if df.speed_error is not None:
         try:
-            se, source = speed_error_text(df.speed_error)
+            se, source = speed_error_text(df.speed_error, f"{where} speed_error")
             parse_uncertainty((), se)
         except InputError as exc:
             raise file_error(where, "speed_error", exc) from None
@@ -168,9 +164,10 @@ def _file_tolerances(design_file, d=None, notes=None) -> tuple[list, str | None,
     return items, se, source
 
 
-def _design_tolerances(design_file) -> tuple[list, str | None]:
-    """:func:`_file_tolerances` as --uncertain / --speed-error texts (``report`` uses it)."""
-    items, se, _ = _file_tolerances(design_file)
+def _design_tolerances(design_file, d=None) -> tuple[list, str | None]:
+    """:func:`_file_tolerances` as --uncertain / --speed-error texts (``report`` uses it);
+    ``d``: the design they must keep valid (after ``--set``)."""
+    items, se, _ = _file_tolerances(design_file, d)
     return items, se
 
 

@@ -246,8 +246,10 @@ def get_design(design_file: Path | None, sets) -> Design:
     file read whole, every table checked (:func:`vibro_design.designfile.read`)."""
     from ..designfile import read
 
-    d = read(design_file).design if design_file is not None else paper_design()
-    d = apply_settings(d, list(sets))
+    df = read(design_file) if design_file is not None else None
+    d = apply_settings(df.design if df is not None else paper_design(), list(sets))
+    if df is not None:
+        df.check(d)  # its speeds and tolerances against the design used (after --set)
     for w in physical_warnings(d):
         warn(w)
     return d

@@ -39,14 +39,14 @@ def _space(space_file, design_file, sets, bounds):
     """The design space from --space, with --design supplying the fixed values, --set fixing
     variables and --bound freeing them."""
     from ..design import DESIGN_VARIABLES, PARAMETERS, apply_settings, paper_design
-    from ..designfile import read
+    from ..designfile import read_checked
     from ..errors import InputError
     from ..optimise import DesignSpace
 
     space = DesignSpace.from_toml(space_file) if space_file else DesignSpace.default()
     warm = None
     if design_file is not None:
-        d = read(design_file).design
+        d = read_checked(design_file).design
         fixed = {k: getattr(d, k) for k in DESIGN_VARIABLES if k not in space.bounds}
         fixed.update({k: getattr(d, k) for k in ("I", "omega_motor_max", "g", "mass_model")})
         space = space.replace(fixed=fixed)

@@ -162,7 +162,7 @@ def report(
 
             operating = _operating_points(design_file)
             if unc is None:
-                items, se = _design_tolerances(design_file)
+                items, se = _design_tolerances(design_file, d)
                 unc = uncertainty_from(items, se)[0] if items or se else None
         source = str(design_file) if design_file else "the paper preset (Table 2, r = 2 mm)"
         if sets:
@@ -170,6 +170,7 @@ def report(
         from ..report.common import value_sources
 
         sources = value_sources(design_file, sets)
+    _check_motor_limit(d, operating, design_file if result is None else result_file)
     replacing(out, "-o")
     _check_sources(sources_dir)
     summary = build_report(
@@ -201,6 +202,19 @@ def report(
     _check_confirmed(summary, out)
     _check_operating(d, operating, out)
     _warn_no_range(d, margin)
+
+
+def _check_motor_limit(d, operating: dict | None, source) -> None:
+    """A commanded speed beyond the motor's speed limit (of the design after ``--set``) is
+    bad input, as ``check`` says it: refused before anything is written."""
+    from ..errors import InputError
+
+    for mode, w in (operating or {}).items():
+        if w > d.omega_motor_max:
+            raise InputError(
+                f"{source}: the commanded {mode} speed {rpm_str(w)} is beyond the motor's "
+                f"speed limit {rpm_str(d.omega_motor_max)} (omega_motor_max)"
+            )
 
 
 def _check_operating(d, operating: dict | None, out: Path) -> None:
@@ -279,6 +293,19 @@ def _check_result(result, path) -> None:
         )
     if result.get("mode", "translation") not in ("translation", "rotation"):
         raise InputError(f"--result {path}: mode: {result['mode']!r}: 'translation' or 'rotation'")
+    operating = result.get("operating")
+    if operating is not None and not isinstance(operating, dict):
+        raise InputError(f"--result {path}: operating must be a JSON object")
+    for key, w in (operating or {}).items():
+        mode = key.removesuffix("_omega_rad_s")
+        if mode not in ("translation", "rotation") or mode == key:
+            raise InputError(
+                f"--result {path}: operating.{key}: not a commanded speed (translation_omega_rad_s "
+                "or rotation_omega_rad_s)"
+            )
+        if isinstance(w, bool) or not isinstance(w, int | float) or not (0 < w < float("inf")):
+            raise InputError(f"--result {path}: operating.{key}: must be a speed > 0 [rad/s] "
+                             f"(got {w!r})")  # fmt: skip
     settings = result.get("settings") or {}
     try:
         if settings.get("margin") is not None:

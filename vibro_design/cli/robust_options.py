@@ -27,9 +27,10 @@ def uncertainty_options(f):
     return f
 
 
-def speed_error_text(text):
+def speed_error_text(text, label: str = "--speed-error"):
     """--speed-error as given, or the relative worst speed error of a ``tune --json`` file
-    (its ``speed_error_max``), with where it came from (None for a value given as such)."""
+    (its ``speed_error_max``), with where it came from (None for a value given as such);
+    ``label``: how the warnings name where the text came from (the option, a file's key)."""
     if text is None or not str(text).endswith(".json"):
         return text, None
     from ..robust.uncertainty import tune_speed_error
@@ -42,7 +43,7 @@ def speed_error_text(text):
     )
     from .common import _missed_target, warn
 
-    missed = _missed_target(source, "--speed-error")
+    missed = _missed_target(source, label)
     if missed:
         warn(missed)
     return f"{100 * v!r}%", source

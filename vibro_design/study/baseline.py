@@ -16,7 +16,7 @@ def baseline_design(study: Study, study_path, design_file=None, sets=()):
     """The design of a baseline study: ``baseline.design`` (``"paper"`` or a design file),
     or ``design_file`` when given; ``sets`` (``NAME=VALUE``) applied on top."""
     from ..design import apply_settings
-    from ..designfile import read
+    from ..designfile import read_checked
 
     if design_file is not None:
         d = design_option(design_file)
@@ -26,7 +26,7 @@ def baseline_design(study: Study, study_path, design_file=None, sets=()):
             d = paper_design()
         else:
             try:
-                d = read(relative(name, study_path)).design
+                d = read_checked(relative(name, study_path)).design
             except InputError as exc:
                 raise InputError(f"{file_label(study_path)}: baseline.design: {exc}") from None
     return apply_settings(d, list(sets))

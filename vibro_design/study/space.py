@@ -36,10 +36,10 @@ def _named(study_path, key: str, exc: InputError) -> InputError:
 def design_option(design_file):
     """The design of the caller's own design file (``design_file``, ``--design``): its
     errors name that argument, not a study file's key."""
-    from ..designfile import read
+    from ..designfile import read_checked
 
     try:
-        return read(design_file).design
+        return read_checked(design_file).design
     except InputError as exc:
         why = str(exc).removeprefix(f"design file {design_file}: ")
         raise InputError(f"design_file {design_file}: {why}", "design_file") from None
@@ -62,10 +62,10 @@ def base_space(study: Study, study_path):
 
 def design_values(name: str, study_path, key: str) -> dict:
     """Every parameter of the design file ``name`` (design variables and the others) [SI]."""
-    from ..designfile import read
+    from ..designfile import read_checked
 
     try:
-        d = read(relative(name, study_path)).design
+        d = read_checked(relative(name, study_path)).design
     except InputError as exc:
         raise _named(study_path, key, exc) from None
     return {k: getattr(d, k) for k in (*DESIGN_VARIABLES, *EXTRA_FIXED)}
