@@ -2,9 +2,12 @@
 
 Its design (:func:`vibro_design.design.parse_file`), the commanded speeds of its
 ``[operating]`` table and the tolerances of its ``[uncertainty]`` table, each value checked
-by the rule of the command that uses it (``check``), whichever command reads the file: a
-speed > 0 with units, a tolerance that parses and keeps the design valid. Above both
-:mod:`vibro_design.design` and :mod:`vibro_design.robust` (it checks tolerances as
+by the rule of the command that uses it (``check``), whichever command reads the file: by
+:func:`read` what holds for any design (a speed > 0 with units, a tolerance that parses, a
+``tune --json`` file that holds a speed error), by :meth:`DesignFile.check` what depends on
+the design a command uses, after ``--set`` (a speed within the motor's limit, a tolerance
+that keeps the design valid). Above both :mod:`vibro_design.design` and
+:mod:`vibro_design.robust` (it checks tolerances as
 :class:`~vibro_design.robust.uncertainty.Uncertainty` takes them).
 """
 
