@@ -12,7 +12,7 @@ from .common import (
     delta_omega_source,
     design_options,
     emit_json,
-    get_design,
+    get_design_file,
     margin_option,
     precision_text,
     rpm_str,
@@ -30,24 +30,19 @@ _SPEED = Quantity("angular_speed", lambda v: v > 0, "must be a speed > 0 (e.g. 2
 _PHASE = Quantity("angle", lambda v: 0 <= v <= math.pi, "must lie in [0, 180deg] ([0, pi] rad)")
 
 
-def _operating_points(design_file) -> dict:
-    """Commanded speeds stored in a design file's ``[operating]`` table, if any
-    (``translation_omega``, ``rotation_omega``; units allowed) [rad/s], by mode; an error
-    names the file, the table and the key."""
-    return {m: w for m, (w, _) in _operating_entries(design_file).items()}
+def _operating_points(df) -> dict:
+    """Commanded speeds stored in a design file's ``[operating]`` table, if any [rad/s], by
+    mode (``df``: the file read, :func:`.common.get_design_file`; None without one)."""
+    return {m: w for m, (w, _) in _operating_entries(df).items()}
 
 
-def _operating_entries(design_file) -> dict:
+def _operating_entries(df) -> dict:
     """:func:`_operating_points` with where each came from: mode -> (the speed [rad/s], the
-    file, the table and the key), read by the one loader of design files
-    (:func:`vibro_design.designfile.read`, which checks each speed > 0)."""
-    if design_file is None:
+    file, the table and the key)."""
+    if df is None:
         return {}
-    from ..designfile import read
-
-    where = f"design file {design_file} [operating]"
-    speeds = read(design_file).operating
-    return {m: (w, f"{where} {m}_omega {rpm_str(w)}") for m, w in speeds.items()}
+    where = f"design file {df.path} [operating]"
+    return {m: (w, f"{where} {m}_omega {rpm_str(w)}") for m, w in df.operating.items()}
 
 
 def _commanded(d, stored: dict, given: dict, modes) -> dict:
@@ -115,17 +110,16 @@ def _invalid_nominal(r) -> str | None:
     return f"at the commanded {r.mode} speed {rpm_str(r.omega)} the nominal design is {why}"
 
 
-def _file_tolerances(design_file, d=None, notes=None) -> tuple[list, str | None, dict | None]:
+def _file_tolerances(df, notes=None) -> tuple[list, str | None, dict | None]:
     """The tolerances a design file says it was designed for (its ``[uncertainty]`` table,
-    written by ``optimise --uncertain ... --out``), checked: ``NAME=TOL`` texts as
-    --uncertain takes them, the speed error as a text (a ``tune --json`` file read) and
-    where it came from (as :func:`uncertainty_from`); nothing without a file or table.
+    written by ``optimise --uncertain ... --out``): ``NAME=TOL`` texts as --uncertain takes
+    them, the speed error as a text (a ``tune --json`` file read) and where it came from (as
+    :func:`uncertainty_from`); nothing without a file or table.
 
     Parameters
     ----------
-    design_file : Path or None
-    d : Design, optional
-        When given, each tolerance is also checked to keep this design valid.
+    df : DesignFile or None
+        The file read and checked against the design used (:func:`.common.get_design_file`).
 
     Raises
     ------
@@ -133,17 +127,15 @@ def _file_tolerances(design_file, d=None, notes=None) -> tuple[list, str | None,
         Naming the file, the table and the key (not the --uncertain / --speed-error
         options, which the user did not give).
     """
-    from ..designfile import file_error, read
+    from ..designfile import file_error
     from ..errors import InputError
     from .robust_options import speed_error_text
 
-    if design_file is None:
+    if df is None:
         return [], None, None
-    df = read(design_file)  # every tolerance parses
+    design_file = df.path
     where = f"design file {design_file} [uncertainty]"
     items = list(df.tolerances)
-    if d is not None:  # and keeps the design valid as --set changed it
-        df.check(d)
     se, source = None, None
     if df.speed_error is not None:
         try:
@@ -164,10 +156,9 @@ def _file_tolerances(design_file, d=None, notes=None) -> tuple[list, str | None,
     return items, se, source
 
 
-def _design_tolerances(design_file, d=None) -> tuple[list, str | None]:
-    """:func:`_file_tolerances` as --uncertain / --speed-error texts (``report`` uses it);
-    ``d``: the design they must keep valid (after ``--set``)."""
-    items, se, _ = _file_tolerances(design_file, d)
+def _design_tolerances(df) -> tuple[list, str | None]:
+    """:func:`_file_tolerances` as --uncertain / --speed-error texts (``report`` uses it)."""
+    items, se, _ = _file_tolerances(df)
     return items, se
 
 
@@ -388,20 +379,20 @@ def check(
     from ..robust.check import check as run_check
 
     _refuse_other_mode(mode, omega, rotation_omega)
-    d = get_design(design_file, sets)
+    d, df = get_design_file(design_file, sets)
     from_file = not uncertain and speed_error is None
     notes: list[str] = []
     if from_file:
         from ..robust import Uncertainty
 
-        items, se, speed_source = _file_tolerances(design_file, d, notes)
+        items, se, speed_source = _file_tolerances(df, notes)
         unc = Uncertainty.parse(items, se)
     else:
         unc, speed_source = uncertainty_from(uncertain, speed_error)
         unc.bounds(d)  # before anything runs (the check validates it again)
     modes = ("translation", "rotation") if mode == "both" else (mode,)
     given = {"translation": omega, "rotation": rotation_omega}
-    cmd = _commanded(d, _operating_entries(design_file), given, modes)
+    cmd = _commanded(d, _operating_entries(df), given, modes)
     try:
         results = run_check(
             d, unc, samples, seed, cmd, modes, delta_omega, margin, simulate, phase_error

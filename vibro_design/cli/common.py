@@ -242,8 +242,14 @@ def delta_omega_option(help: str | None = None):
 
 
 def get_design(design_file: Path | None, sets) -> Design:
-    """The design from --design and --set (the paper preset when no file is given); the
-    file read whole, every table checked (:func:`vibro_design.designfile.read`)."""
+    """The design from --design and --set (the paper preset when no file is given)."""
+    return get_design_file(design_file, sets)[0]
+
+
+def get_design_file(design_file: Path | None, sets):
+    """:func:`get_design`, and the design file read whole, every table checked against the
+    design used (:func:`vibro_design.designfile.read`, :meth:`~.DesignFile.check`), or None
+    without a file: (Design, DesignFile or None)."""
     from ..designfile import read
 
     df = read(design_file) if design_file is not None else None
@@ -252,7 +258,7 @@ def get_design(design_file: Path | None, sets) -> Design:
         df.check(d)  # its speeds and tolerances against the design used (after --set)
     for w in physical_warnings(d):
         warn(w)
-    return d
+    return d, df
 
 
 def _clean(x):

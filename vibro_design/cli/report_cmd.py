@@ -11,7 +11,7 @@ from .common import (
     delta_omega_option,
     design_options,
     emit_json,
-    get_design,
+    get_design_file,
     margin_option,
     replacing,
     rpm_str,
@@ -156,13 +156,13 @@ def report(
 
             unc = Uncertainty.from_dict(tol)  # the tolerances the optimum was designed for
     else:
-        d = get_design(design_file, sets)
-        if design_file is not None:
+        d, df = get_design_file(design_file, sets)
+        if df is not None:
             from .check_cmd import _design_tolerances, _operating_points
 
-            operating = _operating_points(design_file)
+            operating = _operating_points(df)
             if unc is None:
-                items, se = _design_tolerances(design_file, d)
+                items, se = _design_tolerances(df)
                 unc = uncertainty_from(items, se)[0] if items or se else None
         source = str(design_file) if design_file else "the paper preset (Table 2, r = 2 mm)"
         if sets:

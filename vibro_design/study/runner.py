@@ -127,11 +127,6 @@ def output_folder(study: Study, out: str | Path | None, study_path=None) -> Path
     return Path(v or f"results/{study.study.name}")
 
 
-def _previous(out: Path) -> dict:
-    """The study.json of a previous run in ``out`` ({} when there is none)."""
-    return read_summary(out)
-
-
 def folder_label(study: Study, study_path, out: Path, out_given: bool = True):
     """How messages name the results folder, as the user gave it: the ``out`` argument
     (``--out``), the study file's ``study.output``, or the default ``results/NAME``; and the
@@ -304,7 +299,7 @@ def run(
         # again under the lock: another study may have finished into the folder meanwhile
         if check_owner(study, study_path, out, force, out_given) is not None:
             _take_over(out)
-        prev = _previous(out)
+        prev = read_summary(out)  # the study.json of a previous run ({}: none)
         if study.study.kind == "baseline":
             writing[0] = True
             with _drawer.Drawer() as dr:
