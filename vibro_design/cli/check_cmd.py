@@ -92,21 +92,14 @@ def _refuse_other_mode(mode: str, omega, rotation_omega) -> None:
             )
 
 
-#: the words of a nominal pattern outside the cycle model's validity (as ``cycle`` says them)
-_INVALID_WORDS = {
-    "tipping": "past tipping (a support unloads)",
-    "lift-off": "past lift-off (the platform leaves the ground)",
-    "motor-limit": "above the motor's speed limit",
-}
-
-
-def _invalid_nominal(r) -> str | None:
-    """Why the nominal design lies outside the cycle model's validity at the commanded
+def _invalid_nominal(r, d) -> str | None:
+    """Why the nominal design ``d`` lies outside the cycle model's validity at the commanded
     speed (None: it has a steady cycle there)."""
+    from .range_words import outside_validity
+
     if r.nominal_valid:
         return None
-    pat = r.nominal_pattern
-    why = _INVALID_WORDS.get(pat, f"in a pattern the model does not cover ({pat})")
+    why = outside_validity(r.nominal_pattern, d)
     return f"at the commanded {r.mode} speed {rpm_str(r.omega)} the nominal design is {why}"
 
 
@@ -407,7 +400,7 @@ def check(
     # a mode without a range (and no commanded speed given) has nothing to sample
     unchecked = {m: _no_range_reason(d, m, margin) for m in modes if results[m] is None}
     checked = [results[m] for m in modes if results[m] is not None]
-    invalid = [w for w in map(_invalid_nominal, checked) if w]
+    invalid = [w for w in (_invalid_nominal(r, d) for r in checked) if w]
     zero = all(t.value == 0 for t in (*unc.params.values(), unc.speed))
     if checked and not invalid:  # (else the exit-3 line is the one line said)
         if zero:  # a Monte Carlo of one design, said

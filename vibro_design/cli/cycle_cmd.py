@@ -133,11 +133,9 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
         )
         table(title, rows)
     if not valid:
-        why = {
-            "tipping": "past tipping (a support unloads)",
-            "lift-off": "past lift-off (the platform leaves the ground)",
-            "motor-limit": f"above the motor's limit ({rpm_str(d.omega_motor_max)})",
-        }.get(pat, f"in a pattern the model does not cover ({pat})")
+        from .range_words import outside_validity
+
+        why = outside_validity(pat, d)
         raise ValidityError(
             f"at {rpm_str(omega)} the platform is {why}; "
             "see `vibro-design range` for the operating range"

@@ -19,3 +19,15 @@ def range_warning(mode: str, r) -> str | None:
     speeds the table shows (:func:`reached`)."""
     got = no_range(r, rpm_str)
     return None if got is None else f"{mode}: {got[0]}"
+
+
+def outside_validity(pattern: str, d) -> str:
+    """How a speed outside the cycle model's validity is said, by its ``pattern``
+    (``tipping``, ``lift-off``, ``motor-limit``, another the model does not cover), alike by
+    ``cycle``, ``check`` and ``report``: "past tipping (a support unloads)"."""
+    words = {
+        "tipping": "past tipping (a support unloads)",
+        "lift-off": "past lift-off (the platform leaves the ground)",
+        "motor-limit": f"above the motor's limit ({rpm_str(d.omega_motor_max)})",
+    }
+    return words.get(pattern, f"in a pattern the model does not cover ({pattern})")

@@ -224,13 +224,13 @@ def _check_operating(d, operating: dict | None, out: Path) -> None:
     one line, as ``check`` does for the same speed."""
     from ..cycle import cycle
     from ..errors import ValidityError
-    from .check_cmd import _INVALID_WORDS
+    from .range_words import outside_validity
 
     for mode, w in (operating or {}).items():
         c = cycle(d, w, mode)
         if not bool(c.valid[0]):
             pat = str(c.pattern[0])
-            why = _INVALID_WORDS.get(pat, f"in a pattern the model does not cover ({pat})")
+            why = outside_validity(pat, d)
             raise ValidityError(
                 f"report: {out}: at the commanded {mode} speed {rpm_str(w)} the nominal "
                 f"design is {why}; see `vibro-design range` for the operating range"
