@@ -148,10 +148,25 @@ def test_cycle_agrees_with_direct_integration(p, frac, mode):
     w = rng.omega_sl_min * 1.001 + frac * (upper * 0.999 - rng.omega_sl_min * 1.001)
     c = cycle(d, w, mode)
     red = reduce(d, mode)
-    ref = integrate(red, w, n_cycles=5).step / red.L
+    ref = _settled_step(red, w) / red.L
     # both are exact up to the integrator's tolerance (rtol 1e-12): 1e-7 relative is ample
     assert c.valid[0]
     assert c.step[0] == pytest.approx(ref, rel=1e-7, abs=1e-14)
+
+
+def _settled_step(red, w: float) -> float:
+    """The integrated step once the start-up transient has died out: a platform that never
+    rests within a cycle (the continuous pattern) carries it for tens of cycles (hypothesis
+    found mu = 0.16, a = 0: the fifth cycle 1.5e-6 off the twentieth). Doubles the cycles
+    from 5 until the last step changes by less than 1e-12 of itself (the rtol)."""
+    n, last = 5, integrate(red, w, n_cycles=5).step
+    while n < 320:
+        n *= 2
+        step = integrate(red, w, n_cycles=n).step
+        if abs(step - last) <= 1e-12 * abs(step) + 1e-18:
+            return step
+        last = step
+    return last
 
 
 def test_continuous_sliding_against_direct_integration(paper):
