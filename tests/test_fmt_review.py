@@ -2,6 +2,12 @@
 printed "-0.0 rpm (-0.00 rad/s)" (the README: a zero is never signed), and `tune --target
 0.0001%` echoed "target 0.000%"."""
 
+import math
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
 from vibro_design import fmt
 from vibro_design.cli.common import rpm_str
 
@@ -32,3 +38,41 @@ def test_a_relative_error_that_rounds_to_zero_is_unsigned():
     assert fmt.signed_percent(-1e-7) == "0.00%"
     assert fmt.signed_percent(0.0123) == "+1.23%"
     assert fmt.signed_percent(-0.0123) == "-1.23%"
+
+
+@pytest.mark.parametrize(
+    "x, shown",
+    [
+        (np.float32(1.5), "1.5"),
+        (np.float16(2.5), "2.5"),
+        (np.int32(3), "3"),
+        (np.uint8(7), "7"),
+        (np.int64(-4), "-4"),
+        (np.float64(0.25), "0.25"),
+        (Fraction(1, 4), "0.25"),
+        (0, "0"),
+    ],
+)
+def test_a_numpy_scalar_is_a_number(x, shown):
+    """np.float32 and np.int32 are not float or int subclasses: fmt printed them as "—"."""
+    assert not fmt.missing(x)
+    assert fmt.num(x) == shown
+    assert fmt.fixed(x, 2, "mm") == f"{float(x):.2f} mm"
+
+
+def test_a_numpy_length_prints_in_its_unit():
+    assert fmt.length(np.float32(2.5e-6)) == "2.5 µm"
+    assert fmt.param("r", np.float32(2e-3)) == "2 mm"
+
+
+@pytest.mark.parametrize(
+    "x",
+    [None, math.nan, math.inf, -math.inf, np.float32("nan"), np.float32("inf"), 10**400,
+     "1.5", 1j, np.complex64(1), True, False, np.bool_(True), [1.0]],
+    ids=lambda x: f"{type(x).__name__}-{str(x)[:8]}",
+)  # fmt: skip
+def test_what_is_not_a_finite_real_number_is_missing(x):
+    """None, NaN, ±inf, an int beyond a float's range, a non-number, and a bool (a flag,
+    not a quantity) print as "—"."""
+    assert fmt.missing(x)
+    assert fmt.num(x) == "—"

@@ -89,15 +89,46 @@ def test_a_result_the_optimiser_did_not_confirm_is_titled_so_and_exits_3(
     assert summary["optimum"]["confirmed"] is False
     title, text = pdf(out)
     assert "not a confirmed optimum" in title
+    assert title.lower().count("confirm") == 1 and title.count("optimum") == 1, title
     assert text.startswith("Design report: not a confirmed optimum")
     assert "Not a confirmed optimum: the optimiser did not confirm it" in text
     assert "optimum of `vibro-design optimise" not in text
+    # the running header of the pages after the first says it too
+    assert "design report: speed result, translation" in text
+    head = text.split("design report: speed result, translation", 1)[1][:200]
+    assert " — not a confirmed optimum" in head, head
     # the confirmed result itself: 0, no note, "optimum of"
     code, summary, err, out = _report_of(tmp_path, capsys, speed_result, "ok")
     assert code == 0 and not errors(err), err
     title, text = pdf(out)
     assert summary["optimum"]["confirmed"] is True and "not a confirmed" not in text.lower()
     assert "optimum of `vibro-design optimise --objective speed`" in text
+
+
+def test_an_unconfirmed_result_s_pdf_title_says_so_once():
+    """The PDF's title (template.typ: title — subtitle) said it twice, "Design report: not a
+    confirmed optimum — speed optimum, ... (unconfirmed)": now once, in the title, and the
+    name (the subtitle, alone in the running header) no longer calls it an optimum."""
+    from pathlib import Path
+
+    from vibro_design.report import present
+
+    typ = (Path(present.__file__).parent / "template.typ").read_text(encoding="utf-8")
+    assert 'title: meta.title + " — " + meta.subtitle,' in typ  # how the PDF's title is made
+    name, src = "speed optimum, translation, space default", "optimum of `vibro-design optimise`"
+    t = present.title_text(name, src, unconfirmed=True)
+    pdf_title = f"{t['title']} — {t['subtitle']}"
+    assert pdf_title == (
+        "Design report: not a confirmed optimum — speed result, translation, space default"
+    )
+    assert t["flag"] == "not a confirmed optimum"
+    assert t["design_source"] == "result of `vibro-design optimise` — not a confirmed optimum"
+    # a name that is not optimise's is kept as it is
+    assert present.title_text("my design", "", unconfirmed=True)["subtitle"] == "my design"
+    # a confirmed optimum: its name and source as they are, no flag
+    assert present.title_text(name, src, unconfirmed=False) == {
+        "title": "Design report", "flag": "", "subtitle": name, "design_source": src
+    }  # fmt: skip
 
 
 def test_a_result_whose_numbers_the_cycle_model_does_not_reproduce_is_not_an_optimum(
@@ -276,7 +307,9 @@ def test_baseline_limit_labels_never_overlap(tmp_path):
         a1 = fig.axes[0]
         box = a1.get_window_extent()
         boxes = [t.get_window_extent() for t in a1.texts]
-        assert len(boxes) == 5  # sl_min, onset, max, tip, hop: all inside these sweeps
+        # sl_min, onset, max, tip, hop: all inside these sweeps; the motor's limit (9000 rpm)
+        # inside the widest
+        assert len(boxes) == 5 + (omega_max == "20000rpm")
         for i, b in enumerate(boxes):
             assert b.x0 >= box.x0 - 0.5 and b.x1 <= box.x1 + 0.5 and b.y0 >= box.y0 - 0.5
             for c in boxes[i + 1 :]:

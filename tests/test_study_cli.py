@@ -270,6 +270,42 @@ def test_a_baseline_says_when_its_sweep_misses_the_design_s_landmarks(tmp_path):
     assert p.returncode == 0 and "outside the sweep" not in p.stderr, p.stderr
 
 
+def test_baseline_figure_marks_the_motor_limit_and_what_bounds_omega_max():
+    """A motor limit inside the sweep (the paper's design with omega_motor_max = 2300 rpm,
+    below tipping at 2421 rpm) is marked, the speeds beyond it are hatched as having no
+    cycle (the curves end there: the cycle model's "motor-limit" pattern), and omega_max's
+    label says which limit it keeps its margin below; it said "(5% margin)" and nothing
+    marked the motor limit. Past the sweep (the default 9000 rpm) neither is drawn."""
+    import math
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from vibro_design.design import paper_design
+    from vibro_design.examples import resolve
+    from vibro_design.study.baseline import baseline_table
+    from vibro_design.study.plots import baseline_figure
+    from vibro_design.study.schema import load_study
+
+    study = load_study(resolve("paper_baseline", "study"))
+    band = "beyond the motor's speed limit: no cycle"
+    slow = paper_design().replace(omega_motor_max=2300.0 * math.pi / 30.0)
+    for d, limited in ((slow, True), (paper_design(), False)):
+        df, rng = baseline_table(study, d)
+        assert (rng.limited_by == "motor") is limited
+        fig = baseline_figure(df, rng, d, pyplot=False)
+        (leg,) = fig.legends
+        assert (band in [t.get_text() for t in leg.get_texts()]) is limited
+        texts = [t.get_text() for t in fig.axes[0].texts]
+        assert any("(motor limit)" in t and "2300 rpm" in t for t in texts) is limited, texts
+        (wmax,) = [t for t in texts if "omega_{max}" in t]
+        assert ("5% below the motor limit" if limited else "5% below tipping") in wmax, wmax
+        # no cycle beyond the motor's limit: the table's curves end there
+        beyond = df["omega_rad_s"] > d.omega_motor_max
+        assert bool(beyond.any()) is limited
+        assert df["step_m"][beyond].isna().all()
+
+
 def test_baseline_figure_legend_lists_only_the_bands_it_shows_and_labels_stay_inside():
     """The baseline figure's legend lists a band only where the sweep shows part of it (with
     r = 3 mm the paper's sweep from 1800 rpm starts inside the operating range: no "slides

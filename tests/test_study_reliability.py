@@ -518,6 +518,30 @@ def test_a_no_op_resume_redraws_nothing(tmp_path):
     assert png.stat().st_mtime_ns != stamp
 
 
+def test_another_version_redraws_the_figure_of_a_front_and_of_a_baseline(tmp_path, monkeypatch):
+    """A figure is re-used only when this version drew it: another version may draw it
+    otherwise (the baseline figure now marks the motor's limit). The front's figure key held
+    the version; the baseline's did not, so an upgrade kept the old version's figure."""
+    from vibro_design import provenance
+    from vibro_design.examples import resolve
+
+    def drawn(study_file, study, name):
+        out = tmp_path / name
+        with make_executor("serial") as ex:
+            run(study, study_file, out, ex, solve=standin)
+        return (out / f"{name}.png").stat().st_mtime_ns
+
+    base_file = resolve("paper_baseline", "study")
+    cases = (("front", None, tiny()), ("baseline", base_file, load_study(base_file)))
+    for name, study_file, study in cases:
+        monkeypatch.undo()
+        stamp = drawn(study_file, study, name)
+        time.sleep(0.01)
+        assert drawn(study_file, study, name) == stamp  # the same version: re-used
+        monkeypatch.setattr(provenance, "__version__", "0.0.0-other")
+        assert drawn(study_file, study, name) != stamp, name
+
+
 def test_progress_lines_off_a_terminal_and_quiet(capsys, monkeypatch):
     from vibro_design.cli import study_cmd
 
@@ -539,14 +563,14 @@ def test_progress_lines_off_a_terminal_and_quiet(capsys, monkeypatch):
 def test_an_interrupt_while_writing_the_outputs_removes_them(tmp_path):
     """Ctrl-C in the output phase leaves no mix of new and old outputs (the stored points
     stay for the resume); before that phase an earlier run's outputs are left as they are."""
-    from vibro_design.study.runner import _outputs_whole
+    from vibro_design.study.outputs import outputs_whole
 
     for writing, kept in ((True, False), (False, True)):
         for name in ("front.csv", "study.json"):
             (tmp_path / name).write_text("x\n")
         (tmp_path / "points").mkdir(exist_ok=True)
         (tmp_path / "points" / "p.json").write_text("{}\n")
-        with pytest.raises(KeyboardInterrupt), _outputs_whole(tmp_path, [writing]):
+        with pytest.raises(KeyboardInterrupt), outputs_whole(tmp_path, [writing]):
             raise KeyboardInterrupt
         assert (tmp_path / "front.csv").exists() is kept
         assert (tmp_path / "study.json").exists() is kept

@@ -185,6 +185,20 @@ def test_a_sweep_value_without_a_feasible_design_is_warned_and_named(tmp_path, c
     assert f"mu = 0.3: {hv['0.3']:.4g}, mu = 0.8: 0 decades*m/s" in shown, out
     # the reference in the unit of lengths (1 µm, where it said "1000 nm")
     assert "[ref: 0 mm/s, 1 µm]" in shown, out
+    # the figure's legend says so too (it listed the fronts drawn only), as a notebook draws
+    # it from the CSV files
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from vibro_design.study.plots import front_figure
+    from vibro_design.study.schema import load_study
+
+    meta = json.loads((tmp_path / "mu" / "study.json").read_text())
+    fig = front_figure(load_study(f), read_csv(tmp_path / "mu" / "front.csv"), pts,
+                       meta["space"]["bounds"], pyplot=False)  # fmt: skip
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert legend.count("μ = 0.8: no feasible design") == 1, legend
+    assert not any("0.3: no feasible" in t for t in legend), legend
 
 
 def test_a_sweep_with_a_front_for_every_value_warns_nothing(tmp_path):

@@ -2,6 +2,7 @@ import math
 
 import pytest
 
+from vibro_design import fmt
 from vibro_design.errors import InputError
 from vibro_design.units import parse
 
@@ -15,6 +16,11 @@ from vibro_design.units import parse
         ("30g", "mass", 0.03),
         ("1.1e-3kg", "mass", 1.1e-3),
         ("0.2mrad", "angle", 2e-4),
+        ("3 nrad", "angle", 3e-9),
+        ("3µrad", "angle", 3e-6),
+        ("3 urad", "angle", 3e-6),
+        ("2 µrad/s", "angular_speed", 2e-6),
+        ("2 µm/s", "velocity", 2e-6),
         ("15deg", "angle", math.radians(15)),
         ("2250rpm", "angular_speed", 2250 * 2 * math.pi / 60),
         ("235.6rad/s", "angular_speed", 235.6),
@@ -68,3 +74,26 @@ def test_an_inertia_as_the_tool_prints_it_is_read_back(text):
     from vibro_design.units import parse
 
     assert parse(text, "inertia", "I") == pytest.approx(6.25e-6, rel=1e-12)
+
+
+_PRINTED = [10.0**k * c for k in range(-11, 1) for c in (1.0, 2.345678, -7.654321)]
+
+
+@pytest.mark.parametrize(
+    "printer, dim, rel",
+    [
+        (lambda x: fmt.angle(x, 6), "angle", 5e-6),  # 6 significant digits
+        (fmt.angle, "angle", 5e-4),  # 4 significant digits
+        (fmt.length, "length", 5e-4),
+        (lambda x: fmt.speed(x, "rotation"), "angular_speed", 5e-4),
+        (lambda x: fmt.speed(x, "translation"), "velocity", 5e-4),
+    ],
+    ids=["angle-6", "angle", "length", "angular-speed", "velocity"],
+)
+def test_every_unit_the_tool_prints_is_read_back(printer, dim, rel):
+    """What fmt prints (nrad below 1 µrad, µrad/s, µm/s, ...) is a valid input with the
+    printed value, from 1e-11 to 1 SI unit: "3 nrad" was refused as an unknown unit. The
+    tolerance is half a unit of the last printed digit."""
+    for x in _PRINTED:
+        text = printer(x)
+        assert parse(text, dim, "x") == pytest.approx(x, rel=rel), text

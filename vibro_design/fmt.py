@@ -9,6 +9,7 @@ micro sign everywhere: µ.
 from __future__ import annotations
 
 import math
+from numbers import Real
 
 RPM = 60.0 / (2.0 * math.pi)  #: rad/s -> rpm
 
@@ -30,13 +31,26 @@ SYMBOL = {"h_o": "h_o", "mu": "μ", "omega_motor_max": "ω_motor,max"}
 
 
 def missing(x) -> bool:
-    """True for None and non-finite numbers."""
-    return x is None or not isinstance(x, int | float) or not math.isfinite(x)
+    """Whether ``x`` prints as "—": anything but a finite real number.
+
+    A real number is any :class:`numbers.Real`: int, float, Fraction and NumPy's integer
+    and floating scalars (``np.float32``, ``np.int32``, ...), which numpy registers there
+    without importing it here. Missing: None, NaN, ±inf, a number too large for a float,
+    and anything that is not a real number (a string, a complex number, a bool or
+    ``np.bool_``: a flag is not a quantity, and True would print as "1").
+    """
+    if isinstance(x, bool) or not isinstance(x, Real):
+        return True
+    try:
+        return not math.isfinite(x)
+    except OverflowError:  # an int beyond a float's range cannot be formatted as one
+        return True
 
 
 def num(x, digits: int = 4) -> str:
-    """A plain number with ``digits`` significant digits."""
-    return "—" if missing(x) else f"{x:.{digits}g}"
+    """A plain number with ``digits`` significant digits (any real number: a Fraction too,
+    which Python 3.11's format does not take as "g")."""
+    return "—" if missing(x) else f"{float(x):.{digits}g}"
 
 
 def fixed(x, digits: int, unit: str = "", scale: float = 1.0) -> str:

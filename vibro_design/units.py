@@ -34,6 +34,8 @@ UNITS: dict[str, tuple[str, float]] = {
     "rad": ("angle", 1.0),
     "mrad": ("angle", 1e-3),
     "urad": ("angle", 1e-6),
+    "µrad": ("angle", 1e-6),
+    "nrad": ("angle", 1e-9),  # fmt.angle prints angles below 1 µrad in nrad
     "deg": ("angle", math.pi / 180.0),
     # angular speed [rad/s]
     "rad/s": ("angular_speed", 1.0),
@@ -49,6 +51,7 @@ UNITS: dict[str, tuple[str, float]] = {
     "m/s": ("velocity", 1.0),
     "mm/s": ("velocity", 1e-3),
     "um/s": ("velocity", 1e-6),
+    "µm/s": ("velocity", 1e-6),
     # voltage [V]
     "V": ("voltage", 1.0),
     "mV": ("voltage", 1e-3),

@@ -480,31 +480,47 @@ def assumptions(design: dict, margin: float, delta_omega: float):
     ]
 
 
+def title_text(name: str, design_source: str, unconfirmed: bool) -> dict:
+    """The title page's ``title``, ``flag``, ``subtitle`` and ``design_source``.
+
+    The template writes ``title`` as the heading, ``subtitle`` (the design's name) under it
+    and in the running header, and ``title — subtitle`` as the PDF's title. An unconfirmed
+    result is said to be so once there, in the title ("Design report: not a confirmed
+    optimum"), and once in the design's source; neither its name nor its source calls it an
+    optimum ("speed optimum, ..." becomes "speed result, ...", "optimum of" "result of").
+    """
+    if not unconfirmed:
+        return {"title": "Design report", "flag": "", "subtitle": name,
+                "design_source": design_source}  # fmt: skip
+    flag = "not a confirmed optimum"
+    if design_source.startswith("optimum of "):
+        design_source = "result of " + design_source.removeprefix("optimum of ")
+    what, sep, rest = name.partition(" optimum")  # optimise's "<objective> optimum, ..."
+    if sep and what.isalpha() and rest[:1] in ("", ","):
+        name = f"{what} result{rest}"
+    return {"title": f"Design report: {flag}", "flag": flag, "subtitle": name,
+            "design_source": f"{design_source} — {flag}"}  # fmt: skip
+
+
 def present(n: dict, design_source: str = "") -> dict:
     """The template's data: every section's text, from the numbers of :func:`collect`."""
     s = n["settings"]
     margin, dw = s["margin"], s["delta_omega_rad_s"]
     prov = n["provenance"]
     opt = optimisation_text(n["optimisation"], n["design"]["si"])
-    flag = ""
-    name = n["design"]["name"]
-    if opt.get("available") and not opt["confirmed"]:  # said in the title, the header, a note
-        flag = "not a confirmed optimum"
-        if design_source.startswith("optimum of "):
-            design_source = "result of " + design_source.removeprefix("optimum of ")
-        design_source += f" — {flag}"
-        # the result's own name ("speed optimum, ...") says what it was meant to be
-        name = f"{name} (unconfirmed)"
+    # said in the title, the design's source and a note
+    unconfirmed = bool(opt.get("available")) and not opt["confirmed"]
+    t = title_text(n["design"]["name"], design_source, unconfirmed)
     return {
         "meta": {
-            "title": "Design report" + (f": {flag}" if flag else ""),
-            "flag": flag,
+            "title": t["title"],
+            "flag": t["flag"],
             "note": opt.get("note", ""),
-            "subtitle": name,
+            "subtitle": t["subtitle"],
             "version": prov["version"],
             "model_version": prov["model_version"],
             "command": prov["command"],
-            "design_source": design_source,
+            "design_source": t["design_source"],
             "versions": n["versions"],
             "margin": fmt.percent(margin),
             "delta_omega": f"{dw * fmt.RPM:.3g} rpm",

@@ -22,7 +22,7 @@
   header: context {
     if counter(page).get().first() > 1 [
       #set text(8pt, fill: luma(90))
-      vibro-design #meta.version — design report: #meta.subtitle
+      vibro-design #meta.version — design report: #meta.subtitle#if meta.flag != "" [ — #meta.flag]
     ]
   },
 )

@@ -89,12 +89,13 @@ def front_figure(study, front, points, bounds: dict, what: str | None = None,
     if lay is None:
         lay = _front_layout(study, bounds, what, robust, pyplot)
     from .schema import column
-    from .tables import groups
+    from .tables import empty_fronts, groups
 
     cols = ["resolution_m", "velocity_m_s", *(column(v) for v in lay["free"])]
     f = {c: np.asarray(front[c], dtype=float) for c in cols}
     fronts = [(val, {c: x[ix] for c, x in f.items()}) for val, ix in groups(front, lay["gcol"])]
-    _front_panel(lay["ax"], study, fronts, _dominated(points, lay["gcol"]), robust)
+    empty = [v for v, _ in empty_fronts(study, points)]
+    _front_panel(lay["ax"], study, fronts, _dominated(points, lay["gcol"]), robust, empty)
     colors = _colors()
     for a, var, scale in lay["panels"]:
         for i, (_, grp) in enumerate(fronts):
@@ -205,14 +206,15 @@ def _front_axes(ax, study, log: bool, robust: bool) -> None:
     ax.grid(True, alpha=0.3)
 
 
-def _front_panel(ax, study, fronts, dominated, robust: bool = False) -> None:
+def _front_panel(ax, study, fronts, dominated, robust: bool = False, empty=()) -> None:
     """Speed against resolution: each group's front and staircase, the dominated points,
-    the paper's design, the legend."""
+    the paper's design, the legend (with a line for each sweep value in ``empty``, whose
+    front is empty)."""
     sweep = study.sweep
     colors = _colors()
+    name = _LABEL.get(sweep.parameter, sweep.parameter) if sweep else ""
     for i, (val, grp) in enumerate(fronts):
         c = colors[i % len(colors)]
-        name = _LABEL.get(sweep.parameter, sweep.parameter) if sweep else ""
         lab = "front" if val is None else f"front, {name} = {val:g}"
         x, y = grp["resolution_m"] * 1e9, grp["velocity_m_s"] * 1e3
         edge = "edge of the dominated region" if i == 0 else None
@@ -230,6 +232,9 @@ def _front_panel(ax, study, fronts, dominated, robust: bool = False) -> None:
         lacks = _paper_lacks(study)
         lab = lab[:-1] + f"; no {' or '.join(lacks)} range)" if lacks else lab
         ax.plot(resolution * 1e9, speed * 1e3, "*", color="k", ms=13, zorder=5, label=lab)
+    for val in empty:  # nothing to draw: the legend says so (the warning line says why)
+        ax.plot([], [], ls="none", marker="o", mfc="none", color="0.5",
+                label=f"{name} = {val:g}: no feasible design")  # fmt: skip
     ax.legend(loc="upper left", fontsize=8)
 
 
@@ -274,12 +279,15 @@ def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = Tru
     a2.set_ylabel("average velocity [mm/s]")
     a2.set_xlabel(r"motor speed $\omega$ [rpm]")
     lo, hi = df["omega_rpm"].iloc[0], df["omega_rpm"].iloc[-1]
+    motor = rng.limits.get("motor", math.inf)
+    below = _MARGIN_OF.get(rng.limited_by, rng.limited_by)
     marks = [
         (r"$\omega_{sl,min}$", rng.omega_sl_min, "C2", "--"),
         (r"$\omega_{onset}$", rng.omega_onset, "C3", "--"),
-        (rf"$\omega_{{max}}$ ({rng.margin:.0%} margin)", rng.omega_max, "k", ":"),
+        (rf"$\omega_{{max}}$ ({rng.margin:.0%} below {below})", rng.omega_max, "k", ":"),
         (r"$\omega_{tip}$ (tipping)", rng.omega_tip, "C4", "-."),
         (r"$\omega_{hop}$ (lift-off)", rng.omega_hop, "C5", "-."),
+        (r"$\omega_{motor}$ (motor limit)", motor, "C7", (0, (5, 1, 1, 1))),
     ]
     labels = []
     for name, w, c, ls in marks:
@@ -334,10 +342,21 @@ def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = Tru
                 lw=0,
                 label="a support unloads: model not valid" if a is a2 else None,
             )
+        if motor * rpm < hi:  # the cycle model has no cycle there (pattern "motor-limit")
+            a.axvspan(
+                motor * rpm,
+                hi,
+                facecolor="none",
+                edgecolor="C7",
+                hatch="\\\\",
+                lw=0,
+                label="beyond the motor's speed limit: no cycle" if a is a2 else None,
+            )
         a.grid(True, alpha=0.3)
         a.set_xlim(lo, hi)
     # below the axes, where it hides no curve and no mark
-    fig.legend(loc="outside lower center", ncols=3, fontsize=8, frameon=False)
+    bands = len(a2.get_legend_handles_labels()[1])
+    fig.legend(loc="outside lower center", ncols=2 if bands == 4 else 3, fontsize=8, frameon=False)
     a1.set_title(
         f"{what or design.name or 'design'}: step and velocity against motor speed", fontsize=10
     )
@@ -345,6 +364,9 @@ def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = Tru
         a1.add_artist(_placer_class()(labels))
     return fig
 
+
+#: what a baseline figure's omega_max lies its margin below, by the range's ``limited_by``
+_MARGIN_OF = {"motor": "the motor limit", "validity": "the model's validity"}
 
 #: the room between two limit labels and between a label and its line [points]
 _LABEL_GAP = 3.0
