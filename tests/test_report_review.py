@@ -111,12 +111,12 @@ def test_an_unconfirmed_result_s_pdf_title_says_so_once():
     name (the subtitle, alone in the running header) no longer calls it an optimum."""
     from pathlib import Path
 
-    from vibro_design.report import present
+    from vibro_design.report import optimum, present
 
     typ = (Path(present.__file__).parent / "template.typ").read_text(encoding="utf-8")
     assert 'title: meta.title + " — " + meta.subtitle,' in typ  # how the PDF's title is made
     name, src = "speed optimum, translation, space default", "optimum of `vibro-design optimise`"
-    t = present.title_text(name, src, unconfirmed=True)
+    t = optimum.title_text(name, src, unconfirmed=True)
     pdf_title = f"{t['title']} — {t['subtitle']}"
     assert pdf_title == (
         "Design report: not a confirmed optimum — speed result, translation, space default"
@@ -124,9 +124,9 @@ def test_an_unconfirmed_result_s_pdf_title_says_so_once():
     assert t["flag"] == "not a confirmed optimum"
     assert t["design_source"] == "result of `vibro-design optimise` — not a confirmed optimum"
     # a name that is not optimise's is kept as it is
-    assert present.title_text("my design", "", unconfirmed=True)["subtitle"] == "my design"
+    assert optimum.title_text("my design", "", unconfirmed=True)["subtitle"] == "my design"
     # a confirmed optimum: its name and source as they are, no flag
-    assert present.title_text(name, src, unconfirmed=False) == {
+    assert optimum.title_text(name, src, unconfirmed=False) == {
         "title": "Design report", "flag": "", "subtitle": name, "design_source": src
     }  # fmt: skip
 

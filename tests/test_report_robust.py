@@ -112,7 +112,7 @@ def test_optimisation_section_of_a_robust_optimum_shows_its_objective_at_its_spe
     the commanded speed; and the speed at omega_max is labelled as such."""
     from vibro_design.design import Design
     from vibro_design.optimise import DesignSpace, optimise
-    from vibro_design.report.present import optimisation_text
+    from vibro_design.report.optimum import optimisation_text
     from vibro_design.robust import Uncertainty
 
     unc = Uncertainty.parse(["mu=20%"], "2%")

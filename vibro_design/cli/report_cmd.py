@@ -284,7 +284,7 @@ def _check_result(result, path) -> None:
     for key in ("settings", "design_extra"):
         if result.get(key) is not None and not isinstance(result[key], dict):
             raise InputError(f"--result {path}: {key} must be a JSON object")
-    from ..report.collect import OBJECTIVES
+    from ..report.optimum import OBJECTIVES
 
     if result.get("objective") not in OBJECTIVES:
         raise InputError(

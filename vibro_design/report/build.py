@@ -77,7 +77,7 @@ def summary(out: Path, n: dict) -> dict:
     design's translation range, speed and resolution [SI], and for an optimisation result
     whether it is a confirmed optimum (``optimum``: ``confirmed``, ``outcome`` and the
     report's ``note`` saying why not; None without a result)."""
-    from .present import confirmation_note
+    from .optimum import confirmation_note
 
     tr = n["range"]["translation"]
     opt = n["optimisation"]

@@ -2,7 +2,8 @@
 
 Nothing here formats text (that is :mod:`.present`). An optional section whose module or
 input is missing is ``{"available": False, "reason": ...}``: the report then says so, it
-never shows made-up content.
+never shows made-up content. The optimisation result's section, numbers and words, is
+:mod:`.optimum`'s.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from ..errors import InputError, VibroError
 from ..metrics import performance
 from ..settings import DELTA_OMEGA, check_delta_omega, check_margin
 from .common import unavailable
+from .optimum import optimisation_numbers
 
 #: the speed of the paper's Fig. 7 [rad/s]
 FIG7_OMEGA = 2250.0 * 2.0 * math.pi / 60.0
@@ -206,140 +208,6 @@ def paper_numbers(d: Design) -> dict:
 
 
 # -------------------------------------------------------------------------- optimisation
-#: the objectives of an optimisation result
-OBJECTIVES = ("speed", "resolution", "step")
-
-
-def _result_setting(result: dict, key: str, default: float) -> float:
-    """A setting of the optimisation result (``settings.margin``, ...), else ``default``."""
-    v = (result.get("settings") or {}).get(key)
-    return float(v) if isinstance(v, int | float) else default
-
-
-def _disagrees(claim, check, rtol: float) -> bool:
-    """The optimiser's number and the cycle model's differ: the claim is a number and the
-    check is none, or they differ by more than ``rtol`` (relative)."""
-    from .. import fmt
-
-    if fmt.missing(claim):
-        return False  # nothing claimed: nothing to contradict
-    if fmt.missing(check):
-        return True
-    return abs(claim - check) > rtol * abs(check)
-
-
-def optimisation_numbers(
-    d: Design, result: dict | None, margin: float, delta_omega: float, uncertainty=None
-):
-    """The optimisation result (an ``OptResult.to_json()`` dict), re-checked by the cycle
-    model at the result's own margin and speed precision (its ``settings``; else
-    ``margin`` [-], ``delta_omega`` [rad/s]): the nominal speed and resolution at omega_max
-    in the result's mode and, for a robust optimum (its ``modes[mode]["robust"]``), its
-    objective (the worst case over the tolerances at the commanded speed) and the nominal
-    speed there, recomputed from the design under ``uncertainty``
-    (:func:`vibro_design.robust.worst.worst_case`; None: not re-checked).
-
-    ``confirmed`` is True only when the result says it is an optimum (``"optimal": true``:
-    IPOPT succeeded and the cycle model confirmed it) *and* every number it claims agrees
-    with this re-check within the optimiser's own tolerance
-    (:data:`vibro_design.optimise.evaluate.CHECK_RTOL`); ``disagreements`` lists those that
-    do not (quantity, the optimiser's value, the cycle model's [SI]) and ``outcome`` is
-    ``optimal``, ``not_confirmed`` or ``solver_failed``.
-    """
-    if result is None:
-        return unavailable(
-            "no optimisation result was given (vibro-design report --optimise OBJECTIVE, or "
-            "--result FILE with the JSON of vibro-design optimise --json)"
-        )
-    from ..metrics import UNITS
-    from ..optimise.confirm import reference
-    from ..optimise.evaluate import CHECK_RTOL
-
-    objective = result.get("objective")
-    if objective not in OBJECTIVES:
-        why = "no 'objective' key" if objective is None else f"objective {objective!r}"
-        raise InputError(
-            f"result_file: not an optimisation result ({why}; one of {', '.join(OBJECTIVES)})",
-            "result_file",
-        )
-    mode = result.get("mode", "translation")
-    if not isinstance(mode, str) or mode not in UNITS:
-        raise InputError(f"result_file: mode {mode!r}: 'translation' or 'rotation'", "result_file")
-    step_u, speed_u = UNITS[mode]
-    active = [
-        {
-            "name": str(a.get("name", "?")),
-            "kind": str(a.get("kind", "?")),
-            "description": str(a.get("description", "")),
-            "sensitivity": a.get("sensitivity")
-            if isinstance(a.get("sensitivity"), int | float)
-            else None,
-        }
-        for a in result.get("active", []) or []
-        if isinstance(a, dict)
-    ]
-    bounds = {
-        k: [float(b[0]), float(b[1])]
-        for k, b in (result.get("bounds") or {}).items()
-        if isinstance(b, list | tuple) and len(b) == 2
-    }
-    m_chk = _result_setting(result, "margin", margin)
-    dw_chk = _result_setting(result, "delta_omega_rad_s", delta_omega)
-    check = performance(d, mode, dw_chk, m_chk)
-    robust = _robust_numbers(d, result, m_chk, dw_chk, uncertainty)
-    speed = result.get(f"speed_{speed_u}")
-    if speed is None and mode == "translation":
-        speed = result.get("velocity_m_s")
-    resolution = result.get(f"resolution_{step_u}")
-    pairs = [
-        ("speed", speed, float(check.speed)),
-        ("resolution", resolution, float(check.resolution)),
-    ]
-    if robust is not None:
-        pairs += [
-            ("objective", robust["objective_value"], robust["check_objective_value"]),
-            ("nominal speed at ω", robust["nominal_speed_m_s"], robust["check_nominal_speed_m_s"]),
-        ]
-        if robust["check_objective_value"] is None:
-            pairs.pop(-2)  # no tolerances to re-check the worst case with: not compared
-    elif not (result.get("settings") or {}).get("uncertainty"):  # a nominal objective
-        pairs.insert(0, ("objective", result.get("objective_value"), reference(check, objective)))
-    disagreements = [
-        {"quantity": q, "optimiser": a, "cycle_model": b}
-        for q, a, b in pairs
-        if _disagrees(a, b, CHECK_RTOL)
-    ]
-    off = {x["quantity"] for x in disagreements}
-    if robust is None and objective in off:  # the objective's own row says it already
-        disagreements = [x for x in disagreements if x["quantity"] != "objective"]
-    success = result.get("success") is not False and result.get("outcome") != "solver_failed"
-    claimed = result.get("optimal") is True and success
-    confirmed = claimed and not disagreements
-    return {
-        "available": True,
-        "robust": robust,
-        "objective": str(objective),
-        "mode": mode,
-        "status": str(result.get("status", "?")),
-        "success": success,
-        "claimed_optimal": claimed,
-        "confirmed": confirmed,
-        "outcome": "optimal" if confirmed else ("not_confirmed" if success else "solver_failed"),
-        "message": str(result.get("message") or ""),
-        "disagreements": disagreements,
-        "rtol": CHECK_RTOL,
-        "check_settings": {"margin": m_chk, "delta_omega_rad_s": dw_chk},
-        "omega_rad_s": result.get("omega_rad_s"),
-        f"speed_{speed_u}": speed,
-        f"resolution_{step_u}": resolution,
-        f"check_speed_{speed_u}": check.speed,
-        f"check_resolution_{step_u}": check.resolution,
-        "solve_time_s": result.get("solve_time_s"),
-        "active": active,
-        "bounds": bounds,
-    }
-
-
 # -------------------------------------------------------------------------------- a study
 def _read_study(study_dir: Path):
     if not study_dir.is_dir():
@@ -463,41 +331,6 @@ def versions() -> dict:
             out[pkg] = md.version(pkg)
         except md.PackageNotFoundError:
             out[pkg] = "not installed"
-    return out
-
-
-def _robust_numbers(d: Design, result: dict, margin: float, delta_omega: float, unc):
-    """A robust optimum's objective and nominal speed at its commanded speed, as the
-    optimiser gives them and as the cycle model recomputes them (None: not robust)."""
-    mode = str(result.get("mode", "translation"))
-    modes = result.get("modes")
-    entry = modes.get(mode) if isinstance(modes, dict) else None
-    rob = entry.get("robust") if isinstance(entry, dict) else None
-    if not isinstance(rob, dict) or not rob or result.get("objective") != "speed":
-        return None
-    from ..cycle import cycle
-    from ..metrics import UNITS
-
-    omega = result.get("omega_rad_s")
-    out = {
-        "mode": mode,
-        "omega_rad_s": omega,
-        "objective_value": result.get("objective_value"),
-        # [m/s] or, in rotation, [rad/s] (the keys keep the translation's names)
-        "nominal_speed_m_s": rob.get(f"nominal_speed_{UNITS[mode][1]}"),
-        "check_objective_value": None,
-        "check_nominal_speed_m_s": None,
-    }
-    if isinstance(omega, int | float) and math.isfinite(omega):
-        c = cycle(d, float(omega), mode)
-        out["check_nominal_speed_m_s"] = float(c.velocity[0]) if c.valid[0] else None
-        if unc is not None:
-            from ..robust.worst import worst_case
-
-            w = worst_case(d, unc, mode, delta_omega, margin, omega=float(omega),
-                           resolution=False)  # fmt: skip
-            v = float(w.speed.value)
-            out["check_objective_value"] = v if math.isfinite(v) else None
     return out
 
 

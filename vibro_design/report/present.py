@@ -11,6 +11,7 @@ from ..design import PAPER_A, PARAMETERS
 from ..fmt import SYMBOL
 from . import robustness
 from .collect import metric_keys
+from .optimum import optimisation_text, title_text
 
 
 def source_text(key: str, src: dict, long: bool = False) -> str:
@@ -200,137 +201,6 @@ def paper_text(n: dict) -> dict:
     return {"available": True, "rows": [dict(zip(("claim", "paper", "model"), r)) for r in rows]}
 
 
-def _quantity_text(q: str, x, n: dict) -> str:
-    """A number of the optimisation section in its unit: a speed, or a step (the
-    resolution; the objective in its own kind)."""
-    mode = n["mode"]
-    speedlike = q in ("speed", "nominal speed at ω") or (
-        q == "objective" and n["objective"] == "speed"
-    )
-    return fmt.speed(x, mode) if speedlike else fmt.step(x, mode)
-
-
-def confirmation_note(n: dict) -> str:
-    """Why an optimisation result is not a confirmed optimum, in words ("" when it is one):
-    the solver failed, the optimiser did not confirm it, or its numbers disagree with the
-    cycle model's re-check of the design (:func:`.collect.optimisation_numbers`)."""
-    if not n.get("available") or n["confirmed"]:
-        return ""
-    if not n["success"]:
-        parts = [f"the optimiser did not converge (solver status {n['status']})"]
-    elif not n["claimed_optimal"]:
-        why = f": {n['message']}" if n["message"] else ' (no "optimal": true in the result)'
-        parts = [f"the optimiser did not confirm it{why}"]
-    else:
-        parts = []
-    found = []
-    for x in n["disagreements"]:
-        q, a, b = x["quantity"], x["optimiser"], x["cycle_model"]
-        model = _quantity_text(q, b, n) if not fmt.missing(b) else "none"
-        rel = f" ({abs(a / b - 1):.2g} relative)" if not fmt.missing(b) and b else ""
-        found.append(f"{q} {model}, not the result's {_quantity_text(q, a, n)}{rel}")
-    if found:
-        parts.append("the cycle model's re-check of the design gives " + ", ".join(found))
-    return "Not a confirmed optimum: " + "; ".join(parts) + "."
-
-
-def optimisation_text(n: dict, design_si: dict) -> dict:
-    """The optimisation result: status, operating point, the re-check (a number that
-    disagrees with the cycle model's marked so), the active set, and the note that says
-    when the result is not a confirmed optimum (:func:`confirmation_note`)."""
-    if not n.get("available"):
-        return n
-    rob = n.get("robust")
-    mode = n["mode"]
-    step_u, speed_u = ("m", "m_s") if mode == "translation" else ("rad", "rad_s")
-    off = {x["quantity"] for x in n["disagreements"]}
-
-    def pair(q: str, a, b, missing: str = "—") -> str:
-        check = _quantity_text(q, b, n) if b is not None else missing
-        mark = " (disagree)" if q in off else ""
-        return f"{_quantity_text(q, a, n)} / {check}{mark}"
-
-    status = n["status"] + ("" if n["success"] else " (not converged)")
-    rows = [
-        ("objective", n["objective"] + (" (its worst case over the tolerances)" if rob else "")),
-        ("solver status", status),
-        (
-            "confirmed optimum (IPOPT succeeded, the cycle model agrees)",
-            "yes" if n["confirmed"] else "no",
-        ),
-        ("operating point ω" + (" (commanded)" if rob else ""), fmt.rpm(n["omega_rad_s"])),
-    ]
-    if rob:
-        rows += [
-            (
-                "objective: optimiser / cycle model's worst case at ω",
-                pair(
-                    "objective",
-                    rob["objective_value"],
-                    rob["check_objective_value"],
-                    "— (no tolerances given to re-check)",
-                ),  # fmt: skip
-            ),
-            (
-                "nominal speed at ω: optimiser / cycle model re-check",
-                pair(
-                    "nominal speed at ω", rob["nominal_speed_m_s"], rob["check_nominal_speed_m_s"]
-                ),
-            ),
-        ]
-    elif "objective" in off:  # the objective itself (speed, resolution: their rows below)
-        bad = next(x for x in n["disagreements"] if x["quantity"] == "objective")
-        rows.append(
-            (
-                "objective: optimiser / cycle model re-check",
-                pair("objective", bad["optimiser"], bad["cycle_model"]),
-            )
-        )
-    at = " at ω_max (nominal)" if rob else ""
-    rows += [
-        (
-            f"speed{at}: optimiser / cycle model re-check",
-            pair("speed", n[f"speed_{speed_u}"], n[f"check_speed_{speed_u}"]),
-        ),
-        (
-            f"resolution{at}: optimiser / cycle model re-check",
-            pair("resolution", n[f"resolution_{step_u}"], n[f"check_resolution_{step_u}"]),
-        ),
-    ]
-    cs = n["check_settings"]
-    rows.append(
-        (
-            "re-checked at (the optimiser's settings)",
-            f"margin {fmt.percent(cs['margin'])}, Δω = {cs['delta_omega_rad_s'] * fmt.RPM:.3g} rpm",
-        )
-    )
-    if n["solve_time_s"] is not None:
-        rows.append(("solve time", f"{float(n['solve_time_s']):.2f} s"))
-    active = [
-        {**a, "sensitivity": "—" if a["sensitivity"] is None else fmt.num(a["sensitivity"], 3)}
-        for a in n["active"]
-    ]
-    bounds = [
-        {
-            "name": SYMBOL.get(k, k),
-            "lower": fmt.param(k, b[0]),
-            "upper": fmt.param(k, b[1]),
-            "value": fmt.param(k, design_si.get(k)),
-        }
-        for k, b in n["bounds"].items()
-        if k in fmt.DISPLAY
-    ]
-    return {
-        "available": True,
-        "rows": [{"item": a, "value": b} for a, b in rows],
-        "active": active,
-        "bounds": bounds,
-        "success": n["success"],
-        "confirmed": n["confirmed"],
-        "note": confirmation_note(n),
-    }
-
-
 #: front table columns: (front.csv column, header, factor)
 _FRONT_COLUMNS = (
     ("r_m", "r [mm]", 1e3),
@@ -478,28 +348,6 @@ def assumptions(design: dict, margin: float, delta_omega: float):
         f"motor limit and the end of the model's validity; speed-control precision "
         f"Δω = {delta_omega * fmt.RPM:.3g} rpm sets the resolution.",
     ]
-
-
-def title_text(name: str, design_source: str, unconfirmed: bool) -> dict:
-    """The title page's ``title``, ``flag``, ``subtitle`` and ``design_source``.
-
-    The template writes ``title`` as the heading, ``subtitle`` (the design's name) under it
-    and in the running header, and ``title — subtitle`` as the PDF's title. An unconfirmed
-    result is said to be so once there, in the title ("Design report: not a confirmed
-    optimum"), and once in the design's source; neither its name nor its source calls it an
-    optimum ("speed optimum, ..." becomes "speed result, ...", "optimum of" "result of").
-    """
-    if not unconfirmed:
-        return {"title": "Design report", "flag": "", "subtitle": name,
-                "design_source": design_source}  # fmt: skip
-    flag = "not a confirmed optimum"
-    if design_source.startswith("optimum of "):
-        design_source = "result of " + design_source.removeprefix("optimum of ")
-    what, sep, rest = name.partition(" optimum")  # optimise's "<objective> optimum, ..."
-    if sep and what.isalpha() and rest[:1] in ("", ","):
-        name = f"{what} result{rest}"
-    return {"title": f"Design report: {flag}", "flag": flag, "subtitle": name,
-            "design_source": f"{design_source} — {flag}"}  # fmt: skip
 
 
 def present(n: dict, design_source: str = "") -> dict:
