@@ -1,6 +1,7 @@
 """`vibro-design range` and `cycle` through the command line."""
 
 import math
+import re
 import subprocess
 import sys
 
@@ -72,6 +73,27 @@ def test_cycle_json_keys_and_values(paper):
     d120 = run_json("cycle", "--omega", "235.62rad/s", "--direction", "120")
     assert d120["step_x_m"] == pytest.approx(-0.5 * d120["step_m"], rel=1e-12)
     assert d120["step_y_m"] == pytest.approx(math.sqrt(3) / 2 * d120["step_m"], rel=1e-12)
+
+
+def test_cycle_table_prints_lengths_and_speeds_by_the_fmt_rule():
+    """Near the onset the net step is nm and the velocity µm/s (README, Layout: "nm below
+    1 µm"); the table printed "0.0272 µm" and "0.0010 mm/s", one or two significant digits,
+    and a reversed command "-0.0048 µm". Each printed value agrees with --json to the digits
+    it shows (six for the slips, whose difference is the step; four for the velocity)."""
+    for args in (("--omega", "2188.9rpm"), ("--omega", "2186rpm", "--reverse")):
+        text = run("cycle", *args, check=0).stdout
+        rows = dict(re.split(r"\s{2,}", ln.strip())[:2] for ln in text.splitlines()[1:])
+        js = run_json("cycle", *args)
+        for key, row, unit, scale, digits in (
+            ("forward_m", "forward", "µm", 1e6, 6),
+            ("reverse_m", "reverse", "µm", 1e6, 6),
+            ("step_m", "net step per cycle", "nm", 1e9, 6),
+            ("velocity_m_s", "average velocity", "µm/s", 1e6, 4),
+        ):
+            value, shown_unit = rows[row].split()
+            assert shown_unit == unit, (row, rows[row])
+            assert float(value) == pytest.approx(js[key] * scale, rel=0.5 * 10 ** (1 - digits))
+            assert len(value.lstrip("-").replace(".", "").lstrip("0")) <= digits
 
 
 def test_cycle_beyond_tipping_is_reported_not_returned():

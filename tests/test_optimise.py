@@ -197,6 +197,35 @@ def test_sensitivities_match_finite_differences(default_space, speed_opt):
     assert _sens(r0, "size_side") == pytest.approx(fd, rel=5e-3)
 
 
+def test_every_active_row_s_sensitivity_matches_a_re_solve(default_space, speed_opt):
+    """The rows the first test leaves (the speed optimum prints seven): the lower bounds of
+    M and mu (relaxed to lo / (1 + h)), the motors' clearance (motor_diameter (1 - h)) and
+    the imbalance mass's ground clearance (h_o >= (r + c)(1 - h): c lowered by h (r + c),
+    from c = 0.5 mm, where the rule is active too). Each multiplier against the re-solve's
+    gain, as in the first test (first order in h = 1e-3: a few 1e-3 relative)."""
+    r0, h = speed_opt, 1e-3
+    names = {a["name"] for a in r0.active}
+    assert {"r", "M", "mu", "tipping", "size_side", "motors_clear", "imbalance_clearance"} <= names
+    for k in ("M", "mu"):
+        lo, hi = default_space.bounds[k]
+        r1 = optimise(default_space.replace(bounds={k: (lo / (1 + h), hi)}), multistart=1,
+                      warm_start=r0)  # fmt: skip
+        fd = math.log(r1.speed / r0.speed) / math.log(1 + h)
+        assert _sens(r0, k) == pytest.approx(fd, rel=5e-3), k
+    dia = default_space.constraints["motor_diameter"]
+    r1 = optimise(default_space.replace(constraints={"motor_diameter": dia * (1 - h)}),
+                  multistart=1, warm_start=r0)  # fmt: skip
+    assert _sens(r0, "motors_clear") == pytest.approx(math.log(r1.speed / r0.speed) / h, 5e-3)
+    c = 5e-4
+    space = default_space.replace(constraints={"ground_clearance": c})
+    rc = optimise(space, multistart=1, warm_start=r0)
+    assert "imbalance_clearance" in {a["name"] for a in rc.active}
+    c1 = c - h * (rc.design.r + c)
+    r1 = optimise(space.replace(constraints={"ground_clearance": c1}), multistart=1, warm_start=rc)
+    fd = math.log(r1.speed / rc.speed) / h
+    assert _sens(rc, "imbalance_clearance") == pytest.approx(fd, rel=5e-3)
+
+
 def test_resolution_sensitivity_matches_finite_difference(default_space):
     r0 = optimise(default_space, "resolution", multistart=2)
     lo, hi = default_space.bounds["r"]

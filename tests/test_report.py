@@ -118,7 +118,7 @@ def test_report_of_the_paper_preset(tmp_path, capsys):
     # the paper's Fig. 7 point: 4.249 um per cycle at 2250 rpm
     assert "2250.0 rpm" in text and "4.249" in text
     c = cycle(d, 2250.0 / RPM)
-    th3 = math.degrees(c.theta3[0]) % 360.0
+    th3 = math.degrees(c.theta3[0])
     assert f"θ₃ = {th3:.1f}°; net step {c.step[0] * 1e6:.4g} µm" in text
     # the phase-plot speed re-run in the time-domain simulator
     assert "Checked by the time-domain simulator" in text
@@ -126,6 +126,67 @@ def test_report_of_the_paper_preset(tmp_path, capsys):
     assert "vibro-design report" in text and "numpy" in text and "casadi" in text
     assert "paper.toml" in text  # the design's source
     assert sorted(p.name for p in tmp_path.iterdir()) == ["paper.pdf", "paper.toml"]  # no temp
+
+
+def test_the_report_s_phase_angles_are_cycle_s_in_its_order():
+    """The speed optimum of the default space (r 4 mm, M 20 g, h_o 4 mm, a 0.0533, mu 0.3 at
+    146.26 rad/s) ends its reverse slip past a revolution: cycle prints theta3 = 369.49°,
+    the report wrapped it to 9.5°, before theta1 (README: theta1 <= theta2 <= theta3 <=
+    theta1 + 2 pi). The report's angles are now cycle's, in order."""
+    from vibro_design.report.collect import phase_numbers
+    from vibro_design.report.present import phase_text
+
+    d = paper_design().replace(r=4e-3, M=0.02, h_o=4e-3, a=0.05333333, mu=0.3)
+    w = 146.262
+    c = cycle(d, w)
+    assert c.theta3[0] > 2 * math.pi  # the case the wrap got wrong
+    n = phase_numbers(d, w, "test")
+    th = n["theta_rad"]
+    for k in ("theta1", "theta2", "theta3"):
+        assert th[k] == pytest.approx(getattr(c, k)[0], abs=1e-12), k
+    assert th["theta1"] <= th["theta2"] <= th["theta3"] <= th["theta1"] + 2 * math.pi
+    assert f"θ₃ = {math.degrees(c.theta3[0]):.1f}°" in phase_text(n)["theta_text"]
+
+
+def test_a_rotation_result_s_speed_is_not_called_the_translation_cycle_s_operating_point():
+    """The one-cycle plot is a translation cycle: a rotation result's speed was drawn there
+    as "the optimiser's operating point" (it is a rotation cycle's); the plot now takes the
+    design's own translation speed, and a translation result's speed as before."""
+    from vibro_design.report.collect import phase_omega, range_numbers
+
+    d = paper_design()
+    rng = range_numbers(d, 0.05, 5 * 2 * math.pi / 60)["translation"]
+    w = 0.99 * rng["omega_max_rad_s"]
+    assert phase_omega(d, rng, {"mode": "translation", "omega_rad_s": w}) == (
+        w, "the optimiser's operating point")  # fmt: skip
+    got, why = phase_omega(d, rng, {"mode": "rotation", "omega_rad_s": w})
+    assert why != "the optimiser's operating point" and got == phase_omega(d, rng, None)[0]
+
+
+def test_a_range_of_steps_no_wider_than_the_speed_precision_is_one_step():
+    """A window exactly delta_omega wide (a multi-mode optimum's rotation: its onset plus
+    delta_omega at omega_max) printed "steps from 23.16 µrad ... to 23.16 µrad" and four
+    equal rows. Here the paper's rotation window (margin 0.5 %) with delta_omega just under
+    its width: one step, one row, whose inverse speed is the window's; a delta_omega wider
+    than the window says there is no range, in a sentence."""
+    from vibro_design.limits import operating_range
+    from vibro_design.report.collect import control_numbers
+    from vibro_design.report.present import control_text
+
+    d = paper_design()
+    rng = operating_range(d, "rotation", 0.005)
+    width = rng.omega_max - rng.omega_onset
+    n = control_numbers(d, 0.005, width * (1 - 1e-7))
+    rot = [r for r in n["rows"] if r["mode"] == "rotation"]
+    assert len(rot) == 1 and rot[0]["rel_error"] < 1e-6
+    assert rot[0]["omega_rad_s"] == pytest.approx(rng.omega_max, rel=1e-6)
+    text = {r["mode"]: r["text"] for r in control_text(n, 0.005)["ranges"]}
+    assert text["rotation"].startswith("one step only, "), text
+    assert not text["translation"].startswith("one step")  # the translation range is wide
+    assert len([r for r in n["rows"] if r["mode"] == "translation"]) == 4
+    wide = control_text(control_numbers(d, 0.005, 1.1 * width), 0.005)["ranges"]
+    rot_text = {r["mode"]: r["text"] for r in wide}["rotation"]
+    assert "and that plus the speed precision (" in rot_text and "is not below ω_max" in rot_text
 
 
 def test_report_of_a_small_study_with_an_optimum(tmp_path, capsys):

@@ -38,6 +38,10 @@ def test_one_equation_latex_and_design_options():
     assert "derived_latex" in items[0] and "\\" in items[0]["printed_latex"]
     p = run("--equation", "8", "--latex")
     assert p.returncode == 0 and "\\operatorname{atan}" in p.stdout
+    # a claim, in either case (c3 was refused)
+    for key in ("C3", "c3"):
+        (item,) = json.loads(run("--equation", key, "--json").stdout)
+        assert item["equation"] == "C3", key
 
 
 @pytest.mark.parametrize("args", [("--equation", "99"), ("--set", "a=2")])
@@ -89,3 +93,27 @@ def test_notes_carry_numbers_from_the_model_not_typed_ones():
     # the rotation slip note quotes the derived closed form of its own row
     row = items[("14", "omega_sl")]
     assert row["derived"] in row["note"], row["note"]
+
+
+def test_the_claims_say_the_design_s_values_not_the_presets():
+    """C1 said "Table 2 gives l = 0.04 m" for --set l=4cm, C3 "(r = 2 mm)" and "r = 2 mm
+    cannot reach 2 mm/s" for --set r=2.2mm, C2 a typed "10.8 cm²": each now comes from the
+    design or is computed (the 5 cm side's area: sqrt(3)/4 (5 cm)^2)."""
+    import math
+
+    from vibro_design.design import paper_design
+    from vibro_design.symbolic.claims import numeric_claims
+
+    def of(d):
+        return {c.id: c for c in numeric_claims(d)}
+
+    c = of(paper_design().replace(r=2.2e-3, l=0.04))
+    assert "The design's l = 0.04 m" in c["C1"].note and "Table 2 gives" not in c["C1"].note
+    assert "(r = 2.2 mm)" in c["C3"].model and "r = 2 mm" not in c["C3"].model
+    assert "the model agrees that r = 2.2 mm cannot reach 2 mm/s" in c["C3"].note
+    assert c["C2"].note.startswith("Holds;")  # 4 cm is inside the 5 cm side, not at it
+    area = math.sqrt(3) / 4 * 0.05**2 * 1e4
+    assert f"a 5 cm side is a {area:.1f} cm² base" in c["C2"].note
+    paper = of(paper_design())
+    assert paper["C2"].note.startswith("Holds at the limit;")
+    assert "(r = 2 mm)" in paper["C3"].model

@@ -176,8 +176,15 @@ def _worst_text(r) -> str:
     if w is None:
         return "—"
     su = "m_s" if r.mode == "translation" else "rad_s"
+    from .. import fmt
+
     works = "every scenario works" if w["commanded_works"] else "some scenario fails"
-    return f"{_fmt(w[f'speed_{su}'], r.mode, 'speed')}; {works} at the commanded speed"
+    # the report's words: the worst speed is at the slow edge of the speed error, the failures
+    # (tipping) at its fast one
+    return (
+        f"{_fmt(w[f'speed_{su}'], r.mode, 'speed')} at the slowest actual speed "
+        f"{fmt.rpm(w.get('omega_slow_rad_s'))}; {works} at the commanded speed"
+    )
 
 
 def _fmt(x, mode, kind):

@@ -104,11 +104,8 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
     if as_json:
         emit_json(out)
     else:
-        f = (
-            (lambda x: fmt.fixed(x, 4, "µm", 1e6))
-            if lin
-            else (lambda x: fmt.fixed(x, 5, "mrad", 1e3))
-        )
+        # six digits: the net step is the difference of two slips that nearly cancel
+        f = (lambda x: fmt.length(x, 6)) if lin else (lambda x: fmt.angle(x, 6))
         deg = lambda t: "—" if not math.isfinite(t) else f"{math.degrees(t):.2f} deg"  # noqa: E731
         rows = [
             ("omega", rpm_str(omega)),
@@ -121,9 +118,7 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
             ("net step per cycle", f(c.step[0]) if valid else "—"),
             (
                 "average velocity" if lin else "average angular velocity",
-                (f"{c.velocity[0] * 1e3:.4f} mm/s" if lin else f"{c.velocity[0] * 1e3:.4f} mrad/s")
-                if valid
-                else "—",
+                fmt.speed(c.velocity[0], mode) if valid else "—",
             ),
         ]
         title = (

@@ -14,7 +14,8 @@ from .common import design_options, get_design
     "equation",
     default=None,
     metavar="N",
-    help="Only equation N (3-22; 16-19 are separate; 14 has two parts).",
+    help="Only equation N (3-22; 16-19 are separate; 14 has two parts) or claim CN "
+    "(C1, C2, ...: the paper's claims, case-insensitive).",
 )
 @click.option("--latex", is_flag=True, help="Print the derived and printed forms as LaTeX.")
 @click.option(
@@ -53,7 +54,7 @@ def derive(design_file, sets, as_json, equation, latex, fresh, quiet):
         key=lambda c: int(c["equation"][1:]),
     )
     if equation is not None:
-        key = str(equation).strip().lstrip("(").rstrip(")")
+        key = str(equation).strip().lstrip("(").rstrip(")").upper()  # "c3" is claim C3
         known = [r["equation"] for r in rows] + [c["equation"] for c in claims]
         if key not in known:
             eqs = ", ".join(dict.fromkeys(r["equation"] for r in rows))

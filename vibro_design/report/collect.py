@@ -117,9 +117,12 @@ def range_numbers(d: Design, margin: float, delta_omega: float) -> dict:
 
 # ------------------------------------------------------------------------------ one cycle
 def phase_omega(d: Design, rng_tr: dict, result: dict | None) -> tuple[float, str]:
-    """The speed of the one-cycle plot [rad/s] and why it was chosen."""
+    """The speed of the one-cycle plot (a translation cycle) [rad/s] and why it was chosen:
+    a translation result's operating point, where the model holds (a rotation result's
+    speed is a rotation cycle's: the plot takes the design's own speeds then)."""
     w = result.get("omega_rad_s") if result is not None else None
-    if isinstance(w, int | float) and 0 < w < rng_tr["omega_limit_rad_s"]:  # the model holds
+    translation = result is not None and result.get("mode", "translation") == "translation"
+    if translation and isinstance(w, int | float) and 0 < w < rng_tr["omega_limit_rad_s"]:
         return float(w), "the optimiser's operating point"
     if d == paper_design():
         return FIG7_OMEGA, "the speed of the paper's Fig. 7"
@@ -133,12 +136,14 @@ def phase_omega(d: Design, rng_tr: dict, result: dict | None) -> tuple[float, st
 
 
 def phase_numbers(d: Design, omega: float, why: str) -> dict:
-    """The one-cycle phase angles [rad, within [0, 2 pi)] and the step at omega (+x)."""
+    """The one-cycle phase angles [rad] and the step at omega (+x). The angles are the cycle
+    model's, in its order from the forward start: theta1 <= theta2 <= theta3 <= theta1 +
+    2 pi (theta2 and theta3 may exceed 2 pi, as ``cycle`` prints them)."""
     from ..plots import one_cycle
 
     tr = one_cycle(d, omega, "translation", n=3)
     theta = {
-        k: (tr[k] % (2 * math.pi) if math.isfinite(tr[k]) else None)
+        k: (float(tr[k]) if math.isfinite(tr[k]) else None)
         for k in ("theta1", "theta2", "theta_reverse_start", "theta3")
     }
     return {
@@ -281,6 +286,11 @@ def errata_numbers(d: Design) -> dict:
     return {"available": True, "equations": payload["equations"], "claims": claims}
 
 
+#: a range of steps narrower than this (relative) is one step: its ends differ below the
+#: four digits the report prints (a multi-mode optimum whose window is exactly delta_omega)
+NARROW = 1e-3
+
+
 def control_numbers(d: Design, margin: float, delta_omega: float) -> dict:
     """The achievable steps and the speeds of a few of them (the inverse map, eq. 22)."""
     mod = _import("vibro_design.control")
@@ -301,14 +311,17 @@ def control_numbers(d: Design, margin: float, delta_omega: float) -> dict:
                 "omega_onset_rad_s": r.omega_onset,
                 "limited_by": r.limited_by,
                 "omega_limit_rad_s": r.limits[r.limited_by],
+                "delta_omega_rad_s": delta_omega,
+                "narrow": bool(sr.feasible and sr.step_max <= sr.step_min * (1.0 + NARROW)),
             }
         )
         if not sr.feasible:
             continue
         lo, hi = sr.step_min, sr.step_max
         # steps spread over the achievable range (log-spaced), inside its ends: the ends
-        # themselves sit on the rounding edge of the range check
-        for frac in (0.02, 0.35, 0.7, 0.98):
+        # themselves sit on the rounding edge of the range check; a narrow range has one
+        fracs = (0.5,) if ranges[-1]["narrow"] else (0.02, 0.35, 0.7, 0.98)
+        for frac in fracs:
             target = lo * (hi / lo) ** frac
             try:
                 t = mod.inverse(d, target, mode, margin, delta_omega, limits=sr)

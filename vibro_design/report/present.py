@@ -277,10 +277,18 @@ def _step_range_text(r: dict, margin: float) -> str:
     mode, keep = r["mode"], fmt.percent(1 - margin)
     limit = f"{keep} of {r['limited_by']} at {fmt.rpm(r['omega_limit_rad_s'])}"
     if not r["feasible"]:
+        dw = r["delta_omega_rad_s"]
         return (
             f"no {mode} range with a {fmt.percent(margin)} margin: net {mode} starts at "
-            f"{fmt.rpm(r['omega_onset_rad_s'])}, and with the speed precision not below "
-            f"ω_max = {fmt.rpm(r['omega_max_rad_s'])} ({limit})"
+            f"{fmt.rpm(r['omega_onset_rad_s'])}, and that plus the speed precision "
+            f"({dw * fmt.RPM:.3g} rpm) is not below ω_max = {fmt.rpm(r['omega_max_rad_s'])} "
+            f"({limit})"
+        )
+    if r["narrow"]:
+        return (
+            f"one step only, {fmt.step(r['step_min'], mode)} at {fmt.rpm(r['omega_min_rad_s'])}"
+            f": the range of speeds is no wider than the speed precision (ω_max = "
+            f"{fmt.rpm(r['omega_max_rad_s'])}, {limit})"
         )
     return (
         f"steps from {fmt.step(r['step_min'], mode)} (the resolution, at "
@@ -333,8 +341,9 @@ def assumptions(design: dict, margin: float, delta_omega: float):
         ),
         f"Offset ratio a = {a:.4g}, {source_text('a', design['sources'].get('a', {}), True)}."
         + (
-            " The paper gives no a; the preset's 0.078 puts the paper's 0.2 mrad rotation step at"
-            " 2196 rpm, and then reproduces its ~40 µm maximum step independently."
+            " The paper gives no a; the preset's 0.078 is calibrated on the paper's design (its"
+            " Table 2): it puts that design's 0.2 mrad rotation step at 2196 rpm, and then"
+            " reproduces its ~40 µm maximum step independently."
             if abs(a - PAPER_A) < 1e-12
             else ""
         ),

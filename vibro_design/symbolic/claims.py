@@ -80,8 +80,8 @@ def numeric_claims(design=None) -> list[Claim]:
             "size less than 5 cm²",
             f"area of l = {d.l * 100:g} cm: {area * 1e4:.2f} cm²",
             _v(area < 5e-4),
-            f"Table 2 gives l = {d.l:g} m; an equilateral base of 5 cm² has l = "
-            f"{l_max * 100:.2f} cm. The objective holds only if 'size' means something else"
+            f"The design's l = {d.l:g} m (Table 2: 0.05 m); an equilateral base of 5 cm² has "
+            f"l = {l_max * 100:.2f} cm. The objective holds only if 'size' means something else"
             " (e.g. side < 5 cm).",
         )
     )
@@ -92,7 +92,13 @@ def numeric_claims(design=None) -> list[Claim]:
             "side length at most 5 cm",
             f"l = {d.l * 100:g} cm",
             _v(d.l <= 0.05 + 1e-12),
-            "Holds at the limit; it contradicts C1 (a 5 cm side is a 10.8 cm² base).",
+            (
+                "Holds at the limit"
+                if abs(d.l - 0.05) <= 1e-12
+                else ("Holds" if d.l <= 0.05 else "Fails")
+            )
+            + f"; a 5 cm side is a {math.sqrt(3) / 4 * 0.05**2 * 1e4:.1f} cm² base, which"
+            " contradicts C1's 5 cm².",
         )
     )
     rng = operating_range(d, "translation", 0.0)
@@ -108,10 +114,16 @@ def numeric_claims(design=None) -> list[Claim]:
             "Sec. III vs abstract",
             "objective 'speeds of several mm/s'; achieved 'up to 1.5 mm/s'",
             f"model, just below {rng.limited_by} ({w_top / RPM:.0f} rpm): "
-            f"{v_top * 1e3:.2f} mm/s (r = 2 mm); {v4 * 1e3:.2f} mm/s (r = 4 mm, Table 2's upper r)",
-            _v(1.5e-3 >= 2e-3),
+            f"{v_top * 1e3:.2f} mm/s (r = {d.r * 1e3:g} mm); {v4 * 1e3:.2f} mm/s (r = 4 mm, "
+            "Table 2's upper r)",
+            _v(1.5e-3 >= 2e-3),  # the paper's achieved speed against its own objective
             "Taking 'several' as at least 2 mm/s, the paper's own 1.5 mm/s misses its objective;"
-            " the model agrees that r = 2 mm cannot reach 2 mm/s before tipping.",
+            + (
+                f" the model agrees that r = {d.r * 1e3:g} mm cannot reach 2 mm/s before "
+                f"{rng.limited_by}."
+                if v_top < 2e-3
+                else f" in the model r = {d.r * 1e3:g} mm reaches it before {rng.limited_by}."
+            ),
         )
     )
     c = cycle(d, 2250 * RPM)
