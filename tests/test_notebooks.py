@@ -211,8 +211,8 @@ def test_notebook_03_optimum_and_front_hold_in_the_cycle_model(tmp_path, paper):
     front = pd.read_csv(tmp_path / "res" / "front.csv", comment="#").sort_values("resolution_m")
     for _, row in front.iterrows():  # each front design, re-evaluated from its r and mu
         p = performance(paper.replace(r=row["r_m"], mu=row["mu"]))
-        assert abs(p.speed / row["velocity_m_s"] - 1) < 5e-3  # the runner's CHECK_RTOL
-        assert abs(p.resolution / row["resolution_m"] - 1) < 5e-3
+        assert abs(p.speed / row["velocity_m_s"] - 1) < 1e-6  # the runner's CHECK_RTOL
+        assert abs(p.resolution / row["resolution_m"] - 1) < 1e-6
     assert np.all(np.diff(front["velocity_m_s"].to_numpy()) >= 0)  # finer costs speed
 
 

@@ -94,7 +94,7 @@ def test_front_is_nondominated_and_monotone(serial_run):
 
 def test_front_points_reproduced_by_the_cycle_model(serial_run):
     """Each front point's design, read back from front.csv and re-evaluated by the cycle
-    model, gives its velocity and resolution within 0.5 % (the issue's tolerance), and the
+    model, gives its velocity and resolution within 1e-6 (the optimiser's rule), and the
     NLP's own value (a second method: closed forms inside IPOPT) agrees as well."""
     out, summary = serial_run
     front = read_csv(out / "front.csv")

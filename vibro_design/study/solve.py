@@ -11,9 +11,12 @@ from __future__ import annotations
 import math
 import time
 
+from ..optimise.evaluate import CHECK_RTOL as _OPT_RTOL
+
 #: relative agreement required between the optimiser's speed/resolution and the cycle
-#: model's re-evaluation of the same design (issue 6 acceptance: 0.5 %)
-CHECK_RTOL = 5e-3
+#: model's re-evaluation of the same design: the optimiser's own rule (1e-6; issue 6 asked
+#: for 0.5 %, and the points agree to a few 1e-9)
+CHECK_RTOL = _OPT_RTOL
 
 
 def task_space(task: dict):
