@@ -260,6 +260,26 @@ def test_step_objective(default_space, speed_opt):
     r = optimise(default_space, "step", multistart=3)
     assert r.optimal
     assert r.objective_value >= speed_opt.step * (1 - 1e-9)  # the step optimum's step
+    # and DE over the cycle model finds no larger step (it was checked in the benchmark only)
+    _agrees_with_de(r, default_space, Settings(objective="step"))
+
+
+def test_resolution_with_min_speed_and_multi_mode_against_global_search(default_space):
+    """Two of the printed optima that DE checked in the benchmark only: the finest design
+    that keeps 1 mm/s (a penalty on DE's side), and the fastest design with a rotation
+    range too (``--require rotation``: DE keeps the designs whose rotation has a range)."""
+    r = optimise(default_space, "resolution", min_speed=1e-3, multistart=3)
+    assert r.optimal
+    # DE meets the limit by a penalty and stops short of the boundary (1.6 % at this budget,
+    # as for max_resolution): no finer design, one-sided
+    st = Settings(objective="resolution", min_speed=1e-3)
+    de, _, _ = de_run(default_space, st, 8, 25, 3, batched=True)
+    assert math.isfinite(de) and r.objective_value <= de * (1 + 1e-6)
+    r = optimise(default_space, "speed", require=("rotation",), multistart=3)
+    assert r.optimal
+    # the rotation range is a narrow feasible set for DE: 8 x 25 stops 8 % short, 20 x 100
+    # reaches the NLP's speed within 1.2e-4 (about 5 s)
+    _agrees_with_de(r, default_space, Settings(require=("rotation",)), popsize=20, maxiter=100)
 
 
 # ------------------------------------------------------------------------------ warm starts
