@@ -1,14 +1,18 @@
 """`vibro-design simulate` after a new user's review: a custom command's plot, per-motor
 speeds outside --mode custom, per-cycle figures from a cycle with an event or without a
-steady cycle, the mean velocity's label, and the voltage rows of the DC motor runs."""
+steady cycle, the mean velocity's label, and the voltage rows of the DC motor runs; after a
+second review: a speed loop that does not hold the speed (warned, exit 3, the plot titled
+with the command), and the tables' lengths and rates by fmt's rule."""
 
 from __future__ import annotations
 
 import json
 import math
+import re
 
 import pytest
 
+from vibro_design import fmt
 from vibro_design.cli import main
 from vibro_design.cycle import cycle
 from vibro_design.design import paper_design
@@ -184,7 +188,7 @@ def test_a_run_stopped_at_the_event_shows_the_pose_there(capsys, monkeypatch):
     assert x > 1e-6  # the platform moved before it tipped
     code, out, _ = _cli(capsys, monkeypatch, *args)
     assert code == 3
-    assert _row(out, "pose at the event").startswith(f"x {x * 1e6:.3f} µm")
+    assert _row(out, "pose at the event").startswith(f"x {fmt.length(x, 5)}")
     where = f"{ev['kind']} of {''.join(ev['supports'])} at {ev['t_s'] * 1e3:.3f} ms"
     assert _row(out, "mean velocity") == f"— ({where}: out of validity)"
 
@@ -304,4 +308,145 @@ def test_a_rotation_table_shows_its_mean_angular_velocity(capsys, monkeypatch):
     w = json.loads(out)["mean_angular_velocity_rad_s"]
     code, out, _ = _cli(capsys, monkeypatch, *args)
     assert code == 0
-    assert _row(out, "mean angular velocity") == f"{w * 1e3:.4f} mrad/s"
+    assert _row(out, "mean angular velocity") == fmt.speed(w, "rotation")
+
+
+# 6. a speed loop that does not hold the speed (a second review)
+
+#: the paper's design at 1000 rpm under the default loop: omega_D held to 0.2 % up to
+#: 0.1 s, then an oscillation growing to 31-195 rad/s (the 12-count encoder's edges, 5 ms
+#: apart at this speed, delay the speed estimate past what the default crossover allows)
+LOW = ["--speed-control", "pi", "--omega", "1000rpm", "--duration", "1s"]
+
+
+def test_a_loop_that_does_not_hold_the_speed_warns_and_exits_3(
+    tmp_path, capsys, monkeypatch, titles
+):
+    """It printed a largest speed error of 93 % (97.8 rad/s) with exit 0 and nothing on
+    stderr. Now: one warning line naming the figure (the largest steady speed error, rad/s
+    and %) and the criterion (the speed-control precision delta_omega, 5 rpm), a table row
+    saying so, the JSON's ``speed_held`` false, exit 3 after the output; the plot's title
+    gives the command, 1000 rpm, and the measured speed labelled as such (it said "at
+    986.4 rpm", the measured median, as if it were the command)."""
+    png = tmp_path / "low.png"
+    code, out, err = _cli(capsys, monkeypatch, *LOW, "--plot", str(png))
+    assert code == 3, err
+    assert png.stat().st_size > 10_000
+    lines = [ln for ln in err.splitlines() if "does not hold the speed" in ln]
+    assert len(lines) == 1, err
+    assert lines[0].startswith("vibro-design: warning: the speed loop does not hold the speed")
+    assert "largest steady speed error" in lines[0] and "rad/s" in lines[0]
+    assert "delta_omega = 5 rpm (0.5236 rad/s)" in lines[0] and "--delta-omega" in lines[0]
+    assert _row(out, "speed held (to delta_omega)").startswith("NO: largest steady error")
+    (title,) = titles
+    head, measured = title.split("\n")
+    assert head.endswith("translation along 0° at 1000.0 rpm (DC motors, closed loop)")
+    assert measured.startswith("measured speed ") and "1000.0 rpm" not in measured
+    code, out, err = _cli(capsys, monkeypatch, *LOW, "--json")
+    assert code == 3 and "does not hold the speed" in err
+    sc = json.loads(out)["speed_control"]
+    assert sc["speed_held"] is False
+    assert sc["delta_omega_rad_s"] == pytest.approx(5 * RPM, rel=1e-12)
+    assert sc["speed_error_max_rad_s"] > 10.0
+    # the table's lengths and rates by fmt's rule: nm below 1 µm, no signed zero (it
+    # printed "mean velocity -0.0000 mm/s" and "mean step -0.0005 µm")
+    data = json.loads(out)
+    assert abs(data["mean_step_m"]) < 1e-6 and abs(data["mean_velocity_m_s"]) < 1e-5
+    code, out, _ = _cli(capsys, monkeypatch, *LOW)
+    step = _row(out, "mean step (after the first cycle)")
+    assert step == fmt.length(data["mean_step_m"], 5) and step.endswith(" nm")
+    vel = _row(out, "mean velocity")
+    assert vel == fmt.speed(data["mean_velocity_m_s"], "translation") and "µm/s" in vel
+    assert not re.search(r"-0(?:\.0*)?(?=\s)", out), out  # a zero never signed
+
+
+def test_a_set_voltage_plot_labels_its_speed_as_measured(tmp_path, capsys, monkeypatch, titles):
+    """Set voltages command no speed: the title's speed is the measured one, said so (it
+    read as if it were a command)."""
+    png = tmp_path / "v.png"
+    code, _, err = _cli(capsys, monkeypatch, "--voltage", "0.8V", "--duration", "0.05s",
+                        "--plot", str(png))  # fmt: skip
+    assert code == 0, err
+    head = titles[0].split("\n")[0]
+    assert " rpm measured (DC motors, open loop; median over the run's second half)" in head
+
+
+def test_the_criterion_is_the_stated_speed_control_precision(capsys, monkeypatch):
+    """The criterion is --delta-omega (default 5 rpm): a precision above the largest error
+    (150 rad/s) holds, exit 0 and no warning; the default loop at 2250 rpm holds 5 rpm."""
+    args = [*LOW[:-1], "0.3s"]
+    code, out, err = _cli(capsys, monkeypatch, *args)
+    assert code == 3 and "does not hold the speed" in err
+    code, out, err = _cli(capsys, monkeypatch, *args, "--delta-omega", "150rad/s")
+    assert code == 0 and "does not hold" not in err, err
+    assert _row(out, "speed held (to delta_omega)").startswith("yes: largest steady error")
+    ok = ["--speed-control", "pi", "--omega", "2250rpm", "--duration", "0.2s"]
+    code, out, err = _cli(capsys, monkeypatch, *ok)
+    assert code == 0 and "does not hold" not in err, err
+    assert _row(out, "speed held (to delta_omega)").startswith("yes: largest steady error")
+    assert _row(out, "speed held (to delta_omega)").endswith("within 5 rpm (0.5236 rad/s)")
+
+
+def test_speed_held_judges_the_largest_steady_error_against_delta_omega():
+    """The library's verdict: within delta_omega (inclusive) holds, above it or a speed
+    that ran away (NaN) does not, and a run without a steady hold is not judged (None)."""
+    from vibro_design.simulate.loopfigures import speed_held
+
+    fig = {"steady_time_s": 0.5, "speed_error_max_rad_s": 0.5}
+    assert speed_held(fig, 0.5) is True and speed_held(fig, 0.4) is False
+    assert speed_held({**fig, "speed_error_max_rad_s": math.nan}, 0.5) is False
+    assert speed_held({"steady_time_s": 0.0, "speed_error_max_rad_s": math.nan}, 0.5) is None
+
+
+def test_the_loop_rows_of_a_run_without_a_steady_hold_are_dashes():
+    """The ripple row read "±—" when the run had no steady hold (it tipped first)."""
+    from vibro_design.cli.servo_options import loop_rows
+
+    nan = math.nan
+    fig = {
+        "description": "PI",
+        "speed_error_rms": nan,
+        "speed_error_max": nan,
+        "speed_error_max_rad_s": nan,
+        "speed_ripple": nan,
+        "hold_speed_error_max": nan,
+        "phase_error_max_rad": nan,
+        "phase_error_rms_rad": nan,
+        "voltage_min_V": -1.6,
+        "voltage_max_V": -0.0,
+        "saturated_fraction": 0.1,
+    }
+    rows = dict(loop_rows(fig))
+    assert rows["in-turn speed ripple"] == "—"
+    assert rows["speed error (steady)"] == "— (no steady hold)"
+    assert rows["voltage (all motors)"].startswith("-1.600 to 0.000 V")
+
+
+# 7. lengths and rates by fmt's rule in the open-loop and rotation tables
+
+
+def test_the_tables_give_lengths_and_rates_by_fmts_rule(capsys, monkeypatch):
+    """Just above the onset the step is 27 nm: it read "0.0275 µm" and the velocity
+    "0.0010 mm/s"; a rotation's step read in mrad below 1 mrad. Now nm below 1 µm, µm/s
+    below 0.01 mm/s, µrad below 1 mrad (fmt.length, fmt.speed, fmt.angle), and a zero
+    step (below the onset) "0 nm", not "0.0000 µm"."""
+    args = ["--omega", "2189rpm", "--duration", "0.15s"]
+    code, out, _ = _cli(capsys, monkeypatch, *args, "--json")
+    assert code == 0
+    data = json.loads(out)
+    assert 1e-9 < data["mean_step_m"] < 1e-6
+    code, out, _ = _cli(capsys, monkeypatch, *args)
+    assert _row(out, "mean step (steady, cycles 2 on)") == fmt.length(data["mean_step_m"], 5)
+    assert _row(out, "mean step (steady, cycles 2 on)").endswith(" nm")
+    assert _row(out, "mean velocity") == fmt.speed(data["mean_velocity_m_s"], "translation")
+    assert _row(out, "mean velocity").endswith(" µm/s")
+    assert _row(out, "final pose").startswith(f"x {fmt.length(data['final_pose']['x_m'], 5)}")
+    code, out, _ = _cli(capsys, monkeypatch, "--omega", "1000rpm", "--duration", "0.2s")
+    assert _row(out, "mean step (steady, cycles 2 on)") == "0 nm"
+    assert _row(out, "mean velocity") == "0 mm/s"
+    rot = ["--mode", "rotation", "--omega", "2196rpm", "--duration", "0.2s"]
+    code, out, _ = _cli(capsys, monkeypatch, *rot, "--json")
+    step = json.loads(out)["mean_step_rad"]
+    code, out, _ = _cli(capsys, monkeypatch, *rot)
+    assert _row(out, "mean step (steady, cycles 2 on)") == fmt.angle(step, 5)
+    assert _row(out, "mean step (steady, cycles 2 on)").endswith(" µrad")

@@ -1,4 +1,6 @@
-"""Command-line options of the closed-loop motor drive (``simulate``, ``plan``, ``tune``)."""
+"""Command-line options of the closed-loop motor drive (``simulate``, ``plan``, ``tune``),
+the table rows of its figures, and the verdict whether it held the speed to the precision
+delta_omega (:func:`held_row`, :func:`warn_speed_not_held`)."""
 
 from __future__ import annotations
 
@@ -160,19 +162,23 @@ def _sensor(text: str):
 
 
 def loop_rows(fig: dict) -> list[tuple[str, str]]:
-    """Table rows of the closed-loop figures (:func:`loop_figures`)."""
-    pct = lambda x: "—" if x is None or not math.isfinite(x) else f"{x * 100:.3f} %"  # noqa: E731
-    deg = lambda x: "—" if x is None or not math.isfinite(x) else f"{math.degrees(x):.3f}°"  # noqa: E731
+    """Table rows of the closed-loop figures (:func:`loop_figures`); a figure the run did
+    not reach (no steady hold) is "—", a zero never signed."""
+    from .. import fmt
+
+    pct = lambda x: fmt.fixed(x, 3, "%", 100.0)  # noqa: E731
+    deg = lambda x: "—" if fmt.missing(x) else fmt.fixed(x, 3, "", 180.0 / math.pi) + "°"  # noqa: E731
+    ripple = fig["speed_ripple"]
     return [
         ("speed control", fig["description"]),
         (
             "speed error (steady)",
             f"RMS {pct(fig['speed_error_rms'])}, largest {pct(fig['speed_error_max'])} "
-            f"({fig['speed_error_max_rad_s']:.3g} rad/s)"
-            if math.isfinite(fig["speed_error_max"])
+            f"({fmt.num(fig['speed_error_max_rad_s'])} rad/s)"
+            if not fmt.missing(fig["speed_error_max"])
             else "— (no steady hold)",
         ),
-        ("in-turn speed ripple", f"±{pct(fig['speed_ripple'])}"),
+        ("in-turn speed ripple", "—" if fmt.missing(ripple) else f"±{pct(ripple)}"),
         (
             "largest speed error in a hold",
             pct(fig["hold_speed_error_max"]) + " (end of ramp incl.)",
@@ -182,12 +188,57 @@ def loop_rows(fig: dict) -> list[tuple[str, str]]:
             f"largest {deg(fig['phase_error_max_rad'])}, RMS {deg(fig['phase_error_rms_rad'])}",
         ),
         (
-            "voltage",
-            f"{fig.get('voltage_min_V', math.nan):.3f} to "
-            f"{fig.get('voltage_max_V', math.nan):.3f} V, saturated "
+            "voltage (all motors)",
+            f"{fmt.fixed(fig.get('voltage_min_V', math.nan), 3)} to "
+            f"{fmt.fixed(fig.get('voltage_max_V', math.nan), 3, 'V')}, saturated "
             f"{fig.get('saturated_fraction', 0.0):.1%} of the samples",
         ),
     ]
+
+
+def _precision(delta_omega: float) -> str:
+    """'5 rpm (0.5236 rad/s)', and the ``tune`` file it came from, if any."""
+    from .common import delta_omega_source
+
+    src = delta_omega_source()
+    text = f"{delta_omega * 30 / math.pi:.4g} rpm ({delta_omega:.4g} rad/s)"
+    return text if src is None else f"{text} from {src['file']}"
+
+
+def held_row(fig: dict, delta_omega: float) -> tuple[str, str]:
+    """The table row of :func:`~vibro_design.simulate.loopfigures.speed_held`: whether the
+    largest steady speed error [rad/s] is within the precision ``delta_omega`` [rad/s]."""
+    from .. import fmt
+    from ..simulate.loopfigures import speed_held
+
+    held = speed_held(fig, delta_omega)
+    label = "speed held (to delta_omega)"
+    if held is None:
+        return label, "— (no steady hold)"
+    err = f"{fmt.num(fig['speed_error_max_rad_s'])} rad/s"
+    if held:
+        return label, f"yes: largest steady error {err}, within {_precision(delta_omega)}"
+    return label, f"NO: largest steady error {err}, above {_precision(delta_omega)}"
+
+
+def warn_speed_not_held(fig: dict, delta_omega: float) -> bool:
+    """Warn (one line) when the loop did not hold the speed to the precision
+    ``delta_omega`` [rad/s] (:func:`~vibro_design.simulate.loopfigures.speed_held`);
+    whether it warned (the command then exits with status 3)."""
+    from .. import fmt
+    from ..simulate.loopfigures import speed_held
+
+    if speed_held(fig, delta_omega) is not False:
+        return False
+    err = f"{fmt.num(fig['speed_error_max_rad_s'])} rad/s"
+    warn(
+        f"the speed loop does not hold the speed: its largest steady speed error, {err} "
+        f"({fmt.fixed(fig['speed_error_max'], 3, '%', 100.0)}), is above the speed-control "
+        f"precision delta_omega = {_precision(delta_omega)} (--delta-omega, the precision the "
+        "design's resolution assumes); the motion is not that of the commanded speed (a "
+        "finer --sensor, or gains from `vibro-design tune`, may hold it)"
+    )
+    return True
 
 
 class progress_bar:
@@ -229,15 +280,20 @@ class progress_bar:
 LOOP_OPTIONS = ("kp", "ki", "k_phase", "sample_rate", "sensor", "feedforward", "model_error")
 
 
-def warn_unused_loop_options(closed: bool) -> None:
+def warn_unused_loop_options(closed: bool, also: tuple[str, ...] = ()) -> None:
     """Without the speed loop, its options given on the command line do nothing: say so (a
-    warning line) rather than ignore them."""
+    warning line) rather than ignore them. ``also``: the command's own options that serve
+    the loop only (``simulate``'s ``delta_omega``, the precision the loop is judged by)."""
     from click.core import ParameterSource
 
     ctx = click.get_current_context(silent=True)
     if closed or ctx is None:
         return
-    given = [p for p in LOOP_OPTIONS if ctx.get_parameter_source(p) == ParameterSource.COMMANDLINE]
+    given = [
+        p
+        for p in (*LOOP_OPTIONS, *also)
+        if ctx.get_parameter_source(p) == ParameterSource.COMMANDLINE
+    ]
     if given:
         flags = ", ".join("--" + p.replace("_", "-") for p in given)
         warn(f"{flags}: the speed loop's settings, unused without --speed-control pi")

@@ -7,12 +7,22 @@ import math
 import click
 
 from .. import fmt
-from .common import design_options, emit_json, get_design, replacing, rpm_str, table
+from .common import (
+    delta_omega_option,
+    design_options,
+    emit_json,
+    get_design,
+    replacing,
+    rpm_str,
+    table,
+)
 from .servo_options import (
     build_speed_control,
+    held_row,
     loop_rows,
     progress_bar,
     speed_control_options,
+    warn_speed_not_held,
     warn_unused_loop_options,
 )
 from .simulate_show import (
@@ -115,6 +125,11 @@ def _triple(text: str, dim: str, name: str) -> list[float]:
     "dc with --voltage or --speed-control pi, else ideal.",
 )
 @speed_control_options()
+@delta_omega_option(
+    help="With --speed-control pi: the speed-control precision the loop must hold the speed "
+    "to (its largest steady speed error; above it the run warns and exits with status 3): a "
+    "speed, or the JSON file of `vibro-design tune --json`."
+)
 @click.option("--quiet", is_flag=True, help="No progress bar on stderr (shown for runs >= 20 s).")
 def simulate_(
     design_file,
@@ -140,15 +155,18 @@ def simulate_(
     feedforward,
     seed,
     model_error,
+    delta_omega,
     quiet,
 ):
     """Simulate the platform in time: stick-slip at three supports, tipping/lift-off events;
-    ideal motors, DC motors open loop, or DC motors under closed-loop speed control."""
+    ideal motors, DC motors open loop, or DC motors under closed-loop speed control (exit
+    status 3, after the output, when the loop does not hold the speed to --delta-omega)."""
     from pathlib import Path
 
     from ..errors import InputError
     from ..geometry import senses
     from ..simulate import Segment, identify_table1, simulate
+    from ..simulate.loopfigures import speed_held
     from ..units import parse
 
     modes = ("translation", "rotation", "custom")
@@ -205,7 +223,8 @@ def simulate_(
     if motor == "dc" and voltage is None and omega is None:
         raise InputError("--motor dc: give --omega (a reference or steady voltage) or --voltage")
     ctrl = build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed, model_error)
-    warn_unused_loop_options(closed)  # after their checks: a bad value is one error line
+    # after their checks: a bad value is one error line
+    warn_unused_loop_options(closed, also=("delta_omega",))
     motor = identify_table1(m=d.m, g=d.g) if motor == "dc" else "ideal"
     w3 = v3 = None
     if voltage is not None:
@@ -314,7 +333,14 @@ def simulate_(
         "held_support_s": res.stats["held_support_s"],
         "slip_fallbacks": res.stats["slip_fallbacks"],
         "motor": "ideal" if motor == "ideal" else "dc",
-        "speed_control": res.control,
+        # the loop's figures, the precision it is judged against and whether it held it
+        "speed_control": None
+        if res.control is None
+        else {
+            **res.control,
+            "delta_omega_rad_s": delta_omega,
+            "speed_held": speed_held(res.control, delta_omega),
+        },
         "steady_from_cycle": skip,
         "settled": summ.get("settled"),  # None: a custom or closed-loop command, not judged
     }
@@ -349,36 +375,39 @@ def simulate_(
         from ..simulate.plots import fig7, fig_rotation, save_figure
 
         what = command_title(mode, ax_kind, ax_dir, ph)
+        # the title's speed: the command (a closed loop's reference, an open loop's steady
+        # speed); set voltages have none, and the title gives the measured one as such
         if not lin:  # a rotation, or a custom command whose senses are one
-            fig = fig_rotation(res, d, command=what)
+            fig = fig_rotation(res, d, command=what, omega=w3)
         else:  # along the command's axis; a custom command without one: the net motion's
-            fig = fig7(res, d, direction=ax_dir, command=what)
+            fig = fig7(res, d, direction=ax_dir, command=what, omega=w3)
         replacing(plot, "--plot")
         save_figure(fig, plot, d.name)
         out_json["plot"] = str(plot)
     if as_json:
         emit_json(out_json)
-        warn_unsettled(summ, res.events)
-        check_events(res)
+        _finish(res, summ, closed, delta_omega)
         return
-    u = (lambda x: fmt.fixed(x, 4, "µm", 1e6)) if lin else (lambda x: fmt.fixed(x, 5, "mrad", 1e3))
+    # lengths and rates by fmt's rule (nm below 1 µm, µm/s below 0.01 mm/s, a zero never
+    # signed: + 0.0 turns a -0.0 into 0.0); five significant digits for steps and the pose
+    u = (lambda x: fmt.length(x + 0.0, 5)) if lin else (lambda x: fmt.angle(x + 0.0, 5))
     v, step = out_json["mean_velocity_m_s"], summ.get("mean_step", math.nan)
     vel = (  # the mean velocity along the axis (a custom command without one: the drift's)
         "mean velocity" + (" (drift speed: no axis)" if ax_kind is None else ""),
-        f"{v * 1e3:.4f} mm/s" if v is not None and math.isfinite(v) else f"— ({why or 'n/a'})",
+        fmt.speed(v + 0.0, "translation")
+        if v is not None and math.isfinite(v)
+        else f"— ({why or 'n/a'})",
     )
     w_mean = out_json.get("mean_angular_velocity_rad_s")
     spin = (  # a rotation's mean angular velocity
         "mean angular velocity",
-        f"{w_mean * 1e3:.4f} mrad/s"
+        fmt.speed(w_mean + 0.0, "rotation")
         if w_mean is not None and math.isfinite(w_mean)
         else f"— ({why or 'n/a'})",
     )
     pose_label = "pose at the end" if res.events else "final pose"
-    pose = (
-        f"x {fmt.fixed(res.pose[0], 3, 'µm', 1e6)}, y {fmt.fixed(res.pose[1], 3, 'µm', 1e6)}, "
-        f"psi {fmt.fixed(res.pose[2], 5, 'mrad', 1e3)}"
-    )
+    x, y, psi = (float(p) + 0.0 for p in res.pose)
+    pose = f"x {fmt.length(x, 5)}, y {fmt.length(y, 5)}, psi {fmt.angle(psi, 5)}"
     rows = [
         ("mode", mode if mode != "custom" else custom_axis(ax_kind, ax_dir)),
         (
@@ -409,13 +438,25 @@ def simulate_(
     ]
     if res.control is not None:
         rows += loop_rows(res.control)  # with its "voltage" row: the voltages the loop set
+        rows.append(held_row(res.control, delta_omega))
     table(
         "simulation",
         rows,
         ["stopped at the event (use --on-event continue to go on)"] if res.stopped else None,
     )
+    _finish(res, summ, closed, delta_omega)
+
+
+def _finish(res, summ: dict, closed: bool, delta_omega: float) -> None:
+    """After the output: the warnings, and exit status 3 for an event (tipping, lift-off:
+    outside the model's validity) or a speed loop that did not hold the speed to the
+    precision ``delta_omega`` [rad/s] (the motion is not that of the command), as
+    ``tune`` and ``plan`` exit 3 on a missed target."""
     warn_unsettled(summ, res.events)
+    missed = closed and warn_speed_not_held(res.control, delta_omega)
     check_events(res)
+    if missed:
+        raise click.exceptions.Exit(3)
 
 
 def _split_numbers(text):

@@ -39,7 +39,7 @@ def custom_axis(kind, direction) -> str:
 
 def phases_text(ph) -> str:
     """Phase offsets [rad] as "D 0°, E 0°, F 15°"."""
-    return ", ".join(f"{k} {math.degrees(x):.4g}°" for k, x in zip("DEF", ph))
+    return ", ".join(f"{k} {math.degrees(x) + 0.0:.4g}°" for k, x in zip("DEF", ph))
 
 
 def command_title(mode: str, kind, direction, ph) -> str:

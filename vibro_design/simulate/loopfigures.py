@@ -17,7 +17,14 @@ over the *holds* (segments at a constant reference speed; when some segments car
   their senses, s_i (theta_i - theta_ref_i) - s_j (theta_j - theta_ref_j), over the steady
   holds (the cycle model assumes it zero, or the designed offsets the reference carries);
 - ``tracking_error_max_rad``: the largest |theta_i - theta_ref_i|;
-- ``voltage_min_V``, ``voltage_max_V``, ``saturated_fraction``: over all samples.
+- ``voltage_min_V``, ``voltage_max_V``, ``saturated_fraction``: over all samples (and all
+  motors: a motor turning in the negative sense runs on negative voltages, so the range of
+  a translation spans both signs without any one motor reaching both rails).
+
+Whether the loop *held* the speed (:func:`speed_held`) is judged against the speed-control
+precision delta_omega the design's figures assume (:data:`vibro_design.settings.DELTA_OMEGA`,
+5 rpm, the precision the resolution is defined with; ``vibro-design tune`` gives the one a
+tuned drive reaches as its ``delta_omega_rad_s``, its largest speed error in rad/s).
 """
 
 from __future__ import annotations
@@ -132,3 +139,32 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
         if V_max is not None:
             out["saturated_fraction"] = float(np.mean(np.abs(V) >= V_max - 1e-12))
     return out
+
+
+def speed_held(fig: dict, delta_omega: float) -> bool | None:
+    """Whether a closed-loop run held the speed to the precision ``delta_omega``.
+
+    The figure is the largest steady speed error ``speed_error_max_rad_s`` of
+    :func:`loop_figures` (|omega_i - omega_ref_i| over the steady holds, every active motor);
+    the criterion is the speed-control precision delta_omega, the largest speed error the
+    design's figures assume (its resolution is the step at omega_onset + delta_omega), and
+    the figure a tune gives as its ``delta_omega_rad_s``.
+
+    Parameters
+    ----------
+    fig : dict
+        The loop's figures (:func:`loop_figures`).
+    delta_omega : float
+        The speed-control precision [rad/s] (> 0).
+
+    Returns
+    -------
+    bool or None
+        True when the largest steady speed error is at most ``delta_omega``, False when it
+        is above it (or not finite: a speed that ran away), None when the run has no steady
+        hold to judge (``speed_error_max_rad_s`` missing: a run that ended, or stopped at
+        an event, before one).
+    """
+    if not fig.get("steady_time_s", 0.0) > 0.0:
+        return None
+    return bool(fig.get("speed_error_max_rad_s", math.nan) <= delta_omega)  # NaN: False

@@ -34,25 +34,50 @@ def _command_axis(res):
     return np.array([dx / n, dy / n]) if n > 0 else np.array([1.0, 0.0])
 
 
-def _heading(res, design, what: str) -> str:
+def _speeds_text(each, top: float) -> str:
+    """'2250.0 rpm', or per motor, signed ('D +1000, E +2000, F 0 rpm') when the turning
+    motors do not share one speed (``each``: per motor [rpm], ``top``: the largest |each|)."""
+    on = np.abs(each)[np.abs(each) > 1e-3 * max(top, 1e-300)]
+    if len(on) and np.ptp(on) > 1e-2 * top:  # e.g. a custom command, D 1000 and E 2000 rpm
+        return (
+            ", ".join(f"{k} {x:+.0f}" if round(x) else f"{k} 0" for k, x in zip("DEF", each))
+            + " rpm"
+        )
+    return f"{top:.1f} rpm"
+
+
+def _heading(res, design, what: str, omega=None) -> str:
     """Suptitle: the design, the command, the speed and the motors (the speed of each
     motor, signed, when the turning ones do not share one). Lines of ``what`` after its
-    first (a custom command's senses, phase offsets) go below."""
+    first (a custom command's senses, phase offsets) go below.
+
+    The speed is the command ``omega`` (3 signed speeds [rad/s]: a closed loop's reference,
+    an open-loop DC motor's steady speed) when given; a DC motor's measured speed (the
+    median over the second half of the run) is then added on a line of its own, labelled
+    as measured. Without ``omega`` the speed is the measured one: the command itself for
+    ideal motors, and labelled "measured" for DC motors (set voltages command none)."""
     om = res.trace[["omega_D", "omega_E", "omega_F"]].to_numpy()
     half = om[len(om) // 2 :] if len(om) > 1 else om
     rpm = float(np.median(np.abs(half).max(axis=1))) * 30 / math.pi
     each = np.median(half, axis=0) * 30 / math.pi  # per motor, signed [rpm]
-    on = np.abs(each)[np.abs(each) > 1e-3 * max(rpm, 1e-300)]
-    speed = f"{rpm:.1f} rpm"
-    if len(on) and np.ptp(on) > 1e-2 * rpm:  # e.g. a custom command, D 1000 and E 2000 rpm
-        speed = ", ".join(f"{k} {x:+.0f}" if round(x) else f"{k} 0" for k, x in zip("DEF", each))
-        speed += " rpm"
+    measured = _speeds_text(each, rpm)
+    kind = res.stats.get("motor")
     motor = {"dc": "DC motors, open loop", "dc closed loop": "DC motors, closed loop"}.get(
-        res.stats.get("motor"), "ideal motors"
+        kind, "ideal motors"
     )
     name = design.name or "design"
     head, _, rest = what.partition("\n")
-    return f"{name}: {head} at {speed} ({motor})" + (f"\n{rest}" if rest else "")
+    lines = [rest] if rest else []
+    if omega is not None:
+        cmd = np.atleast_1d(np.asarray(omega, float)) * 30 / math.pi
+        speed = _speeds_text(cmd, float(np.abs(cmd).max()))
+        if kind != "ideal":  # the motors' own speed, not the command
+            lines.append(f"measured speed {measured} (median over the run's second half)")
+    elif kind == "ideal":
+        speed = measured  # ideal motors turn at their command
+    else:
+        speed, motor = f"{measured} measured", f"{motor}; median over the run's second half"
+    return "\n".join([f"{name}: {head} at {speed} ({motor})", *lines])
 
 
 def _event_marks(res, axes, t_scale=1e3) -> str | None:
@@ -92,7 +117,14 @@ def _legend_right(ax) -> None:
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", frameon=False)
 
 
-def fig7(res, design, axes=None, direction: float | None = None, command: str | None = None):
+def fig7(
+    res,
+    design,
+    axes=None,
+    direction: float | None = None,
+    command: str | None = None,
+    omega=None,
+):
     """The paper's Fig. 7 from a translation run.
 
     Panel 1: displacements x, y [µm] against time; panel 2: velocities vx, vy [mm/s];
@@ -113,6 +145,10 @@ def fig7(res, design, axes=None, direction: float | None = None, command: str | 
     command : str, optional
         The command, for the title; lines after the first go below it (e.g. a custom
         command's senses, phase offsets). Default: "translation along <direction>°".
+    omega : 3 floats or float, optional
+        The commanded speeds of D, E, F [rad/s] (signed; or one speed), for the title: a
+        closed loop's reference, whose measured speed the title then gives as such on its
+        own line. Default: the measured speed (the command itself for ideal motors).
     """
     if res.trace is None:
         raise InputError("fig7: the run has no trace (record=False)")
@@ -159,7 +195,7 @@ def fig7(res, design, axes=None, direction: float | None = None, command: str | 
     _rate_axis(a3, tc, v, "CM velocity", "CM velocity along the axis [mm/s]")
     where = f"translation along {direction:g}°" if direction is not None else "translation"
     if axes is None:
-        fig.suptitle(_heading(res, design, command or where))
+        fig.suptitle(_heading(res, design, command or where, omega))
     return fig
 
 
@@ -183,11 +219,12 @@ def _rate_axis(ax, t, v, label, ylabel) -> None:
     )
 
 
-def fig_rotation(res, design, axes=None, command: str | None = None):
+def fig_rotation(res, design, axes=None, command: str | None = None, omega=None):
     """Fig. 7's layout for a rotation run: psi [mrad], psi_dot [mrad/s], and over the last
     complete cycle the drive yaw moment, the friction yaw moment and its Coulomb level
     +/- mu L sum N [N m], with psi_dot on the right axis. ``command``: the title's name of
-    the command (default "rotation")."""
+    the command (default "rotation"); ``omega``: the commanded speeds [rad/s], as
+    :func:`fig7`'s."""
     from ..geometry import contact_positions, cross2, motor_tips
 
     if res.trace is None:
@@ -238,7 +275,7 @@ def fig_rotation(res, design, axes=None, command: str | None = None):
     v = one["psi_dot"].to_numpy() * 1e3
     _rate_axis(a3, tc, v, "yaw rate", "yaw rate [mrad/s]")
     if axes is None:
-        fig.suptitle(_heading(res, design, command or "rotation"))
+        fig.suptitle(_heading(res, design, command or "rotation", omega))
     return fig
 
 
