@@ -252,3 +252,119 @@ def test_plan_outputs_replace_all_files_or_none(tmp_path):
     with pytest.raises(InputError, match="fig8.png exists and is not a file"):
         _write_outputs(out, {"summary.json": "new\n", "fig8.png": object()}, None)
     assert (out / "summary.json").read_text() == "old\n"
+
+
+# ------------------------------------------------------------------ a review's findings
+_SEG = '[[segments]]\nkind = "translate"\ndistance = "25um"\n'
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("[plan]\nmargin = 0.005\n" + _SEG + "steps = 0\n", "segments[0]: steps: must be >= 1"),
+        ("[plan]\nmargin = 0.005\n" + _SEG + 'stpe = "1um"\n', "segments[0].stpe: unknown key"),
+        (
+            "[plan]\nmargin = 0.005\n" + _SEG + "steps = 5\n[simulation]\ncompensate = true\n",
+            "simulation.compensate = true: only with --motor ramp",
+        ),
+        (
+            "[plan]\nmargin = 0.005\n" + _SEG + 'steps = 5\n[simulation]\nspeed_control = "pi"\n',
+            'simulation.speed_control = "pi": controls DC motors',
+        ),
+    ],
+    ids=["steps0", "unknown-key", "compensate", "speed-control"],
+)
+def test_every_plan_file_error_starts_with_plan_file(tmp_path, text, words):
+    """A key's error said "p.toml: segments[0]...", where the others said "plan file p.toml:
+    ...", and a setting of the file's [simulation] was named as an option not given."""
+    from cli_util import assert_one_line_error, run
+
+    f = tmp_path / "p.toml"
+    f.write_text(text)
+    line = assert_one_line_error(run("plan", str(f), "--no-simulate"), words)
+    assert line.startswith(f"vibro-design: error: plan file {f}: "), line
+
+
+def test_a_missing_plan_file_s_error_starts_with_plan_file():
+    """A bare name that is neither a file nor an example: "nope.toml: no such file, ..."."""
+    from cli_util import assert_one_line_error, run
+
+    line = assert_one_line_error(run("plan", "no_such_plan_27.toml"), "no such file")
+    assert line.startswith("vibro-design: error: plan file no_such_plan_27.toml: no such file")
+
+
+def test_plan_out_onto_a_file_is_the_tool_s_one_line_error(tmp_path):
+    """`--out afile` gave click's "vibro-design plan: error: Invalid value for '--out':
+    Directory 'afile' is a file." and not the tool's form."""
+    from cli_util import assert_one_line_error, run
+
+    (tmp_path / "afile").write_text("x")
+    line = assert_one_line_error(
+        run("plan", "open_loop_example", "--no-simulate", "--out", str(tmp_path / "afile"))
+    )
+    assert line == f"vibro-design: error: --out {tmp_path / 'afile'}: exists and is not a folder"
+    assert (tmp_path / "afile").read_text() == "x"
+
+
+def test_plan_prints_a_clockwise_rotation_signed_and_its_angles_by_one_rule(tmp_path):
+    """A clockwise command printed "achieved 1.0000 mrad of 1.0000 mrad", and one plan's
+    angles came in three forms ("5 x 200 µrad", "psi 1.0000 mrad", "psi 1.10335 µrad"): every
+    angle now by fmt.angle, and the JSON's commanded and achieved keys carry their unit."""
+    from cli_util import run
+
+    f = tmp_path / "cw.toml"
+    f.write_text(
+        '[plan]\nmargin = 0.005\n[[segments]]\nkind = "rotate"\nangle = "-0.4mrad"\nsteps = 2\n'
+    )
+    p = run("plan", str(f))
+    assert p.returncode == 0, p.stderr
+    assert "rotate 2 x 200 µrad clockwise" in p.stdout
+    assert "psi -400 µrad" in p.stdout  # the target (and the final pose)
+    assert "achieved -400 µrad of -400 µrad (0.00%)" in p.stdout, p.stdout
+    assert "mrad" not in p.stdout
+    p = run("plan", str(f), "--json")
+    assert p.returncode == 0, p.stderr
+    (c,) = json.loads(p.stdout)["simulation"]["commands"]
+    assert c["commanded_rad"] == pytest.approx(-0.4e-3) and c["achieved_rad"] < 0
+
+
+def test_plan_prints_a_long_duration_in_seconds(tmp_path):
+    """A 1 rad rotation in 0.3 mrad steps ran "for 90648.85 ms"."""
+    from cli_util import run
+
+    f = tmp_path / "long.toml"
+    f.write_text(
+        '[plan]\nmargin = 0.005\n[[segments]]\nkind = "rotate"\nangle = "1rad"\nstep = "0.3mrad"\n'
+    )
+    p = run("plan", str(f), "--no-simulate")
+    assert p.returncode == 0, p.stderr
+    assert "rpm for 90.65 s" in p.stdout, p.stdout
+    assert " ms" not in p.stdout
+
+
+def test_a_plan_whose_speed_loop_does_not_hold_the_speed_warns_and_exits_3(tmp_path):
+    """The default space's speed optimum (r 4 mm, M 20 g, h_o 4 mm, a 0.0533, mu 0.3) in
+    360 µm steps runs at 1375 rpm, inside the band where the default loop with a 12-count
+    encoder does not hold the speed (README, "Where the default gains fail"): with a 10 %
+    tolerance the pose passes and the plan exited 0 without a word about the loop. It is
+    judged as simulate judges it, by the plan's own delta_omega: one warning, exit 3,
+    speed_held false in the JSON; the shipped example's loop holds it (exit 0)."""
+    import json
+
+    f = tmp_path / "one.toml"
+    f.write_text('[plan]\nmargin = 0.005\n[[segments]]\nkind = "translate"\n'
+                 'distance = "3600um"\nstep = "360um"\n')  # fmt: skip
+    design = ["--set", "r=4mm", "--set", "M=20g", "--set", "h_o=4mm", "--set", "a=0.05333",
+              "--set", "mu=0.3"]  # fmt: skip
+    args = ["plan", str(f), *design, "--motor", "dc", "--speed-control", "pi",
+            "--tolerance", "10%"]  # fmt: skip
+    p = run(*args, "--json")
+    assert p.returncode == 3, (p.returncode, p.stderr)
+    sc = json.loads(p.stdout)["simulation"]
+    assert sc["target_met"] is True and sc["speed_control"]["speed_held"] is False
+    assert sc["speed_control"]["speed_error_max_rad_s"] > sc["speed_control"]["delta_omega_rad_s"]
+    (line,) = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    assert "does not hold the speed" in line and "plan.delta_omega" in line, line
+    ok = run("plan", "open_loop_example", "--motor", "dc", "--speed-control", "pi", "--json")
+    assert ok.returncode == 0, ok.stderr
+    assert json.loads(ok.stdout)["simulation"]["speed_control"]["speed_held"] is True

@@ -133,3 +133,31 @@ def test_range_ends_are_the_metrics(d):
     assert rpm(inverse(d, lim.step_min, limits=lim).omega) == pytest.approx(
         rpm(lim.omega_min), abs=1e-6
     )
+
+
+@pytest.mark.parametrize(
+    "step, margin, words, end",
+    [
+        (11.9512e-6, 0.05, "is above the step at omega_max", r" to (\S+ µm) \(at omega_max"),
+        (27.49e-9, 0.05, "is below the design's resolution", r"steps: (\S+ nm) \(resolution"),
+        (40.22e-6, 0.0, "is above the step at omega_max", r" to (\S+ µm) \(at omega_max"),
+        (40.2201e-6, 0.05, "is above the step at omega_max", r"margin the step exceeds (\S+ µm)"),
+    ],
+)
+def test_a_step_just_outside_the_range_prints_apart_from_the_end_it_passes(
+    d, step, margin, words, end
+):
+    """`inverse --step 11.9512um` said "translation step 11.95 µm is above the step at
+    omega_max: ... to 11.95 µm": both numbers rounded to four digits. They are printed with
+    the digits that tell them apart."""
+    import re
+
+    with pytest.raises(InputError, match=words) as info:
+        inverse(d, step, margin=margin)
+    text = str(info.value)
+    asked = re.match(r"translation step (\S+ [nµ]m) ", text).group(1)
+    passed = re.search(end, text).group(1)
+    assert asked != passed, text
+    assert float(asked.split()[0]) == pytest.approx(
+        step * (1e9 if "nm" in asked else 1e6), rel=1e-4
+    )

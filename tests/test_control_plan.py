@@ -124,6 +124,14 @@ def test_step_out_of_range_names_segment(d):
         )
 
 
+def test_a_step_just_below_the_resolution_prints_apart_from_it(d):
+    """The message said "a step of 27.49 nm is below the design's resolution (27.49 nm)":
+    both to four digits."""
+    plan = _plan({"kind": "translate", "distance": "5um", "step": "27.49nm"})
+    with pytest.raises(InputError, match=r"a step of 27\.49 nm is below .* \(27\.491 nm\)"):
+        build_schedule(d, plan)
+
+
 @pytest.mark.parametrize(
     "data, match",
     [

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from vibro_design.control.compensate import ramp_times, run_plan
@@ -137,7 +138,7 @@ def test_dc_motor_at_steady_voltage_misses(d):
     )
     run = run_plan(d, build_schedule(d, plan), "dc")
     (a,) = run.achieved
-    assert a["achieved"] < 0.5 * a["commanded"]
+    assert a["achieved_m"] < 0.5 * a["commanded_m"]
     w = run.trace["omega_D"].abs().to_numpy()
     t = run.trace["t"].to_numpy()
     late = w[t > 0.06]
@@ -208,3 +209,61 @@ def test_open_loop_dc_plan_misses_and_exits_3(tmp_path):
     assert len(lines) == 1 and "misses its target beyond the tolerance 0.05" in lines[0]
     p = run("plan", str(f), "--motor", "dc", "--tolerance", "1000%", "--json")
     assert p.returncode == 0, p.stderr
+
+
+# ------------------------------------------------------------------ a review's findings
+def _three_segments(d, **header):
+    from vibro_design.control.plan import parse_plan
+
+    segments = [
+        {"kind": "translate", "distance": "10um", "steps": 2},
+        {"kind": "rotate", "angle": "-0.4mrad", "steps": 2},
+        {"kind": "translate", "distance": "10um", "direction": "90deg", "steps": 2},
+    ]
+    plan = parse_plan({"plan": {"margin": 0.005, **header}, "segments": segments})
+    return build_schedule(d, plan)
+
+
+def test_fig8_marks_the_plan_at_the_command_ends_of_a_plan_with_pauses(d):
+    """With `pause = "10ms"` the figure drew the plan's targets at the ends of the commands
+    without their pauses (the cumulated motor-on times) and, its times then unlike the
+    schedule's, left out the planned steps (+). The targets sit at the bounds the achieved
+    motion is measured between, the schedule's command ends, and the steps are drawn."""
+    from vibro_design.control.figure import plot_plan
+
+    sched = _three_segments(d, pause="10ms")
+    ends = [c.t_end for c in sched.commands]
+    assert all(c.pause == pytest.approx(0.01) for c in sched.commands)
+    run = run_plan(d, sched, "ideal")
+    assert run.bounds[1:] == pytest.approx(ends, rel=1e-12)  # what `achieved` is measured on
+    fig = plot_plan(run)
+    try:
+        for ax in fig.axes:
+            lines = {ln.get_label(): ln for ln in ax.get_lines()}
+            assert list(lines["plan targets"].get_xdata()) == pytest.approx([0.0, *ends])
+            steps = lines["planned steps"].get_xdata()  # drawn: the run kept the schedule's times
+            assert len(steps) == 1 + sum(c.steps for c in sched.commands)
+            last = [c.t_start + c.duration for c in sched.commands]  # each command's last step
+            assert set(np.round(last, 12)) <= set(np.round(steps, 12))
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+
+
+def test_a_clockwise_command_s_commanded_and_achieved_carry_its_sign(d):
+    """`rotate angle = "-0.4mrad"` reported achieved +0.4 mrad beside dpsi_rad -0.4 mrad, in
+    keys without a unit: now a rotation's are psi's sign (anticlockwise positive) and its
+    keys end in _rad, a translation's along its own direction and end in _m."""
+    run = run_plan(d, _three_segments(d), "ideal")
+    rot = next(a for a in run.achieved if a["mode"] == "rotation")
+    assert rot["commanded_rad"] == pytest.approx(-0.4e-3, rel=1e-12)
+    assert rot["achieved_rad"] == rot["dpsi_rad"] == pytest.approx(-0.4e-3, rel=1e-6)
+    assert rot["per_step_rad"] == pytest.approx(-0.2e-3, rel=1e-6)
+    assert rot["rel_error"] == pytest.approx(0.0, abs=1e-6)
+    for a in run.achieved:
+        u = "m" if a["mode"] == "translation" else "rad"
+        assert {f"commanded_{u}", f"achieved_{u}", f"per_step_{u}"} <= set(a)
+        assert not {"commanded", "achieved", "per_step"} & set(a)
+        if u == "m":  # along the command's own direction: > 0 (90 deg: two commands)
+            assert a["commanded_m"] > 0 and a["achieved_m"] == pytest.approx(a["commanded_m"])

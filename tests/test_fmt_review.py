@@ -76,3 +76,40 @@ def test_what_is_not_a_finite_real_number_is_missing(x):
     not a quantity) print as "—"."""
     assert fmt.missing(x)
     assert fmt.num(x) == "—"
+
+
+def test_a_zero_length_angle_or_speed_is_never_signed():
+    """-0.0 (a mean of steps that cancel, a reversed zero) printed "-0 nm", "-0 mm/s"."""
+    assert fmt.length(-0.0) == "0 nm" and fmt.length(-0.0, 6) == "0 nm"
+    assert fmt.angle(-0.0) == "0 nrad"
+    assert fmt.speed(-0.0, "translation") == "0 mm/s"
+    assert fmt.speed(-0.0, "rotation") == "0 mrad/s"
+    assert fmt.length(-2.5e-8) == "-25 nm"  # a negative value keeps its sign
+
+
+def test_a_duration_reads_in_ms_below_a_second_and_in_s_from_there():
+    """`plan` printed a 1 rad rotation plan's command as "for 90648.85 ms"."""
+    assert fmt.duration(0.1329775) == "132.98 ms"
+    assert fmt.duration(90.6488485) == "90.65 s"
+    assert fmt.duration(0.999996) == "1.00 s"  # not "1000.00 ms"
+    assert fmt.duration(0.999994) == "999.99 ms"
+    assert fmt.duration(None) == "—" and fmt.duration(math.nan) == "—"
+
+
+def test_digits_apart_tells_a_value_from_the_limit_it_passes():
+    """`inverse --step 11.9512um`: "11.95 µm is above ... 11.95 µm"."""
+    assert fmt.digits_apart(fmt.length, 11.9512e-6, 11.95117e-6) == 7
+    assert fmt.length(11.9512e-6, 7) == "11.9512 µm" and fmt.length(11.95117e-6, 7) == "11.95117 µm"
+    assert fmt.digits_apart(fmt.length, 50e-6, 11.95e-6) == 4  # apart already: the default
+    assert fmt.digits_apart(fmt.length, 1e-6, 1e-6, most=9) == 9  # never apart: the most
+    assert fmt.step(27.49e-9, "translation", 6) == "27.49 nm"
+
+
+def test_a_value_just_below_a_unit_s_threshold_prints_in_the_unit_it_rounds_to():
+    """A simulated 1 mrad rotation (0.99999999999999 mrad) printed "1000 µrad" beside its
+    target's "1 mrad"."""
+    assert fmt.angle(0.9999999999999896e-3, 6) == "1 mrad"
+    assert fmt.angle(-0.9999999999999896e-3, 6) == "-1 mrad"
+    assert fmt.length(0.99999999e-6) == "1 µm"
+    assert fmt.length(999.94e-9, 4) == "999.9 nm"
+    assert fmt.angle(2.0e-4) == "200 µrad"

@@ -87,6 +87,8 @@ def length(x, digits: int = 4) -> str:
     (far below anything the model resolves, e.g. an ideal run's pose error)."""
     if missing(x):
         return "—"
+    x = float(x) + 0.0  # a zero never signed ("0 nm", not "-0 nm")
+    x = float(f"{x:.{digits}g}") + 0.0  # the unit of the value as printed: not "1000 nm"
     a = abs(x)
     if 0 < a < 1e-12:
         return "< 1 pm"
@@ -102,6 +104,8 @@ def angle(x, digits: int = 4) -> str:
     picoradian."""
     if missing(x):
         return "—"
+    x = float(x) + 0.0  # a zero never signed
+    x = float(f"{x:.{digits}g}") + 0.0  # the unit of the value as printed: not "1000 µrad"
     if 0 < abs(x) < 1e-12:
         return "< 1 prad"
     if abs(x) < 1e-6:
@@ -111,9 +115,30 @@ def angle(x, digits: int = 4) -> str:
     return f"{x * 1e3:.{digits}g} mrad"
 
 
-def step(x, mode: str) -> str:
+def step(x, mode: str, digits: int = 4) -> str:
     """A step: a length (translation) or an angle (rotation)."""
-    return length(x) if mode == "translation" else angle(x)
+    return length(x, digits) if mode == "translation" else angle(x, digits)
+
+
+def digits_apart(show, a, b, digits: int = 4, most: int = 17) -> int:
+    """The fewest significant digits, from ``digits`` up to ``most``, at which
+    ``show(a, n)`` and ``show(b, n)`` differ (``most`` when they never do): a value and the
+    limit it passes, printed side by side, never read the same ("11.95 µm is above ... 11.95
+    µm")."""
+    n = digits
+    while n < most and show(a, n) == show(b, n):
+        n += 1
+    return n
+
+
+def duration(t, digits: int = 2) -> str:
+    """A duration [s] with ``digits`` decimals: in ms below 1 s ("132.98 ms"), in s from
+    there ("90.65 s"); "—" when missing."""
+    if missing(t):
+        return "—"
+    if round(abs(t) * 1e3, digits) < 1000.0:
+        return fixed(t, digits, "ms", 1e3)
+    return fixed(t, digits, "s")
 
 
 def speed(x, mode: str) -> str:
@@ -122,6 +147,7 @@ def speed(x, mode: str) -> str:
     if missing(x):
         return "—"
     unit = "m/s" if mode == "translation" else "rad/s"
+    x = float(x) + 0.0  # a zero never signed
     if x != 0 and abs(x) < 1e-5:
         return f"{x * 1e6:.4g} µ{unit}"
     return f"{x * 1e3:.4g} m{unit}"

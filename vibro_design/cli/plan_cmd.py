@@ -11,8 +11,10 @@ from .. import fmt
 from .common import design_options, emit_json, get_design, margin_option, table, warn
 from .servo_options import (
     build_speed_control,
+    held_row,
     loop_rows,
     speed_control_options,
+    warn_speed_not_held,
     warn_unused_loop_options,
 )
 
@@ -29,7 +31,7 @@ MAX_STEPS = 10_000
 @click.option(
     "--out",
     "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=click.Path(path_type=Path),  # a file in its place refused by _check_out, one line
     default=None,
     help="Write schedule.csv, schedule.json, trajectory.csv, summary.json and fig8.png here.",
 )
@@ -94,15 +96,24 @@ def plan(
         _check_out(out_dir)
     from ..examples import resolve
 
-    plan_file = resolve(plan_file, "plan")  # a bare name: the shipped example of that name
+    try:  # a bare name: the shipped example of that name
+        plan_file = resolve(plan_file, "plan")
+    except InputError as exc:  # every message about the plan file starts "plan file ..."
+        raise InputError(f"plan file {exc}") from None
     p = load_plan(plan_file)
     if margin is not None:
         p = p.model_copy(update={"plan": p.plan.model_copy(update={"margin": margin})})
     motor = motor or p.simulation.motor
     closed = (speed_control or p.simulation.speed_control) == "pi"
     warn_unused_loop_options(closed)
+    here = f"plan file {plan_file}: simulation"  # a setting the command line left to the file
     if closed and motor != "dc":
-        raise InputError("--speed-control pi: controls DC motors; use it with --motor dc")
+        what = "--speed-control pi" if speed_control else f'{here}.speed_control = "pi"'
+        raise InputError(f"{what}: controls DC motors; use it with --motor dc")
+    if compensate is None and p.simulation.compensate and motor != "ramp" and not closed:
+        raise InputError(
+            f"{here}.compensate = true: only with --motor ramp (the transients it aligns)"
+        )
     compensate = p.simulation.compensate if compensate is None else compensate
     if compensate and motor != "ramp" and not closed:
         raise InputError("--compensate: only with --motor ramp (the transients it aligns)")
@@ -132,6 +143,12 @@ def plan(
         out["simulation"] = run.summary()
         out["simulation"]["tolerance"] = tol
         out["simulation"]["target_met"] = _met(run, tol)
+        if run.speed_control:  # judged as simulate judges it, by the plan's own precision
+            from ..simulate.loopfigures import speed_held
+
+            sc = out["simulation"]["speed_control"] = dict(run.speed_control)
+            sc["delta_omega_rad_s"] = p.plan.delta_omega
+            sc["speed_held"] = speed_held(run.speed_control, p.plan.delta_omega)
     files = {}
     if out_dir is not None:
         files = _outputs(sched, run, {**out, "design_name": d.name})
@@ -147,7 +164,10 @@ def plan(
     if as_json:
         emit_json(out)
     else:
-        _print(sched, run, out.get("files"))
+        _print(sched, run, out.get("files"), p.plan.delta_omega)
+    not_held = run is not None and bool(run.speed_control) and warn_speed_not_held(
+        run.speed_control, p.plan.delta_omega, f"plan file {plan_file}: plan.delta_omega"
+    )
     if run is not None and not out["simulation"]["target_met"]:
         e = run.error
         warn(
@@ -155,6 +175,7 @@ def plan(
             f"{_pct(e['position_rel'])} of the path, heading error {_pct(e['psi_rel'])} of "
             "the rotation"
         )
+    if run is not None and (not_held or not out["simulation"]["target_met"]):
         raise click.exceptions.Exit(3)
 
 
@@ -300,7 +321,7 @@ def _outputs(sched, run, out) -> dict:
     return files
 
 
-def _print(sched, run, files) -> None:
+def _print(sched, run, files, delta_omega: float) -> None:
     rows = []
     for c in sched.commands:
         if c.mode == "translation":
@@ -313,13 +334,11 @@ def _print(sched, run, files) -> None:
         rows.append(
             (
                 f"{c.index}: {c.motors}",
-                f"{what}: {c.omega_rpm:.2f} rpm for {c.duration * 1e3:.2f} ms",
+                f"{what}: {c.omega_rpm:.2f} rpm for {fmt.duration(c.duration)}",
             )
         )
     tx, ty, tpsi = sched.target
-    rows.append(
-        ("target pose", f"x {_length(tx)}, y {_length(ty)}, psi {fmt.fixed(tpsi, 4, 'mrad', 1e3)}")
-    )
+    rows.append(("target pose", f"x {_length(tx)}, y {_length(ty)}, psi {_angle(tpsi)}"))
     notes = list(sched.notes)
     if run is not None:
         x, y, psi = run.pose
@@ -328,7 +347,7 @@ def _print(sched, run, files) -> None:
         rows.append(
             (
                 f"final pose ({label})",
-                f"x {_length(x)}, y {_length(y)}, psi {fmt.fixed(psi, 4, 'mrad', 1e3)}",
+                f"x {_length(x)}, y {_length(y)}, psi {_angle(psi)}",
             )
         )
         rows.append(
@@ -339,11 +358,11 @@ def _print(sched, run, files) -> None:
                 f"({_pct(e['psi_rel'])} of the rotation)",
             )
         )
-        for a in run.achieved:
+        for a in run.achieved:  # signed: along the command's direction; psi anticlockwise
             if a["mode"] == "translation":
-                got, want = _length(a["achieved"]), _length(a["commanded"])
+                got, want = _length(a["achieved_m"]), _length(a["commanded_m"])
             else:
-                got, want = (fmt.fixed(a[k], 4, "mrad", 1e3) for k in ("achieved", "commanded"))
+                got, want = _angle(a["achieved_rad"]), _angle(a["commanded_rad"])
             rows.append(
                 (
                     f"  command {a['index']}",
@@ -351,7 +370,7 @@ def _print(sched, run, files) -> None:
                 )
             )
         if run.speed_control:
-            rows += loop_rows(run.speed_control)
+            rows += [*loop_rows(run.speed_control), held_row(run.speed_control, delta_omega)]
     if files:
         notes.append("wrote " + ", ".join(files))
     table(f"plan: {sched.name or 'unnamed'}", rows, notes)

@@ -221,10 +221,11 @@ def held_row(fig: dict, delta_omega: float) -> tuple[str, str]:
     return label, f"NO: largest steady error {err}, above {_precision(delta_omega)}"
 
 
-def warn_speed_not_held(fig: dict, delta_omega: float) -> bool:
+def warn_speed_not_held(fig: dict, delta_omega: float, source: str = "--delta-omega") -> bool:
     """Warn (one line) when the loop did not hold the speed to the precision
-    ``delta_omega`` [rad/s] (:func:`~vibro_design.simulate.loopfigures.speed_held`);
-    whether it warned (the command then exits with status 3)."""
+    ``delta_omega`` [rad/s] (:func:`~vibro_design.simulate.loopfigures.speed_held`), given
+    by ``source`` (an option, or a plan file's key); whether it warned (the command then
+    exits with status 3)."""
     from .. import fmt
     from ..simulate.loopfigures import speed_held
 
@@ -234,7 +235,7 @@ def warn_speed_not_held(fig: dict, delta_omega: float) -> bool:
     warn(
         f"the speed loop does not hold the speed: its largest steady speed error, {err} "
         f"({fmt.fixed(fig['speed_error_max'], 3, '%', 100.0)}), is above the speed-control "
-        f"precision delta_omega = {_precision(delta_omega)} (--delta-omega, the precision the "
+        f"precision delta_omega = {_precision(delta_omega)} ({source}, the precision the "
         "design's resolution assumes); the motion is not that of the commanded speed (a "
         "finer --sensor, or gains from `vibro-design tune`, may hold it)"
     )

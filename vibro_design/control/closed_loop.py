@@ -175,7 +175,7 @@ def run_closed_loop(d, schedule, ctrl, dc_motor=None, ideal: bool = False, **opt
         With ``control`` the loop's figures (closed loop only).
     """
     from ..simulate import identify_table1, simulate
-    from .run import PlanRun, achieved_per_command, pose_error, scales
+    from .run import PlanRun, achieved_per_command, pose_error, run_bounds, scales
 
     m = dc_motor or identify_table1(m=d.m, g=d.g)
     segs, bounds = reference_segments(d, schedule, m, ctrl)
@@ -183,8 +183,7 @@ def run_closed_loop(d, schedule, ctrl, dc_motor=None, ideal: bool = False, **opt
         res = simulate(d, segs, pose0=schedule.start, **options)
     else:
         res = simulate(d, segs, motor=m, speed_control=ctrl, pose0=schedule.start, **options)
-    bounds = list(bounds)
-    bounds[-1] = max(bounds[-1], float(res.trace["t"].iloc[-1]))
+    bounds = run_bounds(bounds, res.trace)
     L, A = scales(schedule)
     run = PlanRun(
         schedule=schedule,
@@ -195,7 +194,7 @@ def run_closed_loop(d, schedule, ctrl, dc_motor=None, ideal: bool = False, **opt
         events=list(res.events),
         stopped=bool(res.stopped),
         motor="ideal" if ideal else "dc",
-        durations=[b - a for a, b in zip(bounds[:-1], bounds[1:])],
+        bounds=bounds,
     )
     run.speed_control = None if ideal else res.control
     run.compensated = True

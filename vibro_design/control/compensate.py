@@ -220,11 +220,10 @@ def run_plan(
 
 def _run_segments(d, schedule, segs, bounds, label, motor="ideal", **options):
     from ..simulate import simulate
-    from .run import PlanRun, achieved_per_command, pose_error, scales
+    from .run import PlanRun, achieved_per_command, pose_error, run_bounds, scales
 
     res = simulate(d, segs, motor=motor, pose0=schedule.start, **options)
-    bounds = list(bounds)
-    bounds[-1] = max(bounds[-1], float(res.trace["t"].iloc[-1]))
+    bounds = run_bounds(bounds, res.trace)
     achieved = achieved_per_command(schedule, res.trace, bounds)
     L, A = scales(schedule)
     return PlanRun(
@@ -236,7 +235,7 @@ def _run_segments(d, schedule, segs, bounds, label, motor="ideal", **options):
         events=list(res.events),
         stopped=bool(res.stopped),
         motor=label,
-        durations=[b - a for a, b in zip(bounds[:-1], bounds[1:])],
+        bounds=bounds,
     )
 
 
@@ -302,5 +301,5 @@ def dc_run(d, schedule, kick: float = 0.015, dc_motor=None, **options):
         events=events,
         stopped=stopped,
         motor="dc",
-        durations=[c.duration for c in schedule.commands],
+        bounds=bounds,
     )

@@ -31,20 +31,20 @@ def _label(r) -> str:
 
 
 def _spans(sched, run=None):
-    """(start, end) of each command: the schedule's timing, or the run's (transients)."""
-    if run is None or not run.durations:
-        return [(c.t_start, c.t_start + c.duration + c.pause) for c in sched.commands]
-    edges = np.concatenate([[0.0], np.cumsum(run.durations)])
-    return list(zip(edges[:-1], edges[1:]))
+    """(start, end) of each command [s]: the run's bounds, between which its achieved
+    motion is measured (:attr:`.run.PlanRun.bounds`: transients, pauses, settling), or the
+    schedule's timing without a run."""
+    bounds = getattr(run, "bounds", None)
+    if not bounds:
+        return [(c.t_start, c.t_end) for c in sched.commands]
+    return list(zip(bounds[:-1], bounds[1:]))
 
 
 def _plan_marks(ax, sched, run=None, keys=("x", "y", "psi")) -> None:
-    """The plan: its pose after every command (circles) at the end of the command; with the
-    schedule's own timing also after every planned step (+)."""
+    """The plan: its pose after every command (circles) at the end of the command; where
+    the run kept the schedule's timing also after every planned step (+)."""
     spans = _spans(sched, run)
-    own = run is None or np.allclose(
-        [b for _, b in spans], [c.t_start + c.duration + c.pause for c in sched.commands]
-    )
+    own = np.allclose([b for _, b in spans], [c.t_end for c in sched.commands])
     t_end = [0.0] + [b for _, b in spans]
     p_end = np.array([sched.start] + [c.pose_end for c in sched.commands], float)
     t_step, p_step = [0.0], [np.asarray(sched.start, float)]

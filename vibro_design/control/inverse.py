@@ -73,9 +73,14 @@ EQUATIONS = {
 }
 
 
-def _fmt(x: float, mode: str) -> str:
+def _fmt(x: float, mode: str, digits: int = 4) -> str:
     """A step for people: nm, µm or mm (translation); nrad, µrad or mrad (rotation)."""
-    return fmt.step(x, mode)
+    return fmt.step(x, mode, digits)
+
+
+def _digits(step: float, end: float, mode: str) -> int:
+    """Significant digits at which a step and the end of the range it passes print apart."""
+    return fmt.digits_apart(lambda x, n: _fmt(x, mode, n), step, end)
 
 
 @dataclass(frozen=True)
@@ -111,8 +116,9 @@ class StepRange:
         """True when some step can be commanded (omega_onset + delta_omega <= omega_max)."""
         return bool(self.range.feasible and self.omega_min <= self.omega_max)
 
-    def describe(self) -> str:
-        """The range in words, e.g. '27.49 nm (resolution, ...) to 11.95 µm (...)'."""
+    def describe(self, digits_min: int = 4, digits_max: int = 4) -> str:
+        """The range in words, e.g. '27.49 nm (resolution, ...) to 11.95 µm (...)', its
+        ends with ``digits_min`` and ``digits_max`` significant digits."""
         r = self.range
         lim = r.limits[r.limited_by]
         if not self.feasible:
@@ -125,9 +131,10 @@ class StepRange:
                 f"{rpm(lim):.1f} rpm)"
             )
         return (
-            f"achievable {self.mode} steps: {_fmt(self.step_min, self.mode)} (resolution, at "
-            f"omega_onset + {rpm(self.delta_omega):.3g} rpm = {rpm(self.omega_min):.1f} rpm) to "
-            f"{_fmt(self.step_max, self.mode)} (at omega_max = {rpm(self.omega_max):.1f} rpm, "
+            f"achievable {self.mode} steps: {_fmt(self.step_min, self.mode, digits_min)} "
+            f"(resolution, at omega_onset + {rpm(self.delta_omega):.3g} rpm = "
+            f"{rpm(self.omega_min):.1f} rpm) to {_fmt(self.step_max, self.mode, digits_max)} "
+            f"(at omega_max = {rpm(self.omega_max):.1f} rpm, "
             f"{fmt.percent(1 - r.margin)} of {limit_words(r.limited_by)} at {rpm(lim):.1f} rpm)"
         )
 
@@ -302,27 +309,32 @@ class Inverse:
         return abs(self.step - self.target) / self.target
 
 
-def _above_range_note(d: Design, mode: str, target: float, lim: StepRange) -> str:
-    """Where a step above omega_max would be, without margin (for the error message)."""
+def _above_range_note(d: Design, mode: str, target: float, lim: StepRange) -> tuple[str, int]:
+    """Where a step above omega_max would be, without margin (for the error message), and
+    the significant digits the target needs to print apart from the step the note names
+    (4 when it names none)."""
     if lim.range.margin == 0.0:
-        return ""
+        return "", 4
     raw = operating_range(d, mode, 0.0)
     if not raw.feasible:
-        return ""
+        return "", 4
     red = reduce(d, mode)
     top = float(_step(red, raw.omega_max)[0])
     first = limit_words(raw.limited_by)
     if target >= top:
+        n = _digits(target, top, mode)
         return (
-            f"; even without margin the step exceeds {_fmt(top, mode)} (the step at "
-            f"{first}, {rpm(raw.omega_max):.1f} rpm)"
+            f"; even without margin the step exceeds {_fmt(top, mode, n)} (the step at "
+            f"{first}, {rpm(raw.omega_max):.1f} rpm)",
+            n,
         )
     w = _bracket(red, target, raw.omega_onset, raw.omega_max)
     below = 1.0 - w / raw.omega_max
     return (
         f"; the step needs {rpm(w):.1f} rpm, {below:.1%} below {first} at "
         f"{rpm(raw.omega_max):.1f} rpm: ask with a smaller `margin` (e.g. "
-        f"{_margin_hint(below)}) to get it"
+        f"{_margin_hint(below)}) to get it",
+        4,
     )
 
 
@@ -404,22 +416,34 @@ def inverse(
             name,
         )
     lim = limits or step_range(d, mode, margin, delta_omega)
-    what = f"{mode} step {_fmt(step, mode)}"
+    # a step outside the range: it and the steps it passes printed with the digits that
+    # tell them apart
     if not lim.feasible:
-        hint = (
-            f"; `delta_omega` {rpm(delta_omega):.3g} rpm is wider than the whole range "
-            f"({rpm(lim.range.omega_max - lim.range.omega_onset):.3g} rpm): ask with a finer one"
+        hint, n = (
+            (
+                f"; `delta_omega` {rpm(delta_omega):.3g} rpm is wider than the whole range "
+                f"({rpm(lim.range.omega_max - lim.range.omega_onset):.3g} rpm): ask with a "
+                "finer one",
+                4,
+            )
             if lim.range.feasible
             else _above_range_note(d, mode, step, lim)
         )
-        raise InputError(f"{what}: {lim.describe()}{hint}")
+        raise InputError(f"{mode} step {_fmt(step, mode, n)}: {lim.describe()}{hint}")
     if step < lim.step_min:
-        raise InputError(f"{what} is below the design's resolution: {lim.describe()}")
-    if step > lim.step_max:
+        n = _digits(step, lim.step_min, mode)
         raise InputError(
-            f"{what} is above the step at omega_max: {lim.describe()}"
-            f"{_above_range_note(d, mode, step, lim)}"
+            f"{mode} step {_fmt(step, mode, n)} is below the design's resolution: "
+            f"{lim.describe(digits_min=n)}"
         )
+    if step > lim.step_max:
+        n = _digits(step, lim.step_max, mode)
+        note, n_note = _above_range_note(d, mode, step, lim)
+        raise InputError(
+            f"{mode} step {_fmt(step, mode, max(n, n_note))} is above the step at omega_max: "
+            f"{lim.describe(digits_max=n)}{note}"
+        )
+    what = f"{mode} step {_fmt(step, mode)}"
     red = reduce(d, mode)
     w0 = _bracket(red, step, lim.range.omega_onset, lim.omega_max)
     c0 = solve(red, w0)

@@ -274,8 +274,8 @@ def parse_plan(data: dict, source: str = "plan") -> Plan:
 def load_plan(path: str | Path) -> Plan:
     """Read and validate a plan file (TOML)."""
     path = Path(path)
-    data = read_toml(path, f"plan file {path}")
-    return parse_plan(data, path.name)
+    source = f"plan file {path}"  # every message about the file starts so
+    return parse_plan(read_toml(path, source), source)
 
 
 # ------------------------------------------------------------------------ schedule builder
@@ -392,9 +392,11 @@ def build_schedule(d, plan: Plan):
         mode = "rotation" if seg.kind == "rotate" else "translation"
         res = lim(mode).step_min
         if seg.nominal_step < res * (1 - 1e-9):
+            show = lambda x, n, mode=mode: fmt.step(x, mode, n)  # noqa: E731
+            n = fmt.digits_apart(show, seg.nominal_step, res)
             raise InputError(
-                f"segments[{i}]: a step of {fmt.step(seg.nominal_step, mode)} is below the "
-                f"design's resolution ({fmt.step(res, mode)}): use fewer, larger steps"
+                f"segments[{i}]: a step of {fmt.step(seg.nominal_step, mode, n)} is below the "
+                f"design's resolution ({fmt.step(res, mode, n)}): use fewer, larger steps"
             )
         if seg.kind == "rotate":
             step_min = lim("rotation").step_min

@@ -22,8 +22,8 @@ class PlanRun:
     pose : tuple of float
         Final pose (x [m], y [m], psi [rad]).
     achieved : list of dict
-        Per command: commanded and achieved displacement along the command's axis [m] or
-        [rad], per step, and the relative error.
+        Per command: commanded and achieved motion, per step, and the relative error
+        (:func:`achieved_per_command`).
     error : dict
         Final pose error against the plan's target (:func:`schedule.pose_error`).
     events : list
@@ -32,8 +32,10 @@ class PlanRun:
         True when the simulation stopped at an event.
     motor : str
         ``ideal`` or ``dc``.
-    durations : list of float
-        The durations actually run [s] (compensated or not).
+    bounds : list of float
+        Start time of each command in the trace and the end of the run [s] (len = commands
+        + 1; a command's pause, and the last one's settling, counted to it): the times
+        ``achieved`` is measured between and the figure (:mod:`.figure`) marks the plan at.
     compensated : bool
         Phase-aligned transients (:mod:`.compensate`, :mod:`.closed_loop`).
     speed_control : dict or None
@@ -49,9 +51,15 @@ class PlanRun:
     events: list = field(default_factory=list)
     stopped: bool = False
     motor: str = "ideal"
-    durations: list[float] = field(default_factory=list)
+    bounds: list[float] = field(default_factory=list)
     compensated: bool = False
     speed_control: dict | None = None
+
+    @property
+    def durations(self) -> list[float]:
+        """The time each command took in the run, from :attr:`bounds` [s] (its pause, and
+        the last one's settling, included; compensated or not)."""
+        return [b - a for a, b in zip(self.bounds[:-1], self.bounds[1:])]
 
     def summary(self) -> dict:
         """Plain-data summary (SI)."""
@@ -86,6 +94,28 @@ def pose_at(trace, t) -> np.ndarray:
     return np.column_stack([np.interp(t, tt, trace[k].to_numpy()) for k in ("x", "y", "psi")])
 
 
+def run_bounds(bounds, trace) -> list[float]:
+    """The bounds of a run's commands: the planned ones, the last one moved to the end of
+    the trace when the run went on (motors spinning down, ``settle``), which counts to the
+    last command.
+
+    Parameters
+    ----------
+    bounds : sequence of float
+        Start time of each command and the end of the last one as run [s].
+    trace : pandas.DataFrame
+        The simulator's trace (its ``t`` [s]).
+
+    Returns
+    -------
+    list of float
+        [s], len(bounds).
+    """
+    out = [float(b) for b in bounds]
+    out[-1] = max(out[-1], float(trace["t"].iloc[-1]))
+    return out
+
+
 def achieved_per_command(schedule: Schedule, trace, bounds) -> list[dict]:
     """Commanded and achieved motion of each command.
 
@@ -101,31 +131,37 @@ def achieved_per_command(schedule: Schedule, trace, bounds) -> list[dict]:
     Returns
     -------
     list of dict
-        ``commanded``, ``achieved`` (along the command's world axis [m]; rotation [rad],
-        signed with the command), ``per_step`` (achieved / steps), ``rel_error`` and the
-        achieved ``dx_m, dy_m, dpsi_rad``.
+        Per command, with the unit of its mode in the keys (``u`` = ``m`` for a
+        translation, ``rad`` for a rotation): ``commanded_u`` (steps x step),
+        ``achieved_u``, ``per_step_u`` (achieved / steps), ``rel_error`` ((achieved -
+        commanded) / commanded: > 0 an overshoot, whatever the sense) and the achieved
+        ``dx_m, dy_m, dpsi_rad``. Signs: a translation is measured along its own world
+        direction (commanded > 0; achieved < 0 when the platform went backwards), a rotation
+        as psi is, anticlockwise positive (the plan file's ``angle``, ``dpsi_rad``): a
+        clockwise command's commanded and achieved are < 0.
     """
     P = pose_at(trace, bounds)
     out = []
     for k, c in enumerate(schedule.commands):
         dp = P[k + 1] - P[k]
         if c.mode == "translation":
+            u = "m"
             ax = np.asarray(c.displacement[:2]) / math.hypot(*c.displacement[:2])
             commanded = c.step * c.steps
             achieved = float(dp[:2] @ ax)
         else:
-            sgn = math.copysign(1.0, c.displacement[2])
-            commanded = c.step * c.steps
-            achieved = float(dp[2] * sgn)
+            u = "rad"
+            commanded = math.copysign(c.step * c.steps, c.displacement[2])
+            achieved = float(dp[2])
         out.append(
             {
                 "index": c.index,
                 "segment": c.segment,
                 "mode": c.mode,
                 "steps": c.steps,
-                "commanded": commanded,
-                "achieved": achieved,
-                "per_step": achieved / c.steps,
+                f"commanded_{u}": commanded,
+                f"achieved_{u}": achieved,
+                f"per_step_{u}": achieved / c.steps,
                 "rel_error": (achieved - commanded) / commanded,
                 "dx_m": float(dp[0]),
                 "dy_m": float(dp[1]),
@@ -176,8 +212,7 @@ def run_schedule(
     bounds = [0.0]
     for c, dur in zip(schedule.commands, durs):
         bounds.append(bounds[-1] + dur + c.pause)
-    t_last = float(res.trace["t"].iloc[-1])
-    bounds[-1] = max(bounds[-1], t_last)  # the settling time counts to the last command
+    bounds = run_bounds(bounds, res.trace)
     achieved = achieved_per_command(schedule, res.trace, bounds)
     L, A = scales(schedule)
     err = pose_error(res.pose, schedule.target, L, A)
@@ -190,5 +225,5 @@ def run_schedule(
         events=list(res.events),
         stopped=bool(res.stopped),
         motor="ideal" if motor == "ideal" else "dc",
-        durations=durs,
+        bounds=bounds,
     )
