@@ -161,3 +161,25 @@ def test_a_step_just_outside_the_range_prints_apart_from_the_end_it_passes(
     assert float(asked.split()[0]) == pytest.approx(
         step * (1e9 if "nm" in asked else 1e6), rel=1e-4
     )
+
+
+def test_a_range_narrower_than_the_speed_precision_is_not_called_no_operating_range():
+    """With delta_omega 664 rpm the paper's translation has an operating range (2183.9 to
+    2300.2 rpm: `range` shows it, with its speed) but no commandable step: inverse said "the
+    design has no translation operating range", contradicting `range`. It says what is
+    missing now; a design without a range (the paper's rotation at 5 %) still says so."""
+    from vibro_design.control import step_range
+    from vibro_design.design import paper_design
+
+    d = paper_design()
+    narrow = step_range(d, "translation", 0.05, 664 * 2 * math.pi / 60)
+    assert narrow.range.feasible and not narrow.feasible
+    text = narrow.describe()
+    assert (
+        text.startswith("no translation step can be commanded")
+        and "no translation operating" not in text
+    )
+    assert "2183.9 to 2300.2 rpm (116 rpm wide" in text and "narrower than the 664 rpm" in text
+    none = step_range(d, "rotation", 0.05, 5 * 2 * math.pi / 60)
+    assert not none.range.feasible
+    assert none.describe().startswith("the design has no rotation operating range")

@@ -121,14 +121,21 @@ class StepRange:
         ends with ``digits_min`` and ``digits_max`` significant digits."""
         r = self.range
         lim = r.limits[r.limited_by]
+        limit = f"{fmt.percent(1 - r.margin)} of {limit_words(r.limited_by)} at {rpm(lim):.1f} rpm"
+        if not self.feasible and r.feasible:  # a range, narrower than the speed precision
+            return (
+                f"no {self.mode} step can be commanded with a {fmt.percent(r.margin)} margin: "
+                f"the operating range, {rpm(r.omega_onset):.1f} to {rpm(r.omega_max):.1f} rpm "
+                f"({rpm(r.omega_max - r.omega_onset):.3g} rpm wide; {limit}), is narrower than "
+                f"the {rpm(self.delta_omega):.3g} rpm speed precision the resolution is "
+                "defined with"
+            )
         if not self.feasible:
             return (
                 f"the design has no {self.mode} operating range with a "
                 f"{fmt.percent(r.margin)} margin: net {self.mode} starts at "
-                f"{rpm(r.omega_onset):.1f} rpm (plus {rpm(self.delta_omega):.3g} rpm speed "
-                f"precision), not below omega_max = {rpm(r.omega_max):.1f} rpm "
-                f"({fmt.percent(1 - r.margin)} of {limit_words(r.limited_by)} at "
-                f"{rpm(lim):.1f} rpm)"
+                f"{rpm(r.omega_onset):.1f} rpm, not below omega_max = {rpm(r.omega_max):.1f} "
+                f"rpm ({limit})"
             )
         return (
             f"achievable {self.mode} steps: {_fmt(self.step_min, self.mode, digits_min)} "
@@ -421,9 +428,7 @@ def inverse(
     if not lim.feasible:
         hint, n = (
             (
-                f"; `delta_omega` {rpm(delta_omega):.3g} rpm is wider than the whole range "
-                f"({rpm(lim.range.omega_max - lim.range.omega_onset):.3g} rpm): ask with a "
-                "finer one",
+                ": ask with a finer `delta_omega`",
                 4,
             )
             if lim.range.feasible
