@@ -470,3 +470,28 @@ def test_sources_never_overwrite_a_user_s_files(tmp_path, capsys):
     assert call(capsys, "report", "-o", str(out), "--sources", str(fresh), "--no-errata")[0] == 0
     code, _, err = call(capsys, "report", "-o", str(out), "--sources", str(fresh), "--no-errata")
     assert code == 0 and "replacing the sources of an earlier report" in err
+
+
+def test_the_velocity_panels_mark_only_the_velocities_the_paper_publishes():
+    """The paper gives steps (~4 µm at 2250 rpm, 5 µm at 2256 rpm, 0.2 mrad at 2196 rpm) and
+    one velocity (0.15 mm/s at 2250 rpm): the velocity panels drew the steps turned into
+    velocities as "the paper's published points". They now mark the published velocity only;
+    the step panels keep the three steps."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from vibro_design.plots import step_velocity_plot
+
+    def squares(mode, quantity):
+        fig = step_velocity_plot(paper_design(), mode, quantity)
+        ax = fig.axes[0]
+        pts = [tuple(np.ravel(ln.get_xydata())) for ln in ax.lines if ln.get_marker() == "s"]
+        plt.close(fig)
+        return pts
+
+    assert squares("translation", "velocity") == [(2250.0, pytest.approx(0.15))]  # mm/s
+    assert squares("rotation", "velocity") == []
+    assert squares("translation", "step") == [(2250.0, 4.0), (2256.0, 5.0)]  # µm
+    assert squares("rotation", "step") == [(2196.0, pytest.approx(0.2))]  # mrad

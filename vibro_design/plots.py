@@ -38,6 +38,10 @@ PAPER_TRANSLATION_POINTS = (
     (2256.0, 5e-6, "paper: 5 µm at 2256 rpm"),
 )
 PAPER_ROTATION_POINTS = ((2196.0, 0.2e-3, "paper: 0.2 mrad at 2196 rpm"),)
+#: the velocities it publishes (the velocity panels show these, not velocities derived from
+#: its steps): 0.15 mm/s at 2250 rpm (Sect. V.2); none for rotation
+PAPER_VELOCITY_POINTS = {"translation": ((2250.0, 0.15e-3, "paper: 0.15 mm/s at 2250 rpm"),),
+                         "rotation": ()}  # fmt: skip
 
 
 def _axes(ax, figsize=(6.0, 3.6)):
@@ -282,8 +286,9 @@ def step_velocity_plot(
     _mark_limits(ax, rng, first, lo, hi * 1.0001)
     if is_paper_design(d):
         pts = PAPER_TRANSLATION_POINTS if lin else PAPER_ROTATION_POINTS
-        for k, (n_rpm, step, _text) in enumerate(pts):
-            yy = step if quantity == "step" else step * n_rpm / RPM / TWO_PI
+        if quantity == "velocity":
+            pts = PAPER_VELOCITY_POINTS.get(mode, ())
+        for k, (n_rpm, yy, _text) in enumerate(pts):
             ax.plot(
                 n_rpm,
                 yy * f,
