@@ -267,3 +267,25 @@ def test_a_clockwise_command_s_commanded_and_achieved_carry_its_sign(d):
         assert not {"commanded", "achieved", "per_step"} & set(a)
         if u == "m":  # along the command's own direction: > 0 (90 deg: two commands)
             assert a["commanded_m"] > 0 and a["achieved_m"] == pytest.approx(a["commanded_m"])
+
+
+def test_a_pose_panel_without_motion_is_drawn_flat_not_as_rounding_noise(d):
+    """A pure translation along x leaves y and psi at rounding (1e-15 µm, 1e-16 mrad), which
+    the panels' autoscale drew as wiggles (notebook 04). A panel spans at least +/- 1 pm
+    (1 prad), below which fmt prints "< 1 pm": flat; the x panel keeps its own scale."""
+    from vibro_design.control.figure import plot_plan
+    from vibro_design.control.plan import parse_plan
+
+    plan = {"plan": {"margin": 0.005},
+            "segments": [{"kind": "translate", "distance": "15um", "steps": 3}]}  # fmt: skip
+    run = run_plan(d, build_schedule(d, parse_plan(plan)), "ideal")
+    assert np.abs(run.trace["y"].to_numpy()).max() < 1e-12  # rounding only
+    fig = plot_plan(run)
+    try:
+        spans = [np.diff(a.get_ylim())[0] for a in fig.axes]
+        assert spans[0] > 10.0  # x [µm]: the 15 µm path
+        assert spans[1] >= 2e-6 * (1 - 1e-9) and spans[2] >= 2e-9 * (1 - 1e-9)  # µm, mrad
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)

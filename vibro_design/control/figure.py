@@ -11,6 +11,18 @@ import numpy as np
 
 _SCALE = {"x": 1e6, "y": 1e6, "psi": 1e3}
 _LABEL = {"x": "x [µm]", "y": "y [µm]", "psi": "ψ [mrad]"}
+#: the smallest half-height of a pose panel [m, rad]: below a picometre (picoradian) a motion
+#: is rounding, which fmt prints as "< 1 pm" and a panel draws flat, not as a wiggle
+_FLOOR = 1e-12
+
+
+def _floor(a, k: str) -> None:
+    """Give the pose panel ``a`` of coordinate ``k`` at least +/- :data:`_FLOOR`."""
+    lo, hi = a.get_ylim()
+    half = _FLOOR * _SCALE[k]
+    if hi - lo < 2 * half:
+        mid = 0.5 * (lo + hi)
+        a.set_ylim(mid - half, mid + half)
 
 
 def _axes(n, ax, figsize):
@@ -90,6 +102,7 @@ def plot_plan(run, ax=None, title: str | None = None):
     for a, k in zip(ax, ("x", "y", "psi")):
         a.set_ylabel(_LABEL[k])
         a.grid(True, lw=0.3)
+        _floor(a, k)
     ax[-1].set_xlabel("t [s]")
     ax[0].legend(loc="upper left", fontsize=8)
     ax[0].set_title(title or f"{sched.name or 'plan'}: x, y and ψ against time")
@@ -132,6 +145,7 @@ def plot_open_closed(open_run, closed_run, ax=None, title: str | None = None):
     ax[3].plot([], [], "k--", lw=0.8, label="commanded speed")
     for a, k in zip(ax[:3], ("x", "y", "psi")):
         a.set_ylabel(_LABEL[k])
+        _floor(a, k)
     ax[3].set_ylabel("|ω_D| [rpm]")
     ax[3].set_xlabel("t [s]")
     for a in ax:
