@@ -332,26 +332,15 @@ def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = Tru
             alpha=0.08,
             label="slides back and forth, no net step" if a is a2 and shown(*back) else None,
         )
-        if first < hi:
-            a.axvspan(
-                first,
-                hi,
-                facecolor="none",
-                edgecolor="0.6",
-                hatch="//",
-                lw=0,
-                label="a support unloads: model not valid" if a is a2 else None,
-            )
-        if motor * rpm < hi:  # the cycle model has no cycle there (pattern "motor-limit")
-            a.axvspan(
-                motor * rpm,
-                hi,
-                facecolor="none",
-                edgecolor="C7",
-                hatch="\\\\",
-                lw=0,
-                label="beyond the motor's speed limit: no cycle" if a is a2 else None,
-            )
+        hatched = (
+            (first, "0.6", "//", "a support unloads: model not valid"),
+            # the cycle model has no cycle there (pattern "motor-limit")
+            (motor * rpm, "C7", "\\\\", "beyond the motor's speed limit: no cycle"),
+        )
+        for start, color, hatch, words in hatched:
+            if start < hi:
+                a.axvspan(start, hi, facecolor="none", edgecolor=color, hatch=hatch, lw=0,
+                          label=words if a is a2 else None)  # fmt: skip
         a.grid(True, alpha=0.3)
         a.set_xlim(lo, hi)
     # below the axes, where it hides no curve and no mark
