@@ -174,3 +174,22 @@ def test_check_s_speed_percentiles_against_the_uniform_band():
         lo, hi = max(q - 4 * sd, 0.0), min(q + 4 * sd, 1.0)
         v = cycle(d, np.array([w * (1 + e * (2 * lo - 1)), w * (1 + e * (2 * hi - 1))])).velocity
         assert v[0] <= out[key] <= v[1], (key, v, out[key])
+
+
+# ------------------------------------------------------------------ the simulator's first
+@pytest.mark.parametrize(("mu", "rpm"), [(0.5, 2250.0), (0.15, 1500.0)])
+def test_simulate_s_first_cycle_step_against_one_integrated_revolution(mu, rpm):
+    """`simulate --json`'s first_cycle_step_m (from rest with the masses at theta = 0)
+    against solve_ivp over one revolution from the same start. At mu 0.15 the first
+    revolution is 62 % above the steady step (the start-up transient): both methods must see
+    it. The simulator's rtol 1e-10 on the pose: 1e-8 relative."""
+    import json
+
+    from tests.cli_util import run
+
+    out = run("simulate", "--set", f"mu={mu}", "--omega", f"{rpm}rpm", "--duration", "0.2s",
+              "--json", check=0)  # fmt: skip
+    got = json.loads(out.stdout)["first_cycle_step_m"]
+    d = paper_design().replace(mu=mu)
+    ref = integrate(reduce(d), rpm * RPM, n_cycles=1).step
+    assert got == pytest.approx(ref, rel=1e-8)
