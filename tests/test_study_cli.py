@@ -306,6 +306,46 @@ def test_baseline_figure_marks_the_motor_limit_and_what_bounds_omega_max():
         assert df["step_m"][beyond].isna().all()
 
 
+def test_a_baseline_without_an_operating_range_draws_none_and_says_why(tmp_path):
+    """omega_motor_max = 2000 rpm: the motor stops below the net-motion onset (2183.9 rpm),
+    so there is no operating range. The figure filled 1900-2184 rpm with the operating
+    range's colour (omega_max below the onset, unlabelled) and its grey "slides back and
+    forth" band ran on past the motor's limit; the study printed the onset and omega_max as
+    "—" without a word. Now: no range band, the grey band ends at the motor's limit, the
+    summary gives the landmarks as `range` does and one warning says why."""
+    import math
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from vibro_design.design import paper_design
+    from vibro_design.examples import resolve
+    from vibro_design.study.baseline import baseline_table
+    from vibro_design.study.plots import baseline_figure
+    from vibro_design.study.schema import load_study
+
+    rpm = 30.0 / math.pi
+    d = paper_design().replace(omega_motor_max=2000.0 / rpm)
+    df, rng = baseline_table(load_study(resolve("paper_baseline", "study")), d)
+    assert not rng.feasible
+    fig = baseline_figure(df, rng, d, pyplot=False)
+    spans = [
+        [p.get_x(), p.get_x() + p.get_width()]
+        for p in fig.axes[1].patches
+        if p.get_facecolor()[3] > 0
+    ]  # the filled bands, not the hatched ones
+    assert len(spans) == 1  # the grey band alone
+    assert spans[0] == pytest.approx([rng.omega_sl_min * rpm, 2000.0])
+    (leg,) = fig.legends
+    assert "operating range" not in [t.get_text() for t in leg.get_texts()]
+    p = run("study", "paper_baseline", "--set", "omega_motor_max=2000rpm", "--out",
+            str(tmp_path / "b"))  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    assert "2183.9 rpm (228.70 rad/s), past the motor's speed limit" in p.stdout
+    (line,) = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    assert line.startswith("vibro-design: warning: translation: no operating range"), line
+
+
 def test_baseline_figure_legend_lists_only_the_bands_it_shows_and_labels_stay_inside():
     """The baseline figure's legend lists a band only where the sweep shows part of it (with
     r = 3 mm the paper's sweep from 1800 rpm starts inside the operating range: no "slides

@@ -575,3 +575,35 @@ def test_an_interrupt_while_writing_the_outputs_removes_them(tmp_path):
         assert (tmp_path / "front.csv").exists() is kept
         assert (tmp_path / "study.json").exists() is kept
         assert (tmp_path / "points" / "p.json").exists()
+
+
+def test_a_stored_point_is_not_reused_under_another_check_tolerance(tmp_path, monkeypatch):
+    """A point's record holds the check's verdict at the tolerance it was checked to: the
+    point key hashed neither, so a folder of the 0.5 % check resumed with its verdicts under
+    the 1e-6 one. The tolerance is in every key now."""
+    out = tmp_path / "out"
+
+    def go():
+        with make_executor("serial") as ex:
+            return run(tiny(), None, out, ex, solve=standin)["timings"]
+
+    first = go()
+    assert go()["reused_points"] == first["computed_points"]  # the same tolerance: reused
+    monkeypatch.setattr(plan_mod, "CHECK_RTOL", 5e-3)
+    again = go()
+    assert again["reused_points"] == 0 and again["computed_points"] == first["computed_points"]
+
+
+def test_a_point_off_by_more_than_the_tolerance_says_by_how_much():
+    """The reason printed the relative difference as a percentage with two decimals: every
+    difference between the 1e-6 tolerance and 5e-5 read "differ in velocity by 0.00%"."""
+    from types import SimpleNamespace
+
+    from vibro_design.study.solve import CHECK_RTOL, check
+
+    res = SimpleNamespace(speed=1e-3, resolution=1e-8, omega_max=200.0, limited_by="tipping",
+                          modes={}, mode="translation")  # fmt: skip
+    got = check(res, {"velocity_m_s": 1e-3 * (1 + 3e-6)}, None)
+    assert got["ok"] is False and 3e-6 > CHECK_RTOL
+    assert "differ in velocity by 3e-06 (relative; the check's tolerance 1e-06)" in got["reason"]
+    assert check(res, {"velocity_m_s": 1e-3 * (1 + 1e-7)}, None)["ok"] is True

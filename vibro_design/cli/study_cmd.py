@@ -268,19 +268,30 @@ def _print_summary(st, folder, s):
 
     fig = (s.get("figure") or {}).get("file")
     if st.study.kind == "baseline":
+        from ..design import Design
+        from ..limits import operating_range
+        from .common import warn
+        from .range_words import range_warning, reached
+
         p = s["performance"]
-        speed, res = p["velocity_max_m_s"], p["resolution_m"]
+        # the landmarks as `range` shows them: a speed past the motor's limit is given, with a
+        # note, not "—"; a missing range is said in range's words
+        r = operating_range(Design.from_dict(s["design"]), "translation", p["margin"])
         rows = [
-            ("omega_sl_min", rpm_str(p["omega_sl_min_rad_s"])),
-            ("omega_onset", rpm_str(p["omega_onset_rad_s"])),
-            ("omega_tip", rpm_str(p["omega_tip_min_rad_s"])),
-            ("omega_hop", rpm_str(p["omega_hop_rad_s"])),
-            ("omega_max", rpm_str(p["omega_max_rad_s"]) + f"  [{p['limited_by']}]"),
-            ("speed", f"{speed * 1e3:.4f} mm/s" if speed is not None else "—"),
-            ("resolution", f"{res * 1e9:.2f} nm" if res is not None else "—"),
+            ("omega_sl_min", reached(r.omega_sl_min, r)),
+            ("omega_onset", reached(r.omega_onset, r)),
+            ("omega_tip", rpm_str(r.omega_tip)),
+            ("omega_hop", rpm_str(r.omega_hop)),
+            ("motor limit", rpm_str(r.omega_motor)),
+            ("omega_max", rpm_str(r.omega_max) + f"  [{r.limited_by}]"),
+            ("speed", fmt.speed(p["velocity_max_m_s"], "translation")),
+            ("resolution", fmt.length(p["resolution_m"])),
             ("results", f"{folder}/ (baseline.csv, study.json{', ' + fig if fig else ''})"),
         ]
         table(f"study {st.study.name} (baseline)", rows)
+        why = range_warning("translation", r)
+        if why is not None:
+            warn(why)
         return
     hv = s["hypervolume"]
     swept = st.sweep.parameter if st.sweep else None

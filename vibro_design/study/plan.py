@@ -27,7 +27,7 @@ from ..settings import MODEL_VERSION
 from . import store as _store
 from .front import nondominated
 from .schema import Study, solves_total
-from .solve import prepare, solve_point
+from .solve import CHECK_RTOL, prepare, solve_point
 
 #: epsilon of the first front point, relative to the minimum resolution: headroom so that the
 #: constraint resolution <= epsilon stays feasible within IPOPT's tolerance
@@ -220,6 +220,9 @@ class FrontPlan:
             "seed": study.study.seed,
             "model_version": MODEL_VERSION,
             "code": __version__,
+            # a stored point's verdict is the check's at this tolerance (a stored 0.5 % verdict
+            # is not one of 1e-6)
+            "check_rtol": CHECK_RTOL,
         }
 
     def task(self, role: str, g: int, index: int, objective: str, eps, parent) -> Task:

@@ -317,21 +317,17 @@ def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = Tru
     def shown(a_rpm: float, b_rpm: float) -> bool:  # a band that the axis shows a part of
         return min(b_rpm, hi) > max(a_rpm, lo)
 
+    # bands only where they are: no operating range without one (omega_max below the onset),
+    # and no sliding past the motor's limit, where the motor cannot run
+    run = (rng.omega_onset * rpm, rng.omega_max * rpm) if rng.feasible else None
+    back = (rng.omega_sl_min * rpm, min(rng.omega_onset, motor) * rpm)
+    bands = [(b, color, words) for b, color, words in (
+        (run, "C0", "operating range"),
+        (back, "0.5", "slides back and forth, no net step"),
+    ) if b is not None and b[1] > b[0]]  # fmt: skip
     for a in (a1, a2):
-        run = (rng.omega_onset * rpm, rng.omega_max * rpm)
-        a.axvspan(
-            *run,
-            color="C0",
-            alpha=0.08,
-            label="operating range" if a is a2 and shown(*run) else None,
-        )
-        back = (rng.omega_sl_min * rpm, rng.omega_onset * rpm)
-        a.axvspan(
-            *back,
-            color="0.5",
-            alpha=0.08,
-            label="slides back and forth, no net step" if a is a2 and shown(*back) else None,
-        )
+        for b, color, words in bands:
+            a.axvspan(*b, color=color, alpha=0.08, label=words if a is a2 and shown(*b) else None)
         hatched = (
             (first, "0.6", "//", "a support unloads: model not valid"),
             # the cycle model has no cycle there (pattern "motor-limit")

@@ -84,7 +84,10 @@ def check(res, nlp: dict, eps: float | None) -> dict:
         err = abs(v - ref) / abs(ref)
         out[f"rel_err_{name}"] = err
         if not err <= CHECK_RTOL:
-            reasons.append(f"NLP and cycle model differ in {name.split('_')[0]} by {err:.2%}")
+            reasons.append(
+                f"NLP and cycle model differ in {name.split('_')[0]} by {err:.2g} (relative; "
+                f"the check's tolerance {CHECK_RTOL:g})"
+            )
     if eps is not None and not resolution <= eps * (1.0 + CHECK_RTOL):
         reasons.append(f"resolution {resolution:.4g} m above epsilon {eps:.4g} m")
     return {**out, "ok": not reasons, "reason": "; ".join(reasons)}
