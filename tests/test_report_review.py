@@ -105,6 +105,22 @@ def test_a_result_the_optimiser_did_not_confirm_is_titled_so_and_exits_3(
     assert "optimum of `vibro-design optimise --objective speed`" in text
 
 
+def test_a_result_file_whose_flag_contradicts_its_outcome_is_not_quoted_as_confirmed(
+    tmp_path, capsys, speed_result
+):
+    """Only "optimal" edited to false (its outcome still "optimal", its message an
+    optimum's): the note read "the optimiser did not confirm it: IPOPT succeeded and the
+    cycle model confirms the result". It says the file contradicts itself now."""
+    r = {**speed_result, "optimal": False}
+    assert r["outcome"] == "optimal" and "confirms" in r["message"]
+    code, summary, err, out = _report_of(tmp_path, capsys, r)
+    assert code == 3, err
+    _, text = pdf(out)
+    assert 'the result file says "optimal": false beside "outcome": "optimal"' in text
+    assert "did not confirm it: IPOPT succeeded" not in text
+    assert "did not confirm it: IPOPT succeeded" not in err
+
+
 def test_an_unconfirmed_result_s_pdf_title_says_so_once():
     """The PDF's title (template.typ: title — subtitle) said it twice, "Design report: not a
     confirmed optimum — speed optimum, ... (unconfirmed)": now once, in the title, and the

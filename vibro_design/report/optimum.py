@@ -140,6 +140,8 @@ def optimisation_numbers(
         "confirmed": confirmed,
         "outcome": "optimal" if confirmed else ("not_confirmed" if success else "solver_failed"),
         "message": str(result.get("message") or ""),
+        # what the file itself says of the result (an edited file may contradict its flag)
+        "file_outcome": str(result.get("outcome") or ""),
         "disagreements": disagreements,
         "rtol": CHECK_RTOL,
         "check_settings": {"margin": m_chk, "delta_omega_rad_s": dw_chk},
@@ -208,6 +210,10 @@ def confirmation_note(n: dict) -> str:
         return ""
     if not n["success"]:
         parts = [f"the optimiser did not converge (solver status {n['status']})"]
+    elif not n["claimed_optimal"] and n.get("file_outcome") == "optimal":
+        # its message is that of an optimum: quoting it would contradict the note
+        parts = ['the result file says "optimal": false beside "outcome": "optimal" (an edited '
+                 "or inconsistent file)"]  # fmt: skip
     elif not n["claimed_optimal"]:
         why = f": {n['message']}" if n["message"] else ' (no "optimal": true in the result)'
         parts = [f"the optimiser did not confirm it{why}"]
