@@ -117,3 +117,25 @@ def test_the_claims_say_the_design_s_values_not_the_presets():
     paper = of(paper_design())
     assert paper["C2"].note.startswith("Holds at the limit;")
     assert "(r = 2 mm)" in paper["C3"].model
+
+
+def test_the_claims_name_the_limit_in_words_and_c1_s_note_follows_its_verdict():
+    """A motor-limited design: C3 said "just below motor" and "before motor" (the limit's
+    key, not its words); C1 at l = 3 cm (2.6 cm², consistent) still said the objective holds
+    only if 'size' means something else. derive's fallback warning said "it tips or lifts
+    off first" for a design the motor limits."""
+    import math
+
+    from vibro_design.design import paper_design
+    from vibro_design.symbolic.claims import numeric_claims
+
+    c = {
+        x.id: x for x in numeric_claims(paper_design().replace(omega_motor_max=2420 * math.pi / 30))
+    }
+    assert "just below the motor's speed limit (2420 rpm)" in c["C3"].model, c["C3"].model
+    assert c["C3"].note.endswith("before the motor's speed limit."), c["C3"].note
+    c = {x.id: x for x in numeric_claims(paper_design().replace(l=0.03))}
+    assert c["C1"].verdict == "consistent" and c["C1"].note.endswith("The design meets it.")
+    assert "something else" in {x.id: x for x in numeric_claims(paper_design())}["C1"].note
+    p = run("--equation", "C1", "--set", "omega_motor_max=2000rpm")
+    assert "(the motor's speed limit comes first)" in p.stderr, p.stderr

@@ -43,10 +43,13 @@ def derive(design_file, sets, as_json, equation, latex, fresh, quiet):
         numeric = numeric_claims(d)
     except (ValueError, ArithmeticError):
         # the paper's examples (2250 rpm, 5 um, 0.2 mrad...) do not run on this design
-        # (it tips or lifts off there): check the claims on the paper's own design
+        # (a limit comes first): check the claims on the paper's own design
+        from ..limits import limit_words, operating_range
+
+        first = limit_words(operating_range(d, "translation", 0.0).limited_by)
         warn(
-            "the paper's examples do not run on this design (it tips or lifts off first); "
-            "the claims are checked on the paper's design"
+            f"the paper's examples do not run on this design ({first} comes first); the "
+            "claims are checked on the paper's design"
         )
         numeric = numeric_claims(paper_design())
     claims = sorted(

@@ -66,7 +66,7 @@ def numeric_claims(design=None) -> list[Claim]:
     """Claims checked with the numeric core (no sympy)."""
     from ..cycle import cycle
     from ..design import paper_design
-    from ..limits import omega_onset, omega_sl_min, operating_range
+    from ..limits import limit_words, omega_onset, omega_sl_min, operating_range
     from ..metrics import performance
 
     d = design or paper_design()
@@ -81,8 +81,12 @@ def numeric_claims(design=None) -> list[Claim]:
             f"area of l = {d.l * 100:g} cm: {area * 1e4:.2f} cm²",
             _v(area < 5e-4),
             f"The design's l = {d.l:g} m (Table 2: 0.05 m); an equilateral base of 5 cm² has "
-            f"l = {l_max * 100:.2f} cm. The objective holds only if 'size' means something else"
-            " (e.g. side < 5 cm).",
+            f"l = {l_max * 100:.2f} cm."
+            + (
+                " The design meets it."
+                if area < 5e-4
+                else " The objective holds only if 'size' means something else (e.g. side < 5 cm)."
+            ),
         )
     )
     out.append(
@@ -113,16 +117,17 @@ def numeric_claims(design=None) -> list[Claim]:
             "C3",
             "Sec. III vs abstract",
             "objective 'speeds of several mm/s'; achieved 'up to 1.5 mm/s'",
-            f"model, just below {rng.limited_by} ({w_top / RPM:.0f} rpm): "
+            f"model, just below {limit_words(rng.limited_by)} ({w_top / RPM:.0f} rpm): "
             f"{v_top * 1e3:.2f} mm/s (r = {d.r * 1e3:g} mm); {v4 * 1e3:.2f} mm/s (r = 4 mm, "
             "Table 2's upper r)",
             _v(1.5e-3 >= 2e-3),  # the paper's achieved speed against its own objective
             "Taking 'several' as at least 2 mm/s, the paper's own 1.5 mm/s misses its objective;"
             + (
                 f" the model agrees that r = {d.r * 1e3:g} mm cannot reach 2 mm/s before "
-                f"{rng.limited_by}."
+                f"{limit_words(rng.limited_by)}."
                 if v_top < 2e-3
-                else f" in the model r = {d.r * 1e3:g} mm reaches it before {rng.limited_by}."
+                else f" in the model r = {d.r * 1e3:g} mm reaches it before "
+                f"{limit_words(rng.limited_by)}."
             ),
         )
     )
