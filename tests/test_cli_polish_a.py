@@ -144,7 +144,15 @@ def test_range_says_why_the_resolution_is_missing():
     w = tr.omega_onset + 500 * math.pi / 30
     assert tr.feasible and w > tr.omega_max  # a range, too narrow for 500 rpm
     cell = _row(p.stdout, "resolution (step at")
-    assert f"— (ω_onset + 500 rpm = {fmt.rpm(w)}, above ω_max)" in cell
+    at, top = fmt.rpm_apart(w, tr.omega_max)
+    assert f"— (ω_onset + 500 rpm = {at}, above ω_max = {top})" in cell
+    # a speed just above omega_max prints apart from it (116.3 rpm: 2300.22 against 2300.2x)
+    w = tr.omega_onset + 116.3 * math.pi / 30
+    assert w > tr.omega_max
+    at, top = fmt.rpm_apart(w, tr.omega_max)
+    assert at != top
+    cell = _row(run("range", "--delta-omega", "116.3rpm", check=0).stdout, "resolution (step at")
+    assert f"— (ω_onset + 116.3 rpm = {at}, above ω_max = {top})" in cell
     assert (
         json.loads(run("range", "--delta-omega", "500rpm", "--json").stdout)["resolution_m"] is None
     )

@@ -179,7 +179,27 @@ def test_a_range_narrower_than_the_speed_precision_is_not_called_no_operating_ra
         text.startswith("no translation step can be commanded")
         and "no translation operating" not in text
     )
-    assert "2183.9 to 2300.2 rpm (116 rpm wide" in text and "narrower than the 664 rpm" in text
+    assert "2183.9 to 2300.2 rpm (116.3 rpm wide" in text and "narrower than the 664 rpm" in text
+    # a precision a hair wider than the range prints apart from its width
+    hair = step_range(d, "translation", 0.05, 116.4 * 2 * math.pi / 60).describe()
+    assert "(116.3 rpm wide" in hair and "narrower than the 116.4 rpm" in hair, hair
     none = step_range(d, "rotation", 0.05, 5 * 2 * math.pi / 60)
     assert not none.range.feasible
     assert none.describe().startswith("the design has no rotation operating range")
+
+
+def test_the_speed_a_step_needs_prints_apart_from_the_limits_it_passes():
+    """11.96 µm needs a hair above omega_max (2300.2 rpm): it printed "needs 2300.2 rpm, 5.0%
+    below tipping" beside "omega_max = 2300.2 rpm (95 % of tipping)"; 40.21 µm, a hair below
+    tipping, "needs 2421.2 rpm, 0.0% below tipping at 2421.2 rpm"."""
+    import re
+
+    from cli_util import run
+
+    for step in ("11.96um", "40.21um"):
+        err = run("inverse", "--step", step).stderr
+        m = re.search(r"the step needs ([\d.]+) rpm, ([\d.]+)% below tipping at ([\d.]+) rpm", err)
+        assert m, err
+        need, below, tip = m.groups()
+        assert need != tip and float(below) > 0, err
+        assert need != "2300.2" and below != "5.0", err

@@ -113,3 +113,29 @@ def test_a_value_just_below_a_unit_s_threshold_prints_in_the_unit_it_rounds_to()
     assert fmt.length(0.99999999e-6) == "1 µm"
     assert fmt.length(999.94e-9, 4) == "999.9 nm"
     assert fmt.angle(2.0e-4) == "200 µrad"
+
+
+def test_no_number_prints_a_signed_zero_and_a_speed_prints_without_an_exponent():
+    """fmt.num(-0.0) "-0", fmt.percent(-1e-6) "-0%", fmt.param("r", -0.0) "-0 mm";
+    fmt.percent(None) raised; near the onset a velocity printed "3.086e-05 µm/s" beside a
+    step of "< 1 pm", and 9.99996e-6 m/s "10 µm/s" (it rounds to 0.01 mm/s)."""
+    assert fmt.num(-0.0) == "0" and fmt.percent(-1e-6) == "0%" and fmt.param("r", -0.0) == "0 mm"
+    assert fmt.percent(None) == "—"
+    assert fmt.speed(3.086e-11, "translation") == "0.03086 nm/s"
+    assert fmt.speed(1.243e-13, "translation") == "< 1 pm/s"
+    assert fmt.speed(9.99996e-6, "translation") == "0.01 mm/s"
+    assert fmt.speed(-2e-9, "rotation") == "-2 nrad/s"
+    for x in (3.086e-11, 1.243e-13, 4.582e-4, 2.5e-7):
+        assert "e" not in fmt.speed(x, "translation").split()[0]
+
+
+def test_a_speed_precision_prints_without_an_exponent_and_apart_from_a_neighbour():
+    """`--delta-omega 1000rpm` printed "the 1e+03 rpm speed precision" (a .3g format)."""
+    r = math.pi / 30
+    assert fmt.precision_rpm(1000 * r) == "1000 rpm" and fmt.precision_rpm(5 * r) == "5 rpm"
+    assert (
+        fmt.precision_rpm(18.75 * r) == "18.75 rpm"
+        and fmt.precision_rpm(1e9 * r) == "1000000000 rpm"
+    )
+    assert fmt.rpm_apart(2300.24 * r, 2300.21 * r) == ("2300.24 rpm", "2300.21 rpm")
+    assert fmt.rpm_apart(2300.0 * r, 2400.0 * r) == ("2300.0 rpm", "2400.0 rpm")

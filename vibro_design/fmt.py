@@ -50,7 +50,7 @@ def missing(x) -> bool:
 def num(x, digits: int = 4) -> str:
     """A plain number with ``digits`` significant digits (any real number: a Fraction too,
     which Python 3.11's format does not take as "g")."""
-    return "—" if missing(x) else f"{float(x):.{digits}g}"
+    return "—" if missing(x) else f"{float(x) + 0.0:.{digits}g}"  # + 0.0: never "-0"
 
 
 def fixed(x, digits: int, unit: str = "", scale: float = 1.0) -> str:
@@ -69,9 +69,27 @@ def count(n: int, noun: str) -> str:
     return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
 
 
-def rpm(omega) -> str:
-    """'2250.0 rpm' [rad/s in]."""
-    return fixed(omega, 1, "rpm", RPM)
+def rpm(omega, decimals: int = 1) -> str:
+    """'2250.0 rpm' [rad/s in], with ``decimals`` decimals."""
+    return fixed(omega, decimals, "rpm", RPM)
+
+
+def rpm_apart(a, b) -> tuple[str, str]:
+    """Two speeds [rad/s] as rpm with the fewest decimals (from 1, at most 6) at which they
+    read differently: a speed and the limit it passes never print the same ("needs 2300.2
+    rpm" beside "omega_max = 2300.2 rpm")."""
+    n = digits_apart(lambda x, k: rpm(x, k), a, b, 1, 6)
+    return rpm(a, n), rpm(b, n)
+
+
+def precision_rpm(omega) -> str:
+    """A speed precision or a width of speeds [rad/s] as rpm, four significant digits and
+    never an exponent ('5 rpm', '18.75 rpm', '1000 rpm')."""
+    if missing(omega):
+        return "—"
+    v = float(omega) * RPM + 0.0
+    s = f"{v:.4g}"
+    return f"{v:.0f} rpm" if "e" in s else f"{s} rpm"
 
 
 def speed_rpm(omega) -> str:
@@ -143,12 +161,18 @@ def duration(t, digits: int = 2) -> str:
 
 def speed(x, mode: str) -> str:
     """A velocity in mm/s (translation) or mrad/s (rotation), µm/s or µrad/s below 0.01 of
-    those [SI in]."""
+    those, nm/s or nrad/s below 0.01 µm/s (µrad/s), "< 1 pm/s" ("< 1 prad/s") below a
+    picometre per second; in the unit the value rounds to, never signed at zero [SI in]."""
     if missing(x):
         return "—"
     unit = "m/s" if mode == "translation" else "rad/s"
-    x = float(x) + 0.0  # a zero never signed
-    if x != 0 and abs(x) < 1e-5:
+    x = float(f"{float(x):.4g}") + 0.0  # the value as printed picks the unit; never "-0"
+    a = abs(x)
+    if 0 < a < 1e-12:
+        return f"< 1 p{unit}"
+    if 0 < a < 1e-8:
+        return f"{x * 1e9:.4g} n{unit}"
+    if 0 < a < 1e-5:
         return f"{x * 1e6:.4g} µ{unit}"
     return f"{x * 1e3:.4g} m{unit}"
 
@@ -160,12 +184,15 @@ def param(key: str, value) -> str:
     if missing(value):
         return "—"
     unit, f = DISPLAY.get(key, ("", 1.0))
-    return f"{value * f:.4g} {unit}".strip()
+    return f"{value * f + 0.0:.4g} {unit}".strip()  # + 0.0: never "-0 mm"
 
 
 def percent(x, digits: int = 2) -> str:
-    """0.05 -> '5%' (up to ``digits`` decimals, trailing zeros dropped)."""
-    return f"{round(x * 100, digits):g}%"
+    """0.05 -> '5%' (up to ``digits`` decimals, trailing zeros dropped; a value that rounds
+    to zero unsigned); "—" when missing."""
+    if missing(x):
+        return "—"
+    return f"{round(x * 100, digits) + 0.0:g}%"
 
 
 def signed_percent(x, digits: int = 2) -> str:

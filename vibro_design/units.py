@@ -44,6 +44,7 @@ UNITS: dict[str, tuple[str, float]] = {
     "mrad/s": ("angular_speed", 1e-3),  # the platform's rotation speed
     "urad/s": ("angular_speed", 1e-6),
     "µrad/s": ("angular_speed", 1e-6),
+    "nrad/s": ("angular_speed", 1e-9),
     # time [s]
     "s": ("time", 1.0),
     "ms": ("time", 1e-3),
@@ -52,6 +53,7 @@ UNITS: dict[str, tuple[str, float]] = {
     "mm/s": ("velocity", 1e-3),
     "um/s": ("velocity", 1e-6),
     "µm/s": ("velocity", 1e-6),
+    "nm/s": ("velocity", 1e-9),
     # voltage [V]
     "V": ("voltage", 1.0),
     "mV": ("voltage", 1e-3),

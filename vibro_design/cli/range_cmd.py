@@ -31,7 +31,8 @@ def _resolution(p, lin: bool) -> str:
     w = r.omega_onset + p.delta_omega
     if math.isfinite(p.resolution) or not r.feasible or not w > r.omega_max:
         return fmt.step(p.resolution, "translation" if lin else "rotation")
-    return f"— (ω_onset + {p.delta_omega * 30 / math.pi:.3g} rpm = {fmt.rpm(w)}, above ω_max)"
+    at, top = fmt.rpm_apart(w, r.omega_max)
+    return f"— (ω_onset + {fmt.precision_rpm(p.delta_omega)} = {at}, above ω_max = {top})"
 
 
 def _tip_note(r) -> str:
@@ -85,7 +86,7 @@ def _show(d, perf, margin, delta_omega) -> None:
         ("step at ω_max", both(lambda p, lin: step(p.step_max, lin))),
         ("speed (velocity at ω_max)", both(lambda p, lin: speed(p.speed, lin))),
         (
-            f"resolution (step at ω_onset + {delta_omega * 30 / math.pi:.3g} rpm)",
+            f"resolution (step at ω_onset + {fmt.precision_rpm(delta_omega)})",
             both(_resolution),
         ),
     ]

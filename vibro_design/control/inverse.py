@@ -123,12 +123,15 @@ class StepRange:
         lim = r.limits[r.limited_by]
         limit = f"{fmt.percent(1 - r.margin)} of {limit_words(r.limited_by)} at {rpm(lim):.1f} rpm"
         if not self.feasible and r.feasible:  # a range, narrower than the speed precision
+            n = fmt.digits_apart(lambda x, k: f"{rpm(x):.{k}g}", r.omega_max - r.omega_onset,
+                                 self.delta_omega, 4, 12)  # fmt: skip
+            width = f"{rpm(r.omega_max - r.omega_onset):.{n}g} rpm"
+            dw = f"{rpm(self.delta_omega):.{n}g} rpm"
             return (
                 f"no {self.mode} step can be commanded with a {fmt.percent(r.margin)} margin: "
                 f"the operating range, {rpm(r.omega_onset):.1f} to {rpm(r.omega_max):.1f} rpm "
-                f"({rpm(r.omega_max - r.omega_onset):.3g} rpm wide; {limit}), is narrower than "
-                f"the {rpm(self.delta_omega):.3g} rpm speed precision the resolution is "
-                "defined with"
+                f"({width} wide; {limit}), is narrower than the {dw} speed precision the "
+                "resolution is defined with"
             )
         if not self.feasible:
             return (
@@ -139,7 +142,7 @@ class StepRange:
             )
         return (
             f"achievable {self.mode} steps: {_fmt(self.step_min, self.mode, digits_min)} "
-            f"(resolution, at omega_onset + {rpm(self.delta_omega):.3g} rpm = "
+            f"(resolution, at omega_onset + {fmt.precision_rpm(self.delta_omega)} = "
             f"{rpm(self.omega_min):.1f} rpm) to {_fmt(self.step_max, self.mode, digits_max)} "
             f"(at omega_max = {rpm(self.omega_max):.1f} rpm, "
             f"{fmt.percent(1 - r.margin)} of {limit_words(r.limited_by)} at {rpm(lim):.1f} rpm)"
@@ -337,9 +340,15 @@ def _above_range_note(d: Design, mode: str, target: float, lim: StepRange) -> tu
         )
     w = _bracket(red, target, raw.omega_onset, raw.omega_max)
     below = 1.0 - w / raw.omega_max
+    # the speed apart from the omega_max it passes, the distance apart from the margin
+    n = max(fmt.digits_apart(lambda x, j: fmt.rpm(x, j), w, x, 1, 6)
+            for x in (lim.omega_max, raw.omega_max))  # fmt: skip
+    k = fmt.digits_apart(lambda x, j: f"{100 * x:.{j}f}", below, lim.range.margin, 1, 8)
+    while k < 8 and below > 0 and round(100 * below, k) == 0:  # not "0.0%" for a hair below
+        k += 1
     return (
-        f"; the step needs {rpm(w):.1f} rpm, {below:.1%} below {first} at "
-        f"{rpm(raw.omega_max):.1f} rpm: ask with a smaller `margin` (e.g. "
+        f"; the step needs {fmt.rpm(w, n)}, {100 * below:.{k}f}% below {first} at "
+        f"{fmt.rpm(raw.omega_max, n)}: ask with a smaller `margin` (e.g. "
         f"{_margin_hint(below)}) to get it",
         4,
     )

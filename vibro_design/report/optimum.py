@@ -297,7 +297,8 @@ def optimisation_text(n: dict, design_si: dict) -> dict:
     rows.append(
         (
             "re-checked at (the optimiser's settings)",
-            f"margin {fmt.percent(cs['margin'])}, Δω = {cs['delta_omega_rad_s'] * fmt.RPM:.3g} rpm",
+            f"margin {fmt.percent(cs['margin'])}, "
+            f"Δω = {fmt.precision_rpm(cs['delta_omega_rad_s'])}",
         )
     )
     if n["solve_time_s"] is not None:

@@ -117,7 +117,7 @@ def _range_mode_text(r: dict, mode: str, margin: float, delta_omega: float) -> d
         ("step at ω_max", fmt.step(step_max, mode)),
         ("speed (velocity at ω_max)", fmt.speed(speed, mode)),
         (
-            f"resolution (step at ω_onset + {delta_omega * fmt.RPM:.3g} rpm)",
+            f"resolution (step at ω_onset + {fmt.precision_rpm(delta_omega)})",
             fmt.step(resolution, mode),
         ),
     ]
@@ -281,7 +281,7 @@ def _step_range_text(r: dict, margin: float) -> str:
         return (
             f"no {mode} range with a {fmt.percent(margin)} margin: net {mode} starts at "
             f"{fmt.rpm(r['omega_onset_rad_s'])}, and that plus the speed precision "
-            f"({dw * fmt.RPM:.3g} rpm) is not below ω_max = {fmt.rpm(r['omega_max_rad_s'])} "
+            f"({fmt.precision_rpm(dw)}) is not below ω_max = {fmt.rpm(r['omega_max_rad_s'])} "
             f"({limit})"
         )
     if r["narrow"]:
@@ -355,7 +355,7 @@ def assumptions(design: dict, margin: float, delta_omega: float):
         "times the total normal load (the paper's assumption (vii) is not needed).",
         f"Operating limits: ω_max = (1 − {margin:g}) × the first of tipping, lift-off, the "
         f"motor limit and the end of the model's validity; speed-control precision "
-        f"Δω = {delta_omega * fmt.RPM:.3g} rpm sets the resolution.",
+        f"Δω = {fmt.precision_rpm(delta_omega)} sets the resolution.",
     ]
 
 
@@ -380,7 +380,7 @@ def present(n: dict, design_source: str = "") -> dict:
             "design_source": t["design_source"],
             "versions": n["versions"],
             "margin": fmt.percent(margin),
-            "delta_omega": f"{dw * fmt.RPM:.3g} rpm",
+            "delta_omega": fmt.precision_rpm(dw),
         },
         "design": design_text(n["design"]),
         "geometry": geometry_text(n["geometry"]),
