@@ -206,7 +206,7 @@ def test_open_loop_dc_plan_misses_and_exits_3(tmp_path):
     data = json.loads(p.stdout)
     assert not data["simulation"]["target_met"]
     lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "misses its target beyond the tolerance 0.05" in lines[0]
+    assert len(lines) == 1 and "misses its target beyond the tolerance 5%" in lines[0]
     p = run("plan", str(f), "--motor", "dc", "--tolerance", "1000%", "--json")
     assert p.returncode == 0, p.stderr
 

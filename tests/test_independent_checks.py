@@ -1,5 +1,8 @@
 """Printed figures checked against a second, independent method, where an audit of the
-rule ("every number the tool prints agrees with a second method in a test") found none:
+rule ("every number the tool prints agrees with a second method in a test") found none.
+The integrations start from the same reduced model (:mod:`vibro_design.reduced`, checked
+against the 3-DOF statics and the simulator elsewhere): they are independent of the cycle
+model's phase solution and closed-form integrals, not of the reduction.
 
 - the resolution (the net step at omega_onset + delta_omega, a small difference of two
   slips that nearly cancel) against the direct integration of the equation of motion;
@@ -124,8 +127,7 @@ def test_the_cycle_s_angles_and_slips_against_direct_integration(label, change, 
 def test_the_tipping_angle_against_a_grid_of_the_reactions(change):
     """At omega_tip the lowest support reaction touches zero at one angle: tip.theta, against
     the minimum of the reactions on a grid of 400,001 angles (spacing 1.6e-5 rad), taken at a
-    speed just below omega_tip, where it is still positive (the minimum of a smooth function:
-    within a grid spacing and the shift of its argmin between the two speeds)."""
+    speed just below omega_tip, where it is still positive: within one grid spacing."""
     d = paper_design().replace(**change)
     tip = omega_tip(d)
     s = senses("translation", 0, False)
@@ -134,7 +136,9 @@ def test_the_tipping_angle_against_a_grid_of_the_reactions(change):
     n = np.asarray(n).reshape(len(grid), -1).min(axis=1)
     assert n.min() > 0
     got = float(grid[np.argmin(n)])
-    assert abs((got - tip.theta + math.pi) % (2 * math.pi) - math.pi) < 1e-3
+    # the argmin of a grid lies within one spacing of the minimum (the shift of the minimum
+    # between the two speeds is far smaller: 4e-8 on a ten times finer grid)
+    assert abs((got - tip.theta + math.pi) % (2 * math.pi) - math.pi) < 2 * math.pi / 400000
 
 
 @pytest.mark.parametrize("mode", ["translation", "rotation"])

@@ -165,13 +165,17 @@ def plan(
         emit_json(out)
     else:
         _print(sched, run, out.get("files"), p.plan.delta_omega)
-    not_held = run is not None and bool(run.speed_control) and warn_speed_not_held(
-        run.speed_control, p.plan.delta_omega, f"plan file {plan_file}: plan.delta_omega"
+    given = "delta_omega" in p.plan.model_fields_set  # else the default, said so
+    source = f"plan file {plan_file}: plan.delta_omega" + ("" if given else ", by default")
+    not_held = (
+        run is not None
+        and bool(run.speed_control)
+        and warn_speed_not_held(run.speed_control, p.plan.delta_omega, source)
     )
     if run is not None and not out["simulation"]["target_met"]:
         e = run.error
         warn(
-            f"the plan misses its target beyond the tolerance {tol:.3g}: position error "
+            f"the plan misses its target beyond the tolerance {fmt.percent(tol)}: position error "
             f"{_pct(e['position_rel'])} of the path, heading error {_pct(e['psi_rel'])} of "
             "the rotation"
         )

@@ -208,17 +208,24 @@ def _precision(delta_omega: float) -> str:
 def held_row(fig: dict, delta_omega: float) -> tuple[str, str]:
     """The table row of :func:`~vibro_design.simulate.loopfigures.speed_held`: whether the
     largest steady speed error [rad/s] is within the precision ``delta_omega`` [rad/s]."""
-    from .. import fmt
     from ..simulate.loopfigures import speed_held
 
     held = speed_held(fig, delta_omega)
     label = "speed held (to delta_omega)"
     if held is None:
         return label, "— (no steady hold)"
-    err = f"{fmt.num(fig['speed_error_max_rad_s'])} rad/s"
+    err = _steady_error(fig)
     if held:
         return label, f"yes: largest steady error {err}, within {_precision(delta_omega)}"
     return label, f"NO: largest steady error {err}, above {_precision(delta_omega)}"
+
+
+def _steady_error(fig: dict) -> str:
+    """The largest steady speed error [rad/s] in words ("not finite: the speed ran away")."""
+    from .. import fmt
+
+    x = fig.get("speed_error_max_rad_s")
+    return "not finite (the speed ran away)" if fmt.missing(x) else f"{fmt.num(x)} rad/s"
 
 
 def warn_speed_not_held(fig: dict, delta_omega: float, source: str = "--delta-omega") -> bool:
@@ -231,10 +238,12 @@ def warn_speed_not_held(fig: dict, delta_omega: float, source: str = "--delta-om
 
     if speed_held(fig, delta_omega) is not False:
         return False
-    err = f"{fmt.num(fig['speed_error_max_rad_s'])} rad/s"
+    err = _steady_error(fig)
+    rel = fmt.fixed(fig.get("speed_error_max"), 3, "%", 100.0)
     warn(
-        f"the speed loop does not hold the speed: its largest steady speed error, {err} "
-        f"({fmt.fixed(fig['speed_error_max'], 3, '%', 100.0)}), is above the speed-control "
+        f"the speed loop does not hold the speed: its largest steady speed error, {err}"
+        + ("" if rel == "—" else f" ({rel})")
+        + ", is above the speed-control "
         f"precision delta_omega = {_precision(delta_omega)} ({source}, the precision the "
         "design's resolution assumes); the motion is not that of the commanded speed (a "
         "finer --sensor, or gains from `vibro-design tune`, may hold it)"
