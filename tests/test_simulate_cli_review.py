@@ -313,10 +313,14 @@ def test_a_rotation_table_shows_its_mean_angular_velocity(capsys, monkeypatch):
 
 # 6. a speed loop that does not hold the speed (a second review)
 
-#: the paper's design at 1000 rpm under the default loop: omega_D held to 0.2 % up to
-#: 0.1 s, then an oscillation growing to 31-195 rad/s (the 12-count encoder's edges, 5 ms
-#: apart at this speed, delay the speed estimate past what the default crossover allows)
-LOW = ["--speed-control", "pi", "--omega", "1000rpm", "--duration", "1s"]
+#: the paper's design at 1000 rpm under the sample rate's gains fixed (the default loop's
+#: before the crossover was limited by the encoder's lag, now given as explicit gains):
+#: omega_D held to 0.2 % up to 0.1 s, then an oscillation growing to 31-195 rad/s (the
+#: 12-count encoder's edges, 5 ms apart at this speed, delay the speed estimate past what
+#: a 50 Hz crossover allows)
+OLD_DEFAULT_GAINS = ["--kp", "0.020185537848470245", "--ki", "1.5853684353378208",
+                     "--k-phase", "52.359877559829876"]  # fmt: skip
+LOW = ["--speed-control", "pi", "--omega", "1000rpm", "--duration", "1s", *OLD_DEFAULT_GAINS]
 
 
 def test_a_loop_that_does_not_hold_the_speed_warns_and_exits_3(
@@ -356,7 +360,7 @@ def test_a_loop_that_does_not_hold_the_speed_warns_and_exits_3(
     step = _row(out, "mean step (after the first cycle)")
     assert step == fmt.length(data["mean_step_m"], 5) and step.endswith(" nm")
     vel = _row(out, "mean velocity")
-    assert vel == fmt.speed(data["mean_velocity_m_s"], "translation") and "µm/s" in vel
+    assert vel == fmt.speed(data["mean_velocity_m_s"], "translation") and vel.endswith("m/s")
     assert not re.search(r"-0(?:\.0*)?(?=\s)", out), out  # a zero never signed
 
 
@@ -374,7 +378,7 @@ def test_a_set_voltage_plot_labels_its_speed_as_measured(tmp_path, capsys, monke
 def test_the_criterion_is_the_stated_speed_control_precision(capsys, monkeypatch):
     """The criterion is --delta-omega (default 5 rpm): a precision above the largest error
     (150 rad/s) holds, exit 0 and no warning; the default loop at 2250 rpm holds 5 rpm."""
-    args = [*LOW[:-1], "0.3s"]
+    args = [*LOW[:5], "0.3s", *OLD_DEFAULT_GAINS]
     code, out, err = _cli(capsys, monkeypatch, *args)
     assert code == 3 and "does not hold the speed" in err
     code, out, err = _cli(capsys, monkeypatch, *args, "--delta-omega", "150rad/s")
@@ -450,3 +454,12 @@ def test_the_tables_give_lengths_and_rates_by_fmts_rule(capsys, monkeypatch):
     code, out, _ = _cli(capsys, monkeypatch, *rot)
     assert _row(out, "mean step (steady, cycles 2 on)") == fmt.angle(step, 5)
     assert _row(out, "mean step (steady, cycles 2 on)").endswith(" µrad")
+
+
+def test_a_speed_that_ran_away_is_said_so_not_printed_as_a_dash():
+    """A run whose largest steady speed error is not finite: "largest steady error — rad/s"."""
+    from vibro_design.cli.servo_options import held_row
+
+    label, text = held_row({"steady_time_s": 0.5, "speed_error_max_rad_s": float("nan")}, 0.5)
+    assert text.startswith("NO: largest steady error not finite (the speed ran away)"), text
+    assert "— rad/s" not in text

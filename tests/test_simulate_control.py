@@ -2,6 +2,7 @@
 checks: the exact discretisation of the linear loop, a first-harmonic estimate of the ripple,
 the encoder's quantisation bound, the starting voltage, anti-windup and the phase lock."""
 
+import json
 import math
 
 import numpy as np
@@ -291,3 +292,118 @@ def test_the_shared_phase_reference_brings_and_holds_designed_offsets():
     rel = s[2] * th[:, 2] - s[0] * th[:, 0]  # F ahead of D in their senses
     dev = np.mod(rel - (s[2] * offs[2] - s[0] * offs[0]) + np.pi, 2 * np.pi) - np.pi
     assert np.degrees(np.abs(dev).max()) < 0.2
+
+
+# ----------------------------------------------- the default crossover and the sensor's lag
+RPM = math.pi / 30
+
+
+@pytest.mark.parametrize("rpm", [1000, 1100, 1200, 1390, 1450, 2250])
+def test_the_default_loop_holds_the_speed_where_the_encoders_lag_limits_it(rpm):
+    """The default gains put the crossover at f_s / 40 (50 Hz) whatever the speed; a 12-count
+    encoder's estimate lags by one edge interval, and from 1000 rpm (fed back) to ~1450 rpm
+    that took the whole phase margin: motor-only, exact model, the largest speed error was
+    98.6 % at 1000 rpm, 73.6 % at 1100, 18.7 % at 1390, 0.75 % at 1450 over the last 0.3 s
+    of a 1 s hold. The crossover limited by the lag (omega_c tau <= pi / 4) holds them all
+    below 0.1 %, as it holds 2250 rpm, where the rule is unchanged; 0.3 % at 1000 rpm, where
+    the edges come exactly the 10 samples apart that the feedback waits for (measured
+    0.16 %: the estimate in and out of the feedback)."""
+    w = rpm * RPM
+    kins, state, c, ref = _run(SpeedControl(), _ramp_hold(w, 1.0, n_ramp=0.1))
+    tt = np.linspace(0.8, 1.1, 20000)
+    om = kins[1](tt)[1][:, 2]
+    assert np.max(np.abs(om / w - 1)) < (3e-3 if rpm == 1000 else 1e-3)
+
+
+def test_the_default_rule_limits_the_crossover_by_the_phase_margin():
+    """The rule and its derivation (control's docstring): above the speed at which a 12-count
+    encoder's lag 2 pi / (12 omega) takes pi / 4 at f_s / 40 (2000 rpm at 2 kHz) the gains
+    are the sample rate's rule, exactly as before; below, the crossover is pi / 4 over the
+    lag, and the phase margin of L(s) = (w_c / s)(1 + w_c / 4s)(1 + w_c / 6s) exp(-s (T_s /
+    2 + tau)), solved for its true crossover, is at least 15.9 deg at every speed (17 deg
+    at w_c; with the rule f_s / 40 alone it is gone below 1450 rpm, as simulated)."""
+    from vibro_design.simulate.control import LAG_PHASE, crossover, default_gains
+
+    c = SpeedControl().resolved(MOTOR, J)
+    wc0 = 2 * math.pi * 2000 / 40
+    assert c.kp == wc0 * MOTOR.R * J / MOTOR.k and c.ki == c.kp * wc0 / 4
+    assert c.k_phase == wc0 / 6 and c.scheduled
+    assert c.lag_limited_below() == pytest.approx(2000 * RPM, rel=1e-12)
+    w = np.array([500, 1000, 1390, 1999, 2001, 2250, 2500]) * RPM
+    tau = 2 * math.pi / (12 * w)
+    wc = crossover(2000.0, Encoder(12), w)
+    assert wc == pytest.approx(np.minimum(wc0, LAG_PHASE / tau), rel=1e-12)
+    kp, ki, kph = default_gains(MOTOR, J, 2000.0, Encoder(12), w)
+    assert kp[-2:] == pytest.approx(c.kp, rel=1e-12) and ki[-2:] == pytest.approx(c.ki, rel=1e-12)
+    assert ki == pytest.approx(kp * wc / 4, rel=1e-12) and kph == pytest.approx(wc / 6)
+    assert np.all(crossover(2000.0, IdealSensor(), w) == wc0)  # no lag, no limit
+
+    def margin(wc, tau):
+        s = 1j * np.logspace(0, 4, 200001)
+        L = (wc / s) * (1 + wc / (4 * s)) * (1 + wc / (6 * s)) * np.exp(-s * (0.25e-3 + tau))
+        i = np.argmin(np.abs(np.abs(L) - 1))
+        w = s[i].imag  # the phase, unwrapped: the two integrators' lead and the delay
+        phase = -np.pi / 2 - np.arctan(wc / (4 * w)) - np.arctan(wc / (6 * w))
+        assert np.exp(1j * phase) * np.exp(-1j * w * (0.25e-3 + tau)) == pytest.approx(
+            L[i] / abs(L[i])
+        )
+        return 180 + np.degrees(phase - w * (0.25e-3 + tau))
+
+    pm = [margin(a, b) for a, b in zip(wc, tau)]
+    assert min(pm) > 15.5 and max(pm[:5]) < 20.0  # where the limit binds: 15.9-19.4 deg
+    assert margin(wc0, 2 * math.pi / (12 * 1390 * RPM)) < 0 < margin(wc0, tau[-2])
+
+
+def test_tune_evaluates_the_default_rule_as_a_simulation_runs_it():
+    """tune's default-gains figure is the scheduled rule's (it was the sample rate's gains
+    fixed: 18.5 % at 1300 rpm), and its search is centred on the rule at its slowest
+    speed, so that the tuned fixed gains are those of the rule there at worst."""
+    from vibro_design.simulate.tune import tune
+
+    w = np.array([1300, 2250]) * RPM
+    res = tune(D, MOTOR, omega=w, target=0.01, model_error=0.0, points=3)
+    assert res.default_error_max < 2e-3
+    assert res.speed_error_max <= res.default_error_max * 1.001 + 2e-4
+    assert not res.control.scheduled and res.meets_target
+
+
+# ------------------------------------------------------------------- the steady window
+def test_the_steady_window_leaves_out_a_decaying_transient_and_nothing_else():
+    """settled_from (loopfigures, used by simulate, plan and tune): the first revolution
+    after the first whose peak is within 10 % of the largest later one. The tuned loop's
+    revolutions at 10 % model error (2.70, 0.81, 0.69, 0.72, 0.65 %): steady from the
+    fourth; a stationary error from the second; a growing or runaway one is measured from
+    the second (its figure is the large one)."""
+    from vibro_design.simulate.loopfigures import settled_from
+
+    assert settled_from([19.9, 2.70, 0.81, 0.69, 0.72, 0.65, 0.68]) == 3
+    assert settled_from([5.0, 0.70, 0.69, 0.72, 0.65]) == 1
+    assert settled_from([1.0, 0.1, 0.2, 0.4, 0.8, 1.6]) == 1
+    assert settled_from([1.0, 0.1, np.nan, 0.2]) == 1
+    assert settled_from([3.0, 1.0]) == 1 and settled_from([3.0]) == 1
+    many = settled_from(np.array([[9.0, 2.0, 0.5, 0.5], [9.0, 0.5, 0.5, 0.5]]))
+    assert many.tolist() == [2, 1]
+
+
+def test_tune_and_simulate_give_the_same_largest_steady_speed_error():
+    """tune waited 2 revolutions after the ramp, simulate 1: at tuned gains with 10 % model
+    error tune said 1.86 rad/s where simulate said 6.29 rad/s (the end of the ramp, in the
+    second revolution). With one steady window for both, simulate's figure at tune's gains,
+    speed and model errors (tune's worst over the identified motor and the two corners)
+    is tune's within 10 % (the runs differ only in length, 8 revolutions against 13, and
+    in the sampling of the error: measured 1-5 %)."""
+    from cli_util import run
+
+    from vibro_design.simulate.tune import tune
+
+    w = 2250 * RPM
+    res = tune(D, MOTOR, omega=[w], target=0.02, model_error=0.1, points=3)
+    c = res.control
+    gains = ["--kp", repr(c.kp), "--ki", repr(c.ki), "--k-phase", repr(c.k_phase)]
+    sim = []
+    for me in ("0", "10%", "-10%"):
+        p = run("simulate", "--speed-control", "pi", "--omega", "2250rpm", "--duration",
+                "0.4s", *gains, "--model-error", me, "--json", "--quiet")  # fmt: skip
+        assert p.returncode in (0, 3), p.stderr
+        sim.append(json.loads(p.stdout)["speed_control"]["speed_error_max_rad_s"])
+    assert max(sim) == pytest.approx(res.speed_error_max_rad_s, rel=0.1), (sim, res.as_dict())

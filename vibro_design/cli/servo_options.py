@@ -103,7 +103,8 @@ def speed_control_options(with_switch: bool = True, with_gains: bool = True):
                     type=float,
                     default=None,
                     metavar="GAIN",
-                    help="Proportional gain [V s/rad] (default: crossover f_s / 40).",
+                    help="Proportional gain [V s/rad] (default: crossover min(f_s / 40, "
+                    "pi/4 over the sensor's lag)).",
                 ),
             ]
         if with_switch:

@@ -26,9 +26,9 @@ estimates theta_hat, omega_hat come from the sensor (:mod:`.sensor`).
 
 The feedback needs a valid estimate (:mod:`.sensor`: an encoder's edges coming often
 enough); until then, at low speed, the drive runs on its feed-forward, the integrator held,
-and the phase term acts only on a lag beyond one count (the angle estimate is bounded by
-the count the shaft is in: a shaft that does not follow, e.g. one that does not start,
-raises the voltage).
+and the phase term acts only on a lag beyond one count (the angle estimate is bounded by the
+count the shaft is in: a shaft that does not follow, e.g. one that does not start, raises
+the voltage).
 
 Start-up from rest: while the sensor sees the shaft at rest and the reference moves, the
 voltage is at least the starting voltage ``V_start`` (0.8 V, Table 1) in the reference's
@@ -36,10 +36,45 @@ sense; below it a shaft swings up and sticks against its friction and the eccent
 weight. A reference at rest (speed and acceleration zero) switches the motor off (V = 0,
 integrator cleared): the shaft's friction (T_f > m g r) then holds it at any angle.
 
-Default gains (:meth:`SpeedControl.resolved`) shape the loop on the motor's high-frequency
-model omega / V = k / (R J s): crossover omega_c = 2 pi f_c, f_c = f_s / 40 (50 Hz at 2 kHz),
-kp = omega_c R J / k, ki = kp omega_c / 4, k_phase = omega_c / 6. ``vibro-design tune``
-searches better ones (:mod:`.tune`).
+Default gains (:meth:`SpeedControl.resolved`, :func:`default_gains`) shape the loop on the
+motor's high-frequency model omega / V = b / s, b = k / (R J): crossover omega_c, kp =
+omega_c / b, ki = kp omega_c / 4, k_phase = omega_c / 6, with
+
+    omega_c = min(2 pi f_s / 40,  LAG_PHASE / tau(omega_ref)),   LAG_PHASE = pi / 4
+
+where tau is the lag of the sensor's speed estimate at the commanded speed
+(:meth:`.sensor.Encoder.lag`: one edge interval 2 pi / (N |omega_ref|); zero for the ideal
+and back-EMF sensors). The rule, from the phase margin: the loop gain is
+
+    L(s) = (omega_c / s) (1 + omega_c / (4 s)) (1 + omega_c / (6 s)) exp(-s (T_s / 2 + tau))
+
+(the phase term acts as a second integrator on the speed error; T_s / 2 the hold's delay; the
+back-EMF pole k^2 / (R J) ~ 13 rad/s lies far below omega_c and is left out), |L(j omega_c)|
+~ 1.05, so its phase margin is
+
+    PM = pi / 2 - atan(1 / 4) - atan(1 / 6) - omega_c T_s / 2 - omega_c tau
+       = 62.0 deg - omega_c tau                 at omega_c = 2 pi f_s / 40 (pi / 40 = 4.5 deg).
+
+The T-method estimate is the mean speed over the last edge interval, held until the next
+edge: it lags by about that interval (half of it from the mean, half from the hold). With a
+12-count encoder at 2 kHz and the sample-rate crossover alone (50 Hz) the margin is gone
+where omega_c tau > 62 deg, tau > 3.44 ms, below 1450 rpm (the estimate is fed back from
+1000 rpm, edges within ``VALID_SAMPLES`` = 10 samples): there the loop oscillated (93 % at
+1000 rpm, 19 % at 1390 rpm). The limit omega_c tau <= LAG_PHASE gives the sensor's lag at
+most 45 deg of the 62: a margin of 62 - 45 = 17 deg where it binds (15.9 deg at the true
+crossover, where |L| = 1, slightly above omega_c; up to 19 deg at the lower crossovers, whose
+hold delay is smaller), near what the rule f_s / 40 left at the paper's speeds, 2184-2300
+rpm (lag 40-42 deg: 20-22 deg), where it holds the speed to 0.05 %. As the lag and the
+limit both scale with 1 / omega, the loop has the same shape at every speed below the limit
+(its crossover 1.5 times the turn rate with 12 counts: the feedback holds the speed and the
+phase, the feed-forward the in-turn ripple). With 12 counts at 2 kHz it binds below 2000
+rpm (:meth:`SpeedControl.lag_limited_below`), the gains falling in proportion to the
+commanded speed (kp, k_phase as omega_c; ki as omega_c^2); above, the rule is the sample
+rate's alone, unchanged. The gains follow the reference's speed sample by sample (ramps
+included); the estimate is fed back, as before, once edges come within ``VALID_SAMPLES``
+samples (below that, 950 rpm with 12 counts at 2 kHz, the feed-forward alone). Explicit
+gains (``kp``, ``ki``, ``k_phase`` given, e.g. from ``vibro-design tune``, which searches
+around this rule at its slowest speed, :mod:`.tune`) are applied as given.
 """
 
 from __future__ import annotations
@@ -50,10 +85,67 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import InputError
-from .sensor import Encoder
+from .sensor import Encoder, IdealSensor
+
+IDEAL = IdealSensor()
 
 TWO_PI = 2.0 * math.pi
 TABLE1_STARTING_VOLTAGE = 0.8  # [V]
+#: the default crossover is the sample rate over this (f_s / 40: the hold's delay costs
+#: pi / 40 = 4.5 deg of phase there)
+CROSSOVER_SAMPLES = 40.0
+#: the phase [rad] the sensor's lag may take at the default crossover: omega_c tau <= pi / 4
+#: leaves the default loop a phase margin of about 16 deg at least (module docstring)
+LAG_PHASE = math.pi / 4
+
+
+def crossover(sample_rate: float, sensor, omega) -> np.ndarray:
+    """The default rule's crossover at commanded speeds (module docstring) [rad/s].
+
+    Parameters
+    ----------
+    sample_rate : float
+        The controller's rate f_s [Hz].
+    sensor : Encoder, BackEMF or IdealSensor
+        Its estimate's lag (:meth:`lag`) limits the crossover.
+    omega : float or array
+        Commanded speeds [rad/s] (their magnitude counts; 0: no feedback, crossover 0 with
+        an encoder).
+
+    Returns
+    -------
+    array
+        min(2 pi f_s / 40, LAG_PHASE / tau(omega)) [rad/s], the shape of ``omega``.
+    """
+    wc = TWO_PI * sample_rate / CROSSOVER_SAMPLES
+    tau = np.asarray(sensor.lag(np.abs(np.asarray(omega, float))), float)
+    with np.errstate(divide="ignore"):
+        return np.minimum(wc, np.where(tau > 0, LAG_PHASE / np.where(tau > 0, tau, 1.0), wc))
+
+
+def default_gains(motor, J: float, sample_rate: float, sensor, omega=math.inf):
+    """The default rule's gains at commanded speeds (module docstring).
+
+    Parameters
+    ----------
+    motor : DCMotor
+        The controller's model (k [V s/rad], R [ohm]).
+    J : float
+        Its inertia with the eccentric [kg m^2].
+    sample_rate : float
+        [Hz]
+    sensor : Encoder, BackEMF or IdealSensor
+    omega : float or array
+        Commanded speeds [rad/s] (default: infinite, the sample rate's rule alone).
+
+    Returns
+    -------
+    kp, ki, k_phase : arrays
+        [V s/rad], [V/rad], [1/s].
+    """
+    wc = crossover(sample_rate, sensor, omega)
+    kp = wc * motor.R * J / motor.k
+    return kp, kp * wc / 4.0, wc / 6.0
 
 
 @dataclass(frozen=True)
@@ -85,6 +177,10 @@ class SpeedControl:
         The simulated motor differs from the controller's model (the identified one) by
         this relative amount: friction and rotor inertia larger, torque constant smaller
         (negative: the reverse; :func:`.tune.mismatch`). 0: the model is exact.
+    scheduled : bool
+        The gains are the default rule's, following the commanded speed (the crossover
+        limited by the sensor's lag, :func:`crossover`); ``kp``, ``ki``, ``k_phase`` are
+        then the rule's at high speed (set by :meth:`resolved`; False: applied as given).
     """
 
     kp: float | None = None
@@ -97,6 +193,7 @@ class SpeedControl:
     headroom: float = 0.5
     seed: int = 0
     model_error: float = 0.0
+    scheduled: bool = False
 
     def __post_init__(self):
         for name in ("kp", "ki", "k_phase"):
@@ -117,12 +214,29 @@ class SpeedControl:
             )
 
     def resolved(self, motor, J: float) -> SpeedControl:
-        """The settings with the default gains filled in for a motor of inertia J [kg m^2]."""
-        wc = TWO_PI * self.sample_rate / 40.0
-        kp = wc * motor.R * J / motor.k if self.kp is None else self.kp
+        """The settings with the default gains filled in for a motor of inertia J [kg m^2].
+
+        All three gains by the default rule (none given): its high-speed values, and
+        ``scheduled`` (the loop lowers them where the sensor's lag limits the crossover,
+        :func:`default_gains`). A gain given is kept; the others are the sample rate's rule
+        (f_s / 40) and nothing is scheduled.
+        """
+        if self.scheduled:
+            return self
+        kp0, ki0, kph0 = (float(g) for g in default_gains(motor, J, self.sample_rate, IDEAL))
+        scheduled = self.kp is None and self.ki is None and self.k_phase is None
+        kp = kp0 if self.kp is None else self.kp
+        wc = TWO_PI * self.sample_rate / CROSSOVER_SAMPLES
         ki = kp * wc / 4.0 if self.ki is None else self.ki
-        kph = wc / 6.0 if self.k_phase is None else self.k_phase
-        return replace(self, kp=kp, ki=ki, k_phase=kph)
+        kph = kph0 if self.k_phase is None else self.k_phase
+        return replace(self, kp=kp, ki=ki, k_phase=kph, scheduled=scheduled)
+
+    def lag_limited_below(self) -> float:
+        """The commanded speed [rad/s] below which the default rule's crossover is limited by
+        the sensor's lag (0: never, a sensor without lag)."""
+        wc = TWO_PI * self.sample_rate / CROSSOVER_SAMPLES
+        tau1 = float(self.sensor.lag(1.0))  # the lag at 1 rad/s; it scales as 1 / omega
+        return wc * tau1 / LAG_PHASE
 
     def describe(self) -> str:
         """One line: gains, rate, sensor, feed-forward."""
@@ -131,6 +245,9 @@ class SpeedControl:
             if self.kp is None
             else f"kp {self.kp:.4g} V s/rad, ki {self.ki:.4g} V/rad, k_phase {self.k_phase:.4g} 1/s"
         )
+        w = self.lag_limited_below()
+        if (self.kp is None or self.scheduled) and w > 0:
+            g += f", lowered below {w * 30 / math.pi:.0f} rpm for the sensor's lag"
         ff = "gravity feed-forward" if self.feedforward else "no gravity feed-forward"
         me = f", motor {self.model_error:+.0%} off its model" if self.model_error else ""
         return (
@@ -153,6 +270,8 @@ class SpeedControl:
             "headroom": self.headroom,
             "seed": self.seed,
             "model_error": self.model_error,
+            "gains_scheduled": self.scheduled,
+            "lag_limited_below_rad_s": self.lag_limited_below() if self.scheduled else None,
         }
 
     # ------------------------------------------------------------------ reference ramps
@@ -187,6 +306,8 @@ class Law:
         Resolved settings (gains filled in).
     gains : (kp, ki, k_phase) arrays, optional
         Per-motor gains instead of the settings' (a batch of candidates: the tuning).
+        Without them, settings with ``scheduled`` gains follow the default rule at the
+        reference's speed (:func:`default_gains`) sample by sample.
     """
 
     def __init__(self, motor, J: float, mgr: float, ctrl: SpeedControl, gains=None):
@@ -195,6 +316,7 @@ class Law:
         self.kp, self.ki, self.k_phase = (
             gains if gains is not None else (ctrl.kp, ctrl.ki, ctrl.k_phase)
         )
+        self.scheduled = gains is None and ctrl.scheduled
         counts = getattr(ctrl.sensor, "counts", None)
         self.dead = TWO_PI / counts if counts else 0.0  # the angle resolution [rad]
 
@@ -207,11 +329,14 @@ class Law:
         a_mean = (om_n - om_r) / Ts
         active = (np.abs(th_n - th_r) > 0.0) | (om_r != 0.0)
         sgn = np.sign(w_mean)
+        kp, ki, k_phase = self.kp, self.ki, self.k_phase
+        if self.scheduled:
+            kp, ki, k_phase = default_gains(m, self.J, c.sample_rate, c.sensor, om_r)
         lag = th_r - th_h
         # without a valid speed estimate (slow start) only a lag beyond the sensor's angle
         # resolution (a shaft that does not follow) acts, and the integrator holds
         lag = np.where(valid, lag, np.sign(lag) * np.maximum(np.abs(lag) - self.dead, 0.0))
-        e = self.k_phase * lag + np.where(valid, om_r - om_h, 0.0)
+        e = k_phase * lag + np.where(valid, om_r - om_h, 0.0)
         torque = self.J * a_mean + m.T_f * sgn
         if c.feedforward:
             # the mean gravity torque over the hold: at the angle expected in its middle
@@ -220,12 +345,10 @@ class Law:
             mid = np.where(valid, th_h + (th_m - th_r), th_m)
             sweep = np.sinc((th_n - th_r) / TWO_PI)
             torque = torque + self.mgr * np.sin(mid) * sweep
-        Vu = m.voltage_for_torque(torque, w_mean) + self.kp * e + state.integral
+        Vu = m.voltage_for_torque(torque, w_mean) + kp * e + state.integral
         V = np.clip(Vu, -m.V_max, m.V_max)
         hold = ((Vu > m.V_max) & (e > 0)) | ((Vu < -m.V_max) & (e < 0)) | ~valid
-        state.integral = np.where(
-            active, state.integral + np.where(hold, 0.0, self.ki * Ts * e), 0.0
-        )
+        state.integral = np.where(active, state.integral + np.where(hold, 0.0, ki * Ts * e), 0.0)
         rest = active & ~moving & (V * sgn < c.V_start)
         V = np.where(rest, sgn * c.V_start, V)
         return np.where(active, V, 0.0)

@@ -5,10 +5,11 @@ over the *holds* (segments at a constant reference speed; when some segments car
 ``mode``, as a plan's command holds do, only those), 256 points per revolution:
 
 - ``speed_error_rms``, ``speed_error_max``: (omega_i - omega_ref_i) / |omega_ref_i| of the
-  active motors, RMS and largest, over the steady holds (each hold after its first
-  revolution when it follows a ramp or starts the run, and before the sample in which a
-  following ramp starts: the voltage held over that sample already brakes); ``_rad_s``:
-  the same in rad/s;
+  active motors, RMS and largest, over the steady holds (each hold from the revolution on
+  which its error has settled, :func:`settled_from`, when it follows a ramp or starts the
+  run, and before the sample in which a following ramp starts: the voltage held over that
+  sample already brakes); ``_rad_s``: the same in rad/s; ``settle_revolutions``: the most
+  revolutions left out of a hold (the end of its ramp);
 - ``speed_ripple``: the largest half peak-to-peak speed swing within one revolution, over
   the mean speed of that revolution (the "+-8 %" of the open-loop motor);
 - ``hold_speed_error_max``: the largest relative error over the whole holds (first
@@ -20,6 +21,19 @@ over the *holds* (segments at a constant reference speed; when some segments car
 - ``voltage_min_V``, ``voltage_max_V``, ``saturated_fraction``: over all samples (and all
   motors: a motor turning in the negative sense runs on negative voltages, so the range of
   a translation spans both signs without any one motor reaching both rails).
+
+**The steady window** is one definition, :func:`settled_from`, used by ``simulate``, ``plan``
+(through these figures) and ``tune`` (:func:`.tune.evaluate`) alike: a hold that follows a
+ramp is steady from the first revolution after the first whose largest error is within
+``SETTLE_TOLERANCE`` (10 %) of the largest of all the later revolutions. The end of the ramp
+leaves a transient that decays within a few revolutions (the default loop's slowest zero,
+k_phase = omega_c / 6, about 0.6 revolution's time constant at any speed with the crossover
+scheduled); while it decays faster than 10 % per revolution it lies above the later
+revolutions and is left out, and the figure is the error the loop then keeps. A loop whose
+error does not settle (growing, or decaying slower than that) is measured from the second
+revolution on: its figure says so. (A fixed count could not serve both: the tuned loop at
+10 % model error left 2.7 % in the second revolution, 0.81 % in the third, 0.65-0.71 % from
+the fourth on.)
 
 Whether the loop *held* the speed (:func:`speed_held`) is judged against the speed-control
 precision delta_omega the design's figures assume (:data:`vibro_design.settings.DELTA_OMEGA`,
@@ -35,6 +49,44 @@ import numpy as np
 
 TWO_PI = 2.0 * math.pi
 POINTS_PER_REV = 256
+#: a revolution after a ramp is steady once its largest speed error is within this fraction
+#: above the largest of all the later revolutions (:func:`settled_from`)
+SETTLE_TOLERANCE = 0.1
+#: revolutions after a ramp that are never steady (the end of the ramp itself)
+SETTLE_FIRST = 1
+
+
+def settled_from(peaks, first: int = SETTLE_FIRST, tol: float = SETTLE_TOLERANCE):
+    """The revolution from which a hold after a ramp is steady (module docstring).
+
+    Parameters
+    ----------
+    peaks : array (..., n)
+        The largest speed error [any unit, >= 0; NaN or inf: a speed that ran away] of each
+        revolution of the hold since the ramp ended, in order (the last may be partial).
+    first : int
+        The revolutions always left out (the first: the end of the ramp).
+    tol : float
+        How far above the largest later revolution a steady one may lie [-].
+
+    Returns
+    -------
+    int array (...)
+        The index j >= ``first`` of the first revolution whose peak is at most (1 + tol)
+        times the largest peak of the revolutions after it (the last one: always); ``first``
+        when there are no more revolutions than ``first + 1``.
+    """
+    p = np.asarray(peaks, float)
+    p = np.where(np.isnan(p), np.inf, p)
+    n = p.shape[-1]
+    if n <= first + 1:
+        return np.full(p.shape[:-1], first, int)
+    # the largest peak of the revolutions after each one (-inf after the last)
+    later = np.maximum.accumulate(p[..., ::-1], axis=-1)[..., ::-1]
+    later = np.concatenate([later[..., 1:], np.full(p.shape[:-1] + (1,), -np.inf)], axis=-1)
+    ok = (p <= (1.0 + tol) * later) | (np.arange(n) == n - 1)
+    ok[..., :first] = False
+    return np.argmax(ok, axis=-1)
 
 
 def _windows(kins, t_end: float, ts: float):
@@ -51,14 +103,32 @@ def _windows(kins, t_end: float, ts: float):
             prev_ramp = ref.ramp or prev_ramp
             continue
         a, b = kin.t0, min(kin.t_end, t_end)
-        skip = TWO_PI / w.max() if prev_ramp else 0.0
         # the sample in which a following ramp (braking) starts holds its voltage early
         nxt = kins[i + 1].reference if i + 1 < len(kins) else None
         cut = ts if nxt is not None and nxt.ramp and b >= kin.t_end else 0.0
         if b > a:
-            out.append((kin, a, b, w > 0, a + skip, b - cut))
+            out.append((kin, a, b, w > 0, prev_ramp, b - cut))
         prev_ramp = False
     return out
+
+
+def _steady_start(tt, e_rel, a: float, b_steady: float, w: float, after_ramp: bool):
+    """(start time, revolutions left out) of a hold's steady window: at its start when it
+    does not follow a ramp, else from the revolution :func:`settled_from` finds (``e_rel``:
+    the errors at the times ``tt``, one column per active motor; revolutions of the
+    fastest reference speed ``w`` from ``a`` up to ``b_steady``)."""
+    if not after_ramp:
+        return a, 0
+    T = TWO_PI / w
+    inside = tt <= b_steady
+    k = np.floor((tt[inside] - a) / T).astype(int)
+    n = int(k.max()) + 1 if k.size else 0
+    if n == 0:
+        return a + SETTLE_FIRST * T, SETTLE_FIRST
+    peaks = np.full(n, -np.inf)
+    np.maximum.at(peaks, k, e_rel[inside].max(axis=1))
+    j = int(settled_from(peaks))
+    return a + j * T, j
 
 
 def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> dict:
@@ -79,8 +149,8 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
     """
     rel_sq, rel_n, rel_max, abs_sq, abs_max = 0.0, 0, 0.0, 0.0, 0.0
     hold_max, ripple, ph_max, ph_sq, ph_n, trk = 0.0, 0.0, 0.0, 0.0, 0, 0.0
-    t_steady = 0.0
-    for kin, a, b, act, a_steady, b_steady in _windows(kins, t_end, 1.0 / ctrl.sample_rate):
+    t_steady, settle = 0.0, 0
+    for kin, a, b, act, after_ramp, b_steady in _windows(kins, t_end, 1.0 / ctrl.sample_rate):
         ref = kin.reference
         w = np.abs(np.asarray(ref.w0, float))
         n = max(8, int(math.ceil((b - a) * w.max() / TWO_PI * POINTS_PER_REV)))
@@ -90,6 +160,8 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
         e_abs = np.abs(om - omr)[:, act]
         e_rel = e_abs / w[act]
         hold_max = max(hold_max, float(e_rel.max()))
+        a_steady, j = _steady_start(tt, e_rel, a, b_steady, float(w.max()), after_ramp)
+        settle = max(settle, j)
         st = (tt >= a_steady) & (tt <= b_steady)
         if not st.any():
             continue
@@ -122,6 +194,7 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
         "controller": ctrl.as_dict(),
         "description": ctrl.describe(),
         "steady_time_s": t_steady,
+        "settle_revolutions": settle,
         "speed_error_rms": math.sqrt(rel_sq / rel_n) if rel_n else math.nan,
         "speed_error_max": rel_max if rel_n else math.nan,
         "speed_error_rms_rad_s": math.sqrt(abs_sq / rel_n) if rel_n else math.nan,

@@ -82,6 +82,14 @@ class Encoder:
     def estimator(self, theta0, t0: float, rng, Ts: float) -> EncoderEstimator:
         return EncoderEstimator(self, theta0, t0, rng, Ts)
 
+    def lag(self, omega):
+        """The lag of the speed estimate at the speed omega [rad/s]: one edge interval,
+        2 pi / (counts |omega|) [s] (half of it from the mean over the last interval, half
+        from holding it until the next edge; infinite at rest)."""
+        w = np.abs(np.asarray(omega, float))
+        with np.errstate(divide="ignore"):
+            return np.where(w > 0, TWO_PI / (self.counts * np.where(w > 0, w, 1.0)), np.inf)
+
 
 @dataclass(frozen=True)
 class BackEMF:
@@ -105,6 +113,10 @@ class BackEMF:
     def estimator(self, theta0, t0: float, rng, Ts: float) -> BackEMFEstimator:
         return BackEMFEstimator(self, theta0, t0, rng)
 
+    def lag(self, omega):
+        """The lag of the speed estimate [s]: none (the instantaneous speed, with noise)."""
+        return np.zeros_like(np.asarray(omega, float))
+
 
 @dataclass(frozen=True)
 class IdealSensor:
@@ -119,6 +131,10 @@ class IdealSensor:
 
     def estimator(self, theta0, t0: float, rng, Ts: float) -> IdealEstimator:
         return IdealEstimator()
+
+    def lag(self, omega):
+        """The lag of the speed estimate [s]: none."""
+        return np.zeros_like(np.asarray(omega, float))
 
 
 def parse_sensor(text: str):

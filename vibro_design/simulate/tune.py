@@ -5,11 +5,17 @@
 not feel the platform, :mod:`.motor`): every candidate at every speed of the range and on
 every plant of the model-error set, vectorised as one batch of shafts through the same
 loop (:func:`.servo.run_loop`, :class:`.control.Law`, the chosen sensor and sample rate).
-Each shaft spins up from rest on the reference ramp, settles ``settle`` revolutions, and is
-measured over ``revolutions`` more: the largest and the RMS of |omega - omega_ref| /
-omega_ref. A candidate's figure is its worst over speeds and plants. A 7 x 7 grid over two
-decades each side of the default gains, then a 5 x 5 grid over a third of a decade around
-the best; the best of the second grid is returned with its figures.
+Each shaft spins up from rest on the reference ramp and holds 8 revolutions (of the slowest
+speed), measured over the steady window of ``simulate`` and ``plan``
+(:func:`.loopfigures.settled_from`: from the revolution on which the error has settled): the
+largest and the RMS of |omega - omega_ref| / omega_ref. A candidate's figure is its worst
+over speeds and plants. A 7 x 7 grid over a decade each side of the default rule's gains at
+the slowest speed (:func:`.control.default_gains`: there the sensor's lag limits the
+crossover most; fixed gains that hold there meet less lag at the faster speeds), then a 5 x
+5 grid over a third of a decade around the best; the best of the second grid is returned
+with its figures (fixed gains: the candidates are not scheduled). The default gains' own
+figure (``default_error_max``) is the default rule as a simulation runs it, scheduled with
+the speed.
 
 The model-error set: the nominal motor and the two corners in which the motor's friction
 and rotor inertia are larger (smaller) and its torque constant smaller (larger) than the
@@ -106,10 +112,13 @@ class TuneResult:
         }
 
 
-def evaluate(
-    design, motor, ctrl, omega, gains, model_error=0.1, settle=2, revolutions=6, progress=None
-):
+def evaluate(design, motor, ctrl, omega, gains, model_error=0.1, revolutions=8, progress=None):
     """Worst relative speed errors of candidate gains over speeds and plants.
+
+    Each shaft is measured over the revolutions (its own) of the hold after its ramp, up to
+    ``revolutions`` revolutions of the slowest speed, from the revolution on which its error
+    has settled (:func:`.loopfigures.settled_from`, the steady window of ``simulate`` and
+    ``plan``).
 
     Parameters
     ----------
@@ -120,11 +129,13 @@ def evaluate(
         Sample rate, sensor, feed-forward, headroom, seed (gains: from ``gains``).
     omega : array (n_w,)
         Speeds [rad/s] (> 0).
-    gains : (kp, ki, k_phase) arrays (n_g,)
+    gains : (kp, ki, k_phase) arrays (n_g,), or None
+        Candidates; None: the settings' own gains (one candidate; ``ctrl`` resolved, the
+        default rule's scheduled with the speed as in a simulation).
     model_error : float
         Relative model error of the plant corners (0: the nominal plant only).
-    settle, revolutions : int
-        Revolutions after the ramp before and during the measurement.
+    revolutions : int
+        Length of the hold after the ramp, in revolutions of the slowest speed.
     progress : callable or None
         Called with the fraction of the run done.
 
@@ -134,6 +145,7 @@ def evaluate(
         Worst over the plants.
     """
     from .control import Law, initial_state
+    from .loopfigures import settled_from
     from .servo import Reference, run_loop
 
     J = motor.inertia(design)
@@ -142,10 +154,15 @@ def evaluate(
     if model_error:
         plants += [mismatch(motor, J, mgr, +model_error), mismatch(motor, J, mgr, -model_error)]
     omega = np.asarray(omega, float)
-    ng, nw, npl = len(gains[0]), omega.size, len(plants)
+    if gains is None:
+        ctrl = ctrl.resolved(motor, J)
+    ng, nw, npl = 1 if gains is None else len(gains[0]), omega.size, len(plants)
     shape = (ng, nw, npl)
     w = np.broadcast_to(omega[None, :, None], shape).ravel()
-    g = [np.broadcast_to(np.asarray(x, float)[:, None, None], shape).ravel() for x in gains]
+    g = None
+    if gains is not None:
+        ctrl = replace(ctrl, scheduled=False)  # candidates: fixed gains, applied as given
+        g = [np.broadcast_to(np.asarray(x, float)[:, None, None], shape).ravel() for x in gains]
     pl = np.broadcast_to(np.arange(npl)[None, None, :], shape).ravel()
     plant_m = replace(
         motor,
@@ -156,15 +173,19 @@ def evaluate(
     plant_mgr = np.array([p[2] for p in plants])[pl]
     up = np.array([ctrl.ramp_accel(motor, J, mgr, x)[0] for x in omega])
     t_up = (omega / up)[None, :, None] * np.ones(shape)
-    T = TWO_PI / omega.min()
     t_ramp = float(t_up.max())
-    t_a, t_b = t_ramp + settle * T, t_ramp + (settle + revolutions) * T
+    t_b = t_ramp + revolutions * TWO_PI / omega.min()
     # one reference per shaft: at rest, then its own ramp, all ending at t_ramp; the hold
     segs = _staggered(w, t_up.ravel(), t_ramp, t_b)
     ref = Reference(segs, np.zeros(w.size))
     law = Law(motor, J, mgr, ctrl, gains=g)
     state = initial_state(ctrl, np.zeros(w.size))
-    acc = {"max": np.zeros(w.size), "sq": np.zeros(w.size), "n": 0}
+    # per shaft and revolution of its own speed since the ramp: peak, sum of squares, count
+    n_rev = int(math.ceil(revolutions * omega.max() / omega.min())) + 1
+    rows = np.arange(w.size)
+    peak = np.full((w.size, n_rev), -np.inf)
+    sq = np.zeros((w.size, n_rev))
+    cnt = np.zeros((w.size, n_rev))
 
     tick = [0.0]
 
@@ -172,20 +193,29 @@ def evaluate(
         if progress is not None and t - tick[0] > 0.02 * t_b:
             tick[0] = t
             progress(t / t_b)
-        if t_a <= t <= t_b:
+        if t_ramp <= t <= t_b:
             e = np.abs(om - w) / w
-            np.maximum(acc["max"], np.where(np.isfinite(e), e, np.inf), out=acc["max"])
-            acc["sq"] += np.where(np.isfinite(e), e * e, np.inf)
-            acc["n"] += 1
+            e = np.where(np.isfinite(e), e, np.inf)
+            k = np.minimum(((t - t_ramp) * w / TWO_PI).astype(int), n_rev - 1)
+            np.maximum.at(peak, (rows, k), e)
+            sq[rows, k] += e * e
+            cnt[rows, k] += 1
 
     def plant(V, th, om):
         return plant_m.accel(V, th, om, plant_J, plant_mgr)
 
     with np.errstate(all="ignore"):
         run_loop(plant, law, ref, 0.0, t_b, state, monitor=monitor)
-    e_max = acc["max"].reshape(shape).max(axis=2)
-    e_rms = np.sqrt(acc["sq"] / max(acc["n"], 1)).reshape(shape).max(axis=2)
-    return e_max, e_rms
+        # the revolutions each shaft has (the last one partial)
+        used = cnt > 0
+        n_used = used.sum(axis=1)
+        pk = np.where(used, peak, -np.inf)
+        j = np.array([settled_from(pk[i, : n_used[i]]) for i in range(w.size)])
+        steady = used & (np.arange(n_rev)[None, :] >= j[:, None])
+        e_max = np.where(steady, pk, -np.inf).max(axis=1)
+        e_rms = np.sqrt((sq * steady).sum(1) / np.maximum((cnt * steady).sum(1), 1))
+    e_max = np.where(e_max >= 0, e_max, np.inf)  # no steady sample: not judged, worst
+    return e_max.reshape(shape).max(axis=2), e_rms.reshape(shape).max(axis=2)
 
 
 def _staggered(w, t_up, t_ramp, t_b):
@@ -257,7 +287,7 @@ def tune(
     -------
     TuneResult
     """
-    from .control import SpeedControl
+    from .control import SpeedControl, default_gains
     from .motor import identify_table1
 
     check_settings(target, model_error)
@@ -283,8 +313,12 @@ def tune(
     if not np.all(np.isfinite(omega) & (omega > 0)):
         raise InputError("omega: the speeds must be finite and > 0 [rad/s]", "omega")
     J = motor.inertia(design)
-    d0 = replace(base, kp=None, ki=None, k_phase=None).resolved(motor, J)
+    d0 = replace(base, kp=None, ki=None, k_phase=None, scheduled=False).resolved(motor, J)
     b = motor.k / (motor.R * J)  # omega / V at high frequency, per second
+    # the search's centre: the default rule at the slowest speed (its lowest crossover)
+    kp0, ki0, _ = (
+        float(x) for x in default_gains(motor, J, d0.sample_rate, d0.sensor, omega.min())
+    )
 
     def grid(kp_c, ki_c, span):
         f = np.logspace(-span, span, points)
@@ -301,11 +335,9 @@ def tune(
             return None
         return lambda f: progress(done[k] + f * (done[k + 1] - done[k]))
 
-    e_def, _ = evaluate(
-        design, motor, d0, omega, ([d0.kp], [d0.ki], [d0.k_phase]), model_error, progress=part(0)
-    )
+    e_def, _ = evaluate(design, motor, d0, omega, None, model_error, progress=part(0))
     n_eval = 1
-    kp_c, ki_c = d0.kp, d0.ki
+    kp_c, ki_c = kp0, ki0
     best = None
     for level, span in enumerate((1.0, 1.0 / 3.0)):
         g = grid(kp_c, ki_c, span)
@@ -317,7 +349,7 @@ def tune(
             best = (worst[i], g[0][i], g[1][i], g[2][i], e_max[i], e_rms[i])
         kp_c, ki_c = best[1], best[2]
     _, kp, ki, kph, e_max, e_rms = best
-    ctrl = replace(d0, kp=float(kp), ki=float(ki), k_phase=float(kph))
+    ctrl = replace(d0, kp=float(kp), ki=float(ki), k_phase=float(kph), scheduled=False)
     return TuneResult(
         control=ctrl,
         omega=omega,
