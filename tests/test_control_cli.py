@@ -368,7 +368,7 @@ def test_a_plan_whose_speed_loop_does_not_hold_the_speed_warns_and_exits_3(tmp_p
     assert sc["target_met"] is True and sc["speed_control"]["speed_held"] is False
     assert sc["speed_control"]["speed_error_max_rad_s"] > sc["speed_control"]["delta_omega_rad_s"]
     (line,) = [ln for ln in p.stderr.splitlines() if ln.strip()]
-    assert "does not hold the speed" in line and "plan.delta_omega" in line, line
+    assert "does not hold the speed" in line and "plan.delta_omega, by default" in line, line
     ok = run("plan", "open_loop_example", "--motor", "dc", "--speed-control", "pi", "--json")
     assert ok.returncode == 0, ok.stderr
     assert json.loads(ok.stdout)["simulation"]["speed_control"]["speed_held"] is True
