@@ -105,8 +105,8 @@ def length(x, digits: int = 4) -> str:
     (far below anything the model resolves, e.g. an ideal run's pose error)."""
     if missing(x):
         return "—"
-    x = float(x) + 0.0  # a zero never signed ("0 nm", not "-0 nm")
-    x = float(f"{x:.{digits}g}") + 0.0  # the unit of the value as printed: not "1000 nm"
+    # the value as printed picks the unit ("1 µm", not "1000 nm"); + 0.0: never "-0 nm"
+    x = float(f"{float(x):.{digits}g}") + 0.0
     a = abs(x)
     if 0 < a < 1e-12:
         return "< 1 pm"
@@ -122,8 +122,8 @@ def angle(x, digits: int = 4) -> str:
     picoradian."""
     if missing(x):
         return "—"
-    x = float(x) + 0.0  # a zero never signed
-    x = float(f"{x:.{digits}g}") + 0.0  # the unit of the value as printed: not "1000 µrad"
+    # the value as printed picks the unit ("1 mrad", not "1000 µrad"); + 0.0: never "-0"
+    x = float(f"{float(x):.{digits}g}") + 0.0
     if 0 < abs(x) < 1e-12:
         return "< 1 prad"
     if abs(x) < 1e-6:

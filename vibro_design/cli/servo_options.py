@@ -199,10 +199,11 @@ def loop_rows(fig: dict) -> list[tuple[str, str]]:
 
 def _precision(delta_omega: float) -> str:
     """'5 rpm (0.5236 rad/s)', and the ``tune`` file it came from, if any."""
+    from .. import fmt
     from .common import delta_omega_source
 
     src = delta_omega_source()
-    text = f"{delta_omega * 30 / math.pi:.4g} rpm ({delta_omega:.4g} rad/s)"
+    text = f"{fmt.precision_rpm(delta_omega)} ({fmt.num(delta_omega)} rad/s)"
     return text if src is None else f"{text} from {src['file']}"
 
 

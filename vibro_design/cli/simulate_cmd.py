@@ -389,24 +389,24 @@ def simulate_(
         _finish(res, summ, closed, delta_omega)
         return
     # lengths and rates by fmt's rule (nm below 1 µm, µm/s below 0.01 mm/s, a zero never
-    # signed: + 0.0 turns a -0.0 into 0.0); five significant digits for steps and the pose
-    u = (lambda x: fmt.length(x + 0.0, 5)) if lin else (lambda x: fmt.angle(x + 0.0, 5))
+    # signed); five significant digits for steps and the pose
+    u = (lambda x: fmt.length(x, 5)) if lin else (lambda x: fmt.angle(x, 5))
     v, step = out_json["mean_velocity_m_s"], summ.get("mean_step", math.nan)
     vel = (  # the mean velocity along the axis (a custom command without one: the drift's)
         "mean velocity" + (" (drift speed: no axis)" if ax_kind is None else ""),
-        fmt.speed(v + 0.0, "translation")
+        fmt.speed(v, "translation")
         if v is not None and math.isfinite(v)
         else f"— ({why or 'n/a'})",
     )
     w_mean = out_json.get("mean_angular_velocity_rad_s")
     spin = (  # a rotation's mean angular velocity
         "mean angular velocity",
-        fmt.speed(w_mean + 0.0, "rotation")
+        fmt.speed(w_mean, "rotation")
         if w_mean is not None and math.isfinite(w_mean)
         else f"— ({why or 'n/a'})",
     )
     pose_label = "pose at the end" if res.events else "final pose"
-    x, y, psi = (float(p) + 0.0 for p in res.pose)
+    x, y, psi = res.pose
     pose = f"x {fmt.length(x, 5)}, y {fmt.length(y, 5)}, psi {fmt.angle(psi, 5)}"
     rows = [
         ("mode", mode if mode != "custom" else custom_axis(ax_kind, ax_dir)),

@@ -186,8 +186,8 @@ def _print(res, out) -> None:
         ("gains", f"kp {c.kp:.4g} V s/rad, ki {c.ki:.4g} V/rad, k_phase {c.k_phase:.4g} 1/s"),
         (
             "speed error (worst)",
-            f"largest {res.speed_error_max:.3%} ({res.speed_error_max_rad_s:.3g} rad/s = "
-            f"{res.speed_error_max_rad_s * 30 / math.pi:.3g} rpm), RMS {res.speed_error_rms:.3%}",
+            f"largest {res.speed_error_max:.3%} ({fmt.num(res.speed_error_max_rad_s)} rad/s = "
+            f"{fmt.precision_rpm(res.speed_error_max_rad_s)}), RMS {res.speed_error_rms:.3%}",
         ),
         ("default gains", f"largest {res.default_error_max:.3%}"),
         ("target", f"{fmt.percent(res.target, 4)}: {'met' if res.meets_target else 'NOT met'}"),

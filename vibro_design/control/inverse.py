@@ -144,8 +144,7 @@ class StepRange:
             f"achievable {self.mode} steps: {_fmt(self.step_min, self.mode, digits_min)} "
             f"(resolution, at omega_onset + {fmt.precision_rpm(self.delta_omega)} = "
             f"{rpm(self.omega_min):.1f} rpm) to {_fmt(self.step_max, self.mode, digits_max)} "
-            f"(at omega_max = {rpm(self.omega_max):.1f} rpm, "
-            f"{fmt.percent(1 - r.margin)} of {limit_words(r.limited_by)} at {rpm(lim):.1f} rpm)"
+            f"(at omega_max = {rpm(self.omega_max):.1f} rpm, {limit})"
         )
 
 
@@ -435,14 +434,10 @@ def inverse(
     # a step outside the range: it and the steps it passes printed with the digits that
     # tell them apart
     if not lim.feasible:
-        hint, n = (
-            (
-                ": ask with a finer `delta_omega`",
-                4,
-            )
-            if lim.range.feasible
-            else _above_range_note(d, mode, step, lim)
-        )
+        if lim.range.feasible:  # a range narrower than the speed precision
+            hint, n = ": ask with a finer `delta_omega`", 4
+        else:
+            hint, n = _above_range_note(d, mode, step, lim)
         raise InputError(f"{mode} step {_fmt(step, mode, n)}: {lim.describe()}{hint}")
     if step < lim.step_min:
         n = _digits(step, lim.step_min, mode)

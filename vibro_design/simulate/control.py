@@ -99,6 +99,11 @@ CROSSOVER_SAMPLES = 40.0
 LAG_PHASE = math.pi / 4
 
 
+def rate_crossover(sample_rate: float) -> float:
+    """The sample rate's crossover 2 pi f_s / :data:`CROSSOVER_SAMPLES` [rad/s]."""
+    return TWO_PI * sample_rate / CROSSOVER_SAMPLES
+
+
 def crossover(sample_rate: float, sensor, omega) -> np.ndarray:
     """The default rule's crossover at commanded speeds (module docstring) [rad/s].
 
@@ -117,10 +122,9 @@ def crossover(sample_rate: float, sensor, omega) -> np.ndarray:
     array
         min(2 pi f_s / 40, LAG_PHASE / tau(omega)) [rad/s], the shape of ``omega``.
     """
-    wc = TWO_PI * sample_rate / CROSSOVER_SAMPLES
     tau = np.asarray(sensor.lag(np.abs(np.asarray(omega, float))), float)
-    with np.errstate(divide="ignore"):
-        return np.minimum(wc, np.where(tau > 0, LAG_PHASE / np.where(tau > 0, tau, 1.0), wc))
+    with np.errstate(divide="ignore"):  # no lag: LAG_PHASE / 0 = inf, the rate's alone
+        return np.minimum(rate_crossover(sample_rate), LAG_PHASE / tau)
 
 
 def default_gains(motor, J: float, sample_rate: float, sensor, omega=math.inf):
@@ -226,17 +230,15 @@ class SpeedControl:
         kp0, ki0, kph0 = (float(g) for g in default_gains(motor, J, self.sample_rate, IDEAL))
         scheduled = self.kp is None and self.ki is None and self.k_phase is None
         kp = kp0 if self.kp is None else self.kp
-        wc = TWO_PI * self.sample_rate / CROSSOVER_SAMPLES
-        ki = kp * wc / 4.0 if self.ki is None else self.ki
+        ki = kp * rate_crossover(self.sample_rate) / 4.0 if self.ki is None else self.ki
         kph = kph0 if self.k_phase is None else self.k_phase
         return replace(self, kp=kp, ki=ki, k_phase=kph, scheduled=scheduled)
 
     def lag_limited_below(self) -> float:
         """The commanded speed [rad/s] below which the default rule's crossover is limited by
         the sensor's lag (0: never, a sensor without lag)."""
-        wc = TWO_PI * self.sample_rate / CROSSOVER_SAMPLES
         tau1 = float(self.sensor.lag(1.0))  # the lag at 1 rad/s; it scales as 1 / omega
-        return wc * tau1 / LAG_PHASE
+        return rate_crossover(self.sample_rate) * tau1 / LAG_PHASE
 
     def describe(self) -> str:
         """One line: gains, rate, sensor, feed-forward."""
