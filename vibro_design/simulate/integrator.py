@@ -40,7 +40,8 @@ it.
 
 Reactions reaching zero (tipping; all three: lift-off) are looked for in every phase: the
 reactions are sampled 96 times per revolution, each local minimum near zero is refined, so
-a brief dip just past the tipping speed is not missed, and the phase is cut at the crossing.
+a brief dip just past the tipping speed is not missed, and the phase is cut at the crossing
+(:mod:`.unload`).
 The base's inertial force is taken in the ground plane, as in :mod:`vibro_design.statics`.
 """
 
@@ -58,6 +59,7 @@ from .glide import GlideMixin
 from .repeat import Repeats, at_rest, repeatable
 from .scalar import fminbound
 from .states import HELD, V_LOW, V_REG, Phase, RawEvent, State
+from .unload import first_unload, with_dips
 
 
 class Integrator(GlideMixin):
@@ -237,57 +239,9 @@ class Integrator(GlideMixin):
         return State("glide", y, state.lifted, xi)
 
     def _first_unload(self, kin, a: float, b: float, lifted, period: float):
-        """First instant in (a, b] at which a support unloads (or a lifted one reloads).
-
-        The reactions are sampled 96 times per revolution; every local minimum below 5 % of
-        the weight is refined (bounded Brent), so brief dips below zero between samples are
-        found too; the crossing itself by Brent's method. Returns (t, j) or None.
-        """
-        Pm = self.P
-        if b <= a:
-            return None
-        n = max(3, int(math.ceil((b - a) / (period / self.samples_per_rev))) + 1)
-        ts = np.linspace(a, b, n)
-        N = Pm.normals(*kin(ts))
-        small = 0.05 * Pm.design.W
-        if not np.any(lifted) and float(N.min()) > small:
-            return None  # every sample loaded above 5 % of the weight: nothing to refine
-        best = None
-        for j in range(3):
-
-            def nj(t, j=j):
-                return Pm.normals(*kin.scalar(t))[j]
-
-            g = -N[:, j] if lifted[j] else N[:, j]  # positive before the crossing
-            idx = np.nonzero((g[:-1] > 0) & (g[1:] <= 0))[0]
-            lo = hi = None
-            if idx.size:
-                lo, hi = ts[idx[0]], ts[idx[0] + 1]
-            if not lifted[j]:
-                mins = (
-                    np.nonzero(
-                        (g[1:-1] <= g[:-2]) & (g[1:-1] <= g[2:]) & (g[1:-1] > 0) & (g[1:-1] < small)
-                    )[0]
-                    + 1
-                )
-                for i in mins:
-                    if lo is not None and ts[i] >= lo:
-                        break
-                    if _vertex(g[i - 1], g[i], g[i + 1]) > 1e-3 * Pm.design.W:
-                        continue  # the minimum between the samples stays clear of zero
-                    x, fx = fminbound(nj, ts[i - 1], ts[i + 1], xatol=1e-13 * period)
-                    if fx <= 0.0:
-                        lo, hi = ts[i - 1], x
-                        break
-            if lo is None:
-                continue
-            f = (lambda t, nj=nj: -nj(t)) if lifted[j] else nj
-            tj = hi if f(hi) == 0.0 else brent(f, lo, hi, xtol=1e-15)
-            if tj <= a:
-                continue
-            if best is None or tj < best[0]:
-                best = (tj, j)
-        return best
+        """First instant in (a, b] at which a support unloads or a lifted one reloads, as
+        (t, j), or None (:func:`.unload.first_unload`)."""
+        return first_unload(self.P, kin, a, b, lifted, period, self.samples_per_rev)
 
     def _onset(self, kin, a: float, b: float) -> float:
         """Re-slip instant in (a, b] where lambda*(a) <= 1 < lambda*(b) [s].
@@ -328,7 +282,7 @@ class Integrator(GlideMixin):
         while ta < t1:
             tb = min(t1, ta + 32 * h)
             ts = np.linspace(ta, tb, max(2, int(round((tb - ta) / h)) + 1))
-            ts = self._with_dips(kin, ts, h)
+            ts = with_dips(self.P, kin, ts, h)
             lam = self._lam_samples(kin, ts)
             lam = np.where(np.isfinite(lam), lam, 1e300)
             t_hit, why = None, None
@@ -371,46 +325,6 @@ class Integrator(GlideMixin):
             ta = tb
         self.phases.append(Phase(t0, t1, "stick", kin, y))
         return t1, State("stick", y, lifted=state.lifted)
-
-    def _with_dips(self, kin, ts: np.ndarray, h: float) -> np.ndarray:
-        """The stick test's sample times ``ts`` (a stretch [ts[0], ts[-1]] sampled every
-        ``h`` [s] or less), with times added around every dip of a support's reaction that
-        is narrower than the spacing.
-
-        lambda* is about the drive over mu N, so where a reaction dips close to zero (just
-        below lift-off or tipping) it has features as narrow as the dip: width
-        delta = sqrt(2 N_min / N''), which at 96 samples a revolution is below the spacing
-        once N_min is within about 1 % of the reaction's swing. A slip window there can lie
-        between two samples (a design with a ~ 0.01 in rotation slips for 0.05 rad of the
-        revolution). The reactions are sampled every ``h`` from one spacing before the
-        stretch to one after it (so that a dip at either end is seen as a minimum, whichever
-        stretch it falls in); around each such dip (its minimum and curvature from the
-        parabola through three samples: the reactions are first harmonics of the motor
-        angles) times at offsets from delta / 8 to the spacing, geometrically spaced, 24 on
-        each side, resolve every scale between the dip's width and the grid's; those inside
-        the stretch are added."""
-        t0, t1 = float(ts[0]), float(ts[-1])
-        k = max(2, int(math.ceil((t1 - t0) / h)))
-        grid = np.linspace(t0, t1, k + 1)
-        step = grid[1] - grid[0]
-        grid = np.r_[t0 - step, grid, t1 + step]
-        N = self.P.normals(*kin(grid))  # (n, 3)
-        a, b, c = N[:-2], N[1:-1], N[2:]
-        curv = a - 2.0 * b + c
-        with np.errstate(divide="ignore", invalid="ignore"):
-            vert = b - (c - a) ** 2 / (8.0 * curv)
-            narrow = (b <= a) & (b <= c) & (curv > 0) & (vert > 0) & (vert < 2.0 * curv)
-        if not narrow.any():
-            return ts
-        extra = []
-        for i, j in zip(*np.nonzero(narrow), strict=True):
-            t_dip = grid[i + 1] + 0.5 * step * (a[i, j] - c[i, j]) / curv[i, j]
-            delta = step * math.sqrt(2.0 * vert[i, j] / curv[i, j])
-            off = np.geomspace(max(delta / 8.0, 1e-9 * step), step, 24)
-            extra.append(t_dip + np.concatenate([-off[::-1], [0.0], off]))
-        more = np.concatenate(extra)
-        more = more[(more > t0) & (more < t1)]
-        return np.unique(np.concatenate([ts, more]))
 
     def _slip(self, kin, t0, t1, state, period):
         """General slip (all supports sliding, no common twist), the friction direction
@@ -513,17 +427,3 @@ class Integrator(GlideMixin):
             z = ph.sol(t)
             return np.array([self._glide_state(z[:, i], ph.xi) for i in range(t.size)])
         raise RuntimeError(f"unknown phase {ph.kind!r}")
-
-
-def _vertex(a: float, b: float, c: float) -> float:
-    """The extreme value of the parabola through three equally spaced samples a, b, c.
-
-    Screens a sampled minimum of the reactions before refining it: the reactions are sums
-    of first harmonics of the motor angles, and for A cos(theta) sampled 96 times per
-    revolution (the fastest motor's) the vertex is within 4.3e-7 A of the true minimum, so
-    a vertex above 1e-3 W cannot hide a zero between the samples for any amplitude below
-    2000 W."""
-    curv = a - 2.0 * b + c
-    if curv <= 0.0:
-        return b
-    return b - (c - a) ** 2 / (8.0 * curv)
