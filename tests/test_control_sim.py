@@ -148,6 +148,38 @@ def test_dc_motor_at_steady_voltage_misses(d):
     assert (late.max() - late.min()) / late.mean() > 0.10
 
 
+def test_dc_motor_run_keeps_the_plans_pauses(d):
+    """The DC motor at steady voltage starts each command from rest, so a pause changes no
+    pose; it must still take its time in the run (as the ideal run's does): the second
+    command starts after the first one's pause, and the bounds count the pause to it."""
+    from vibro_design.control.plan import parse_plan
+
+    def run(pause):
+        plan = parse_plan(
+            {
+                "plan": {"margin": 0.005, "pause": pause},
+                "segments": [
+                    {"kind": "translate", "distance": "10um", "steps": 2},
+                    {"kind": "translate", "distance": "10um", "steps": 2, "direction": "120deg"},
+                ],
+            }
+        )
+        return run_plan(d, build_schedule(d, plan), "dc")
+
+    paused, back_to_back = run("20ms"), run("0s")
+    c0, c1 = paused.schedule.commands
+    assert c0.pause == pytest.approx(0.02)
+    # the planned times: each bound the command's duration plus its pause after the last
+    assert paused.bounds[1] == pytest.approx(c0.duration + c0.pause, rel=1e-12)
+    assert paused.bounds[1] == pytest.approx(c1.t_start, rel=1e-12)
+    t = paused.trace["t"].to_numpy()
+    assert not np.any((t > c0.t_start + c0.duration + 1e-12) & (t < c1.t_start - 1e-12))
+    # the same motion, only later: each command is run from rest at the pose reached
+    for a, b in zip(paused.achieved, back_to_back.achieved, strict=True):
+        assert a["achieved_m"] == pytest.approx(b["achieved_m"], rel=1e-9)
+    assert paused.durations[0] == pytest.approx(back_to_back.durations[0] + 0.02, rel=1e-12)
+
+
 # ------------------------------------------------------------------------ closed loop
 def test_closed_loop_reference_run_by_ideal_motors_is_the_plan(d, sched):
     """The phase-aligned reference (spin-up ending at theta = 0, whole revolutions, braking

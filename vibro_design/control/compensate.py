@@ -243,7 +243,9 @@ def dc_run(d, schedule, kick: float = 0.015, dc_motor=None, **options):
     """Simulate a schedule with DC motors: a full-voltage kick, then the steady voltage.
 
     Each command is simulated from rest (motors stopped, masses at theta = 0) at the pose
-    the previous one reached, as if the motors had come to rest between commands. The
+    the previous one reached, as if the motors had come to rest between commands; its pause
+    follows it in the trace's time, the platform at rest (the bounds count it to the
+    command, as :func:`.run.run_schedule`'s do). The
     simulator's DC motor is not run through a change of sense or a spin-down to rest: its
     shaft friction switches at zero speed, which the integrator handles very slowly.
 
@@ -282,7 +284,7 @@ def dc_run(d, schedule, kick: float = 0.015, dc_motor=None, **options):
         traces.append(tr)
         events += list(res.events)
         pose = tuple(float(v) for v in res.pose)
-        t0 += c.duration
+        t0 += c.duration + c.pause  # the pause: motors at rest, the platform still
         bounds.append(t0)
         if res.stopped:
             stopped = True
