@@ -474,3 +474,92 @@ def test_rotation_optimum_through_the_simulator(default_space):
     """The rotation optimum simulated in the time domain (yaw steps, rad)."""
     r = optimise(default_space, "speed", mode="rotation", multistart=2)
     _simulated(r, n=4, skip=1, mode="rotation")
+
+
+def test_rounded_optimum_is_the_best_grid_design_next_to_it(speed_opt, default_space):
+    """The rounded speed optimum against a brute-force search of the manufacturing grid.
+
+    Every grid design within two steps of the exact optimum in each free variable
+    (5^6 = 15625 designs) is judged by an independent route: the geometric rules by DE's
+    projection (tests/de_baseline.py: a design is feasible when the projection leaves it
+    where it is), the speed by the cycle model. The rounded design must be the fastest of
+    those within one step in every variable (the floor and ceiling the rounding enumerates),
+    and no design of the whole box may beat the exact optimum (beyond the 1e-6 the optimum is
+    confirmed to): a check of the NLP's local optimality on the grid, too."""
+    import itertools
+
+    import numpy as np
+    from de_baseline import objective_function, project
+
+    from vibro_design.optimise.rounding import PRECISION
+
+    st = Settings()
+    exact, rd = speed_opt.design, speed_opt.rounded_design
+    assert rd is not None
+    free = default_space.free
+    axes = []
+    for k in free:
+        q, lo, hi = PRECISION[k], *default_space.bounds[k]
+        k0 = math.floor(getattr(exact, k) / q)
+        axes.append([j * q for j in range(k0 - 1, k0 + 3) if lo - 1e-15 <= j * q <= hi + 1e-15])
+        # the rounded value is a grid point next to the exact one
+        v = getattr(rd, k)
+        assert abs(v / q - round(v / q)) < 1e-6, (k, v)
+        assert abs(v - getattr(exact, k)) < q * (1 + 1e-9), (k, v, getattr(exact, k))
+    X = np.array(list(itertools.product(*axes))).T  # (free, n)
+    vals, ok = project(default_space, X, st.size_rule)
+    for i, k in enumerate(free):  # moved by the projection: outside a geometric rule
+        ok &= np.abs(vals[k] - X[i]) <= 1e-12 * np.abs(X[i])
+    f = objective_function(default_space, st, [0])
+    f(X)
+    speed = np.where(ok, f.strict, np.nan)
+    assert np.isfinite(speed).sum() > 100  # the box holds feasible grid designs
+    # no grid design next to the optimum is faster than it
+    assert np.nanmax(speed) <= speed_opt.speed * (1 + 1e-6)
+    # the rounding's choice: the fastest of the floors and ceilings
+    near = np.ones(X.shape[1], bool)
+    for i, k in enumerate(free):
+        near &= np.abs(X[i] - getattr(exact, k)) < PRECISION[k]
+    best = int(np.nanargmax(np.where(near, speed, np.nan)))
+    assert speed_opt.rounded_performance.speed == pytest.approx(speed[best], rel=1e-9)
+    for i, k in enumerate(free):
+        assert getattr(rd, k) == pytest.approx(X[i, best], rel=1e-9), k
+
+
+def test_rounding_picks_the_fastest_feasible_corner(speed_opt, default_space):
+    """The rounding's enumeration and choice against brute force, from a start between grid
+    points in every free variable (the speed optimum moved half a grid step into the box, so
+    that each variable has a floor and a ceiling: 2^6 corners). Each corner is judged by the
+    independent route of the test above (DE's projection for the geometric rules, the cycle
+    model for the speed); the rounding must return the fastest feasible one."""
+    import itertools
+
+    import numpy as np
+    from de_baseline import objective_function, project
+
+    from vibro_design.optimise.rounding import PRECISION, rounded
+
+    st = Settings()
+    free = default_space.free
+    start = {}
+    for k in free:
+        v, (lo, hi), q = getattr(speed_opt.design, k), default_space.bounds[k], PRECISION[k]
+        start[k] = v + 0.5 * q if v - lo < hi - v else v - 0.5 * q
+    exact = speed_opt.design.replace(**start)
+    axes = [[math.floor(start[k] / PRECISION[k]) * PRECISION[k],
+             math.ceil(start[k] / PRECISION[k]) * PRECISION[k]] for k in free]  # fmt: skip
+    X = np.array(list(itertools.product(*axes))).T
+    vals, ok = project(default_space, X, st.size_rule)
+    for i, k in enumerate(free):
+        ok &= np.abs(vals[k] - X[i]) <= 1e-12 * np.abs(X[i])
+    f = objective_function(default_space, st, [0])
+    f(X)
+    speed = np.where(ok, f.strict, np.nan)
+    assert np.isfinite(speed).sum() >= 4  # a choice to make
+    best = int(np.nanargmax(speed))
+    out = rounded(default_space, st, exact, {"size_area", "min_speed", "min_step",
+                                              "max_resolution"}, "rounded")  # fmt: skip
+    assert out["design"] is not None, out["reason"]
+    assert float(out["performance"].speed) == pytest.approx(speed[best], rel=1e-9)
+    for i, k in enumerate(free):
+        assert getattr(out["design"], k) == pytest.approx(X[i, best], rel=1e-9), k
