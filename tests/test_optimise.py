@@ -226,6 +226,50 @@ def test_every_active_row_s_sensitivity_matches_a_re_solve(default_space, speed_
     assert _sens(rc, "imbalance_clearance") == pytest.approx(fd, rel=5e-3)
 
 
+def test_rotation_sensitivities_match_re_solves(default_space):
+    """The rotation speed optimum's active rows (bounds of r, M, mu; lift-off, the size rule,
+    the motors on the base) against re-solves relaxed and tightened by h = 1e-4: central
+    differences, whose error is second order (lift-off's sensitivity, 72, curves enough that
+    a one-sided 1e-3 is 2 % off). Lift-off is the active speed limit, which the margin
+    relaxes; motors_on_base, (rho + motor_length / 2) / (H / 3) <= 1, is relaxed by h by
+    shortening the motor by 2 h H / 3 (l, hence H, sits on its size bound). Agreement to
+    1e-3 relative (central differences at 1e-4 agree with the multipliers to ~1e-5)."""
+    import math as m
+
+    from vibro_design.kernel import height
+
+    h = 1e-4
+    r0 = optimise(default_space, "speed", mode="rotation", multistart=4)
+    assert r0.optimal
+    sens = {a["name"]: a["sensitivity"] for a in r0.active}
+    assert {"r", "M", "mu", "lift-off", "size_side", "motors_on_base"} <= set(sens)
+    c, b = default_space.constraints, default_space.bounds
+    H = float(height(r0.design.l))
+
+    def relaxed(f):
+        """The central difference of log(objective) over relaxations f(+h) and f(-h)."""
+        v = []
+        for s in (h, -h):
+            space, kw = f(s)
+            r = optimise(space, "speed", mode="rotation", multistart=1, warm_start=r0, **kw)
+            v.append(m.log(r.objective_value))
+        return (v[0] - v[1]) / (2.0 * m.log1p(h))
+
+    sp = default_space.replace
+    cases = {
+        "r": lambda s: (sp(bounds={"r": (b["r"][0], b["r"][1] * (1 + s))}), {}),
+        "M": lambda s: (sp(bounds={"M": (b["M"][0] / (1 + s), b["M"][1])}), {}),
+        "mu": lambda s: (sp(bounds={"mu": (b["mu"][0] / (1 + s), b["mu"][1])}), {}),
+        "lift-off": lambda s: (default_space, {"margin": 1 - (1 - MARGIN) * (1 + s)}),
+        "size_side": lambda s: (sp(constraints={"max_side": c["max_side"] * (1 + s)}), {}),
+        "motors_on_base": lambda s: (
+            sp(constraints={"motor_length": c["motor_length"] - 2 * s * H / 3}), {}
+        ),
+    }  # fmt: skip
+    for name, f in cases.items():
+        assert sens[name] == pytest.approx(relaxed(f), rel=1e-3), name
+
+
 def test_resolution_sensitivity_matches_finite_difference(default_space):
     r0 = optimise(default_space, "resolution", multistart=2)
     lo, hi = default_space.bounds["r"]

@@ -117,6 +117,45 @@ def test_robust_optimum_is_not_beaten_by_differential_evolution(space, robust):
     assert best >= robust.objective_value * (1 - 5e-3)  # and DE gets close: the same objective
 
 
+def _gain(r1, r0, h):
+    """The relative gain of the objective per relative relaxation h of a re-solve."""
+    return math.log(r1.objective_value / r0.objective_value) / math.log(1 + h)
+
+
+@pytest.mark.parametrize("error", ["0%", "2%"])
+def test_robust_sensitivities_match_re_solves(space, error):
+    """The robust optimum's sensitivities against re-solves with one bound or the margin
+    relaxed by h = 0.1 % (first order: a few 1e-3 relative, as for the nominal optimum).
+
+    Without a speed error the tipping rows at omega_max and in the speed and limit scenarios
+    coincide (mu does not move the tipping speed): IPOPT splits their multiplier three ways
+    and each share alone (3.29) was printed as if relaxing that row gave it; relaxing the
+    limit relaxes all three (9.83 by re-solve), and the one entry reported is their sum.
+    With a 2 % speed error only the limit scenario's row binds."""
+    unc = Uncertainty.parse(["mu=20%"], error)
+    h, margin = 1e-3, 0.05
+    r0 = optimise(space, "speed", margin=margin, uncertainty=unc, multistart=2)
+    assert r0.optimal
+    sens = {a["name"]: a["sensitivity"] for a in r0.active}
+    tipping = [k for k in sens if k.startswith("tipping")]
+    assert tipping == (["tipping"] if error == "0%" else ["tipping_l0"])
+    if error == "0%":
+        rows = next(a["rows"] for a in r0.active if a["name"] == "tipping")
+        assert sorted(rows) == ["tipping", "tipping_l0", "tipping_s0"]
+    r1 = optimise(space, "speed", margin=1 - (1 - margin) * (1 + h), uncertainty=unc,
+                  multistart=1, warm_start=r0)  # fmt: skip
+    assert sens[tipping[0]] == pytest.approx(_gain(r1, r0, h), rel=5e-3)
+    lo, hi = space.bounds["r"]
+    r1 = optimise(space.replace(bounds={"r": (lo, hi * (1 + h))}), "speed", margin=margin,
+                  uncertainty=unc, multistart=1, warm_start=r0)  # fmt: skip
+    assert sens["r"] == pytest.approx(_gain(r1, r0, h), rel=5e-3)
+    for k in ("M", "mu"):
+        lo, hi = space.bounds[k]
+        r1 = optimise(space.replace(bounds={k: (lo / (1 + h), hi)}), "speed", margin=margin,
+                      uncertainty=unc, multistart=1, warm_start=r0)  # fmt: skip
+        assert sens[k] == pytest.approx(_gain(r1, r0, h), rel=5e-3), k
+
+
 def test_exchange_adds_the_worst_cases_the_start_missed(space):
     """The resolution's worst case moves with the design; the scenarios located at the start
     design miss it at the optimum, the exchange adds them, and the confirmed result's

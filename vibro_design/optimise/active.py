@@ -7,13 +7,22 @@ family carries a relaxation parameter eps (see :mod:`vibro_design.optimise.famil
 multiplier lam_p is d(-log f)/d eps. The pattern families are relaxed in radians (gain per
 radian); a bound at 0 (a = 0) per unit of a. ``tests/test_optimise.py`` checks them against
 finite-difference re-solves.
+
+A limit that binds at several of a robust or multi-point problem's points (tipping at
+omega_max and at the limit scenario's omega (1 + e), say) has one row family per point.
+Where those rows coincide (a scenario that does not move the limit, no speed error) the
+constraints are linearly dependent and IPOPT's split of the multiplier between them is
+arbitrary: only their sum is determined, the gain of relaxing the limit at every point at
+once (what the margin or the limit itself does). Such families are reported as one entry,
+the limit, with the sum and the points it binds at (``rows``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .families import GEOMETRY_VARS, describe
+from .families import GEOMETRY_VARS, POINT_FAMILIES, base_of, describe, where
+from .points import TAG
 from .variables import A_SCALE
 
 ACTIVE_TOL = 1e-7  #: a constraint (scaled to O(1)) within this of its bound is active
@@ -71,6 +80,51 @@ def active_set(run, bnds, space, off: set) -> list[dict]:
         if fam.startswith("pattern"):
             entry["sensitivity_unit"] = "per rad"
         out.append(entry)
+    return _by_limit(out)
+
+
+def _limit_of(name: str) -> tuple[str, str]:
+    """(limit, point) of a point family's name: "tipping_rot_l0" -> ("tipping_rot",
+    "_l0"), the limit's name with its mode's tag; a design-wide family is its own limit."""
+    base, tag = base_of(name)
+    if base not in POINT_FAMILIES:
+        return name, ""
+    for mode_tag in TAG.values():
+        if tag.startswith(mode_tag):
+            return base + mode_tag, tag[len(mode_tag) :]
+    return base, tag
+
+
+def _by_limit(entries: list[dict]) -> list[dict]:
+    """The active constraint families of one limit at several points merged into one entry
+    (the sum of their sensitivities; see the module docstring), in the order they came."""
+    groups: dict[str, list[dict]] = {}
+    for e in entries:
+        if e["kind"] == "constraint":
+            groups.setdefault(_limit_of(e["name"])[0], []).append(e)
+    out, done = [], set()
+    for e in entries:
+        key = _limit_of(e["name"])[0] if e["kind"] == "constraint" else None
+        group = groups.get(key, [e]) if key is not None else [e]
+        if len(group) == 1:
+            out.append(e)
+            continue
+        if key in done:
+            continue
+        done.add(key)
+        base, _ = base_of(group[0]["name"])
+        wheres = [where(base_of(g["name"])[1]) for g in group]
+        merged = {
+            "name": key,
+            "kind": "constraint",
+            "sensitivity": float(sum(g["sensitivity"] for g in group)),
+            "description": POINT_FAMILIES[base].format(where=" and ".join(wheres))
+            + f" (the {len(group)} points relaxed together)",
+            "rows": [g["name"] for g in group],
+        }
+        if "sensitivity_unit" in group[0]:
+            merged["sensitivity_unit"] = group[0]["sensitivity_unit"]
+        out.append(merged)
     return out
 
 
