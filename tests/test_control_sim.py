@@ -321,3 +321,48 @@ def test_a_pose_panel_without_motion_is_drawn_flat_not_as_rounding_noise(d):
         import matplotlib.pyplot as plt
 
         plt.close(fig)
+
+
+def test_open_against_closed_loop_figure_draws_what_each_run_was_commanded(d):
+    """Notebook 04's last figure drew the open loop's command speed across the closed loop's
+    whole run (spin-up and braking included), the plan targets at the closed loop's times
+    only, and y and psi, which nothing moves, as flat lines on a scale of rounding. Now the
+    closed loop's dashed line is the reference it followed (``PlanRun.reference``: zero at
+    the start and end, the command's speed while it holds), the open loop's command spans
+    its own commands, the targets are marked at each run's times, and a motionless pose
+    coordinate is said so."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from vibro_design.control.closed_loop import run_closed_loop
+    from vibro_design.control.compensate import dc_run
+    from vibro_design.control.figure import plot_open_closed
+    from vibro_design.control.plan import parse_plan
+    from vibro_design.simulate.control import SpeedControl
+
+    seg = {"kind": "translate", "distance": "10um", "steps": 2}
+    plan = parse_plan({"plan": {"margin": 0.005}, "segments": [seg]})
+    sched = build_schedule(d, plan)
+    (c,) = sched.commands
+    o, cl = dc_run(d, sched), run_closed_loop(d, sched, SpeedControl())
+    t_ref, w_ref = cl.reference
+    assert w_ref[0, 0] == 0.0 and w_ref[-1, 0] == 0.0
+    assert np.abs(w_ref[:, 0]).max() == pytest.approx(c.omega, rel=1e-12)
+    fig = plot_open_closed(o, cl)
+    ax = fig.axes
+    lines = {ln.get_label(): ln for ln in ax[3].get_lines()}
+    ref = lines["reference, closed loop"]
+    np.testing.assert_allclose(ref.get_xdata(), t_ref)
+    np.testing.assert_allclose(ref.get_ydata(), np.abs(w_ref[:, 0]) * 30 / math.pi)
+    (seg,) = ax[3].collections[0].get_segments()  # the open loop's command, its own span
+    assert seg[0, 0] == pytest.approx(o.bounds[0]) and seg[1, 0] == pytest.approx(c.duration)
+    marks = {ln.get_label(): ln for ln in ax[0].get_lines()}
+    t_open = marks["plan targets (open loop's timing)"].get_xdata()
+    t_closed = marks["plan targets (closed loop's timing)"].get_xdata()
+    np.testing.assert_allclose(t_open, o.bounds)
+    np.testing.assert_allclose(t_closed, cl.bounds)
+    for a, k in ((ax[1], "y"), (ax[2], "ψ")):
+        (text,) = a.texts
+        assert text.get_text().startswith(f"{k} stays 0")
+        assert not a.get_lines()
+    assert ax[0].get_lines() and not ax[0].texts

@@ -368,11 +368,26 @@ def test_a_set_voltage_plot_labels_its_speed_as_measured(tmp_path, capsys, monke
     """Set voltages command no speed: the title's speed is the measured one, said so (it
     read as if it were a command)."""
     png = tmp_path / "v.png"
+    from vibro_design.simulate import plots
+
+    figs, save = [], plots.save_figure
+
+    def spy(fig, path, *a, **k):
+        figs.append(fig)
+        return save(fig, path, *a, **k)
+
+    monkeypatch.setattr(plots, "save_figure", spy)
     code, _, err = _cli(capsys, monkeypatch, "--voltage", "0.8V", "--duration", "0.05s",
                         "--plot", str(png))  # fmt: skip
     assert code == 0, err
-    head = titles[0].split("\n")[0]
-    assert " rpm measured (DC motors, open loop; median over the run's second half)" in head
+    head, *rest = titles[0].split("\n")
+    assert head.endswith(" rpm measured (DC motors, open loop)")
+    assert "measured speed: the median over the run's second half" in rest
+    # the title fits the figure (its first line ran off both edges)
+    fig = figs[0]
+    fig.canvas.draw()
+    bb, fb = fig._suptitle.get_window_extent(), fig.bbox
+    assert fb.x0 <= bb.x0 and bb.x1 <= fb.x1, (bb, fb)
 
 
 def test_the_criterion_is_the_stated_speed_control_precision(capsys, monkeypatch):

@@ -140,3 +140,34 @@ def test_far_from_the_origin_the_steps_are_those_at_the_origin():
     for pose in [(0.3, -0.2, 2.0), (10.0, -7.0, 100.0)]:
         res = simulate(paper_design(), seg, record=False, glide=False, repeat=False, pose0=pose)
         assert np.abs(res.cycles["step"] - ref.cycles["step"]).max() <= 1e-7 * big, pose
+
+
+def test_trace_friction_at_a_general_slips_start_is_coulombs():
+    """At a general slip's first instants every support is slower than V_REG, where the
+    regularised direction it is integrated with gives almost no friction (the trace showed
+    0.002 N between 0.18 N samples, a spike in ``simulate --plot``). The trace gives the
+    Coulomb friction there: each support's mu N_k (the body is about to slip), and a total
+    continuous with the next sample's (within 5 %: 1/300 of a revolution later)."""
+    import numpy as np
+
+    from vibro_design.design import paper_design
+    from vibro_design.simulate import Segment, simulate
+    from vibro_design.simulate.states import V_REG
+
+    d = paper_design()
+    seg = Segment(duration=0.1, omega=(2250 * RPM, 0.0, -2250 * RPM),
+                  phase=(0.0, 0.0, math.radians(15.0)))  # fmt: skip
+    tr = simulate(d, seg, samples_per_cycle=300).trace
+    v = tr[["vx", "vy"]].abs().max(axis=1).to_numpy()
+    slip = (tr["phase"] == "slip").to_numpy()
+    psi_dot = tr["psi_dot"].abs().to_numpy()
+    at_rest = np.nonzero(slip & (v + psi_dot * d.l < V_REG))[0]
+    at_rest = at_rest[at_rest + 1 < len(tr)]
+    assert at_rest.size >= 3  # one at each slip's start
+    fx = tr[[f"Fx_{k}" for k in "ABC"]].to_numpy()
+    fy = tr[[f"Fy_{k}" for k in "ABC"]].to_numpy()
+    N = tr[[f"N_{k}" for k in "ABC"]].to_numpy()
+    f = np.hypot(fx, fy)
+    np.testing.assert_allclose(f[at_rest], d.mu * N[at_rest], rtol=1e-9)
+    total = np.hypot(fx.sum(1), fy.sum(1))
+    np.testing.assert_allclose(total[at_rest], total[at_rest + 1], rtol=0.05)

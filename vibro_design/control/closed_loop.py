@@ -154,6 +154,26 @@ def reference_segments(d, schedule, motor, ctrl):
     return segs, bounds
 
 
+def reference_knots(segments) -> tuple[np.ndarray, np.ndarray]:
+    """The reference speeds of :func:`reference_segments`'s segments at their ends.
+
+    Returns
+    -------
+    t : array (k,)
+        Knot times [s]: each segment's start and end.
+    omega : array (k, 3)
+        Signed speeds of motors D, E, F at the knots [rad/s], linear between them.
+    """
+    t, w, t0 = [], [], 0.0
+    for s in segments:
+        w0 = np.asarray(s.omega, float)
+        w1 = w0 if s.omega_end is None else np.asarray(s.omega_end, float)
+        t += [t0, t0 + s.duration]
+        w += [w0, w1]
+        t0 += s.duration
+    return np.array(t), np.array(w).reshape(-1, 3)
+
+
 def run_closed_loop(d, schedule, ctrl, dc_motor=None, ideal: bool = False, **options):
     """Simulate a schedule with DC motors in closed loop (or ideal motors on its reference).
 
@@ -197,5 +217,6 @@ def run_closed_loop(d, schedule, ctrl, dc_motor=None, ideal: bool = False, **opt
         bounds=bounds,
     )
     run.speed_control = None if ideal else res.control
+    run.reference = reference_knots(segs)
     run.compensated = True
     return run

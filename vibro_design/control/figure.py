@@ -52,9 +52,10 @@ def _spans(sched, run=None):
     return list(zip(bounds[:-1], bounds[1:]))
 
 
-def _plan_marks(ax, sched, run=None, keys=("x", "y", "psi")) -> None:
+def _plan_marks(ax, sched, run=None, keys=("x", "y", "psi"), color="k", label="") -> None:
     """The plan: its pose after every command (circles) at the end of the command; where
-    the run kept the schedule's timing also after every planned step (+)."""
+    the run kept the schedule's timing also after every planned step (+). ``label``
+    follows the legend's words (which run's timing)."""
     spans = _spans(sched, run)
     own = np.allclose([b for _, b in spans], [c.t_end for c in sched.commands])
     t_end = [0.0] + [b for _, b in spans]
@@ -69,10 +70,10 @@ def _plan_marks(ax, sched, run=None, keys=("x", "y", "psi")) -> None:
     for a, k in zip(ax, keys):
         j = ("x", "y", "psi").index(k)
         if own:
-            a.plot(t_step, p_step[:, j] * _SCALE[k], "+", ms=6, color="k", label="planned steps")
-        a.plot(
-            t_end, p_end[:, j] * _SCALE[k], "o", ms=6, mfc="none", color="k", label="plan targets"
-        )
+            a.plot(t_step, p_step[:, j] * _SCALE[k], "+", ms=6, color=color,
+                   label="planned steps" + label)  # fmt: skip
+        a.plot(t_end, p_end[:, j] * _SCALE[k], "o", ms=6, mfc="none", color=color,
+               label="plan targets" + label)  # fmt: skip
 
 
 def plot_plan(run, ax=None, title: str | None = None):
@@ -112,9 +113,13 @@ def plot_plan(run, ax=None, title: str | None = None):
 def plot_open_closed(open_run, closed_run, ax=None, title: str | None = None):
     """Open loop against closed loop on one plan (Fig. 8 style, both trajectories).
 
-    Panels: x [µm], y [µm], psi [mrad] of both runs with the plan's steps and targets, and
-    the shaft speed of motor D of both runs against the commanded speed [rpm] (the open
-    loop's ripple within each turn, the closed loop's reference).
+    Panels: x [µm], y [µm], psi [mrad] of both runs with the plan's targets at the end of
+    each run's commands (the two runs take different times), and the shaft speed of motor D
+    of both runs against what each was commanded [rpm]: the open loop's command speed over
+    its commands, the closed loop's reference (spin-up, hold, braking; ``PlanRun.reference``).
+    A pose coordinate that neither the plan nor either run moves (below a picometre or
+    picoradian) is said so in its panel instead of drawn as a flat line on a scale of
+    rounding.
 
     Parameters
     ----------
@@ -132,25 +137,44 @@ def plot_open_closed(open_run, closed_run, ax=None, title: str | None = None):
     fig, ax = _axes(4, ax, (7.5, 9.5))
     sched = closed_run.schedule
     styles = ((open_run, "C3", 1.0), (closed_run, "C0", 1.3))
+    keys = ("x", "y", "psi")
     for r, color, lw in styles:
         tr = r.trace
         t = tr["t"].to_numpy()
-        for a, k in zip(ax[:3], ("x", "y", "psi")):
+        for a, k in zip(ax[:3], keys):
             a.plot(t, tr[k].to_numpy() * _SCALE[k], color=color, lw=lw, label=_label(r))
-        ax[3].plot(t, np.abs(tr["omega_D"].to_numpy()) * 30 / np.pi, color=color, lw=0.8)
-    _plan_marks(ax[:3], sched, closed_run)
-    for c, (a, b) in zip(sched.commands, _spans(sched, closed_run)):
+        ax[3].plot(t, np.abs(tr["omega_D"].to_numpy()) * 30 / np.pi, color=color, lw=0.8,
+                   label=f"|ω_D|, {_label(r)}")  # fmt: skip
+    _plan_marks(ax[:3], sched, open_run, color="C3", label=" (open loop's timing)")
+    _plan_marks(ax[:3], sched, closed_run, label=" (closed loop's timing)")
+    first = True
+    for c, (a, _) in zip(sched.commands, _spans(sched, open_run)):
         if c.senses[0]:
-            ax[3].hlines(c.omega_rpm, a, b, color="k", lw=0.8, ls="--")
-    ax[3].plot([], [], "k--", lw=0.8, label="commanded speed")
-    for a, k in zip(ax[:3], ("x", "y", "psi")):
+            ax[3].hlines(c.omega_rpm, a, a + c.duration, color="C3", lw=0.8, ls="--",
+                         label="commanded, open loop" if first else None)  # fmt: skip
+            first = False
+    if closed_run.reference is not None:
+        t_ref, w_ref = closed_run.reference
+        ax[3].plot(t_ref, np.abs(w_ref[:, 0]) * 30 / np.pi, color="k", lw=0.8, ls="--",
+                   label="reference, closed loop")  # fmt: skip
+    targets = np.array([sched.start] + [c.pose_end for c in sched.commands], float)
+    for j, (a, k) in enumerate(zip(ax[:3], keys)):
         a.set_ylabel(_LABEL[k])
-        _floor(a, k)
+        moved = [np.abs(r.trace[k].to_numpy()).max() for r, _, _ in styles]
+        if max(*moved, np.abs(targets[:, j]).max()) < _FLOOR:
+            a.cla()
+            a.set_ylabel(_LABEL[k])
+            a.set_yticks([])
+            unit = "pm" if k != "psi" else "prad"
+            a.text(0.5, 0.5, f"{k if k != 'psi' else 'ψ'} stays 0 (plan and both runs; < 1 {unit})",
+                   transform=a.transAxes, ha="center", va="center", fontsize=9)  # fmt: skip
+        else:
+            _floor(a, k)
     ax[3].set_ylabel("|ω_D| [rpm]")
     ax[3].set_xlabel("t [s]")
     for a in ax:
         a.grid(True, lw=0.3)
-    ax[0].legend(loc="upper left", fontsize=8)
-    ax[3].legend(loc="lower right", fontsize=8)
+    ax[0].legend(loc="upper left", fontsize=7)
+    ax[3].legend(loc="lower right", fontsize=7)
     ax[0].set_title(title or f"{sched.name or 'plan'}: DC motors open loop against closed loop")
     return fig

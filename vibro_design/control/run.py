@@ -41,6 +41,9 @@ class PlanRun:
     speed_control : dict or None
         Closed-loop DC motors: the loop's figures
         (:func:`vibro_design.simulate.loopfigures.loop_figures`).
+    reference : tuple of arrays or None
+        Closed loop: the speeds the loop followed, (t [s] (k,), omega [rad/s] (k, 3)),
+        piecewise linear between the knots (:func:`.closed_loop.reference_knots`).
     """
 
     schedule: Schedule
@@ -54,6 +57,7 @@ class PlanRun:
     bounds: list[float] = field(default_factory=list)
     compensated: bool = False
     speed_control: dict | None = None
+    reference: tuple | None = None
 
     @property
     def durations(self) -> list[float]:

@@ -55,7 +55,8 @@ def _heading(res, design, what: str, omega=None) -> str:
     an open-loop DC motor's steady speed) when given; a DC motor's measured speed (the
     median over the second half of the run) is then added on a line of its own, labelled
     as measured. Without ``omega`` the speed is the measured one: the command itself for
-    ideal motors, and labelled "measured" for DC motors (set voltages command none)."""
+    ideal motors, and for DC motors (set voltages command none) labelled "measured", with
+    what it is on a line of its own."""
     om = res.trace[["omega_D", "omega_E", "omega_F"]].to_numpy()
     half = om[len(om) // 2 :] if len(om) > 1 else om
     rpm = float(np.median(np.abs(half).max(axis=1))) * 30 / math.pi
@@ -76,7 +77,8 @@ def _heading(res, design, what: str, omega=None) -> str:
     elif kind == "ideal":
         speed = measured  # ideal motors turn at their command
     else:
-        speed, motor = f"{measured} measured", f"{motor}; median over the run's second half"
+        speed = f"{measured} measured"
+        lines.append("measured speed: the median over the run's second half")
     return "\n".join([f"{name}: {head} at {speed} ({motor})", *lines])
 
 

@@ -243,6 +243,14 @@ def build_trace(integ, t: np.ndarray):
                 sl = sp > V_LOW
             fx = -P.mu * Nn * dx
             fy = -P.mu * Nn * dy
+            if ph.kind == "slip":
+                from .states import V_REG
+
+                rest = np.all(sp <= V_REG, axis=1)
+                if rest.any():
+                    fx[rest], fy[rest] = _at_rest_friction(
+                        integ, F[rest], Mz[rest], Nn[rest], c[rest], s[rest]
+                    )
         Y[sel], TH[sel], OM[sel], N[sel] = y, th, om, Nn
         Fr[sel, :, 0], Fr[sel, :, 1] = fx, fy
         SL[sel] = sl
@@ -270,6 +278,28 @@ def build_trace(integ, t: np.ndarray):
         cols[f"slip_{name}"] = SL[:, k]
     cols["phase"] = kind
     return pd.DataFrame(cols)
+
+
+def _at_rest_friction(integ, F, Mz, N, c, s):
+    """Friction [N] (world frame, each (n, 3)) at instants of a general slip where every
+    support is slower than V_REG: the slip's start from rest, or its stop.
+
+    There the regularised direction c / sqrt(|c|^2 + V_REG^2) the slip is integrated with
+    gives a fraction of the friction (none at rest), which the Coulomb limit does not: a
+    body about to slip (lambda* >= 1) has the full friction -mu N_k along the contact
+    velocities of the slip twist xi* (the maximum-power principle the slip starts by,
+    :meth:`.dynamics.PlatformModel.utilisation`); a body that stops (lambda* < 1) the
+    friction that holds it (:meth:`.dynamics.PlatformModel.stick_friction`, as the stick
+    phases are recorded)."""
+    P = integ.P
+    lam, xi = P.utilisation(F, Mz, N)
+    fb = P.stick_friction(F, Mz, N)  # (n, 3, 2), frame B
+    for i in np.nonzero(lam >= 1.0)[0]:
+        cb = integ._body_contact(np.array([xi[i, 0], xi[i, 1], xi[i, 2] / P.L]))
+        fb[i] = -P.mu * N[i][:, None] * cb / np.linalg.norm(cb, axis=1)[:, None]
+    fx = c[:, None] * fb[..., 0] - s[:, None] * fb[..., 1]
+    fy = s[:, None] * fb[..., 0] + c[:, None] * fb[..., 1]
+    return fx, fy
 
 
 def pose_at(integ, t: np.ndarray) -> np.ndarray:
