@@ -139,3 +139,38 @@ def test_the_claims_name_the_limit_in_words_and_c1_s_note_follows_its_verdict():
     assert "something else" in {x.id: x for x in numeric_claims(paper_design())}["C1"].note
     p = run("--equation", "C1", "--set", "omega_motor_max=2000rpm")
     assert "(the motor's speed limit comes first)" in p.stderr, p.stderr
+
+
+def test_c15_says_where_13_stops_ensuring_motion():
+    """(13) ensures slip before tipping, not motion before tipping (an independent
+    derivation's finding: for the paper's values it holds up to a = 0.328, but the onset
+    passes the tipping speed at a = 0.1756). C15's note gives both, and each is checked here
+    by another route: the printed (13) itself at a_13 (equality), and the operating range
+    (``operating_range``'s feasibility, the onset against the first limit) either side of
+    a*, 1e-4 apart."""
+    import math
+    import re
+
+    from vibro_design.design import paper_design
+    from vibro_design.limits import operating_range
+    from vibro_design.symbolic.claims import numeric_claims
+
+    d = paper_design()
+    (c15,) = [c for c in numeric_claims(d) if c.id == "C15"]
+    m = re.search(r"holds up to a = ([\d.]+), but the platform moves before it tips only up to"
+                  r" a = ([\d.]+)", c15.note)  # fmt: skip
+    assert m, c15.note
+    a13, a_star = float(m[1]), float(m[2])
+
+    def condition13(a):
+        return (
+            (math.sqrt(3) / (2 * d.mu)) ** 2
+            + 1
+            - ((3 * math.sqrt(3) * d.h_o / (2 * d.H)) ** 2 + (1 + 3 * a) ** 2)
+        )
+
+    assert condition13(a13 - 1e-4) > 0 > condition13(a13 + 1e-4)
+    for a, moves in ((a_star - 1e-4, True), (a_star + 1e-4, False)):
+        rng = operating_range(d.replace(a=a), "translation", 0.0)
+        assert bool(rng.feasible) is moves, a
+        assert condition13(a) > 0  # (13) holds on both sides

@@ -41,18 +41,44 @@ def _v(ok: bool | None) -> str:
 
 
 def _omega_for_step(d, target, mode):
-    """Speed [rad/s] whose steady net step is ``target`` (bisection on the cycle model)."""
-    from scipy.optimize import brentq
-
+    """Speed [rad/s] whose steady net step is ``target`` (Brent on the cycle model)."""
     from ..cycle import cycle
     from ..limits import omega_onset, omega_tip
+    from ..roots import brent
 
     lo = omega_onset(d, mode) * (1 + 1e-9)
     hi = omega_tip(d, mode).omega * (1 - 1e-9)
     f = lambda w: float(cycle(d, w, mode, check_limits=False).step[0]) - target  # noqa: E731
     if f(hi) < 0:
         return math.nan
-    return brentq(f, lo, hi, xtol=1e-10)
+    return brent(f, lo, hi, xtol=1e-10)
+
+
+def _motion_before_tipping(d, lhs: float, h_term: float) -> str:
+    """C15's sentence on what (13) does not ensure: the offset ratio a up to which (13)
+    holds with the design's other values, a_13 = (sqrt(lhs - h_term) - 1) / 3 (at most
+    1/3), and the one up to which the platform moves before it tips, where omega_onset =
+    omega_tip (the cycle model's onset, the tipping root with the motor moments; Brent).
+    Empty where the two do not part inside [a, a_13]."""
+    from ..limits import omega_onset, omega_tip
+    from ..roots import brent
+
+    if lhs <= h_term:
+        return ""
+    a13 = min((math.sqrt(lhs - h_term) - 1.0) / 3.0, 1.0 / 3.0)
+
+    def gap(a: float) -> float:
+        da = d.replace(a=a)
+        return float(omega_onset(da)) - float(omega_tip(da).omega)
+
+    if not (a13 > d.a and gap(d.a) < 0.0 < gap(a13)):
+        return ""
+    a_star = brent(gap, d.a, a13, xtol=1e-10)
+    return (
+        f" (13) ensures slip, not motion: with this r, m, M, h_o and mu it holds up to"
+        f" a = {a13:.4f}, but the platform moves before it tips only up to a = {a_star:.4f}"
+        f" (omega_onset = omega_tip there); between, it slides and tips before any net step."
+    )
 
 
 def claims(design=None) -> list[Claim]:
@@ -230,7 +256,8 @@ def numeric_claims(design=None) -> list[Claim]:
         )
     )
     lhs = (math.sqrt(3) / (2 * d.mu)) ** 2 + 1
-    rhs = (3 * math.sqrt(3) * d.h_o / (2 * d.H)) ** 2 + (1 + 3 * d.a) ** 2
+    h_term = (3 * math.sqrt(3) * d.h_o / (2 * d.H)) ** 2
+    rhs = h_term + (1 + 3 * d.a) ** 2
     out.append(
         Claim(
             "C15",
@@ -239,7 +266,8 @@ def numeric_claims(design=None) -> list[Claim]:
             f"lhs {lhs:.3f} >= rhs {rhs:.3f}",
             _v(lhs >= rhs),
             f"With the preset a = {d.a:g}; slip before tipping: omega_sl_min "
-            f"{w_sl / RPM:.1f} rpm < omega_tip {rng.tip.omega / RPM:.1f} rpm.",
+            f"{w_sl / RPM:.1f} rpm < omega_tip {rng.tip.omega / RPM:.1f} rpm."
+            + _motion_before_tipping(d, lhs, h_term),
         )
     )
     return out

@@ -222,13 +222,24 @@ def eq10(P: dict) -> list[Row]:
             " (pivot edge AC at x = H/3): weight arm H/3, motor arm H/3 + d2, as printed; but the"
             " drive sqrt(3) m r omega^2 sin(theta) at height h_o unloads B, so the h_o term has the"
             " opposite sign: the print is the derived form with theta -> -theta (the reverse"
-            " command). The text's 'f_az and f_cz reduced to zero, moments about B' describes the"
+            " command). Which sense pair the paper calls +x it does not say, but (7) fixes theta:"
+            " (7) as printed is the +x command's (the drive along the motion for sin(theta) > 0)"
+            " and not the reverse command's, so (7) and (10) as printed cannot both hold for one"
+            " command, whichever pair is called +x."
+            " The text's 'f_az and f_cz reduced to zero, moments about B' describes the"
             " vertex-B tipping (A and C lift together; arms 2H/3 and 2H/3 - d2), which is less"
             " critical (see (12)). The minimum over theta, (12), is the same for both signs.",
             [
                 (
                     "derived with theta -> -theta equals the print",
                     simplifies_to_zero(e10["omega_tip2"].subs(theta, -theta) - p10),
+                ),
+                (
+                    "(7) as printed is the derived (7) of the same command, not of the reverse one",
+                    simplifies_to_zero(D.eq7()["omega_sl2"] - sq(P["7"]["expr"]))
+                    and not simplifies_to_zero(
+                        D.eq7()["omega_sl2"].subs(theta, -theta) - sq(P["7"]["expr"])
+                    ),
                 ),
                 (
                     "N_A = N_C for the +x command (A and C lift together: vertex B)",
@@ -346,7 +357,11 @@ def eq13(P: dict) -> list[Row]:
             sp.Ge(lhs, rhs),
             e13["ratio4"] - lhs / rhs,
             "Compared in the normal form 'lhs/rhs >= 1': (omega_tip_min/omega_sl_min)^4 from (9)"
-            " and (12) equals the print's lhs/rhs.",
+            " and (12) equals the print's lhs/rhs. (13) ensures slip before tipping, as the text"
+            " says, not motion before tipping: the net step starts only at omega_onset, above"
+            " omega_sl_min, which (13) does not compare with the tipping speed (claim C15 gives"
+            " the offset ratio a up to which a design with the given r, m, M, h_o, mu moves"
+            " before it tips, and the one up to which (13) holds).",
             [],
             P["13"]["latex"],
         )
