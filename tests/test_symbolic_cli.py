@@ -174,3 +174,30 @@ def test_c15_says_where_13_stops_ensuring_motion():
         rng = operating_range(d.replace(a=a), "translation", 0.0)
         assert bool(rng.feasible) is moves, a
         assert condition13(a) > 0  # (13) holds on both sides
+
+
+def test_c7_s_rotation_example_lies_within_the_margin_of_lift_off_whatever_a():
+    """The paper's 2196 rpm rotation example is 99 % of the rotation's lift-off speed, which
+    r, m and M set (a and I do not enter): C7's note says so with the limit's speed, the same
+    for a = 0.03 and twice the inertia, and it is the speed at which the mean normal load's
+    drives reach the weight (closed form, against the model's lift-off root)."""
+    import math
+    import re
+
+    from vibro_design.design import paper_design
+    from vibro_design.symbolic.claims import numeric_claims
+
+    d = paper_design()
+    speeds = []
+    for dd in (d, d.replace(a=0.03), d.replace(I=2 * d.inertia)):  # a and I do not enter
+        (c7,) = [c for c in numeric_claims(dd) if c.id == "C7"]
+        m = re.search(r"2196 rpm is ([\d.]+)% of the design's rotation limit, lift-off at"
+                      r" ([\d.]+) rpm", c7.note)  # fmt: skip
+        assert m, c7.note
+        speeds.append(float(m[2]))
+        assert float(m[1]) == pytest.approx(100 * 2196 / float(m[2]), abs=0.05)
+    # the second route: the three vertical drives 3 m r omega^2 reach the weight (M + 3 m) g
+    # (the paper's (14) omega_ip, which the errata call a lift-off), in closed form
+    w_hop = math.sqrt(d.g * (3 + d.M / d.m) / (3 * d.r)) * 30 / math.pi
+    assert speeds == pytest.approx([w_hop] * 3, abs=0.05)
+    assert "no operating range" in c7.note

@@ -7,7 +7,7 @@ subexpressions eliminated. Each function takes an optional back end `_f` (defaul
 numpy; pass the casadi module for symbolic CasADi evaluation).
 """
 
-SOURCE_HASH = "3ec19cce601f2d94"
+SOURCE_HASH = "15e0644fbbdc118e"
 ARGS = {
     'excess': ('s', 'th', 'A', 'B', 'muW', 'mu'),
     'G': ('s', 'th0', 'th', 'A', 'B', 'muW', 'mu'),

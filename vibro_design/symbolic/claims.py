@@ -54,6 +54,32 @@ def _omega_for_step(d, target, mode):
     return brent(f, lo, hi, xtol=1e-10)
 
 
+def _rotation_example_margin(d) -> str:
+    """C7's sentence that holds whatever a: the paper's 2196 rpm against the rotation's
+    first limit (lift-off for the paper's design, which r, m and M set, not a or I) and
+    whether the default margin leaves the rotation an operating range."""
+    from ..limits import limit_words, operating_range
+
+    rng = operating_range(d, "rotation")
+    w_lim = float(rng.first_limit)
+    if not math.isfinite(w_lim):
+        return ""
+    share = 2196 * RPM / w_lim
+    words = limit_words(rng.limited_by)
+    from .. import fmt
+
+    margin = fmt.percent(rng.margin)
+    tail = (
+        f"the default {margin} margin leaves the rotation no operating range (`range`)"
+        if not bool(rng.feasible)
+        else f"inside the operating range at the default {margin} margin"
+    )
+    return (
+        f" Whatever a: 2196 rpm is {fmt.percent(share, 1)} of the design's rotation limit,"
+        f" {words} at {w_lim / RPM:.1f} rpm; {tail}."
+    )
+
+
 def _motion_before_tipping(d, lhs: float, h_term: float) -> str:
     """C15's sentence on what (13) does not ensure: the offset ratio a up to which (13)
     holds with the design's other values, a_13 = (sqrt(lhs - h_term) - 1) / 3 (at most
@@ -203,7 +229,7 @@ def numeric_claims(design=None) -> list[Claim]:
             f"{w02 / RPM:.2f} rpm with a = {d.a:g}",
             "undetermined",
             "The paper gives no a; the preset's a = 0.078 is calibrated on this very figure, so it"
-            " is not an independent check.",
+            " is not an independent check." + _rotation_example_margin(d),
         )
     )
     out.append(
@@ -211,7 +237,8 @@ def numeric_claims(design=None) -> list[Claim]:
             "C8",
             "Sec. VII",
             "maximum step about 40 µm, maximum average velocity about 1.5 mm/s",
-            f"just below {rng.limited_by} ({w_top / RPM:.0f} rpm): {s_top * 1e6:.1f} µm, "
+            f"just below {limit_words(rng.limited_by)} ({w_top / RPM:.0f} rpm): "
+            f"{s_top * 1e6:.1f} µm, "
             f"{v_top * 1e3:.2f} mm/s",
             _v(abs(s_top / 40e-6 - 1) < 0.1 and abs(v_top / 1.5e-3 - 1) < 0.1),
             "'About' taken as within 10 %. The printed pair implies 1.5 mm/s / 40 µm = 37.5 Hz ="
