@@ -298,21 +298,24 @@ def test_the_shared_phase_reference_brings_and_holds_designed_offsets():
 RPM = math.pi / 30
 
 
-@pytest.mark.parametrize("rpm", [1000, 1100, 1200, 1390, 1450, 2250])
+@pytest.mark.parametrize("rpm", [600, 800, 900, 1000, 1100, 1200, 1390, 1450, 2250])
 def test_the_default_loop_holds_the_speed_where_the_encoders_lag_limits_it(rpm):
     """The default gains put the crossover at f_s / 40 (50 Hz) whatever the speed; a 12-count
     encoder's estimate lags by one edge interval, and from 1000 rpm (fed back) to ~1450 rpm
     that took the whole phase margin: motor-only, exact model, the largest speed error was
     98.6 % at 1000 rpm, 73.6 % at 1100, 18.7 % at 1390, 0.75 % at 1450 over the last 0.3 s
     of a 1 s hold. The crossover limited by the lag (omega_c tau <= pi / 4) holds them all
-    below 0.1 %, as it holds 2250 rpm, where the rule is unchanged; 0.3 % at 1000 rpm, where
-    the edges come exactly the 10 samples apart that the feedback waits for (measured
-    0.16 %: the estimate in and out of the feedback)."""
+    below 0.1 %, as it holds 2250 rpm, where the rule is unchanged. Below 1000 rpm the
+    edges came more than the 10 samples apart that the feedback waited for, so it never
+    came: the feed-forward alone drifted (107 % at 800 rpm on the paper's platform, 2.95 %
+    at 900); the estimate is now fed back within 1.25 edge intervals of the command, and
+    600-1000 rpm hold below 0.1 % too (1000 rpm had 0.16 %, the estimate in and out of the
+    feedback at exactly 10 samples)."""
     w = rpm * RPM
     kins, state, c, ref = _run(SpeedControl(), _ramp_hold(w, 1.0, n_ramp=0.1))
     tt = np.linspace(0.8, 1.1, 20000)
     om = kins[1](tt)[1][:, 2]
-    assert np.max(np.abs(om / w - 1)) < (3e-3 if rpm == 1000 else 1e-3)
+    assert np.max(np.abs(om / w - 1)) < 1e-3
 
 
 def test_the_default_rule_limits_the_crossover_by_the_phase_margin():

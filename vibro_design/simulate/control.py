@@ -71,8 +71,11 @@ phase, the feed-forward the in-turn ripple). With 12 counts at 2 kHz it binds be
 rpm (:meth:`SpeedControl.lag_limited_below`), the gains falling in proportion to the
 commanded speed (kp, k_phase as omega_c; ki as omega_c^2); above, the rule is the sample
 rate's alone, unchanged. The gains follow the reference's speed sample by sample (ramps
-included); the estimate is fed back, as before, once edges come within ``VALID_SAMPLES``
-samples (below that, 950 rpm with 12 counts at 2 kHz, the feed-forward alone). Explicit
+included); the estimate is fed back once edges come within ``VALID_SAMPLES`` samples or
+``VALID_INTERVALS`` edge intervals of the commanded speed, whichever is longer
+(:meth:`.sensor.EncoderEstimator.expect`): the feedback whose crossover the lag limits
+takes the estimate at any speed, where before it waited for edges within 10 samples and
+below 1000 rpm never came (the feed-forward alone drifted: 107 % at 800 rpm). Explicit
 gains (``kp``, ``ki``, ``k_phase`` given, e.g. from ``vibro-design tune``, which searches
 around this rule at its slowest speed, :mod:`.tune`) are applied as given.
 """

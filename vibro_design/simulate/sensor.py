@@ -17,8 +17,12 @@ speed omega at every sample instant (vectorised over a batch of motors):
     growing phase error). When no edge comes for longer than the
     last interval the speed is bounded by one count over the time since the last edge.
     The estimate is *valid* (fed back) once two edges have come less than ``VALID_SAMPLES``
-    sample periods apart, and the last one no longer ago than that; at lower speeds the
-    drive runs on its feed-forward alone.
+    sample periods apart, and the last one no longer ago than that. With the default
+    (scheduled) gains, whose crossover the same lag limits (:func:`.control.crossover`),
+    the limit is instead ``VALID_INTERVALS`` edge intervals of the commanded speed where
+    that is longer (below 1250 rpm with 12 counts at 2 kHz), so that the estimate is fed
+    back once the shaft runs within 80 % of the command. Before that the drive runs on its
+    feed-forward alone.
 ``BackEMF(noise)``
     The back-EMF estimate (V - R i) / k: the instantaneous speed plus Gaussian noise of RMS
     ``noise`` [rad/s]; the angle is its trapezoidal integral from the known start (it drifts
@@ -41,8 +45,11 @@ from ..errors import InputError
 
 TWO_PI = 2.0 * math.pi
 #: the encoder's speed estimate feeds the loop once its edges come at least every this many
-#: samples (before that, at low speed, the drive runs on its feed-forward alone)
+#: samples (before that, at low speed, the drive runs on its feed-forward alone) ...
 VALID_SAMPLES = 10
+#: ... or, for a commanded speed whose edges come less often, within this many of its edge
+#: intervals (:meth:`EncoderEstimator.expect`)
+VALID_INTERVALS = 1.25
 
 
 @dataclass(frozen=True)
@@ -213,6 +220,7 @@ class EncoderEstimator:
 
     def __init__(self, sensor: Encoder, theta0, t0, rng, Ts):
         self.delta = TWO_PI / sensor.counts
+        self.Ts = Ts
         self.max_interval = VALID_SAMPLES * Ts
         self.dt_clock = 1.0 / sensor.clock_hz
         self.jitter = sensor.jitter
@@ -227,6 +235,15 @@ class EncoderEstimator:
         self.n_edges = np.zeros(n, int)
         # the last edge seen at the previous sample (M/T method: several edges per sample)
         self.st, self.sth, self.sr = np.full(n, np.nan), np.full(n, np.nan), np.zeros(n)
+
+    def expect(self, omega: float) -> None:
+        """The commanded speed of the coming segment [rad/s] (its largest): the estimate is
+        valid with edges up to ``VALID_INTERVALS`` of its edge intervals apart, or
+        ``VALID_SAMPLES`` samples, whichever is longer."""
+        lim = VALID_SAMPLES * self.Ts
+        if omega > 0.0:
+            lim = max(lim, VALID_INTERVALS * self.delta / omega)
+        self.max_interval = lim
 
     def _stamp(self, t):
         if self.jitter:

@@ -223,6 +223,11 @@ def run_loop(
     seg_ref = reference.piece(t0)
     w_ref = np.abs(np.asarray(seg_ref.w0)).max(initial=0.0)
     w_ref = max(w_ref, np.abs(np.asarray(seg_ref.w1)).max(initial=0.0))
+    # the encoder's estimate is fed back at the command's edge rate where the gains follow
+    # the sensor's lag (the default rule's, scheduled); explicit gains keep the fixed limit
+    expect = getattr(est, "expect", None)
+    if expect is not None:
+        expect(w_ref if getattr(law, "scheduled", False) else 0.0)
     t = t0
     eps = 1e-12 * max(Ts, t1 - t0)
     while t < t1 - eps:
