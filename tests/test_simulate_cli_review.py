@@ -478,3 +478,35 @@ def test_a_speed_that_ran_away_is_said_so_not_printed_as_a_dash():
     label, text = held_row({"steady_time_s": 0.5, "speed_error_max_rad_s": float("nan")}, 0.5)
     assert text.startswith("NO: largest steady error not finite (the speed ran away)"), text
     assert "— rad/s" not in text
+
+
+def test_the_one_cycle_panel_marks_the_events_inside_it(tmp_path, capsys, monkeypatch):
+    """A run that goes on through its events (--on-event continue) drew its last cycle,
+    which held a lift-off and a tipping, with no mark and a title that read as a clean
+    cycle; the first panel's label ran off the axes' left edge. Now each event inside the
+    cycle is a dotted line there and the title says which, and the first event's label
+    stays inside its panel."""
+    from vibro_design.simulate import plots
+
+    figs, save = [], plots.save_figure
+
+    def spy(fig, path, *a, **k):
+        figs.append(fig)
+        return save(fig, path, *a, **k)
+
+    monkeypatch.setattr(plots, "save_figure", spy)
+    png = tmp_path / "v.png"
+    code, _, err = _cli(capsys, monkeypatch, "--voltage", "0.8V", "--on-event", "continue",
+                        "--duration", "0.3s", "--plot", str(png))  # fmt: skip
+    assert code == 3 and "outside the model's validity: tipping" in err, err  # and said so
+    fig = figs[0]
+    a3 = fig.axes[2]
+    title = a3.get_title()
+    assert title.startswith("One cycle (the last complete one)"), title
+    n = int(re.search(r"\n(\d+) events? in it \(dotted\): ", title)[1])
+    dotted = [ln for ln in a3.get_lines() if ln.get_linestyle() == ":"]
+    assert n >= 1 and len(dotted) == n
+    fig.canvas.draw()
+    (label,) = fig.axes[0].texts
+    bb, ab = label.get_window_extent(), fig.axes[0].get_window_extent()
+    assert ab.x0 <= bb.x0 and bb.x1 <= ab.x1, (bb, ab)

@@ -91,13 +91,17 @@ def _event_marks(res, axes, t_scale=1e3) -> str | None:
             a.axvline(e.t * t_scale, color="k", lw=0.9, ls=":")
     e = res.events[0]
     label = f"{e.kind} of {''.join(e.supports)} at {e.t * 1e3:.1f} ms"
+    n = len(res.events)
+    more = f" (1 of {n} events)" if n > 1 else ""
+    lo, hi = axes[0].get_xlim()
+    left = e.t * t_scale < 0.5 * (lo + hi)  # the text on the side with room
     axes[0].annotate(
-        label + (" (the run stopped)" if res.stopped else ""),
+        label + (" (the run stopped)" if res.stopped else more),
         xy=(e.t * t_scale, 1.0),
         xycoords=("data", "axes fraction"),
-        xytext=(-4, -4),
+        xytext=(4 if left else -4, -4),
         textcoords="offset points",
-        ha="right",
+        ha="left" if left else "right",
         va="top",
         fontsize="small",
     )
@@ -113,6 +117,21 @@ def _window(res, tr):
     t0, t1 = float(tr["t"].iloc[0]), float(tr["t"].iloc[-1])
     why = f"until {res.events[0].kind}" if res.events else "no complete cycle"
     return t0, t1, f"The run's first {(t1 - t0) * 1e3:.1f} ms ({why})"
+
+
+def _window_events(res, ax, t0: float, t1: float) -> str:
+    """Mark the events inside the window [t0, t1] [s] on its panel (dotted lines, time from
+    the window's start in ms) and return the title's note of them ("" when none)."""
+    if not len(res.cycles):
+        return ""  # the window is the run up to its end or event, which its title names
+    inside = [e for e in res.events if t0 <= e.t <= t1]
+    for e in inside:
+        ax.axvline((e.t - t0) * 1e3, color="k", lw=0.9, ls=":")
+    if not inside:
+        return ""
+    kinds = sorted({f"{e.kind} of {''.join(e.supports)}" for e in inside})
+    n = len(inside)
+    return f"\n{n} event{'s' if n > 1 else ''} in it (dotted): {', '.join(kinds)}"
 
 
 def _legend_right(ax) -> None:
@@ -192,7 +211,7 @@ def fig7(
     a3.plot(tc, -lim, "--", color="0.4", lw=0.9)
     a3.set_xlabel("time from the window's start [ms]")
     a3.set_ylabel("force along the motion axis [N]")
-    a3.set_title(f"{what}: actuation against friction")
+    a3.set_title(f"{what}: actuation against friction" + _window_events(res, a3, t0, t1))
     v = (one["vx"] * e[0] + one["vy"] * e[1]).to_numpy() * 1e3
     _rate_axis(a3, tc, v, "CM velocity", "CM velocity along the axis [mm/s]")
     where = f"translation along {direction:g}°" if direction is not None else "translation"
@@ -273,7 +292,7 @@ def fig_rotation(res, design, axes=None, command: str | None = None, omega=None)
     a3.plot(tc, -lim * 1e3, "--", color="0.4", lw=0.9)
     a3.set_xlabel("time from the window's start [ms]")
     a3.set_ylabel("yaw moment [mN m]")
-    a3.set_title(f"{what}: actuation against friction")
+    a3.set_title(f"{what}: actuation against friction" + _window_events(res, a3, t0, t1))
     v = one["psi_dot"].to_numpy() * 1e3
     _rate_axis(a3, tc, v, "yaw rate", "yaw rate [mrad/s]")
     if axes is None:
