@@ -236,14 +236,14 @@ class EncoderEstimator:
         # the last edge seen at the previous sample (M/T method: several edges per sample)
         self.st, self.sth, self.sr = np.full(n, np.nan), np.full(n, np.nan), np.zeros(n)
 
-    def expect(self, omega: float) -> None:
-        """The commanded speed of the coming segment [rad/s] (its largest): the estimate is
-        valid with edges up to ``VALID_INTERVALS`` of its edge intervals apart, or
-        ``VALID_SAMPLES`` samples, whichever is longer."""
-        lim = VALID_SAMPLES * self.Ts
-        if omega > 0.0:
-            lim = max(lim, VALID_INTERVALS * self.delta / omega)
-        self.max_interval = lim
+    def expect(self, omega) -> None:
+        """The commanded speed of each motor over the coming segment [rad/s] (its largest;
+        0: none): the estimate is valid with edges up to ``VALID_INTERVALS`` of its edge
+        intervals apart, or ``VALID_SAMPLES`` samples, whichever is longer."""
+        omega = np.abs(np.asarray(omega, float))
+        with np.errstate(divide="ignore"):
+            own = np.where(omega > 0.0, VALID_INTERVALS * self.delta / omega, 0.0)
+        self.max_interval = np.maximum(VALID_SAMPLES * self.Ts, own)
 
     def _stamp(self, t):
         if self.jitter:

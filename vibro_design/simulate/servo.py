@@ -227,7 +227,9 @@ def run_loop(
     # the sensor's lag (the default rule's, scheduled); explicit gains keep the fixed limit
     expect = getattr(est, "expect", None)
     if expect is not None:
-        expect(w_ref if getattr(law, "scheduled", False) else 0.0)
+        w_each = np.maximum(np.abs(np.asarray(seg_ref.w0, float)),
+                            np.abs(np.asarray(seg_ref.w1, float)))  # fmt: skip
+        expect(w_each if getattr(law, "scheduled", False) else np.zeros_like(w_each))
     t = t0
     eps = 1e-12 * max(Ts, t1 - t0)
     while t < t1 - eps:
