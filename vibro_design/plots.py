@@ -134,6 +134,15 @@ def one_cycle(
     }
 
 
+def angle_mark(theta: float, name: str) -> tuple[float, str]:
+    """Where a phase angle [rad] is marked on the 0-360 deg axis of :func:`phase_plot`
+    [deg], and its label: an angle of the next revolution (theta2 or theta3 may exceed
+    360 deg, README "cycle") is drawn wrapped and labelled so ("θ₃ − 360°")."""
+    turns = math.floor(theta / TWO_PI)
+    x = math.degrees(theta - turns * TWO_PI)
+    return x, (name if turns == 0 else f"{name} − {360 * turns}°")
+
+
 def phase_plot(d: Design, omega: float, mode: str = "translation", ax=None):
     """One steady cycle as in the paper's Fig. 7 (plot 3): drive and friction forces against
     the Coulomb limit, and the velocity on a second axis. Returns the figure."""
@@ -164,12 +173,23 @@ def phase_plot(d: Design, omega: float, mode: str = "translation", ax=None):
     ax.set_ylim(-fmax, fmax)
     if vmax > 0:
         ax2.set_ylim(-1.25 * vmax * 1.0, 1.25 * vmax * 1.0)
+    marks: list[list] = []  # [x [deg], label]; marks within 2 deg share one label
     for key, name in (("theta1", "θ₁"), ("theta2", "θ₂"), ("theta3", "θ₃")):
         t = tr[key]
         if math.isfinite(t):
-            x = math.degrees(math.fmod(t, TWO_PI))
-            ax.axvline(x, color="0.5", lw=0.6, ls=":")
-            ax.text(x, fmax * 0.93, name, ha="center", va="top", fontsize=8, color="0.3")
+            x, name = angle_mark(t, name)
+            same = next((m for m in marks if abs(m[0] - x) < 2.0), None)
+            if same is None:
+                marks.append([x, name])
+            else:  # a continuous cycle: theta3 = theta1 + 360 deg
+                same[1] += f" = {name}"
+    for x, name in marks:
+        ax.axvline(x, color="0.5", lw=0.6, ls=":")
+        # a wrapped angle's longer label one row lower, clear of its neighbours' and inside
+        # the axes near its ends
+        y = fmax * (0.8 if "360°" in name else 0.93)
+        ha = "left" if x < 20 else "right" if x > 340 else "center"
+        ax.text(x, y, name, ha=ha, va="top", fontsize=8, color="0.3")
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
     ax.legend(
@@ -239,6 +259,30 @@ def _mark_limits(ax, rng: OperatingRange, first: float, lo: float, hi: float) ->
         )
 
 
+#: the display units of :func:`step_velocity_plot`, by (quantity, mode): (the smallest value
+#: the unit shows [SI], unit, factor), largest first. A curve switches to the next unit when
+#: its largest value falls below 0.01 of the unit, as :func:`vibro_design.fmt.speed` does
+#: (ticks of 0.00025 mrad were unreadable; the paper's 0.4 mrad stays in mrad)
+UNITS = {
+    ("step", "translation"): ((1e-8, "µm", 1e6), (0.0, "nm", 1e9)),
+    ("step", "rotation"): ((1e-5, "mrad", 1e3), (1e-8, "µrad", 1e6), (0.0, "nrad", 1e9)),
+    ("velocity", "translation"): ((1e-5, "mm/s", 1e3), (1e-8, "µm/s", 1e6), (0.0, "nm/s", 1e9)),
+    ("velocity", "rotation"): ((1e-5, "mrad/s", 1e3), (1e-8, "µrad/s", 1e6), (0.0, "nrad/s", 1e9)),
+}
+
+
+def display_unit(values, quantity: str, mode: str) -> tuple[str, float]:
+    """The unit a curve of ``values`` [SI: m, rad, m/s, rad/s] is drawn in, and its factor:
+    the largest of :data:`UNITS` that its largest finite value reaches (the first for a
+    curve that is zero or empty)."""
+    units = UNITS[(quantity, mode)]
+    v = np.abs(np.asarray(values, float))
+    top = float(np.max(v[np.isfinite(v)])) if np.any(np.isfinite(v)) else 0.0
+    if top <= 0.0:
+        return units[0][1:]
+    return next((u, f) for lim, u, f in units if top >= lim)
+
+
 def step_velocity_plot(
     d: Design,
     mode: str = "translation",
@@ -259,19 +303,22 @@ def step_velocity_plot(
     fig, ax = _axes(ax)
     rng = rng or operating_range(d, mode)
     first = min(rng.limits.values())
-    lo = 0.95 * rng.omega_sl_min
+    sl = rng.omega_sl_min
     hi = min(first, rng.omega_hop)
+    # from a little below the slip onset; zoomed in where the slip onset lies close to the
+    # first limit (the whole curve within a few rpm below it)
+    lo = max(0.95 * sl, sl - 0.25 * (hi - sl)) if sl < hi else 0.95 * sl
     if not (math.isfinite(lo) and lo < hi):  # no slip before the first limit: the speeds up to
         lo = 0.5 * hi  # it (the box of _mark_limits says why)
     end = hi + 0.04 * (hi - lo)  # room beyond the first limit for its line
     w = np.linspace(lo, hi, n, endpoint=False)
     c = cycle(d, w, mode)
     lin = mode == "translation"
+    y = c.step if quantity == "step" else c.velocity
+    unit, f = display_unit(y, quantity, mode)
     if quantity == "step":
-        y, (unit, f) = c.step, (("µm", 1e6) if lin else ("mrad", 1e3))
         label = "net step per cycle" if lin else "net rotation per cycle"
     else:
-        y, (unit, f) = c.velocity, (("mm/s", 1e3) if lin else ("mrad/s", 1e3))
         label = "average velocity" if lin else "average angular velocity"
     ax.plot(w * RPM, y * f, color="C0", lw=1.6)
     if rng.feasible:
@@ -301,6 +348,9 @@ def step_velocity_plot(
     ax.set_xlabel("motor speed ω [rpm]")
     ax.set_ylabel(f"{label} [{unit}]")
     ax.set_xlim(lo * RPM, end * RPM)
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(7, steps=[1, 2, 5, 10]))  # a zoomed axis: "2215"
     ax.set_ylim(bottom=0.0)
     ax.grid(alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
@@ -368,43 +418,18 @@ def base_plot(d: Design, ax=None):
 
 
 # ---------------------------------------------------------------------------------- front
-def front_plot(
-    speed,
-    resolution,
-    ax=None,
-    paper: tuple[float, float] | None = None,
-    label: str = "Pareto front",
-    design: tuple[float, float] | None = None,
-    design_label: str = "this design",
-):
-    """Speed [m/s] against resolution [m], both log scales, drawn in mm/s and nm.
+#: the legend label of the paper's design on a front
+PAPER_LABEL = "paper's design (Table 2, r = 2 mm)"
+#: the marker of each design a front figure marks: (marker, colour, size)
+_MARKS = {"paper": ("*", "C3", 12), "design": ("D", "k", 7)}
 
-    ``paper`` and ``design`` are (speed, resolution) pairs [m/s, m]: the paper's design
-    (a star) and the design a report is about (a diamond), each marked when given and
-    finite. Returns the figure.
-    """
-    fig, ax = _axes(ax)
-    s = np.asarray(speed, float)
-    r = np.asarray(resolution, float)
-    o = np.argsort(r)
-    ax.plot(r[o] * 1e9, s[o] * 1e3, "o-", ms=4, label=label)
-    marks = (
-        (paper, "*", "C3", 12, "paper's design (Table 2, r = 2 mm)"),
-        (design, "D", "k", 7, design_label),
-    )
-    for point, marker, color, size, text in marks:
-        if point is not None and all(math.isfinite(v) for v in point):
-            ax.plot(
-                point[1] * 1e9,
-                point[0] * 1e3,
-                marker,
-                color=color,
-                mfc="none" if marker == "D" else color,
-                mew=1.4,
-                ms=size,
-                label=text,
-                zorder=5,
-            )
+
+def front_axes(ax, worst_case: bool = False, margin: float | None = None,
+               delta_omega: float | None = None) -> None:  # fmt: skip
+    """A front's axes: resolution [nm] and speed [mm/s] on log scales, labelled with what
+    they show: the nominal values, or (``worst_case``) the worst cases over a study's
+    tolerances; ``margin`` [-] and ``delta_omega`` [rad/s], the settings behind them,
+    when known."""
     from matplotlib.ticker import FuncFormatter
 
     def plain(v, _pos):
@@ -419,8 +444,81 @@ def front_plot(
     for axis in (ax.xaxis, ax.yaxis):
         axis.set_major_formatter(FuncFormatter(plain))
         axis.set_minor_formatter(FuncFormatter(minor))
-    ax.set_xlabel("resolution: step at ω_onset + Δω [nm]")
-    ax.set_ylabel("speed: velocity at ω_max [mm/s]")
+    dw = "Δω" if delta_omega is None else f"{delta_omega * RPM:g} rpm"
+    at = "" if margin is None else f" (margin {margin:.0%})"
+    if worst_case:
+        ax.set_xlabel(f"worst-case resolution: largest step at ω_onset + {dw} [nm]")
+        ax.set_ylabel(f"worst-case speed{at} [mm/s]")
+    else:
+        ax.set_xlabel(f"resolution: step at ω_onset + {dw} [nm]")
+        ax.set_ylabel(f"speed: velocity at ω_max{at} [mm/s]")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
+
+
+def mark_design(ax, point, kind: str, label: str, fails: bool = False) -> None:
+    """Mark one design on a front: ``point`` (speed [m/s], resolution [m]) as a star
+    (``kind="paper"``) or a diamond (``"design"``), filled, or hollow when it ``fails``
+    what the front's designs meet (``label`` says why); a point that is None, not finite or
+    not positive (the design has no such value) is not drawn, and listed in the legend when
+    it fails."""
+    marker, color, size = _MARKS[kind]
+    hollow = fails or marker == "D"
+    style = dict(color=color, mfc="none" if hollow else color, mew=1.4, ms=size, zorder=5)
+    if point is not None and all(math.isfinite(v) and v > 0 for v in point):  # log axes
+        ax.plot(point[1] * 1e9, point[0] * 1e3, marker, label=label, **style)
+    elif fails:
+        ax.plot([], [], marker, ls="none", label=label, **style)
+
+
+def front_legend(ax, wrap: int = 90) -> None:
+    """The legend of a front, below the axes (where it covers no point), its labels wrapped
+    at ``wrap`` characters; two columns when every label is short."""
+    import textwrap
+
+    handles, labels = ax.get_legend_handles_labels()
+    ncol = 2 if max(map(len, labels), default=0) <= 40 else 1
+    labels = [textwrap.fill(t, wrap, break_on_hyphens=False) for t in labels]
+    ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16),
+              ncol=ncol, frameon=False)  # fmt: skip
+
+
+def front_plot(
+    speed,
+    resolution,
+    ax=None,
+    paper: tuple[float, float] | None = None,
+    label: str = "Pareto front",
+    design: tuple[float, float] | None = None,
+    design_label: str = "this design",
+    *,
+    paper_label: str = PAPER_LABEL,
+    paper_fails: bool = False,
+    design_fails: bool = False,
+    worst_case: bool = False,
+    margin: float | None = None,
+    delta_omega: float | None = None,
+    legend: bool = True,
+):
+    """Speed [m/s] against resolution [m], both log scales, drawn in mm/s and nm.
+
+    ``paper`` and ``design`` are (speed, resolution) pairs [m/s, m]: the paper's design
+    (a star) and the design a report is about (a diamond), each marked when given
+    (:func:`mark_design`; hollow when it ``_fails`` what the front's designs meet).
+    ``worst_case``, ``margin`` [-], ``delta_omega`` [rad/s]: what the speeds and
+    resolutions are (:func:`front_axes`); the marks must be the same measure. ``legend``:
+    draw the legend (:func:`front_legend`; off to add more fronts first). Returns the
+    figure.
+    """
+    fig, ax = _axes(ax)
+    s = np.asarray(speed, float)
+    r = np.asarray(resolution, float)
+    o = np.argsort(r)
+    ax.plot(r[o] * 1e9, s[o] * 1e3, "o-", ms=4, label=label)
+    if paper is not None:
+        mark_design(ax, paper, "paper", paper_label, paper_fails)
+    if design is not None:
+        mark_design(ax, design, "design", design_label, design_fails)
+    front_axes(ax, worst_case, margin, delta_omega)
+    if legend:
+        front_legend(ax)
     return fig

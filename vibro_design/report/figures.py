@@ -30,36 +30,68 @@ def _save(fig, folder: Path, name: str, design: str, title: str) -> str:
     return path.name
 
 
+def study_measure(n: dict) -> dict:
+    """How a study's front points were measured, from its ``study.json`` (the folder of
+    ``n["study"]``): ``delta_omega`` [rad/s], ``margin`` [-], ``uncertainty`` (the JSON of
+    its tolerances, None for a nominal front) and ``require`` (the other modes its designs
+    must have). Where the file does not say, the report's settings and a nominal front."""
+    import json
+
+    try:
+        summary = json.loads((Path(n["study"]["folder"]) / "study.json").read_text())
+    except (KeyError, OSError, ValueError):
+        summary = {}
+    model = (summary.get("study") or {}).get("model") or {}
+    space = summary.get("space") or {}
+    unc = space.get("uncertainty")
+    return {
+        "delta_omega": float(model.get("delta_omega", n["settings"]["delta_omega_rad_s"])),
+        "margin": float(model.get("margin", n["settings"]["margin"])),
+        "uncertainty": json.dumps(unc, sort_keys=True) if unc else None,
+        "require": tuple((space.get("requirements") or {}).get("require") or ()),
+    }
+
+
 def _front(d: Design, n: dict, ax) -> None:
-    """The study's front (one curve per sweep value), the paper's design and this one."""
+    """The study's front (one curve per sweep value), the paper's design and this one, the
+    two designs measured as the front's points are (:func:`study_measure`,
+    :func:`vibro_design.study.plots.design_mark`: a robust front's worst cases over its
+    tolerances at its margin), marked hollow where they fail its requirement."""
     import numpy as np
 
     from .. import plots
+    from ..design import paper_design
+    from ..study.plots import _LABEL, design_mark, mark_label
 
     st = n["study"]
-    pp = n["paper_point"]
-    paper = (pp["speed_m_s"], pp["resolution_m"])
-    tr = n["range"]["translation"]
-    shown = tr["feasible"] and not n["design"]["is_paper"]  # the paper's is the star
-    this = (tr["velocity_max_m_s"], tr["resolution_m"]) if shown else None
-    label = f"this design ({d.name})" if d.name else "this design"
-    if not st["sweep"]:
-        plots.front_plot(
-            st["speed_m_s"], st["resolution_m"], ax=ax, paper=paper, design=this, design_label=label
-        )
-        return
-    vals = np.asarray(st["sweep_values"], float)
-    for k, v in enumerate(dict.fromkeys(vals.tolist())):
-        sel = vals == v
-        plots.front_plot(
-            np.asarray(st["speed_m_s"])[sel],
-            np.asarray(st["resolution_m"])[sel],
-            ax=ax,
-            paper=paper if k == 0 else None,
-            design=this if k == 0 else None,
-            design_label=label,
-            label=f"{st['sweep'].removeprefix('sweep_')} = {v:.4g}",
-        )
+    how = study_measure(n)
+    args = (how["delta_omega"], how["margin"], how["uncertainty"], how["require"])
+    fronts = [(None, np.asarray(st["speed_m_s"], float), np.asarray(st["resolution_m"], float))]
+    if st["sweep"]:
+        vals = np.asarray(st["sweep_values"], float)
+        name = st["sweep"].removeprefix("sweep_")
+        fronts = [
+            (
+                f"{_LABEL.get(name, name)} = {v:.4g}",
+                fronts[0][1][vals == v],
+                fronts[0][2][vals == v],
+            )
+            for v in dict.fromkeys(vals.tolist())
+        ]
+    axes = dict(worst_case=how["uncertainty"] is not None, margin=how["margin"],
+                delta_omega=how["delta_omega"])  # fmt: skip
+    for label, speed, resolution in fronts:
+        plots.front_plot(speed, resolution, ax=ax, label=label or "Pareto front", legend=False,
+                         **axes)  # fmt: skip
+    pm = design_mark(paper_design(), *args)
+    plots.mark_design(ax, (pm["speed"], pm["resolution"]), "paper",
+                      mark_label(plots.PAPER_LABEL, pm), bool(pm["fails"]))  # fmt: skip
+    if not n["design"]["is_paper"]:  # the paper's is the star
+        dm = design_mark(d, *args)
+        name = f"this design ({d.name})" if d.name else "this design"
+        plots.mark_design(ax, (dm["speed"], dm["resolution"]), "design", mark_label(name, dm),
+                          bool(dm["fails"]))  # fmt: skip
+    plots.front_legend(ax)
 
 
 def _histogram_entries(rob: dict, mode: str) -> list[dict]:
@@ -141,7 +173,7 @@ def make_figures(d: Design, n: dict, folder: str | Path) -> dict[str, str]:
         if rob.get("available"):
             out.update(_robust_figures(rob, folder, name))
         if n["study"].get("available"):
-            fig, axs = _figure((6.4, 3.8))
+            fig, axs = _figure((6.4, 4.6))  # room for the legend below the axes
             _front(d, n, axs[0, 0])
             out["front"] = _save(fig, folder, "front", name, "Pareto front")
     return out
