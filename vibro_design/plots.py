@@ -7,7 +7,7 @@ applies. matplotlib is imported inside the functions (the CLI starts without it)
 - :func:`phase_plot`           that cycle drawn as in the paper's Fig. 7 (plot 3)
 - :func:`step_velocity_plot`   step or average velocity against omega, limits marked
 - :func:`base_plot`            the adopted geometry: base, contacts, motor tips and axes
-- :func:`front_plot`           a Pareto front, speed against resolution
+- :func:`front_plot`           a Pareto front, speed against resolution (:mod:`.frontplot`)
 """
 
 from __future__ import annotations
@@ -19,6 +19,10 @@ import numpy as np
 from . import kernel
 from .cycle import cycle
 from .design import Design
+
+# the Pareto front's figure, in this namespace with the others
+from .frontplot import PAPER_LABEL, front_axes, front_legend, front_plot, mark_design  # noqa: F401
+from .frontplot import new_axes as _axes
 from .geometry import (
     CONTACTS,
     MOTORS,
@@ -42,17 +46,6 @@ PAPER_ROTATION_POINTS = ((2196.0, 0.2e-3, "paper: 0.2 mrad at 2196 rpm"),)
 #: its steps): 0.15 mm/s at 2250 rpm (Sect. V.2); none for rotation
 PAPER_VELOCITY_POINTS = {"translation": ((2250.0, 0.15e-3, "paper: 0.15 mm/s at 2250 rpm"),),
                          "rotation": ()}  # fmt: skip
-
-
-def _axes(ax, figsize=(6.0, 3.6)):
-    # no backend is selected here or anywhere in the library: a notebook keeps its inline
-    # backend (headless runs fall back to Agg by themselves; the report draws on
-    # matplotlib.figure.Figure objects and never touches pyplot)
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        fig, ax = plt.subplots(figsize=figsize, layout="constrained")
-    return ax.figure, ax
 
 
 def is_paper_design(d: Design) -> bool:
@@ -414,111 +407,4 @@ def base_plot(d: Design, ax=None):
     ax.set_ylabel("y [mm]")
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
     ax.set_title(f"base, side l = {d.l * 1e3:.3g} mm, a = {d.a:.3g}", fontsize=9)
-    return fig
-
-
-# ---------------------------------------------------------------------------------- front
-#: the legend label of the paper's design on a front
-PAPER_LABEL = "paper's design (Table 2, r = 2 mm)"
-#: the marker of each design a front figure marks: (marker, colour, size)
-_MARKS = {"paper": ("*", "C3", 12), "design": ("D", "k", 7)}
-
-
-def front_axes(ax, worst_case: bool = False, margin: float | None = None,
-               delta_omega: float | None = None) -> None:  # fmt: skip
-    """A front's axes: resolution [nm] and speed [mm/s] on log scales, labelled with what
-    they show: the nominal values, or (``worst_case``) the worst cases over a study's
-    tolerances; ``margin`` [-] and ``delta_omega`` [rad/s], the settings behind them,
-    when known."""
-    from matplotlib.ticker import FuncFormatter
-
-    def plain(v, _pos):
-        return f"{v:g}"
-
-    def minor(v, _pos):
-        mantissa = v / 10 ** math.floor(math.log10(v) + 1e-9)
-        return f"{v:g}" if round(mantissa) in (2, 3, 5) else ""
-
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    for axis in (ax.xaxis, ax.yaxis):
-        axis.set_major_formatter(FuncFormatter(plain))
-        axis.set_minor_formatter(FuncFormatter(minor))
-    dw = "Δω" if delta_omega is None else f"{delta_omega * RPM:g} rpm"
-    at = "" if margin is None else f" (margin {margin:.0%})"
-    if worst_case:
-        ax.set_xlabel(f"worst-case resolution: largest step at ω_onset + {dw} [nm]")
-        ax.set_ylabel(f"worst-case speed{at} [mm/s]")
-    else:
-        ax.set_xlabel(f"resolution: step at ω_onset + {dw} [nm]")
-        ax.set_ylabel(f"speed: velocity at ω_max{at} [mm/s]")
-    ax.grid(alpha=0.3, which="both")
-
-
-def mark_design(ax, point, kind: str, label: str, fails: bool = False) -> None:
-    """Mark one design on a front: ``point`` (speed [m/s], resolution [m]) as a star
-    (``kind="paper"``) or a diamond (``"design"``), filled, or hollow when it ``fails``
-    what the front's designs meet (``label`` says why); a point that is None, not finite or
-    not positive (the design has no such value) is not drawn, and listed in the legend when
-    it fails."""
-    marker, color, size = _MARKS[kind]
-    hollow = fails or marker == "D"
-    style = dict(color=color, mfc="none" if hollow else color, mew=1.4, ms=size, zorder=5)
-    if point is not None and all(math.isfinite(v) and v > 0 for v in point):  # log axes
-        ax.plot(point[1] * 1e9, point[0] * 1e3, marker, label=label, **style)
-    elif fails:
-        ax.plot([], [], marker, ls="none", label=label, **style)
-
-
-def front_legend(ax, wrap: int = 90) -> None:
-    """The legend of a front, below the axes (where it covers no point), its labels wrapped
-    at ``wrap`` characters; two columns when every label is short."""
-    import textwrap
-
-    handles, labels = ax.get_legend_handles_labels()
-    ncol = 2 if max(map(len, labels), default=0) <= 40 else 1
-    labels = [textwrap.fill(t, wrap, break_on_hyphens=False) for t in labels]
-    ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16),
-              ncol=ncol, frameon=False)  # fmt: skip
-
-
-def front_plot(
-    speed,
-    resolution,
-    ax=None,
-    paper: tuple[float, float] | None = None,
-    label: str = "Pareto front",
-    design: tuple[float, float] | None = None,
-    design_label: str = "this design",
-    *,
-    paper_label: str = PAPER_LABEL,
-    paper_fails: bool = False,
-    design_fails: bool = False,
-    worst_case: bool = False,
-    margin: float | None = None,
-    delta_omega: float | None = None,
-    legend: bool = True,
-):
-    """Speed [m/s] against resolution [m], both log scales, drawn in mm/s and nm.
-
-    ``paper`` and ``design`` are (speed, resolution) pairs [m/s, m]: the paper's design
-    (a star) and the design a report is about (a diamond), each marked when given
-    (:func:`mark_design`; hollow when it ``_fails`` what the front's designs meet).
-    ``worst_case``, ``margin`` [-], ``delta_omega`` [rad/s]: what the speeds and
-    resolutions are (:func:`front_axes`); the marks must be the same measure. ``legend``:
-    draw the legend (:func:`front_legend`; off to add more fronts first). Returns the
-    figure.
-    """
-    fig, ax = _axes(ax)
-    s = np.asarray(speed, float)
-    r = np.asarray(resolution, float)
-    o = np.argsort(r)
-    ax.plot(r[o] * 1e9, s[o] * 1e3, "o-", ms=4, label=label)
-    if paper is not None:
-        mark_design(ax, paper, "paper", paper_label, paper_fails)
-    if design is not None:
-        mark_design(ax, design, "design", design_label, design_fails)
-    front_axes(ax, worst_case, margin, delta_omega)
-    if legend:
-        front_legend(ax)
     return fig
