@@ -35,14 +35,16 @@ from .common import design_options, emit_json, quiet_option, warn  # noqa: E402
     "--workers",
     type=int,
     default=None,
-    help="Processes or Dask workers (default: the study's [executor] workers).",
+    help="Processes or Dask workers (default: the study's [executor] workers); more than 1 "
+    "runs a serial study on --executor processes.",
 )
 @click.option(
     "--address",
     default=None,
     metavar="ADDRESS",
-    help="A Dask scheduler you trust, tcp://HOST:PORT (implies --executor dask; also "
-    "VIBRO_DESIGN_SCHEDULER). A study file's address is used only when confirmed here.",
+    help="A Dask scheduler you trust, tcp://HOST:PORT (implies --executor dask; so does "
+    "the environment variable VIBRO_DESIGN_SCHEDULER, unless --executor names a local one). "
+    "A study file's address is used only when confirmed here.",
 )
 @click.option(
     "--force",
@@ -72,33 +74,21 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
     """
     import sys
 
-    from ..errors import InputError
     from ..examples import resolve
-    from ..study.executors import choose_address, make_executor
+    from ..study.executors import make_executor
     from ..study.runner import output_folder, run, validate
-    from ..study.schema import check_address, load_study
+    from ..study.schema import load_study
 
     file = resolve(file, "study")  # a bare name: the shipped example of that name
     st = load_study(file)
     changes = [f"--design {design_file}"] if design_file is not None else []
     changes += [f"--set {s}" for s in sets]
     front = st.study.kind == "front"
+    if front and st.sweep is not None:
+        _check_sweep_sets(st, file, sets)
     if front and (design_file is not None or sets):
         st = _fix(st, design_file, sets)
-    kind = executor or ("dask" if address else st.executor.kind)
-    n = workers if workers is not None else st.executor.workers
-    if address and kind != "dask":
-        raise InputError(f"--address: only with --executor dask (not {kind})")
-    if address is not None and address.strip():
-        check_address(address, "--address")
-    try:
-        addr = choose_address(
-            st.executor.address if kind == "dask" else "", address, how="--address"
-        )
-    except InputError as exc:
-        if str(exc).startswith("executor.address"):
-            raise InputError(f"study file {file}: {exc}") from None
-        raise
+    kind, n, addr, addr_name = _executor(st, file, executor, workers, address)
     _check_workers(kind, n, addr, file if workers is None else None)
     folder = output_folder(st, out, file)
     fmt = None if figure == "none" else figure
@@ -106,7 +96,10 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
     where = {"force": force, "out_given": out is not None}
     validate(st, file, folder, fmt, **base, **where)  # before a pool or a cluster starts
     total = _total(st)
-    with make_executor(kind, n, addr) as ex, _progress(total, st.study.name, quiet) as advance:
+    with (
+        make_executor(kind, n, addr, address_name=addr_name) as ex,
+        _progress(total, st.study.name, quiet) as advance,
+    ):
         summary = run(
             st,
             file,
@@ -136,6 +129,63 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
         return
     _print_summary(st, folder, summary)
     sys.stdout.flush()
+
+
+def _executor(st, file, executor, workers, address) -> tuple[str, int, str, str]:
+    """The executor's kind, workers and scheduler address, and how messages name the
+    address (``--address`` or the environment variable).
+
+    The command line wins over the study file's ``[executor]``: ``--address`` (and the
+    environment variable :data:`~vibro_design.study.executors.ADDRESS_ENV`, unless
+    ``--executor`` names a local executor) implies ``dask``; ``--workers`` above 1 runs a
+    ``serial`` study on ``processes`` (serially it would have no effect); ``--workers``
+    above 1 with ``--executor serial`` is refused."""
+    from ..errors import InputError
+    from ..study.executors import ADDRESS_ENV, choose_address
+    from ..study.schema import check_address
+
+    env = os.environ.get(ADDRESS_ENV, "").strip()
+    name = "--address"
+    if address is None and env:
+        if executor in (None, "dask"):
+            name = ADDRESS_ENV  # the user's trusted scheduler, as --address would name it
+        else:
+            address = ""  # an explicit local executor wins over the environment
+    given = address if name == "--address" else env
+    kind = executor or ("dask" if given else st.executor.kind)
+    if workers is not None and workers > 1 and kind == "serial":
+        if executor == "serial":
+            raise InputError(
+                f"--workers {workers}: the serial executor runs one point at a time; give "
+                "--executor processes or dask, or leave out --workers"
+            )
+        kind = "processes"  # --workers asks for a pool, as --address asks for dask
+    n = workers if workers is not None else st.executor.workers
+    if address and kind != "dask":
+        raise InputError(f"--address: only with --executor dask (not {kind})")
+    if given:
+        check_address(given, name)
+    try:
+        addr = choose_address(st.executor.address if kind == "dask" else "", address, how=name)
+    except InputError as exc:
+        if str(exc).startswith("executor.address"):
+            raise InputError(f"study file {file}: {exc}") from None
+        raise
+    return kind, n, addr, name
+
+
+def _check_sweep_sets(st, file, sets) -> None:
+    """Refuse a ``--set`` of the swept parameter: each sweep value would replace it (the
+    study would compute every value's front, its title saying the ``--set``)."""
+    from ..errors import InputError
+
+    p = st.sweep.parameter
+    for item in sets:
+        if item.split("=", 1)[0].strip() == p:
+            raise InputError(
+                f"--set {item}: conflicts with sweep.parameter {p!r} of study file {file} "
+                f"(each sweep value fixes {p}); leave out the --set, or change sweep.values"
+            )
 
 
 def _check_workers(kind: str, n: int, address: str, from_file) -> None:

@@ -199,9 +199,15 @@ class DesignSpace:
         p = Path(path)
         data = read_toml(p, f"space file {path}")
         try:
-            return cls.from_dict(data, name=p.stem)
+            space = cls.from_dict(data, name=p.stem)
         except InputError as exc:
             raise InputError(f"space file {path}: {exc}") from None
+        if space.uncertainty is None:
+            return space
+        # a box that leaves a parameter's domain is found later (at the space's corners):
+        # its message names this file's table, not a command-line option
+        unc = replace(space.uncertainty, source=f"space file {path}: uncertainty")
+        return replace(space, uncertainty=unc)
 
     @classmethod
     def from_dict(cls, data: dict, name: str = "") -> DesignSpace:

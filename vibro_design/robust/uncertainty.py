@@ -106,10 +106,17 @@ class Uncertainty:
         Parameter name -> :class:`Tolerance`.
     speed : Tolerance
         Speed error: relative (a fraction of omega) or absolute [rad/s].
+    source : str
+        Where the tolerances were given, for messages: ``""`` for the ``uncertain``
+        parameter (``--uncertain`` on the command line), else the file and its table
+        (``"space file s.toml: uncertainty"``), which a message names with the key
+        (``space file s.toml: uncertainty.mu: ...``). Not part of the tolerances: two
+        boxes of different sources are equal.
     """
 
     params: dict = field(default_factory=dict)
     speed: Tolerance = Tolerance(0.0, True)
+    source: str = field(default="", compare=False)
 
     @classmethod
     def parse(cls, items=(), speed_error: str | None = None) -> Uncertainty:
@@ -152,8 +159,9 @@ class Uncertainty:
 
         ``where``: name -> the words that say where the design's value lies (``" (the low
         end of its range)"``), for the message. A box that leaves the domain is an
-        InputError of ``uncertain``, its values in display units (mm, g: as a person types
-        them)."""
+        InputError of ``uncertain`` (or naming :attr:`source` and the key, when the
+        tolerances came from a file), its values in display units (mm, g: as a person
+        types them)."""
         from .. import fmt
 
         out = {}
@@ -166,11 +174,12 @@ class Uncertainty:
                     d.replace(**{k: coerce(k, v)})
                 except InputError as exc:
                     rule = re.sub(r"\s*\(got [^()]*\)$", "", str(exc)).removeprefix(f"{k}: ")
+                    name = f"{self.source}.{k}" if self.source else f"uncertain {k}"
                     raise InputError(
-                        f"uncertain {k}: {tol.shown(k)} around {fmt.param(k, x)}"
+                        f"{name}: {tol.shown(k)} around {fmt.param(k, x)}"
                         f"{(where or {}).get(k, '')} leaves the parameter's domain ({k} would "
                         f"reach {fmt.param(k, v)}; {rule})",
-                        "uncertain",
+                        None if self.source else "uncertain",
                     ) from None
             out[k] = (lo, hi)
         return out

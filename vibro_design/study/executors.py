@@ -7,7 +7,9 @@ whichever executor ran them; the runner stores each result as it arrives.
 
 Workers end with their parent: a pool worker watches its parent process and exits when it is
 gone (a SIGKILL of the main process leaves no worker behind), ignores Ctrl-C (the main
-process stops the pool), and is terminated when the study stops on an error or a signal.
+process stops the pool), and is terminated when the study stops on an error or a signal. A
+Dask LocalCluster's worker processes likewise leave Ctrl-C to the main process and are
+terminated when the study stops on an error or a signal; the cluster's logs are silenced.
 
 Trust: a Dask scheduler receives the tasks and sends back pickled results, which this
 process unpickles. An external scheduler is used only when the user names it (the
@@ -17,6 +19,7 @@ address in a study file alone is refused (:func:`choose_address`).
 
 from __future__ import annotations
 
+import logging
 import os
 from collections import deque
 from collections.abc import Callable, Iterator
@@ -232,9 +235,15 @@ class DaskExecutor(Executor):
 
     kind = "dask"
 
-    def __init__(self, workers: int, address: str = "", processes: bool = True):
+    def __init__(
+        self,
+        workers: int,
+        address: str = "",
+        processes: bool = True,
+        address_name: str = "address",
+    ):
         try:
-            from distributed import Client, LocalCluster
+            from distributed import Client
         except ImportError:
             raise InputError(
                 "executor dask: dask.distributed is not installed "
@@ -242,22 +251,22 @@ class DaskExecutor(Executor):
             ) from None
         self.workers = workers
         self.address = address
-        self._cluster = None
+        self._cluster = self._client = None
         if address:
             try:
                 self._client = Client(address, timeout="10s")
             except (OSError, ValueError, TypeError) as exc:
                 raise InputError(
-                    f"address {address!r}: cannot connect to a scheduler ({exc})", "address"
+                    f"{address_name} {address!r}: cannot connect to a scheduler ({exc})",
+                    address_name,
                 ) from None
-        else:
-            self._cluster = LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=processes,
-                dashboard_address=None,
-            )
+            return
+        try:
+            self._cluster = _local_cluster(workers, processes)
             self._client = Client(self._cluster)
+        except BaseException:  # e.g. Ctrl-C while the workers start: none is left behind
+            self.close(abort=True)
+            raise
 
     def imap(self, fn, items, then=None, started=None):
         from distributed import as_completed
@@ -295,9 +304,130 @@ class DaskExecutor(Executor):
         }
 
     def close(self, abort: bool = False):
-        self._client.close()
+        if abort and self._cluster is not None:
+            _stop_workers(self._cluster)
+        if self._client is not None:
+            self._client.close()
         if self._cluster is not None:
             self._cluster.close()
+
+
+def _stop_workers(cluster) -> None:
+    """End a LocalCluster's worker processes now (the study is ending on an error or a
+    signal): each nanny is told not to start its worker again, then the process is
+    terminated. A worker would otherwise finish its running solve first (seconds after a
+    Ctrl-C). Threads of this process (``processes=False``) have nothing to end."""
+    import signal
+
+    for nanny in list(getattr(cluster, "workers", {}).values()):
+        pid = getattr(nanny, "pid", None)
+        if not isinstance(pid, int) or pid == os.getpid():
+            continue
+        if callable(getattr(nanny, "close_gracefully", None)):
+            nanny.close_gracefully(reason="study-stopped")  # no restart when it ends
+        try:
+            os.kill(pid, signal.SIGTERM)
+        except OSError:  # already gone
+            pass
+
+
+#: the level of the LocalCluster's logs (its scheduler and nannies in this process, its
+#: workers in theirs): the study reports what goes wrong in its own words, and a study
+#: stopped mid-task would otherwise print the cluster's warnings about the lost tasks
+CLUSTER_LOG_LEVEL = logging.CRITICAL
+#: seconds a LocalCluster's workers may take to start [s]
+CLUSTER_START_S = 120.0
+
+
+def _local_cluster(workers: int, processes: bool):
+    """A quiet LocalCluster of ``workers`` single-threaded workers, no dashboard (its
+    scheduler's HTTP server on a free port of this host only).
+
+    Worker processes leave Ctrl-C to this process, which stops the cluster. The cluster's
+    threads are started with SIGINT blocked (:class:`_sigint_blocked`), so the worker
+    processes they start inherit the block: a Ctrl-C to the terminal's process group reaches
+    none of them, even while it starts (where it would print a traceback); a worker a nanny
+    starts again later ignores it from :func:`dask_setup` on. This process keeps its
+    handler: it is blocked only while the scheduler starts (a few hundredths of a second;
+    a Ctrl-C meanwhile is delivered as the block ends), not while the workers do."""
+    from distributed import LocalCluster
+
+    options = {
+        "threads_per_worker": 1,
+        "processes": processes,
+        "dashboard_address": None,
+        "scheduler_kwargs": {"dashboard_address": "127.0.0.1:0"},
+        "silence_logs": CLUSTER_LOG_LEVEL,
+    }
+    if not processes:
+        return LocalCluster(n_workers=workers, **options)
+    _resource_tracker()
+    with _sigint_blocked():
+        cluster = LocalCluster(n_workers=0, preload=[__name__], **options)
+    import multiprocessing
+
+    before = set(multiprocessing.active_children())
+    try:
+        cluster.scale(workers)
+        cluster.wait_for_workers(workers, timeout=CLUSTER_START_S)
+    except BaseException as exc:  # e.g. Ctrl-C: end the starting workers, not wait for them
+        _stop_workers(cluster)
+        for proc in set(multiprocessing.active_children()) - before:
+            proc.terminate()
+        cluster.close()
+        if isinstance(exc, Exception):
+            raise VibroError(
+                f"executor dask: the LocalCluster's {workers} workers did not start within "
+                f"{CLUSTER_START_S:g} s ({type(exc).__name__}: {exc})"
+            ) from None
+        raise
+    return cluster
+
+
+def _resource_tracker() -> None:
+    """Start multiprocessing's resource tracker (which a spawned process needs) from the
+    main thread, before the cluster's threads: started from one of them, it would unblock
+    SIGINT in that thread (``resource_tracker.ensure_running``)."""
+    import dask
+
+    if dask.config.get("distributed.worker.multiprocessing-method") != "fork":
+        from multiprocessing import resource_tracker
+
+        resource_tracker.ensure_running()
+
+
+class _sigint_blocked:
+    """SIGINT blocked in this thread (the main thread; elsewhere nothing): the threads it
+    starts meanwhile inherit the block, and so do the processes they start. A SIGINT that
+    arrives meanwhile waits, and is delivered as the block ends."""
+
+    def __enter__(self):
+        import signal
+        import threading
+
+        self.on = threading.current_thread() is threading.main_thread()
+        if self.on:
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        return self
+
+    def __exit__(self, *exc):
+        import signal
+
+        if self.on:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        return False
+
+
+def dask_setup(worker) -> None:
+    """Preload of a LocalCluster's worker process (dask calls it as the worker starts):
+    SIGINT ignored from here on, Ctrl-C being the study's, which stops the cluster (a worker
+    of :func:`_local_cluster` has it blocked from its start; one a nanny starts again later
+    does not)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def check_workers(kind: str, workers: int, address: str = "", name: str = "workers") -> None:
@@ -312,16 +442,23 @@ def check_workers(kind: str, workers: int, address: str = "", name: str = "worke
 
 
 def make_executor(
-    kind: str, workers: int = 2, address: str = "", processes: bool = True
+    kind: str,
+    workers: int = 2,
+    address: str = "",
+    processes: bool = True,
+    address_name: str = "address",
 ) -> Executor:
-    """The executor called ``kind`` (``serial``, ``processes`` or ``dask``)."""
+    """The executor called ``kind`` (``serial``, ``processes`` or ``dask``).
+
+    ``address_name``: how messages name the scheduler address (the parameter, or where the
+    user gave it: ``VIBRO_DESIGN_SCHEDULER``)."""
     if kind not in KINDS:
         raise InputError(f"executor {kind!r}: must be one of {', '.join(KINDS)}", "executor")
     check_workers(kind, workers, address)
     if address and kind != "dask":
-        raise InputError(f"address {address!r}: only with the dask executor", "address")
+        raise InputError(f"{address_name} {address!r}: only with the dask executor", address_name)
     if kind == "serial":
         return SerialExecutor()
     if kind == "processes":
         return ProcessExecutor(workers)
-    return DaskExecutor(workers, address, processes)
+    return DaskExecutor(workers, address, processes, address_name)

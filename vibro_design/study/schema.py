@@ -270,6 +270,22 @@ class Sweep(_Strict):
     parameter: str
     values: list[Any] = Field(min_length=1)
 
+    @field_validator("values")
+    @classmethod
+    def _once(cls, v, info):
+        """Each value once: one front per value (a value given twice is solved twice)."""
+        try:
+            vals = [_variable_si(info.data["parameter"], x) for x in v]
+        except (KeyError, ValueError):  # said by _si_values, naming the parameter
+            return v
+        for j, x in enumerate(vals):
+            i = next(i for i, w in enumerate(vals) if math.isclose(x, w, rel_tol=1e-12))
+            if i < j:
+                a, b = v[i], v[j]
+                same = f"{b!r} given twice" if a == b else f"{a!r} and {b!r} are the same value"
+                raise ValueError(f"{same} (one front per value: give each once)")
+        return v
+
     @model_validator(mode="after")
     def _si_values(self):
         vals = [_variable_si(self.parameter, v) for v in self.values]
@@ -313,7 +329,12 @@ class Study(_Strict):
     def _requirements(cls, v):
         from ..optimise.space import parse_requirements
 
-        return _robust_table(parse_requirements, v, "requirements")
+        v = _robust_table(parse_requirements, v, "requirements")
+        if v is not None and isinstance(v.get("require"), str):
+            # ``require = "rotation"`` is ``require = ["rotation"]``: one form for every
+            # reader of the parsed study (the runner, the figure, study.json)
+            v = {**v, "require": [v["require"]]}
+        return v
 
     @field_validator("uncertainty")
     @classmethod
@@ -328,6 +349,12 @@ class Study(_Strict):
             raise ValueError("sweep: only for kind = 'front'")
         if self.study.kind == "front" and self.baseline is not None:
             raise ValueError("baseline: only for kind = 'baseline'")
+        if self.sweep is not None and self.sweep.parameter in self.space.fixed:
+            p = self.sweep.parameter
+            raise ValueError(
+                f"sweep.parameter {p!r}: also fixed by space.fixed.{p} (each sweep value "
+                "would replace it); give one of the two"
+            )
         n = solves_total(self)
         if n > MAX_SOLVES:
             raise ValueError(

@@ -108,11 +108,12 @@ def resolve_space(study: Study, study_path):
         space = DesignSpace(bounds, fixed, constraints, name)
     except InputError as exc:
         raise _named(study_path, "space", exc) from None
-    return with_robust_tables(study, base, space)
+    return with_robust_tables(study, base, space, study_path)
 
 
-def with_robust_tables(study: Study, base, space):
-    """The space with the study's [requirements] and [uncertainty] (else the base space's)."""
+def with_robust_tables(study: Study, base, space, study_path=None):
+    """The space with the study's [requirements] and [uncertainty] (else the base space's);
+    ``study_path``: the study file, which the tolerances' messages name."""
     from dataclasses import replace
 
     from ..optimise.space import parse_requirements, parse_uncertainty
@@ -123,14 +124,18 @@ def with_robust_tables(study: Study, base, space):
         req = parse_requirements(study.requirements, "requirements")
     if study.uncertainty is not None:
         unc = parse_uncertainty(study.uncertainty, "uncertainty")
+        if unc is not None:  # its messages name the study file's table (check_tolerances)
+            unc = replace(unc, source=f"{file_label(study_path)}: uncertainty")
     if not req or not (req.get("require") or req.get("limits")):
         req = {}
     return replace(space, requirements=req, uncertainty=unc)
 
 
 def group_spaces(study: Study, study_path, space) -> list:
-    """The space of each sweep value (the swept parameter fixed), or ``[space]``."""
+    """The space of each sweep value (the swept parameter fixed), or ``[space]``; each
+    checked against its tolerances (:func:`check_tolerances`)."""
     if study.sweep is None:
+        check_tolerances(study, study_path, space)
         return [space]
     p = study.sweep.parameter
     out = []
@@ -144,4 +149,31 @@ def group_spaces(study: Study, study_path, space) -> list:
             out.append(space.replace(fixed={p: v}))
         except InputError as exc:
             raise _named(study_path, "sweep.values", exc) from None
+        check_tolerances(study, study_path, out[-1], p)
     return out
+
+
+def check_tolerances(study: Study, study_path, space, swept: str | None = None) -> None:
+    """Refuse tolerances whose box leaves a parameter's domain somewhere in ``space`` (an
+    absolute ``mu = "0.3"`` around mu's lower bound 0.3), by the rule ``optimise`` applies
+    before it solves (:meth:`~vibro_design.robust.uncertainty.Uncertainty.bounds` at both
+    corners of the space); :class:`InputError` naming the study file's ``uncertainty.NAME``
+    (or the base space file's) otherwise.
+
+    ``swept``: the sweep's parameter, whose value the message names as the sweep's.
+    """
+    unc = space.uncertainty
+    if unc is None:
+        return
+    for end, side in ((0, "low"), (1, "high")):
+        corner = space.design({k: b[end] for k, b in space.bounds.items()})
+        where = {k: f" (the {side} end of its range)" for k in space.bounds}
+        if swept is not None:
+            where[swept] = " (a value of sweep.values)"
+        try:
+            unc.bounds(corner, where)
+        except InputError as exc:
+            if study.uncertainty is not None:  # the study file's: the message names it
+                raise
+            # the base space file's (the message names its table and key)
+            raise _named(study_path, "space.base", exc) from None
