@@ -132,7 +132,7 @@ def test_optimisation_section_of_a_robust_optimum_shows_its_objective_at_its_spe
     assert rob["nominal_speed_m_s"] == pytest.approx(rob["check_nominal_speed_m_s"], rel=1e-6)
     rows = {r["item"]: r["value"] for r in optimisation_text(n, d.to_dict())["rows"]}
     assert "operating point ω (commanded)" in rows
-    assert "objective: optimiser / cycle model's worst case at ω" in rows
+    assert "objective (worst case): optimiser / cycle model re-check" in rows
     assert "speed at ω_max (nominal): optimiser / cycle model re-check" in rows
     # without tolerances to re-check with, the section says so instead of a number
     bare = collect(d, result=result, errata=False)["optimisation"]["robust"]

@@ -22,7 +22,7 @@ DISPLAY = {
     "h_o": ("mm", 1e3),
     "a": ("", 1.0),
     "mu": ("", 1.0),
-    "I": ("kg m²", 1.0),
+    "I": ("g mm²", 1e9),  # as `range` prints it (6250 g mm², not 6.25e-06 kg m²)
     "omega_motor_max": ("rpm", RPM),
     "g": ("m/s²", 1.0),
 }
@@ -51,6 +51,24 @@ def num(x, digits: int = 4) -> str:
     """A plain number with ``digits`` significant digits (any real number: a Fraction too,
     which Python 3.11's format does not take as "g")."""
     return "—" if missing(x) else f"{float(x) + 0.0:.{digits}g}"  # + 0.0: never "-0"
+
+
+def sig(x, digits: int = 4) -> str:
+    """``x`` with ``digits`` significant digits, trailing zeros kept and never an exponent
+    (4.8 -> "4.800", 148 -> "148.0", 12345 -> "12340"; zero "0", unsigned): numbers that
+    stand side by side in a row or a column show the same precision; "—" when missing."""
+    if missing(x):
+        return "—"
+    v = float(f"{float(x):.{digits}g}") + 0.0  # rounded first: 9.9996 -> 10.00, not 9.9996
+    if v == 0.0:
+        return "0"
+    decimals = max(digits - 1 - math.floor(math.log10(abs(v))), 0)
+    return f"{v:.{decimals}f}"
+
+
+def _digits(v: float, digits: int, zeros: bool) -> str:
+    """``v`` to ``digits`` significant digits: trailing zeros kept (:func:`sig`) or not."""
+    return sig(v, digits) if zeros else f"{v:.{digits}g}"
 
 
 def fixed(x, digits: int, unit: str = "", scale: float = 1.0) -> str:
@@ -100,9 +118,10 @@ def speed_rpm(omega) -> str:
     return f"{fixed(w, 1, 'rpm', RPM)} ({fixed(w, 2, 'rad/s')})"
 
 
-def length(x, digits: int = 4) -> str:
+def length(x, digits: int = 4, zeros: bool = False) -> str:
     """A length [m]: nm below 1 µm, µm below 1 mm, else mm; "< 1 pm" below a picometre
-    (far below anything the model resolves, e.g. an ideal run's pose error)."""
+    (far below anything the model resolves, e.g. an ideal run's pose error). ``zeros``:
+    keep trailing zeros (:func:`sig`: "4.800 µm"), for values printed side by side."""
     if missing(x):
         return "—"
     # the value as printed picks the unit ("1 µm", not "1000 nm"); + 0.0: never "-0 nm"
@@ -111,15 +130,15 @@ def length(x, digits: int = 4) -> str:
     if 0 < a < 1e-12:
         return "< 1 pm"
     if a < 1e-6:
-        return f"{x * 1e9:.{digits}g} nm"
+        return f"{_digits(x * 1e9, digits, zeros)} nm"
     if a < 1e-3:
-        return f"{x * 1e6:.{digits}g} µm"
-    return f"{x * 1e3:.{digits}g} mm"
+        return f"{_digits(x * 1e6, digits, zeros)} µm"
+    return f"{_digits(x * 1e3, digits, zeros)} mm"
 
 
-def angle(x, digits: int = 4) -> str:
+def angle(x, digits: int = 4, zeros: bool = False) -> str:
     """A small angle [rad]: mrad, µrad below 1 mrad, nrad below 1 µrad; "< 1 prad" below a
-    picoradian."""
+    picoradian. ``zeros``: keep trailing zeros (:func:`sig`)."""
     if missing(x):
         return "—"
     # the value as printed picks the unit ("1 mrad", not "1000 µrad"); + 0.0: never "-0"
@@ -127,15 +146,16 @@ def angle(x, digits: int = 4) -> str:
     if 0 < abs(x) < 1e-12:
         return "< 1 prad"
     if abs(x) < 1e-6:
-        return f"{x * 1e9:.{digits}g} nrad"
+        return f"{_digits(x * 1e9, digits, zeros)} nrad"
     if abs(x) < 1e-3:
-        return f"{x * 1e6:.{digits}g} µrad"
-    return f"{x * 1e3:.{digits}g} mrad"
+        return f"{_digits(x * 1e6, digits, zeros)} µrad"
+    return f"{_digits(x * 1e3, digits, zeros)} mrad"
 
 
-def step(x, mode: str, digits: int = 4) -> str:
-    """A step: a length (translation) or an angle (rotation)."""
-    return length(x, digits) if mode == "translation" else angle(x, digits)
+def step(x, mode: str, digits: int = 4, zeros: bool = False) -> str:
+    """A step: a length (translation) or an angle (rotation); ``zeros``: keep trailing
+    zeros (:func:`sig`)."""
+    return length(x, digits, zeros) if mode == "translation" else angle(x, digits, zeros)
 
 
 def digits_apart(show, a, b, digits: int = 4, most: int = 17) -> int:
@@ -159,10 +179,12 @@ def duration(t, digits: int = 2) -> str:
     return fixed(t, digits, "s")
 
 
-def speed(x, mode: str) -> str:
+def speed(x, mode: str, zeros: bool = False) -> str:
     """A velocity in mm/s (translation) or mrad/s (rotation), µm/s or µrad/s below 0.01 of
     those, nm/s or nrad/s below 0.01 µm/s (µrad/s), "< 1 pm/s" ("< 1 prad/s") below a
-    picometre per second; in the unit the value rounds to, never signed at zero [SI in]."""
+    picometre per second; in the unit the value rounds to, never signed at zero [SI in].
+    Four significant digits; ``zeros``: trailing zeros kept (:func:`sig`: "4.800 mm/s"
+    beside "11.75 mm/s"), for values printed side by side."""
     if missing(x):
         return "—"
     unit = "m/s" if mode == "translation" else "rad/s"
@@ -171,10 +193,10 @@ def speed(x, mode: str) -> str:
     if 0 < a < 1e-12:
         return f"< 1 p{unit}"
     if 0 < a < 1e-8:
-        return f"{x * 1e9:.4g} n{unit}"
+        return f"{_digits(x * 1e9, 4, zeros)} n{unit}"
     if 0 < a < 1e-5:
-        return f"{x * 1e6:.4g} µ{unit}"
-    return f"{x * 1e3:.4g} m{unit}"
+        return f"{_digits(x * 1e6, 4, zeros)} µ{unit}"
+    return f"{_digits(x * 1e3, 4, zeros)} m{unit}"
 
 
 def param(key: str, value) -> str:

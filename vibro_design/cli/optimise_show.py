@@ -45,9 +45,47 @@ def _tol(t) -> str:
     return f"{100 * t.value!r}%" if t.relative else repr(t.value)
 
 
+def slowest_text(res) -> str:
+    """Where a robust result's worst speed is taken, as the tables say it: "omega (1 - 2%)"
+    (an absolute speed error: "omega - 30 rpm"), the slowest actual speed."""
+    from .. import fmt
+
+    sp = ((res.settings or {}).get("uncertainty") or {}).get("speed_error") or {}
+    e = sp.get("tolerance")
+    if not isinstance(e, int | float):
+        return "omega (1 - e)"
+    if sp.get("relative", True):
+        return f"omega (1 - {fmt.percent(e)})"
+    return f"omega - {fmt.precision_rpm(e)}"
+
+
+def _effects(res, mode: str, m: dict) -> dict:
+    """quantity -> parameter -> ``none`` / ``end`` / ``inside``: what each located worst
+    case does not depend on (``effect`` of :func:`vibro_design.robust.worst.worst_case`,
+    located again at the result's design and commanded speed; kept only where it lies where
+    the result's does). {} when the result carries no tolerances."""
+    from ..robust import Uncertainty
+    from ..robust.worst import worst_case
+
+    st = res.settings or {}
+    tol = st.get("uncertainty")
+    w = m.get("omega_rad_s")
+    if not tol or not isinstance(w, int | float):
+        return {}
+    rob = m["robust"]
+    unc = Uncertainty.from_dict(tol)
+    dw = float(st.get("delta_omega_rad_s", rob.get("delta_omega_rad_s", 0.0)))
+    margin = float(st.get("margin", m["performance"].get("margin", 0.05)))
+    located = worst_case(res.design, unc, mode, dw, margin, omega=float(w), effects=True)
+    mine = located.to_dict()["worst_cases"]
+    return {q: x["effect"] for q, x in mine.items()
+            if q in rob["worst_cases"] and x["u"] == rob["worst_cases"][q]["u"]}  # fmt: skip
+
+
 def _modes_rows(res) -> list:
     """Rows of the modes table: each mode's role, commanded speed, range, speed and
-    resolution (robust: the window, the worst cases and where they lie)."""
+    resolution (robust: the window, the worst cases and where they lie; the worst speed at
+    the slowest actual speed)."""
     from .. import fmt
 
     rows = []
@@ -69,12 +107,17 @@ def _modes_rows(res) -> list:
         ]  # fmt: skip
         rob = m.get("robust")
         if rob:
-            wc = rob["worst_cases"]
+            effects = _effects(res, mode, m)
+            wc = {q: {**w, "effect": effects.get(q, w.get("effect", {}))}
+                  for q, w in rob["worst_cases"].items()}  # fmt: skip
+            slow = f"{slowest_text(res)} = {fmt.rpm(rob.get('omega_slow_rad_s'))}"
             rows += [
                 ("  robust window", f"{rpm_str(rob['omega_lo_rad_s'])} to "
                  f"{rpm_str(rob['omega_hi_rad_s'])}"),
-                ("  worst speed at commanded", f"{fmt.speed(rob[f'speed_{vu}'], mode)} at "
-                 f"{_where(wc['speed'])} (nominal {fmt.speed(rob[f'nominal_speed_{vu}'], mode)})"),
+                ("  worst speed", f"{fmt.speed(rob[f'speed_{vu}'], mode)} at "
+                 f"{_where(wc['speed'])}, at the slowest actual speed {slow}"),
+                ("  nominal speed at the commanded speed",
+                 fmt.speed(rob[f"nominal_speed_{vu}"], mode)),
                 ("  tightest limit / onset at", f"{_where(wc['limit'])} / {_where(wc['onset'])}"),
             ]  # fmt: skip
             if "resolution" in wc and rob.get(f"resolution_{su}") is not None:
@@ -86,8 +129,9 @@ def _modes_rows(res) -> list:
 def _where(w: dict) -> str:
     from .. import fmt
 
-    parts = [f"{k} {fmt.param(k, v)}" for k, v in w["at"].items()
-             if w.get("effect", {}).get(k) != "none"]  # fmt: skip
+    effect = w.get("effect", {})
+    parts = [f"{k} {fmt.param(k, v)}" for k, v in w["at"].items() if effect.get(k) != "none"]
+    parts += [f"any {k} (no effect)" for k in w["at"] if effect.get(k) == "none"]
     return ", ".join(parts) or "nominal"
 
 
@@ -123,6 +167,9 @@ def show(res, margin: float) -> None:
     nom = " of the nominal design" if robust else ""
     what = {"speed": "speed", "step": "step", "resolution": "resolution"}[res.objective]
     value = (_step if res.objective != "speed" else _speed)(res.objective_value, m)
+    if robust:  # taken at the slowest actual speed of the objective's mode
+        slow = res.modes.get(m, {}).get("robust", {}).get("omega_slow_rad_s")
+        value += f" at the slowest actual speed {slowest_text(res)} = {fmt.rpm(slow)}"
     op = [
         (f"objective: {'worst-case ' if robust else ''}{what}", value),
         ("operating speed omega" + (" (commanded)" if robust else ""), rpm_str(res.omega)),

@@ -40,11 +40,67 @@ def _import(name: str):
 
 
 # ------------------------------------------------------------------------------ the design
-def design_numbers(d: Design, sources: dict | None = None, result: dict | None = None) -> dict:
-    """The design's parameters [SI], its design file, whether it is the paper preset, and
-    where each parameter came from (``sources``: parameter -> ``{"kind", "detail"}``, see
-    :func:`.common.value_sources`; for an optimisation result :func:`.common.result_sources`;
-    neither: the paper preset's, or ``"given"`` by the caller)."""
+def _percent_text(v: float) -> str:
+    """A relative tolerance [-] as the shortest percentage that reads back to exactly ``v``
+    (``Uncertainty.parse`` divides by 100): 0.2 -> "20%". A tolerance that was parsed from
+    a percentage always has one, a few units in the last place from 100 v."""
+    x = 100.0 * v
+    near, lo, hi = [x], x, x
+    for _ in range(8):
+        lo, hi = math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)
+        near += [lo, hi]
+    exact = [repr(c) for c in near if c / 100.0 == v]
+    text = min(exact, key=len) if exact else repr(x)
+    return text.removesuffix(".0") + "%"
+
+
+def _tolerance_text(t) -> str:
+    """One tolerance as a design file's ``[uncertainty]`` writes it: a percentage, or an
+    absolute value [SI] (a bare number is SI)."""
+    return _percent_text(t.value) if t.relative else repr(float(t.value))
+
+
+def design_file_text(d: Design, operating: dict | None = None, uncertainty=None) -> str:
+    """The design file of the report (:func:`vibro_design.designfile.read` reads it back to
+    the same design, commanded speeds and tolerances): ``[design]``, the commanded speeds
+    ``[operating]`` [rad/s] and the tolerances ``[uncertainty]``, where given.
+
+    Parameters
+    ----------
+    d : Design
+    operating : dict, optional
+        mode -> the commanded speed [rad/s].
+    uncertainty : Uncertainty, optional
+        The tolerances (none written when empty or None).
+    """
+    from ..fmt import speed_rpm
+
+    lines = [d.to_toml().rstrip("\n")]
+    if operating:
+        lines += ["", "[operating]", "# commanded speeds [rad/s]"]
+        for mode, w in operating.items():
+            lines.append(f"{mode}_omega = {float(w)!r}  # {speed_rpm(w)}")
+    if uncertainty is not None and not uncertainty.empty:
+        lines += ["", "[uncertainty]", "# tolerances: relative (%) or absolute [SI; rad/s]"]
+        for k, t in uncertainty.params.items():
+            lines.append(f'{k} = "{_tolerance_text(t)}"')
+        lines.append(f'speed_error = "{_tolerance_text(uncertainty.speed)}"')
+    return "\n".join(lines) + "\n"
+
+
+def design_numbers(
+    d: Design,
+    sources: dict | None = None,
+    result: dict | None = None,
+    operating: dict | None = None,
+    uncertainty=None,
+) -> dict:
+    """The design's parameters [SI], its design file (with the commanded speeds and the
+    tolerances of the report, :func:`design_file_text`), whether it is the paper preset,
+    and where each parameter came from (``sources``: parameter -> ``{"kind", "detail"}``,
+    see :func:`.common.value_sources`; for an optimisation result
+    :func:`.common.result_sources`; neither: the paper preset's, or ``"given"`` by the
+    caller)."""
     from ..design import PARAMETERS
     from .common import result_sources
 
@@ -59,7 +115,7 @@ def design_numbers(d: Design, sources: dict | None = None, result: dict | None =
         "si": d.to_dict(),  #: the design file's data (Design.from_dict reads it back)
         "inertia_kg_m2": d.inertia,
         "inertia_given": d.I is not None,
-        "toml": d.to_toml(),
+        "toml": design_file_text(d, operating, uncertainty),
         "is_paper": is_paper,
         "sources": sources,
     }
@@ -74,16 +130,6 @@ def geometry_numbers(d: Design) -> dict:
         for label, mode, direction, rev in COMMANDS
     ]
     return {"describe": describe(d), "commands": cmds}
-
-
-def metric_keys(mode: str) -> tuple[str, str, str]:
-    """The keys of the step at omega_max, the speed and the resolution in a mode's numbers
-    (:meth:`vibro_design.metrics.Performance.to_dict`)."""
-    from ..metrics import UNITS
-
-    step_u, speed_u = UNITS[mode]
-    speed = "velocity_max" if mode == "translation" else "angular_velocity_max"
-    return f"step_max_{step_u}", f"{speed}_{speed_u}", f"resolution_{step_u}"
 
 
 def range_numbers(d: Design, margin: float, delta_omega: float) -> dict:
@@ -132,7 +178,7 @@ def phase_omega(d: Design, rng_tr: dict, result: dict | None) -> tuple[float, st
     hi = min(rng_tr["omega_tip_min_rad_s"], rng_tr["omega_hop_rad_s"])
     if lo is not None and lo < hi:
         return 0.5 * (lo + hi), "midway between the slip onset and the first limit: no range"
-    return 0.95 * hi, "95 % of the first limit, which comes before any slip: no range"
+    return 0.95 * hi, "95% of the first limit, which comes before any slip: no range"
 
 
 def phase_numbers(d: Design, omega: float, why: str) -> dict:
@@ -212,7 +258,21 @@ def paper_numbers(d: Design) -> dict:
     return out
 
 
-# -------------------------------------------------------------------------- optimisation
+def operating_numbers(d: Design, operating: dict | None) -> dict:
+    """The commanded speeds (a design file's ``[operating]``, a result's operating points):
+    mode -> the speed [rad/s], the nominal design's cycle pattern there and whether the
+    cycle model holds there (``valid``: false past tipping or lift-off, beyond the motor
+    limit, in a pattern the model does not cover)."""
+    from ..cycle import cycle
+
+    out = {}
+    for mode, w in (operating or {}).items():
+        c = cycle(d, float(w), mode)
+        out[mode] = {"omega_rad_s": float(w), "pattern": str(c.pattern[0]),
+                     "valid": bool(c.valid[0])}  # fmt: skip
+    return out
+
+
 # -------------------------------------------------------------------------------- a study
 def _read_study(study_dir: Path):
     if not study_dir.is_dir():
@@ -240,7 +300,9 @@ def _read_study(study_dir: Path):
 
 
 def study_numbers(study_dir: Path | None) -> dict:
-    """The Pareto front of a study results folder (``front.csv``, ``study.json``)."""
+    """The Pareto front of a study results folder (``front.csv``, ``study.json``): its
+    points [SI], and whether they are worst cases over the study's tolerances
+    (``worst_case``) at its margin (``margin`` [-], None where the file does not say)."""
     if study_dir is None:
         return unavailable("no study was given (--study RESULTS_DIR, from vibro-design study)")
     study_dir = Path(study_dir)
@@ -251,6 +313,8 @@ def study_numbers(study_dir: Path | None) -> dict:
     front = front.sort_values([c for c in (sweep, "resolution_m") if c])
     variables = [c for c in ("r_m", "M_kg", "l_m", "h_o_m", "a", "mu") if c in front.columns]
     hv = summary.get("hypervolume", {}) or {}
+    model = (study.get("model") if isinstance(study, dict) else None) or {}
+    margin = model.get("margin")
     return {
         "available": True,
         "folder": str(study_dir),
@@ -266,6 +330,9 @@ def study_numbers(study_dir: Path | None) -> dict:
         "variables": {c: front[c].tolist() for c in variables},
         "sweep": sweep,
         "sweep_values": front[sweep].tolist() if sweep else None,
+        # a robust front's points are worst cases over its tolerances, at its margin
+        "worst_case": bool((summary.get("space") or {}).get("uncertainty")),
+        "margin": float(margin) if isinstance(margin, int | float) else None,
     }
 
 
@@ -398,9 +465,10 @@ def collect(
     pp = performance(paper_design(), "translation", delta_omega, margin)
     return {
         "provenance": provenance.info(d.name or None),
-        "settings": {"margin": margin, "delta_omega_rad_s": delta_omega},
+        "settings": {"margin": margin, "delta_omega_rad_s": delta_omega, "errata": errata},
         "versions": versions(),
-        "design": design_numbers(d, sources, result),
+        "design": design_numbers(d, sources, result, operating, uncertainty),
+        "operating": operating_numbers(d, operating),
         "geometry": geometry_numbers(d),
         "range": rng,
         "phase": phase_numbers(d, w, why),

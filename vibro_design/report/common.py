@@ -1,15 +1,45 @@
-"""What the report's sections share: the mark of an unavailable section and the design of an
-optimisation result."""
+"""What the report's sections share: the mark of an unavailable section, the design of an
+optimisation result, the keys of a mode's metrics and how the report prints its speeds and
+steps."""
 
 from __future__ import annotations
 
+from .. import fmt
 from ..design import Design
 from ..errors import InputError
+
+
+# the report's numbers: four significant digits with their trailing zeros (4.800 mm/s beside
+# 11.75 mm/s, 259.0 nm), one rule for every section, so that a number reads the same wherever
+# it stands (the command line's tables drop the zeros: vibro_design.fmt)
+def speed_text(x, mode: str) -> str:
+    """A velocity [m/s] or angular velocity [rad/s] as the report prints it."""
+    return fmt.speed(x, mode, zeros=True)
+
+
+def step_text(x, mode: str) -> str:
+    """A step [m] or [rad] as the report prints it."""
+    return fmt.step(x, mode, zeros=True)
+
+
+def length_text(x) -> str:
+    """A length [m] as the report prints it."""
+    return fmt.length(x, zeros=True)
 
 
 def unavailable(reason: str) -> dict:
     """An optional section that the report lists as unavailable, with the reason."""
     return {"available": False, "reason": reason}
+
+
+def metric_keys(mode: str) -> tuple[str, str, str]:
+    """The keys of the step at omega_max, the speed and the resolution in a mode's numbers
+    (:meth:`vibro_design.metrics.Performance.to_dict`, the ``range --json`` keys)."""
+    from ..metrics import UNITS
+
+    step_u, speed_u = UNITS[mode]
+    speed = "velocity_max" if mode == "translation" else "angular_velocity_max"
+    return f"step_max_{step_u}", f"{speed}_{speed_u}", f"resolution_{step_u}"
 
 
 def design_from_result(result: dict) -> Design:

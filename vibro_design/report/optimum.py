@@ -17,7 +17,7 @@ from ..design import Design
 from ..errors import InputError
 from ..fmt import SYMBOL
 from ..metrics import performance
-from .common import unavailable
+from .common import metric_keys, speed_text, step_text, unavailable
 
 # ------------------------------------------------------------------ the numbers
 #: the objectives of an optimisation result
@@ -48,10 +48,12 @@ def optimisation_numbers(
     """The optimisation result (an ``OptResult.to_json()`` dict), re-checked by the cycle
     model at the result's own margin and speed precision (its ``settings``; else
     ``margin`` [-], ``delta_omega`` [rad/s]): the nominal speed and resolution at omega_max
-    in the result's mode and, for a robust optimum (its ``modes[mode]["robust"]``), its
-    objective (the worst case over the tolerances at the commanded speed) and the nominal
-    speed there, recomputed from the design under ``uncertainty``
-    (:func:`vibro_design.robust.worst.worst_case`; None: not re-checked).
+    in the result's mode; for a robust optimum (its ``modes[mode]["robust"]``), its
+    objective (the worst case over the tolerances, commanded at omega, taken at the slowest
+    actual speed omega (1 - e)) and the nominal speed at the commanded omega, recomputed
+    from the design under ``uncertainty`` (:func:`vibro_design.robust.worst.worst_case`;
+    None: not re-checked); for a multi-mode result, each other mode's speed and resolution
+    (``other_modes``, :func:`_other_modes`).
 
     ``confirmed`` is True only when the result says it is an optimum (``"optimal": true``:
     IPOPT succeeded and the cycle model confirmed it) *and* every number it claims agrees
@@ -88,6 +90,7 @@ def optimisation_numbers(
             "sensitivity": a.get("sensitivity")
             if isinstance(a.get("sensitivity"), int | float)
             else None,
+            "rows": [str(x) for x in a.get("rows") or [] if isinstance(x, str)],
         }
         for a in result.get("active", []) or []
         if isinstance(a, dict)
@@ -109,6 +112,12 @@ def optimisation_numbers(
         ("speed", speed, float(check.speed)),
         ("resolution", resolution, float(check.resolution)),
     ]
+    others = _other_modes(d, result, mode, m_chk, dw_chk)
+    for o in others:
+        pairs += [
+            (f"{o['mode']} speed", o["speed"], o["check_speed"]),
+            (f"{o['mode']} resolution", o["resolution"], o["check_resolution"]),
+        ]
     if robust is not None:
         pairs += [
             ("objective", robust["objective_value"], robust["check_objective_value"]),
@@ -153,7 +162,52 @@ def optimisation_numbers(
         "solve_time_s": result.get("solve_time_s"),
         "active": active,
         "bounds": bounds,
+        "other_modes": others,
     }
+
+
+def _other_modes(d: Design, result: dict, mode: str, margin: float, delta_omega: float):
+    """The modes of a multi-mode result besides the objective's (``modes``: a required
+    rotation, say): the commanded speed and the operating range, speed and resolution the
+    result gives, and the cycle model's re-check of each from the design [SI]."""
+    from ..cycle import cycle
+    from ..metrics import UNITS
+
+    modes = result.get("modes")
+    out = []
+    for other, entry in modes.items() if isinstance(modes, dict) else ():
+        if other == mode or other not in UNITS or not isinstance(entry, dict):
+            continue
+        step_u, speed_u = UNITS[other]
+        perf = entry.get("performance") if isinstance(entry.get("performance"), dict) else {}
+        _, speed_key, res_key = metric_keys(other)
+        chk = performance(d, other, delta_omega, margin)
+        w = entry.get("omega_rad_s")
+        vel = None
+        if isinstance(w, int | float) and not isinstance(w, bool) and math.isfinite(w) and w > 0:
+            c = cycle(d, float(w), other)
+            vel = float(c.velocity[0]) if c.valid[0] else None
+        else:
+            w = None
+        r = chk.range
+        out.append(
+            {
+                "mode": other,
+                "role": str(entry.get("role") or "required"),
+                "omega_rad_s": w,
+                "velocity_at_omega": vel,  #: the cycle model's, at the commanded speed
+                "speed": perf.get(speed_key),
+                "resolution": perf.get(res_key),
+                "check_speed": float(chk.speed),
+                "check_resolution": float(chk.resolution),
+                "check_feasible": bool(r.feasible),
+                "check_omega_onset_rad_s": float(r.omega_onset),
+                "check_omega_max_rad_s": float(r.omega_max),
+                "check_limited_by": str(r.limited_by),
+                "units": [step_u, speed_u],
+            }
+        )
+    return out
 
 
 def _robust_numbers(d: Design, result: dict, margin: float, delta_omega: float, unc):
@@ -177,6 +231,9 @@ def _robust_numbers(d: Design, result: dict, margin: float, delta_omega: float, 
         "nominal_speed_m_s": rob.get(f"nominal_speed_{UNITS[mode][1]}"),
         "check_objective_value": None,
         "check_nominal_speed_m_s": None,
+        # where the worst case is taken: the slowest actual speed omega (1 - e) [rad/s]
+        "omega_slow_rad_s": rob.get("omega_slow_rad_s"),
+        "speed_error": _speed_error(result, unc),
     }
     if isinstance(omega, int | float) and math.isfinite(omega):
         c = cycle(d, float(omega), mode)
@@ -188,7 +245,32 @@ def _robust_numbers(d: Design, result: dict, margin: float, delta_omega: float, 
                            resolution=False)  # fmt: skip
             v = float(w.speed.value)
             out["check_objective_value"] = v if math.isfinite(v) else None
+            out["omega_slow_rad_s"] = float(w.omega_slow)
     return out
+
+
+def _speed_error(result: dict, unc) -> dict | None:
+    """The speed error of a robust result (``tolerance`` [-] or [rad/s], ``relative``): the
+    tolerances given, else those the result was designed for."""
+    if unc is not None:
+        return {"tolerance": float(unc.speed.value), "relative": bool(unc.speed.relative)}
+    tol = ((result.get("settings") or {}).get("uncertainty") or {}).get("speed_error")
+    if isinstance(tol, dict) and isinstance(tol.get("tolerance"), int | float):
+        return {"tolerance": float(tol["tolerance"]), "relative": bool(tol.get("relative", True))}
+    return None
+
+
+def slowest_words(speed_error: dict | None, omega_slow) -> str:
+    """Where a robust worst speed is taken, in words: "the slowest actual speed
+    ω(1 − 2%) = 1341.9 rpm" (an absolute speed error: "ω − 30 rpm")."""
+    if not speed_error:
+        form = "ω(1 − e)"
+    elif speed_error["relative"]:
+        form = f"ω(1 − {fmt.percent(speed_error['tolerance'])})"
+    else:
+        form = f"ω − {fmt.precision_rpm(speed_error['tolerance'])}"
+    at = f" = {fmt.rpm(omega_slow)}" if not fmt.missing(omega_slow) else ""
+    return f"the slowest actual speed {form}{at}"
 
 
 # -------------------------------------------------------------------- the words
@@ -196,10 +278,14 @@ def _quantity_text(q: str, x, n: dict) -> str:
     """A number of the optimisation section in its unit: a speed, or a step (the
     resolution; the objective in its own kind)."""
     mode = n["mode"]
+    for other in ("translation", "rotation"):  # a quantity of another mode ("rotation speed")
+        if q.startswith(other + " "):
+            mode, q = other, q.removeprefix(other + " ")
     speedlike = q in ("speed", "nominal speed at ω") or (
         q == "objective" and n["objective"] == "speed"
     )
-    return fmt.speed(x, mode) if speedlike else fmt.step(x, mode)
+    # four significant digits, trailing zeros kept: the rows read alike (11.40 beside 12.84)
+    return speed_text(x, mode) if speedlike else step_text(x, mode)
 
 
 def confirmation_note(n: dict) -> str:
@@ -247,8 +333,10 @@ def optimisation_text(n: dict, design_si: dict) -> dict:
         return f"{_quantity_text(q, a, n)} / {check}{mark}"
 
     status = n["status"] + ("" if n["success"] else " (not converged)")
+    slowest = slowest_words(rob["speed_error"], rob["omega_slow_rad_s"]) if rob else ""
+    worst = " (its worst case over the tolerances, at the slowest actual speed)" if rob else ""
     rows = [
-        ("objective", n["objective"] + (" (its worst case over the tolerances)" if rob else "")),
+        ("objective", n["objective"] + worst),
         ("solver status", status),
         (
             "confirmed optimum (IPOPT succeeded, the cycle model agrees)",
@@ -259,13 +347,14 @@ def optimisation_text(n: dict, design_si: dict) -> dict:
     if rob:
         rows += [
             (
-                "objective: optimiser / cycle model's worst case at ω",
+                "objective (worst case): optimiser / cycle model re-check",
                 pair(
                     "objective",
                     rob["objective_value"],
                     rob["check_objective_value"],
                     "— (no tolerances given to re-check)",
-                ),  # fmt: skip
+                )
+                + f", at {slowest}",
             ),
             (
                 "nominal speed at ω: optimiser / cycle model re-check",
@@ -293,6 +382,7 @@ def optimisation_text(n: dict, design_si: dict) -> dict:
             pair("resolution", n[f"resolution_{step_u}"], n[f"check_resolution_{step_u}"]),
         ),
     ]
+    rows += _other_mode_rows(n, pair)
     cs = n["check_settings"]
     rows.append(
         (
@@ -304,7 +394,11 @@ def optimisation_text(n: dict, design_si: dict) -> dict:
     if n["solve_time_s"] is not None:
         rows.append(("solve time", f"{float(n['solve_time_s']):.2f} s"))
     active = [
-        {**a, "sensitivity": "—" if a["sensitivity"] is None else fmt.num(a["sensitivity"], 3)}
+        {
+            **a,
+            **active_words(a),
+            "sensitivity": "—" if a["sensitivity"] is None else fmt.num(a["sensitivity"], 3),
+        }
         for a in n["active"]
     ]
     bounds = [
@@ -326,6 +420,128 @@ def optimisation_text(n: dict, design_si: dict) -> dict:
         "confirmed": n["confirmed"],
         "note": confirmation_note(n),
     }
+
+
+def _other_mode_rows(n: dict, pair) -> list[tuple[str, str]]:
+    """The rows of a multi-mode result's other modes (a required rotation): its commanded
+    speed, its operating range and its speed and resolution re-checked by the cycle model."""
+    rows = []
+    for o in n.get("other_modes", []):
+        m = o["mode"]
+        if o["check_feasible"]:
+            rng = (
+                f"{fmt.rpm(o['check_omega_onset_rad_s'])} to {fmt.rpm(o['check_omega_max_rad_s'])}"
+                f" (limited by {o['check_limited_by']})"
+            )
+        else:
+            rng = "none (the cycle model finds no operating range)"
+        rows += [
+            (f"{m} ({o['role']}): commanded speed", fmt.rpm(o["omega_rad_s"])),
+            (f"{m}: operating range (cycle model)", rng),
+            (
+                f"{m}: velocity at the commanded speed (cycle model)",
+                speed_text(o["velocity_at_omega"], m),
+            ),
+            (
+                f"{m}: speed at ω_max: optimiser / cycle model re-check",
+                pair(f"{m} speed", o["speed"], o["check_speed"]),
+            ),
+            (
+                f"{m}: resolution: optimiser / cycle model re-check",
+                pair(f"{m} resolution", o["resolution"], o["check_resolution"]),
+            ),
+        ]
+    return rows
+
+
+#: a constraint family's name in words (:mod:`vibro_design.optimise.families`)
+_FAMILY_NAMES = {
+    "tipping": "tipping",
+    "lift-off": "lift-off",
+    "motor": "motor speed limit",
+    "pattern": "slip-pattern windows",
+    "pattern_edge": "edge of the slip-pattern branch",
+    "motion": "net motion",
+    "slip_before_tip": "slip before tipping (eq. 13)",
+    "size_side": "size rule (side)",
+    "size_area": "size rule (area)",
+    "motors_on_base": "motors on the base",
+    "motors_clear": "motors clear of each other",
+    "motor_height": "height of the motor axes",
+    "imbalance_clearance": "imbalance clears the ground",
+    "min_speed": "minimum speed",
+    "min_step": "minimum step",
+    "max_resolution": "maximum resolution",
+    "min_speed_req": "required mode's minimum speed",
+    "max_resolution_req": "required mode's maximum resolution",
+}
+#: the families' ASCII formulas and names in the report's notation, in this order
+_NOTATION = (
+    (r"\(omega - delta_omega\) \(1 - e\)", "(ω − Δω)(1 − e)"),
+    (r"omega \(1 - e\)", "ω(1 − e)"),
+    (r"omega \(1 \+ e\)", "ω(1 + e)"),
+    (r"omega_onset \+ delta_omega", "ω_onset + Δω"),
+    (r"omega_onset", "ω_onset"),
+    (r"omega_max", "ω_max"),
+    (r"\bomega\b", "ω"),
+    (r">=", "≥"),
+    (r"<=", "≤"),
+    (r"sin120", "sin 120°"),
+    (r"motor_length/2", "half the motor length"),
+    (r"\b(max|min)_(side|area|speed|step|resolution)\b", None),  # max_side -> maximum side
+    (r"motor_diameter", "motor diameter"),
+    (r"base_clearance", "base clearance"),
+    (r"ground_clearance", "ground clearance"),
+    (r"scenario ([slor])(\d+)", None),  # l0 -> 1 (the NLP's scenarios counted from 1)
+    (r"\bmu\b", "μ"),
+)
+
+
+def notation(text: str) -> str:
+    """A family's description (ASCII, as the command line prints it) in the report's
+    notation: ω, Δω, ≥, "maximum side" for max_side, the scenarios counted from 1."""
+    import re
+
+    words = {"max": "maximum", "min": "minimum"}
+    for pattern, repl in _NOTATION:
+        if repl is None and pattern.startswith("scenario"):
+            text = re.sub(pattern, lambda m: f"scenario {int(m.group(2)) + 1}", text)
+        elif repl is None:
+            text = re.sub(pattern, lambda m: f"{words[m.group(1)]} {m.group(2)}", text)
+        else:
+            text = re.sub(pattern, repl, text)
+    return text
+
+
+def active_words(a: dict) -> dict:
+    """An active bound or constraint as the report names it (``label``, ``kind_text``,
+    ``meaning``): the variable's symbol ("μ") or the constraint in words ("tipping, limit
+    scenario 1"), and its meaning in the report's notation; ``key``, shown under the label,
+    is the result's own name (``tipping_l0``, the key of its JSON; "" where the label is
+    that name already: a bound of r)."""
+    from ..optimise.families import POINT_FAMILIES, base_of, describe
+
+    name, kind = a["name"], a["kind"]
+    if kind in ("lower", "upper"):
+        sym = SYMBOL.get(name, name)
+        return {"label": sym, "key": "" if sym == name else name, "kind_text": f"{kind} bound",
+                "meaning": f"{kind} bound of {sym}"}  # fmt: skip
+    base, tag = base_of(name)
+    label = _FAMILY_NAMES.get(base, name)
+    if base in POINT_FAMILIES:
+        for t, m in (("_rot", "required rotation"), ("_tr", "required translation")):
+            if tag.startswith(t):
+                label, tag = f"{label} of the {m}", tag.removeprefix(t)
+        if a.get("rows"):
+            label += f", at {len(a['rows'])} points"
+        elif tag == "_res":
+            label += ", at ω_onset + Δω"
+        elif tag[1:2] in ("s", "l", "o", "r") and tag[2:].isdigit():
+            q = {"s": "speed", "l": "limit", "o": "onset", "r": "resolution"}[tag[1]]
+            label += f", {q} scenario {int(tag[2:]) + 1}"
+    meaning = a.get("description") or describe(name)
+    key = "" if label == name else name
+    return {"label": label, "key": key, "kind_text": kind, "meaning": notation(meaning)}
 
 
 def title_text(name: str, design_source: str, unconfirmed: bool) -> dict:

@@ -10,7 +10,7 @@ from .. import fmt
 from ..design import PAPER_A, PARAMETERS
 from ..fmt import SYMBOL
 from . import robustness
-from .collect import metric_keys
+from .common import length_text, metric_keys, speed_text, step_text
 from .optimum import optimisation_text, title_text
 
 
@@ -77,7 +77,7 @@ def geometry_text(n: dict) -> dict:
         {"item": f"motor {k} tip, axis φ = {g['motor_axes_deg'][k]:g}°", "value": mm(p)}
         for k, p in g["motor_tips_m"].items()
     ]
-    rows.append({"item": "yaw inertia I", "value": f"{g['inertia_kg_m2']:.4g} kg m²"})
+    rows.append({"item": "yaw inertia I", "value": fmt.param("I", g["inertia_kg_m2"])})
     rows.append(
         {
             "item": "motor tips on the base (a ≤ 1/6)",
@@ -114,18 +114,18 @@ def _range_mode_text(r: dict, mode: str, margin: float, delta_omega: float) -> d
             fmt.rpm(validity) if not fmt.missing(validity) else "beyond the other limits",
         ),
         (f"ω_max (margin {fmt.percent(margin)})", wmax),
-        ("step at ω_max", fmt.step(step_max, mode)),
-        ("speed (velocity at ω_max)", fmt.speed(speed, mode)),
+        ("step at ω_max", step_text(step_max, mode)),
+        ("speed (velocity at ω_max)", speed_text(speed, mode)),
         (
             f"resolution (step at ω_onset + {fmt.precision_rpm(delta_omega)})",
-            fmt.step(resolution, mode),
+            step_text(resolution, mode),
         ),
     ]
     if r["feasible"]:
         summary = (
             f"{fmt.rpm(r['omega_onset_rad_s'])} to {bound} (limited by {r['limited_by']}); "
-            f"speed {fmt.speed(speed, mode)}, resolution "
-            f"{fmt.step(resolution, mode)}, largest step {fmt.step(step_max, mode)}"
+            f"speed {speed_text(speed, mode)}, resolution "
+            f"{step_text(resolution, mode)}, largest step {step_text(step_max, mode)}"
         )
     else:
         summary = f"no operating range: {r['no_range']}"
@@ -154,7 +154,7 @@ def phase_text(n: dict) -> dict:
     sim = n["simulator"]
     sim_text = (
         f"time-domain simulator (3-DOF, stick-slip at each support): "
-        f"{fmt.length(sim['step_m'])} per cycle over the steady cycles "
+        f"{length_text(sim['step_m'])} per cycle over the steady cycles "
         f"{sim['cycles'][0]}–{sim['cycles'][1]}, "
         f"{sim['rel_diff']:.1e} relative to the cycle model"
         if sim.get("available")
@@ -165,8 +165,8 @@ def phase_text(n: dict) -> dict:
         "why": n["why"],
         "pattern": n["pattern"],
         "theta_text": theta or "no slip",
-        "step": fmt.length(n["step_m"]),
-        "velocity": fmt.speed(n["velocity_m_s"], "translation"),
+        "step": length_text(n["step_m"]),
+        "velocity": speed_text(n["velocity_m_s"], "translation"),
         "note": note,
         "simulator": {"available": bool(sim_text), "text": sim_text},
     }
@@ -180,12 +180,12 @@ def paper_text(n: dict) -> dict:
         (
             "translation at 2250 rpm (Fig. 7)",
             "~4 µm, 0.15 mm/s",
-            f"{fmt.length(n['fig7_step_m'])}, {fmt.speed(n['fig7_velocity_m_s'], 'translation')}",
+            f"{length_text(n['fig7_step_m'])}, {speed_text(n['fig7_velocity_m_s'], 'translation')}",
         ),
         (
             "maximum step and velocity",
             "~40 µm, ~1.5 mm/s",
-            f"{fmt.length(n['top_step_m'])}, {fmt.speed(n['top_velocity_m_s'], 'translation')}"
+            f"{length_text(n['top_step_m'])}, {speed_text(n['top_velocity_m_s'], 'translation')}"
             f" at {n['top_limited_by']} ({fmt.rpm(n['top_omega_rad_s'])}, no margin)",
         ),
     ]
@@ -212,21 +212,44 @@ _FRONT_COLUMNS = (
 )
 
 
+def _sweep_column(n: dict, cols: list) -> tuple[str, float, str | None]:
+    """The sweep's column of the front table: its header (the parameter's symbol and unit
+    where it is a design variable), its factor, and the design variable's column it
+    repeats (left out of the table: the same values twice), if any."""
+    name = n["sweep"].removeprefix("sweep_")
+    for c, header, f in cols:
+        if c == name or c.startswith(name + "_"):
+            same = all(
+                math.isclose(a, b, rel_tol=1e-12, abs_tol=0.0)
+                for a, b in zip(n["sweep_values"], n["variables"][c])
+            )
+            return header, f, (c if same else None)
+    return SYMBOL.get(name, name), 1.0, None
+
+
 def study_text(n: dict) -> dict:
-    """The front's summary sentence and its table (resolution in nm, speed in mm/s)."""
+    """The front's summary sentence and its table (resolution in nm, speed in mm/s), every
+    computed number with four significant digits (trailing zeros kept: the column reads
+    alike); a sweep over a design variable is one column, headed by its symbol, its values
+    as the study file gives them; a robust front's resolution and speed are headed
+    worst-case, at the study's margin."""
     if not n.get("available"):
         return n
     cols = [c for c in _FRONT_COLUMNS if c[0] in n["variables"]]
-    header = ["resolution [nm]", "speed [mm/s]"] + [h for _, h, _ in cols]
+    sweep_head, sweep_f, repeated = _sweep_column(n, cols) if n["sweep"] else ("", 1.0, None)
+    cols = [c for c in cols if c[0] != repeated]
+    worst = "worst-case " if n.get("worst_case") else ""
+    at = f" (margin {fmt.percent(n['margin'])})" if worst and n.get("margin") is not None else ""
+    header = [f"{worst}resolution [nm]", f"{worst}speed [mm/s]{at}"] + [h for _, h, _ in cols]
     rows = []
     for i, (res, spd) in enumerate(zip(n["resolution_m"], n["speed_m_s"])):
-        cells = [f"{res * 1e9:.4g}", f"{spd * 1e3:.4g}"]
-        cells += [f"{n['variables'][c][i] * f:.4g}" for c, _, f in cols]
+        cells = [fmt.sig(res * 1e9), fmt.sig(spd * 1e3)]
+        cells += [fmt.sig(n["variables"][c][i] * f) for c, _, f in cols]
         if n["sweep"]:
-            cells.insert(0, f"{n['sweep_values'][i]:.4g}")
+            cells.insert(0, fmt.num(n["sweep_values"][i] * sweep_f))  # as the study gives it
         rows.append(cells)
     if n["sweep"]:
-        header.insert(0, n["sweep"].removeprefix("sweep_"))
+        header.insert(0, sweep_head)
     text = f"{len(rows)} points on the front"
     if n["evaluated_points"] is not None:
         text += f" of {n['evaluated_points']} evaluated"
@@ -286,13 +309,13 @@ def _step_range_text(r: dict, margin: float) -> str:
         )
     if r["narrow"]:
         return (
-            f"one step only, {fmt.step(r['step_min'], mode)} at {fmt.rpm(r['omega_min_rad_s'])}"
+            f"one step only, {step_text(r['step_min'], mode)} at {fmt.rpm(r['omega_min_rad_s'])}"
             f": the range of speeds is no wider than the speed precision (ω_max = "
             f"{fmt.rpm(r['omega_max_rad_s'])}, {limit})"
         )
     return (
-        f"steps from {fmt.step(r['step_min'], mode)} (the resolution, at "
-        f"{fmt.rpm(r['omega_min_rad_s'])}) to {fmt.step(r['step_max'], mode)} (at ω_max = "
+        f"steps from {step_text(r['step_min'], mode)} (the resolution, at "
+        f"{fmt.rpm(r['omega_min_rad_s'])}) to {step_text(r['step_max'], mode)} (at ω_max = "
         f"{fmt.rpm(r['omega_max_rad_s'])}, {limit})"
     )
 
@@ -304,7 +327,7 @@ def control_text(n: dict, margin: float) -> dict:
     rows = [
         {
             "mode": r["mode"],
-            "step": fmt.step(r["step"], r["mode"]),
+            "step": step_text(r["step"], r["mode"]),
             "omega": fmt.rpm(r["omega_rad_s"]),
             "check": f"not solved: {r['error']}" if "error" in r else f"{r['rel_error']:.1e}",
         }
@@ -335,7 +358,7 @@ def assumptions(design: dict, margin: float, delta_omega: float):
         "M/(M + 3m) (rigid) or its inverse; the phase angles do not change.",
         "Yaw inertia I = "
         + (
-            f"{inertia:.4g} kg m² (given)."
+            f"{fmt.param('I', inertia)} (given)."
             if inertia_given
             else "M l²/12, a uniform triangular plate (the paper gives none)."
         ),
@@ -359,6 +382,65 @@ def assumptions(design: dict, margin: float, delta_omega: float):
     ]
 
 
+#: a commanded speed outside the cycle model's validity, by the nominal cycle's pattern
+_OUTSIDE = {
+    "tipping": "past tipping (a support unloads)",
+    "lift-off": "past lift-off (the platform leaves the ground)",
+    "motor-limit": "above the motor's speed limit",
+}
+
+
+def operating_text(n: dict, robustness: bool = False) -> dict:
+    """The commanded speeds (:func:`.collect.operating_numbers`) for the summary, and the
+    title page's warning where the nominal design is outside the cycle model's validity at
+    one of them (``warning``; "" when it holds at every one; ``robustness``: the report
+    has a robustness section, which counts the samples' failures there)."""
+    lines, bad = [], []
+    for mode, o in n.items():
+        w = fmt.rpm(o["omega_rad_s"])
+        if o["valid"]:
+            lines.append(f"{mode} {w}")
+            continue
+        why = _OUTSIDE.get(o["pattern"], f"in a pattern the model does not cover ({o['pattern']})")
+        lines.append(f"{mode} {w}: the nominal design is {why}")
+        bad.append(f"at the commanded {mode} speed {w} the nominal design is {why}")
+    warning = ""
+    if bad:
+        counted = (
+            "; the robustness section counts the samples' failures there" if robustness else ""
+        )
+        warning = (
+            "Outside the cycle model's validity: " + "; ".join(bad) + ", so it has no speed "
+            f"there{counted}. The command exits with status 3."
+        )
+    return {"summary": "; ".join(lines), "warning": warning}
+
+
+def reproduce_command(margin: float, delta_omega: float, errata: bool) -> str:
+    """The command that reads the report's design file back to the same report: the
+    margin and speed precision where they are not the defaults (a design file has none)."""
+    from ..settings import DELTA_OMEGA, MARGIN
+
+    cmd = "vibro-design report --design design.toml"
+    if margin != MARGIN:
+        cmd += f" --margin {margin!r}"
+    if delta_omega != DELTA_OMEGA:
+        cmd += f" --delta-omega {delta_omega!r}rad/s"
+    if not errata:
+        cmd += " --no-errata"
+    return cmd + " -o report.pdf"
+
+
+def _not_in_design_file(n: dict) -> str:
+    """The sections a design file cannot bring back (", but for ..."; "" when none)."""
+    parts = []
+    if n["optimisation"].get("available"):
+        parts.append("the optimisation section (it needs --result)")
+    if n["study"].get("available"):
+        parts.append("the Pareto front (--study)")
+    return f", but for {' and '.join(parts)}" if parts else ""
+
+
 def present(n: dict, design_source: str = "") -> dict:
     """The template's data: every section's text, from the numbers of :func:`collect`."""
     s = n["settings"]
@@ -368,6 +450,7 @@ def present(n: dict, design_source: str = "") -> dict:
     # said in the title, the design's source and a note
     unconfirmed = bool(opt.get("available")) and not opt["confirmed"]
     t = title_text(n["design"]["name"], design_source, unconfirmed)
+    op = operating_text(n.get("operating") or {}, bool(n["robustness"].get("available")))
     return {
         "meta": {
             "title": t["title"],
@@ -381,6 +464,10 @@ def present(n: dict, design_source: str = "") -> dict:
             "versions": n["versions"],
             "margin": fmt.percent(margin),
             "delta_omega": fmt.precision_rpm(dw),
+            "operating": op["summary"],
+            "validity_note": op["warning"],
+            "reproduce": reproduce_command(margin, dw, s.get("errata", True)),
+            "reproduce_except": _not_in_design_file(n),
         },
         "design": design_text(n["design"]),
         "geometry": geometry_text(n["geometry"]),

@@ -1,28 +1,88 @@
 """The report's robustness section: the design under its tolerances (the Monte Carlo of
 :mod:`vibro_design.robust.check` and the worst cases over the box it locates) and, where
 given, the nominal against the robust optimum — numbers (:func:`numbers`, SI, JSON-able)
-and their text (:func:`text`)."""
+and their text (:func:`text`).
+
+A worst speed exists only where every scenario works at the commanded speed (none tips,
+lifts off or stands still between the slowest and the fastest actual speed): elsewhere the
+worst case over the box is a failure, and the section says which, in words; the slowest
+velocity the cycle model finds among the scenarios that still move is kept in the numbers
+(``speed_located_...``) but shown as no worst case (``speed_...`` is None).
+"""
 
 from __future__ import annotations
 
 from .. import fmt
 from ..design import Design
 from ..fmt import SYMBOL
-from .common import design_from_result, unavailable
+from .common import design_from_result, speed_text, step_text, unavailable
 
 #: Monte Carlo samples of the report's robustness section
 ROBUST_SAMPLES = 1000
+#: the first limit in words, as a failure of some scenarios ("some scenarios tip")
+_FAIL_WORDS = {
+    "tipping": "tip",
+    "lift-off": "lift off",
+    "motor": "exceed the motor's speed limit",
+    "validity": "leave the cycle model's validity",
+}
 
 
-def _mode_check(mc) -> dict:
-    """One mode's Monte Carlo figures (robust.check.ModeCheck) for the report [SI]."""
+def _effects(d: Design, unc, mode: str, omega: float, delta_omega: float,
+             margin: float) -> dict:  # fmt: skip
+    """quantity -> parameter -> ``none`` / ``end`` / ``inside`` at the worst cases ``check``
+    locates (the same call, :func:`vibro_design.robust.worst.worst_case` with ``effects``),
+    and the position ``u`` each was found at (the caller keeps an effect only where its
+    position is the check's)."""
+    from ..robust.worst import worst_case
+
+    w = worst_case(d, unc, mode, delta_omega, 0.0, omega=omega, resolution_margin=margin,
+                   effects=True)  # fmt: skip
+    return {q: (x["u"], x["effect"]) for q, x in w.to_dict()["worst_cases"].items()}
+
+
+def _failing(d: Design, m: dict) -> dict:
+    """Why the worst case over the box is a failure at the commanded speed (``commanded_works``
+    false): ``limit`` (the first limit of the tightest scenario, which some scenarios reach
+    at the fastest actual speed; None when they all stay inside) and ``no_motion`` (some
+    scenario has no net motion at the slowest actual speed)."""
+    from ..limits import operating_range
+
+    w = m["worst_case"]
+    omega, tol = w["omega_rad_s"], 1e-12 * abs(w["omega_rad_s"])
+    hi, lo = w.get("omega_hi_rad_s"), w.get("omega_lo_rad_s")
+    limit = None
+    if hi is None or omega > hi + tol:
+        at = (w.get("worst_cases", {}).get("limit") or {}).get("at", {})
+        limit = operating_range(d.replace(**at), m["mode"], 0.0).limited_by
+    return {"limit": limit, "no_motion": lo is None or omega < lo - tol}
+
+
+def _mode_check(mc, d: Design, unc, margin: float, delta_omega: float) -> dict:
+    """One mode's Monte Carlo figures (robust.check.ModeCheck) for the report [SI], the
+    worst cases with what they do not depend on (``effect``), and, where some scenario fails
+    at the commanded speed, why (``failing``) and no worst speed."""
     import numpy as np
 
     out = mc.to_dict()
     p = "" if mc.mode == "translation" else "rotation_"
+    su = "m_s" if mc.mode == "translation" else "rad_s"
     keys = {k[len(p) :]: v for k, v in out.items() if k.startswith(p)} if p else dict(out)
     keys["speeds"] = [float(v) for v in mc.speed[np.isfinite(mc.speed)]]
     keys["mode"] = mc.mode
+    w = keys.get("worst_case")
+    if w:
+        effects = _effects(d, unc, mc.mode, mc.omega, delta_omega, margin)
+        for q, x in w["worst_cases"].items():
+            u, effect = effects.get(q, (None, {}))
+            if u == x["u"]:
+                x["effect"] = effect
+        w["failing"] = None
+        if not w["commanded_works"]:
+            w["failing"] = _failing(d, keys)
+            # no worst speed: some scenario fails at the commanded speed
+            w[f"speed_located_{su}"] = w[f"speed_{su}"]
+            w[f"speed_{su}"] = None
     return keys
 
 
@@ -33,7 +93,27 @@ def _check_design(d: Design, unc, operating: dict | None, samples: int, margin: 
 
     res = check(d, unc, samples, 0, dict(operating or {}), ("translation", "rotation"),
                 delta_omega, margin, simulate=0)  # fmt: skip
-    return {m: (_mode_check(r) if r is not None else None) for m, r in res.items()}
+    return {m: (_mode_check(r, d, unc, margin, delta_omega) if r is not None else None)
+            for m, r in res.items()}  # fmt: skip
+
+
+def _not_checked(d: Design, modes: dict, operating: dict, margin: float) -> dict:
+    """mode -> why it was not checked: no commanded speed and no operating range of the
+    nominal design (in the words of ``vibro-design range``)."""
+    from ..limits import operating_range
+    from ..range_words import no_range
+
+    out = {}
+    for mode in ("translation", "rotation"):
+        if modes.get(mode) is not None or mode in operating:
+            continue
+        got = no_range(operating_range(d, mode, margin), fmt.rpm, "ω_max")
+        why = got[1] if got is not None else "no commanded speed"
+        out[mode] = (
+            f"the nominal design has no {mode} operating range with a {fmt.percent(margin)} "
+            f"margin ({why}) and no commanded {mode} speed was given"
+        )
+    return out
 
 
 def numbers(
@@ -48,18 +128,21 @@ def numbers(
     """The design under its tolerances (Monte Carlo through the cycle model and the worst
     cases over the box, :mod:`vibro_design.robust`) and, with ``compare`` (label ->
     ``OptResult.to_dict()`` of the nominal and the robust optimum), both optima checked under
-    the same tolerances: the price of robustness."""
+    the same tolerances: the price of robustness. ``not_checked``: mode -> why it was not
+    checked (no operating range and no commanded speed)."""
     if unc is None:
         return unavailable(
             "no tolerances were given (--uncertain NAME=TOL, --speed-error E, or a design "
             "file's [uncertainty] table)"
         )
+    modes = _check_design(d, unc, operating, samples, margin, delta_omega)
     out = {
         "available": True,
         "uncertainty": unc.describe(),
         "samples": samples,
         "operating": dict(operating or {}),
-        "modes": _check_design(d, unc, operating, samples, margin, delta_omega),
+        "modes": modes,
+        "not_checked": _not_checked(d, modes, dict(operating or {}), margin),
         "compare": [],
     }
     for label, res in (compare or {}).items():
@@ -92,9 +175,25 @@ def _tolerance_text(u: dict) -> str:
     return ", ".join(parts)
 
 
+def _speed_edge(u: dict, sign: str) -> str:
+    """The slowest (``sign`` "−") or fastest ("+") actual speed as a formula: "ω(1 − 2%)",
+    "ω + 30 rpm"."""
+    sp = u["speed_error"]
+    if sp["relative"]:
+        return f"ω(1 {sign} {fmt.percent(sp['tolerance'])})"
+    return f"ω {sign} {fmt.precision_rpm(sp['tolerance'])}"
+
+
 def _where(w: dict) -> str:
+    """Where a worst case lies: each parameter at its value there, or "any μ (no effect)"
+    for one it does not depend on; "—" when the quantity does not exist there."""
+    if w.get("value") is None:
+        return "—"
+    effect = w.get("effect", {})
     at = [f"{SYMBOL.get(k, k)} = {fmt.param(k, v)}" for k, v in w.get("at", {}).items()
-          if w.get("effect", {}).get(k) != "none"]  # fmt: skip
+          if effect.get(k) != "none"]  # fmt: skip
+    at += [f"any {SYMBOL.get(k, k)} (no effect)" for k in w.get("at", {})
+           if effect.get(k) == "none"]  # fmt: skip
     return ", ".join(at) or "any (it depends on no uncertain parameter)"
 
 
@@ -103,7 +202,7 @@ def _nominal(m: dict, mode: str, su: str) -> str:
     pattern = m.get("nominal_pattern")
     if pattern in ("tipping", "lift-off", "motor-limit"):
         return f"none (the nominal design: {pattern} at this speed)"
-    return fmt.speed(m.get(f"nominal_speed_{su}"), mode)
+    return speed_text(m.get(f"nominal_speed_{su}"), mode)
 
 
 def _window(w: dict) -> str:
@@ -114,9 +213,45 @@ def _window(w: dict) -> str:
     return f"{fmt.rpm(lo)} to {fmt.rpm(hi)}"
 
 
-def _mode_rows(m: dict, mode: str) -> list[dict]:
+def failing_words(m: dict, u: dict) -> str:
+    """Why a mode's worst case over the box is a failure, not a speed ("some scenarios tip
+    at ω(1 + 2%)"), with the Monte Carlo's count of the samples that do; "" when every
+    scenario works at the commanded speed."""
+    w = m.get("worst_case") or {}
+    f = w.get("failing")
+    if not f:
+        return ""
+    parts = []
+    if f.get("limit"):
+        parts.append(f"some scenarios {_FAIL_WORDS.get(f['limit'], 'fail')} at the fastest "
+                     f"actual speed {_speed_edge(u, '+')}")  # fmt: skip
+    if f.get("no_motion"):
+        slow = _speed_edge(u, "−")
+        parts.append(f"some scenarios do not move at the slowest actual speed {slow}")
+    return " and ".join(parts) + _counted(m)
+
+
+#: what a Monte Carlo sample that fails does, by its cause (robust.check.CAUSES)
+_CAUSE_VERBS = {
+    "no-motion": "do not move",
+    "tipping": "tip",
+    "lift-off": "lift off",
+    "motor-limit": "exceed the motor's speed limit",
+    "unmodelled": "leave the cycle model's patterns",
+}
+
+
+def _counted(m: dict) -> str:
+    """The Monte Carlo's failures in words ("; of the 1000 samples, 466 tip"), "" for
+    none."""
+    fails = [f"{v} {_CAUSE_VERBS.get(k, k)}" for k, v in m["failures"].items() if v]
+    return f"; of the {m['samples']} samples, {', '.join(fails)}" if fails else ""
+
+
+def _mode_rows(m: dict, mode: str, u: dict | None = None) -> list[dict]:
     su = "m_s" if mode == "translation" else "rad_s"
-    u = "m" if mode == "translation" else "rad"
+    unit = "m" if mode == "translation" else "rad"
+    u = u or {"speed_error": {"tolerance": 0.0, "relative": True}}
     w = m.get("worst_case") or {}
     fails = ", ".join(f"{k} {v}" for k, v in m["failures"].items() if v) or "none"
     pct = [m.get(f"speed_p{q}_{su}") for q in ("05", "50", "95")]
@@ -124,30 +259,77 @@ def _mode_rows(m: dict, mode: str) -> list[dict]:
         ("commanded speed", fmt.rpm(m["omega_rad_s"])),
         ("feasible fraction", f"{fmt.percent(m['feasible_fraction'])} of {m['samples']} "
          f"(failures: {fails})"),
-        ("speed p05 / p50 / p95", " / ".join(fmt.speed(x, mode) for x in pct)),
+        ("speed p05 / p50 / p95",
+         " / ".join(speed_text(x, mode) for x in pct)
+         if any(x is not None for x in pct) else "— (no feasible sample)"),
         ("nominal speed at the commanded speed", _nominal(m, mode, su)),
-        ("resolution p95", fmt.step(m.get(f"resolution_p95_{u}"), mode)),
+        ("resolution p95", step_text(m.get(f"resolution_p95_{unit}"), mode)),
     ]  # fmt: skip
     if w:
-        works = "every scenario works" if w["commanded_works"] else "some scenario fails"
         wc = w.get("worst_cases", {})
+        slow = f"{_speed_edge(u, '−')} = {fmt.rpm(w.get('omega_slow_rad_s'))}"
+        works = w.get("commanded_works", True)
+        if not works:
+            worst = f"none: {failing_words(m, u) or 'some scenario fails at the commanded speed'}"
+        else:
+            v = speed_text(w.get(f"speed_{su}"), mode)
+            worst = (
+                f"{v} at the slowest actual speed {slow}; every scenario works at the "
+                "commanded speed"
+            )
+        shown = {**wc}
+        if not works and "speed" in shown:  # no worst speed: a failure instead
+            shown["speed"] = {**shown["speed"], "value": None}
         rows += [
-            ("worst speed over the box (cycle model)",
-             f"{fmt.speed(w.get(f'speed_{su}'), mode)} at the slowest actual speed "
-             f"{fmt.rpm(w.get('omega_slow_rad_s'))}; {works} at the commanded speed"),
+            ("worst speed over the box (cycle model)", worst),
             ("window of commanded speeds (no margin)", _window(w)),
             ("where the worst cases lie", "; ".join(
-                f"{q}: {_where(wc[q])}" for q in ("speed", "limit", "onset", "resolution")
-                if q in wc)),
+                f"{q}: {_where(shown[q])}" for q in ("speed", "limit", "onset", "resolution")
+                if q in shown)),
         ]  # fmt: skip
     return [{"item": a, "value": b} for a, b in rows]
+
+
+def _histogram_text(n: dict, mode: str) -> dict:
+    """Whether the mode's histogram has anything to show (``show``), and, when no design
+    compared has a feasible sample, what the report says instead (``note``)."""
+    sources = [(c["label"], c["modes"]) for c in n["compare"] if c.get("available")]
+    if not sources:
+        sources = [("this design", n["modes"])]
+    entries = [(label, modes[mode]) for label, modes in sources if modes.get(mode)]
+    if not entries:
+        return {"show": False, "note": ""}
+    if any(m["speeds"] for _, m in entries):
+        return {"show": True, "note": ""}
+    notes = []
+    for label, m in entries:
+        who = "" if label == "this design" else f"{label}: "
+        notes.append(f"{who}no feasible sample at the commanded speed "
+                     f"{fmt.rpm(m['omega_rad_s'])}{_counted(m)}")  # fmt: skip
+    return {"show": False, "note": "; ".join(notes) + "."}
+
+
+def _worst_cell(m: dict) -> str:
+    """A comparison table's worst speed, or why there is none."""
+    w = m.get("worst_case") or {}
+    if not w.get("commanded_works", True):
+        f = w.get("failing") or {}
+        what = _FAIL_WORDS.get(f.get("limit") or "", "fail")
+        if f.get("no_motion") and not f.get("limit"):
+            what = "do not move"
+        return f"— (some scenarios {what} at the commanded speed)"
+    return speed_text(w.get("speed_m_s"), "translation")
 
 
 def text(n: dict) -> dict:
     """The design under its tolerances and, where given, nominal against robust optima."""
     if not n.get("available"):
         return n
-    modes = [{"mode": mode, "rows": _mode_rows(m, mode)} for mode, m in n["modes"].items() if m]
+    u = n["uncertainty"]
+    modes = [{"mode": mode, "rows": _mode_rows(m, mode, u)} for mode, m in n["modes"].items()
+             if m]  # fmt: skip
+    skipped = n.get("not_checked", {})
+    not_checked = [f"{mode}: not checked — {why}." for mode, why in skipped.items()]
     compare = []
     for c in n["compare"]:
         if not c.get("available"):
@@ -155,13 +337,12 @@ def text(n: dict) -> dict:
             continue
         tr = c["modes"].get("translation") or {}
         rot = c["modes"].get("rotation")
-        w = tr.get("worst_case") or {}
         cells = [
             fmt.rpm(tr.get("omega_rad_s")),
-            fmt.speed(tr.get("nominal_speed_m_s"), "translation"),
-            fmt.speed(w.get("speed_m_s"), "translation"),
+            speed_text(tr.get("nominal_speed_m_s"), "translation"),
+            _worst_cell(tr),
             fmt.percent(tr.get("feasible_fraction")),
-            fmt.percent(rot["feasible_fraction"]) if rot else "no range",
+            fmt.percent(rot["feasible_fraction"]) if rot else "not checked (no rotation range)",
         ]
         compare.append({"label": c["label"], "cells": cells, "note": ""})
     price = ""
@@ -169,24 +350,32 @@ def text(n: dict) -> dict:
     if len(ok) == 2:
         a, b = (c["modes"]["translation"] for c in ok)
         wa, wb = (x.get("worst_case") or {} for x in (a, b))
-        sa, sb = (fmt.speed(x.get("speed_m_s"), "translation") for x in (wa, wb))
+        sa, sb = (speed_text(x.get("speed_m_s"), "translation") for x in (wa, wb))
         fails = (
-            f"fails in some scenarios ({fmt.percent(a['feasible_fraction'])} of the samples "
-            f"feasible; its slowest feasible scenario {sa})"
-            if not wa.get("commanded_works")
+            f"has no worst speed: {failing_words(a, u)} (it works in "
+            f"{fmt.percent(a['feasible_fraction'])} of the samples)"
+            if not wa.get("commanded_works", True)
             else f"guarantees {sa}"
         )
         price = (
             f"The price of robustness: the {ok[1]['label']} optimum guarantees {sb} over the "
             f"whole box, where the {ok[0]['label']} one {fails}; their nominal speeds are "
-            f"{fmt.speed(b.get('nominal_speed_m_s'), 'translation')} and "
-            f"{fmt.speed(a.get('nominal_speed_m_s'), 'translation')}."
+            f"{speed_text(b.get('nominal_speed_m_s'), 'translation')} and "
+            f"{speed_text(a.get('nominal_speed_m_s'), 'translation')}."
         )
+        if not wb.get("commanded_works", True):  # no guarantee either: said as what it is
+            price = (
+                f"Neither optimum has a worst speed over the whole box: the {ok[1]['label']} "
+                f"one: {failing_words(b, u)}; the {ok[0]['label']} one: "
+                f"{failing_words(a, u) or 'guarantees ' + sa}."
+            )
     return {
         "available": True,
         "tolerances": _tolerance_text(n["uncertainty"]),
         "samples": n["samples"],
         "modes": modes,
+        "not_checked": not_checked,
+        "histograms": {mode: _histogram_text(n, mode) for mode in ("translation", "rotation")},
         "compare": compare,
         "price": price,
     }

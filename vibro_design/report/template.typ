@@ -37,11 +37,18 @@
 #show figure.caption: c => align(start, c)
 #show table: set par(justify: false)
 
-#let kv(rows, a: "item", b: "value", head: none) = table(
-  columns: (auto, 1fr),
-  ..if head != none { (table.header(..head.map(h => [#h])),) } else { () },
-  ..rows.map(r => ([#r.at(a)], [#r.at(b)])).flatten(),
-)
+// a two-column table of (item, value) rows; bold only in its header (a table without one
+// has no bold first row, which would read as a header that is not repeated on a new page)
+#let kv(rows, a: "item", b: "value", head: none) = {
+  show table.cell.where(y: 0): set text(weight: if head != none { "bold" } else { "regular" })
+  table(
+    columns: (auto, 1fr),
+    ..if head != none { (table.header(..head.map(h => [#h])),) } else { () },
+    ..rows.map(r => ([#r.at(a)], [#r.at(b)])).flatten(),
+  )
+}
+// kept on one page: a short table or a sentence with its block
+#let together(body) = block(breakable: false, width: 100%, body)
 #let unavailable(sec) = block(
   fill: luma(240), inset: 8pt, radius: 3pt, width: 100%,
 )[*Section unavailable:* #sec.reason.]
@@ -61,12 +68,14 @@
   fill: rgb("#fdecea"), stroke: 0.8pt + rgb("#c62828"), inset: 8pt, radius: 3pt, width: 100%,
 )[#text(fill: rgb("#8e0000"))[#body]]
 #if meta.note != "" { warning[*#meta.note*] }
+#if meta.validity_note != "" { warning[*#meta.validity_note*] }
 
 #let tr = d.range.translation
 #let rot = d.range.rotation
 #block(fill: luma(245), inset: 8pt, radius: 3pt, width: 100%)[
   *Summary.* Translation (any of 0°, 120°, 240°): #tr.summary. \
   Rotation: #rot.summary.
+  #if meta.operating != "" [ \ Commanded speeds (the design's operating points): #meta.operating.]
 ]
 
 #outline(depth: 1, indent: 1em)
@@ -154,23 +163,27 @@ net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
 #let opt = d.optimisation
 #if opt.available [
   #if opt.note != "" { warning[*#opt.note*] }
-  #kv(opt.rows)
+  #together(kv(opt.rows))
   #if opt.active.len() > 0 [
     *Active bounds and constraints.* Sensitivity: the relative gain of the objective per
     relative relaxation of the bound or constraint (from the multipliers; the pattern
-    constraints per radian).
+    constraints per radian). Under each name, its key in the result's JSON.
     #table(
-      columns: (auto, auto, 1fr, auto),
-      table.header([name], [kind], [meaning], [sensitivity]),
-      ..opt.active.map(a => ([#a.name], [#a.kind], [#a.description], [#a.sensitivity])).flatten(),
+      columns: (30%, auto, 1fr, auto),
+      table.header([bound or constraint], [kind], [meaning], [sensitivity]),
+      ..opt.active.map(a => (
+        [#a.label#if a.key != "" [ \ #text(7pt, fill: luma(90), raw(a.key))]], [#a.kind_text],
+        [#a.meaning],
+        [#a.sensitivity],
+      )).flatten(),
     )
   ] else [No bound or constraint is active.]
   #if opt.bounds.len() > 0 [
-    #table(
+    #together(table(
       columns: (auto, auto, auto, auto),
       table.header([variable], [lower], [result], [upper]),
       ..opt.bounds.map(b => ([#b.name], [#b.lower], [#b.value], [#b.upper])).flatten(),
-    )
+    ))
   ]
 ] else [#unavailable(opt)]
 
@@ -211,29 +224,37 @@ net step #ph.step per cycle, average velocity #ph.velocity. #ph.note
 #let rb = d.robustness
 #if rb.available [
   Tolerances: #rb.tolerances, each uniform and independent; #rb.samples Monte Carlo samples
-  per mode through the cycle model at the commanded speed. A sample is feasible when it moves
-  and no support unloads at its actual speed. The worst cases over the whole box are located
-  by the cycle model (no sample can beat them).
+  per mode checked, through the cycle model at the commanded speed. A sample is feasible when
+  it moves and no support unloads at its actual speed. The worst cases over the whole box are
+  located by the cycle model (no sample can beat them); the worst speed is taken at the
+  slowest actual speed, and exists only where every scenario works at the commanded speed.
   #for m in rb.modes [
-    == #m.mode
-    #kv(m.rows)
+    #together[
+      == #m.mode
+      #kv(m.rows)
+    ]
   ]
-  #if "robust_translation" in figs {
-    figure(image(figs.robust_translation, width: 88%),
-      caption: [Translation: the average velocity of the feasible samples; dashed, the worst
-        case over the box; dotted, the nominal speed at the commanded speed.])
+  #for line in rb.not_checked [#line \
+  ]
+  #let hist(mode, caption) = {
+    let h = rb.histograms.at(mode)
+    if ("robust_" + mode) in figs and h.show {
+      figure(image(figs.at("robust_" + mode), width: 88%), caption: caption)
+    } else if h.note != "" [
+      #upper(mode.first())#mode.slice(1), no histogram: #h.note
+    ]
   }
-  #if "robust_rotation" in figs {
-    figure(image(figs.robust_rotation, width: 88%),
-      caption: [Rotation: the same.])
-  }
+  #hist("translation", [Translation: the average velocity of the feasible samples; dashed,
+    the worst case over the box (where one exists); dotted, the nominal design's speed at the
+    commanded speed.])
+  #hist("rotation", [Rotation: the same.])
   #if rb.compare.len() > 0 [
     == Nominal against robust
     The optima of the default design space, each at its own commanded speed, checked under
     the same tolerances. #rb.price
     #table(
       columns: (auto, auto, auto, auto, auto, auto),
-      table.header([optimum], [commanded], [nominal speed], [worst case], [feasible], [rotation feasible]),
+      table.header([optimum], [commanded], [nominal speed], [worst case (slowest actual speed)], [feasible], [rotation feasible]),
       ..rb.compare.map(c => ([#c.label#if c.note != "" [ (#c.note)]], ..c.cells.map(x => [#x]))).flatten(),
     )
   ]
@@ -251,8 +272,11 @@ Command: #raw(meta.command, lang: "bash")
 
 Versions: #v.pairs().map(p => p.at(0) + " " + p.at(1)).join(", ").
 
-The design file (`vibro-design report --design design.toml` reads it back):
-#block(breakable: false, raw(d.design.toml, block: true, lang: "toml"))
+#together[
+  The design file, with the commanded speeds and the tolerances of this report
+  (#raw(meta.reproduce) reads it back to the same report#meta.reproduce_except):
+  #raw(d.design.toml, block: true, lang: "toml")
+]
 
 // ------------------------------------------------------------------------------- errata
 #let er = d.errata
