@@ -162,7 +162,7 @@ def test_the_study_figure_marks_the_paper_s_worst_case_under_the_study_s_toleran
 def _baseline(d):
     from vibro_design.examples import resolve
     from vibro_design.study.baseline import baseline_table
-    from vibro_design.study.plots import baseline_figure
+    from vibro_design.study.baseline_plot import baseline_figure
     from vibro_design.study.schema import load_study
 
     df, rng = baseline_table(load_study(resolve("paper_baseline", "study")), d)

@@ -118,9 +118,9 @@ PLOT_CALLS = {
     ],
     "rel": [
         (
-            "study.plots.baseline_figure",
+            "study.baseline_plot.baseline_figure",
             "from vibro_design import examples\n"
-            "from vibro_design.study.plots import baseline_figure\n"
+            "from vibro_design.study.baseline_plot import baseline_figure\n"
             "from vibro_design.study.runner import baseline_table\n"
             "from vibro_design.study.schema import load_study\n"
             "st = load_study(examples.resolve('paper_baseline', 'study'))\n"

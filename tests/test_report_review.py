@@ -309,7 +309,7 @@ def test_baseline_limit_labels_never_overlap(tmp_path):
 
     from vibro_design.examples import resolve
     from vibro_design.study.baseline import baseline_table
-    from vibro_design.study.plots import baseline_figure
+    from vibro_design.study.baseline_plot import baseline_figure
     from vibro_design.study.schema import load_study
 
     text = resolve("paper_baseline", "study").read_text()

@@ -284,7 +284,7 @@ def test_baseline_figure_marks_the_motor_limit_and_what_bounds_omega_max():
     from vibro_design.design import paper_design
     from vibro_design.examples import resolve
     from vibro_design.study.baseline import baseline_table
-    from vibro_design.study.plots import baseline_figure
+    from vibro_design.study.baseline_plot import baseline_figure
     from vibro_design.study.schema import load_study
 
     study = load_study(resolve("paper_baseline", "study"))
@@ -321,7 +321,7 @@ def test_a_baseline_without_an_operating_range_draws_none_and_says_why(tmp_path)
     from vibro_design.design import paper_design
     from vibro_design.examples import resolve
     from vibro_design.study.baseline import baseline_table
-    from vibro_design.study.plots import baseline_figure
+    from vibro_design.study.baseline_plot import baseline_figure
     from vibro_design.study.schema import load_study
 
     rpm = 30.0 / math.pi
@@ -357,7 +357,7 @@ def test_baseline_figure_legend_lists_only_the_bands_it_shows_and_labels_stay_in
     from vibro_design.design import paper_design
     from vibro_design.examples import resolve
     from vibro_design.study.baseline import baseline_table
-    from vibro_design.study.plots import baseline_figure
+    from vibro_design.study.baseline_plot import baseline_figure
     from vibro_design.study.schema import load_study
 
     study = load_study(resolve("paper_baseline", "study"))

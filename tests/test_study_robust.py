@@ -90,17 +90,35 @@ def test_shipped_robust_studies_resolve(name):
 
 
 def test_the_front_figure_says_when_the_paper_s_design_lacks_a_required_mode():
-    """three_dof_front requires rotation: at margin 0 the paper's design has a rotation range
-    (no note), at 5 % it has none (the cycle model's range) and the marker says so."""
+    """three_dof_front requires rotation under its tolerances: the paper's design has no
+    rotation speed that works in every scenario (the window of commanded speeds of
+    :func:`vibro_design.robust.worst.worst_case` is empty), so its mark fails the
+    requirement and says why; without the requirement it does not fail. A nominal front's
+    requirement is the cycle model's operating range: at margin 0 the paper's design has a
+    rotation range, at 5 % none (:func:`vibro_design.limits.operating_range`), and the mark
+    follows it."""
+    import json
+
     from vibro_design import examples
     from vibro_design.design import paper_design
     from vibro_design.limits import operating_range
-    from vibro_design.study.plots import _paper_lacks
+    from vibro_design.robust.uncertainty import Uncertainty
+    from vibro_design.robust.worst import worst_case
+    from vibro_design.study.marks import design_mark, paper_mark, study_tolerances
     from vibro_design.study.schema import load_study
 
     st = load_study(examples.get("three_dof_front").path)
+    unc, require = study_tolerances(st)
+    assert unc is not None and require == ("rotation",)
+    wc = worst_case(paper_design(), Uncertainty.from_dict(json.loads(unc)), "rotation",
+                    st.model.delta_omega, st.model.margin)  # fmt: skip
+    assert not wc.feasible and wc.omega_lo > wc.omega_hi
+    why = paper_mark(st)["fails"]["rotation"]
+    assert why.startswith("no commanded speed works in every scenario"), why
+    assert paper_mark(st.model_copy(update={"requirements": None}))["fails"] == {}
     for margin in (0.0, 0.05):
-        s = st.model_copy(update={"model": st.model.model_copy(update={"margin": margin})})
         has = operating_range(paper_design(), "rotation", margin).feasible
-        assert _paper_lacks(s) == ([] if has else ["rotation"])
-    assert _paper_lacks(st.model_copy(update={"requirements": None})) == []
+        nominal = design_mark(paper_design(), st.model.delta_omega, margin, None, ("rotation",))
+        assert ("rotation" in nominal["fails"]) is (not has)
+    assert operating_range(paper_design(), "rotation", 0.0).feasible  # both cases are seen
+    assert not operating_range(paper_design(), "rotation", 0.05).feasible

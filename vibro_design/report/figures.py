@@ -55,13 +55,14 @@ def study_measure(n: dict) -> dict:
 def _front(d: Design, n: dict, ax) -> None:
     """The study's front (one curve per sweep value), the paper's design and this one, the
     two designs measured as the front's points are (:func:`study_measure`,
-    :func:`vibro_design.study.plots.design_mark`: a robust front's worst cases over its
+    :func:`vibro_design.study.marks.design_mark`: a robust front's worst cases over its
     tolerances at its margin), marked hollow where they fail its requirement."""
     import numpy as np
 
     from .. import plots
     from ..design import paper_design
-    from ..study.plots import _LABEL, design_mark, mark_label
+    from ..study.marks import design_mark, mark_label
+    from ..study.plots import _LABEL
 
     st = n["study"]
     how = study_measure(n)

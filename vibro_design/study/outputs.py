@@ -186,7 +186,7 @@ def front_warnings(study: Study, study_path, points: Table, front: Table) -> lis
 
 def baseline_outputs(study: Study, study_path, d, out: Path, fmt, what: str, prev: dict, drawer):
     from .baseline import baseline_summary, outside_sweep
-    from .plots import baseline_figure
+    from .baseline_plot import baseline_figure
 
     df, rng = baseline_table(study, d, study_path)
     summary = baseline_summary(study, d, rng)

@@ -1,9 +1,9 @@
-"""Figures of a study: the front with the paper's design marked and the design variables
-along it; a baseline's step and velocity against omega with its limits."""
+"""Figures of a study: the front with the paper's design marked (as the front's points are
+measured, :mod:`.marks`) and the design variables along it; the figure's file with its
+provenance. A baseline's figure is :mod:`.baseline_plot`'s."""
 
 from __future__ import annotations
 
-import functools
 import math
 import sys
 from pathlib import Path
@@ -13,13 +13,14 @@ import numpy as np
 from .. import provenance
 from ..design import DESIGN_VARIABLES, PARAMETERS
 from . import store as _store
+from .marks import mark_label, paper_mark
 
 #: display unit and factor per dimension
 _DISPLAY = {"length": ("mm", 1e3), "mass": ("g", 1e3), "dimensionless": ("", 1.0)}
 _LABEL = {"h_o": "h_o", "mu": "μ"}
 
 
-def _figure(layout="constrained", pyplot: bool = True, **kw):
+def new_figure(layout="constrained", pyplot: bool = True, **kw):
     """A pyplot figure (a notebook displays it with its own backend; no backend is selected
     here: headless runs fall back to Agg by themselves; :func:`save` closes it), or with
     ``pyplot=False`` a bare :class:`matplotlib.figure.Figure` (for a file: no pyplot, no
@@ -131,7 +132,7 @@ def _front_layout(study, bounds: dict, what, robust: bool, pyplot: bool) -> dict
     nrow = max(len(free), 1)
     # fixed margins, not a layout engine: the constrained layout was half the drawing time
     height = max(4.8, 1.45 * nrow + 0.8)
-    fig = _figure(layout=None, pyplot=pyplot, figsize=(11, height))
+    fig = new_figure(layout=None, pyplot=pyplot, figsize=(11, height))
     gs = fig.add_gridspec(
         nrow,
         2,
@@ -168,161 +169,6 @@ def _dominated(points, gcol) -> list[tuple]:
     res = np.asarray(points["resolution_m"], dtype=float)
     speed = np.asarray(points["velocity_m_s"], dtype=float)
     return [(res[ix[off[ix]]], speed[ix[off[ix]]]) for _, ix in groups(points, gcol)]
-
-
-@functools.lru_cache(maxsize=8)
-def paper_point(delta_omega: float, margin: float) -> tuple[float, float]:
-    """The paper's design's nominal speed [m/s] and resolution [m] (the cycle model's
-    :func:`~vibro_design.metrics.performance`): where a nominal front's figure marks it
-    (:func:`paper_mark`, which a robust front's figure uses, gives the same there)."""
-    from ..design import paper_design
-    from ..metrics import performance
-
-    p = performance(paper_design(), "translation", delta_omega, margin)
-    return float(p.speed), float(p.resolution)
-
-
-@functools.lru_cache(maxsize=16)
-def design_mark(d, delta_omega: float, margin: float, uncertainty: str | None = None,
-                require: tuple = ()) -> dict:  # fmt: skip
-    """A design as a front's points are measured, for marking it on the front.
-
-    The nominal front's points are the cycle model's speed and resolution
-    (:func:`~vibro_design.metrics.performance`); a robust front's, the worst cases over its
-    tolerances at the top of each mode's window, located by
-    :func:`vibro_design.robust.worst.worst_case` (the call
-    :func:`vibro_design.optimise.evaluate.evaluate` makes for every point). Each mode of
-    ``require`` must have an operating range (robust: a window of commanded speeds at least
-    delta_omega wide that works in every scenario), or the design fails the front's
-    requirement: it is then no candidate of the front, and ``fails`` says why.
-
-    Parameters
-    ----------
-    d : Design
-    delta_omega : float
-        The front's speed-control precision [rad/s].
-    margin : float
-        The front's margin below the first limit [-].
-    uncertainty : str, optional
-        The front's tolerances, as the JSON of
-        :meth:`Uncertainty.describe <vibro_design.robust.uncertainty.Uncertainty.describe>`
-        (a robust front); None for a nominal front.
-    require : tuple of str
-        The other modes the front's designs must have ([requirements] require).
-
-    Returns
-    -------
-    dict
-        ``speed`` [m/s] and ``resolution`` [m] in translation (NaN where there is none),
-        ``worst_case`` (a robust front's measure) and ``fails`` (mode -> why the design
-        fails the front's requirement, in the words of ``range``; empty when it meets it).
-    """
-    import json
-
-    from .. import fmt
-    from ..metrics import performance
-    from ..range_words import no_range
-
-    modes = ("translation", *(m for m in require if m != "translation"))
-    fails: dict = {}
-    if uncertainty is None:
-        for mode in modes:
-            p = performance(d, mode, delta_omega, margin)
-            if mode == "translation":
-                speed, resolution = float(p.speed), float(p.resolution)
-            why = no_range(p.range, fmt.rpm, "ω_max")
-            if why is not None:
-                fails[mode] = why[1]
-            elif not math.isfinite(float(p.resolution)):
-                fails[mode] = f"ω_onset + {fmt.rpm(delta_omega)} lies above ω_max"
-        return {"speed": speed, "resolution": resolution, "worst_case": False, "fails": fails}
-    from ..robust.uncertainty import Uncertainty
-    from ..robust.worst import worst_case
-
-    unc = Uncertainty.from_dict(json.loads(uncertainty))
-    for mode in modes:
-        wc = worst_case(d, unc, mode, delta_omega, margin)
-        if mode == "translation":
-            speed = wc.speed.value
-            resolution = wc.resolution.value if wc.resolution is not None else math.nan
-        if wc.feasible:
-            continue
-        lo, hi = fmt.rpm(wc.omega_lo), fmt.rpm(wc.omega_hi)
-        if not math.isfinite(wc.omega_lo):
-            fails[mode] = "some scenario of the tolerances has no net motion"
-        elif wc.omega_lo > wc.omega_hi:
-            fails[mode] = (
-                f"no commanded speed works in every scenario: net motion needs {lo}, the "
-                f"limits allow {hi}"
-            )
-        else:
-            fails[mode] = (
-                f"the speeds that work in every scenario, {lo} to {hi}, are narrower than "
-                f"{fmt.rpm(delta_omega)}"
-            )
-    return {"speed": speed, "resolution": resolution, "worst_case": True, "fails": fails}
-
-
-def mark_label(name: str, mark: dict, values: bool = True) -> str:
-    """The legend label of a design marked on a front (:func:`design_mark`): its name, the
-    measure ("worst case") and, with ``values``, its resolution and speed; when it fails
-    the front's requirement, which mode and why."""
-    from .. import fmt
-
-    what = ", worst case" if mark["worst_case"] else ""
-    num = math.isfinite(mark["speed"]) and math.isfinite(mark["resolution"])
-    if values and num:
-        shown = f"{fmt.length(mark['resolution'])}, {fmt.speed(mark['speed'], 'translation')}"
-        lab = f"{name}{what}: {shown}"
-    else:
-        lab = f"{name}{what}"
-    if mark["fails"]:
-        why = "; ".join(f"{m}: {r}" for m, r in mark["fails"].items())
-        lab += f"; fails the front's requirement — {why}"
-    return lab
-
-
-def study_tolerances(study) -> tuple[str | None, tuple]:
-    """A front study's tolerances (the JSON of ``Uncertainty.describe()``, None for a
-    nominal front) and its required modes: those of its resolved space
-    (:func:`~vibro_design.study.space.resolve_space`: the study's [uncertainty] and
-    [requirements], else its base space's). A base space file that cannot be read from
-    here (it is named relative to the study file) leaves the study's own tables."""
-    import json
-
-    from ..errors import InputError
-    from ..optimise.space import parse_requirements, parse_uncertainty
-    from .space import resolve_space
-
-    try:
-        sp = resolve_space(study, None)
-        unc, req = sp.uncertainty, sp.requirements
-    except InputError:
-        unc = parse_uncertainty(study.uncertainty, "uncertainty") if study.uncertainty else None
-        req = parse_requirements(study.requirements, "requirements") if study.requirements else {}
-    unc = json.dumps(unc.describe(), sort_keys=True) if unc is not None else None
-    return unc, tuple((req or {}).get("require") or ())
-
-
-def paper_mark(study) -> dict:
-    """The paper's design as the study's front points are measured (:func:`design_mark`)."""
-    from ..design import paper_design
-
-    unc, require = study_tolerances(study)
-    return design_mark(paper_design(), study.model.delta_omega, study.model.margin, unc,
-                       require)  # fmt: skip
-
-
-def _paper_lacks(study) -> list[str]:
-    """The modes the study requires (its ``[requirements]``) in which the paper's design has
-    no nominal operating range at the study's margin (a robust front's requirement is
-    stricter: :func:`design_mark`, which the figure's marker follows)."""
-    from ..design import paper_design
-    from ..limits import operating_range
-
-    req = [m for m in ((study.requirements or {}).get("require") or ()) if m != "translation"]
-    d = paper_design()
-    return [m for m in req if not operating_range(d, m, study.model.margin).feasible]
 
 
 def _front_axes(ax, study, log: bool, robust: bool) -> None:
@@ -415,211 +261,3 @@ def _variable_panels(fig, gs, free, bounds, log: bool, robust: bool = False) -> 
             a.set_title("design variables along the front (dotted: bounds)", fontsize=10)
         panels.append((a, var, f))
     return panels
-
-
-def baseline_figure(df, rng, design, what: str | None = None, pyplot: bool = True):
-    """Step and velocity against omega [rpm], with omega_sl_min, omega_onset, omega_tip,
-    omega_hop and omega_max marked; the speeds where the model does not hold hatched.
-    ``pyplot``: a pyplot figure (shown by a notebook), else a bare Figure (for a file).
-
-    The slip and net-motion onsets are marked only where the platform reaches them (below
-    its first limit, :func:`vibro_design.range_words.lies`): past tipping the cycle model's
-    number describes no real motion (``range`` prints "— (tipping first)"). Without an
-    operating range, omega_max's label says so and a box says why, in the words of
-    ``range`` (:func:`vibro_design.plots.no_range_reason`). The step axis leaves room above
-    the curve for the limits' labels (:func:`_place_labels`), so that none covers it."""
-    from ..plots import no_range_reason
-    from ..range_words import lies
-
-    rpm = 60.0 / (2.0 * math.pi)
-    fig = _figure(pyplot=pyplot, figsize=(8.5, 6.8))
-    a1, a2 = fig.subplots(2, 1, sharex=True)
-    x = np.asarray(df["omega_rpm"], float)
-    step, velocity = np.asarray(df["step_m"], float) * 1e6, np.asarray(df["velocity_m_s"]) * 1e3
-    a1.plot(x, step, color="C0")
-    a2.plot(x, velocity, color="C1")
-    for a, y in ((a1, step), (a2, velocity)):  # from zero (a flat zero line at the bottom)
-        a.set_ylim(*_from_zero(y))
-    a1.set_ylabel("net step per revolution [µm]")
-    a2.set_ylabel("average velocity [mm/s]")
-    a2.set_xlabel(r"motor speed $\omega$ [rpm]")
-    lo, hi = df["omega_rpm"].iloc[0], df["omega_rpm"].iloc[-1]
-    motor = rng.limits.get("motor", math.inf)
-    below = _MARGIN_OF.get(rng.limited_by, rng.limited_by)
-    no_range = "" if rng.feasible else ", no range"
-    marks = [
-        (r"$\omega_{sl,min}$", rng.omega_sl_min, "C2", "--"),
-        (r"$\omega_{onset}$", rng.omega_onset, "C3", "--"),
-        (rf"$\omega_{{max}}$ ({rng.margin:.0%} below {below}{no_range})", rng.omega_max, "k", ":"),
-        (r"$\omega_{tip}$ (tipping)", rng.omega_tip, "C4", "-."),
-        (r"$\omega_{hop}$ (lift-off)", rng.omega_hop, "C5", "-."),
-        (r"$\omega_{motor}$ (motor limit)", motor, "C7", (0, (5, 1, 1, 1))),
-    ]
-    onsets = (rng.omega_sl_min, rng.omega_onset)
-    labels = []
-    for name, w, c, ls in marks:
-        if not (math.isfinite(w) and lo <= w * rpm <= hi):
-            continue
-        if w in onsets and lies(w, rng) != "reached":  # beyond the first limit: not a speed
-            continue  # the platform reaches (the box says where it would be)
-        for a in (a1, a2):
-            a.axvline(w * rpm, color=c, ls=ls, lw=1.2)
-        # placed again when drawn (_place_labels); until then beside the line, on its right
-        # near the axis's left edge
-        right = (w * rpm - lo) < 0.2 * (hi - lo)
-        label = a1.annotate(
-            f"{name}\n{w * rpm:.0f} rpm",
-            xy=(w * rpm, 0.97),
-            xycoords=("data", "axes fraction"),
-            xytext=(_LABEL_GAP if right else -_LABEL_GAP, 0),
-            textcoords="offset points",
-            va="top",
-            ha="left" if right else "right",
-            fontsize=8,
-            color=c,
-            bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1},
-        )
-        label.set_in_layout(False)  # placed inside the axes (_place_labels): no margin for it
-        labels.append(((w * rpm - lo) / (hi - lo), label))
-    first = min(rng.omega_tip, rng.omega_hop) * rpm
-
-    def shown(a_rpm: float, b_rpm: float) -> bool:  # a band that the axis shows a part of
-        return min(b_rpm, hi) > max(a_rpm, lo)
-
-    # bands only where they are: no operating range without one (omega_max below the onset),
-    # and no sliding past the motor's limit, where the motor cannot run
-    run = (rng.omega_onset * rpm, rng.omega_max * rpm) if rng.feasible else None
-    back = (rng.omega_sl_min * rpm, min(rng.omega_onset, rng.first_limit) * rpm)
-    bands = [(b, color, words) for b, color, words in (
-        (run, "C0", "operating range"),
-        (back, "0.5", "slides back and forth, no net step"),
-    ) if b is not None and b[1] > b[0]]  # fmt: skip
-    for a in (a1, a2):
-        for b, color, words in bands:
-            a.axvspan(*b, color=color, alpha=0.08, label=words if a is a2 and shown(*b) else None)
-        hatched = (
-            (first, "0.6", "//", "a support unloads: model not valid"),
-            # the cycle model has no cycle there (pattern "motor-limit")
-            (motor * rpm, "C7", "\\\\", "beyond the motor's speed limit: no cycle"),
-        )
-        for start, color, hatch, words in hatched:
-            if start < hi:
-                a.axvspan(start, hi, facecolor="none", edgecolor=color, hatch=hatch, lw=0,
-                          label=words if a is a2 else None)  # fmt: skip
-        a.grid(True, alpha=0.3)
-        a.set_xlim(lo, hi)
-    # below the axes, where it hides no curve and no mark
-    bands = len(a2.get_legend_handles_labels()[1])
-    fig.legend(loc="outside lower center", ncols=2 if bands == 4 else 3, fontsize=8, frameon=False)
-    a1.set_title(
-        f"{what or design.name or 'design'}: step and velocity against motor speed", fontsize=10
-    )
-    reason = no_range_reason(rng)
-    if reason is not None:  # where the curves are flat: below the onset, or no motion at all
-        import textwrap
-
-        a1.text(0.02, 0.45, "no operating range:\n" + textwrap.fill(reason, 60,
-                break_on_hyphens=False), transform=a1.transAxes, ha="left", va="center",
-                fontsize=8, color="C3", zorder=10, bbox=dict(facecolor="white", edgecolor="C3",
-                lw=0.6, alpha=0.95))  # fmt: skip
-    if labels:  # placed when the figure is drawn, on its final layout: none overlap
-        a1.add_artist(_placer_class()(labels, (x, step)))
-    return fig
-
-
-def _from_zero(y) -> tuple[float, float]:
-    """y limits from zero (a little below, so that a zero line shows) to a little above the
-    largest finite value of ``y``; (0, 1) for a curve that is zero or empty."""
-    v = np.asarray(y, float)
-    top = float(np.nanmax(v)) if np.any(np.isfinite(v)) else 0.0
-    top = 1.05 * top if top > 0 else 1.0
-    return -0.03 * top, top
-
-
-#: what a baseline figure's omega_max lies its margin below, by the range's ``limited_by``
-_MARGIN_OF = {"motor": "the motor limit", "validity": "the model's validity"}
-
-#: the room between two limit labels and between a label and its line [points]
-_LABEL_GAP = 3.0
-
-
-@functools.cache
-def _placer_class():
-    """An invisible artist that places the limit labels while the figure draws, after its
-    layout (the axes' final size) and before everything else in the axes (the lowest
-    zorder): no extra pass. It then raises the axis's top where a label would cover the
-    ``curve`` (x [rpm], y [display unit]), before the curve and the ticks are drawn."""
-    from matplotlib.artist import Artist
-
-    class LabelPlacer(Artist):
-        def __init__(self, labels, curve=None):
-            super().__init__()
-            self.labels = labels
-            self.curve = curve
-            self.set_zorder(-1.0)  # before the bands (1), the grid (1.5), the lines (2)
-            self.set_in_layout(False)
-
-        def draw(self, renderer):
-            spans = _place_labels(self.axes, self.labels, renderer)
-            if self.curve is not None:
-                _clear_labels(self.axes, spans, *self.curve)
-
-    return LabelPlacer
-
-
-def _clear_labels(ax, spans: list, x, y) -> None:
-    """Raise the top of ``ax``'s y axis (never lower it) so that the curve (x, y) [data]
-    passes below every label: ``spans``, (x0, x1, bottom) of each label [axes fraction], as
-    :func:`_place_labels` placed them. Set only when it changes (a draw that changes nothing
-    marks nothing stale)."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    (x_lo, x_hi), (bottom, top) = ax.get_xlim(), ax.get_ylim()
-    base = _from_zero(y)[1]  # the top the figure set: recomputed, never compounded
-    need = base
-    for x0, x1, yb in spans:
-        under = (x >= x_lo + x0 * (x_hi - x_lo)) & (x <= x_lo + x1 * (x_hi - x_lo))
-        peak = np.nanmax(y[under]) if np.any(under & np.isfinite(y)) else -math.inf
-        room = yb - 0.02  # [axes fraction] the curve stays this far below the label
-        if peak > bottom and room > 0.2:
-            need = max(need, bottom + (peak - bottom) / room)
-    if not math.isclose(need, top, rel_tol=1e-9):
-        ax.set_ylim(bottom, need)
-
-
-def _place_labels(ax, labels: list, renderer) -> list:
-    """Place the limit labels of :func:`baseline_figure` so that no two overlap: each beside
-    its line (on its left; on its right near the axis's left edge, or where the left has no
-    room or is taken), in the top row where it fits, else one row lower. ``labels``: (the
-    line's position [axes fraction], the annotation) in the order of the speeds; their
-    sizes measured by ``renderer`` on the laid-out axes. Returns where each went: (x0, x1,
-    bottom) [axes fraction]."""
-    box = ax.get_window_extent(renderer)
-    pad = renderer.points_to_pixels(_LABEL_GAP)
-    gap = pad / box.width  # [axes fraction]
-    sizes = [t.get_window_extent(renderer) for _, t in labels]
-    row_h = (max(e.height for e in sizes) + 2 * pad) / box.height
-    rows: list[list[tuple[float, float]]] = []  # per row: the spans taken [axes fraction]
-    placed = []  # per label: (x0, x1, bottom) [axes fraction]
-    for (x, t), e in zip(labels, sizes, strict=True):
-        w = e.width / box.width
-        left, right = (x - gap - w, x - gap), (x + gap, x + gap + w)
-        sides = [right, left] if x < 0.2 or left[0] < 0 else [left, right]
-        sides = [s for s in sides if s[0] >= 0 and s[1] <= 1] or sides[:1]
-        k, side = 0, None
-        while side is None:  # a new row is free: at most one row per label
-            if k == len(rows):
-                rows.append([])
-            side = next((s for s in sides if _free(s, rows[k], gap)), None)
-            k += side is None
-        rows[k].append(side)
-        on_right = side is right
-        t.xy = (t.xy[0], 0.97 - k * row_h)
-        t.set_position((_LABEL_GAP if on_right else -_LABEL_GAP, 0))
-        t.set_horizontalalignment("left" if on_right else "right")
-        placed.append((side[0], side[1], 0.97 - k * row_h - e.height / box.height))
-    return placed
-
-
-def _free(span: tuple[float, float], taken: list, gap: float) -> bool:
-    """``span`` keeps ``gap`` from every span in ``taken`` (intervals in axes fraction)."""
-    return all(span[1] + gap <= a or span[0] >= b + gap for a, b in taken)

@@ -249,7 +249,8 @@ def run(
 def _draw_ahead(study: Study, bounds: dict, what: str, robust: bool) -> None:
     """In the figure's process, while the study solves: the front figure's axes and the
     paper's design's point (all of the figure that needs no result)."""
-    from .plots import front_ahead, paper_point
+    from .marks import paper_point
+    from .plots import front_ahead
 
     paper_point(study.model.delta_omega, study.model.margin)
     front_ahead(study, bounds, what, robust)
