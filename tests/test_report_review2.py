@@ -434,7 +434,7 @@ def test_the_inertia_prints_as_the_command_line_prints_it():
 def test_active_constraints_are_named_in_words(robust_result):
     """The report's active set names its constraints in words and its formulas in the
     report's notation (no tipping_l0 as a name, no "omega (1 + e)", ">=", "motor_diameter");
-    the result's key stays under the name; μ for mu."""
+    the result's key stays under the name; μ for mu; a scenario keeps its name (l0)."""
     from vibro_design.report.collect import collect
     from vibro_design.report.optimum import optimisation_text
 
@@ -444,11 +444,12 @@ def test_active_constraints_are_named_in_words(robust_result):
     limit = next(k for k in active if k.startswith("tipping"))
     a = active[limit]
     if limit == "tipping_l0":
-        assert a["label"] == "tipping, limit scenario 1" and a["key"] == "tipping_l0"
-        assert "ω(1 + e) in the limit scenario 1" in a["meaning"]
+        # the scenario keeps the name the command line and the JSON give it
+        assert a["label"] == "tipping, limit scenario l0" and a["key"] == "tipping_l0"
+        assert "ω(1 + e) in the limit scenario l0" in a["meaning"]
     for a in active.values():
         text = a["label"] + " " + a["meaning"]
-        assert not re.search(r"omega|delta_omega|>=|<=|motor_diameter|max_side|_l0\b", text)
+        assert not re.search(r"omega|delta_omega|>=|<=|motor_diameter|max_side|tipping_l0", text)
         assert "_" not in a["label"]
     assert active["mu"]["label"] == "μ" and active["mu"]["key"] == "mu"
     assert active["motors_clear"]["meaning"] == (
