@@ -194,8 +194,9 @@ def phase_plot(d: Design, omega: float, mode: str = "translation", ax=None):
         ncol=4,
         frameon=False,
     )
-    unit, f = ("µm", 1e6) if mode == "translation" else ("mrad", 1e3)
-    step = f"net step {tr['step'] * f:.3g} {unit}" if math.isfinite(tr["step"]) else "no step"
+    from . import fmt
+
+    step = f"net step {fmt.step(tr['step'], mode)}" if math.isfinite(tr["step"]) else "no step"
     ax.set_title(f"{mode}, {omega * RPM:.0f} rpm: {tr['pattern']}, {step}", fontsize=9)
     return fig
 

@@ -187,10 +187,14 @@ def _worst_text(r) -> str:
     )
 
 
-def _fmt(x, mode, kind):
+def _fmt(x, mode, kind, zeros: bool = False):
+    """A speed or step in its unit; ``zeros``: trailing zeros kept, for values side by side
+    (the percentiles: "4.800 / 7.737 / 11.75 mm/s", not "4.8 / ...")."""
     from .. import fmt
 
-    return fmt.speed(x, mode) if kind == "speed" else fmt.step(x, mode)
+    if kind == "speed":
+        return fmt.speed(x, mode, zeros=zeros)
+    return fmt.step(x, mode, zeros=zeros)
 
 
 def _nominal_text(r) -> str:
@@ -256,7 +260,7 @@ def _show(d, results, unc, samples, seed, margin) -> None:
         ("commanded speed", lambda r: rpm_str(r.omega)),
         ("feasible fraction", lambda r: f"{r.feasible_fraction:.1%}"),
         ("speed p05 / p50 / p95", lambda r: " / ".join(
-            _fmt(r.percentile(r.speed, q), r.mode, "speed") for q in (5, 50, 95))),
+            _fmt(r.percentile(r.speed, q), r.mode, "speed", zeros=True) for q in (5, 50, 95))),
         ("nominal speed", _nominal_text),
         ("resolution p95", lambda r: _fmt(r.percentile(r.resolution, 95), r.mode, "step")),
         ("nominal resolution", lambda r: _nominal_resolution_text(r, margin)),
@@ -275,7 +279,12 @@ def _show(d, results, unc, samples, seed, margin) -> None:
             "  step p05 / p50 (simulated, steady)",
             *(
                 " / ".join(
-                    _fmt(s.get(f"step_p{q}_{'m' if m == 'translation' else 'rad'}"), m, "step")
+                    _fmt(
+                        s.get(f"step_p{q}_{'m' if m == 'translation' else 'rad'}"),
+                        m,
+                        "step",
+                        zeros=True,
+                    )
                     for q in ("05", "50")
                 )
                 if s
