@@ -321,3 +321,17 @@ def test_cli_infeasible_robust_rotation_names_the_scenarios():
     proc = run("optimise", "--require", "rotation", "--uncertain", "mu=20%",
                "--speed-error", "2%")  # fmt: skip
     assert_one_line_error(proc, "infeasible design space", "required rotation", "scenario")
+
+
+def test_the_result_s_worst_cases_say_which_tolerance_they_do_not_depend_on(robust):
+    """optimise's JSON carries each worst case's ``effect`` (the README's ``modes`` keys; it
+    was {} while the table recomputed it): the tipping limit does not depend on mu (the
+    reactions carry no friction: the first limit is the same at both ends of mu's
+    tolerance, by the cycle model's operating range), the worst speed does (it lies at an
+    end)."""
+    wc = robust.to_dict()["modes"]["translation"]["robust"]["worst_cases"]
+    assert wc["limit"]["effect"] == {"mu": "none"}
+    assert wc["speed"]["effect"]["mu"] in ("end", "inside")
+    d = robust.design
+    lo, hi = (operating_range(d.replace(mu=d.mu * f), "translation", 0.0) for f in (0.8, 1.2))
+    assert lo.first_limit == pytest.approx(hi.first_limit, rel=1e-12)

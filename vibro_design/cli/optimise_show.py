@@ -59,29 +59,6 @@ def slowest_text(res) -> str:
     return f"omega - {fmt.precision_rpm(e)}"
 
 
-def _effects(res, mode: str, m: dict) -> dict:
-    """quantity -> parameter -> ``none`` / ``end`` / ``inside``: what each located worst
-    case does not depend on (``effect`` of :func:`vibro_design.robust.worst.worst_case`,
-    located again at the result's design and commanded speed; kept only where it lies where
-    the result's does). {} when the result carries no tolerances."""
-    from ..robust import Uncertainty
-    from ..robust.worst import worst_case
-
-    st = res.settings or {}
-    tol = st.get("uncertainty")
-    w = m.get("omega_rad_s")
-    if not tol or not isinstance(w, int | float):
-        return {}
-    rob = m["robust"]
-    unc = Uncertainty.from_dict(tol)
-    dw = float(st.get("delta_omega_rad_s", rob.get("delta_omega_rad_s", 0.0)))
-    margin = float(st.get("margin", m["performance"].get("margin", 0.05)))
-    located = worst_case(res.design, unc, mode, dw, margin, omega=float(w), effects=True)
-    mine = located.to_dict()["worst_cases"]
-    return {q: x["effect"] for q, x in mine.items()
-            if q in rob["worst_cases"] and x["u"] == rob["worst_cases"][q]["u"]}  # fmt: skip
-
-
 def _modes_rows(res) -> list:
     """Rows of the modes table: each mode's role, commanded speed, range, speed and
     resolution (robust: the window, the worst cases and where they lie; the worst speed at
@@ -107,9 +84,7 @@ def _modes_rows(res) -> list:
         ]  # fmt: skip
         rob = m.get("robust")
         if rob:
-            effects = _effects(res, mode, m)
-            wc = {q: {**w, "effect": effects.get(q, w.get("effect", {}))}
-                  for q, w in rob["worst_cases"].items()}  # fmt: skip
+            wc = rob["worst_cases"]  # each with its effect (the result's own)
             slow = f"{slowest_text(res)} = {fmt.rpm(rob.get('omega_slow_rad_s'))}"
             rows += [
                 ("  robust window", f"{rpm_str(rob['omega_lo_rad_s'])} to "
