@@ -236,7 +236,9 @@ def test_no_histogram_of_no_feasible_sample(past_tipping):
     ax = fig.subplots()
     speed_histogram(_histogram_entries(rb, "translation"), ax=ax)
     assert not ax.patches and not ax.axison
-    assert "no feasible sample of 1000" in " ".join(t.get_text() for t in ax.texts)
+    panel = " ".join(t.get_text() for t in ax.texts)
+    assert "no feasible sample of 1000" in panel
+    assert "(1000 tipping at 2500.0 rpm)" in panel, panel  # the causes and the speed, too
 
 
 # ---------------------------------------------------- item 10: the design file read back

@@ -115,6 +115,8 @@ def _histogram_entries(rob: dict, mode: str) -> list[dict]:
                 "feasible_fraction": m["feasible_fraction"],
                 "worst": w.get(f"speed_{su}"),
                 "nominal": m.get(f"nominal_speed_{su}"),
+                "failures": m.get("failures") or {},
+                "omega": m.get("omega_rad_s"),
             }
         )
     return out  # fmt: skip
