@@ -30,3 +30,22 @@ def assert_one_line_error(proc, *words, status=2):
     for w in words:
         assert w in lines[0], lines[0]
     return lines[0]
+
+
+def call(capsys, *args):
+    """Run the CLI in this process; (exit status, stdout, stderr)."""
+    import pytest
+
+    from vibro_design.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return exc.value.code, out, err
+
+
+def one_line(err: str) -> str:
+    """The one line of an error on stderr (no traceback)."""
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]

@@ -1,4 +1,5 @@
-"""Helpers of the study tests: a closed-form stand-in for the optimiser and a tiny study."""
+"""Helpers of the study tests: a closed-form stand-in for the optimiser, a tiny study, and the
+study files several tests share (TOML text; each test names its own copy)."""
 
 import math
 
@@ -101,3 +102,33 @@ def read_csv(path):
 
 def read_front(folder):
     return read_csv(folder / "front.csv")
+
+
+#: a small front of the real optimiser: the paper's design with r free (3 points)
+SMALL_FRONT = """
+[study]
+name = "small_front"
+[space]
+base = "paper"
+bounds = { r = ["1mm", "3mm"] }
+[front]
+points = 3
+[executor]
+kind = "serial"
+"""
+
+#: a front of the default space in r and h_o, refined, long enough to interrupt or to
+#: spread over workers
+REFINED_FRONT = """[study]
+name = "dask"
+[space]
+base = "default"
+bounds = { r = ["2mm", "4mm"], h_o = ["4mm", "8mm"] }
+[front]
+points = 17
+refine = 3
+refine_points = 2
+[solver]
+multistart = 2
+multistart_warm = 1
+"""

@@ -13,26 +13,15 @@ import time
 
 import pandas as pd
 import pytest
-from study_util import read_csv
+from study_util import REFINED_FRONT, read_csv
 
 from vibro_design.study.store import PointStore
 
 pytest.importorskip("distributed")
 
-STUDY = """[study]
-name = "dask"
-[space]
-base = "default"
-bounds = { r = ["2mm", "4mm"], h_o = ["4mm", "8mm"] }
-[front]
-points = 17
-refine = 3
-refine_points = 2
-reference = { speed = 0, resolution = "1um" }
-[solver]
-multistart = 2
-multistart_warm = 1
-"""
+STUDY = REFINED_FRONT.replace(
+    "refine_points = 2\n", 'refine_points = 2\nreference = { speed = 0, resolution = "1um" }\n'
+)
 
 
 def _dask(*args):

@@ -10,10 +10,10 @@ import re
 from pathlib import Path
 
 import pytest
-from study_util import read_csv, run_tiny, standin, tiny
+from cli_util import call, one_line
+from study_util import SMALL_FRONT, read_csv, run_tiny, standin, tiny
 
 from vibro_design import provenance
-from vibro_design.cli import main
 from vibro_design.errors import InputError
 from vibro_design.study.executors import make_executor
 from vibro_design.study.front import hypervolume
@@ -22,32 +22,7 @@ from vibro_design.study.schema import Study
 
 STUDIES = Path(__file__).resolve().parents[1] / "studies"
 
-#: a small front of the real optimiser: the paper's design with r free (3 points)
-FRONT = """
-[study]
-name = "small_front"
-[space]
-base = "paper"
-bounds = { r = ["1mm", "3mm"] }
-[front]
-points = 3
-[executor]
-kind = "serial"
-"""
-
-
-def call(capsys, *args):
-    """Run the CLI in this process; (exit status, stdout, stderr)."""
-    with pytest.raises(SystemExit) as exc:
-        main([str(a) for a in args])
-    out, err = capsys.readouterr()
-    return exc.value.code, out, err
-
-
-def one_line(err: str) -> str:
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "Traceback" not in err, err
-    return lines[0]
+FRONT = SMALL_FRONT
 
 
 def listing(folder: Path) -> dict:

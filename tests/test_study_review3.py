@@ -13,9 +13,9 @@ import time
 from pathlib import Path
 
 import pytest
-from study_util import read_csv
+from cli_util import call, one_line
+from study_util import REFINED_FRONT, SMALL_FRONT, read_csv
 
-from vibro_design.cli import main
 from vibro_design.errors import InputError
 from vibro_design.study import executors
 from vibro_design.study.executors import ADDRESS_ENV
@@ -24,36 +24,12 @@ from vibro_design.study.schema import load_study
 STUDIES = Path(__file__).resolve().parents[1] / "studies"
 
 #: a small front of the real optimiser: the paper's design with r free (4 solves)
-TINY = """
-[study]
-name = "tiny3"
-[space]
-base = "paper"
-bounds = { r = ["1mm", "3mm"] }
-[front]
-points = 3
-[executor]
-kind = "serial"
-"""
+TINY = SMALL_FRONT.replace('name = "small_front"', 'name = "tiny3"')
 
 
 @pytest.fixture(autouse=True)
 def _no_scheduler(monkeypatch):
     monkeypatch.delenv(ADDRESS_ENV, raising=False)
-
-
-def call(capsys, *args):
-    """Run the CLI in this process; (exit status, stdout, stderr)."""
-    with pytest.raises(SystemExit) as exc:
-        main([str(a) for a in args])
-    out, err = capsys.readouterr()
-    return exc.value.code, out, err
-
-
-def one_line(err: str) -> str:
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "Traceback" not in err, err
-    return lines[0]
 
 
 def refused(capsys, tmp_path, *args) -> str:
@@ -247,19 +223,7 @@ def test_the_executors_address_errors_name_where_it_came_from():
 
 
 # --------------------------------------------------- 8. Ctrl-C with the Dask executor
-DASK_STUDY = """[study]
-name = "dask_int"
-[space]
-base = "default"
-bounds = { r = ["2mm", "4mm"], h_o = ["4mm", "8mm"] }
-[front]
-points = 17
-refine = 3
-refine_points = 2
-[solver]
-multistart = 2
-multistart_warm = 1
-"""
+DASK_STUDY = REFINED_FRONT.replace('name = "dask"', 'name = "dask_int"')
 
 
 def _cli(*args, **kw):
