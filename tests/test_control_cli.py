@@ -344,11 +344,11 @@ def test_plan_prints_a_long_duration_in_seconds(tmp_path):
 
 def test_a_plan_whose_speed_loop_does_not_hold_the_speed_warns_and_exits_3(tmp_path):
     """The default space's speed optimum (r 4 mm, M 20 g, h_o 4 mm, a 0.0533, mu 0.3) in
-    360 µm steps runs at 1375 rpm, inside the band where the sample rate's gains (f_s / 40)
-    with a 12-count encoder do not hold the speed (README, "Where the default gains fail"):
-    with a 10 % tolerance the pose passes and the plan exited 0 without a word about the loop. It is
-    judged as simulate judges it, by the plan's own delta_omega: one warning, exit 3,
-    speed_held false in the JSON; the shipped example's loop holds it (exit 0)."""
+    360 µm steps at 1375 rpm, driven by gains too weak to hold the speed (kp 1e-4 V s/rad,
+    ki 0.01 V/rad, k_phase 0.1 1/s: the largest steady error 1.0 rad/s, 0.7 %): with a 15 %
+    tolerance the pose passes (10.1 % off), and the plan exited 0 without a word about the
+    loop. It is judged as simulate judges it, by the plan's own delta_omega: one warning,
+    exit 3, speed_held false in the JSON; the shipped example's loop holds it (exit 0)."""
     import json
 
     f = tmp_path / "one.toml"
@@ -356,12 +356,9 @@ def test_a_plan_whose_speed_loop_does_not_hold_the_speed_warns_and_exits_3(tmp_p
                  'distance = "3600um"\nstep = "360um"\n')  # fmt: skip
     design = ["--set", "r=4mm", "--set", "M=20g", "--set", "h_o=4mm", "--set", "a=0.05333",
               "--set", "mu=0.3"]  # fmt: skip
-    # the sample rate's gains fixed (the default's before its crossover was limited by the
-    # encoder's lag, which now holds this plan's speed)
-    gains = ["--kp", "0.07461844890052487", "--ki", "5.860519272203857", "--k-phase",
-             "52.359877559829876"]  # fmt: skip
+    gains = ["--kp", "0.0001", "--ki", "0.01", "--k-phase", "0.1"]
     args = ["plan", str(f), *design, "--motor", "dc", "--speed-control", "pi",
-            "--tolerance", "10%", *gains]  # fmt: skip
+            "--tolerance", "15%", *gains]  # fmt: skip
     p = run(*args, "--json")
     assert p.returncode == 3, (p.returncode, p.stderr)
     sc = json.loads(p.stdout)["simulation"]

@@ -410,3 +410,26 @@ def test_tune_and_simulate_give_the_same_largest_steady_speed_error():
         assert p.returncode in (0, 3), p.stderr
         sim.append(json.loads(p.stdout)["speed_control"]["speed_error_max_rad_s"])
     assert max(sim) == pytest.approx(res.speed_error_max_rad_s, rel=0.1), (sim, res.as_dict())
+
+
+def test_a_batch_of_speeds_feeds_each_shaft_back_at_its_own_edge_rate():
+    """tune evaluates several speeds in one staggered run; the encoder's validity limit was
+    taken from the run's first piece (all motors at rest), so a slow shaft beside a fast one
+    kept the 10-sample limit and drifted (117 % at 800 rpm beside 1500 and 2200 rpm, 0.026 %
+    alone). Each shaft now follows its own commanded speed: 800 rpm in the batch is within
+    1e-3 of 800 rpm alone, and both below 0.1 %. Gains given explicitly (the default rule's
+    own at 800 rpm, as tune's candidates are given) hold it the same way."""
+    from vibro_design.simulate.control import default_gains
+    from vibro_design.simulate.tune import evaluate
+
+    ctrl = SpeedControl()
+    alone, _ = evaluate(D, MOTOR, ctrl, np.array([800 * RPM]), None, model_error=0.0)
+    batch, _ = evaluate(D, MOTOR, ctrl, np.array([800, 1500, 2200]) * RPM, None,
+                        model_error=0.0)  # fmt: skip
+    assert alone[0, 0] < 1e-3 and np.all(batch < 1e-3)
+    assert batch[0, 0] == pytest.approx(alone[0, 0], abs=1e-3)
+    kp, ki, kph = default_gains(MOTOR, J, ctrl.sample_rate, ctrl.sensor, 800 * RPM)
+    given, _ = evaluate(D, MOTOR, ctrl, np.array([800 * RPM]),
+                        (np.atleast_1d(kp), np.atleast_1d(ki), np.atleast_1d(kph)),
+                        model_error=0.0)  # fmt: skip
+    assert given[0, 0] < 1e-3

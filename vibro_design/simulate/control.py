@@ -73,9 +73,10 @@ commanded speed (kp, k_phase as omega_c; ki as omega_c^2); above, the rule is th
 rate's alone, unchanged. The gains follow the reference's speed sample by sample (ramps
 included); the estimate is fed back once edges come within ``VALID_SAMPLES`` samples or
 ``VALID_INTERVALS`` edge intervals of the commanded speed, whichever is longer
-(:meth:`.sensor.EncoderEstimator.expect`): the feedback whose crossover the lag limits
-takes the estimate at any speed, where before it waited for edges within 10 samples and
-below 1000 rpm never came (the feed-forward alone drifted: 107 % at 800 rpm). Explicit
+(:meth:`.sensor.EncoderEstimator.expect`, whatever the gains): the feedback whose
+crossover the lag limits takes the estimate at any speed, where before it waited for edges
+within 10 samples and below 1000 rpm never came (the feed-forward alone drifted: 107 % at
+800 rpm). Explicit
 gains (``kp``, ``ki``, ``k_phase`` given, e.g. from ``vibro-design tune``, which searches
 around this rule at its slowest speed, :mod:`.tune`) are applied as given.
 """

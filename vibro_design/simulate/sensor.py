@@ -17,12 +17,12 @@ speed omega at every sample instant (vectorised over a batch of motors):
     growing phase error). When no edge comes for longer than the
     last interval the speed is bounded by one count over the time since the last edge.
     The estimate is *valid* (fed back) once two edges have come less than ``VALID_SAMPLES``
-    sample periods apart, and the last one no longer ago than that. With the default
-    (scheduled) gains, whose crossover the same lag limits (:func:`.control.crossover`),
-    the limit is instead ``VALID_INTERVALS`` edge intervals of the commanded speed where
-    that is longer (below 1250 rpm with 12 counts at 2 kHz), so that the estimate is fed
-    back once the shaft runs within 80 % of the command. Before that the drive runs on its
-    feed-forward alone.
+    sample periods apart, and the last one no longer ago than that, or within
+    ``VALID_INTERVALS`` edge intervals of the motor's commanded speed where that is longer
+    (below 1250 rpm with 12 counts at 2 kHz: :meth:`EncoderEstimator.expect`), so that the
+    estimate is fed back once the shaft runs within 80 % of the command (the default
+    crossover is limited by the same lag, :func:`.control.crossover`). Before that the
+    drive runs on its feed-forward alone.
 ``BackEMF(noise)``
     The back-EMF estimate (V - R i) / k: the instantaneous speed plus Gaussian noise of RMS
     ``noise`` [rad/s]; the angle is its trapezoidal integral from the known start (it drifts

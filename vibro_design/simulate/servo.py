@@ -150,6 +150,14 @@ class Reference:
         """The segment's kinematics at time t."""
         return self.pieces[max(bisect.bisect_right(self.starts, t) - 1, 0)]
 
+    def peak_speed(self, t0: float, t1: float) -> np.ndarray:
+        """Each motor's fastest reference speed |omega| over [t0, t1] [rad/s] (the pieces
+        are linear in speed: their ends)."""
+        i0 = max(bisect.bisect_right(self.starts, t0) - 1, 0)
+        i1 = max(bisect.bisect_left(self.starts, t1), i0 + 1)
+        ends = [np.abs(np.asarray(w, float)) for k in self.pieces[i0:i1] for w in (k.w0, k.w1)]
+        return np.max(ends, axis=0)
+
     def scalar(self, t: float):
         return self.piece(t).scalar(t)
 
@@ -223,13 +231,11 @@ def run_loop(
     seg_ref = reference.piece(t0)
     w_ref = np.abs(np.asarray(seg_ref.w0)).max(initial=0.0)
     w_ref = max(w_ref, np.abs(np.asarray(seg_ref.w1)).max(initial=0.0))
-    # the encoder's estimate is fed back at the command's edge rate where the gains follow
-    # the sensor's lag (the default rule's, scheduled); explicit gains keep the fixed limit
+    # the encoder's estimate is fed back at each motor's commanded edge rate (its fastest
+    # reference speed over [t0, t1]: a segment's, or a whole staggered run's in tune)
     expect = getattr(est, "expect", None)
     if expect is not None:
-        w_each = np.maximum(np.abs(np.asarray(seg_ref.w0, float)),
-                            np.abs(np.asarray(seg_ref.w1, float)))  # fmt: skip
-        expect(w_each if getattr(law, "scheduled", False) else np.zeros_like(w_each))
+        expect(reference.peak_speed(t0, t1))
     t = t0
     eps = 1e-12 * max(Ts, t1 - t0)
     while t < t1 - eps:
