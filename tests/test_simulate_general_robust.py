@@ -171,3 +171,50 @@ def test_trace_friction_at_a_general_slips_start_is_coulombs():
     np.testing.assert_allclose(f[at_rest], d.mu * N[at_rest], rtol=1e-9)
     total = np.hypot(fx.sum(1), fy.sum(1))
     np.testing.assert_allclose(total[at_rest], total[at_rest + 1], rtol=0.05)
+
+
+def test_the_friction_recorded_at_a_slip_s_start_balances_the_drive():
+    """At a slip's start (lambda* = 1: every random drive below scaled to it) the friction
+    the trace records (``result._at_rest_friction``) must hold the body in equilibrium:
+    the forces and the yaw moment of the drive and the three frictions sum to zero, each
+    friction within its cone. An independent check of the slip twist's friction (the
+    maximum-power principle gives the friction directions, the balance is not imposed on
+    them), and of the pivot case, where one support does not slide (the first version
+    divided by its zero contact speed: NaN in 27 of 2000 such drives)."""
+    import numpy as np
+
+    from vibro_design.simulate.glide import GlideMixin
+    from vibro_design.simulate.result import _at_rest_friction
+
+    P = PlatformModel(paper_design())
+
+    class Probe(GlideMixin):
+        pass
+
+    integ = Probe()
+    integ.P = P
+    rng = np.random.default_rng(1)
+    W = P.design.M * P.design.g
+    n = 2000
+    N = np.full((n, 3), W / 3) * rng.uniform(0.3, 1.7, (n, 3))
+    F = rng.normal(0, 0.5, (n, 2)) * P.mu * W
+    Mz = rng.normal(0, 0.5, n) * P.mu * W * P.L
+    lam, _ = P.utilisation(F, Mz, N)
+    k = (1 + 1e-12) / lam  # lambda* is linear in the drive: scaled to the slip's start
+    F, Mz = F * k[:, None], Mz * k
+    lam, xi = P.utilisation(F, Mz, N)
+    assert np.all(lam >= 1.0)
+    fx, fy = _at_rest_friction(integ, F, Mz, N, np.ones(n), np.zeros(n))
+    assert np.all(np.isfinite(fx)) and np.all(np.isfinite(fy))
+    # to 1e-6 of the friction capacity: the slip twist is stickmargin's minimiser, whose
+    # direction carries ~1e-8 of it into the balance (6.8e-8 at most over these drives; a
+    # friction direction off by the pivot's or a sign is off by order 1)
+    scale = P.mu * W
+    np.testing.assert_allclose(F[:, 0] + fx.sum(1), 0.0, atol=1e-6 * scale)
+    np.testing.assert_allclose(F[:, 1] + fy.sum(1), 0.0, atol=1e-6 * scale)
+    moment = Mz + (P.rc[:, 0] * fy - P.rc[:, 1] * fx).sum(1)
+    np.testing.assert_allclose(moment, 0.0, atol=1e-6 * scale * P.L)
+    assert np.all(np.hypot(fx, fy) <= P.mu * N * (1 + 1e-9))
+    cb = np.array([integ._body_contact(np.array([x[0], x[1], x[2] / P.L])) for x in xi])
+    sp = np.linalg.norm(cb, axis=2)
+    assert np.sum(sp.min(1) <= 1e-12 * sp.max(1)) >= 100  # the pivots are among them

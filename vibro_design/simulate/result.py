@@ -290,13 +290,25 @@ def _at_rest_friction(integ, F, Mz, N, c, s):
     velocities of the slip twist xi* (the maximum-power principle the slip starts by,
     :meth:`.dynamics.PlatformModel.utilisation`); a body that stops (lambda* < 1) the
     friction that holds it (:meth:`.dynamics.PlatformModel.stick_friction`, as the stick
-    phases are recorded)."""
+    phases are recorded). Where the slip twist pivots about a support (its contact speed
+    zero), that support carries what balances the drive and the sliding supports' friction
+    (at lambda* = 1 the body is in equilibrium), within its cone mu N."""
     P = integ.P
     lam, xi = P.utilisation(F, Mz, N)
     fb = P.stick_friction(F, Mz, N)  # (n, 3, 2), frame B
     for i in np.nonzero(lam >= 1.0)[0]:
         cb = integ._body_contact(np.array([xi[i, 0], xi[i, 1], xi[i, 2] / P.L]))
-        fb[i] = -P.mu * N[i][:, None] * cb / np.linalg.norm(cb, axis=1)[:, None]
+        sp = np.linalg.norm(cb, axis=1)
+        slides = sp > 1e-12 * sp.max()
+        f = np.zeros((3, 2))
+        f[slides] = -P.mu * N[i][slides, None] * cb[slides] / sp[slides, None]
+        if not slides.all():  # a pivot: the force balance's remainder, inside its cone
+            (k,) = np.nonzero(~slides)[0][:1]
+            rest = -np.asarray(F[i], float) - f.sum(0)
+            cap = P.mu * max(float(N[i][k]), 0.0)
+            size = float(np.hypot(*rest))
+            f[k] = rest if size <= cap else rest * (cap / size)
+        fb[i] = f
     fx = c[:, None] * fb[..., 0] - s[:, None] * fb[..., 1]
     fy = s[:, None] * fb[..., 0] + c[:, None] * fb[..., 1]
     return fx, fy
