@@ -207,16 +207,25 @@ def test_the_table_says_why_the_nominal_resolution_is_missing(monkeypatch):
 def test_the_worst_speed_says_where_it_lies_as_the_report_does(monkeypatch):
     """The worst speed over the box is at the slowest actual speed, while a scenario may
     tip at the fastest: the table printed "8.093 mm/s; some scenario fails" (README's
-    nominal --margin 0 row), which read as the speed of the failing scenario. It names the
-    slowest actual speed now, as the report does, from check's own JSON."""
+    nominal --margin 0 row), which read as the speed of the failing scenario, and later
+    "0 mm/s at the slowest actual speed" where the report said there was none. Where some
+    scenario fails at the commanded speed there is no worst speed: the table says why in the
+    report's words, at the fastest actual speed (2 % above 2400 rpm: tipping at 2421 rpm);
+    where every scenario works it names the slowest actual speed, from check's own JSON."""
     monkeypatch.setenv("COLUMNS", "300")  # one table line per row
     args = ["check", "--omega", "2400rpm", "--uncertain", "mu=20%", "--speed-error", "2%",
             "--samples", "50", "--simulate", "0"]  # fmt: skip
     row = next(ln for ln in run(*args, check=0).stdout.splitlines() if "worst case" in ln)
     w = json.loads(run(*args, "--json", check=0).stdout)["worst_case"]
     assert w["commanded_works"] is False  # 2 % above 2400 rpm tips (tipping at 2421 rpm)
+    assert "none: some scenarios tip at the fastest actual speed 2448.0 rpm" in row, row
+    args = ["check", "--omega", "2250rpm", "--uncertain", "mu=5%", "--speed-error", "0.5%",
+            "--samples", "50", "--simulate", "0"]  # fmt: skip
+    row = next(ln for ln in run(*args, check=0).stdout.splitlines() if "worst case" in ln)
+    w = json.loads(run(*args, "--json", check=0).stdout)["worst_case"]
+    assert w["commanded_works"] is True
     slow = w["omega_slow_rad_s"] * 30 / math.pi
-    assert f"at the slowest actual speed {slow:.1f} rpm; some scenario fails" in row, row
+    assert f"at the slowest actual speed {slow:.1f} rpm; every scenario works" in row, row
 
 
 # ------------------------------------------------------------- 4. said once, on stderr

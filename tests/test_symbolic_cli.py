@@ -201,3 +201,19 @@ def test_c7_s_rotation_example_lies_within_the_margin_of_lift_off_whatever_a():
     w_hop = math.sqrt(d.g * (3 + d.M / d.m) / (3 * d.r)) * 30 / math.pi
     assert speeds == pytest.approx([w_hop] * 3, abs=0.05)
     assert "no operating range" in c7.note
+
+
+def test_c15_says_when_13_holds_over_the_whole_range_of_a():
+    """With mu = 0.4 (13) holds for every a up to the paper's 1/3 (its bound 0.458 lies
+    beyond): C15 said "holds up to a = 0.3333", the range's end as if it were (13)'s."""
+    import math
+
+    from vibro_design.design import paper_design
+    from vibro_design.symbolic.claims import numeric_claims
+
+    d = paper_design().replace(mu=0.4)
+    (c15,) = [c for c in numeric_claims(d) if c.id == "C15"]
+    assert "it holds for every a up to 1/3," in c15.note, c15.note
+    lhs = (math.sqrt(3) / (2 * d.mu)) ** 2 + 1
+    rhs = (3 * math.sqrt(3) * d.h_o / (2 * d.H)) ** 2 + (1 + 3 / 3) ** 2
+    assert lhs > rhs  # (13) at a = 1/3, the printed condition itself

@@ -88,3 +88,29 @@ def no_range(r: OperatingRange, rpm, omega_max: str = "omega_max") -> tuple[str,
             f"the platform reaches {limit_words(own)} ({rpm(own_speed)}) before net motion starts"
         )
     return f"no operating range: {reason}", reason
+
+
+#: what a scenario that reaches a limit does, by the limit's name (limits.LIMIT_NAMES)
+FAIL_VERBS = {
+    "tipping": "tip",
+    "lift-off": "lift off",
+    "motor": "exceed the motor's speed limit",
+    "validity": "leave the cycle model's validity",
+}
+
+
+def failing_words(f: dict, fast: str, slow: str) -> str:
+    """Why a design has no worst speed over its tolerances at its commanded speed, from
+    :func:`vibro_design.robust.worst.failing` (``limit``, ``no_motion``): "some scenarios tip
+    at the fastest actual speed ω(1 + 2%)" and/or "some scenarios do not move at the slowest
+    actual speed ..."; ``fast`` and ``slow`` name those speeds as the caller shows them. ""
+    when nothing fails."""
+    if not f:
+        return ""
+    parts = []
+    if f.get("limit"):
+        verb = FAIL_VERBS.get(f["limit"], "fail")
+        parts.append(f"some scenarios {verb} at the fastest actual speed {fast}")
+    if f.get("no_motion"):
+        parts.append(f"some scenarios do not move at the slowest actual speed {slow}")
+    return " and ".join(parts)

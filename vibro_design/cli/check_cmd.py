@@ -171,19 +171,28 @@ def _no_range_reason(d, mode: str, margin: float) -> str:
     return f"the nominal design ({mode}): {body}"
 
 
-def _worst_text(r) -> str:
+def _worst_text(r, d, unc) -> str:
+    """The worst speed over the box at the slowest actual speed, or, where some scenario
+    fails at the commanded speed, none and why (the report's words:
+    :func:`vibro_design.range_words.failing_words`)."""
     w = r.to_dict()[("" if r.mode == "translation" else "rotation_") + "worst_case"]
     if w is None:
         return "—"
     su = "m_s" if r.mode == "translation" else "rad_s"
     from .. import fmt
+    from ..range_words import failing_words
+    from ..robust.worst import failing
 
-    works = "every scenario works" if w["commanded_works"] else "some scenario fails"
-    # the report's words: the worst speed is at the slow edge of the speed error, the failures
-    # (tipping) at its fast one
+    slow = fmt.rpm(w.get("omega_slow_rad_s"))
+    f = failing(d, w, r.mode)
+    if f is not None:
+        k, o = unc.speed_factor(+1.0)
+        fast = fmt.rpm(w["omega_rad_s"] * k + o)
+        why = failing_words(f, fast, slow) or "some scenario fails at the commanded speed"
+        return f"none: {why}"
     return (
-        f"{_fmt(w[f'speed_{su}'], r.mode, 'speed')} at the slowest actual speed "
-        f"{fmt.rpm(w.get('omega_slow_rad_s'))}; {works} at the commanded speed"
+        f"{_fmt(w[f'speed_{su}'], r.mode, 'speed')} at the slowest actual speed {slow}; every "
+        f"scenario works at the commanded speed"
     )
 
 
@@ -264,7 +273,7 @@ def _show(d, results, unc, samples, seed, margin) -> None:
         ("nominal speed", _nominal_text),
         ("resolution p95", lambda r: _fmt(r.percentile(r.resolution, 95), r.mode, "step")),
         ("nominal resolution", lambda r: _nominal_resolution_text(r, margin)),
-        ("worst case over the box (cycle model)", _worst_text),
+        ("worst case over the box (cycle model)", lambda r: _worst_text(r, d, unc)),
         ("failures", lambda r: ", ".join(
             f"{c} {n}" for c, n in r.to_dict()[
                 ("" if r.mode == "translation" else "rotation_") + "failures"].items() if n)

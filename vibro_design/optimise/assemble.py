@@ -190,7 +190,7 @@ def modes_data(st, ev) -> tuple[dict, dict]:
     out, operating = {}, {}
     for mode, role in modes(st):
         w = ev.operating.get(mode, math.nan)
-        rob = _with_effects(st, mode, ev.robust.get(mode))
+        rob = _with_effects(ev.robust.get(mode))
         out[mode] = {
             "role": "objective" if role == "main" else "required",
             "omega_rad_s": w if math.isfinite(w) else None,
@@ -202,23 +202,12 @@ def modes_data(st, ev) -> tuple[dict, dict]:
     return out, operating
 
 
-def _with_effects(st, mode: str, rob):
+def _with_effects(rob):
     """A mode's robust figures with each worst case's ``effect`` (which tolerances it does
-    not depend on: :func:`vibro_design.robust.worst.worst_case` with ``effects``), located
-    again at the same design and commanded speed; the figures without it where the
-    relocation does not land on the same worst cases (it does: the same call)."""
+    not depend on: :meth:`vibro_design.robust.worst.ModeWorst.with_effects`)."""
     if rob is None or rob.design is None or not math.isfinite(rob.omega):
         return rob
-    from ..robust.worst import worst_case
-
-    again = worst_case(rob.design, st.uncertainty, mode, st.delta_omega, st.margin,
-                       omega=rob.omega, effects=True)  # fmt: skip
-    same = all(
-        getattr(again, q) is None if getattr(rob, q) is None
-        else getattr(again, q) is not None and getattr(again, q).u == getattr(rob, q).u
-        for q in ("limit", "onset", "speed", "resolution")
-    )  # fmt: skip
-    return again if same else rob
+    return rob.with_effects()
 
 
 def fm_build_times(runs) -> list[float]:

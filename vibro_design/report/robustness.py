@@ -15,50 +15,16 @@ from __future__ import annotations
 from .. import fmt
 from ..design import Design
 from ..fmt import SYMBOL
+from ..range_words import FAIL_VERBS, failing_words
+from ..robust.worst import failing
 from .common import design_from_result, speed_text, step_text, unavailable
 
 #: Monte Carlo samples of the report's robustness section
 ROBUST_SAMPLES = 1000
 #: the first limit in words, as a failure of some scenarios ("some scenarios tip")
-_FAIL_WORDS = {
-    "tipping": "tip",
-    "lift-off": "lift off",
-    "motor": "exceed the motor's speed limit",
-    "validity": "leave the cycle model's validity",
-}
 
 
-def _effects(d: Design, unc, mode: str, omega: float, delta_omega: float,
-             margin: float) -> dict:  # fmt: skip
-    """quantity -> parameter -> ``none`` / ``end`` / ``inside`` at the worst cases ``check``
-    locates (the same call, :func:`vibro_design.robust.worst.worst_case` with ``effects``),
-    and the position ``u`` each was found at (the caller keeps an effect only where its
-    position is the check's)."""
-    from ..robust.worst import worst_case
-
-    w = worst_case(d, unc, mode, delta_omega, 0.0, omega=omega, resolution_margin=margin,
-                   effects=True)  # fmt: skip
-    return {q: (x["u"], x["effect"]) for q, x in w.to_dict()["worst_cases"].items()}
-
-
-def _failing(d: Design, m: dict) -> dict:
-    """Why the worst case over the box is a failure at the commanded speed (``commanded_works``
-    false): ``limit`` (the first limit of the tightest scenario, which some scenarios reach
-    at the fastest actual speed; None when they all stay inside) and ``no_motion`` (some
-    scenario has no net motion at the slowest actual speed)."""
-    from ..limits import operating_range
-
-    w = m["worst_case"]
-    omega, tol = w["omega_rad_s"], 1e-12 * abs(w["omega_rad_s"])
-    hi, lo = w.get("omega_hi_rad_s"), w.get("omega_lo_rad_s")
-    limit = None
-    if hi is None or omega > hi + tol:
-        at = (w.get("worst_cases", {}).get("limit") or {}).get("at", {})
-        limit = operating_range(d.replace(**at), m["mode"], 0.0).limited_by
-    return {"limit": limit, "no_motion": lo is None or omega < lo - tol}
-
-
-def _mode_check(mc, d: Design, unc, margin: float, delta_omega: float) -> dict:
+def _mode_check(mc, d: Design) -> dict:
     """One mode's Monte Carlo figures (robust.check.ModeCheck) for the report [SI], the
     worst cases with what they do not depend on (``effect``), and, where some scenario fails
     at the commanded speed, why (``failing``) and no worst speed."""
@@ -72,14 +38,9 @@ def _mode_check(mc, d: Design, unc, margin: float, delta_omega: float) -> dict:
     keys["mode"] = mc.mode
     w = keys.get("worst_case")
     if w:
-        effects = _effects(d, unc, mc.mode, mc.omega, delta_omega, margin)
-        for q, x in w["worst_cases"].items():
-            u, effect = effects.get(q, (None, {}))
-            if u == x["u"]:
-                x["effect"] = effect
         w["failing"] = None
         if not w["commanded_works"]:
-            w["failing"] = _failing(d, keys)
+            w["failing"] = failing(d, w, mc.mode)
             # no worst speed: some scenario fails at the commanded speed
             w[f"speed_located_{su}"] = w[f"speed_{su}"]
             w[f"speed_{su}"] = None
@@ -93,7 +54,7 @@ def _check_design(d: Design, unc, operating: dict | None, samples: int, margin: 
 
     res = check(d, unc, samples, 0, dict(operating or {}), ("translation", "rotation"),
                 delta_omega, margin, simulate=0)  # fmt: skip
-    return {m: (_mode_check(r, d, unc, margin, delta_omega) if r is not None else None)
+    return {m: (_mode_check(r, d) if r is not None else None)
             for m, r in res.items()}  # fmt: skip
 
 
@@ -213,7 +174,7 @@ def _window(w: dict) -> str:
     return f"{fmt.rpm(lo)} to {fmt.rpm(hi)}"
 
 
-def failing_words(m: dict, u: dict) -> str:
+def failing_text(m: dict, u: dict) -> str:
     """Why a mode's worst case over the box is a failure, not a speed ("some scenarios tip
     at ω(1 + 2%)"), with the Monte Carlo's count of the samples that do; "" when every
     scenario works at the commanded speed."""
@@ -221,14 +182,7 @@ def failing_words(m: dict, u: dict) -> str:
     f = w.get("failing")
     if not f:
         return ""
-    parts = []
-    if f.get("limit"):
-        parts.append(f"some scenarios {_FAIL_WORDS.get(f['limit'], 'fail')} at the fastest "
-                     f"actual speed {_speed_edge(u, '+')}")  # fmt: skip
-    if f.get("no_motion"):
-        slow = _speed_edge(u, "−")
-        parts.append(f"some scenarios do not move at the slowest actual speed {slow}")
-    return " and ".join(parts) + _counted(m)
+    return failing_words(f, _speed_edge(u, "+"), _speed_edge(u, "−")) + _counted(m)
 
 
 #: what a Monte Carlo sample that fails does, by its cause (robust.check.CAUSES)
@@ -270,7 +224,7 @@ def _mode_rows(m: dict, mode: str, u: dict | None = None) -> list[dict]:
         slow = f"{_speed_edge(u, '−')} = {fmt.rpm(w.get('omega_slow_rad_s'))}"
         works = w.get("commanded_works", True)
         if not works:
-            worst = f"none: {failing_words(m, u) or 'some scenario fails at the commanded speed'}"
+            worst = f"none: {failing_text(m, u) or 'some scenario fails at the commanded speed'}"
         else:
             v = speed_text(w.get(f"speed_{su}"), mode)
             worst = (
@@ -314,7 +268,7 @@ def _worst_cell(m: dict) -> str:
     w = m.get("worst_case") or {}
     if not w.get("commanded_works", True):
         f = w.get("failing") or {}
-        what = _FAIL_WORDS.get(f.get("limit") or "", "fail")
+        what = FAIL_VERBS.get(f.get("limit") or "", "fail")
         if f.get("no_motion") and not f.get("limit"):
             what = "do not move"
         return f"— (some scenarios {what} at the commanded speed)"
@@ -352,7 +306,7 @@ def text(n: dict) -> dict:
         wa, wb = (x.get("worst_case") or {} for x in (a, b))
         sa, sb = (speed_text(x.get("speed_m_s"), "translation") for x in (wa, wb))
         fails = (
-            f"has no worst speed: {failing_words(a, u)} (it works in "
+            f"has no worst speed: {failing_text(a, u)} (it works in "
             f"{fmt.percent(a['feasible_fraction'])} of the samples)"
             if not wa.get("commanded_works", True)
             else f"guarantees {sa}"
@@ -366,8 +320,8 @@ def text(n: dict) -> dict:
         if not wb.get("commanded_works", True):  # no guarantee either: said as what it is
             price = (
                 f"Neither optimum has a worst speed over the whole box: the {ok[1]['label']} "
-                f"one: {failing_words(b, u)}; the {ok[0]['label']} one: "
-                f"{failing_words(a, u) or 'guarantees ' + sa}."
+                f"one: {failing_text(b, u)}; the {ok[0]['label']} one: "
+                f"{failing_text(a, u) or 'guarantees ' + sa}."
             )
     return {
         "available": True,

@@ -415,6 +415,7 @@ def check(
 
         # the window at the samples' own limits (no margin); the resolution within the
         # operating range (the margin), as the samples' own
-        mc.worst = worst_case(d, unc, mode, delta_omega, 0.0, omega=w, resolution_margin=margin)
+        mc.worst = worst_case(d, unc, mode, delta_omega, 0.0, omega=w, resolution_margin=margin,
+                              effects=True)  # fmt: skip
         out[mode] = mc
     return out

@@ -42,6 +42,7 @@ import numpy as np
 from .. import phases
 from ..cycle import cycle
 from ..design import Design
+from ..limits import operating_range
 from ..metrics import performance
 from ..reduced import reduce
 from ..settings import DELTA_OMEGA, MARGIN
@@ -181,6 +182,24 @@ class ModeWorst:
         return self.omega * f + o
 
     delta_omega: float = 0.0  #: the speed-control precision [rad/s]
+    margin: float = 0.0  #: the window's margin below every scenario's first limit [-]
+    resolution_margin: float = 0.0  #: the margin within which a resolution exists [-]
+
+    def with_effects(self) -> ModeWorst:
+        """Each worst case's :attr:`Worst.effect` (which tolerances it does not depend on,
+        and whether it lies at an end of each or inside), at the position it was found at:
+        the same quantities the location used, evaluated at the two ends of each tolerance.
+        Returns self."""
+        ev = Evaluator(self.design, self.unc, self.mode, self.delta_omega, self.margin,
+                       self.resolution_margin)  # fmt: skip
+        slow = self.omega_slow
+        ok = math.isfinite(slow) and slow > 0
+        speed_fun = ev.speed(slow) if ok else (lambda U: np.full(len(U), np.nan))
+        for wc, fun in ((self.limit, ev.limit), (self.onset, ev.onset),
+                        (self.speed, speed_fun), (self.resolution, ev.resolution)):  # fmt: skip
+            if wc is not None:
+                wc.effect = ev.effects(wc, fun)
+        return self
 
     @property
     def feasible(self) -> bool:
@@ -360,14 +379,29 @@ def worst_case(
     if math.isfinite(w):
         c = cycle(d, w, mode)  # NaN at or beyond a limit: the nominal design tips there
         nom_speed = float(c.velocity[0]) if c.valid[0] else math.nan
-    if effects:
-        for wc, fun in ((lim, ev.limit), (on, ev.onset), (sp, speed_fun), (res, ev.resolution)):
-            if wc is not None:
-                wc.effect = ev.effects(wc, fun)
-    return ModeWorst(
+    out = ModeWorst(
         mode, w, lo, hi, lim, on, sp, res, nom_speed, float(nom.resolution), d, unc,
-        float(delta_omega),
+        float(delta_omega), float(margin), ev.resolution_margin,
     )  # fmt: skip
+    return out.with_effects() if effects else out
+
+
+def failing(d: Design, w: dict, mode: str) -> dict | None:
+    """Why the worst case over the box fails at the commanded speed, from a worst case's
+    dict (:meth:`ModeWorst.to_dict`; ``commanded_works`` false): ``limit`` (the first limit
+    of the tightest scenario, which some scenarios reach at the fastest actual speed; None
+    when they all stay inside) and ``no_motion`` (some scenario has no net motion at the
+    slowest actual speed). None when every scenario works there."""
+    if w.get("commanded_works", True):
+        return None
+    omega = w["omega_rad_s"]
+    tol = 1e-12 * abs(omega)
+    hi, lo = w.get("omega_hi_rad_s"), w.get("omega_lo_rad_s")
+    limit = None
+    if hi is None or omega > hi + tol:
+        at = (w.get("worst_cases", {}).get("limit") or {}).get("at", {})
+        limit = operating_range(d.replace(**at), mode, 0.0).limited_by
+    return {"limit": limit, "no_motion": lo is None or omega < lo - tol}
 
 
 def at_positions(designs, unc: Uncertainty, mode: str, positions: dict, delta_omega: float,

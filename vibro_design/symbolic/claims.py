@@ -91,7 +91,9 @@ def _motion_before_tipping(d, lhs: float, h_term: float) -> str:
 
     if lhs <= h_term:
         return ""
-    a13 = min((math.sqrt(lhs - h_term) - 1.0) / 3.0, 1.0 / 3.0)
+    a13 = (math.sqrt(lhs - h_term) - 1.0) / 3.0
+    every = a13 >= 1.0 / 3.0  # (13) holds over the paper's whole range of a
+    a13 = min(a13, 1.0 / 3.0)
 
     def gap(a: float) -> float:
         da = d.replace(a=a)
@@ -100,9 +102,10 @@ def _motion_before_tipping(d, lhs: float, h_term: float) -> str:
     if not (a13 > d.a and gap(d.a) < 0.0 < gap(a13)):
         return ""
     a_star = brent(gap, d.a, a13, xtol=1e-10)
+    holds = "for every a up to 1/3" if every else f"up to a = {a13:.4f}"
     return (
-        f" (13) ensures slip, not motion: with this r, m, M, h_o and mu it holds up to"
-        f" a = {a13:.4f}, but the platform moves before it tips only up to a = {a_star:.4f}"
+        f" (13) ensures slip, not motion: with this r, m, M, h_o and mu it holds {holds},"
+        f" but the platform moves before it tips only up to a = {a_star:.4f}"
         f" (omega_onset = omega_tip there); between, it slides and tips before any net step."
     )
 
@@ -216,7 +219,7 @@ def numeric_claims(design=None) -> list[Claim]:
             "a 5 µm step needs 2256 rpm",
             f"{w5 / RPM:.2f} rpm",
             _v(abs(w5 / RPM - 2256) <= 0.5),
-            "Solved with the cycle model (bisection on the net step); tolerance 0.5 rpm, the"
+            "Solved with the cycle model (Brent's method on the net step); tolerance 0.5 rpm, the"
             " print's precision.",
         )
     )
