@@ -335,3 +335,16 @@ def test_the_result_s_worst_cases_say_which_tolerance_they_do_not_depend_on(robu
     d = robust.design
     lo, hi = (operating_range(d.replace(mu=d.mu * f), "translation", 0.0) for f in (0.8, 1.2))
     assert lo.first_limit == pytest.approx(hi.first_limit, rel=1e-12)
+
+
+def test_without_a_speed_error_the_worst_speed_is_at_the_commanded_speed():
+    """With no speed error the slowest actual speed is the commanded one: the table said
+    "at the slowest actual speed omega (1 - 0%)"; it says the commanded speed now, and with
+    a 2 % error the slowest actual speed as before."""
+    from cli_util import run
+
+    out = run("optimise", "--uncertain", "mu=20%", check=0).stdout
+    assert "(1 - 0%)" not in out
+    assert "at the commanded speed =" in " ".join(out.split()), out
+    out = run("optimise", "--uncertain", "mu=20%", "--speed-error", "2%", check=0).stdout
+    assert "at the slowest actual speed omega (1 - 2%) =" in " ".join(out.split()), out

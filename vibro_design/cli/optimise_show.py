@@ -45,18 +45,24 @@ def _tol(t) -> str:
     return f"{100 * t.value!r}%" if t.relative else repr(t.value)
 
 
-def slowest_text(res) -> str:
-    """Where a robust result's worst speed is taken, as the tables say it: "omega (1 - 2%)"
-    (an absolute speed error: "omega - 30 rpm"), the slowest actual speed."""
+def slowest_text(res, omega_slow) -> str:
+    """Where a robust result's worst speed is taken, as the tables say it: "at the slowest
+    actual speed omega (1 - 2%) = 1341.9 rpm" (an absolute speed error: "omega - 30 rpm");
+    without a speed error, the commanded speed itself."""
     from .. import fmt
 
     sp = ((res.settings or {}).get("uncertainty") or {}).get("speed_error") or {}
     e = sp.get("tolerance")
+    at = f" = {fmt.rpm(omega_slow)}"
+    if isinstance(e, int | float) and e == 0:
+        return f"at the commanded speed{at} (no speed error)"
     if not isinstance(e, int | float):
-        return "omega (1 - e)"
-    if sp.get("relative", True):
-        return f"omega (1 - {fmt.percent(e)})"
-    return f"omega - {fmt.precision_rpm(e)}"
+        form = "omega (1 - e)"
+    elif sp.get("relative", True):
+        form = f"omega (1 - {fmt.percent(e)})"
+    else:
+        form = f"omega - {fmt.precision_rpm(e)}"
+    return f"at the slowest actual speed {form}{at}"
 
 
 def _modes_rows(res) -> list:
@@ -85,12 +91,12 @@ def _modes_rows(res) -> list:
         rob = m.get("robust")
         if rob:
             wc = rob["worst_cases"]  # each with its effect (the result's own)
-            slow = f"{slowest_text(res)} = {fmt.rpm(rob.get('omega_slow_rad_s'))}"
+            slow = slowest_text(res, rob.get("omega_slow_rad_s"))
             rows += [
                 ("  robust window", f"{rpm_str(rob['omega_lo_rad_s'])} to "
                  f"{rpm_str(rob['omega_hi_rad_s'])}"),
                 ("  worst speed", f"{fmt.speed(rob[f'speed_{vu}'], mode)} at "
-                 f"{_where(wc['speed'])}, at the slowest actual speed {slow}"),
+                 f"{_where(wc['speed'])}, {slow}"),
                 ("  nominal speed at the commanded speed",
                  fmt.speed(rob[f"nominal_speed_{vu}"], mode)),
                 ("  tightest limit / onset at", f"{_where(wc['limit'])} / {_where(wc['onset'])}"),
@@ -144,7 +150,7 @@ def show(res, margin: float) -> None:
     value = (_step if res.objective != "speed" else _speed)(res.objective_value, m)
     if robust:  # taken at the slowest actual speed of the objective's mode
         slow = res.modes.get(m, {}).get("robust", {}).get("omega_slow_rad_s")
-        value += f" at the slowest actual speed {slowest_text(res)} = {fmt.rpm(slow)}"
+        value += f" {slowest_text(res, slow)}"
     op = [
         (f"objective: {'worst-case ' if robust else ''}{what}", value),
         ("operating speed omega" + (" (commanded)" if robust else ""), rpm_str(res.omega)),

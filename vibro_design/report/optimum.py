@@ -263,14 +263,17 @@ def _speed_error(result: dict, unc) -> dict | None:
 
 def slowest_words(speed_error: dict | None, omega_slow) -> str:
     """Where a robust worst speed is taken, in words: "the slowest actual speed
-    ω(1 − 2%) = 1341.9 rpm" (an absolute speed error: "ω − 30 rpm")."""
+    ω(1 − 2%) = 1341.9 rpm" (an absolute speed error: "ω − 30 rpm"); without a speed error,
+    the commanded speed itself."""
+    at = f" = {fmt.rpm(omega_slow)}" if not fmt.missing(omega_slow) else ""
+    if speed_error and speed_error.get("tolerance") == 0:
+        return f"the commanded speed{at} (no speed error)"
     if not speed_error:
         form = "ω(1 − e)"
     elif speed_error["relative"]:
         form = f"ω(1 − {fmt.percent(speed_error['tolerance'])})"
     else:
         form = f"ω − {fmt.precision_rpm(speed_error['tolerance'])}"
-    at = f" = {fmt.rpm(omega_slow)}" if not fmt.missing(omega_slow) else ""
     return f"the slowest actual speed {form}{at}"
 
 
@@ -335,7 +338,8 @@ def optimisation_text(n: dict, design_si: dict) -> dict:
 
     status = n["status"] + ("" if n["success"] else " (not converged)")
     slowest = slowest_words(rob["speed_error"], rob["omega_slow_rad_s"]) if rob else ""
-    worst = " (its worst case over the tolerances, at the slowest actual speed)" if rob else ""
+    where = slowest_words(rob["speed_error"], None) if rob else ""  # the speed, unnamed
+    worst = f" (its worst case over the tolerances, at {where})" if rob else ""
     rows = [
         ("objective", n["objective"] + worst),
         ("solver status", status),
