@@ -57,7 +57,6 @@ def _report_numbers(tmp_path, d, require=(), sweep=None):
         space["requirements"] = {"require": list(require), "limits": {}}
     summary = {"study": {"model": {"delta_omega": DW, "margin": 0.0}}, "space": space}
     (tmp_path / "study.json").write_text(json.dumps(summary))
-    pp = performance(paper_design(), "translation", DW, 0.05)
     dp = performance(d, "translation", DW, 0.05)
     return {
         "study": {
@@ -70,7 +69,6 @@ def _report_numbers(tmp_path, d, require=(), sweep=None):
         },
         "settings": {"margin": 0.05, "delta_omega_rad_s": DW},
         "design": {"is_paper": d == paper_design()},
-        "paper_point": {"speed_m_s": pp.speed, "resolution_m": pp.resolution},
         "range": {
             "translation": {
                 "feasible": True,
@@ -266,7 +264,6 @@ def test_the_report_front_of_a_sweep_lists_the_fronts_first_and_covers_no_point(
         },
         "settings": {"margin": 0.05, "delta_omega_rad_s": DW},
         "design": {"is_paper": True},
-        "paper_point": {"speed_m_s": 0.458e-3, "resolution_m": 27.5e-9},
         "range": {"translation": {"feasible": True}},
     }
     ax = _ax()

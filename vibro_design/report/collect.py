@@ -462,7 +462,6 @@ def collect(
     study = study_numbers(Path(study_dir) if study_dir is not None else None)
     rng = range_numbers(d, margin, delta_omega)
     w, why = phase_omega(d, rng["translation"], result)
-    pp = performance(paper_design(), "translation", delta_omega, margin)
     return {
         "provenance": provenance.info(d.name or None),
         "settings": {"margin": margin, "delta_omega_rad_s": delta_omega, "errata": errata},
@@ -473,7 +472,6 @@ def collect(
         "range": rng,
         "phase": phase_numbers(d, w, why),
         "paper": paper_numbers(d),
-        "paper_point": {"speed_m_s": pp.speed, "resolution_m": pp.resolution},
         "optimisation": optimisation_numbers(d, result, margin, delta_omega, uncertainty),
         "study": study,
         "errata": errata_numbers(d) if errata else unavailable("left out (--no-errata)"),

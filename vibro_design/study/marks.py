@@ -9,18 +9,6 @@ import functools
 import math
 
 
-@functools.lru_cache(maxsize=8)
-def paper_point(delta_omega: float, margin: float) -> tuple[float, float]:
-    """The paper's design's nominal speed [m/s] and resolution [m] (the cycle model's
-    :func:`~vibro_design.metrics.performance`): where a nominal front's figure marks it
-    (:func:`paper_mark`, which a robust front's figure uses, gives the same there)."""
-    from ..design import paper_design
-    from ..metrics import performance
-
-    p = performance(paper_design(), "translation", delta_omega, margin)
-    return float(p.speed), float(p.resolution)
-
-
 @functools.lru_cache(maxsize=16)
 def design_mark(d, delta_omega: float, margin: float, uncertainty: str | None = None,
                 require: tuple = ()) -> dict:  # fmt: skip

@@ -248,11 +248,9 @@ def run(
 
 def _draw_ahead(study: Study, bounds: dict, what: str, robust: bool) -> None:
     """In the figure's process, while the study solves: the front figure's axes and the
-    paper's design's point (all of the figure that needs no result)."""
-    from .marks import paper_point
+    paper's design's mark (all of the figure that needs no result; :func:`.plots.front_ahead`)."""
     from .plots import front_ahead
 
-    paper_point(study.model.delta_omega, study.model.margin)
     front_ahead(study, bounds, what, robust)
 
 
