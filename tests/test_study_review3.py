@@ -287,3 +287,19 @@ def test_ctrl_c_with_dask_prints_one_line_and_the_study_resumes(tmp_path):
     r = _cli("study", f, "--out", fresh, "--figure", "none", "--quiet")
     assert r.communicate(timeout=120) and r.returncode == 0
     assert read_csv(out / "front.csv").equals(read_csv(fresh / "front.csv"))
+
+
+def test_the_library_s_serial_run_ignores_the_environment_s_scheduler(tmp_path, monkeypatch):
+    """``run_study(executor="serial")`` with VIBRO_DESIGN_SCHEDULER set was refused ("address
+    ...: only with the dask executor"), where the command line's --executor serial runs: the
+    variable is the scheduler of a dask run. An address given to a local executor is still
+    refused, named as the parameter."""
+    from vibro_design.study import run_study
+
+    f = study_file(tmp_path, TINY)
+    monkeypatch.setenv(ADDRESS_ENV, "tcp://127.0.0.1:1")
+    summary = run_study(f, tmp_path / "out", executor="serial", plots=False)
+    assert summary["executor"]["kind"] == "serial"
+    with pytest.raises(InputError, match=r"^address 'tcp://127\.0\.0\.1:2': only with the dask"):
+        run_study(f, tmp_path / "out2", executor="serial", address="tcp://127.0.0.1:2")
+    assert not (tmp_path / "out2").exists()

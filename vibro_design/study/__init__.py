@@ -43,9 +43,11 @@ def run_study(
     workers : int
         Worker processes (processes, dask LocalCluster).
     address : str
-        A dask scheduler address you trust (empty: a LocalCluster). A study file's own
-        ``executor.address`` is used only when it is given here too (or in the environment
-        variable ``VIBRO_DESIGN_SCHEDULER``).
+        A dask scheduler address you trust (empty: a LocalCluster, or the environment
+        variable ``VIBRO_DESIGN_SCHEDULER``'s). A study file's own ``executor.address`` is
+        used only when it is given here too (or in that variable). The variable is the
+        scheduler of a ``dask`` run: a local executor asked for here ignores it, as the
+        command line's ``--executor serial|processes`` does.
     force : bool
         Recompute every point instead of resuming; take over a results folder of another
         study (its outputs and stored points are removed).
@@ -54,16 +56,19 @@ def run_study(
     figure : {"png", "svg", "pdf"}
         Its format.
     """
-    from .executors import choose_address, make_executor
+    from .executors import ADDRESS_ENV, choose_address, make_executor
     from .runner import output_folder, run
     from .schema import load_study
 
     path = Path(path)
     study = load_study(path)
     folder = output_folder(study, Path(out) if out is not None else None, path)
-    file_address = study.executor.address if executor == "dask" else ""
-    addr = choose_address(file_address, address or None)
-    with make_executor(executor, workers, addr) as ex:
+    if executor == "dask":
+        addr = choose_address(study.executor.address, address or None)
+    else:  # an address given with a local executor is refused; the environment's is dask's
+        addr = address
+    name = "address" if address else ADDRESS_ENV
+    with make_executor(executor, workers, addr, address_name=name) as ex:
         return run(
             study,
             path,
