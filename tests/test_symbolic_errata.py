@@ -16,6 +16,7 @@ from vibro_design.symbolic.errata import (  # noqa: E402
 
 #: the verdicts the derivation must keep giving; a change must be deliberate
 EXPECTED = {
+    ("2", ""): "undetermined",
     ("3", ""): "reproduced",
     ("4", ""): "undetermined",
     ("5", ""): "reproduced",

@@ -14,7 +14,7 @@ from .common import design_options, get_design
     "equation",
     default=None,
     metavar="N",
-    help="Only equation N (3-22; 16-19 are separate; 14 has two parts) or claim CN "
+    help="Only equation N (2-22; 16-19 are separate; 14 has two parts) or claim CN "
     "(C1, C2, ...: the paper's claims, case-insensitive).",
 )
 @click.option("--latex", is_flag=True, help="Print the derived and printed forms as LaTeX.")

@@ -1,7 +1,7 @@
 """Symbolic derivation of the paper's equations (sympy) and the functions generated from it.
 
 - :mod:`.model`: symbols, the adopted geometry, eqs. (3)-(5) (imports sympy);
-- :mod:`.derive`: eqs. (3)-(22) derived; :mod:`.printed`: the paper's forms transcribed;
+- :mod:`.derive`: eqs. (2)-(22) derived; :mod:`.printed`: the paper's forms transcribed;
 - :mod:`.errata`: the errata table with computed verdicts; :mod:`.claims`: the numeric claims;
 - :mod:`.codegen`: numpy and CasADi functions generated ahead of time into
   :mod:`._generated` (no sympy at run time).

@@ -7,7 +7,7 @@ subexpressions eliminated. Each function takes an optional back end `_f` (defaul
 numpy; pass the casadi module for symbolic CasADi evaluation).
 """
 
-SOURCE_HASH = "24be537dcb0ca028"
+SOURCE_HASH = "cedb240469a8a8a2"
 ARGS = {
     'excess': ('s', 'th', 'A', 'B', 'muW', 'mu'),
     'G': ('s', 'th0', 'th', 'A', 'B', 'muW', 'mu'),

@@ -1,4 +1,4 @@
-"""The paper's equations (3)-(22) derived with sympy from :mod:`vibro_design.symbolic.model`.
+"""The paper's equations (2)-(22) derived with sympy from :mod:`vibro_design.symbolic.model`.
 
 Each ``eqN()`` function derives one equation from the geometry and the Newton-Euler
 equations and returns a dict of sympy expressions (cached: the derivations run once per
@@ -97,6 +97,22 @@ def eq3():
 
 # ----------------------------------------------------------------------------- eq. (4)
 @cache
+def eq2():
+    """Section II's 1-DOF platform (Fig. 1): the mass m turns at omega in a vertical plane on a
+    platform of mass M on two supports, constrained to y; eq. (1) gives its push on the
+    platform, f_oy = m r omega^2 sin(theta), f_oz = -m g - m r omega^2 cos(theta). The
+    vertical balance f_az + f_bz - M g + f_oz = 0 gives the normal load; with Coulomb
+    friction the platform slides with (M + m) y'' = f_oy - sign(y') mu (f_az + f_bz) (the
+    mass m rides along, as in (4)) and sticks while |f_oy| <= mu (f_az + f_bz)."""
+    ydd = sp.Symbol("yddot", real=True)
+    sv = sp.Symbol("sign_ydot", real=True)  # sign of y' while sliding: +1 or -1
+    foy = m * r * omega**2 * sp.sin(theta)
+    foz = -m * g - m * r * omega**2 * sp.cos(theta)
+    normal = M * g - foz
+    return {"lhs": (M + m) * ydd, "rhs": foy - sv * mu * normal, "normal": normal, "ydd": ydd,
+            "sign": sv, "foy": foy}  # fmt: skip
+
+
 def eq4():
     """Mass that accelerates: base M plus the three imbalance masses riding along.
 
@@ -374,7 +390,7 @@ def eq22():
 
 
 ALL = {
-    "3": eq3, "4": eq4, "5": eq5, "6": eq6, "7": eq7, "8": eq8, "9": eq9, "10": eq10,
+    "2": eq2, "3": eq3, "4": eq4, "5": eq5, "6": eq6, "7": eq7, "8": eq8, "9": eq9, "10": eq10,
     "11": eq11, "12": eq12, "13": eq13, "14": eq14, "15": eq15, "16-19": eq16_19,
     "20": eq20, "21": eq21, "22": eq22,
 }  # fmt: skip

@@ -1,6 +1,6 @@
 """The errata table: each printed equation against its derivation, verdicts computed.
 
-The rows come from one builder per equation (:mod:`.errata_translation` for eqs. (3)-(13),
+The rows come from one builder per equation (:mod:`.errata_translation` for eqs. (2)-(13),
 :mod:`.errata_motion` for (14)-(22)); how a verdict is computed is :mod:`.verdict`.
 """
 
@@ -13,6 +13,7 @@ from .verdict import VERDICTS, Row, nonzero_at_a_point, sample_point, simplifies
 
 #: (label, builder) in equation order; each builder returns its rows
 BUILDERS = (
+    ("(2)", _tr.eq2),
     ("(3)", _tr.eq3),
     ("(4)", _tr.eq4),
     ("(5)", _tr.eq5),

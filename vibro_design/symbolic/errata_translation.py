@@ -1,4 +1,5 @@
-"""Errata builders, eqs. (3)-(13): the actuation, slip and tipping of a translation.
+"""Errata builders, eqs. (2)-(13): Section II's 1-DOF motion; the actuation, slip and tipping
+of a translation.
 
 One builder per equation: each returns its row(s) of the errata table, with the derived and
 printed forms, the residual whose simplification gives the verdict, the computed checks and a
@@ -10,7 +11,7 @@ from __future__ import annotations
 import sympy as sp
 
 from . import derive as D
-from .model import H, a, h_o, m, mu, theta
+from .model import H, M, a, g, h_o, m, mu, omega, r, theta
 from .verdict import Row, geom, simplifies_to_zero, sq
 
 
@@ -35,6 +36,53 @@ def eq3(P: dict) -> list[Row]:
         )
     )
     return rows
+
+
+def eq2(P: dict) -> list[Row]:
+    """(2) Section II's 1-DOF motion: the row(s) of the errata table."""
+    e2 = D.eq2()
+    p2 = P["2"]["expr"]
+    fa, fb = p2["normal_symbols"]
+    printed_rhs = p2["rhs"].subs(fa + fb, p2["normal"]).subs(fa, p2["normal"] - fb)
+    derived = sp.Eq(e2["lhs"], e2["rhs"])
+    return [
+        Row(
+            "2",
+            "",
+            "1-DOF motion of Section II (platform on two supports, along y)",
+            derived,
+            sp.Eq(p2["lhs"], p2["rhs"]),
+            None,
+            "The print's friction -mu (f_az + f_bz) has no sign of the velocity and no stick:"
+            " it holds only while the platform slides forward (y' > 0). A reverse slip has"
+            " +mu (f_az + f_bz), and at rest the platform sticks while |f_oy| <= mu (f_az +"
+            " f_bz) (vibro_design.simulate.onedof has both). Its M accelerates while the"
+            " vertical balance loads the supports with (M + m) g: the mass question of (4).",
+            [
+                (
+                    "the right-hand side is the print's while sliding forward (y' > 0)",
+                    simplifies_to_zero(e2["rhs"].subs(e2["sign"], 1) - printed_rhs),
+                ),
+                (
+                    "not the print while sliding backward (the friction's sign)",
+                    not simplifies_to_zero(e2["rhs"].subs(e2["sign"], -1) - printed_rhs),
+                ),
+                (
+                    "the masses differ by m y'' (as in (4))",
+                    simplifies_to_zero(e2["lhs"] - p2["lhs"] - m * e2["ydd"]),
+                ),
+                (
+                    "the normal load is (M + m) g + m r omega^2 cos(theta), the print's too",
+                    simplifies_to_zero(
+                        e2["normal"] - ((M + m) * g + m * r * omega**2 * sp.cos(theta))
+                    )
+                    and simplifies_to_zero(e2["normal"] - p2["normal"]),
+                ),
+            ],
+            P["2"]["latex"],
+            assumption="signs: sliding forward (the print gives none); mass: M, as printed",
+        )
+    ]
 
 
 def eq4(P: dict) -> list[Row]:

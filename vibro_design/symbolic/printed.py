@@ -38,6 +38,19 @@ def printed() -> dict:
         r"{}^b f_{iz} = -mg - mr\omega^2 \cos\theta,\ "
         r"{}^b n_{ix} = -mgr \cos\phi_i \sin\theta,\ {}^b n_{iy} = -mgr \sin\phi_i \sin\theta",
     }
+    ydd = sp.Symbol("yddot", real=True)
+    f_az, f_bz = sp.symbols("f_az f_bz", real=True)
+    foz = -m * g - m * r * omega**2 * sp.cos(theta)
+    out["2"] = {
+        "expr": {
+            "lhs": M * ydd,
+            "rhs": m * r * omega**2 * sp.sin(theta) - mu * (f_az + f_bz),
+            "normal": M * g - foz,  # f_az + f_bz from the print's vertical balance
+            "normal_symbols": (f_az, f_bz),
+        },
+        "latex": r"M\ddot{y} = f_{oy} - \mu(f_{az} + f_{bz}),\quad"
+        r" f_{az} + f_{bz} - Mg + f_{oz} = 0",
+    }
     out["4"] = {
         "expr": {"lhs": M * xdd, "rhs": F},
         "latex": r"M\ddot{\mathbf{x}} = \mathbf{R}\Sigma_i({}^b \mathbf{f}_i)",
