@@ -28,6 +28,7 @@ __all__ = [
     "DesignSpace",
     "InfeasibleError",
     "OptResult",
+    "check_box",
     "optimise",
     "fastest",
     "finest",
@@ -135,7 +136,7 @@ def optimise(
     other = limits.get(req[0], {}) if req else {}
     unc = space.uncertainty if uncertainty is None else uncertainty
     if unc is not None:
-        _check_box(space, unc)
+        check_box(space, unc)
         unc = None if unc.empty else unc
     st = Settings(
         objective=objective,
@@ -209,12 +210,15 @@ def _one_of(name: str, arg, other, mode: str):
     return arg if arg is not None else other
 
 
-def _check_box(space, unc) -> None:
+def check_box(space, unc, where: dict | None = None) -> None:
     """Every scenario of the box stays a valid design anywhere in the space (an absolute
-    tolerance must not reach mu <= 0, a < 0, ...); raises InputError naming it."""
+    tolerance must not reach mu <= 0, a < 0, ...): the tolerances at both corners of the
+    space's bounds; raises InputError naming it. ``where``: name -> the words that say
+    where a fixed parameter's value comes from (a sweep's value), beside the corners'."""
     for end, side in ((0, "low"), (1, "high")):
         corner = space.design({k: b[end] for k, b in space.bounds.items()})
-        unc.bounds(corner, {k: f" (the {side} end of its range)" for k in space.bounds})
+        words = {k: f" (the {side} end of its range)" for k in space.bounds}
+        unc.bounds(corner, {**words, **(where or {})})
 
 
 def fastest(space: DesignSpace, **kwargs) -> OptResult:

@@ -156,24 +156,21 @@ def group_spaces(study: Study, study_path, space) -> list:
 def check_tolerances(study: Study, study_path, space, swept: str | None = None) -> None:
     """Refuse tolerances whose box leaves a parameter's domain somewhere in ``space`` (an
     absolute ``mu = "0.3"`` around mu's lower bound 0.3), by the rule ``optimise`` applies
-    before it solves (:meth:`~vibro_design.robust.uncertainty.Uncertainty.bounds` at both
-    corners of the space); :class:`InputError` naming the study file's ``uncertainty.NAME``
+    before it solves (:func:`vibro_design.optimise.check_box`: the tolerances at both corners
+    of the space); :class:`InputError` naming the study file's ``uncertainty.NAME``
     (or the base space file's) otherwise.
 
     ``swept``: the sweep's parameter, whose value the message names as the sweep's.
     """
-    unc = space.uncertainty
-    if unc is None:
+    from ..optimise import check_box
+
+    if space.uncertainty is None:
         return
-    for end, side in ((0, "low"), (1, "high")):
-        corner = space.design({k: b[end] for k, b in space.bounds.items()})
-        where = {k: f" (the {side} end of its range)" for k in space.bounds}
-        if swept is not None:
-            where[swept] = " (a value of sweep.values)"
-        try:
-            unc.bounds(corner, where)
-        except InputError as exc:
-            if study.uncertainty is not None:  # the study file's: the message names it
-                raise
-            # the base space file's (the message names its table and key)
-            raise _named(study_path, "space.base", exc) from None
+    try:
+        check_box(space, space.uncertainty,
+                  {swept: " (a value of sweep.values)"} if swept is not None else None)  # fmt: skip
+    except InputError as exc:
+        if study.uncertainty is not None:  # the study file's: the message names it
+            raise
+        # the base space file's (the message names its table and key)
+        raise _named(study_path, "space.base", exc) from None
