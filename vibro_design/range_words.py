@@ -90,12 +90,16 @@ def no_range(r: OperatingRange, rpm, omega_max: str = "omega_max") -> tuple[str,
     return f"no operating range: {reason}", reason
 
 
-#: what a scenario that reaches a limit does, by the limit's name (limits.LIMIT_NAMES)
+#: what a scenario that fails does, by the limit's name (limits.LIMIT_NAMES) or a Monte
+#: Carlo sample's cause (robust.check.CAUSES)
 FAIL_VERBS = {
     "tipping": "tip",
     "lift-off": "lift off",
     "motor": "exceed the motor's speed limit",
+    "motor-limit": "exceed the motor's speed limit",
     "validity": "leave the cycle model's validity",
+    "no-motion": "do not move",
+    "unmodelled": "leave the cycle model's patterns",
 }
 
 

@@ -27,6 +27,19 @@ def length_text(x) -> str:
     return fmt.length(x, zeros=True)
 
 
+def speed_edge(speed_error: dict | None, sign: str) -> str:
+    """The slowest (``sign`` "−") or fastest ("+") actual speed at a commanded omega as a
+    formula: "ω(1 − 2%)", "ω + 30 rpm" (an absolute speed error), "ω(1 − e)" when the
+    tolerances are not known (``speed_error``: {"tolerance", "relative"}, as
+    :meth:`Uncertainty.describe <vibro_design.robust.uncertainty.Uncertainty.describe>`
+    gives it)."""
+    if not speed_error:
+        return f"ω(1 {sign} e)"
+    if speed_error["relative"]:
+        return f"ω(1 {sign} {fmt.percent(speed_error['tolerance'])})"
+    return f"ω {sign} {fmt.precision_rpm(speed_error['tolerance'])}"
+
+
 def unavailable(reason: str) -> dict:
     """An optional section that the report lists as unavailable, with the reason."""
     return {"available": False, "reason": reason}

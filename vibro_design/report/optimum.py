@@ -18,7 +18,7 @@ from ..errors import InputError
 from ..fmt import SYMBOL
 from ..metrics import performance
 from .active_words import active_words
-from .common import metric_keys, speed_text, step_text, unavailable
+from .common import metric_keys, speed_edge, speed_text, step_text, unavailable
 
 # ------------------------------------------------------------------ the numbers
 #: the objectives of an optimisation result
@@ -264,17 +264,11 @@ def _speed_error(result: dict, unc) -> dict | None:
 def slowest_words(speed_error: dict | None, omega_slow) -> str:
     """Where a robust worst speed is taken, in words: "the slowest actual speed
     ω(1 − 2%) = 1341.9 rpm" (an absolute speed error: "ω − 30 rpm"); without a speed error,
-    the commanded speed itself."""
+    the commanded speed itself; without ``omega_slow`` (None) the speed unnamed."""
     at = f" = {fmt.rpm(omega_slow)}" if not fmt.missing(omega_slow) else ""
     if speed_error and speed_error.get("tolerance") == 0:
         return f"the commanded speed{at} (no speed error)"
-    if not speed_error:
-        form = "ω(1 − e)"
-    elif speed_error["relative"]:
-        form = f"ω(1 − {fmt.percent(speed_error['tolerance'])})"
-    else:
-        form = f"ω − {fmt.precision_rpm(speed_error['tolerance'])}"
-    return f"the slowest actual speed {form}{at}"
+    return f"the slowest actual speed {speed_edge(speed_error, '−')}{at}"
 
 
 # -------------------------------------------------------------------- the words

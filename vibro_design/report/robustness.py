@@ -17,11 +17,10 @@ from ..design import Design
 from ..fmt import SYMBOL
 from ..range_words import FAIL_VERBS, failing_words
 from ..robust.worst import failing
-from .common import design_from_result, speed_text, step_text, unavailable
+from .common import design_from_result, speed_edge, speed_text, step_text, unavailable
 
 #: Monte Carlo samples of the report's robustness section
 ROBUST_SAMPLES = 1000
-#: the first limit in words, as a failure of some scenarios ("some scenarios tip")
 
 
 def _mode_check(mc, d: Design) -> dict:
@@ -136,15 +135,6 @@ def _tolerance_text(u: dict) -> str:
     return ", ".join(parts)
 
 
-def _speed_edge(u: dict, sign: str) -> str:
-    """The slowest (``sign`` "−") or fastest ("+") actual speed as a formula: "ω(1 − 2%)",
-    "ω + 30 rpm"."""
-    sp = u["speed_error"]
-    if sp["relative"]:
-        return f"ω(1 {sign} {fmt.percent(sp['tolerance'])})"
-    return f"ω {sign} {fmt.precision_rpm(sp['tolerance'])}"
-
-
 def _where(w: dict) -> str:
     """Where a worst case lies: each parameter at its value there, or "any μ (no effect)"
     for one it does not depend on; "—" when the quantity does not exist there."""
@@ -182,23 +172,14 @@ def failing_text(m: dict, u: dict) -> str:
     f = w.get("failing")
     if not f:
         return ""
-    return failing_words(f, _speed_edge(u, "+"), _speed_edge(u, "−")) + _counted(m)
-
-
-#: what a Monte Carlo sample that fails does, by its cause (robust.check.CAUSES)
-_CAUSE_VERBS = {
-    "no-motion": "do not move",
-    "tipping": "tip",
-    "lift-off": "lift off",
-    "motor-limit": "exceed the motor's speed limit",
-    "unmodelled": "leave the cycle model's patterns",
-}
+    sp = u["speed_error"]
+    return failing_words(f, speed_edge(sp, "+"), speed_edge(sp, "−")) + _counted(m)
 
 
 def _counted(m: dict) -> str:
     """The Monte Carlo's failures in words ("; of the 1000 samples, 466 tip"), "" for
     none."""
-    fails = [f"{v} {_CAUSE_VERBS.get(k, k)}" for k, v in m["failures"].items() if v]
+    fails = [f"{v} {FAIL_VERBS.get(k, k)}" for k, v in m["failures"].items() if v]
     return f"; of the {m['samples']} samples, {', '.join(fails)}" if fails else ""
 
 
@@ -221,7 +202,7 @@ def _mode_rows(m: dict, mode: str, u: dict | None = None) -> list[dict]:
     ]  # fmt: skip
     if w:
         wc = w.get("worst_cases", {})
-        slow = f"{_speed_edge(u, '−')} = {fmt.rpm(w.get('omega_slow_rad_s'))}"
+        slow = f"{speed_edge(u['speed_error'], '−')} = {fmt.rpm(w.get('omega_slow_rad_s'))}"
         works = w.get("commanded_works", True)
         if not works:
             worst = f"none: {failing_text(m, u) or 'some scenario fails at the commanded speed'}"
