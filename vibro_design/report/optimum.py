@@ -179,7 +179,6 @@ def _other_modes(d: Design, result: dict, mode: str, margin: float, delta_omega:
     for other, entry in modes.items() if isinstance(modes, dict) else ():
         if other == mode or other not in UNITS or not isinstance(entry, dict):
             continue
-        step_u, speed_u = UNITS[other]
         perf = entry.get("performance") if isinstance(entry.get("performance"), dict) else {}
         _, speed_key, res_key = metric_keys(other)
         chk = performance(d, other, delta_omega, margin)
@@ -205,7 +204,6 @@ def _other_modes(d: Design, result: dict, mode: str, margin: float, delta_omega:
                 "check_omega_onset_rad_s": float(r.omega_onset),
                 "check_omega_max_rad_s": float(r.omega_max),
                 "check_limited_by": str(r.limited_by),
-                "units": [step_u, speed_u],
             }
         )
     return out
@@ -424,13 +422,15 @@ def optimisation_text(n: dict, design_si: dict) -> dict:
 def _other_mode_rows(n: dict, pair) -> list[tuple[str, str]]:
     """The rows of a multi-mode result's other modes (a required rotation): its commanded
     speed, its operating range and its speed and resolution re-checked by the cycle model."""
+    from ..limits import limit_words
+
     rows = []
     for o in n.get("other_modes", []):
         m = o["mode"]
         if o["check_feasible"]:
             rng = (
                 f"{fmt.rpm(o['check_omega_onset_rad_s'])} to {fmt.rpm(o['check_omega_max_rad_s'])}"
-                f" (limited by {o['check_limited_by']})"
+                f" (limited by {limit_words(o['check_limited_by'])})"
             )
         else:
             rng = "none (the cycle model finds no operating range)"
