@@ -436,7 +436,7 @@ def test_the_loop_rows_of_a_run_without_a_steady_hold_are_dashes():
         "saturated_fraction": 0.1,
     }
     rows = dict(loop_rows(fig))
-    assert rows["in-turn speed ripple"] == "—"
+    assert rows["in-turn speed ripple"] == "— (no whole steady revolution)"
     assert rows["speed error (steady)"] == "— (no steady hold)"
     assert rows["voltage (all motors)"].startswith("-1.600 to 0.000 V")
 

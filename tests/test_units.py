@@ -97,3 +97,21 @@ def test_every_unit_the_tool_prints_is_read_back(printer, dim, rel):
     for x in _PRINTED:
         text = printer(x)
         assert parse(text, dim, "x") == pytest.approx(x, rel=rel), text
+
+
+@pytest.mark.parametrize("hz", [1.0, 10.0, 2.5e3, 1e6, 4.2e7, 1e9, 3e10])
+def test_a_frequency_as_printed_is_read_back(hz):
+    """A frequency [Hz] (a timer's clock, a sampling rate) prints in its largest unit and reads
+    back to the same value; its Hz is 1/s, not the motor speed's 2 pi rad/s."""
+    from vibro_design.units import frequency_text
+
+    text = frequency_text(hz)
+    assert parse(text, "frequency", "clock") == pytest.approx(hz, rel=1e-12), text
+    assert parse("1Hz", "frequency", "f") == 1.0 and parse("1Hz", "angular_speed", "w") > 6
+
+
+def test_a_frequency_refuses_other_units_and_times_read_us_and_ns():
+    with pytest.raises(InputError, match=r"clock: unknown unit 'rpm'.*\(use one of: Hz, kHz"):
+        parse("10rpm", "frequency", "clock")
+    assert parse("1us", "time", "jitter") == pytest.approx(1e-6, rel=1e-15)
+    assert parse("5 ns", "time", "jitter") == pytest.approx(5e-9, rel=1e-15)

@@ -48,6 +48,9 @@ UNITS: dict[str, tuple[str, float]] = {
     # time [s]
     "s": ("time", 1.0),
     "ms": ("time", 1e-3),
+    "us": ("time", 1e-6),
+    "µs": ("time", 1e-6),
+    "ns": ("time", 1e-9),
     # velocity [m/s]
     "m/s": ("velocity", 1.0),
     "mm/s": ("velocity", 1e-3),
@@ -69,6 +72,10 @@ UNITS: dict[str, tuple[str, float]] = {
     "mm^2": ("area", 1e-6),
 }
 
+#: frequency unit -> factor to Hz, for a frequency [Hz] (a timer's clock, a sampling rate): the
+#: dimension ``frequency`` reads these, as :data:`UNITS`' ``Hz`` is a speed (2 pi rad/s)
+FREQUENCY_UNITS: dict[str, float] = {"Hz": 1.0, "kHz": 1e3, "MHz": 1e6, "GHz": 1e9}
+
 #: dimension -> SI unit name (for messages and tables)
 SI_UNIT = {
     "length": "m",
@@ -81,6 +88,7 @@ SI_UNIT = {
     "inertia": "kg*m^2",
     "acceleration": "m/s^2",
     "area": "m^2",
+    "frequency": "Hz",
     "dimensionless": "1",
 }
 
@@ -115,7 +123,8 @@ def parse(value: str | float | int, dimension: str, name: str = "value") -> floa
         zero, a value that is not finite.
     """
     if isinstance(value, bool) or not isinstance(value, int | float | str):
-        raise InputError(f"{name}: expected a number, got {value!r}", name)
+        shown = str(value).lower() if isinstance(value, bool) else repr(value)  # TOML's spelling
+        raise InputError(f"{name}: expected a number, got {shown}", name)
     if isinstance(value, int | float):
         x = float(value)
     elif dimension == "dimensionless":
@@ -126,17 +135,18 @@ def parse(value: str | float | int, dimension: str, name: str = "value") -> floa
             raise InputError(f"{name}: {value!r} is not a number with an optional unit", name)
         number, unit = match.groups()
         x = float(number)
-        if unit not in UNITS:  # the tool's own way of printing it: "g mm²", "kg·m^2"
+        units = _units(dimension)
+        if unit not in units:  # the tool's own way of printing it: "g mm²", "kg·m^2"
             unit = re.sub(r"\s*[·*\s]\s*", "*", unit.replace("²", "^2"))
         if unit:
-            if unit not in UNITS:
-                known = ", ".join(u for u, (d, _) in UNITS.items() if d == dimension)
+            if unit not in units:
+                known = ", ".join(u for u, (d, _) in units.items() if d == dimension)
                 raise InputError(
                     f"{name}: unknown unit {unit!r} in {value!r}"
                     + (f" (use one of: {known})" if known else ""),
                     name,
                 )
-            unit_dim, factor = UNITS[unit]
+            unit_dim, factor = units[unit]
             if unit_dim != dimension:
                 raise InputError(
                     f"{name}: unit {unit!r} is {_article(unit_dim)}, "
@@ -147,6 +157,21 @@ def parse(value: str | float | int, dimension: str, name: str = "value") -> floa
     if not math.isfinite(x):
         raise InputError(f"{name}: {value!r} is not finite", name)
     return x
+
+
+def _units(dimension: str) -> dict[str, tuple[str, float]]:
+    """The units ``parse`` reads for ``dimension``: unit -> (dimension, factor to SI)."""
+    if dimension == "frequency":
+        return {u: ("frequency", f) for u, f in FREQUENCY_UNITS.items()}
+    return UNITS
+
+
+def frequency_text(x: float, sep: str = "") -> str:
+    """A frequency [Hz] in its largest unit of at least 1, as typed (1e6 -> ``"1MHz"``), or
+    with ``sep`` between number and unit (``"1 MHz"``)."""
+    big = [u for u, f in FREQUENCY_UNITS.items() if abs(x) >= f]
+    unit = max(big, key=FREQUENCY_UNITS.get) if big else "Hz"
+    return f"{x / FREQUENCY_UNITS[unit]:g}{sep}{unit}"
 
 
 def _dimensionless(text: str, name: str) -> float:

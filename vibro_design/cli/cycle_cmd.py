@@ -3,35 +3,56 @@
 from __future__ import annotations
 
 import math
+import re
 
 import click
 
 from .. import fmt
 from .common import Quantity, design_options, emit_json, get_design, rpm_str, table
 
+#: the translation directions the commands run along [deg]
+DIRECTIONS = (0, 120, 240)
 
-def _direction(text: str) -> int:
-    """The --direction value: 0, 120 or 240; a reversed one names --reverse."""
+
+def direction_option():
+    """--direction, as ``cycle`` and ``simulate`` offer it (checked by
+    :func:`check_direction`)."""
+    return click.option(
+        "--direction",
+        type=str,
+        default=None,
+        metavar="[0|120|240]deg",
+        help="Translation direction [deg]: 0, 120 or 240, e.g. 120 or 120deg (default 0; "
+        "60, 180 and 300 are these reversed: add --reverse). --mode translation only.",
+    )
+
+
+def check_direction(text: str | None, mode: str) -> int:
+    """The --direction value [deg] of ``cycle`` and ``simulate``, one rule and one message
+    for both: 0, 120 or 240 (a bare number or with ``deg``, ``°``), only with ``--mode
+    translation``; None: 0. A reversed direction (60, 180, 300) names --reverse, another
+    angle ``plan``."""
     from ..errors import InputError
 
+    if text is None:
+        return 0
+    if mode != "translation":
+        raise InputError(f"--direction: applies to --mode translation only, not to --mode {mode}")
+    num = re.sub(r"\s*(deg|°)$", "", str(text).strip())
     try:
-        v = float(text)
+        v = float(num)
     except ValueError:
         v = math.nan
-    if not math.isfinite(v) or v != round(v):
-        raise InputError(f"--direction {text!r}: must be 0, 120 or 240 [deg]")
-    v = int(v) % 360
+    rule = f"--direction {text}: must be 0, 120 or 240 [deg]"
+    if v in DIRECTIONS:
+        return int(v)
     if v in (60, 180, 300):
+        raise InputError(f"{rule}; {v:g} deg is --direction {(v + 180) % 360:g} --reverse")
+    if 0 <= v < 360:
         raise InputError(
-            f"--direction {text}: the commands run along 0, 120 and 240 deg; {v} deg is "
-            f"--direction {(v + 180) % 360} --reverse"
+            f"{rule} (other directions are planned as combinations: see `vibro-design plan`)"
         )
-    if v not in (0, 120, 240):
-        raise InputError(
-            f"--direction {text}: must be 0, 120 or 240 [deg] (other directions are planned "
-            "as combinations: see `vibro-design plan`)"
-        )
-    return v
+    raise InputError(rule)
 
 
 @click.command("cycle")
@@ -49,13 +70,7 @@ def _direction(text: str) -> int:
     show_default=True,
     help="Pure translation (two motors in opposite senses) or rotation (all three).",
 )
-@click.option(
-    "--direction",
-    type=str,
-    default=None,
-    help="Translation direction [deg]: 0, 120 or 240 (default 0; 60, 180, 300 are these "
-    "reversed: add --reverse; translation only).",
-)
+@direction_option()
 @click.option("--reverse", is_flag=True, help="Reverse the senses (backwards / clockwise).")
 def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
     """Steady per-cycle motion: theta1-3, forward, reverse and net step, velocity, pattern."""
@@ -65,9 +80,7 @@ def cycle_(design_file, sets, as_json, omega, mode, direction, reverse):
 
     if omega <= 0:
         raise InputError(f"--omega: must be > 0 (got {omega:.6g} rad/s)")
-    if direction is not None and mode == "rotation":
-        raise InputError("--direction: applies to translation only, not to --mode rotation")
-    direction = _direction(direction or "0")
+    direction = check_direction(direction, mode)
     d = get_design(design_file, sets)
     c = cycle(d, omega, mode, direction, reverse)
     pat = str(c.pattern[0])

@@ -11,25 +11,61 @@ import click
 
 from .common import parse_fraction, warn
 
-_RATE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(Hz|kHz|MHz)?\s*$")
-
 
 def parse_rate(text, name: str = "--sample-rate") -> float:
-    """'2kHz', '500Hz', '2000' (a bare number is Hz) -> [Hz]."""
+    """'2kHz', '500Hz', '2000' (a bare number is Hz; also MHz, GHz) -> [Hz]."""
     from ..errors import InputError
+    from ..units import parse
 
-    if isinstance(text, int | float):
-        return float(text)
-    m = _RATE.match(str(text))
-    if not m:
-        raise InputError(f"{name} {text!r}: must be a rate like 2kHz, 500Hz or 2000 (Hz)")
-    x = float(m.group(1)) * {"Hz": 1.0, "kHz": 1e3, "MHz": 1e6, None: 1.0}[m.group(2)]
-    if not (math.isfinite(x) and x > 0):
-        raise InputError(f"{name} {text!r}: must be > 0")
+    x = parse(text, "frequency", name)
+    if not x > 0:
+        raise InputError(f"{name} {text}: must be > 0 Hz")
     return x
 
 
-def speed_control_options(with_switch: bool = True, with_gains: bool = True):
+def sensor_help() -> str:
+    """The help of --sensor, its defaults from :class:`~vibro_design.simulate.sensor.Encoder`
+    and :class:`~vibro_design.simulate.sensor.BackEMF` (imported when the help is shown)."""
+    from ..simulate.sensor import FORMS, BackEMF, Encoder
+    from ..units import frequency_text
+
+    enc, bemf = Encoder(), BackEMF()
+    jitter = f"{enc.jitter * 1e6:g}us" if enc.jitter else "none"
+    noise = f"{bemf.noise:g}" if bemf.noise else "none"
+    return (
+        f"{FORMS}. T: each encoder edge's RMS timing noise [s], e.g. 1us (default "
+        f"{jitter}); F: the clock [Hz] of the timer that time-stamps the edges, e.g. 10MHz "
+        f"or 500kHz (default {frequency_text(enc.clock_hz)}); W: the back-EMF estimate's RMS "
+        f"noise [rad/s] (default {noise})."
+    )
+
+
+class _LazyHelpOption(click.Option):
+    """An option whose help is made when it is shown (``help_fn()``), so that a library
+    constant it quotes is imported then, not when the command's module is."""
+
+    def __init__(self, *args, help_fn, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.help_fn = help_fn
+
+    def get_help_record(self, ctx):
+        if self.help is None:
+            self.help = self.help_fn()
+        return super().get_help_record(ctx)
+
+
+#: --speed-control's help per command: what its default is, and the motors it runs
+_SWITCH_HELP = {
+    "simulate": "Closed-loop speed and phase control of the DC motors: pi, a sampled PI loop "
+    "per motor on a shared phase reference, or none (default). pi drives the DC motors: "
+    "--motor defaults to dc, and --motor ideal and --voltage are refused.",
+    "plan": "Closed-loop speed and phase control of the DC motors: pi, a sampled PI loop per "
+    "motor on a shared phase reference, or none (default: the plan file's [simulation] "
+    'speed_control, else none). pi needs --motor dc (or the plan\'s motor = "dc").',
+}
+
+
+def speed_control_options(with_switch: bool = True, with_gains: bool = True, command: str = "plan"):
     """``--speed-control none|pi`` (optional) and the loop's settings.
 
     Parameters
@@ -39,6 +75,9 @@ def speed_control_options(with_switch: bool = True, with_gains: bool = True):
     with_gains : bool
         Offer the gains ``--kp``, ``--ki``, ``--k-phase``; ``tune``, which searches them,
         leaves them out (an option a command would refuse is not offered).
+    command : str
+        The command offering ``--speed-control``, ``"simulate"`` or ``"plan"``: its help
+        says that command's default (a plan's comes from its file).
     """
 
     def deco(f):
@@ -68,18 +107,19 @@ def speed_control_options(with_switch: bool = True, with_gains: bool = True):
             ),
             click.option(
                 "--sensor",
+                cls=_LazyHelpOption,
+                help_fn=sensor_help,
                 default="encoder:12",
                 show_default=True,
                 metavar="SENSOR",
-                help="encoder:COUNTS[:jitter=1us][:clock=10MHz], bemf[:noise=0.5] (rad/s) "
-                "or ideal.",
             ),
             click.option(
                 "--sample-rate",
                 default="2kHz",
                 show_default=True,
                 metavar="RATE",
-                help="Controller sampling rate (zero-order hold between samples).",
+                help="Controller sampling rate [Hz], e.g. 2kHz or 500Hz (a bare number is "
+                "Hz; zero-order hold between samples).",
             ),
         ]
         if with_gains:
@@ -113,9 +153,7 @@ def speed_control_options(with_switch: bool = True, with_gains: bool = True):
                     "--speed-control",
                     type=click.Choice(["none", "pi"]),
                     default=None,
-                    help="Closed-loop speed and phase control of the DC motors (needs --motor "
-                    "dc): a sampled PI loop per motor on a shared phase reference "
-                    "(default none; plan: the plan's [simulation] speed_control).",
+                    help=_SWITCH_HELP[command],
                 )
             )
         for o in opts:
@@ -156,9 +194,12 @@ def _sensor(text: str):
         return parse_sensor(text)
     except InputError as exc:
         msg = str(exc)
-        if not msg.startswith("sensor: "):  # names the text already: "sensor 'foo': ..."
+        for prefix in ("sensor: ", f"sensor {text!r}: "):  # the library's
+            if msg.startswith(prefix):
+                rule = re.sub(r"\s*\(got [^()]*\)$", "", msg.removeprefix(prefix))
+                break
+        else:
             raise
-        rule = re.sub(r"\s*\(got [^()]*\)$", "", msg.removeprefix("sensor: "))
         raise InputError(f"--sensor {text}: {rule}") from None
 
 
@@ -179,7 +220,10 @@ def loop_rows(fig: dict) -> list[tuple[str, str]]:
             if not fmt.missing(fig["speed_error_max"])
             else "— (no steady hold)",
         ),
-        ("in-turn speed ripple", "—" if fmt.missing(ripple) else f"±{pct(ripple)}"),
+        (
+            "in-turn speed ripple",
+            "— (no whole steady revolution)" if fmt.missing(ripple) else f"±{pct(ripple)}",
+        ),
         (
             "largest speed error in a hold",
             pct(fig["hold_speed_error_max"]) + " (end of ramp incl.)",

@@ -16,6 +16,7 @@ from .common import (
     rpm_str,
     table,
 )
+from .cycle_cmd import check_direction, direction_option
 from .servo_options import (
     build_speed_control,
     held_row,
@@ -65,35 +66,31 @@ def _triple(text: str, dim: str, name: str) -> list[float]:
     "--omega",
     default=None,
     metavar="SPEED[,SPEED,SPEED]",
-    help="Speed of the active motors (2250rpm; a bare number is rad/s); custom: three signed "
-    "speeds D,E,F.",
+    help="Speed of the active motors, e.g. 2250rpm (a bare number is rad/s); --mode custom: "
+    "three signed speeds D,E,F. Required unless --voltage is given.",
 )
-@click.option(
-    "--direction",
-    default=None,
-    metavar="[0|120|240]",
-    help="Translation direction [deg]: 0, 120 or 240 (default 0; translation only).",
-)
+@direction_option()
 @click.option("--reverse", is_flag=True, help="Reverse the senses (backwards / clockwise).")
 @click.option(
     "--duration",
     default="0.5s",
     show_default=True,
     metavar="TIME",
-    help="Simulated time (0.5s, 200ms; at most 60 s).",
+    help="Simulated time [s], e.g. 0.5s or 200ms (at most 60 s).",
 )
 @click.option(
     "--voltage",
     default=None,
     metavar="V[,V,V]",
-    help="Drive the DC motor model (Table 1) with this voltage instead of a speed; "
-    "custom: three signed voltages D,E,F.",
+    help="Drive the DC motor model (Table 1) with this voltage [V] instead of a speed; "
+    "--mode custom: three signed voltages D,E,F.",
 )
 @click.option(
     "--phase",
     default=None,
     metavar="DEG[,DEG,DEG]",
-    help="Phase offsets of the masses D,E,F (one value: applied to the second active motor).",
+    help="Phase offsets of the masses D,E,F [deg], each in (-360, 360) (a bare number is deg; "
+    "units allowed: 0.5rad); one value: applied to the second active motor.",
 )
 @click.option(
     "--on-event",
@@ -124,7 +121,7 @@ def _triple(text: str, dim: str, name: str) -> list[float]:
     "its steady voltage, open loop, or its reference with --speed-control pi). Default: "
     "dc with --voltage or --speed-control pi, else ideal.",
 )
-@speed_control_options()
+@speed_control_options(command="simulate")
 @delta_omega_option(
     help="With --speed-control pi: the speed-control precision the loop must hold the speed "
     "to (its largest steady speed error; above it the run warns and exits with status 3): a "
@@ -194,21 +191,13 @@ def simulate_(
         raise InputError(
             "--omega and --voltage: give one (speeds, or voltages through the DC motor)"
         )
-    if direction is not None and mode != "translation":
-        raise InputError(f"--direction: applies to --mode translation only, not to {mode}")
-    direction = "0" if direction is None else direction
+    direction = check_direction(direction, mode)
     if mode == "custom":
         s = None
         if omega is None and voltage is None:
             raise InputError("--mode custom: give --omega D,E,F or --voltage D,E,F")
     else:
-        try:
-            direc = float(direction)
-        except ValueError:
-            direc = math.nan
-        if direc not in (0.0, 120.0, 240.0):
-            raise InputError(f"--direction {direction!r}: must be 0, 120 or 240")
-        s = senses(mode, direc, reverse)
+        s = senses(mode, direction, reverse)
         if omega is None and voltage is None:
             raise InputError("--omega: required (or --voltage)")
     closed = speed_control == "pi"
@@ -258,11 +247,7 @@ def simulate_(
             )
     ph = [0.0, 0.0, 0.0]
     if phase is not None:
-        vals = (
-            _triple(phase, "angle", "--phase")
-            if any(c.isalpha() for c in phase)
-            else [math.radians(float(x)) for x in _split_numbers(phase)]
-        )
+        vals = _phases(phase)
         if len(vals) == 3:
             ph = vals
         else:
@@ -459,13 +444,28 @@ def _finish(res, summ: dict, closed: bool, delta_omega: float) -> None:
         raise click.exceptions.Exit(3)
 
 
-def _split_numbers(text):
+def _phases(text: str) -> list[float]:
+    """--phase: one or three offsets [rad], each a bare number [deg] or an angle with its
+    unit (``0.5rad``), in (-360, 360) deg: one turn either way (a lag or a lead), no more,
+    so that a typo (400 for 40) is not run as another offset modulo a turn."""
     from ..errors import InputError
+    from ..units import parse
 
-    parts = [p.strip() for p in text.split(",")]
-    if len(parts) not in (1, 3):
-        raise InputError(f"--phase {text!r}: give one value or three comma-separated values [deg]")
-    try:
-        return [float(p) for p in parts]
-    except ValueError:
-        raise InputError(f"--phase {text!r}: not a number [deg]") from None
+    parts = [p.strip() for p in str(text).split(",")]
+    if len(parts) not in (1, 3) or any(not p for p in parts):
+        raise InputError(
+            f"--phase {text}: give one value or three comma-separated values D,E,F [deg]"
+        )
+    out = []
+    for p in parts:
+        try:
+            deg = float(p)  # a bare number: degrees
+        except ValueError:
+            deg = math.degrees(parse(p, "angle", "--phase"))
+        if not (math.isfinite(deg) and abs(deg) < 360.0):
+            wrapped = (
+                f" ({p} is {deg % 360.0:.4g} deg modulo one turn)" if math.isfinite(deg) else ""
+            )
+            raise InputError(f"--phase {text}: each offset must lie in (-360, 360) deg{wrapped}")
+        out.append(math.radians(deg))
+    return out

@@ -77,7 +77,7 @@ def tune(
     and sample rate) that keep the speed error below a target across the operating range;
     the achieved error is the design's speed-control precision (--delta-omega FILE.json).
     Exit status 3 when the best gains miss the target: the figures are shown (and in --json,
-    ``meets_target`` false), but no --out file is written."""
+    meets_target false), but no --out file is written."""
     import json
 
     from .. import provenance

@@ -11,7 +11,8 @@ over the *holds* (segments at a constant reference speed; when some segments car
   sample already brakes); ``_rad_s``: the same in rad/s; ``settle_revolutions``: the most
   revolutions left out of a hold (the end of its ramp);
 - ``speed_ripple``: the largest half peak-to-peak speed swing within one revolution, over
-  the mean speed of that revolution (the "+-8 %" of the open-loop motor);
+  the mean speed of that revolution (the open-loop motor's swing from the eccentric's
+  weight); NaN where no whole revolution is steady (a short hold);
 - ``hold_speed_error_max``: the largest relative error over the whole holds (first
   revolution included: the end of the ramp);
 - ``phase_error_max_rad``, ``phase_error_rms_rad``: the phase between active motors in
@@ -149,7 +150,7 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
     """
     rel_sq, rel_n, rel_max, abs_sq, abs_max = 0.0, 0, 0.0, 0.0, 0.0
     hold_max, ripple, ph_max, ph_sq, ph_n, trk = 0.0, 0.0, 0.0, 0.0, 0, 0.0
-    t_steady, settle = 0.0, 0
+    t_steady, settle, turns = 0.0, 0, 0
     for kin, a, b, act, after_ramp, b_steady in _windows(kins, t_end, 1.0 / ctrl.sample_rate):
         ref = kin.reference
         w = np.abs(np.asarray(ref.w0, float))
@@ -190,6 +191,7 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
             turn = oa[k == j]
             half = 0.5 * (turn.max(0) - turn.min(0)) / turn.mean(0)
             ripple = max(ripple, float(half.max()))
+            turns += 1
     out = {
         "controller": ctrl.as_dict(),
         "description": ctrl.describe(),
@@ -199,7 +201,7 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
         "speed_error_max": rel_max if rel_n else math.nan,
         "speed_error_rms_rad_s": math.sqrt(abs_sq / rel_n) if rel_n else math.nan,
         "speed_error_max_rad_s": abs_max if rel_n else math.nan,
-        "speed_ripple": ripple if rel_n else math.nan,
+        "speed_ripple": ripple if turns else math.nan,  # none without a whole steady turn
         "hold_speed_error_max": hold_max if rel_n else math.nan,
         "phase_error_max_rad": ph_max if ph_n else (0.0 if rel_n else math.nan),
         "phase_error_rms_rad": math.sqrt(ph_sq / ph_n) if ph_n else (0.0 if rel_n else math.nan),

@@ -31,7 +31,7 @@ speed omega at every sample instant (vectorised over a batch of motors):
     The true angle and speed at the sample instant (for checks and for the loop's ideal).
 
 :func:`parse_sensor` reads the command line's ``encoder:12``, ``encoder:512:jitter=1us``,
-``bemf``, ``bemf:noise=0.5``, ``ideal``.
+``encoder:12:clock=10MHz``, ``bemf``, ``bemf:noise=0.5``, ``ideal``.
 """
 
 from __future__ import annotations
@@ -44,6 +44,8 @@ import numpy as np
 from ..errors import InputError
 
 TWO_PI = 2.0 * math.pi
+#: the forms :func:`parse_sensor` reads (its errors and the command line's help say them)
+FORMS = "encoder:COUNTS[:jitter=T][:clock=F], bemf[:noise=W] or ideal"
 #: the encoder's speed estimate feeds the loop once its edges come at least every this many
 #: samples (before that, at low speed, the drive runs on its feed-forward alone) ...
 VALID_SAMPLES = 10
@@ -83,7 +85,9 @@ class Encoder:
         return f"encoder:{self.counts}"
 
     def describe(self) -> str:
-        text = f"encoder, {self.counts} counts/rev, timer {self.clock_hz / 1e6:g} MHz"
+        from ..units import frequency_text
+
+        text = f"encoder, {self.counts} counts/rev, timer {frequency_text(self.clock_hz, ' ')}"
         return text + (f", jitter {self.jitter * 1e6:g} µs RMS" if self.jitter else "")
 
     def estimator(self, theta0, t0: float, rng, Ts: float) -> EncoderEstimator:
@@ -146,7 +150,7 @@ class IdealSensor:
 
 def parse_sensor(text: str):
     """A sensor from its text: ``encoder:N[:jitter=T][:clock=F]``, ``bemf[:noise=W]``,
-    ``ideal`` (T in s or with a unit: ``1us``; F in Hz; W in rad/s)."""
+    ``ideal`` (T [s] or with a unit: ``1us``; F [Hz] or with a unit: ``10MHz``; W [rad/s])."""
     from ..units import parse
 
     parts = [p.strip() for p in str(text).strip().split(":")]
@@ -163,9 +167,9 @@ def parse_sensor(text: str):
         key, _, val = o.partition("=")
         try:
             if kind == "encoder" and key == "jitter":
-                kw["jitter"] = parse(val.replace("us", "e-6").replace("ns", "e-9"), "time", key)
+                kw["jitter"] = parse(val, "time", key)
             elif kind == "encoder" and key == "clock":
-                kw["clock_hz"] = float(val.replace("MHz", "e6").replace("kHz", "e3"))
+                kw["clock_hz"] = parse(val, "frequency", key)
             elif kind == "bemf" and key == "noise":
                 kw["noise"] = parse(val, "angular_speed", key)
             else:
@@ -178,9 +182,7 @@ def parse_sensor(text: str):
         return BackEMF(**kw)
     if kind == "ideal" and not opts:
         return IdealSensor()
-    raise InputError(
-        f"sensor {text!r}: must be encoder:COUNTS[:jitter=T], bemf[:noise=W] or ideal", "sensor"
-    )
+    raise InputError(f"sensor {text!r}: must be {FORMS}", "sensor")
 
 
 # ------------------------------------------------------------------------------ estimators
