@@ -18,11 +18,16 @@ from .servo_options import (
     warn_unused_loop_options,
 )
 
-#: default of --tolerance: the largest pose error, relative to the plan's path and rotation
+#: default of --tolerance: the largest pose error, relative to the length of the plan's path
+#: and to its total rotation (a plan without rotation: the yaw's shift of the supports,
+#: relative to the path)
 TOLERANCE = 0.05
 
 #: most steps (motor revolutions) of one plan
 MAX_STEPS = 10_000
+
+#: said of a run whose platform has not come to rest at its end
+SLIDING = "the platform still slides at the end of the run: its final pose is read in a slip"
 
 
 @click.command("plan")
@@ -33,7 +38,8 @@ MAX_STEPS = 10_000
     "out_dir",
     type=click.Path(path_type=Path),  # a file in its place refused by _check_out, one line
     default=None,
-    help="Write schedule.csv, schedule.json, trajectory.csv, summary.json and fig8.png here.",
+    help="Write schedule.csv, schedule.json, trajectory.csv, summary.json and fig8.png into "
+    "this folder (made if missing; its parent must exist; not a study's results folder).",
 )
 @click.option(
     "--motor",
@@ -56,8 +62,9 @@ MAX_STEPS = 10_000
     default=str(TOLERANCE),
     show_default=True,
     metavar="FRACTION",
-    help="Largest final pose error, relative to the plan's total translation and rotation "
-    "(0.05 or 5%); beyond it the run warns and exits with status 3.",
+    help="Largest final pose error, relative to the length of the plan's path and to its "
+    "total rotation (without rotation: the yaw's shift of the supports, relative to the "
+    "path); 0.05 or 5%. Beyond it the run warns and exits with status 3.",
 )
 @speed_control_options()
 def plan(
@@ -172,13 +179,15 @@ def plan(
         and bool(run.speed_control)
         and warn_speed_not_held(run.speed_control, p.plan.delta_omega, source)
     )
-    if run is not None and not out["simulation"]["target_met"]:
-        e = run.error
+    missed = run is not None and not out["simulation"]["target_met"]
+    if missed:
         warn(
-            f"the plan misses its target beyond the tolerance {fmt.percent(tol)}: position error "
-            f"{_pct(e['position_rel'])} of the path, heading error {_pct(e['psi_rel'])} of "
-            "the rotation"
+            f"the plan misses its target beyond the tolerance {fmt.percent(tol)}: "
+            + _error_words(run.schedule, run.error, tol)
+            + ("" if run.at_rest else f"; {SLIDING}")
         )
+    elif run is not None and not run.at_rest:
+        warn(SLIDING)
     if run is not None and (not_held or not out["simulation"]["target_met"]):
         raise click.exceptions.Exit(3)
 
@@ -194,17 +203,58 @@ def _tolerance(text) -> float:
     return v
 
 
+def _judged(e: dict) -> list[str]:
+    """The relative errors that judge a pose error (:func:`vibro_design.control.schedule.
+    pose_error`): the position's of the path, the heading's of the rotation; a plan without
+    rotation, its yaw's shift of the supports of the path (a heading error it did not ask
+    for)."""
+    keys = [k for k in ("position_rel", "psi_rel") if math.isfinite(e[k])]
+    if not math.isfinite(e["psi_rel"]) and math.isfinite(e["support_shift_rel"]):
+        keys.append("support_shift_rel")
+    return keys
+
+
 def _met(run, tol: float) -> bool:
-    """The final pose within the tolerance of the path and the rotation (where planned)."""
+    """The final pose within the tolerance (:func:`_judged`), no event."""
     e = run.error
-    rels = [e[k] for k in ("position_rel", "psi_rel") if math.isfinite(e[k])]
-    return not run.events and all(r <= tol for r in rels)
+    return not run.events and all(e[k] <= tol for k in _judged(e))
+
+
+def _error_words(sched, e: dict, tol: float | None = None) -> str:
+    """The final pose error in words: the position's, of the length of the path
+    (:func:`vibro_design.control.run.scales`); the heading's, of the rotation, or, when the
+    plan asks for none, the shift of the supports its yaw makes, of the path. In a warning
+    (``tol`` given) that shift is named only when it is beyond ``tol``."""
+    from ..control.run import scales
+
+    length, angle = scales(sched)
+    pos = f"position {_length(e['position_m'])} " + (
+        f"({_pct(e['position_rel'])} of the {_length(length)} path)"
+        if length > 0
+        else "(no translation planned)"
+    )
+    yaw = f"psi {_angle(e['dpsi_rad'])}"
+    if angle > 0:
+        return f"{pos}, {yaw} ({_pct(e['psi_rel'])} of the {_angle(angle)} rotation)"
+    if length == 0:
+        return f"{pos}, {yaw}"
+    if tol is not None and e["support_shift_rel"] <= tol:
+        return pos
+    return (
+        f"{pos}, {yaw} (no rotation planned: it moves the supports by "
+        f"{_length(e['support_shift_m'])}, {_pct(e['support_shift_rel'])} of the path)"
+    )
 
 
 def _check_out(out_dir: Path) -> None:
-    """Refuse an output folder that cannot be made: a file in its place or on its path, or
-    a first existing folder on its path that is not writable (missing folders are made
-    when the outputs are written, as ``study`` does)."""
+    """Refuse an output folder before anything is computed or written.
+
+    The folder and its missing parents are made when the outputs are written (as a study's
+    ``--out``; the README's quick start writes ``results/open_loop`` before any study made
+    ``results/``), and removed again when writing fails. Refused: a file in its place or in
+    a parent's; a folder that cannot be written (the nearest existing one); a study's
+    results folder, or a folder inside one (:func:`_study_folder`).
+    """
     import os
 
     from ..errors import InputError
@@ -212,15 +262,36 @@ def _check_out(out_dir: Path) -> None:
     try:
         if out_dir.exists() and not out_dir.is_dir():
             raise InputError(f"--out {out_dir}: exists and is not a folder")
-        first = out_dir.absolute()
-        while not first.exists():
-            first = first.parent
+        parent = out_dir.parent
+        existing = next((p for p in (out_dir, *out_dir.parents) if p.exists()), Path("."))
+        if not existing.is_dir():
+            raise InputError(f"--out {out_dir}: {existing} is a file, not a folder")
+        inside = _study_folder(parent) if parent.is_dir() else None
+        own = _study_folder(out_dir) if out_dir.is_dir() else None
     except OSError as exc:  # a name too long, a path the system refuses
         raise InputError(f"--out {out_dir}: not a usable folder ({exc.strerror or exc})") from None
-    if not first.is_dir():
-        raise InputError(f"--out {out_dir}: {first} is a file, not a folder")
-    if not os.access(first, os.W_OK | os.X_OK):
-        raise InputError(f"--out {out_dir}: cannot write in {first}")
+    if own:
+        raise InputError(
+            f"--out {out_dir}: a study's results folder (it holds {own}), where a study keeps "
+            "only its own files: give another folder"
+        )
+    if inside:
+        raise InputError(
+            f"--out {out_dir}: inside the study's results folder {parent} (it holds {inside}), "
+            "where a study keeps only its own files: give a folder outside it"
+        )
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise InputError(f"--out {out_dir}: cannot write in {existing}")
+
+
+def _study_folder(folder: Path) -> str | None:
+    """The first file or folder of a study's results in ``folder`` (its outputs, stored
+    points or lock, :mod:`vibro_design.study.folder`), None when it holds none. A study's
+    results folder holds only what the study writes: a plan's files in it, or a folder of
+    them, would make the study refuse its own folder."""
+    from ..study.folder import LOCK, OUTPUTS, POINTS
+
+    return next((n for n in (*OUTPUTS, POINTS, LOCK) if (folder / n).exists()), None)
 
 
 def _write_outputs(out_dir: Path, files: dict, design_name) -> None:
@@ -257,7 +328,7 @@ def _write_outputs(out_dir: Path, files: dict, design_name) -> None:
     except BaseException as exc:
         for tmp in temps.values():
             tmp.unlink(missing_ok=True)
-        for p in made:  # innermost first
+        for p in made:
             if p.is_dir() and not any(p.iterdir()):
                 p.rmdir()
         if isinstance(exc, OSError):
@@ -354,14 +425,9 @@ def _print(sched, run, files, delta_omega: float) -> None:
                 f"x {_length(x)}, y {_length(y)}, psi {_angle(psi)}",
             )
         )
-        rows.append(
-            (
-                "pose error",
-                f"position {_length(e['position_m'])} "
-                f"({_pct(e['position_rel'])} of the path), psi {_angle(e['dpsi_rad'])} "
-                f"({_pct(e['psi_rel'])} of the rotation)",
-            )
-        )
+        rows.append(("pose error", _error_words(sched, e)))
+        if not run.at_rest:
+            notes.append(SLIDING)
         for a in run.achieved:  # signed: along the command's direction; psi anticlockwise
             if a["mode"] == "translation":
                 got, want = _length(a["achieved_m"]), _length(a["commanded_m"])

@@ -195,7 +195,7 @@ def run_closed_loop(d, schedule, ctrl, dc_motor=None, ideal: bool = False, **opt
         With ``control`` the loop's figures (closed loop only).
     """
     from ..simulate import identify_table1, simulate
-    from .run import PlanRun, achieved_per_command, pose_error, run_bounds, scales
+    from .run import finish
 
     m = dc_motor or identify_table1(m=d.m, g=d.g)
     segs, bounds = reference_segments(d, schedule, m, ctrl)
@@ -203,19 +203,8 @@ def run_closed_loop(d, schedule, ctrl, dc_motor=None, ideal: bool = False, **opt
         res = simulate(d, segs, pose0=schedule.start, **options)
     else:
         res = simulate(d, segs, motor=m, speed_control=ctrl, pose0=schedule.start, **options)
-    bounds = run_bounds(bounds, res.trace)
-    L, A = scales(schedule)
-    run = PlanRun(
-        schedule=schedule,
-        trace=res.trace,
-        pose=tuple(float(v) for v in res.pose),
-        achieved=achieved_per_command(schedule, res.trace, bounds),
-        error=pose_error(res.pose, schedule.target, L, A),
-        events=list(res.events),
-        stopped=bool(res.stopped),
-        motor="ideal" if ideal else "dc",
-        bounds=bounds,
-    )
+    label = "ideal" if ideal else "dc"
+    run = finish(d, schedule, res.trace, res.pose, bounds, res.events, res.stopped, label)
     run.speed_control = None if ideal else res.control
     run.reference = reference_knots(segs)
     run.compensated = True

@@ -23,7 +23,10 @@ spin up and down in finite time, which disturbs the steps. Two motor models are 
     reached exactly at theta = 0, inside that stick; then exactly ``steps`` revolutions at
     full speed; the ramp-down starts at theta = 2 pi steps and ends (after omega t_down / 2
     of rotation) before theta1. Both transients then fall in the stick and every
-    revolution is a full steady step. The cost is the pre-roll time t_up.
+    revolution is a full steady step. The cost is the pre-roll time t_up. At a low friction
+    the last reverse slip may end past the revolution (theta3 > 2 pi): the ramp-down then
+    starts where it ends (:func:`.schedule.slip_end`), not in it; the stick that follows is
+    shorter, and the simulation says whether the spin-down still falls in it.
 
 ``dc`` (the DC motor with its steady voltage)
     :func:`dc_run` drives the motors at the steady voltage of the command's speed after a
@@ -136,6 +139,7 @@ def ramp_segments(schedule, ramps: dict, compensate: bool) -> tuple[list, list[f
         Start time of each command and the end of the run [s].
     """
     from ..simulate import Segment
+    from .schedule import slip_end
 
     segs, bounds, t = [], [0.0], 0.0
     for c in schedule.commands:
@@ -145,7 +149,7 @@ def ramp_segments(schedule, ramps: dict, compensate: bool) -> tuple[list, list[f
         zero = (0.0, 0.0, 0.0)
         if compensate:
             phase = tuple(float(v) for v in s * (-r.theta_up))
-            hold = c.steps * TWO_PI / c.omega
+            hold = slip_end(c.steps, c.omega, c.theta3)  # the braking starts in the stick
         else:
             phase = zero
             hold = max(c.duration - r.t_up, 0.0)
@@ -219,24 +223,11 @@ def run_plan(
 
 
 def _run_segments(d, schedule, segs, bounds, label, motor="ideal", **options):
-    from ..simulate import simulate
-    from .run import PlanRun, achieved_per_command, pose_error, run_bounds, scales
+    from .run import finish, simulate_to_rest
 
-    res = simulate(d, segs, motor=motor, pose0=schedule.start, **options)
-    bounds = run_bounds(bounds, res.trace)
-    achieved = achieved_per_command(schedule, res.trace, bounds)
-    L, A = scales(schedule)
-    return PlanRun(
-        schedule=schedule,
-        trace=res.trace,
-        pose=tuple(float(v) for v in res.pose),
-        achieved=achieved,
-        error=pose_error(res.pose, schedule.target, L, A),
-        events=list(res.events),
-        stopped=bool(res.stopped),
-        motor=label,
-        bounds=bounds,
-    )
+    w = min(c.omega for c in schedule.commands)
+    res = simulate_to_rest(d, segs, w, motor=motor, pose0=schedule.start, **options)
+    return finish(d, schedule, res.trace, res.pose, bounds, res.events, res.stopped, label)
 
 
 def dc_run(d, schedule, kick: float = 0.015, dc_motor=None, **options):
@@ -266,7 +257,7 @@ def dc_run(d, schedule, kick: float = 0.015, dc_motor=None, **options):
     import pandas as pd
 
     from ..simulate import Segment, identify_table1, simulate
-    from .run import PlanRun, achieved_per_command, pose_error, scales
+    from .run import finish
 
     m = dc_motor or identify_table1(m=d.m, g=d.g)
     pose = tuple(schedule.start)
@@ -292,16 +283,4 @@ def dc_run(d, schedule, kick: float = 0.015, dc_motor=None, **options):
     trace = pd.concat(traces, ignore_index=True)
     while len(bounds) < len(schedule.commands) + 1:
         bounds.append(bounds[-1])
-    achieved = achieved_per_command(schedule, trace, bounds)
-    L, A = scales(schedule)
-    return PlanRun(
-        schedule=schedule,
-        trace=trace,
-        pose=pose,
-        achieved=achieved,
-        error=pose_error(pose, schedule.target, L, A),
-        events=events,
-        stopped=stopped,
-        motor="dc",
-        bounds=bounds,
-    )
+    return finish(d, schedule, trace, pose, bounds, events, stopped, "dc")

@@ -63,8 +63,8 @@ def _plan_marks(ax, sched, run=None, keys=("x", "y", "psi"), color="k", label=""
     t_step, p_step = [0.0], [np.asarray(sched.start, float)]
     for c in sched.commands:
         p0 = np.asarray(c.pose_end, float) - np.asarray(c.displacement, float)
-        for j in range(1, c.steps + 1):
-            t_step.append(c.t_start + j * c.duration / c.steps)
+        for j, t in enumerate(c.step_times(), start=1):  # where each step ends at rest
+            t_step.append(t)
             p_step.append(p0 + j / c.steps * np.asarray(c.displacement, float))
     p_step = np.array(p_step)
     for a, k in zip(ax, keys):
@@ -134,7 +134,7 @@ def plot_open_closed(open_run, closed_run, ax=None, title: str | None = None):
     -------
     matplotlib.figure.Figure
     """
-    fig, ax = _axes(4, ax, (7.5, 9.5))
+    fig, ax = _axes(4, ax, (9.5, 9.5))
     sched = closed_run.schedule
     styles = ((open_run, "C3", 1.0), (closed_run, "C0", 1.3))
     keys = ("x", "y", "psi")
@@ -174,7 +174,7 @@ def plot_open_closed(open_run, closed_run, ax=None, title: str | None = None):
     ax[3].set_xlabel("t [s]")
     for a in ax:
         a.grid(True, lw=0.3)
-    ax[0].legend(loc="upper left", fontsize=7)
-    ax[3].legend(loc="lower right", fontsize=7)
+    for a in (ax[0], ax[3]):  # beside the panels: the curves (the braking ramps) stay clear
+        a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     ax[0].set_title(title or f"{sched.name or 'plan'}: DC motors open loop against closed loop")
     return fig

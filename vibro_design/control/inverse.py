@@ -471,6 +471,32 @@ def inverse(
     return Inverse(mode, float(step), w, *map(float, x[:3]), achieved, res, polished, lim, pattern)
 
 
+def last_stick(d: Design, mode: str, w_lo: float, w_hi: float) -> tuple[float, float]:
+    """The largest speed in [w_lo, w_hi] below which the cycle still sticks, and its step.
+
+    ``w_lo`` must give a cycle with a stick (``forward-reverse``) and ``w_hi`` a
+    ``continuous`` one; bisection on the pattern of :func:`vibro_design.phases.solve`
+    between them, to a relative 1e-12 of the speed (the continuous pattern sets in where
+    the reverse slip reaches the next forward start, theta3 = theta1 + 2 pi).
+
+    Returns
+    -------
+    omega : float
+        The speed [rad/s] (its cycle sticks).
+    step : float
+        Its net step [m] or [rad].
+    """
+    red = reduce(d, mode)
+    lo, hi = float(w_lo), float(w_hi)
+    while hi - lo > 1e-12 * hi:
+        mid = 0.5 * (lo + hi)
+        if str(solve(red, mid).pattern[0]) == "continuous":
+            hi = mid
+        else:
+            lo = mid
+    return lo, float(_step(red, lo)[0])
+
+
 def _polish(F, x0: np.ndarray, red: Reduced, step: float) -> tuple[np.ndarray, bool]:
     """Stage 2: Newton on the pattern's system ``F`` from the cycle model's point ``x0``;
     the polished point only when its residual is no worse and the cycle model reproduces

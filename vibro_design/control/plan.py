@@ -279,7 +279,6 @@ def load_plan(path: str | Path) -> Plan:
 
 
 # ------------------------------------------------------------------------ schedule builder
-TWO_PI = 2.0 * math.pi
 SECTOR = math.pi / 3.0  #: the six body directions 0, 60, ..., 300 deg are pi/3 apart
 _ANGLE_TOL = 1e-12  #: a direction within this of a basis direction is that direction [rad]
 
@@ -334,6 +333,37 @@ def _n_steps(amount: float, nominal: float, step_min: float) -> int:
     return n
 
 
+def _never_at_rest(d, inv) -> str:
+    """Why a step whose cycle is ``continuous`` cannot be planned open loop, and the largest
+    step that can.
+
+    In the continuous pattern the reverse slip runs into the next forward one: the platform
+    never sticks. Its step per revolution is that of the steady cycle, which a command from
+    rest reaches only after many revolutions (the first ones differ), and when the motors
+    stop the platform slides on: ``steps`` x ``step`` is not where it comes to rest. An
+    open-loop step has to end at rest, as the paper's forward-reverse cycle does.
+    """
+    from ..phases import solve
+    from ..reduced import reduce
+    from ..units import rpm
+    from .inverse import last_stick
+
+    lim = inv.limits
+    mode = inv.mode
+    what = (
+        f"a {mode} step of {fmt.step(inv.target, mode)} needs {rpm(inv.omega):.1f} rpm, where "
+        "the platform never comes to rest (the cycle is continuous: each reverse slip runs "
+        "into the next forward slip), so the step does not end where the plan puts it; an "
+        "open-loop step must end at rest (a stick in every cycle)"
+    )
+    if str(solve(reduce(d, mode), lim.omega_min).pattern[0]) != "forward-reverse":
+        return what + ", which no step of this design does: give it more friction"
+    w, top = last_stick(d, mode, lim.omega_min, inv.omega)
+    show = lambda x, n: fmt.step(x, mode, n)  # noqa: E731
+    n = fmt.digits_apart(show, inv.target, top)
+    return f"{what}, which steps up to {show(top, n)} (at {rpm(w):.1f} rpm) do: take smaller steps"
+
+
 def build_schedule(d, plan: Plan):
     """Turn a plan into a motor command schedule (open loop).
 
@@ -342,7 +372,10 @@ def build_schedule(d, plan: Plan):
     sized by the segment's step; executed one after the other). The world direction of a
     ``frame = "world"`` plan is converted to the body frame with the planned heading. A
     component smaller than the design's resolution cannot be commanded: it is dropped, and
-    the position error it leaves is reported in ``Schedule.residual`` and ``notes``.
+    the position error it leaves is reported in ``Schedule.residual`` and ``notes``. Each
+    command runs its motors until its last step has ended at rest
+    (:func:`.schedule.command_duration`), so that the planned pose is where the platform
+    stays; a step whose cycle never comes to rest is refused.
 
     Parameters
     ----------
@@ -356,13 +389,14 @@ def build_schedule(d, plan: Plan):
     Raises
     ------
     InputError
-        A step outside the achievable range (naming the segment and the range).
+        A step outside the achievable range (naming the segment and the range), or one
+        whose cycle never comes to rest (:func:`_never_at_rest`).
     """
     import numpy as np
 
     from ..geometry import senses
     from .inverse import inverse, step_range
-    from .schedule import Command, Schedule, rotate
+    from .schedule import Command, Schedule, command_duration, rotate
 
     h = plan.plan
     limits = {}
@@ -373,13 +407,16 @@ def build_schedule(d, plan: Plan):
             limits[mode] = step_range(d, mode, h.margin, h.delta_omega)
         return limits[mode]
 
-    def speed(i, mode, step):
+    def solution(i, mode, step):
         key = (mode, step)
         if key not in cache:
             try:
-                cache[key] = inverse(d, step, mode, h.margin, h.delta_omega, lim(mode)).omega
+                inv = inverse(d, step, mode, h.margin, h.delta_omega, lim(mode))
             except InputError as exc:
                 raise InputError(f"segments[{i}]: {exc}") from None
+            if inv.pattern != "forward-reverse":
+                raise InputError(f"segments[{i}]: {_never_at_rest(d, inv)}")
+            cache[key] = inv
         return cache[key]
 
     start = (h.start.x, h.start.y, h.start.psi)
@@ -435,8 +472,9 @@ def build_schedule(d, plan: Plan):
                 dxy = rotate(c * np.array([math.cos(k * SECTOR), math.sin(k * SECTOR)]), pose[2])
                 parts.append(("translation", 60.0 * k, direction, reverse, n, c / n, (*dxy, 0.0)))
         for mode, bdir, direction, reverse, n, step, disp in parts:
-            w = speed(i, mode, step)
-            dur = n * TWO_PI / w
+            inv = solution(i, mode, step)
+            w = inv.omega
+            dur = command_duration(n, w, inv.theta1, inv.theta3)  # the last step ended at rest
             pose = pose + np.array(disp)
             s = senses(mode, direction, reverse)
             commands.append(
@@ -456,6 +494,8 @@ def build_schedule(d, plan: Plan):
                     pause=float(h.pause),
                     displacement=tuple(float(v) for v in disp),
                     pose_end=tuple(float(v) for v in pose),
+                    theta1=float(inv.theta1),
+                    theta3=float(inv.theta3),
                 )
             )
             t += dur + h.pause

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .schedule import Schedule, pose_error
+from .schedule import TWO_PI, Schedule, pose_error
 
 
 @dataclass
@@ -25,7 +25,8 @@ class PlanRun:
         Per command: commanded and achieved motion, per step, and the relative error
         (:func:`achieved_per_command`).
     error : dict
-        Final pose error against the plan's target (:func:`schedule.pose_error`).
+        Final pose error against the plan's target (:func:`schedule.pose_error`), relative to
+        the plan's path length and rotation (:func:`scales`).
     events : list
         Tipping / lift-off events reported by the simulator.
     stopped : bool
@@ -44,6 +45,9 @@ class PlanRun:
     reference : tuple of arrays or None
         Closed loop: the speeds the loop followed, (t [s] (k,), omega [rad/s] (k, 3)),
         piecewise linear between the knots (:func:`.closed_loop.reference_knots`).
+    at_rest : bool
+        The run ends with the platform at rest (:func:`at_rest`): the final pose is where it
+        stays, not a point of a slip.
     """
 
     schedule: Schedule
@@ -58,6 +62,7 @@ class PlanRun:
     compensated: bool = False
     speed_control: dict | None = None
     reference: tuple | None = None
+    at_rest: bool = True
 
     @property
     def durations(self) -> list[float]:
@@ -72,6 +77,7 @@ class PlanRun:
             "compensated": self.compensated,
             "speed_control": self.speed_control,
             "final_pose": dict(zip(("x_m", "y_m", "psi_rad"), self.pose)),
+            "at_rest": self.at_rest,
             "target_pose": dict(zip(("x_m", "y_m", "psi_rad"), self.schedule.target)),
             "pose_error": self.error,
             "commands": self.achieved,
@@ -83,12 +89,76 @@ class PlanRun:
 
 
 def scales(schedule: Schedule) -> tuple[float, float]:
-    """Total commanded translation [m] and rotation [rad] of a schedule's plan."""
-    length = sum(
-        math.hypot(*c.displacement[:2]) for c in schedule.commands if c.mode == "translation"
+    """Length of a plan's path [m] and its total rotation [rad].
+
+    The sums over the plan's segments of the translations' distances and the rotations'
+    |angle|, from the poses the plan reaches after each segment (:attr:`Schedule.targets`):
+    the path the plan asks for, whatever commands it was split into (a diagonal's two
+    components are longer together than the diagonal).
+    """
+    p = np.array([schedule.start, *schedule.targets], dtype=float)
+    step = np.diff(p, axis=0)
+    return float(np.hypot(step[:, 0], step[:, 1]).sum()), float(np.abs(step[:, 2]).sum())
+
+
+def at_rest(trace) -> bool:
+    """True when the trace ends with the platform at rest: every velocity zero (a stick;
+    the simulator's stick holds them at exactly zero)."""
+    last = trace.iloc[-1]
+    return bool(last["vx"] == 0.0 and last["vy"] == 0.0 and last["psi_dot"] == 0.0)
+
+
+def plan_error(d, schedule: Schedule, pose) -> dict:
+    """The pose error of a run of a schedule (:func:`.schedule.pose_error`): relative to the
+    plan's path length and rotation (:func:`scales`), the yaw also as the shift of the
+    supports, at the design's contact radius (:func:`vibro_design.kernel.contact_radius`)."""
+    from ..kernel import contact_radius
+
+    L, A = scales(schedule)
+    return pose_error(pose, schedule.target, L, A, float(contact_radius(d.l)))
+
+
+def finish(d, schedule: Schedule, trace, pose, bounds, events, stopped, motor) -> PlanRun:
+    """A :class:`PlanRun` from a simulated trace: the achieved motion per command between
+    the bounds (the last one moved to the trace's end, :func:`run_bounds`), the final pose
+    error (:func:`plan_error`) and whether the run ends at rest (:func:`at_rest`)."""
+    bounds = run_bounds(bounds, trace)
+    pose = tuple(float(v) for v in pose)
+    return PlanRun(
+        schedule=schedule,
+        trace=trace,
+        pose=pose,
+        achieved=achieved_per_command(schedule, trace, bounds),
+        error=plan_error(d, schedule, pose),
+        events=list(events),
+        stopped=bool(stopped),
+        motor=motor,
+        bounds=bounds,
+        at_rest=at_rest(trace),
     )
-    angle = sum(abs(c.displacement[2]) for c in schedule.commands if c.mode == "rotation")
-    return length, angle
+
+
+def simulate_to_rest(d, segments, omega: float, **options):
+    """Simulate segments of ideal motors and, when the platform still slides at their end,
+    again with the motors off for one revolution at ``omega`` (the plan's slowest speed)
+    after them, so that the final pose is read at rest.
+
+    Once the motors are off nothing drives the platform: Coulomb friction alone stops a
+    slip (of a few mm/s) within milliseconds, well inside one revolution (25 to 45 ms at the
+    speeds of a plan); :attr:`PlanRun.at_rest` tells if it did not.
+
+    Returns
+    -------
+    SimResult
+    """
+    from ..simulate import Segment, simulate
+
+    res = simulate(d, segments, **options)
+    ideal = options.get("motor", "ideal") == "ideal"  # a DC motor is not run down to rest
+    if not ideal or res.stopped or res.trace is None or at_rest(res.trace):
+        return res
+    off = Segment(duration=TWO_PI / omega, omega=(0.0, 0.0, 0.0))
+    return simulate(d, [*segments, off], **options)
 
 
 def pose_at(trace, t) -> np.ndarray:
@@ -100,8 +170,8 @@ def pose_at(trace, t) -> np.ndarray:
 
 def run_bounds(bounds, trace) -> list[float]:
     """The bounds of a run's commands: the planned ones, the last one moved to the end of
-    the trace when the run went on (motors spinning down, ``settle``), which counts to the
-    last command.
+    the trace when the run went on (motors spinning down, ``settle``, the platform coming to
+    rest), which counts to the last command.
 
     Parameters
     ----------
@@ -198,7 +268,9 @@ def run_schedule(
         Signed speeds held during each command's pause [rad/s] (see
         :meth:`Schedule.segments`).
     settle : float
-        Motors-off time appended at the end, so that spinning-down motors finish [s].
+        Motors-off time appended at the end, so that spinning-down motors finish [s]. Ideal
+        motors that leave the platform sliding get one more revolution of motors off
+        (:func:`simulate_to_rest`): the final pose is read at rest.
     **solver_options
         Passed to :func:`vibro_design.simulate.simulate`.
 
@@ -206,28 +278,16 @@ def run_schedule(
     -------
     PlanRun
     """
-    from ..simulate import Segment, simulate
+    from ..simulate import Segment
 
     segs = schedule.segments(durations, idle)
     if settle > 0:
         segs.append(Segment(duration=float(settle), omega=(0.0, 0.0, 0.0)))
-    res = simulate(d, segs, motor=motor, pose0=schedule.start, **solver_options)
+    w = min(c.omega for c in schedule.commands)
+    res = simulate_to_rest(d, segs, w, motor=motor, pose0=schedule.start, **solver_options)
     durs = [c.duration for c in schedule.commands] if durations is None else list(durations)
     bounds = [0.0]
     for c, dur in zip(schedule.commands, durs):
         bounds.append(bounds[-1] + dur + c.pause)
-    bounds = run_bounds(bounds, res.trace)
-    achieved = achieved_per_command(schedule, res.trace, bounds)
-    L, A = scales(schedule)
-    err = pose_error(res.pose, schedule.target, L, A)
-    return PlanRun(
-        schedule=schedule,
-        trace=res.trace,
-        pose=tuple(float(v) for v in res.pose),
-        achieved=achieved,
-        error=err,
-        events=list(res.events),
-        stopped=bool(res.stopped),
-        motor="ideal" if motor == "ideal" else "dc",
-        bounds=bounds,
-    )
+    label = "ideal" if motor == "ideal" else "dc"
+    return finish(d, schedule, res.trace, res.pose, bounds, res.events, res.stopped, label)

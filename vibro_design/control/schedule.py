@@ -4,8 +4,15 @@ A :class:`Schedule` is the open-loop program built from a plan
 (:func:`vibro_design.control.plan.build_schedule`): a list of :class:`Command`, each a pure
 translation along one of the six body directions 0, 60, ..., 300 deg (0/120/240 and their
 reverses) or a pure rotation, run at the speed omega the inverse map gives for its step,
-for ``steps`` motor revolutions: duration = steps 2 pi / omega (= steps 60 / omega in rpm,
-Section VI). :meth:`Schedule.segments` turns it into the simulator's segments.
+for ``steps`` motor revolutions. Each revolution from rest is one steady cycle (the
+forward slip from theta1, the reverse slip to theta3, then a stick to theta1 + 2 pi:
+:mod:`vibro_design.phases`), so a command stops its motors in the stick after its last reverse slip
+(:func:`command_duration`): after ``steps`` whole revolutions, steps 2 pi / omega (= steps
+60 / omega in rpm, Section VI), when theta3 <= 2 pi; in the middle of the stick that
+follows when the reverse slip runs into the next revolution (theta3 > 2 pi, at low
+friction). Switching the motors off in that slip leaves the platform sliding with nothing
+to steer it.
+:meth:`Schedule.segments` turns a schedule into the simulator's segments.
 """
 
 from __future__ import annotations
@@ -18,6 +25,47 @@ import numpy as np
 from ..units import rpm
 
 TWO_PI = 2.0 * math.pi
+
+
+def step_end(j: int, omega: float, theta1: float, theta3: float) -> float:
+    """Time from a command's start at which its step ``j`` (1, 2, ...) has ended at rest [s].
+
+    Revolution j of the motors is the j-th steady cycle from rest: its reverse slip ends at
+    the mass angle 2 pi (j - 1) + theta3 and the platform sticks until the next forward slip
+    at 2 pi j + theta1. The step has ended at the end of revolution j, 2 pi j, when that lies
+    in the stick (theta3 <= 2 pi: the paper's steps 60 / omega, Section VI); else (the
+    reverse slip runs past 2 pi j) in the middle of the stick, 2 pi (j - 1) + (theta3 +
+    theta1 + 2 pi) / 2: the motors may stop up to half the stick early or late and the step
+    still ends at rest (stopped at the very end of the slip, a timing error of either sign
+    would cut it short or let the platform slide on).
+
+    Parameters
+    ----------
+    j : int
+        Step number, >= 1.
+    omega : float
+        Motor speed [rad/s], > 0.
+    theta1, theta3 : float
+        Start of the cycle's forward slip and end of its reverse slip, from the start of a
+        revolution [rad] (:attr:`vibro_design.phases.Cycle.theta1`, ``theta3``;
+        theta3 <= theta1 + 2 pi). NaN (not known): whole revolutions.
+    """
+    stop = (theta3 + theta1 + TWO_PI) / 2.0 if theta3 > TWO_PI else TWO_PI
+    return (TWO_PI * (j - 1) + stop) / omega
+
+
+def slip_end(j: int, omega: float, theta3: float) -> float:
+    """Time from a command's start at which revolution ``j`` is over and its reverse slip has
+    ended [s]: (2 pi (j - 1) + max(theta3, 2 pi)) / omega (theta3 NaN: 2 pi j / omega); the
+    start of the stick in which a spin-down may begin (:func:`.compensate.ramp_segments`)."""
+    last = theta3 if theta3 > TWO_PI else TWO_PI
+    return (TWO_PI * (j - 1) + last) / omega
+
+
+def command_duration(steps: int, omega: float, theta1: float, theta3: float) -> float:
+    """Motor-on time of a command of ``steps`` steps: until its last step has ended at rest
+    (:func:`step_end`) [s]."""
+    return step_end(steps, omega, theta1, theta3)
 
 
 @dataclass(frozen=True)
@@ -48,7 +96,8 @@ class Command:
     step : float
         Planned net step per revolution [m] or [rad], > 0.
     duration : float
-        steps 2 pi / omega [s].
+        Motor-on time, until the last step has ended at rest [s] (:func:`command_duration`:
+        steps 2 pi / omega unless the reverse slip runs past the revolution).
     t_start : float
         Start time in the schedule [s].
     pause : float
@@ -57,6 +106,10 @@ class Command:
         Planned world displacement (dx [m], dy [m], dpsi [rad]).
     pose_end : tuple of float
         Planned world pose at the end (x [m], y [m], psi [rad]).
+    theta1, theta3 : float
+        Start of the forward slip and end of the reverse slip of the command's cycle, from
+        the start of a revolution [rad] (theta3 > 2 pi: the reverse slip ends in the next
+        revolution); they set :attr:`duration` (:func:`command_duration`).
     """
 
     index: int
@@ -74,6 +127,8 @@ class Command:
     pause: float
     displacement: tuple[float, float, float]
     pose_end: tuple[float, float, float]
+    theta1: float = math.nan
+    theta3: float = math.nan
 
     @property
     def omega_rpm(self) -> float:
@@ -83,6 +138,12 @@ class Command:
     def t_end(self) -> float:
         """End of the command, pause included [s]."""
         return self.t_start + self.duration + self.pause
+
+    def step_times(self) -> list[float]:
+        """Times at which each step has ended at rest, from the schedule's start [s]
+        (:func:`step_end`; the last one is the end of the motor command)."""
+        ends = (step_end(j, self.omega, self.theta1, self.theta3) for j in range(1, self.steps + 1))
+        return [self.t_start + t for t in ends]
 
     @property
     def motors(self) -> str:
@@ -113,6 +174,8 @@ class Command:
             "omega_rpm": self.omega_rpm,
             "steps": self.steps,
             f"step_{u}": self.step,
+            "theta1_rad": self.theta1,
+            "theta3_rad": self.theta3,
             "duration_s": self.duration,
             "t_start_s": self.t_start,
             "pause_s": self.pause,
@@ -204,7 +267,7 @@ class Schedule:
         }
 
 
-def pose_error(pose, target, scale_length: float, scale_angle: float) -> dict:
+def pose_error(pose, target, scale_length: float, scale_angle: float, radius: float = math.nan):
     """Pose error against a target, absolute and relative.
 
     Parameters
@@ -212,19 +275,29 @@ def pose_error(pose, target, scale_length: float, scale_angle: float) -> dict:
     pose, target : sequence of float
         (x [m], y [m], psi [rad]).
     scale_length : float
-        Length the position error is made relative to (the plan's total translation) [m].
+        Length the position error is made relative to: the length of the plan's path, the
+        sum of its translations' distances (:func:`.run.scales`) [m].
     scale_angle : float
-        Angle the heading error is made relative to (the plan's total rotation) [rad].
+        Angle the heading error is made relative to: the plan's total rotation, the sum of
+        its rotations' |angle| [rad].
+    radius : float
+        Distance of the supports from the centre [m]
+        (:func:`vibro_design.kernel.contact_radius`): a heading error moves them by
+        |dpsi| radius, the yaw's own position error.
 
     Returns
     -------
     dict
         ``dx_m, dy_m, dpsi_rad, position_m`` (Euclidean) and the relative
-        ``position_rel, psi_rel`` (NaN when the scale is zero).
+        ``position_rel`` (of the path's length) and ``psi_rel`` (of the rotation), NaN when
+        the scale is zero; ``support_shift_m`` (|dpsi| radius) and ``support_shift_rel``
+        (of the path's length): how far the yaw moves the supports, which judges the heading
+        of a plan without rotation (``psi_rel`` NaN).
     """
     dx, dy, dpsi = (float(p - t) for p, t in zip(pose, target))
     pos = math.hypot(dx, dy)
     rel = lambda e, s: e / s if s > 0 else math.nan  # noqa: E731
+    shift = abs(dpsi) * radius
     return {
         "dx_m": dx,
         "dy_m": dy,
@@ -232,6 +305,8 @@ def pose_error(pose, target, scale_length: float, scale_angle: float) -> dict:
         "position_m": pos,
         "position_rel": rel(pos, scale_length),
         "psi_rel": rel(abs(dpsi), scale_angle),
+        "support_shift_m": shift,
+        "support_shift_rel": rel(shift, scale_length),
     }
 
 
