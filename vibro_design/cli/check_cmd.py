@@ -251,20 +251,24 @@ def _unsettled_text(r) -> str:
 
 
 def _show(d, results, unc, samples, seed, margin) -> None:
-    """The readable table of the check's results, a column per mode checked."""
+    """The readable table of the check's results, a column per mode checked (its cells
+    wrapped between quantities: it fits an 80-column terminal)."""
+    from rich.markup import escape
     from rich.table import Table
 
     from .. import fmt
     from .common import console
+    from .optimise_show import glued, print_kept
 
-    t = Table(
-        title=f"Monte Carlo check — {d.name or 'design'} ({samples} samples, seed {seed})",
-        title_justify="left",
-    )
-    t.add_column("", style="bold")
+    t = Table()
+    t.add_column("", style="bold", overflow="fold")  # cells wrap between quantities
     modes = [m for m, r in results.items() if r is not None]
     for m in modes:
-        t.add_column(m)
+        t.add_column(m, overflow="fold")
+
+    def add_row(*cells) -> None:  # text, not markup; its quantities kept whole
+        t.add_row(*(escape(glued(c)) for c in cells))
+
     rows = [
         ("commanded speed", lambda r: rpm_str(r.omega)),
         ("feasible fraction", lambda r: f"{r.feasible_fraction:.1%}"),
@@ -280,11 +284,11 @@ def _show(d, results, unc, samples, seed, margin) -> None:
          or "none"),
     ]  # fmt: skip
     for label, f in rows:
-        t.add_row(label, *(f(results[m]) for m in modes))
+        add_row(label, *(f(results[m]) for m in modes))
     sim = [results[m].simulated for m in modes]
     if any(sim):
-        t.add_row("3-DOF simulator", *(_simulator_text(s) if s else "—" for s in sim))
-        t.add_row(
+        add_row("3-DOF simulator", *(_simulator_text(s) if s else "—" for s in sim))
+        add_row(
             "  step p05 / p50 (simulated, steady)",
             *(
                 " / ".join(
@@ -302,20 +306,25 @@ def _show(d, results, unc, samples, seed, margin) -> None:
             ),
         )
         # what the cycle model cannot see: the sideways drift (translation) and the yaw
-        t.add_row(
+        add_row(
             "  sideways drift per cycle, largest",
             *(fmt.length(s.get("lateral_per_cycle_max_m")) if s else "—" for s in sim),
         )
-        t.add_row(
+        add_row(
             "  yaw per cycle, largest",
             *(fmt.angle(s.get("yaw_per_cycle_max_rad")) if s else "—" for s in sim),
         )
     tol = ", ".join(f"{k} {v.shown(k)}" for k, v in unc.params.items()) or "none"
     sp = unc.speed
     speed = f"{100 * sp.value:.3g} %" if sp.relative else rpm_str(sp.value)
-    t.caption = f"tolerances: {tol}; speed error ±{speed} (uniform, independent)"
+    t.caption = escape(glued(f"tolerances: {tol}; speed error ±{speed} (uniform, independent)"))
     t.caption_justify = "left"
-    console().print(t)
+    out = console()
+    out.print(
+        escape(f"Monte Carlo check — {d.name or 'design'} ({samples} samples, seed {seed})"),
+        style="table.title",
+    )
+    print_kept(t, out)
 
 
 def _nothing_uncertain(samples: int, simulate: int) -> str:
@@ -338,7 +347,14 @@ _SPEED_FLAGS = {"translation": "--omega", "rotation": "--rotation-omega"}
 @click.option(
     "--samples", type=int, default=1000, show_default=True, help="Monte Carlo samples per mode."
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the draws.")
+@click.option(
+    "--seed",
+    type=int,
+    default=0,
+    show_default=True,
+    metavar="SEED",
+    help="Seed of the draws: an integer >= 0.",
+)
 @click.option(
     "--mode",
     type=click.Choice(["translation", "rotation", "both"]),

@@ -13,9 +13,9 @@ from .common import (
     get_design,
     margin_option,
     rpm_str,
-    table,
 )
 from .common import precision_text as _precision_text
+from .optimise_show import fit_table
 
 
 @click.command("inverse")
@@ -69,7 +69,8 @@ def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
         f"step_min_{u}": lim.step_min,
         f"step_max_{u}": lim.step_max,
         "omega_onset_rad_s": lim.range.omega_onset,
-        "omega_max_rad_s": lim.omega_max,
+        "omega_min_rad_s": lim.omega_min,  # of step_min: omega_onset + delta_omega
+        "omega_max_rad_s": lim.omega_max,  # of step_max
         "limited_by": lim.range.limited_by,
         "margin": margin,
         "delta_omega_rad_s": delta_omega,
@@ -95,15 +96,17 @@ def inverse(design_file, sets, as_json, step, rotation, margin, delta_omega):
             ", ".join(f"{t:.6f} rad" for t in (inv.theta1, inv.theta2, inv.theta3)),
         ),
         ("equations solved", _equations_text(inv)),
-        ("achievable steps", f"{f(lim.step_min)} .. {f(lim.step_max)}"),
+        ("achievable steps", f"{f(lim.step_min)} at omega_min .. {f(lim.step_max)} at omega_max"),
+        ("omega_onset (net motion starts)", rpm_str(lim.range.omega_onset)),
+        (f"omega_min (omega_onset + {fmt.precision_rpm(delta_omega)})", rpm_str(lim.omega_min)),
         (
-            "omega range",
-            f"{rpm_str(lim.omega_min)} .. {rpm_str(lim.omega_max)} "
+            "omega_max",
+            f"{rpm_str(lim.omega_max)} "
             f"(by {limit_words(lim.range.limited_by)}, margin {fmt.percent(margin)})",
         ),
         ("speed-control precision", _precision_text(delta_omega)),
     ]
-    table(f"inverse map{' (eq. 22)' if paper else ''}, {mode}", rows)
+    fit_table(f"inverse map{' (eq. 22)' if paper else ''}, {mode}", rows)
 
 
 #: the slip patterns of a moving cycle below lift-off, in words

@@ -8,7 +8,6 @@ start converged. Only an optimum is written with ``--out``.
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 import sys
 from pathlib import Path
@@ -28,6 +27,8 @@ from .robust_options import uncertainty_from, uncertainty_options
 
 #: most starts of one optimisation (as a study's solver.multistart)
 MAX_MULTISTART = 256
+#: the largest --seed (as a study's solver.seed)
+MAX_SEED = 2**32 - 1
 #: mode -> dimensions of --min-speed, --max-resolution, --min-step
 _DIMS = {
     "translation": ("velocity", "length", "length"),
@@ -36,28 +37,35 @@ _DIMS = {
 
 
 def _space(space_file, design_file, sets, bounds):
-    """The design space from --space, with --design supplying the fixed values, --set fixing
-    variables and --bound freeing them."""
+    """The design space from --space (a file or a shipped example's name), with --design
+    supplying the fixed values, --set fixing variables and --bound freeing them; each change
+    is recorded in the space (:attr:`DesignSpace.changes`), so that the result's name and
+    settings say it."""
     from ..design import DESIGN_VARIABLES, PARAMETERS, apply_settings, paper_design
     from ..designfile import read_checked
     from ..errors import InputError
+    from ..examples import resolve
     from ..optimise import DesignSpace
 
-    space = DesignSpace.from_toml(space_file) if space_file else DesignSpace.default()
+    if space_file is None:
+        space = DesignSpace.default()
+    else:
+        try:
+            space_file = resolve(space_file, "space")  # a bare name: the shipped example
+        except InputError as exc:
+            raise InputError(f"--space {exc}") from None
+        space = DesignSpace.from_toml(space_file)
     warm = None
     if design_file is not None:
         d = read_checked(design_file).design
         fixed = {k: getattr(d, k) for k in DESIGN_VARIABLES if k not in space.bounds}
         fixed.update({k: getattr(d, k) for k in ("I", "omega_motor_max", "g", "mass_model")})
-        space = space.replace(fixed=fixed)
+        space = space.replace(fixed=fixed, source=f"--design {design_file}")
         warm = d
     if sets:
-        base = space.design(
-            {k: math.sqrt(lo * hi) if lo > 0 else 0.5 * hi for k, (lo, hi) in space.bounds.items()}
-        )
-        changed = apply_settings(base if warm is None else warm, list(sets))
-        keys = [s.split("=", 1)[0].strip() for s in sets]
-        space = space.replace(fixed={k: getattr(changed, k) for k in keys})
+        changed = apply_settings(space.design(space.centre()) if warm is None else warm, list(sets))
+        typed = {item.split("=", 1)[0].strip(): f"--set {item.strip()}" for item in sets}
+        space = space.replace(fixed={k: getattr(changed, k) for k in typed}, source=typed)
     set_keys = {s.split("=", 1)[0].strip() for s in sets}
     for item in bounds:
         if "=" not in item or ":" not in item.split("=", 1)[1]:
@@ -80,7 +88,7 @@ def _space(space_file, design_file, sets, bounds):
             text = text[len(key) + 2 :] if text.startswith(f"{key}: ") else text
             raise InputError(f"--bound {item}: {text}") from None
         try:
-            space = space.replace(bounds={key: (lo, hi)})
+            space = space.replace(bounds={key: (lo, hi)}, source=f"--bound {item}")
         except InputError as exc:
             why = str(exc)
             if lo > 0 and not lo * hi > 0:  # the box centre sqrt(lo hi) underflows
@@ -161,10 +169,11 @@ def _stdout_to_stderr(on: bool):
 @click.option(
     "--space",
     "space_file",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=click.Path(path_type=Path),
     default=None,
-    metavar="FILE.toml",
-    help="Design space (default: studies/design_space.toml, shipped with the package).",
+    metavar="FILE.toml|NAME",
+    help="Design space: a file, or the name of a shipped space example (`vibro-design "
+    "examples` lists them). Default: design_space, the shipped default space.",
 )
 @click.option(
     "--bound",
@@ -173,11 +182,28 @@ def _stdout_to_stderr(on: bool):
     metavar="NAME=LO:HI",
     help="Free a variable within bounds, units allowed: mu=0.2:0.6, r=2mm:5mm.",
 )
-@click.option("--min-speed", default=None, metavar="SPEED", help="e.g. 1mm/s (rotation: rad/s).")
 @click.option(
-    "--max-resolution", default=None, metavar="STEP", help="e.g. 0.5um (rotation: 10urad)."
+    "--min-speed",
+    default=None,
+    metavar="SPEED",
+    help="Lower limit on the design's speed (its average velocity at omega_max): a velocity, "
+    "e.g. 1mm/s; rotation: an angular velocity, e.g. 20mrad/s (a bare number: m/s, rad/s).",
 )
-@click.option("--min-step", default=None, metavar="STEP", help="e.g. 10um (rotation: 0.2mrad).")
+@click.option(
+    "--max-resolution",
+    default=None,
+    metavar="STEP",
+    help="Upper limit on the design's resolution (its net step per cycle at omega_onset + "
+    "delta_omega): a length, e.g. 0.5um; rotation: an angle, e.g. 10urad (a bare number: "
+    "m, rad).",
+)
+@click.option(
+    "--min-step",
+    default=None,
+    metavar="STEP",
+    help="Lower limit on the net step per cycle at omega_max: a length, e.g. 10um; "
+    "rotation: an angle, e.g. 0.2mrad (a bare number: m, rad).",
+)
 @click.option(
     "--require",
     type=click.Choice(["translation", "rotation"]),
@@ -221,10 +247,11 @@ def _stdout_to_stderr(on: bool):
 @click.option("--multistart", type=int, default=8, show_default=True, help="Number of starts.")
 @click.option(
     "--seed",
-    type=click.IntRange(0, 2**32 - 1),
+    type=int,
     default=0,
     show_default=True,
-    help="Seed of the random starts.",
+    metavar="SEED",
+    help=f"Seed of the random starts: an integer in [0, {MAX_SEED}].",
 )
 @click.option(
     "--tie-break/--no-tie-break",
@@ -265,6 +292,8 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
         raise InputError(f"--multistart {multistart}: must be >= 1")
     if multistart > MAX_MULTISTART:  # a cap on total work: about 0.1 s a start
         raise InputError(f"--multistart {multistart}: at most {MAX_MULTISTART} starts")
+    if not 0 <= seed <= MAX_SEED:  # NumPy's seeds are >= 0; a study's are below 2**32
+        raise InputError(f"--seed {seed}: must be an integer in [0, {MAX_SEED}]")
     if out_file is not None and not out_file.parent.is_dir():
         raise InputError(f"--out {out_file}: no such folder {out_file.parent}")
     if out_file is not None and out_file.suffix.lower() != ".toml":

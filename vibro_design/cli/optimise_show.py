@@ -1,9 +1,79 @@
 """What ``vibro-design optimise`` prints and writes: the readable tables of a result and
-the ``--out`` design file (with its ``[operating]`` and ``[uncertainty]`` tables)."""
+the ``--out`` design file (with its ``[operating]`` and ``[uncertainty]`` tables); and the
+tables that fit a narrow terminal (:func:`fit_table`, :func:`print_kept`), which ``range``,
+``inverse`` and ``check`` print too."""
 
 from __future__ import annotations
 
-from .common import rpm_str, table
+import re
+
+from .common import console, rpm_str
+
+#: a space that no line break falls on: rich wraps a cell at whitespace, so :func:`glued`
+#: puts this (not whitespace, one cell wide) where a quantity must stay whole, and
+#: :func:`print_kept` prints it as a space
+KEEP = "\u2423"
+#: a number's last character: a unit after it stays with it ("2300.2 rpm", "(240.87 rad/s)")
+_NUMBER = re.compile(r"\d[%°]?$")
+#: a percentage, as a word ends it
+_PERCENT = re.compile(r"[\d.]+%[),;]*")
+
+
+def glued(text) -> str:
+    """``text`` with the spaces inside its quantities kept (:data:`KEEP`), so that a narrow
+    table wraps "2300.2 rpm (240.87 rad/s)" before "(", never inside "240.87 rad/s": a
+    number and its unit, an operator and what follows ("+ 5 rpm", "= 2 mm"), a name and its
+    "=" ("r = 2 mm"; not a unit and its "=": "5 rpm = ..." may break there), a word and its
+    percentage ("margin 5%"), and a separator "/" or ".." kept at the end of its line."""
+    words = str(text).split(" ")
+    out = words[:1]
+    for i in range(1, len(words)):
+        left, right = words[i - 1], words[i]
+        after_number = i >= 2 and _NUMBER.search(words[i - 2]) is not None
+        keep = (  # (the third: a unit of two words, "6250 g mm²")
+            (_NUMBER.search(left) is not None and (right[:1].isalpha() or right[:1] in "%°"))
+            or (after_number and left.isalpha() and right.rstrip(",;)").endswith("²"))
+            or left in ("=", "+", "±", "×", "-", "−")
+            or (right == "=" and left.isidentifier() and not after_number)
+            or right in ("/", "..")
+            or (left.isalpha() and _PERCENT.fullmatch(right) is not None)  # "margin 5%"
+        )
+        out.append((KEEP if keep and left and right else " ") + right)
+    return "".join(out)
+
+
+def print_kept(renderable, out=None) -> None:
+    """Print a rich renderable laid out with :func:`glued` cells (on ``out``, a console:
+    :func:`.common.console` by default), each kept space printed as a space."""
+    from rich.segment import Segment, Segments
+
+    out = out or console()
+    segments = [
+        Segment(s.text.replace(KEEP, " "), s.style, s.control) if KEEP in s.text else s
+        for s in out.render(renderable, out.options)
+    ]
+    out.print(Segments(segments), end="")
+
+
+def fit_table(title: str, rows: list[tuple], notes: list[str] | None = None) -> None:
+    """A readable table without borders on stdout: a bold first column kept on one line,
+    the others wrapped between quantities to the terminal's width (80 columns: the table
+    fits); ``rows``: tuples of texts, all of one length; ``notes``: lines after it. The title
+    is a line of its own, wrapped to the terminal (a table's title wraps to the table)."""
+    from rich.markup import escape
+    from rich.table import Table
+
+    t = Table(show_header=False, box=None, pad_edge=False)
+    t.add_column(style="bold", no_wrap=True)
+    for _ in range(max((len(r) for r in rows), default=2) - 1):
+        t.add_column(overflow="fold")  # a quantity wider than its column: folded, not cut
+    for row in rows:
+        t.add_row(*(escape(glued(c)) for c in row))  # text, not markup: "[tipping]" stays
+    out = console()
+    out.print(escape(title), style="table.title")
+    print_kept(t, out)
+    for n in notes or []:
+        out.print(escape(str(n)))
 
 
 def out_text(res, unc) -> str:
@@ -129,7 +199,7 @@ def _other_mode_note(res, margin: float) -> str:
 
 def show(res, margin: float) -> None:
     """The readable tables: design (exact and rounded), operating point, active set,
-    solver."""
+    solver; each fits an 80-column terminal."""
     from .. import fmt
 
     m = res.mode
@@ -137,36 +207,42 @@ def show(res, margin: float) -> None:
     _speed, _step = fmt.speed, fmt.step
     rows = []
     for k in ("r", "m", "M", "l", "h_o", "a", "mu"):
-        v = fmt.param(k, getattr(res.design, k))
-        if k in res.bounds:
-            v = f"{v:<13} rounded {fmt.param(k, getattr(rd, k))}" if rd else v
-        rows.append((k + (" (free)" if k in res.bounds else ""), v))
+        free = k in res.bounds
+        row = (k + (" (free)" if free else ""), fmt.param(k, getattr(res.design, k)))
+        rows.append(
+            row + ((f"rounded {fmt.param(k, getattr(rd, k))}" if free else "",) if rd else ())
+        )
     kind = "robust " if any(x.get("robust") for x in res.modes.values()) else ""
     both = " + ".join(res.modes) if len(res.modes) > 1 else m
-    table(f"{kind}optimal design — {res.objective} ({both}), confirmed by the cycle model", rows)
+    space = (res.settings or {}).get("space")  # its name and what the command line changed
+    fit_table(
+        f"{kind}optimal design — {res.objective} ({both}), cycle model confirms",
+        rows,
+        notes=[f"in the space {space}"] if space else None,
+    )
     robust = any(x.get("robust") for x in res.modes.values())
-    nom = " of the nominal design" if robust else ""
+    nom = " (nominal)" if robust else ""
     what = {"speed": "speed", "step": "step", "resolution": "resolution"}[res.objective]
     value = (_step if res.objective != "speed" else _speed)(res.objective_value, m)
     if robust:  # taken at the slowest actual speed of the objective's mode
         slow = res.modes.get(m, {}).get("robust", {}).get("omega_slow_rad_s")
         value += f" {slowest_text(res, slow)}"
+    dw = (res.settings or {}).get("delta_omega_rad_s")
+    at = f"omega_onset + {fmt.precision_rpm(dw)}" if dw is not None else "onset + delta_omega"
+    vel = "velocity" if m == "translation" else "angular velocity"
     op = [
         (f"objective: {'worst-case ' if robust else ''}{what}", value),
         ("operating speed omega" + (" (commanded)" if robust else ""), rpm_str(res.omega)),
         ("step per cycle" + nom, _step(res.step, m)),
-        (
-            ("average velocity" if m == "translation" else "average angular velocity") + nom,
-            _speed(res.velocity, m),
-        ),
-        ("speed (velocity at omega_max)" + nom, _speed(res.speed, m)),
-        ("resolution (step at onset + delta_omega)", _step(res.resolution, m)),
+        (f"average {vel}{nom}", _speed(res.velocity, m)),
+        ("speed" + nom, f"{_speed(res.speed, m)} (the {vel} at omega_max)"),
+        ("resolution" + nom, f"{_step(res.resolution, m)} (the step at {at})"),
         ("omega_onset", rpm_str(res.omega_onset)),
-        ("omega_max", rpm_str(res.omega_max) + f"  [{res.limited_by}]"),
+        ("omega_max", f"{rpm_str(res.omega_max)} [{res.limited_by}]"),
         ("slip pattern at omega", res.checks.get("pattern_at_omega", "")),
-    ]
+    ]  # fmt: skip
     if len(res.modes) < 2:
-        op.append(("the other mode at this design (not optimised)", _other_mode_note(res, margin)))
+        op.append(("other mode (not optimised)", _other_mode_note(res, margin)))
     if rp is not None:
         op.append(
             (
@@ -175,9 +251,9 @@ def show(res, margin: float) -> None:
                 f"omega_max {rpm_str(rp.range.omega_max)}",
             )
         )
-    table("operating point", op)
+    fit_table("operating point", op)
     if len(res.modes) > 1 or any(m.get("robust") for m in res.modes.values()):
-        table("modes — the cycle model's figures at the commanded speeds", _modes_rows(res))
+        fit_table("modes — the cycle model's figures at the commanded speeds", _modes_rows(res))
     act = []
     for a in res.active:
         s = a["sensitivity"]
@@ -185,13 +261,14 @@ def show(res, margin: float) -> None:
             val = f"{a['sensitivity_per_unit']:+.3g} per unit"
         else:
             val = f"{s:+.3g}" + (" per rad" if a.get("sensitivity_unit") else "")
-        act.append((f"{a['name']} ({a['kind']})", f"{val:<9}  {a['description']}"))
-    table(
-        "active bounds and constraints — relative gain of the objective per relative relaxation",
-        act or [("none", "")],
+        act.append((f"{a['name']} ({a['kind']})", val, a["description"]))
+    fit_table(
+        "active bounds and constraints — the objective's gain per relaxation",
+        act or [("none", "", "")],
+        notes=["(relative gains: per relative relaxation of the bound or constraint)"],
     )
     s = res.stats
-    table(
+    fit_table(
         "solver",
         [
             ("IPOPT status", res.status),

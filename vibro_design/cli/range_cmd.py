@@ -17,6 +17,7 @@ from .common import (
     rpm_str,
     warn,
 )
+from .optimise_show import glued, print_kept
 from .range_words import range_warning, reached
 
 MODES = (("translation", ""), ("rotation", "rotation_"))
@@ -49,11 +50,27 @@ def _design_line(d) -> str:
     )
 
 
+def _omega_max(p) -> str:
+    """The omega_max cell: the speed and its limit; without an operating range "—" (the
+    JSON's ``null``) and why: no range up to the margin's share of the first limit (the
+    JSON's ``limited_by``; the speed that the warning quotes)."""
+    from .. import fmt
+    from ..limits import limit_words
+
+    r = p.range
+    if r.feasible:
+        return f"{rpm_str(r.omega_max)}, by {limit_words(r.limited_by)}"
+    share = f"{fmt.percent(1 - r.margin)} of " if r.margin else ""
+    return (
+        f"— (no operating range up to {share}{limit_words(r.limited_by)}, {rpm_str(r.omega_max)})"
+    )
+
+
 def _show(d, perf, margin, delta_omega) -> None:
+    from rich.markup import escape
     from rich.table import Table
 
     from .. import fmt
-    from ..limits import limit_words
     from .common import console
 
     tr, rot = perf["translation"], perf["rotation"]
@@ -74,15 +91,7 @@ def _show(d, perf, margin, delta_omega) -> None:
         ("  which supports", both(lambda p, _: _tip_note(p.range))),
         ("lift-off ω_hop", both(lambda p, _: rpm_str(p.range.omega_hop))),
         ("motor limit", both(lambda p, _: rpm_str(p.range.omega_motor))),
-        (
-            f"ω_max (margin {fmt.percent(margin)})",
-            both(
-                lambda p, _: (
-                    f"{rpm_str(p.range.omega_max)}, by {limit_words(p.range.limited_by)}"
-                    + ("" if p.range.feasible else ": no operating range")
-                )
-            ),
-        ),
+        (f"ω_max (margin {fmt.percent(margin)})", both(lambda p, _: _omega_max(p))),
         ("step at ω_max", both(lambda p, lin: step(p.step_max, lin))),
         ("speed (velocity at ω_max)", both(lambda p, lin: speed(p.speed, lin))),
         (
@@ -90,19 +99,15 @@ def _show(d, perf, margin, delta_omega) -> None:
             both(_resolution),
         ),
     ]
-    t = Table(
-        title=f"Operating range — {d.name or 'design'}",
-        title_justify="left",
-        caption=_design_line(d),
-        caption_justify="left",
-    )
-    t.add_column("", style="bold")
-    t.add_column("translation (0/120/240°)")
-    t.add_column("rotation")
+    t = Table(caption=escape(glued(_design_line(d))), caption_justify="left")
+    t.add_column("", style="bold", overflow="fold")  # cells wrap between quantities
+    t.add_column("translation (0/120/240°)", overflow="fold")
+    t.add_column("rotation", overflow="fold")
     for label, (a, b) in rows:
-        t.add_row(label, a, b)
+        t.add_row(escape(glued(label)), escape(glued(a)), escape(glued(b)))
     out = console()
-    out.print(t)
+    out.print(escape(f"Operating range — {d.name or 'design'}"), style="table.title")
+    print_kept(t, out)
     out.print(f"speed-control precision: {precision_text(delta_omega)}")
 
 

@@ -27,9 +27,19 @@ def objective_value(st, out: dict) -> float:
     return out.get(f"metric_{st.objective}", out.get(key, math.nan))
 
 
+def space_label(space, st) -> str:
+    """The space as a result names it: its :attr:`~.space.DesignSpace.label` (its name and
+    what was changed in it) and a size rule other than its own."""
+    where = space.label
+    if st.size_rule != space.constraints.get("size_rule", st.size_rule):
+        where += f", size rule {st.size_rule}"
+    return where
+
+
 def design_name(space, st) -> str:
-    """The optimum's name: what was optimised, where."""
-    where = f"space {space.name}" if space.name else "a custom space"
+    """The optimum's name: what was optimised, where (the space and what was changed in
+    it: "speed optimum, translation, space default with mu in [0.1, 0.8]")."""
+    where = f"space {space_label(space, st)}" if space.name else space_label(space, st)
     modes = " + ".join((st.mode, *st.require))
     robust = ""
     if st.uncertainty is not None:
@@ -94,7 +104,8 @@ def _checks(st, v, value, out) -> dict:
             math.isfinite(ref) and math.isfinite(value) and abs(value / ref - 1.0) <= CHECK_RTOL
         ),  # fmt: skip
         "rtol": CHECK_RTOL,
-        "patterns": dict(v.patterns),
+        # by point, named as stats.branches names them ("omega": the operating point)
+        "patterns": {tag or "omega": name for tag, name in v.patterns.items()},
         "pattern_at_omega": v.patterns.get("_res" if st.objective == "resolution" else "", ""),
         "reasons": list(v.reasons),
     }
@@ -238,5 +249,7 @@ def _settings(space, st, opts) -> dict:
         ],
         "multistart": opts.multistart,
         "lexicographic": opts.lexicographic,
-        "space": space.name,
+        "space": space_label(space, st),
+        "space_name": space.name,
+        "space_changes": [dict(c) for c in space.changes],
     }

@@ -125,6 +125,10 @@ class DesignSpace:
     constraints : dict
         Size rule and motor dimensions (see :data:`CONSTRAINTS`), SI.
     name : str
+        The space's name (a file's ``name``, else its stem).
+    changes : tuple of dict
+        What the command line changed in the named space (see :meth:`replace`); results
+        name the space by :attr:`label`.
     """
 
     bounds: dict[str, tuple[float, float]]
@@ -135,6 +139,10 @@ class DesignSpace:
     requirements: dict = field(default_factory=dict)
     #: robust design: the tolerances (an Uncertainty) or None
     uncertainty: object = None
+    #: what was changed in the named space (the command line's --bound, --set and --design),
+    #: in order: each ``{"name": variable, "bounds": [lo, hi]}`` (freed) or ``{"name": ..,
+    #: "value": ..}`` (fixed) [SI], with ``"source"``, the option that changed it
+    changes: tuple = ()
 
     def __post_init__(self) -> None:
         bounds = {k: (float(v[0]), float(v[1])) for k, v in self.bounds.items()}
@@ -183,9 +191,7 @@ class DesignSpace:
         object.__setattr__(self, "fixed", fixed)
         object.__setattr__(self, "constraints", cons)
         # validates the fixed values (and a mid-box point) as a design
-        self.design(
-            {k: math.sqrt(lo * hi) if lo > 0 else 0.5 * hi for k, (lo, hi) in bounds.items()}
-        )
+        self.design(self.centre())
 
     # ------------------------------------------------------------------------ constructors
     @classmethod
@@ -263,23 +269,92 @@ class DesignSpace:
             data.get("name", ""),
             req,
             Uncertainty.from_dict(unc) if unc else None,
+            tuple(dict(c) for c in data.get("changes") or ()),
         )
 
     # ------------------------------------------------------------------------ operations
-    def replace(self, bounds=None, fixed=None, constraints=None, name=None) -> DesignSpace:
+    def replace(
+        self, bounds=None, fixed=None, constraints=None, name=None, source=None
+    ) -> DesignSpace:
         """A copy with some variables freed (``bounds``) or fixed (``fixed``), merged in.
 
         A name in ``bounds`` becomes free within the given bounds; a name in ``fixed`` becomes
-        fixed at the given value; the others keep their status.
+        fixed at the given value; the others keep their status. With ``source`` (the option
+        that asks for it, e.g. ``"--set mu=0.5"``, or a dict: name -> its option) each actual
+        change of ``bounds`` and ``fixed`` is recorded in :attr:`changes`, so that
+        :attr:`label` says it.
         """
         b = {k: v for k, v in self.bounds.items() if k not in (fixed or {})}
         b.update(bounds or {})
         f = {k: v for k, v in self.fixed.items() if k not in (bounds or {})}
         f.update(fixed or {})
         c = {**self.constraints, **(constraints or {})}
+        changes = list(self.changes)
+        if source is not None:
+            new = self._changes(bounds or {}, fixed or {}, source)
+            names = {c["name"] for c in new}  # a variable changed again: its last change
+            changes = [c for c in changes if c["name"] not in names] + new
         return replace(
-            self, bounds=b, fixed=f, constraints=c, name=self.name if name is None else name
+            self,
+            bounds=b,
+            fixed=f,
+            constraints=c,
+            name=self.name if name is None else name,
+            changes=tuple(changes),
         )
+
+    def _changes(self, bounds: dict, fixed: dict, source) -> list[dict]:
+        """The records of freeing ``bounds`` and fixing ``fixed``, where they change the
+        space (a variable fixed at the value it already has, to the last digits a file's
+        number keeps, is no change); ``source``: the option (str) or name -> option."""
+
+        def src(k: str) -> str:
+            return str(source.get(k, "")) if isinstance(source, dict) else str(source)
+
+        def same(a, b) -> bool:
+            if isinstance(a, int | float) and isinstance(b, int | float):
+                return math.isclose(a, b, rel_tol=1e-12, abs_tol=0.0)
+            return a == b
+
+        out = []
+        for k, (lo, hi) in bounds.items():
+            if self.bounds.get(k) != (float(lo), float(hi)):
+                out.append({"name": k, "bounds": [float(lo), float(hi)], "source": src(k)})
+        now = self.design(self.centre())
+        for k, v in fixed.items():
+            if k in self.bounds or not same(getattr(now, k, None), v):
+                out.append({"name": k, "value": v, "source": src(k)})
+        return out
+
+    def centre(self) -> dict[str, float]:
+        """A mid-box point of the free variables (geometric mid-point; half the upper bound
+        where the lower one is 0) [SI]: the point the space's fixed values are validated
+        at, and the base of a ``--set``."""
+        return {
+            k: math.sqrt(lo * hi) if lo > 0 else 0.5 * hi for k, (lo, hi) in self.bounds.items()
+        }
+
+    @property
+    def label(self) -> str:
+        """The space as results name it: its name and what was changed in it, in display
+        units ("default with mu in [0.1, 0.8]", "default with mu = 0.5 and M = 30 g");
+        "a custom space" (with its changes) when it has no name."""
+        from .. import fmt
+
+        base = self.name or "a custom space"
+        words = []
+        for c in self.changes:
+            k = c["name"]
+            if "bounds" in c:
+                lo, hi = c["bounds"]
+                words.append(f"{k} in [{fmt.param(k, lo)}, {fmt.param(k, hi)}]")
+            else:
+                v = c["value"]
+                words.append(f"{k} = {'default' if v is None else fmt.param(k, v)}")
+        if not words:
+            return base
+        text = words[0] if len(words) == 1 else f"{', '.join(words[:-1])} and {words[-1]}"
+        return f"{base} with {text}"
 
     @property
     def free(self) -> tuple[str, ...]:
@@ -316,6 +391,8 @@ class DesignSpace:
             }
         if self.uncertainty is not None:
             out["uncertainty"] = self.uncertainty.describe()
+        if self.changes:
+            out["changes"] = [dict(c) for c in self.changes]
         return out
 
 
