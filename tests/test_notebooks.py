@@ -239,23 +239,36 @@ def test_notebook_04_schedule_and_simulator_meet_the_plan(paper):
 def test_notebook_05_robust_design_holds_in_the_cycle_model():
     """What notebook 05 shows, checked: without a margin the nominal optimum tips for about
     half of a 2 % speed band (the closed-form share above its tipping speed, 1/2, within 4
-    binomial sigmas of 1,000 draws) and the robust one never; the resolution it plots
-    against mu has one minimum (it falls, then rises: no fixed corner is its worst case);
-    the robust multi-mode design rotates in every draw, the nominal one (5-rpm range) not."""
+    binomial sigmas of 1,000 draws) and the robust one never; so the nominal one has no
+    worst-case speed over the box (some scenarios tip: the words it shows), the robust one
+    has; the resolution it plots against mu has one minimum (it falls, then rises: no fixed
+    corner is its worst case); the robust multi-mode design rotates in every draw, the
+    nominal one (5-rpm range) not; made robust at the default margin, it cannot rotate."""
     import math
 
     import numpy as np
+    import pytest
 
     from vibro_design.design import Params
     from vibro_design.metrics import performance
-    from vibro_design.optimise import DesignSpace, optimise
+    from vibro_design.optimise import DesignSpace, InfeasibleError, optimise
     from vibro_design.robust import Uncertainty
     from vibro_design.robust.check import check
+    from vibro_design.robust.worst import failing
 
     space, tol = DesignSpace.default(), Uncertainty.parse(["mu=20%"], "2%")
     nominal = optimise(space, "speed", margin=0.0, multistart=2)
     mc = check(nominal.design, tol, 1000, seed=1, omega=nominal.operating, simulate=0)
     assert abs(mc["translation"].feasible_fraction - 0.5) <= 4 * math.sqrt(0.25 / 1000)
+    worst = mc["translation"].to_dict()["worst_case"]
+    assert failing(nominal.design, worst, "translation") == {"limit": "tipping", "no_motion": False}
+    robust = optimise(space, "speed", margin=0.0, uncertainty=tol, multistart=2)
+    mc_rob = check(robust.design, tol, 1000, seed=1, omega=robust.operating, simulate=0)
+    worst = mc_rob["translation"].to_dict()["worst_case"]
+    assert mc_rob["translation"].feasible_fraction == 1.0
+    assert failing(robust.design, worst, "translation") is None
+    # the located worst case is the robust optimum's own objective (IPOPT's tolerance)
+    assert abs(worst["speed_m_s"] / robust.objective_value - 1) < 1e-6
     mus = np.linspace(0.1, 0.62, 80)
     res = performance(Params.of([nominal.design.replace(mu=m) for m in mus])).resolution
     falls = np.diff(res[np.isfinite(res)]) < 0
@@ -267,3 +280,5 @@ def test_notebook_05_robust_design_holds_in_the_cycle_model():
     f_rob = check(rob.design, tol, 1000, seed=2, omega=rob.operating, simulate=0)
     assert f_nom["rotation"].feasible_fraction < 0.9
     assert f_rob["rotation"].feasible_fraction == f_rob["translation"].feasible_fraction == 1.0
+    with pytest.raises(InfeasibleError):
+        optimise(space, "speed", require=["rotation"], uncertainty=tol, multistart=2)

@@ -69,7 +69,9 @@ def speed_histogram(checks: list[dict], mode: str = "translation", ax=None):
         v = np.asarray(c["speeds"], float) * f
         frac = c["feasible_fraction"]
         text = "—" if frac is None or not math.isfinite(frac) else percent(frac)
-        ax.hist(v, bins=bins, alpha=0.55, color=col,
+        # filled lightly and outlined: overlaid designs stay readable where they overlap
+        ax.hist(v, bins=bins, histtype="stepfilled", alpha=0.25, color=col)
+        ax.hist(v, bins=bins, histtype="step", lw=1.3, color=col,
                 label=f"{c['label']}: {text} of {c['samples']} feasible")  # fmt: skip
         if c.get("worst") is not None and math.isfinite(c["worst"]):
             ax.axvline(c["worst"] * f, color=col, ls="--", lw=1.2,
@@ -81,6 +83,6 @@ def speed_histogram(checks: list[dict], mode: str = "translation", ax=None):
                        label=f"{c['label']}: nominal speed {nominal}")  # fmt: skip
     what = "velocity" if mode == "translation" else "angular velocity"
     ax.set_xlabel(f"average {what} of a sample [{unit}]")
-    ax.set_ylabel("samples")
+    ax.set_ylabel("samples per bin [count]")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     return ax.figure
