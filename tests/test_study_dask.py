@@ -153,3 +153,28 @@ def test_a_worker_killed_mid_study(cluster, study_file, reference, tmp_path):
     pd.testing.assert_frame_equal(
         stable(read_csv(out / "front.csv")), stable(read_csv(reference / "front.csv"))
     )
+
+
+def test_the_cluster_s_logs_are_quiet_while_it_runs_and_restored_after():
+    """A LocalCluster's scheduler logs in the study's process: LocalCluster quiets it only
+    while it starts, so a Ctrl-C mid-study printed its INFO lines and a traceback ("Batched
+    Comm Closed") around the tool's one line. Quiet for the cluster's life; the user's level
+    back after close."""
+    import logging
+
+    pytest.importorskip("distributed")
+    from vibro_design.study.executors import CLUSTER_LOG_LEVEL, DaskExecutor
+
+    log = logging.getLogger("distributed")
+    before = log.level
+    log.setLevel(logging.INFO)
+    try:
+        ex = DaskExecutor(1, processes=False)
+        try:
+            assert log.getEffectiveLevel() == CLUSTER_LOG_LEVEL
+            assert logging.getLogger("distributed.batched").getEffectiveLevel() > logging.INFO
+        finally:
+            ex.close()
+        assert log.level == logging.INFO
+    finally:
+        log.setLevel(before)

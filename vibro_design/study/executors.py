@@ -252,6 +252,7 @@ class DaskExecutor(Executor):
         self.workers = workers
         self.address = address
         self._cluster = self._client = None
+        self._log_level = None
         if address:
             try:
                 self._client = Client(address, timeout="10s")
@@ -261,6 +262,9 @@ class DaskExecutor(Executor):
                     address_name,
                 ) from None
             return
+        # the cluster's scheduler and nannies log in this process: quiet for the cluster's
+        # life (LocalCluster's silence_logs only while it starts), restored by close()
+        self._log_level = _quiet_logs()
         try:
             self._cluster = _local_cluster(workers, processes)
             self._client = Client(self._cluster)
@@ -310,6 +314,20 @@ class DaskExecutor(Executor):
             self._client.close()
         if self._cluster is not None:
             self._cluster.close()
+        if self._log_level is not None:  # the level before the cluster
+            logging.getLogger("distributed").setLevel(self._log_level)
+            self._log_level = None
+
+
+def _quiet_logs() -> int:
+    """Set the ``distributed`` loggers of this process to :data:`CLUSTER_LOG_LEVEL` (a
+    study stopped mid-task would otherwise print the scheduler's INFO lines and tracebacks
+    about its closed connections, "Batched Comm Closed", around its own line); the level
+    before, to restore."""
+    log = logging.getLogger("distributed")
+    before = log.level
+    log.setLevel(CLUSTER_LOG_LEVEL)
+    return before
 
 
 def _stop_workers(cluster) -> None:
@@ -428,6 +446,7 @@ def dask_setup(worker) -> None:
 
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _quiet_logs()  # the worker's own: its closed connections when the study stops
 
 
 def check_workers(kind: str, workers: int, address: str = "", name: str = "workers") -> None:
