@@ -46,8 +46,14 @@ def test_resolve_prefers_an_existing_file_and_else_the_example(tmp_path, monkeyp
     local.write_text("[study]\n")
     assert ex.resolve("speed_vs_resolution.toml", "study") == Path("speed_vs_resolution.toml")
     assert ex.resolve("sub/none.toml", "study") == Path("sub/none.toml")  # the reader's message
-    with pytest.raises(InputError, match="no study example of that name.*speed_vs_resolution"):
-        ex.resolve("open_loop_example", "study")  # a plan, not a study
+    with pytest.raises(InputError, match="no such file, and no study example of that name.*"
+                       "speed_vs_resolution"):  # fmt: skip
+        ex.resolve("sub_none", "study")
+    # a plan, not a study: said so, with the command that runs it and the study examples
+    with pytest.raises(InputError, match="open_loop_example is a plan example, not a study "
+                       "example: run it with `vibro-design plan open_loop_example`.*"
+                       "speed_vs_resolution"):  # fmt: skip
+        ex.resolve("open_loop_example", "study")
 
 
 def test_a_folder_named_like_an_example_does_not_hide_it(tmp_path, monkeypatch):

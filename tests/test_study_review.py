@@ -159,7 +159,8 @@ def test_a_sweep_value_without_a_feasible_design_is_warned_and_named(tmp_path, c
     shown = " ".join(out.split())  # the table wraps its cells
     assert f"mu = 0.3: {hv['0.3']:.4g}, mu = 0.8: 0 decades*m/s" in shown, out
     # the reference in the unit of lengths (1 µm, where it said "1000 nm")
-    assert "[ref: 0 mm/s, 1 µm]" in shown, out
+    assert "from the reference 0 mm/s, 1 µm)" in shown, out
+    assert "the area the front dominates in (log10 resolution, speed)" in shown, out
     # the figure's legend says so too (it listed the fronts drawn only), as a notebook draws
     # it from the CSV files
     import matplotlib

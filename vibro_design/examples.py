@@ -27,7 +27,11 @@ from .errors import InputError
 #: the kinds of example, by the table that makes a file one
 KINDS = {"study": "study", "plan": "plan", "bounds": "space"}
 #: the command that runs each kind
-RUN = {"study": "vibro-design study {name}", "plan": "vibro-design plan {name}", "space": ""}
+RUN = {
+    "study": "vibro-design study {name}",
+    "plan": "vibro-design plan {name}",
+    "space": "vibro-design optimise --space {name}",
+}
 
 
 @dataclass(frozen=True)
@@ -57,6 +61,23 @@ class Example:
 def folder() -> Path:
     """The folder of the shipped examples (inside the installed package)."""
     return Path(str(resources.files("vibro_design") / "data"))
+
+
+def shipped_name(path) -> str | None:
+    """The name of the shipped example ``path`` is (None for any other file): how messages
+    name it, rather than by its path inside the installed package."""
+    try:
+        p = Path(path).resolve()
+    except (OSError, TypeError, ValueError):
+        return None
+    return p.stem if p.suffix == ".toml" and p.parent == folder().resolve() else None
+
+
+def file_label(path, kind: str = "study") -> str:
+    """How messages name a ``kind`` file: ``example study speed_vs_resolution`` for a
+    shipped example, ``study file PATH`` for any other."""
+    name = shipped_name(path)
+    return f"example {kind} {name}" if name else f"{kind} file {path}"
 
 
 def _describe(data: dict, text: str) -> str:
@@ -94,6 +115,11 @@ def get(name: str, kind: str | None = None) -> Example:
             return e
     what = f"{kind} example" if kind else "example"
     known = ", ".join(e.name for e in choices) or "none"
+    other = next((e for e in examples() if e.name == stem), None)
+    if other is not None:  # an example of another kind: what runs it
+        run = f": run it with `{other.command}`" if other.command else ""
+        raise InputError(f"{name}: no such file, and {stem} is a {other.kind} example, not a "
+                         f"{kind} example{run} ({kind} examples: {known})")  # fmt: skip
     raise InputError(f"{name}: no such file, and no {what} of that name (examples: {known})")
 
 

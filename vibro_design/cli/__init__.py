@@ -61,6 +61,13 @@ class LazyGroup(click.Group):
     """A click group whose commands are imported on first use."""
 
     def resolve_command(self, ctx, args):
+        given = args[0] if args else ""
+        if given and not given.startswith("-") and given not in COMMANDS:
+            import difflib
+
+            close = difflib.get_close_matches(given, COMMANDS, n=2, cutoff=0.6)
+            if close:  # `optimize`: the command of that spelling, named
+                ctx.fail(f"No such command {given!r} (did you mean {' or '.join(close)}?).")
         name, cmd, rest = super().resolve_command(ctx, args)
         _RUNNING["command"] = cmd
         return name, cmd, rest

@@ -94,12 +94,16 @@ def _check_margin(ctx, param, value):
 
     if value is None:
         return None
+    v = parse_fraction(value, "--margin")
     try:
-        return check_margin(parse_fraction(value, "--margin"))
+        return check_margin(v)
     except InputError as exc:
         if getattr(exc, "param", None) != "margin":
             raise
-        raise as_typed(exc, "--margin", value) from None
+        typed = as_typed(exc, "--margin", value)
+        if "%" not in str(value) and 1.0 <= v < 100.0:  # a percentage without its sign
+            typed = InputError(f"{typed} (a fraction: {v:g} % is {v / 100:g} or {v:g}%)")
+        raise typed from None
 
 
 def as_typed(exc: InputError, option: str, typed: str) -> InputError:

@@ -141,6 +141,7 @@ def _executor(st, file, executor, workers, address) -> tuple[str, int, str, str]
     ``serial`` study on ``processes`` (serially it would have no effect); ``--workers``
     above 1 with ``--executor serial`` is refused."""
     from ..errors import InputError
+    from ..examples import file_label
     from ..study.executors import ADDRESS_ENV, choose_address
     from ..study.schema import check_address
 
@@ -169,7 +170,7 @@ def _executor(st, file, executor, workers, address) -> tuple[str, int, str, str]
         addr = choose_address(st.executor.address if kind == "dask" else "", address, how=name)
     except InputError as exc:
         if str(exc).startswith("executor.address"):
-            raise InputError(f"study file {file}: {exc}") from None
+            raise InputError(f"{file_label(file)}: {exc}") from None
         raise
     return kind, n, addr, name
 
@@ -178,12 +179,13 @@ def _check_sweep_sets(st, file, sets) -> None:
     """Refuse a ``--set`` of the swept parameter: each sweep value would replace it (the
     study would compute every value's front, its title saying the ``--set``)."""
     from ..errors import InputError
+    from ..examples import file_label
 
     p = st.sweep.parameter
     for item in sets:
         if item.split("=", 1)[0].strip() == p:
             raise InputError(
-                f"--set {item}: conflicts with sweep.parameter {p!r} of study file {file} "
+                f"--set {item}: conflicts with sweep.parameter {p!r} of {file_label(file)} "
                 f"(each sweep value fixes {p}); leave out the --set, or change sweep.values"
             )
 
@@ -192,6 +194,7 @@ def _check_workers(kind: str, n: int, address: str, from_file) -> None:
     """Refuse a number of workers the executor cannot start, naming where it came from:
     ``--workers``, or (``from_file``: the study file) its ``executor.workers``."""
     from ..errors import InputError
+    from ..examples import file_label
     from ..study.executors import check_workers
 
     if from_file is None:
@@ -200,7 +203,7 @@ def _check_workers(kind: str, n: int, address: str, from_file) -> None:
     try:
         check_workers(kind, n, address, "executor.workers")
     except InputError as exc:
-        raise InputError(f"study file {from_file}: {exc}; --workers overrides it") from None
+        raise InputError(f"{file_label(from_file)}: {exc}; --workers overrides it") from None
 
 
 def _import_table() -> None:
@@ -297,6 +300,10 @@ class _progress:
         return False
 
 
+#: the plane of the hypervolume's area, by its scale (``front.hypervolume``)
+_HV_PLANE = {"log": "(log10 resolution, speed)", "linear": "(resolution, speed)"}
+
+
 def _hv_text(hv: dict, parameter: str | None = None) -> str:
     """The hypervolume(s) with their unit; a sweep's per value of its ``parameter``
     (``mu = 0.3: 0.01425, mu = 0.4: ...``)."""
@@ -352,8 +359,9 @@ def _print_summary(st, folder, s):
         ("computed / reused", f"{t['computed_points']} / {t['reused_points']}"),
         (
             "hypervolume",
-            _hv_text(hv, swept) + f"  [ref: {hv['reference_speed_m_s'] * 1e3:g} mm/s, "
-            f"{fmt.length(hv['reference_resolution_m'])}]",
+            _hv_text(hv, swept) + f"  (the area the front dominates in {_HV_PLANE[hv['scale']]}"
+            f" from the reference {hv['reference_speed_m_s'] * 1e3:g} mm/s, "
+            f"{fmt.length(hv['reference_resolution_m'])})",
         ),
         ("wall time", f"{t['wall_s']:.1f} s"),
         (

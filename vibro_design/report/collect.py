@@ -276,7 +276,8 @@ def operating_numbers(d: Design, operating: dict | None) -> dict:
 # -------------------------------------------------------------------------------- a study
 def _read_study(study_dir: Path):
     if not study_dir.is_dir():
-        raise InputError(f"study_dir {study_dir}: no such folder", "study_dir")
+        why = "a file, not a study's results folder" if study_dir.exists() else "no such folder"
+        raise InputError(f"study_dir {study_dir}: {why}", "study_dir")
     front_csv, summary_json = study_dir / "front.csv", study_dir / "study.json"
     for p in (front_csv, summary_json):
         if not p.is_file():

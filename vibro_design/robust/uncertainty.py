@@ -80,8 +80,9 @@ def _tolerance(name: str, text: str, dimension: str) -> Tolerance:
             try:
                 v = float(t)
             except ValueError:
+                unit = " (it has no unit)" if any(c.isalpha() for c in t) else ""
                 raise InputError(
-                    f"{name}: {text!r} is not a number or a percentage", name
+                    f"{name}: {text!r} is not a number or a percentage{unit}", name
                 ) from None
         else:
             try:

@@ -58,7 +58,7 @@ def output_folder(study: Study, out: str | Path | None, study_path=None) -> Path
     v = study.study.output
     if v and (PurePath(v).is_absolute() or PureWindowsPath(v).is_absolute()
               or ".." in PurePath(v).parts):  # fmt: skip
-        where = f"study file {study_path}" if study_path else "study file"
+        where = file_label(study_path) if study_path else "study file"
         raise InputError(f"{where}: study.output {v!r}: must be a folder below the current "
                          "directory (no absolute path, no '..'); give --out to write "
                          "elsewhere")  # fmt: skip

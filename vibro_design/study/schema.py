@@ -398,13 +398,17 @@ def format_error(path: str | Path, exc: ValidationError) -> str:
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
         parts.append(f"{loc}: {msg}" if loc else msg)
-    return f"study file {path}: " + "; ".join(parts)
+    from ..examples import file_label
+
+    return f"{file_label(path)}: " + "; ".join(parts)
 
 
 def load_study(path: str | Path) -> Study:
     """Read and validate a study file; :class:`InputError` naming the key's path otherwise."""
     p = Path(path)
-    data = read_toml(p, f"study file {path}")
+    from ..examples import file_label
+
+    data = read_toml(p, file_label(path))
     try:
         return Study.model_validate(data)
     except ValidationError as exc:

@@ -25,8 +25,10 @@ def relative(name: str, study_path) -> Path:
 
 
 def file_label(study_path) -> str:
-    """How messages name the study file."""
-    return f"study file {study_path}" if study_path is not None else "study"
+    """How messages name the study file (a shipped example by its name)."""
+    from ..examples import file_label as label
+
+    return label(study_path) if study_path is not None else "study"
 
 
 def _named(study_path, key: str, exc: InputError) -> InputError:
