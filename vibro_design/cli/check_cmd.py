@@ -16,6 +16,7 @@ from .common import (
     margin_option,
     precision_text,
     rpm_str,
+    seed_option,
     warn,
 )
 from .robust_options import (
@@ -347,14 +348,7 @@ _SPEED_FLAGS = {"translation": "--omega", "rotation": "--rotation-omega"}
 @click.option(
     "--samples", type=int, default=1000, show_default=True, help="Monte Carlo samples per mode."
 )
-@click.option(
-    "--seed",
-    type=int,
-    default=0,
-    show_default=True,
-    metavar="SEED",
-    help="Seed of the draws: an integer >= 0.",
-)
+@seed_option("Seed of the draws: an integer >= 0.")
 @click.option(
     "--mode",
     type=click.Choice(["translation", "rotation", "both"]),

@@ -119,6 +119,12 @@ def _check_delta_omega(ctx, param, value):
     return None if value is None else check_delta_omega(value)
 
 
+def seed_option(help: str):
+    """--seed SEED: an integer (default 0) that seeds the command's random draws; the command
+    checks its range (``help`` says it)."""
+    return click.option("--seed", type=int, default=0, show_default=True, metavar="SEED", help=help)
+
+
 def margin_option(default: float | None = 0.05, help: str | None = None):
     """--margin: omega_max = (1 - margin) x the first limit; checked to lie in [0, 1)."""
     return click.option(

@@ -20,6 +20,7 @@ from .common import (
     emit_json,
     margin_option,
     replacing,
+    seed_option,
     warn,
 )
 from .optimise_show import out_text, show
@@ -245,14 +246,7 @@ def _stdout_to_stderr(on: bool):
     help="side: l <= 5 cm (default, Table 2 meets it); area: base <= 5 cm^2; both.",
 )
 @click.option("--multistart", type=int, default=8, show_default=True, help="Number of starts.")
-@click.option(
-    "--seed",
-    type=int,
-    default=0,
-    show_default=True,
-    metavar="SEED",
-    help=f"Seed of the random starts: an integer in [0, {MAX_SEED}].",
-)
+@seed_option(f"Seed of the random starts: an integer in [0, {MAX_SEED}].")
 @click.option(
     "--tie-break/--no-tie-break",
     "tie_break",
