@@ -83,3 +83,23 @@ def test_report_of_a_file_as_a_study_folder_says_it_is_a_file(capsys, tmp_path, 
     code, _, err = call(capsys, "report", "--study", "front.csv")
     assert code == 2 and one_line(err).endswith("a file, not a study's results folder")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["front.csv"]  # nothing written
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("simulate", "--motor", "dc", "--speed-control", "pi", "--omega", "2250rpm",
+         "--duration", "0.3s", "--sensor", "encoder:12:jitter=1us"),
+        ("plan", "open_loop_example", "--motor", "dc", "--speed-control", "pi", "--sensor",
+         "encoder:12:jitter=1us"),
+        ("tune", "--sensor", "encoder:12:jitter=1us"),
+        ("check",),
+    ],
+    ids=["simulate", "plan", "tune", "check"],
+)  # fmt: skip
+def test_a_negative_seed_is_one_line_in_every_command(capsys, args):
+    """`--seed -1` with a noisy sensor was NumPy's "expected non-negative integer" as an
+    internal error (exit 1) in simulate, plan and tune: refused before anything runs."""
+    code, out, err = call(capsys, *args, "--seed", "-1")
+    assert code == 2 and out == ""
+    assert one_line(err) == "vibro-design: error: --seed -1: must be an integer >= 0"

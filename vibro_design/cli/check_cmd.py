@@ -348,7 +348,7 @@ _SPEED_FLAGS = {"translation": "--omega", "rotation": "--rotation-omega"}
 @click.option(
     "--samples", type=int, default=1000, show_default=True, help="Monte Carlo samples per mode."
 )
-@seed_option("Seed of the draws: an integer >= 0.")
+@seed_option("Seed of the draws")
 @click.option(
     "--mode",
     type=click.Choice(["translation", "rotation", "both"]),

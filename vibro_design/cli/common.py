@@ -119,10 +119,20 @@ def _check_delta_omega(ctx, param, value):
     return None if value is None else check_delta_omega(value)
 
 
-def seed_option(help: str):
-    """--seed SEED: an integer (default 0) that seeds the command's random draws; the command
-    checks its range (``help`` says it)."""
-    return click.option("--seed", type=int, default=0, show_default=True, metavar="SEED", help=help)
+def seed_option(what: str, most: int | None = None):
+    """--seed SEED: an integer (default 0) seeding the command's random draws, ``what`` its
+    help; refused, one line, below 0 (NumPy's seeds) or above ``most``."""
+    from ..errors import InputError
+
+    rule = f"an integer in [0, {most}]" if most is not None else "an integer >= 0"
+
+    def check(ctx, param, value):
+        if value is not None and (value < 0 or (most is not None and value > most)):
+            raise InputError(f"--seed {value}: must be {rule}")
+        return value
+
+    return click.option("--seed", type=int, default=0, show_default=True, metavar="SEED",
+                        callback=check, help=f"{what}: {rule}.")  # fmt: skip
 
 
 def margin_option(default: float | None = 0.05, help: str | None = None):

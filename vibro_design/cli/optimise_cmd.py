@@ -246,7 +246,7 @@ def _stdout_to_stderr(on: bool):
     help="side: l <= 5 cm (default, Table 2 meets it); area: base <= 5 cm^2; both.",
 )
 @click.option("--multistart", type=int, default=8, show_default=True, help="Number of starts.")
-@seed_option(f"Seed of the random starts: an integer in [0, {MAX_SEED}].")
+@seed_option("Seed of the random starts", MAX_SEED)
 @click.option(
     "--tie-break/--no-tie-break",
     "tie_break",
@@ -286,8 +286,6 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
         raise InputError(f"--multistart {multistart}: must be >= 1")
     if multistart > MAX_MULTISTART:  # a cap on total work: about 0.1 s a start
         raise InputError(f"--multistart {multistart}: at most {MAX_MULTISTART} starts")
-    if not 0 <= seed <= MAX_SEED:  # NumPy's seeds are >= 0; a study's are below 2**32
-        raise InputError(f"--seed {seed}: must be an integer in [0, {MAX_SEED}]")
     if out_file is not None and not out_file.parent.is_dir():
         raise InputError(f"--out {out_file}: no such folder {out_file.parent}")
     if out_file is not None and out_file.suffix.lower() != ".toml":

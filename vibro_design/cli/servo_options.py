@@ -9,7 +9,7 @@ import re
 
 import click
 
-from .common import parse_fraction, warn
+from .common import parse_fraction, seed_option, warn
 
 
 def parse_rate(text, name: str = "--sample-rate") -> float:
@@ -82,9 +82,7 @@ def speed_control_options(with_switch: bool = True, with_gains: bool = True, com
 
     def deco(f):
         opts = [
-            click.option(
-                "--seed", type=int, default=0, show_default=True, help="Seed of the sensor noise."
-            ),
+            seed_option("Seed of the sensor noise"),
         ]
         if with_switch:  # simulate, plan: the simulated motor off the controller's model
             opts.append(
