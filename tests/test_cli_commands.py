@@ -74,7 +74,10 @@ def test_a_margin_typed_as_a_percentage_gets_the_fraction(capsys, typed, hinted)
 def test_a_unit_on_a_dimensionless_tolerance_is_named(capsys):
     code, _, err = call(capsys, "check", "--uncertain", "mu=0.02mm")
     line = one_line(err)
-    assert code == 2 and "'0.02mm' is not a number or a percentage (it has no unit)" in line
+    assert code == 2 and line.endswith(
+        "--uncertain mu: '0.02mm': mu is dimensionless: give its tolerance without a unit, a "
+        "number or a percentage (0.02 or 2%)"
+    )
 
 
 def test_report_of_a_file_as_a_study_folder_says_it_is_a_file(capsys, tmp_path, monkeypatch):
@@ -103,3 +106,99 @@ def test_a_negative_seed_is_one_line_in_every_command(capsys, args):
     code, out, err = call(capsys, *args, "--seed", "-1")
     assert code == 2 and out == ""
     assert one_line(err) == "vibro-design: error: --seed -1: must be an integer >= 0"
+
+
+def test_the_default_space_by_either_name_and_a_local_copy_named(capsys, tmp_path, monkeypatch):
+    """`--space default` (a study's space.base name) and `--space design_space` (the example's)
+    are the shipped default; a bare name with a file NAME.toml here warns that the example
+    runs, not the file; a user's file keeps its name with its path, so two spaces both
+    called "default" are told apart."""
+    import json
+
+    from vibro_design import examples
+
+    monkeypatch.chdir(tmp_path)
+    spaces = []
+    for given in ("default", "design_space"):
+        code, out, err = call(capsys, "optimise", "--space", given, "--json")
+        assert code == 0 and err == "", err
+        spaces.append(json.loads(out)["settings"]["space"])
+    assert spaces == ["default", "default"]
+    examples.copy("design_space", tmp_path)
+    code, out, err = call(capsys, "optimise", "--space", "design_space", "--json")
+    assert code == 0 and json.loads(out)["settings"]["space"] == "default"
+    assert one_line(err) == (
+        "vibro-design: warning: design_space: the shipped space example design_space runs, not "
+        "the file design_space.toml here (give design_space.toml to run that file)"
+    )
+    code, out, err = call(capsys, "optimise", "--space", "design_space.toml", "--json")
+    assert code == 0 and err == ""
+    assert json.loads(out)["settings"]["space"] == "default (design_space.toml)"
+
+
+def test_a_mode_without_range_names_no_omega_max_the_json_does_not_have(capsys):
+    """The paper design's rotation has no range: JSON omega_max null, the table "—"; the
+    warning gave "above omega_max = 2107.2 rpm", a speed by the name of one that does not
+    exist. It says the bound as a speed and what it is."""
+    import json
+
+    code, out, err = call(capsys, "range", "--json")
+    assert code == 0 and json.loads(out)["rotation_omega_max_rad_s"] is None
+    line = one_line(err)
+    assert "omega_max" not in line and ", above 2107.2 rpm (220.67 rad/s), 95% of lift-off" in line
+
+
+def test_optimise_counts_converged_starts_among_its_starts(capsys):
+    """`8 (16, 16), 16 runs`: the converged and feasible "starts" counted runs (each start's
+    walk runs too). Starts are counted among the starts, runs among the runs."""
+    import json
+
+    code, out, _ = call(capsys, "optimise", "--bound", "mu=0.1:0.8", "--set", "M=25g", "--json")
+    s = json.loads(out)["stats"]
+    assert code == 0 and s["runs"] > s["starts"]  # this space's starts walk: the case
+    assert 1 <= s["feasible_starts"] <= s["converged_starts"] <= s["starts"]
+    assert s["feasible_runs"] <= s["converged_runs"] <= s["runs"]
+    code, out, _ = call(capsys, "optimise", "--bound", "mu=0.1:0.8", "--set", "M=25g")
+    row = next(x for x in out.splitlines() if x.startswith("starts (converged, feasible)"))
+    assert row.split()[-3:] == [
+        str(s["starts"]),
+        f"({s['converged_starts']},",
+        f"{s['feasible_starts']})",
+    ]
+
+
+def test_a_plan_or_space_file_given_to_study_is_named_as_what_it_is(capsys, tmp_path, monkeypatch):
+    """A plan file given to `study` listed pydantic's "study: Field required; plan: unknown
+    key; ..."; by name the same mistake was already told what runs it. The file is too."""
+    from vibro_design import examples
+
+    monkeypatch.chdir(tmp_path)
+    examples.copy("open_loop_example", tmp_path)
+    examples.copy("design_space", tmp_path)
+    code, _, err = call(capsys, "study", "open_loop_example.toml")
+    assert code == 2 and one_line(err).endswith(
+        "study file open_loop_example.toml: a path plan (its [plan] table), not a study: run it "
+        "with `vibro-design plan open_loop_example.toml`"
+    )
+    code, _, err = call(capsys, "study", "design_space.toml")
+    assert code == 2 and "`vibro-design optimise --space design_space.toml`" in one_line(err)
+
+
+@pytest.mark.parametrize(
+    "bound, words",
+    [("r=1:5mm", "lower bound 1 exceeds upper bound 5mm (a bare number is SI: 1 m)"),
+     ("mu=0.6:0.2", "lower bound 0.6 exceeds upper bound 0.2")],
+)  # fmt: skip
+def test_a_reversed_bound_is_said_as_typed_with_what_a_bare_number_means(capsys, bound, words):
+    """`--bound r=1:5mm` said "lower bound 1.0 exceeds upper bound 0.005", in SI without
+    units: as typed, and a bare number named as SI."""
+    code, _, err = call(capsys, "optimise", "--bound", bound)
+    assert code == 2 and one_line(err).endswith(f"--bound {bound}: {words}")
+
+
+def test_optimise_out_below_a_file_says_it_is_a_file(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("")
+    code, _, err = call(capsys, "optimise", "--out", "afile/b.toml")
+    assert code == 2 and one_line(err).endswith("--out afile/b.toml: afile is a file, not a folder")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]

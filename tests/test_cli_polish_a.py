@@ -119,7 +119,7 @@ def test_a_limit_reads_as_words_in_messages_and_stays_a_name_in_json():
     assert "reaches motor" not in p.stderr
     assert "slip-before-tip (eq. 13) fails" not in p.stderr  # it slips before it tips
     p = run("range", "--set", "omega_motor_max=2250rpm", check=0)
-    assert "(95% of the motor's speed limit)" in p.stderr and "of motor" not in p.stderr
+    assert ", 95% of the motor's speed limit" in p.stderr and "of motor" not in p.stderr
     p = run("range", "--set", "omega_motor_max=2400rpm", check=0)
     assert "by the motor's speed limit" in _row(p.stdout, "ω_max (margin")
     p = run("inverse", "--step", "5um", "--set", "omega_motor_max=2400rpm", check=0)

@@ -30,7 +30,7 @@ def test_a_half_percent_margin_is_written_as_such(tmp_path):
     from cli_util import run
 
     p = run("range", "--set", "a=0.03", "--margin", "0.005", check=0)
-    assert "with a 0.5% margin" in p.stderr and "(99.5% of lift-off)" in p.stderr, p.stderr
+    assert "with a 0.5% margin" in p.stderr and ", 99.5% of lift-off" in p.stderr, p.stderr
 
 
 def test_a_relative_error_that_rounds_to_zero_is_unsigned():

@@ -218,7 +218,7 @@ def test_no_range_is_said_in_the_words_of_range(changes):
         warning, reason = range_warning(mode, r), no_range_reason(r, rpm_str)
         assert (warning is None) == (reason is None) == bool(r.feasible)
         if reason is not None:
-            assert reason in warning.replace("omega_max", "ω_max"), (warning, reason)
+            assert reason in warning, (warning, reason)
         for x in (r.omega_sl_min, r.omega_onset):
             assert speed_cell(x, r, rpm_str) == reached(x, r)
 

@@ -111,7 +111,16 @@ def test_a_frequency_as_printed_is_read_back(hz):
 
 
 def test_a_frequency_refuses_other_units_and_times_read_us_and_ns():
-    with pytest.raises(InputError, match=r"clock: unknown unit 'rpm'.*\(use one of: Hz, kHz"):
-        parse("10rpm", "frequency", "clock")
+    with pytest.raises(InputError, match=r"clock: unknown unit 'parsec'.*\(use one of: Hz, kHz"):
+        parse("10parsec", "frequency", "clock")
     assert parse("1us", "time", "jitter") == pytest.approx(1e-6, rel=1e-15)
     assert parse("5 ns", "time", "jitter") == pytest.approx(5e-9, rel=1e-15)
+
+
+def test_a_unit_of_another_dimension_is_named_as_such_for_a_frequency():
+    """`--sample-rate 2mm` was an "unknown unit" (the frequency table has no mm): it is a
+    length, and the message says so, as for any other dimension."""
+    with pytest.raises(InputError, match=r"^rate: unit 'mm' is a length, but rate is a frequency"):
+        parse("2mm", "frequency", "rate")
+    with pytest.raises(InputError, match=r"^rate: unit 'rpm' is an angular speed, but rate is"):
+        parse("2rpm", "frequency", "rate")

@@ -150,6 +150,17 @@ def resolve(path: str | Path, kind: str | None = None) -> Path:
     return get(str(p), kind).path
 
 
+def local_copy(path: str | Path) -> Path | None:
+    """The file ``NAME.toml`` in the working directory that the bare name ``path``, read as
+    the shipped example ``NAME`` (:func:`resolve`), leaves aside (a copy made by
+    ``vibro-design examples NAME --copy``, perhaps edited); None otherwise."""
+    p = Path(path)
+    if len(p.parts) != 1 or p.suffix or p.exists():
+        return None
+    local = p.with_suffix(".toml")
+    return local if local.is_file() else None
+
+
 def references(e: Example) -> list[Example]:
     """The other examples that ``e`` names by relative path (a study's ``space.base``,
     ``space.design``, ``baseline.design``), which a copy of it needs beside it."""

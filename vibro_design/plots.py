@@ -212,7 +212,7 @@ def no_range_reason(rng: OperatingRange, rpm=_rpm0) -> str | None:
     when it has one. ``rpm``: the formatter of a speed [rad/s -> text]."""
     from .range_words import no_range
 
-    got = no_range(rng, rpm, "ω_max")
+    got = no_range(rng, rpm)
     return None if got is None else got[1]
 
 

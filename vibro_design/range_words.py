@@ -49,12 +49,13 @@ def speed_cell(x: float, r: OperatingRange, rpm) -> str:
     return f"— ({limit_words(own_limit(r)[0])} first)"
 
 
-def no_range(r: OperatingRange, rpm, omega_max: str = "omega_max") -> tuple[str, str] | None:
+def no_range(r: OperatingRange, rpm) -> tuple[str, str] | None:
     """Why a mode has no operating range (None when it has one), in two forms from one
     reading of the limits: ``(sentence, reason)``. ``sentence`` says it by itself, as the
     command line's warning does (``no operating range with a 5% margin: net motion starts
     at ...``); ``reason`` is what follows a heading "no operating range:" in a figure or
-    the report. ``omega_max``: the name of omega_max in the text."""
+    the report. The margin's bound is said by its speed, "above 2107.2 rpm, 95% of
+    lift-off": without a range there is no omega_max (the tables and JSON say none)."""
     if r.feasible:
         return None
     first, limit = limit_words(r.limited_by), rpm(r.first_limit)
@@ -77,8 +78,8 @@ def no_range(r: OperatingRange, rpm, omega_max: str = "omega_max") -> tuple[str,
     where = lies(r.omega_onset, r)
     if where == "reached":
         reason = (
-            f"net motion starts at {rpm(r.omega_onset)}, above {omega_max} = "
-            f"{rpm(r.omega_max)} ({percent(1 - r.margin)} of {first})"
+            f"net motion starts at {rpm(r.omega_onset)}, above {rpm(r.omega_max)}, "
+            f"{percent(1 - r.margin)} of {first}"
         )
         return f"no operating range with a {percent(r.margin)} margin: {reason}", reason
     if where == "past motor":

@@ -139,6 +139,8 @@ def parse(value: str | float | int, dimension: str, name: str = "value") -> floa
         if unit not in units:  # the tool's own way of printing it: "g mm²", "kg·m^2"
             unit = re.sub(r"\s*[·*\s]\s*", "*", unit.replace("²", "^2"))
         if unit:
+            if unit not in units and unit in UNITS:  # a unit of another dimension: say which
+                units = UNITS
             if unit not in units:
                 known = ", ".join(u for u, (d, _) in units.items() if d == dimension)
                 raise InputError(

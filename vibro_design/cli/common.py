@@ -342,6 +342,20 @@ def warn(msg: str) -> None:
     click.echo(f"vibro-design: warning: {msg}", err=True)
 
 
+def example_or_file(path, kind: str) -> Path:
+    """A ``kind`` file, or the shipped example a bare name names
+    (:func:`vibro_design.examples.resolve`); a warning line when a file ``NAME.toml`` here
+    is left aside for the example of that name."""
+    from ..examples import local_copy, resolve
+
+    got = resolve(path, kind)
+    local = local_copy(path)
+    if local is not None:
+        warn(f"{path}: the shipped {kind} example {path} runs, not the file {local} here "
+             f"(give {local} to run that file)")  # fmt: skip
+    return got
+
+
 def replacing(path, option: str) -> None:
     """Say, before it happens, that ``option``'s existing file is replaced (a warning line)."""
     if path is not None and Path(path).is_file():

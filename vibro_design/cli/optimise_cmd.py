@@ -45,17 +45,21 @@ def _space(space_file, design_file, sets, bounds):
     from ..design import DESIGN_VARIABLES, PARAMETERS, apply_settings, paper_design
     from ..designfile import read_checked
     from ..errors import InputError
-    from ..examples import resolve
+    from ..examples import shipped_name
     from ..optimise import DesignSpace
+    from ..units import SI_UNIT
+    from .common import example_or_file
 
-    if space_file is None:
-        space = DesignSpace.default()
+    if space_file is None or (str(space_file) == "default" and not Path("default").exists()):
+        space = DesignSpace.default()  # "default": its name, as a study's space.base says it
     else:
         try:
-            space_file = resolve(space_file, "space")  # a bare name: the shipped example
+            space_file = example_or_file(space_file, "space")  # a bare name: the example
         except InputError as exc:
             raise InputError(f"--space {exc}") from None
         space = DesignSpace.from_toml(space_file)
+        if shipped_name(space_file) is None:  # a user's file (a copy may keep the name)
+            space = space.replace(name=f"{space.name or space_file.stem} ({space_file})")
     warm = None
     if design_file is not None:
         d = read_checked(design_file).design
@@ -88,6 +92,12 @@ def _space(space_file, design_file, sets, bounds):
             text = str(exc)
             text = text[len(key) + 2 :] if text.startswith(f"{key}: ") else text
             raise InputError(f"--bound {item}: {text}") from None
+        if lo > hi:  # as typed, and what a bare number means
+            bare = [x.strip() for x in (lo_s, hi_s) if _is_number(x)]
+            unit = SI_UNIT.get(PARAMETERS[key][0], "1")
+            si = f" (a bare number is SI: {bare[0]} {unit})" if bare and unit != "1" else ""
+            raise InputError(f"--bound {item}: lower bound {lo_s.strip()} exceeds upper bound "
+                             f"{hi_s.strip()}{si}")  # fmt: skip
         try:
             space = space.replace(bounds={key: (lo, hi)}, source=f"--bound {item}")
         except InputError as exc:
@@ -96,6 +106,14 @@ def _space(space_file, design_file, sets, bounds):
                 why = "too close to zero to compute with"
             raise InputError(f"--bound {item}: {why}") from None
     return space, warm
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def _parse(text, dim: str, flag: str) -> float:
@@ -174,7 +192,8 @@ def _stdout_to_stderr(on: bool):
     default=None,
     metavar="FILE.toml|NAME",
     help="Design space: a file, or the name of a shipped space example (`vibro-design "
-    "examples` lists them). Default: design_space, the shipped default space.",
+    "examples` lists them). Default: design_space, the shipped default space (a study's "
+    "space.base names it default, as --space may).",
 )
 @click.option(
     "--bound",
@@ -287,7 +306,9 @@ def optimise_(design_file, sets, as_json, objective, mode, space_file, bounds, m
     if multistart > MAX_MULTISTART:  # a cap on total work: about 0.1 s a start
         raise InputError(f"--multistart {multistart}: at most {MAX_MULTISTART} starts")
     if out_file is not None and not out_file.parent.is_dir():
-        raise InputError(f"--out {out_file}: no such folder {out_file.parent}")
+        where = out_file.parent
+        why = f"{where} is a file, not a folder" if where.exists() else f"no such folder {where}"
+        raise InputError(f"--out {out_file}: {why}")
     if out_file is not None and out_file.suffix.lower() != ".toml":
         raise InputError(f"--out {out_file}: a design file ends in .toml")
     space, warm = _space(space_file, design_file, sets, bounds)

@@ -194,7 +194,9 @@ def _other_mode_note(res, margin: float) -> str:
     r = operating_range(res.design, other, margin)
     if r.feasible:
         return f"{other}: {rpm_str(r.omega_onset)} to {rpm_str(r.omega_max)}"
-    return f"{other}: no operating range (net motion starts above omega_max, {r.limited_by})"
+    from ..range_words import no_range
+
+    return f"{other}: no operating range ({no_range(r, rpm_str)[1]})"
 
 
 def show(res, margin: float) -> None:
@@ -274,9 +276,12 @@ def show(res, margin: float) -> None:
             ("IPOPT status", res.status),
             (
                 "starts (converged, feasible)",
-                f"{s['starts']} ({s['converged_starts']}, "
-                f"{s['feasible_starts']}), {s['runs']} runs",
-            ),  # fmt: skip
+                f"{s['starts']} ({s['converged_starts']}, {s['feasible_starts']})",
+            ),
+            (
+                "runs, walks incl. (converged, feasible)",
+                f"{s['runs']} ({s['converged_runs']}, {s['feasible_runs']})",
+            ),
             ("iterations (best start)", str(s["iterations"])),
             ("variables / constraints", f"{s['n_variables']} / {s['n_constraints']}"),
             ("solve time", f"{res.solve_time_s:.3f} s"),

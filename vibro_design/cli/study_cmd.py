@@ -74,12 +74,12 @@ def study(file, out, executor, workers, address, force, figure, quiet, design_fi
     """
     import sys
 
-    from ..examples import resolve
     from ..study.executors import make_executor
     from ..study.runner import output_folder, run, validate
     from ..study.schema import load_study
+    from .common import example_or_file
 
-    file = resolve(file, "study")  # a bare name: the shipped example of that name
+    file = example_or_file(file, "study")  # a bare name: the shipped example of that name
     st = load_study(file)
     changes = [f"--design {design_file}"] if design_file is not None else []
     changes += [f"--set {s}" for s in sets]

@@ -65,8 +65,10 @@ def _stats(runs, r, t_build: float, seed: int) -> dict:
         "best_start": r.start,
         "starts": len({x.start for x in runs}),
         "runs": len(runs),
-        "converged_starts": sum(x.converged for x in runs),
-        "feasible_starts": sum(x.feasible for x in runs),
+        "converged_starts": len({x.start for x in runs if x.converged}),
+        "feasible_starts": len({x.start for x in runs if x.feasible}),
+        "converged_runs": sum(x.converged for x in runs),  # a start's walk runs too
+        "feasible_runs": sum(x.feasible for x in runs),
         "statuses": [x.status for x in runs],
         "notes": [x.note for x in runs],
         "violation": r.violation,

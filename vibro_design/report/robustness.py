@@ -67,7 +67,7 @@ def _not_checked(d: Design, modes: dict, operating: dict, margin: float) -> dict
     for mode in ("translation", "rotation"):
         if modes.get(mode) is not None or mode in operating:
             continue
-        got = no_range(operating_range(d, mode, margin), fmt.rpm, "ω_max")
+        got = no_range(operating_range(d, mode, margin), fmt.rpm)
         why = got[1] if got is not None else "no commanded speed"
         out[mode] = (
             f"the nominal design has no {mode} operating range with a {fmt.percent(margin)} "

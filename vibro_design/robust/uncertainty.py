@@ -80,10 +80,12 @@ def _tolerance(name: str, text: str, dimension: str) -> Tolerance:
             try:
                 v = float(t)
             except ValueError:
-                unit = " (it has no unit)" if any(c.isalpha() for c in t) else ""
-                raise InputError(
-                    f"{name}: {text!r} is not a number or a percentage{unit}", name
-                ) from None
+                if t[:1] in "0123456789.+-" and any(c.isalpha() for c in t):  # a unit on it
+                    why = (f": {name} is dimensionless: give its tolerance without a unit, a "
+                           "number or a percentage (0.02 or 2%)")  # fmt: skip
+                else:
+                    why = " is not a number or a percentage"
+                raise InputError(f"{name}: {text!r}{why}", name) from None
         else:
             try:
                 v = parse(t, dimension, f"`{name}`")

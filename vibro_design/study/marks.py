@@ -57,7 +57,7 @@ def design_mark(d, delta_omega: float, margin: float, uncertainty: str | None = 
             p = performance(d, mode, delta_omega, margin)
             if mode == "translation":
                 speed, resolution = float(p.speed), float(p.resolution)
-            why = no_range(p.range, fmt.rpm, "ω_max")
+            why = no_range(p.range, fmt.rpm)
             if why is not None:
                 fails[mode] = why[1]
             elif not math.isfinite(float(p.resolution)):

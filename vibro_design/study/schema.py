@@ -409,6 +409,12 @@ def load_study(path: str | Path) -> Study:
     from ..examples import file_label
 
     data = read_toml(p, file_label(path))
+    other = {"plan": ("a path plan", "plan"), "bounds": ("a design space", "optimise --space")}
+    kind = next((k for k in other if k in data), None) if "study" not in data else None
+    if kind is not None:  # another kind of file: what runs it
+        what, run = other[kind]
+        raise InputError(f"{file_label(path)}: {what} (its [{kind}] table), not a study: run it "
+                         f"with `vibro-design {run} {path}`")  # fmt: skip
     try:
         return Study.model_validate(data)
     except ValidationError as exc:
