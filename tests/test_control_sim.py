@@ -239,7 +239,9 @@ def test_open_loop_dc_plan_misses_and_exits_3(tmp_path):
     assert not data["simulation"]["target_met"]
     lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "misses its target beyond the tolerance 5%" in lines[0]
-    p = run("plan", str(f), "--motor", "dc", "--tolerance", "1000%", "--json")
+    # a tolerance of 100 % or more is refused (tests/test_control_review2.py): a run that
+    # misses its target by tens of percent passes a larger one, within (0, 1)
+    p = run("plan", "open_loop_example", "--motor", "ramp", "--tolerance", "30%", "--json")
     assert p.returncode == 0, p.stderr
 
 

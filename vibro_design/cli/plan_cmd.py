@@ -38,8 +38,9 @@ SLIDING = "the platform still slides at the end of the run: its final pose is re
     "out_dir",
     type=click.Path(path_type=Path),  # a file in its place refused by _check_out, one line
     default=None,
-    help="Write schedule.csv, schedule.json, trajectory.csv, summary.json and fig8.png into "
-    "this folder (made if missing; its parent must exist; not a study's results folder).",
+    help="Write schedule.csv, schedule.json and summary.json into this folder, and with the "
+    "simulation (not with --no-simulate) trajectory.csv and fig8.png; the folder and its "
+    "missing parents are made (not a study's results folder).",
 )
 @click.option(
     "--motor",
@@ -56,7 +57,11 @@ SLIDING = "the platform still slides at the end of the run: its final pose is re
 @margin_option(
     None, "Override the plan's margin of the operating range (omega_max = (1 - margin) limit)."
 )
-@click.option("--no-simulate", is_flag=True, help="Only build the schedule.")
+@click.option(
+    "--no-simulate",
+    is_flag=True,
+    help="Only build the schedule (--out writes schedule.csv, schedule.json and summary.json).",
+)
 @click.option(
     "--tolerance",
     default=str(TOLERANCE),
@@ -64,7 +69,7 @@ SLIDING = "the platform still slides at the end of the run: its final pose is re
     metavar="FRACTION",
     help="Largest final pose error, relative to the length of the plan's path and to its "
     "total rotation (without rotation: the yaw's shift of the supports, relative to the "
-    "path); 0.05 or 5%. Beyond it the run warns and exits with status 3.",
+    "path); a fraction in (0, 1), 0.05 or 5%. Beyond it the run warns and exits with status 3.",
 )
 @speed_control_options()
 def plan(
@@ -101,19 +106,20 @@ def plan(
 
     if out_dir is not None:
         _check_out(out_dir)
-    from ..examples import resolve
+    from ..examples import file_label, resolve
 
     try:  # a bare name: the shipped example of that name
         plan_file = resolve(plan_file, "plan")
     except InputError as exc:  # every message about the plan file starts "plan file ..."
         raise InputError(f"plan file {exc}") from None
     p = load_plan(plan_file)
+    label = file_label(plan_file, "plan")  # a shipped example by its name, not its path
     if margin is not None:
         p = p.model_copy(update={"plan": p.plan.model_copy(update={"margin": margin})})
     motor = motor or p.simulation.motor
     closed = (speed_control or p.simulation.speed_control) == "pi"
     warn_unused_loop_options(closed)
-    here = f"plan file {plan_file}: simulation"  # a setting the command line left to the file
+    here = f"{label}: simulation"  # a setting the command line left to the file
     if closed and motor != "dc":
         what = "--speed-control pi" if speed_control else f'{here}.speed_control = "pi"'
         raise InputError(f"{what}: controls DC motors; use it with --motor dc")
@@ -128,11 +134,11 @@ def plan(
     try:
         sched = build_schedule(d, p)
     except InputError as exc:
-        raise InputError(f"plan file {plan_file}: {exc}") from None
+        raise InputError(f"{label}: {exc}") from None
     steps = sum(c.steps for c in sched.commands)
     if steps > MAX_STEPS:  # a cap on total work: one motor revolution a step
         raise InputError(
-            f"plan file {plan_file}: {steps} steps in all: at most {MAX_STEPS} in one plan "
+            f"{label}: {steps} steps in all: at most {MAX_STEPS} in one plan "
             "(split it, or take larger steps)"
         )
     out = {"schedule": sched.summary(), "commands": sched.records()}
@@ -171,9 +177,9 @@ def plan(
     if as_json:
         emit_json(out)
     else:
-        _print(sched, run, out.get("files"), p.plan.delta_omega)
+        _print(sched, run, sorted(files), out_dir, p.plan.delta_omega)
     given = "delta_omega" in p.plan.model_fields_set  # else the default, said so
-    source = f"plan file {plan_file}: plan.delta_omega" + ("" if given else ", by default")
+    source = f"{label}: plan.delta_omega" + ("" if given else ", by default")
     not_held = (
         run is not None
         and bool(run.speed_control)
@@ -186,6 +192,8 @@ def plan(
             + _error_words(run.schedule, run.error, tol)
             + ("" if run.at_rest else f"; {SLIDING}")
         )
+        for note in run.notes:  # why the run may have missed (closed loop: a slow brake)
+            warn(note)
     elif run is not None and not run.at_rest:
         warn(SLIDING)
     if run is not None and (not_held or not out["simulation"]["target_met"]):
@@ -193,13 +201,19 @@ def plan(
 
 
 def _tolerance(text) -> float:
-    """--tolerance: a fraction (0.05) or a percentage (5%), > 0."""
+    """--tolerance: a fraction (0.05) or a percentage (5%), in (0, 1): a relative error of
+    the path or the rotation of 100 % or more is no target met. A bare number from 1 to 100
+    is hinted as the percentage it likely means (as --margin's)."""
     from ..errors import InputError
     from .common import parse_fraction
 
     v = parse_fraction(text, "--tolerance")
-    if not v > 0:
-        raise InputError(f"--tolerance {text!r}: must be > 0")
+    if not 0.0 < v < 1.0:
+        hint = ""
+        if "%" not in str(text) and 1.0 <= v < 100.0:  # a percentage without its sign
+            hint = f" (a fraction: {v:g} % is {v / 100:g} or {v:g}%)"
+        rule = "(0%, 100%)" if "%" in str(text) else "(0, 1)"  # in the form typed
+        raise InputError(f"--tolerance {text}: must lie in {rule}{hint}")
     return v
 
 
@@ -384,19 +398,40 @@ def _outputs(sched, run, out) -> dict:
     )
     if run is not None:
         from ..control.figure import plot_plan
+        from ..simulate.result import units_comment
 
         cols = [
             c
             for c in ("t", "x", "y", "psi", "omega_D", "omega_E", "omega_F")
             if c in run.trace.columns
-        ]
-        files["trajectory.csv"] = stamp + run.trace[cols].to_csv(index=False)
+        ]  # the simulator's trace columns, their units said as `simulate --out` says them
+        body = run.trace[cols].to_csv(index=False)
+        files["trajectory.csv"] = stamp + units_comment(cols) + body
         files["fig8.png"] = plot_plan(run)
     files["summary.json"] = json.dumps(_clean({**prov, **out}), indent=2) + "\n"
     return files
 
 
-def _print(sched, run, files, delta_omega: float) -> None:
+def _run_time(sched, run) -> str:
+    """The time the run took in words: the schedule's, or what the motor model added to it
+    (the spin-up pre-roll and spin-down of ramped motors, the closed loop's spin-up and
+    braking, the platform coming to rest)."""
+    total = run.bounds[-1] - run.bounds[0]
+    extra = total - sched.duration
+    if extra <= 1e-9 * max(total, sched.duration):
+        return "the run took as long"
+    if run.reference is not None:  # the closed loop's reference (:mod:`..control.closed_loop`)
+        why = "each command's spin-up, settling and braking, run by the closed loop"
+    elif run.motor == "ramp" and run.compensated:
+        why = "each command's spin-up pre-roll before its first step and spin-down after its last"
+    elif run.motor == "ramp":
+        why = "each command's spin-down after its motor-on time"
+    else:
+        why = "the platform coming to rest after the last command"
+    return f"the run took {fmt.duration(total)}, {fmt.duration(extra)} more: {why}"
+
+
+def _print(sched, run, files, out_dir, delta_omega: float) -> None:
     rows = []
     for c in sched.commands:
         if c.mode == "translation":
@@ -412,6 +447,8 @@ def _print(sched, run, files, delta_omega: float) -> None:
                 f"{what}: {c.omega_rpm:.2f} rpm for {fmt.duration(c.duration)}",
             )
         )
+    took = f"{fmt.duration(sched.duration)} scheduled (commands and pauses)"
+    rows.append(("duration", took if run is None else f"{took}; {_run_time(sched, run)}"))
     tx, ty, tpsi = sched.target
     rows.append(("target pose", f"x {_length(tx)}, y {_length(ty)}, psi {_angle(tpsi)}"))
     notes = list(sched.notes)
@@ -436,11 +473,12 @@ def _print(sched, run, files, delta_omega: float) -> None:
             rows.append(
                 (
                     f"  command {a['index']}",
-                    f"achieved {got} of {want} ({fmt.signed_percent(a['rel_error'])})",
+                    f"achieved {got} of {want} ({fmt.signed_percent(a['rel_error'])}) in "
+                    + fmt.duration(a["duration_s"]),
                 )
             )
         if run.speed_control:
             rows += [*loop_rows(run.speed_control), held_row(run.speed_control, delta_omega)]
-    if files:
-        notes.append("wrote " + ", ".join(files))
+    if files:  # the folder once, then the names: each line fits 80 columns
+        notes += [f"wrote into {out_dir}:", "  " + ", ".join(files)]
     table(f"plan: {sched.name or 'unnamed'}", rows, notes)

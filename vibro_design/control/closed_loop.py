@@ -14,15 +14,24 @@ reference for a command schedule, phase-aligned as :mod:`.compensate` does for r
    another angle waits first (and settles as much shorter); all reach full speed at the
    same time, a sample instant of the controller (a ramp ending within a held sample would
    leave the shafts behind for the first revolution of the hold).
-2. *Hold* for exactly ``steps`` revolutions at the command's speed.
-3. *Brake* to rest over whole revolutions (the fewest within ``headroom`` of the motor's
-   braking acceleration; one at the paper's speeds), so that the masses come to rest
-   hanging at theta = 0 as they started: a mass left at another angle shifts the static
-   load between the supports, and the next translation turns (6 % of a 1 mrad rotation on
-   the paper's plan). The speed falls by 11 % before the forward slip window opens
-   (theta1 ~ 76 deg) and below the slip speed before its slip could start: no slip is
-   lost or added (checked with ideal motors following the reference,
-   tests/test_control_sim.py).
+2. *Hold* at the command's speed for its ``steps`` revolutions and until their last reverse
+   slip has ended (:func:`.schedule.slip_end`: at a low friction that slip runs past the
+   revolution, theta3 > 2 pi), to the next sample instant: the brake starts in the stick
+   that follows, as the open-loop commands stop (:mod:`.schedule`). Braking at 2 pi steps
+   in that slip, over a whole revolution, left the speed above the onset of slip when the
+   next forward slip opened: a forward slip without its reverse one was added (+109 % per
+   translation at mu = 0.15).
+3. *Brake* to rest in two ramps (:func:`_brake`): at ``headroom`` of the motor's braking
+   acceleration to the settling speed, below the onset of slip (the paper's translation:
+   39 deg of rotation, of the 76 deg stick after the last slip; at mu = 0.15, 23 of 29
+   deg), then to rest over the fewest radians within
+   that acceleration that leave the masses hanging at theta = 0 as they started: a mass
+   left at another angle shifts the static load between the supports, and the next
+   translation turns (6 % of a 1 mrad rotation on the paper's plan). The forward slip
+   starts later at a lower speed, so no slip is lost or added (checked with ideal motors
+   following the reference, tests/test_control_sim.py, tests/test_control_review2.py).
+   When the first ramp does not fit in the stick (a stick shorter still, nearer the
+   continuous cycle) the run says so in words (:attr:`.run.PlanRun.notes`).
 4. The command's pause, motors off.
 
 Motors inactive in a command stay where they are (the reference holds their angle; the
@@ -69,6 +78,36 @@ def _spin_up(s, theta, w, w_p, up, settle):
     return knots, T
 
 
+def _brake(a0, w, w_p, down):
+    """Speed knots [(tau [s], |omega| [rad/s])] of a brake from w to rest, from tau = 0.
+
+    First at ``down`` to the settling speed w_p (below the onset of slip: the platform does
+    not move there), then linearly to rest over the fewest radians within ``down`` that
+    leave the masses hanging at theta = 0: the brake starts a0 [rad] past it, so the two
+    ramps turn the shafts by a multiple of 2 pi minus a0 (mod 2 pi).
+    """
+    t1 = (w - w_p) / down
+    a1 = 0.5 * (w + w_p) * t1
+    a_min = 0.5 * w_p * w_p / down
+    a3 = a_min + float(np.mod(-(a0 + a1 + a_min), TWO_PI))
+    return [(0.0, w), (t1, w_p), (t1 + 2.0 * a3 / w_p, 0.0)]
+
+
+def _brake_too_slow(c, fast, room, w_sl, down, headroom) -> str:
+    """In words: command ``c``'s brake is still above the onset of slip when the next
+    forward slip may start (``fast`` > ``room`` [rad])."""
+    from ..units import rpm
+
+    return (
+        f"command {c.index}: the closed loop's brake ({down:.4g} rad/s², "
+        f"{100 * headroom:.0f} % of what the motor gives) takes {math.degrees(fast):.1f}° of "
+        f"rotation to fall below the onset of slip ({rpm(w_sl):.1f} rpm), more than the "
+        f"{math.degrees(max(room, 0.0)):.1f}° stick after the last reverse slip: the braking "
+        "may add a slip, and the command move further than planned (the stick is shorter at "
+        "a lower friction)"
+    )
+
+
 def _speed(knots, s, tau):
     """Signed speeds (D, E, F) at tau [s] of the per-motor knots (linear in between)."""
     out = []
@@ -94,15 +133,19 @@ def reference_segments(d, schedule, motor, ctrl):
         Ideal-motor segments (speeds and linear ramps, angles continuous).
     bounds : list of float
         Start time of each command and the end of the last one [s].
+    notes : list of str
+        Per command whose first brake ramp does not fall below the onset of slip within
+        the stick after its last reverse slip, why its braking may add a slip, in words.
     """
     from ..limits import omega_sl_min
     from ..simulate import Segment
+    from .schedule import slip_end, stick_end
 
     J = motor.inertia(d)
     mgr = d.m * d.g * d.r
     ts = 1.0 / ctrl.sample_rate
     theta = np.zeros(3)
-    segs, bounds, t = [], [0.0], 0.0
+    segs, bounds, notes, t = [], [0.0], [], 0.0
     zero = (0.0, 0.0, 0.0)
     w_sl = {m: omega_sl_min(d, m) for m in {c.mode for c in schedule.commands}}
     for c in schedule.commands:
@@ -128,18 +171,28 @@ def reference_segments(d, schedule, motor, ctrl):
                         continuous=True,
                     )
                 )
-        hold = c.steps * TWO_PI / w
+        # the hold: the steps' whole revolutions and the rest of the last reverse slip (at a
+        # low friction it runs past the revolution); the brake starts in the stick after it,
+        # at a sample instant (the hold starts at one): a brake starting within a held
+        # sample would slow the shafts before the slip has ended
+        hold = math.ceil(slip_end(c.steps, w, c.theta3) / ts - 1e-9) * ts
         w3 = tuple(float(v) for v in s * w)
         # the command's hold carries its mode: the loop's figures are measured there
         direction = 0.0 if c.mode == "rotation" else float(c.body_direction_deg)
         segs.append(
             Segment(duration=hold, omega=w3, continuous=True, mode=c.mode, direction=direction)
         )
-        # brake over whole revolutions (the masses come to rest hanging at theta = 0, where
-        # the next command's spin-up starts): the fewest within the braking acceleration
-        turns = max(1, math.ceil(w * w / (2.0 * down) / TWO_PI - 1e-9))
-        t_down = 2.0 * turns * TWO_PI / w
-        segs.append(Segment(duration=t_down, omega=w3, omega_end=zero, continuous=True))
+        brake = _brake(w * hold, w, w_p, down)
+        for (a, v0), (b, v1) in zip(brake[:-1], brake[1:]):
+            segs.append(
+                Segment(
+                    duration=b - a,
+                    omega=tuple(float(v) for v in s * v0),
+                    omega_end=tuple(float(v) for v in s * v1),
+                    continuous=True,
+                )
+            )
+        t_down = brake[-1][0]
         if c.pause > 0:
             segs.append(Segment(duration=c.pause, omega=zero, continuous=True))
         spin = np.array(
@@ -148,10 +201,15 @@ def reference_segments(d, schedule, motor, ctrl):
                 for k in knots
             ]
         )
-        theta = theta + s * (spin + c.steps * TWO_PI + 0.5 * w * t_down)
+        turn = np.trapezoid([v for _, v in brake], [a for a, _ in brake])
+        theta = theta + s * (spin + w * hold + turn)
         t += T + hold + t_down + c.pause
         bounds.append(t)
-    return segs, bounds
+        fast = (w * w - w_sl[c.mode] ** 2) / (2.0 * down)  # the angle to fall below the onset
+        room = w * (stick_end(c.steps, w, c.theta1) - hold)  # the stick after the last slip
+        if fast > room:
+            notes.append(_brake_too_slow(c, fast, room, w_sl[c.mode], down, ctrl.headroom))
+    return segs, bounds, notes
 
 
 def reference_knots(segments) -> tuple[np.ndarray, np.ndarray]:
@@ -198,7 +256,7 @@ def run_closed_loop(d, schedule, ctrl, dc_motor=None, ideal: bool = False, **opt
     from .run import finish
 
     m = dc_motor or identify_table1(m=d.m, g=d.g)
-    segs, bounds = reference_segments(d, schedule, m, ctrl)
+    segs, bounds, notes = reference_segments(d, schedule, m, ctrl)
     if ideal:
         res = simulate(d, segs, pose0=schedule.start, **options)
     else:
@@ -208,4 +266,5 @@ def run_closed_loop(d, schedule, ctrl, dc_motor=None, ideal: bool = False, **opt
     run.speed_control = None if ideal else res.control
     run.reference = reference_knots(segs)
     run.compensated = True
+    run.notes = notes
     return run

@@ -272,9 +272,15 @@ def parse_plan(data: dict, source: str = "plan") -> Plan:
 
 
 def load_plan(path: str | Path) -> Plan:
-    """Read and validate a plan file (TOML)."""
+    """Read and validate a plan file (TOML).
+
+    Every message about the file starts with its name: ``example plan NAME`` for a shipped
+    example, ``plan file PATH`` for any other (:func:`vibro_design.examples.file_label`).
+    """
+    from ..examples import file_label
+
     path = Path(path)
-    source = f"plan file {path}"  # every message about the file starts so
+    source = file_label(path, "plan")
     return parse_plan(read_toml(path, source), source)
 
 

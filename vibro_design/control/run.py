@@ -48,6 +48,9 @@ class PlanRun:
     at_rest : bool
         The run ends with the platform at rest (:func:`at_rest`): the final pose is where it
         stays, not a point of a slip.
+    notes : list of str
+        What the run could not do as planned, in words (closed loop: a brake too slow to
+        fall below the onset of slip within the stick, :func:`.closed_loop.reference_segments`).
     """
 
     schedule: Schedule
@@ -63,6 +66,7 @@ class PlanRun:
     speed_control: dict | None = None
     reference: tuple | None = None
     at_rest: bool = True
+    notes: list[str] = field(default_factory=list)
 
     @property
     def durations(self) -> list[float]:
@@ -78,6 +82,7 @@ class PlanRun:
             "speed_control": self.speed_control,
             "final_pose": dict(zip(("x_m", "y_m", "psi_rad"), self.pose)),
             "at_rest": self.at_rest,
+            "notes": list(self.notes),
             "target_pose": dict(zip(("x_m", "y_m", "psi_rad"), self.schedule.target)),
             "pose_error": self.error,
             "commands": self.achieved,
@@ -208,11 +213,13 @@ def achieved_per_command(schedule: Schedule, trace, bounds) -> list[dict]:
         Per command, with the unit of its mode in the keys (``u`` = ``m`` for a
         translation, ``rad`` for a rotation): ``commanded_u`` (steps x step),
         ``achieved_u``, ``per_step_u`` (achieved / steps), ``rel_error`` ((achieved -
-        commanded) / commanded: > 0 an overshoot, whatever the sense) and the achieved
-        ``dx_m, dy_m, dpsi_rad``. Signs: a translation is measured along its own world
-        direction (commanded > 0; achieved < 0 when the platform went backwards), a rotation
-        as psi is, anticlockwise positive (the plan file's ``angle``, ``dpsi_rad``): a
-        clockwise command's commanded and achieved are < 0.
+        commanded) / commanded: > 0 an overshoot, whatever the sense), ``duration_s`` (the
+        time the command took in the run, between its bounds [s]: its transients and pause
+        included) and the achieved ``dx_m, dy_m, dpsi_rad``. Signs: a translation is
+        measured along its own world direction (commanded > 0; achieved < 0 when the
+        platform went backwards), a rotation as psi is, anticlockwise positive (the plan
+        file's ``angle``, ``dpsi_rad``): a clockwise command's commanded and achieved are
+        < 0.
     """
     P = pose_at(trace, bounds)
     out = []
@@ -237,6 +244,7 @@ def achieved_per_command(schedule: Schedule, trace, bounds) -> list[dict]:
                 f"achieved_{u}": achieved,
                 f"per_step_{u}": achieved / c.steps,
                 "rel_error": (achieved - commanded) / commanded,
+                "duration_s": float(bounds[k + 1] - bounds[k]),
                 "dx_m": float(dp[0]),
                 "dy_m": float(dp[1]),
                 "dpsi_rad": float(dp[2]),

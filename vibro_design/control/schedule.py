@@ -50,16 +50,26 @@ def step_end(j: int, omega: float, theta1: float, theta3: float) -> float:
         revolution [rad] (:attr:`vibro_design.phases.Cycle.theta1`, ``theta3``;
         theta3 <= theta1 + 2 pi). NaN (not known): whole revolutions.
     """
-    stop = (theta3 + theta1 + TWO_PI) / 2.0 if theta3 > TWO_PI else TWO_PI
-    return (TWO_PI * (j - 1) + stop) / omega
+    if theta3 > TWO_PI:  # mid-stick, between the slip's end and the next forward slip
+        return 0.5 * (slip_end(j, omega, theta3) + stick_end(j, omega, theta1))
+    return slip_end(j, omega, theta3)
 
 
 def slip_end(j: int, omega: float, theta3: float) -> float:
     """Time from a command's start at which revolution ``j`` is over and its reverse slip has
     ended [s]: (2 pi (j - 1) + max(theta3, 2 pi)) / omega (theta3 NaN: 2 pi j / omega); the
-    start of the stick in which a spin-down may begin (:func:`.compensate.ramp_segments`)."""
+    start of the stick in which a spin-down may begin (:func:`.compensate.ramp_segments`,
+    :func:`.closed_loop.reference_segments`)."""
     last = theta3 if theta3 > TWO_PI else TWO_PI
     return (TWO_PI * (j - 1) + last) / omega
+
+
+def stick_end(j: int, omega: float, theta1: float) -> float:
+    """Time from a command's start at which the stick after step ``j`` ends at full speed
+    [s]: the forward slip of revolution j + 1 starts, (2 pi j + theta1) / omega. A spin-down
+    that begins after :func:`slip_end` adds no slip when the speed has fallen below the onset
+    of slip by then (the forward slip starts later at a lower speed)."""
+    return (TWO_PI * j + theta1) / omega
 
 
 def command_duration(steps: int, omega: float, theta1: float, theta3: float) -> float:
@@ -84,7 +94,7 @@ class Command:
         (NaN for a rotation).
     direction_deg : int
         The motor pattern's direction, 0, 120 or 240 [deg] (the paper's Fig. 4); a rotation's
-        record carries null.
+        record carries null for it and for ``body_direction_deg``.
     reverse : bool
         Reversed senses (body direction + 180 deg; clockwise rotation).
     senses : tuple of int
@@ -156,15 +166,17 @@ class Command:
         return tuple(float(s * self.omega) for s in self.senses)
 
     def record(self) -> dict:
-        """Flat SI record for CSV / JSON."""
-        u = "m" if self.mode == "translation" else "rad"
+        """Flat SI record for CSV / JSON (a rotation's directions None: null, empty in CSV)."""
+        translation = self.mode == "translation"
+        u = "m" if translation else "rad"
         return {
             "index": self.index,
             "segment": self.segment,
             "mode": self.mode,
-            "body_direction_deg": self.body_direction_deg,
-            # a rotation has no direction: null, not the 0 of the translation pattern
-            "direction_deg": self.direction_deg if self.mode == "translation" else None,
+            # a rotation has no direction: null (empty in CSV), not NaN nor the 0 of the
+            # translation pattern
+            "body_direction_deg": self.body_direction_deg if translation else None,
+            "direction_deg": self.direction_deg if translation else None,
             "reverse": self.reverse,
             "motors": self.motors,
             "sense_D": self.senses[0],

@@ -153,11 +153,45 @@ class SimResult:
         return out
 
 
+#: the SI unit of a trace column (:func:`build_trace`), by its name or its name's prefix
+#: (a motor's or a support's letter after it); booleans and the phase's kind in words
+TRACE_UNITS = {
+    "t": "s",
+    "x": "m",
+    "y": "m",
+    "psi": "rad",
+    "vx": "m/s",
+    "vy": "m/s",
+    "psi_dot": "rad/s",
+    "theta_": "rad",
+    "omega_": "rad/s",
+    "N_": "N",
+    "Fx_": "N",
+    "Fy_": "N",
+    "slip_": "True/False",
+    "phase": "stick/slip/glide",
+}
+
+
+def units_comment(columns) -> str:
+    """The CSV comment line that gives each trace column's unit, e.g. ``# units (SI): t [s],
+    x [m], ...`` (``-`` for a column it does not know); a reader that skips ``#`` lines
+    (``comment="#"``) skips it with the provenance lines."""
+
+    def unit(c):
+        if c in TRACE_UNITS:
+            return TRACE_UNITS[c]
+        return next((u for k, u in TRACE_UNITS.items() if k.endswith("_") and c.startswith(k)), "-")
+
+    return "# units (SI): " + ", ".join(f"{c} [{unit(c)}]" for c in columns) + "\n"
+
+
 def write_trace(df, path, design: str | None = None) -> Path:
     """Write a DataFrame to CSV or Parquet by the file suffix, atomically (tmp + replace).
 
-    CSV starts with the provenance comment lines (read it back with ``comment="#"``);
-    Parquet carries the provenance record as JSON in the schema metadata (``provenance``).
+    CSV starts with the provenance comment lines and one giving each column's SI unit
+    (:func:`units_comment`; read it back with ``comment="#"``); Parquet carries the
+    provenance record as JSON in the schema metadata (``provenance``).
     """
     from .. import provenance
 
@@ -171,7 +205,7 @@ def write_trace(df, path, design: str | None = None) -> Path:
     if not parent.is_dir():
         raise InputError(f"out {path}: no such directory {parent}", "out")
     if suffix == ".csv":
-        stamp = provenance.comment_lines(design)
+        stamp = provenance.comment_lines(design) + units_comment(df.columns)
 
         def csv(tmp):
             with open(tmp, "w", newline="") as fh:
