@@ -329,7 +329,7 @@ def test_the_default_rule_limits_the_crossover_by_the_phase_margin():
 
     c = SpeedControl().resolved(MOTOR, J)
     wc0 = 2 * math.pi * 2000 / 40
-    assert c.kp == wc0 * MOTOR.R * J / MOTOR.k and c.ki == c.kp * wc0 / 4
+    assert c.kp == pytest.approx(wc0 * MOTOR.R * J / MOTOR.k, rel=1e-15) and c.ki == c.kp * wc0 / 4
     assert c.k_phase == wc0 / 6 and c.scheduled
     assert c.lag_limited_below() == pytest.approx(2000 * RPM, rel=1e-12)
     w = np.array([500, 1000, 1390, 1999, 2001, 2250, 2500]) * RPM

@@ -176,6 +176,20 @@ def frequency_text(x: float, sep: str = "") -> str:
     return f"{x / FREQUENCY_UNITS[unit]:g}{sep}{unit}"
 
 
+#: time unit -> factor to s, for a time's text (:func:`time_text`; :func:`parse` reads it
+#: back as typed, ``us`` for µs)
+TIME_UNITS = {u: f for u, (d, f) in UNITS.items() if d == "time" and u != "µs"}
+
+
+def time_text(x: float, sep: str = "", micro: str = "µ", digits: int = 6) -> str:
+    """A time [s] in its largest unit of at least 1 (as :func:`frequency_text` a frequency):
+    1e-9 -> ``"1ns"``, 1e-3 -> ``"1ms"``, 1.0 -> ``"1s"``; ``sep`` between number and unit,
+    ``micro`` the spelling of µ (``"u"``: as typed), ``digits`` significant digits at most."""
+    big = [u for u, f in TIME_UNITS.items() if abs(x) >= f]
+    unit = max(big, key=TIME_UNITS.get) if big else "ns"
+    return f"{x / TIME_UNITS[unit]:.{digits}g}{sep}{unit.replace('u', micro)}"
+
+
 def _dimensionless(text: str, name: str) -> float:
     """A bare number or a fraction ``p/q`` (``"1/6"``)."""
     frac = _FRACTION.match(text)

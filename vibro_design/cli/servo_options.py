@@ -1,6 +1,9 @@
 """Command-line options of the closed-loop motor drive (``simulate``, ``plan``, ``tune``),
 the table rows of its figures, and the verdict whether it held the speed to the precision
-delta_omega (:func:`held_row`, :func:`warn_speed_not_held`)."""
+delta_omega (:func:`held_row`, :func:`warn_speed_not_held`): only as a closed loop, its
+feedback running on the steady hold (``feedback_closed`` of the figures); a sensor that
+cannot measure the commanded speed at all is refused before the run
+(:func:`check_sensor_speed`)."""
 
 from __future__ import annotations
 
@@ -26,17 +29,19 @@ def parse_rate(text, name: str = "--sample-rate") -> float:
 def sensor_help() -> str:
     """The help of --sensor, its defaults from :class:`~vibro_design.simulate.sensor.Encoder`
     and :class:`~vibro_design.simulate.sensor.BackEMF` (imported when the help is shown)."""
-    from ..simulate.sensor import FORMS, BackEMF, Encoder
-    from ..units import frequency_text
+    from ..simulate.sensor import FORMS, RESOLVE_FRACTION, BackEMF, Encoder
+    from ..units import frequency_text, time_text
 
     enc, bemf = Encoder(), BackEMF()
-    jitter = f"{enc.jitter * 1e6:g}us" if enc.jitter else "none"
+    jitter = time_text(enc.jitter, "", "u") if enc.jitter else "none"
     noise = f"{bemf.noise:g}" if bemf.noise else "none"
     return (
         f"{FORMS}. T: each encoder edge's RMS timing noise [s], e.g. 1us (default "
         f"{jitter}); F: the clock [Hz] of the timer that time-stamps the edges, e.g. 10MHz "
         f"or 500kHz (default {frequency_text(enc.clock_hz)}); W: the back-EMF estimate's RMS "
-        f"noise [rad/s] (default {noise})."
+        f"noise [rad/s] (default {noise}). Each option once. An encoder's clock period and "
+        f"jitter must each be at most {RESOLVE_FRACTION:g} of its edge interval "
+        "2π/(COUNTS·ω) at the commanded speed (else refused)."
     )
 
 
@@ -166,20 +171,39 @@ def build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed,
     --model-error quotes the text as typed (``--model-error 200%``), not its SI value."""
     from ..errors import InputError
     from ..simulate.control import SpeedControl
+    from .common import as_typed
 
     me = parse_fraction(model_error, "--model-error")
     if not abs(me) < 0.5:
         raise InputError(f"--model-error {model_error}: must lie in (-50%, 50%), i.e. (-0.5, 0.5)")
-    return SpeedControl(
-        kp=kp,
-        ki=ki,
-        k_phase=k_phase,
-        sample_rate=parse_rate(sample_rate),
-        sensor=_sensor(sensor),
-        feedforward=feedforward,
-        seed=seed,
-        model_error=me,
-    )
+    try:
+        return SpeedControl(
+            kp=kp,
+            ki=ki,
+            k_phase=k_phase,
+            sample_rate=parse_rate(sample_rate),
+            sensor=_sensor(sensor),
+            feedforward=feedforward,
+            seed=seed,
+            model_error=me,
+        )
+    except InputError as exc:  # the rate said as typed (2000000000, not its SI value)
+        if getattr(exc, "param", None) == "sample_rate":
+            raise as_typed(exc, "--sample-rate", sample_rate) from None
+        raise
+
+
+def check_sensor_speed(ctrl, sensor: str, omega: float) -> None:
+    """Refuse (one line, exit 2) a --sensor that cannot measure the commanded speed omega
+    [rad/s] (:meth:`~vibro_design.simulate.control.SpeedControl.check_sensor`: an encoder
+    whose clock period or jitter is not well below its edge interval there), said of the
+    text as typed."""
+    from ..errors import InputError
+
+    try:
+        ctrl.check_sensor(omega)
+    except InputError as exc:
+        raise InputError(f"--sensor {sensor}: {str(exc).split(': ', 1)[-1]}") from None
 
 
 def _sensor(text: str):
@@ -230,6 +254,7 @@ def loop_rows(fig: dict) -> list[tuple[str, str]]:
             "phase error between motors",
             f"largest {deg(fig['phase_error_max_rad'])}, RMS {deg(fig['phase_error_rms_rad'])}",
         ),
+        ("feedback (steady samples)", _feedback_text(fig)),
         (
             "voltage (all motors)",
             f"{fmt.fixed(fig.get('voltage_min_V', math.nan), 3)} to "
@@ -237,6 +262,49 @@ def loop_rows(fig: dict) -> list[tuple[str, str]]:
             f"{fig.get('saturated_fraction', 0.0):.1%} of the samples",
         ),
     ]
+
+
+def _feedback_text(fig: dict) -> str:
+    """How much of the steady hold the feedback ran on, in words (``feedback_fraction``)."""
+    from .. import fmt
+
+    fb = fig.get("feedback_fraction")
+    if fmt.missing(fb):
+        return "— (no steady hold)"
+    share = fmt.fixed(fb, 1, "%", 100.0)
+    if fig.get("feedback_closed"):
+        return f"the speed estimate fed the loop at {share} of them"
+    return (
+        f"NOT closed: the speed estimate fed the loop at only {share} of them (the drive ran "
+        "on its feed-forward)"
+    )
+
+
+def _open_words(fig: dict) -> str:
+    """The verdict's words for a loop that kept within the precision but whose feedback did
+    not run (``feedback_closed`` false): the share of the steady samples it ran on and what
+    that means."""
+    from .. import fmt
+    from ..simulate.loopfigures import FEEDBACK_MIN
+
+    fb = fig.get("feedback_fraction")
+    share = fmt.fixed(fb, 1, "%", 100.0)
+    return (
+        f"the feedback ran on only {share} of the steady samples (a closed loop runs on "
+        f"{fmt.fixed(FEEDBACK_MIN, 0, '%', 100.0)} at least): the sensor's speed estimate was "
+        f"{'never' if fb == 0 else 'seldom'} valid and the drive ran on its feed-forward, so "
+        "the small speed error "
+        f"({_steady_error(fig)}) is the motor model's, not the loop's"
+    )
+
+
+def _open_loop(fig: dict, delta_omega: float) -> bool:
+    """Whether the speed is within ``delta_omega`` [rad/s] but not by the loop: its feedback
+    did not run (``feedback_closed`` false; an error above it is the verdict's own)."""
+    from ..simulate.loopfigures import speed_held
+
+    err = fig.get("speed_error_max_rad_s", math.nan)
+    return speed_held(fig, delta_omega) is False and err <= delta_omega
 
 
 def _precision(delta_omega: float) -> str:
@@ -258,6 +326,8 @@ def held_row(fig: dict, delta_omega: float) -> tuple[str, str]:
     label = "speed held (to delta_omega)"
     if held is None:
         return label, "— (no steady hold)"
+    if _open_loop(fig, delta_omega):
+        return label, f"NO (not a closed loop): {_open_words(fig)}"
     err = _steady_error(fig)
     if held:
         return label, f"yes: largest steady error {err}, within {_precision(delta_omega)}"
@@ -275,22 +345,52 @@ def _steady_error(fig: dict) -> str:
 def warn_speed_not_held(fig: dict, delta_omega: float, source: str = "--delta-omega") -> bool:
     """Warn (one line) when the loop did not hold the speed to the precision
     ``delta_omega`` [rad/s] (:func:`~vibro_design.simulate.loopfigures.speed_held`), given
-    by ``source`` (an option, or a plan file's key); whether it warned (the command then
-    exits with status 3)."""
+    by ``source`` (an option, or a plan file's key), or kept within it with its feedback not
+    running (no closed loop: the sensor's estimate seldom valid); whether it warned (the
+    command then exits with status 3)."""
     from .. import fmt
     from ..simulate.loopfigures import speed_held
 
     if speed_held(fig, delta_omega) is not False:
         return False
+    if _open_loop(fig, delta_omega):
+        warn(
+            f"the speed loop did not close: {_open_words(fig)}; the run is no test of the "
+            "loop (a sensor that measures the commanded speed: a faster encoder clock, less "
+            "jitter, less back-EMF noise)"
+        )
+        return True
     err = _steady_error(fig)
     rel = fmt.fixed(fig.get("speed_error_max"), 3, "%", 100.0)
+    fb = ""
+    if fig.get("feedback_closed") is False:  # the sensor's estimate seldom valid as well
+        share = fmt.fixed(fig.get("feedback_fraction"), 1, "%", 100.0)
+        fb = f" (its feedback ran on only {share} of the steady samples: the estimate seldom valid)"
     warn(
         f"the speed loop does not hold the speed: its largest steady speed error, {err}"
         + ("" if rel == "—" else f" ({rel})")
-        + ", is above the speed-control "
+        + f"{fb}, is above the speed-control "
         f"precision delta_omega = {_precision(delta_omega)} ({source}, the precision the "
         "design's resolution assumes); the motion is not that of the commanded speed (a "
         "finer --sensor, or gains from `vibro-design tune`, may hold it)"
+    )
+    return True
+
+
+def warn_not_judged(fig: dict, option: str = "--duration") -> bool:
+    """Warn (one line) when a run had no steady hold to judge the loop by (the figures'
+    ``judged_after_s``: it ended within the revolution after its ramp), with the shortest
+    ``option`` that would be judged; whether it warned."""
+    from .. import fmt
+
+    after = fig.get("judged_after_s")
+    if fmt.missing(after):
+        return False
+    shortest = math.ceil(after * 1e4 - 1e-6) / 1e4  # up to 0.1 ms: longer than the bound
+    warn(
+        "the run is too short to judge the speed loop: its hold ends before a steady "
+        "revolution (the first after the spin-up is left out), so speed held is not judged; "
+        f"a {option} above {fmt.duration(shortest, 1)} would be judged"
     )
     return True
 

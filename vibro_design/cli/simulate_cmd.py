@@ -19,10 +19,12 @@ from .common import (
 from .cycle_cmd import check_direction, direction_option
 from .servo_options import (
     build_speed_control,
+    check_sensor_speed,
     held_row,
     loop_rows,
     progress_bar,
     speed_control_options,
+    warn_not_judged,
     warn_speed_not_held,
     warn_unused_loop_options,
 )
@@ -270,6 +272,9 @@ def simulate_(
     if closed:
         from ..simulate.control import spin_up_reference
 
+        # a sensor that cannot time its edges at the commanded speed: refused, as typed
+        check_sensor_speed(ctrl, sensor, max(abs(x) for x in w3))
+
         segs = spin_up_reference(d, motor, ctrl, seg)
     with progress_bar("simulating", T, quiet, show=T >= 20.0, unit="s") as progress:
         res = simulate(
@@ -435,9 +440,12 @@ def simulate_(
 def _finish(res, summ: dict, closed: bool, delta_omega: float) -> None:
     """After the output: the warnings, and exit status 3 for an event (tipping, lift-off:
     outside the model's validity) or a speed loop that did not hold the speed to the
-    precision ``delta_omega`` [rad/s] (the motion is not that of the command), as
-    ``tune`` and ``plan`` exit 3 on a missed target."""
+    precision ``delta_omega`` [rad/s] (the motion is not that of the command), or whose
+    feedback did not run (no closed loop), as ``tune`` and ``plan`` exit 3 on a missed
+    target; a run too short to judge the loop is warned of (exit 0: nothing missed)."""
     warn_unsettled(summ, res.events)
+    if closed and not res.events:
+        warn_not_judged(res.control)
     missed = closed and warn_speed_not_held(res.control, delta_omega)
     check_events(res)
     if missed:

@@ -54,7 +54,8 @@ from .servo_options import build_speed_control, progress_bar, speed_control_opti
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
     metavar="FILE.json",
-    help="Write the JSON here too (for --delta-omega FILE.json of range, inverse, optimise); "
+    help="Write the JSON here too, for --delta-omega FILE.json of range, inverse, optimise, "
+    "check, report and simulate, and --speed-error FILE.json of check, optimise and report; "
     "only when the target is met.",
 )
 @speed_control_options(with_switch=False, with_gains=False)
@@ -76,8 +77,10 @@ def tune(
     """Gains of the closed-loop motor drive (PI speed loop with phase sync, the chosen sensor
     and sample rate) that keep the speed error below a target across the operating range;
     the achieved error is the design's speed-control precision (--delta-omega FILE.json).
-    Exit status 3 when the best gains miss the target: the figures are shown (and in --json,
-    meets_target false), but no --out file is written."""
+    Exit status 3 when the best gains miss the target, or when the loop's feedback did not
+    run on the steady hold (its speed estimate seldom valid: no closed loop, feedback_fraction
+    in --json): the figures are shown (and in --json, meets_target false), but no --out file is
+    written. A --sensor that cannot time its edges at the fastest speed is refused."""
     import json
 
     from .. import provenance
@@ -106,8 +109,15 @@ def tune(
                              f"{rpm_str(d.omega_motor_max)}")  # fmt: skip
         _warn_outside_range(d, speeds)
     base = build_speed_control(None, None, None, sample_rate, sensor, feedforward, seed)
-    with progress_bar("tuning", 1.0, quiet) as progress:
-        res = run_tune(d, omega=speeds, base=base, target=tgt, model_error=me, progress=progress)
+    try:
+        with progress_bar("tuning", 1.0, quiet) as progress:
+            res = run_tune(
+                d, omega=speeds, base=base, target=tgt, model_error=me, progress=progress
+            )
+    except InputError as exc:  # a sensor that cannot measure the speeds: said as typed
+        if getattr(exc, "param", None) == "sensor":
+            raise as_typed(exc, "--sensor", sensor) from None
+        raise
     data = {"provenance": provenance.info(d.name), "design": d.name, **res.as_dict()}
     # a missed target is no speed-control precision to design with: nothing is written as if
     # it were one (as optimise writes no --out on exit 3); the figures are still shown
@@ -124,6 +134,17 @@ def tune(
         _print(res, written)
     if not res.meets_target:
         unwritten = f"; --out {out} not written" if out is not None else ""
+        if not res.feedback_closed:
+            from ..simulate.loopfigures import FEEDBACK_MIN
+
+            warn(
+                f"the loop did not close: its speed estimate fed the loop at only "
+                f"{fmt.fixed(res.feedback_fraction, 1, '%', 100.0)} of the steady samples "
+                f"(a closed loop runs on {fmt.fixed(FEEDBACK_MIN, 0, '%', 100.0)} at least); "
+                "the figures are the feed-forward's, not the gains' (a sensor that measures "
+                f"the speeds){unwritten}"
+            )
+            raise click.exceptions.Exit(3)
         warn(
             f"the best gains found reach a speed error of {res.speed_error_max:.3%}, above the "
             f"target {fmt.percent(tgt, 4)} (try {_advice(feedforward)}){unwritten}"
@@ -178,6 +199,17 @@ def _warn_outside_range(d, speeds) -> None:
                  f"({rpm_str(onset)}): the platform does not move there")  # fmt: skip
 
 
+def _feedback(res) -> str:
+    """The share of the steady samples the feedback ran on (the worst speed and plant)."""
+    fb = res.feedback_fraction
+    if fmt.missing(fb):
+        return "— (not measured)"
+    share = fmt.fixed(fb, 1, "%", 100.0)
+    if res.feedback_closed:
+        return f"the speed estimate fed the loop at {share} of them (worst speed and plant)"
+    return f"NOT closed: the speed estimate fed the loop at only {share} of them"
+
+
 def _print(res, out) -> None:
     """The readable table of a tune result; ``out`` is the --out file written (None: none)."""
     c = res.control
@@ -190,6 +222,7 @@ def _print(res, out) -> None:
             f"{fmt.precision_rpm(res.speed_error_max_rad_s)}), RMS {res.speed_error_rms:.3%}",
         ),
         ("default gains", f"largest {res.default_error_max:.3%}"),
+        ("feedback (steady samples)", _feedback(res)),
         ("target", f"{fmt.percent(res.target, 4)}: {'met' if res.meets_target else 'NOT met'}"),
         ("model error tolerated", f"{res.model_error:.0%}"),
     ]

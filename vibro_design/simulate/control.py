@@ -25,7 +25,11 @@ torque: its mean over the hold at the angle expected then (the per-turn feed-for
 estimates theta_hat, omega_hat come from the sensor (:mod:`.sensor`).
 
 The feedback needs a valid estimate (:mod:`.sensor`: an encoder's edges coming often
-enough); until then, at low speed, the drive runs on its feed-forward, the integrator held,
+enough, and timed finely enough: a clock period or jitter not well below the edge interval
+at the commanded speed never gives one, and :meth:`SpeedControl.check_sensor` refuses such
+a sensor; :mod:`.loopfigures` records how much of the steady hold the feedback ran on, and
+a run on the feed-forward alone is no closed loop that held the speed); until then, at low
+speed, the drive runs on its feed-forward, the integrator held,
 and the phase term acts only on a lag beyond one count (the angle estimate is bounded by the
 count the shaft is in: a shaft that does not follow, e.g. one that does not start, raises
 the voltage).
@@ -89,9 +93,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import InputError
-from .sensor import Encoder, IdealSensor
-
-IDEAL = IdealSensor()
+from .sensor import Encoder
 
 TWO_PI = 2.0 * math.pi
 TABLE1_STARTING_VOLTAGE = 0.8  # [V]
@@ -131,6 +133,39 @@ def crossover(sample_rate: float, sensor, omega) -> np.ndarray:
         return np.minimum(rate_crossover(sample_rate), LAG_PHASE / tau)
 
 
+def model_volts(motor, J: float) -> float:
+    """R J / k of the controller's model [V s^2/rad]: the voltage per unit acceleration of
+    its high-frequency model omega / V = b / s (b = k / (R J), module docstring)."""
+    return motor.R * J / motor.k
+
+
+def rule_gains(volts: float, wc):
+    """The default rule's gains at the crossover wc (module docstring): kp = omega_c / b,
+    ki = kp omega_c / 4, k_phase = omega_c / 6.
+
+    Parameters
+    ----------
+    volts : float
+        R J / k of the model [V s^2/rad] (:func:`model_volts`; 1 / b).
+    wc : float or array
+        Crossovers omega_c [rad/s] (:func:`crossover`).
+
+    Returns
+    -------
+    kp, ki, k_phase : arrays
+        [V s/rad], [V/rad], [1/s], the shape of ``wc``.
+    """
+    wc = np.asarray(wc, float)
+    kp = wc * volts
+    return kp, integral_gain(kp, wc), wc / 6.0
+
+
+def integral_gain(kp, wc):
+    """The rule's integral gain of a proportional gain kp [V s/rad] at the crossover wc
+    [rad/s]: kp omega_c / 4 [V/rad] (its zero a quarter of the crossover)."""
+    return kp * wc / 4.0
+
+
 def default_gains(motor, J: float, sample_rate: float, sensor, omega=math.inf):
     """The default rule's gains at commanded speeds (module docstring).
 
@@ -151,9 +186,7 @@ def default_gains(motor, J: float, sample_rate: float, sensor, omega=math.inf):
     kp, ki, k_phase : arrays
         [V s/rad], [V/rad], [1/s].
     """
-    wc = crossover(sample_rate, sensor, omega)
-    kp = wc * motor.R * J / motor.k
-    return kp, kp * wc / 4.0, wc / 6.0
+    return rule_gains(model_volts(motor, J), crossover(sample_rate, sensor, omega))
 
 
 @dataclass(frozen=True)
@@ -189,6 +222,10 @@ class SpeedControl:
         The gains are the default rule's, following the commanded speed (the crossover
         limited by the sensor's lag, :func:`crossover`); ``kp``, ``ki``, ``k_phase`` are
         then the rule's at high speed (set by :meth:`resolved`; False: applied as given).
+        :meth:`gains_at` gives the gains in effect at a speed.
+    model_volts : float or None
+        R J / k of the controller's model [V s^2/rad] (:func:`model_volts`), set by
+        :meth:`resolved`: the scheduled gains' rule (:func:`rule_gains`).
     """
 
     kp: float | None = None
@@ -202,6 +239,7 @@ class SpeedControl:
     seed: int = 0
     model_error: float = 0.0
     scheduled: bool = False
+    model_volts: float | None = None
 
     def __post_init__(self):
         for name in ("kp", "ki", "k_phase"):
@@ -209,8 +247,12 @@ class SpeedControl:
             if v is not None and not (math.isfinite(v) and v >= 0):
                 raise InputError(f"{name} {v:g}: must be a finite gain >= 0", name)
         if not (math.isfinite(self.sample_rate) and 10.0 <= self.sample_rate <= 1e6):
+            from ..units import frequency_text
+
+            shown = frequency_text(self.sample_rate) if math.isfinite(self.sample_rate) else ""
             raise InputError(
-                f"sample_rate {self.sample_rate:g} Hz: must lie in [10 Hz, 1 MHz]", "sample_rate"
+                f"sample_rate {shown or self.sample_rate}: must lie in [10 Hz, 1 MHz]",
+                "sample_rate",
             )
         if not (0.0 < self.headroom <= 1.0):
             raise InputError(f"headroom {self.headroom:g}: must lie in (0, 1]", "headroom")
@@ -226,17 +268,42 @@ class SpeedControl:
 
         All three gains by the default rule (none given): its high-speed values, and
         ``scheduled`` (the loop lowers them where the sensor's lag limits the crossover,
-        :func:`default_gains`). A gain given is kept; the others are the sample rate's rule
+        :meth:`gains_at`). A gain given is kept; the others are the sample rate's rule
         (f_s / 40) and nothing is scheduled.
         """
         if self.scheduled:
-            return self
-        kp0, ki0, kph0 = (float(g) for g in default_gains(motor, J, self.sample_rate, IDEAL))
+            return (
+                self
+                if self.model_volts is not None
+                else replace(self, model_volts=model_volts(motor, J))
+            )
+        volts = model_volts(motor, J)
+        wc = rate_crossover(self.sample_rate)
+        kp0, ki0, kph0 = (float(g) for g in rule_gains(volts, wc))
         scheduled = self.kp is None and self.ki is None and self.k_phase is None
         kp = kp0 if self.kp is None else self.kp
-        ki = kp * rate_crossover(self.sample_rate) / 4.0 if self.ki is None else self.ki
+        ki = float(integral_gain(kp, wc)) if self.ki is None else self.ki
         kph = kph0 if self.k_phase is None else self.k_phase
-        return replace(self, kp=kp, ki=ki, k_phase=kph, scheduled=scheduled)
+        return replace(self, kp=kp, ki=ki, k_phase=kph, scheduled=scheduled, model_volts=volts)
+
+    def gains_at(self, omega):
+        """The gains in effect at commanded speeds omega [rad/s] (resolved settings).
+
+        Scheduled (the default rule): :func:`rule_gains` at the crossover :func:`crossover`
+        of each speed; otherwise the gains as given, at every speed.
+
+        Returns
+        -------
+        kp, ki, k_phase : arrays
+            [V s/rad], [V/rad], [1/s], the shape of ``omega``.
+        """
+        omega = np.asarray(omega, float)
+        if self.scheduled:
+            wc = crossover(self.sample_rate, self.sensor, omega)
+            return rule_gains(self.model_volts, wc)
+        if self.kp is None:
+            raise InputError("speed control: gains not resolved (SpeedControl.resolved)")
+        return tuple(np.full(omega.shape, float(g)) for g in (self.kp, self.ki, self.k_phase))
 
     def lag_limited_below(self) -> float:
         """The commanded speed [rad/s] below which the default rule's crossover is limited by
@@ -244,30 +311,77 @@ class SpeedControl:
         tau1 = float(self.sensor.lag(1.0))  # the lag at 1 rad/s; it scales as 1 / omega
         return rate_crossover(self.sample_rate) * tau1 / LAG_PHASE
 
-    def describe(self) -> str:
-        """One line: gains, rate, sensor, feed-forward."""
-        g = (
-            "default gains"
-            if self.kp is None
-            else f"kp {self.kp:.4g} V s/rad, ki {self.ki:.4g} V/rad, k_phase {self.k_phase:.4g} 1/s"
-        )
-        w = self.lag_limited_below()
-        if (self.kp is None or self.scheduled) and w > 0:
-            g += f", lowered below {w * 30 / math.pi:.0f} rpm for the sensor's lag"
+    def check_sensor(self, omega: float) -> None:
+        """InputError (parameter ``sensor``) when the sensor cannot measure the commanded
+        speed omega [rad/s]: an encoder whose clock period or jitter is not well below its
+        edge interval there (:meth:`.sensor.Encoder.unresolved`)."""
+        why = self.sensor.unresolved(float(abs(omega)))
+        if why is not None:
+            raise InputError(f"sensor {self.sensor.name}: {why}", "sensor")
+
+    def _speeds(self, omega) -> list:
+        """The distinct commanded speeds [rad/s] (> 0), slowest first, with the gains in
+        effect at each: [(omega, (kp, ki, k_phase), crossover or None)]; speeds with the
+        same gains merged into the slowest of them."""
+        w = np.unique(np.abs(np.asarray(omega, float)).ravel())
+        w = w[w > 0]
+        if w.size == 0 or self.kp is None:
+            return []
+        kp, ki, kph = self.gains_at(w)
+        wc = crossover(self.sample_rate, self.sensor, w) if self.scheduled else None
+        rows = []
+        for i in range(w.size):
+            g = (float(kp[i]), float(ki[i]), float(kph[i]))
+            if rows and rows[-1][1] == g:
+                rows[-1][0].append(float(w[i]))
+                continue
+            rows.append(([float(w[i])], g, None if wc is None else float(wc[i])))
+        return rows
+
+    def describe(self, omega=None) -> str:
+        """One line: the gains in effect at the commanded speeds ``omega`` [rad/s] (float or
+        array; None: the rule, without a speed), rate, sensor, feed-forward."""
+        from ..units import frequency_text
+
+        g = _gains_text(self, omega)
         ff = "gravity feed-forward" if self.feedforward else "no gravity feed-forward"
         me = f", motor {self.model_error:+.0%} off its model" if self.model_error else ""
         return (
-            f"PI speed loop with phase sync ({g}), {self.sample_rate / 1e3:g} kHz, "
+            f"PI speed loop with phase sync ({g}), {frequency_text(self.sample_rate, ' ')}, "
             f"{self.sensor.describe()}, {ff}{me}"
         )
 
-    def as_dict(self) -> dict:
-        """Plain data (SI) for JSON."""
+    def as_dict(self, omega=None) -> dict:
+        """Plain data (SI) for JSON; ``omega``: the commanded speeds [rad/s].
+
+        ``kp_V_s_rad``, ``ki_V_rad``, ``k_phase_1_s``: the gains in effect at the commanded
+        speeds when they are one set (fixed gains, or the rule's at one speed or at speeds
+        above its lag limit), else null; ``gains``: the set in effect at each commanded speed
+        (``crossover_rad_s``: the rule's, null for fixed gains); ``sensor``: the text
+        :func:`.sensor.parse_sensor` reads back to the sensor.
+        """
+        rows = self._speeds(omega) if omega is not None else []
+        one = None
+        if not self.scheduled:
+            one = (self.kp, self.ki, self.k_phase)
+        elif len(rows) == 1:
+            one = rows[0][1]
         return {
             "law": "pi+phase",
-            "kp_V_s_rad": self.kp,
-            "ki_V_rad": self.ki,
-            "k_phase_1_s": self.k_phase,
+            "kp_V_s_rad": None if one is None else one[0],
+            "ki_V_rad": None if one is None else one[1],
+            "k_phase_1_s": None if one is None else one[2],
+            "gains": [
+                {
+                    "omega_rad_s": w,
+                    "kp_V_s_rad": g[0],
+                    "ki_V_rad": g[1],
+                    "k_phase_1_s": g[2],
+                    "crossover_rad_s": wc,
+                }
+                for ws, g, wc in rows
+                for w in ws
+            ],
             "sample_rate_hz": self.sample_rate,
             "sensor": self.sensor.name,
             "sensor_description": self.sensor.describe(),
@@ -299,6 +413,50 @@ class SpeedControl:
         return self.headroom * up, self.headroom * down
 
 
+def _gains_text(ctrl: SpeedControl, omega) -> str:
+    """The gains of :meth:`SpeedControl.describe` in words: those in effect at the commanded
+    speeds ``omega`` [rad/s] (None: the rule's, said as following the speed)."""
+    from .. import fmt
+
+    def gains(g):
+        return f"kp {g[0]:.4g} V s/rad, ki {g[1]:.4g} V/rad, k_phase {g[2]:.4g} 1/s"
+
+    below = ctrl.lag_limited_below()
+    rate = rate_crossover(ctrl.sample_rate)
+    f_rate = f"f_s / {CROSSOVER_SAMPLES:g} = {rate / TWO_PI:.4g} Hz"
+    if ctrl.kp is None:  # not resolved for a motor: the rule alone
+        text = f"default gains: crossover {f_rate}"
+        if below > 0:
+            text += f", lowered below {fmt.rpm(below, 0)} for the sensor's lag"
+        return text
+    if not ctrl.scheduled:
+        return gains((ctrl.kp, ctrl.ki, ctrl.k_phase))
+    rows = ctrl._speeds(omega) if omega is not None else []
+    if not rows:
+        text = f"default gains {gains((ctrl.kp, ctrl.ki, ctrl.k_phase))}, crossover {f_rate}"
+        if below > 0:
+            text += f", above {fmt.rpm(below, 0)}; lowered below it for the sensor's lag"
+        return text
+    parts = []
+    for ws, g, wc in rows:
+        at = (
+            " and ".join(fmt.rpm(w) for w in ws)
+            if len(ws) <= 2
+            else (f"{fmt.rpm(ws[0])} to {fmt.rpm(ws[-1])}")
+        )
+        if wc < rate:
+            how = (
+                f"crossover {wc / TWO_PI:.4g} Hz, lowered from {f_rate} for the sensor's "
+                f"lag below {fmt.rpm(below, 0)}"
+            )
+        elif below > 0:
+            how = f"crossover {f_rate}: the sensor's lag lowers it only below {fmt.rpm(below, 0)}"
+        else:
+            how = f"crossover {f_rate}"
+        parts.append(f"at {at}: {gains(g)}, {how}")
+    return "default gains " + "; ".join(parts)
+
+
 class Law:
     """The sampled control law of a batch of motors (see module docstring).
 
@@ -323,6 +481,8 @@ class Law:
             gains if gains is not None else (ctrl.kp, ctrl.ki, ctrl.k_phase)
         )
         self.scheduled = gains is None and ctrl.scheduled
+        if self.scheduled and ctrl.model_volts is None:  # scheduled by hand: the model's rule
+            self.c = ctrl = replace(ctrl, model_volts=model_volts(motor, J))
         counts = getattr(ctrl.sensor, "counts", None)
         self.dead = TWO_PI / counts if counts else 0.0  # the angle resolution [rad]
 
@@ -337,7 +497,7 @@ class Law:
         sgn = np.sign(w_mean)
         kp, ki, k_phase = self.kp, self.ki, self.k_phase
         if self.scheduled:
-            kp, ki, k_phase = default_gains(m, self.J, c.sample_rate, c.sensor, om_r)
+            kp, ki, k_phase = c.gains_at(om_r)
         lag = th_r - th_h
         # without a valid speed estimate (slow start) only a lag beyond the sensor's angle
         # resolution (a shaft that does not follow) acts, and the integrator holds
@@ -391,12 +551,19 @@ def spin_up_reference(design, motor, ctrl: SpeedControl, segment):
     -------
     list of Segment
         [ramp, hold].
+
+    Raises
+    ------
+    InputError
+        A speed of zero, beyond the motor's reach, a duration shorter than the ramp, or a
+        sensor that cannot measure the commanded speed (:meth:`SpeedControl.check_sensor`).
     """
     J = motor.inertia(design)
     mgr = design.m * design.g * design.r
     w = float(np.abs(segment.omega).max())
     if w <= 0:
         raise InputError("omega: a closed-loop run needs a speed > 0", "omega")
+    ctrl.check_sensor(w)  # a sensor that cannot time its edges there: no closed loop
     up, _ = ctrl.ramp_accel(motor, J, mgr, w)
     ts = 1.0 / ctrl.sample_rate
     t_up = math.ceil(w / up / ts - 1e-9) * ts  # full speed at a sample instant

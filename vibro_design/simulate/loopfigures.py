@@ -21,7 +21,16 @@ over the *holds* (segments at a constant reference speed; when some segments car
 - ``tracking_error_max_rad``: the largest |theta_i - theta_ref_i|;
 - ``voltage_min_V``, ``voltage_max_V``, ``saturated_fraction``: over all samples (and all
   motors: a motor turning in the negative sense runs on negative voltages, so the range of
-  a translation spans both signs without any one motor reaching both rails).
+  a translation spans both signs without any one motor reaching both rails);
+- ``feedback_fraction``: how much of the steady holds the feedback ran on: per active motor
+  the fraction of the samples in the steady windows at which the sensor's speed estimate
+  was valid and fed the loop (:mod:`.sensor`; else the drive runs on its feed-forward
+  alone), the smallest over the motors; ``feedback_closed``: whether it is at least
+  ``FEEDBACK_MIN`` (null when unknown: no steady hold, or no log of the samples);
+- ``judged_after_s``: a run without a steady hold (one that ended within the revolution
+  after its ramp): the time [s] after which its end would have left one (null otherwise);
+- ``controller`` and ``description``: the settings, with the gains in effect at the holds'
+  commanded speeds (:meth:`.control.SpeedControl.as_dict`, ``describe``).
 
 **The steady window** is one definition, :func:`settled_from`, used by ``simulate``, ``plan``
 (through these figures) and ``tune`` (:func:`.tune.evaluate`) alike: a hold that follows a
@@ -39,7 +48,18 @@ the fourth on.)
 Whether the loop *held* the speed (:func:`speed_held`) is judged against the speed-control
 precision delta_omega the design's figures assume (:data:`vibro_design.settings.DELTA_OMEGA`,
 5 rpm, the precision the resolution is defined with; ``vibro-design tune`` gives the one a
-tuned drive reaches as its ``delta_omega_rad_s``, its largest speed error in rad/s).
+tuned drive reaches as its ``delta_omega_rad_s``, its largest speed error in rad/s), and
+only as a *closed* loop: a run whose feedback ran on less than ``FEEDBACK_MIN`` (half) of
+the steady samples of some motor did not hold the speed by its loop, whatever its error (a
+sensor whose estimate is never valid leaves the drive on its feed-forward, which is exact
+on a motor without model error: its small error is the model's, not the loop's). The
+threshold separates a feedback that never or barely took over from a loop that ran: a
+healthy loop's estimate is valid at every steady sample (the default 12-count encoder at
+600-2300 rpm, 512 counts, the ideal sensor, a back-EMF estimate with noise up to 30 rad/s:
+100 %), a sensor whose timer cannot time the edges at none (0 %), and the runs in between
+are loops that lose their estimate to their own swings or to the noise (an oscillating
+loop at 1000 rpm under the sample rate's gains: 69-79 %; a back-EMF noise of 80 rad/s:
+49 %), their error far above any precision.
 """
 
 from __future__ import annotations
@@ -55,6 +75,10 @@ POINTS_PER_REV = 256
 SETTLE_TOLERANCE = 0.1
 #: revolutions after a ramp that are never steady (the end of the ramp itself)
 SETTLE_FIRST = 1
+#: a closed loop's feedback runs on at least this fraction of the steady samples of every
+#: active motor (:func:`speed_held`, module docstring; a healthy loop's estimate is valid at
+#: all of them, a sensor that cannot time its edges at none)
+FEEDBACK_MIN = 0.5
 
 
 def settled_from(peaks, first: int = SETTLE_FIRST, tol: float = SETTLE_TOLERANCE):
@@ -151,9 +175,15 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
     rel_sq, rel_n, rel_max, abs_sq, abs_max = 0.0, 0, 0.0, 0.0, 0.0
     hold_max, ripple, ph_max, ph_sq, ph_n, trk = 0.0, 0.0, 0.0, 0.0, 0, 0.0
     t_steady, settle, turns = 0.0, 0, 0
-    for kin, a, b, act, after_ramp, b_steady in _windows(kins, t_end, 1.0 / ctrl.sample_rate):
+    ts = 1.0 / ctrl.sample_rate
+    samples = _samples(log)  # (times, valid (k, n)) of the loop's samples, or None
+    n_mot = 0 if samples is None else samples[1].shape[1]
+    fb_on, fb_n = np.zeros(n_mot), np.zeros(n_mot)  # per motor: steady samples fed back, all
+    commanded, judged_after = [], math.inf
+    for kin, a, b, act, after_ramp, b_steady in _windows(kins, t_end, ts):
         ref = kin.reference
         w = np.abs(np.asarray(ref.w0, float))
+        commanded.extend(w[act].tolist())
         n = max(8, int(math.ceil((b - a) * w.max() / TWO_PI * POINTS_PER_REV)))
         tt = np.linspace(a, b, n)
         th, om = kin(tt)
@@ -165,8 +195,16 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
         settle = max(settle, j)
         st = (tt >= a_steady) & (tt <= b_steady)
         if not st.any():
+            # its end would leave a steady window past the revolutions left out
+            T = TWO_PI / float(w.max())
+            judged_after = min(judged_after, a + SETTLE_FIRST * T + (b - b_steady))
             continue
         t_steady += b_steady - a_steady
+        if samples is not None:
+            t_k, ok = samples
+            k = (t_k >= a_steady - 1e-12 * ts) & (t_k < b_steady)
+            fb_on[act] += ok[k][:, act].sum(axis=0)
+            fb_n[act] += int(k.sum())
         er, ea = e_rel[st], e_abs[st]
         rel_sq += float((er * er).sum())
         abs_sq += float((ea * ea).sum())
@@ -192,9 +230,11 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
             half = 0.5 * (turn.max(0) - turn.min(0)) / turn.mean(0)
             ripple = max(ripple, float(half.max()))
             turns += 1
+    used = fb_n > 0
+    fb = float(np.min(fb_on[used] / fb_n[used])) if used.any() else math.nan
     out = {
-        "controller": ctrl.as_dict(),
-        "description": ctrl.describe(),
+        "controller": ctrl.as_dict(commanded),
+        "description": ctrl.describe(commanded),
         "steady_time_s": t_steady,
         "settle_revolutions": settle,
         "speed_error_rms": math.sqrt(rel_sq / rel_n) if rel_n else math.nan,
@@ -206,6 +246,9 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
         "phase_error_max_rad": ph_max if ph_n else (0.0 if rel_n else math.nan),
         "phase_error_rms_rad": math.sqrt(ph_sq / ph_n) if ph_n else (0.0 if rel_n else math.nan),
         "tracking_error_max_rad": trk if rel_n else math.nan,
+        "feedback_fraction": fb,
+        "feedback_closed": None if math.isnan(fb) else bool(fb >= FEEDBACK_MIN),
+        "judged_after_s": None if rel_n or not math.isfinite(judged_after) else judged_after,
     }
     if log:
         V = np.array([row[1] for row in log])
@@ -214,6 +257,14 @@ def loop_figures(kins, ctrl, t_end: float = math.inf, log=None, V_max=None) -> d
         if V_max is not None:
             out["saturated_fraction"] = float(np.mean(np.abs(V) >= V_max - 1e-12))
     return out
+
+
+def _samples(log):
+    """The loop's sample times [s] and valid flags (k, n) from its log (:class:`.servo.
+    LoopState`), or None without them (no log, or rows without the flag)."""
+    if not log or len(log[0]) < 5:
+        return None
+    return np.array([row[0] for row in log]), np.array([row[4] for row in log], bool)
 
 
 def speed_held(fig: dict, delta_omega: float) -> bool | None:
@@ -235,11 +286,15 @@ def speed_held(fig: dict, delta_omega: float) -> bool | None:
     Returns
     -------
     bool or None
-        True when the largest steady speed error is at most ``delta_omega``, False when it
-        is above it (or not finite: a speed that ran away), None when the run has no steady
-        hold to judge (``speed_error_max_rad_s`` missing: a run that ended, or stopped at
-        an event, before one).
+        True when the largest steady speed error is at most ``delta_omega`` and the feedback
+        ran (``feedback_closed`` not false: the estimate fed the loop at ``FEEDBACK_MIN`` of
+        the steady samples); False when the error is above it (or not finite: a speed that
+        ran away), or when the feedback did not run (the drive on its feed-forward alone is
+        no loop that held the speed); None when the run has no steady hold to judge
+        (``speed_error_max_rad_s`` missing: a run that ended, or stopped at an event,
+        before one).
     """
     if not fig.get("steady_time_s", 0.0) > 0.0:
         return None
-    return bool(fig.get("speed_error_max_rad_s", math.nan) <= delta_omega)  # NaN: False
+    within = bool(fig.get("speed_error_max_rad_s", math.nan) <= delta_omega)  # NaN: False
+    return within and fig.get("feedback_closed") is not False

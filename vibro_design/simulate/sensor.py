@@ -31,7 +31,20 @@ speed omega at every sample instant (vectorised over a batch of motors):
     The true angle and speed at the sample instant (for checks and for the loop's ideal).
 
 :func:`parse_sensor` reads the command line's ``encoder:12``, ``encoder:512:jitter=1us``,
-``encoder:12:clock=10MHz``, ``bemf``, ``bemf:noise=0.5``, ``ideal``.
+``encoder:12:clock=10MHz``, ``bemf``, ``bemf:noise=0.5``, ``ideal`` (each option once); a
+sensor's :attr:`name` is that text, which it reads back to the same sensor.
+
+**Whether an encoder can time its edges** (:meth:`Encoder.unresolved`): at the commanded
+speed omega its edges come every 2 pi / (counts omega); the time stamps are rounded to the
+clock period 1 / clock_hz and scattered by the jitter, and a stamp's error enters the
+estimate over one such interval (its relative error up to a clock period, or about sqrt(2)
+jitters, over the interval). Both must be at most ``RESOLVE_FRACTION`` (1/10) of the edge
+interval: each interval is then timed to 10 % or better (the stamps' errors cancel
+between consecutive intervals, so the loop's integrator averages the rest away). Beyond it
+the estimate is not a measurement: with the clock period at or above the interval,
+consecutive edges share a stamp or lie a whole period apart (at 2250 rpm with 12 counts and
+a 10 Hz clock: edges every 2.2 ms, stamps every 100 ms, never a valid estimate, the drive
+on its feed-forward alone), and a jitter comparable to it puts the edges out of order.
 """
 
 from __future__ import annotations
@@ -42,6 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..units import time_text
 
 TWO_PI = 2.0 * math.pi
 #: the forms :func:`parse_sensor` reads (its errors and the command line's help say them)
@@ -52,6 +66,26 @@ VALID_SAMPLES = 10
 #: ... or, for a commanded speed whose edges come less often, within this many of its edge
 #: intervals (:meth:`EncoderEstimator.expect`)
 VALID_INTERVALS = 1.25
+#: an encoder's clock period and RMS jitter must each be at most this fraction of its edge
+#: interval at the commanded speed (module docstring, :meth:`Encoder.unresolved`)
+RESOLVE_FRACTION = 0.1
+
+
+def _rounded(x: float, digits: int, up: bool = False) -> float:
+    """x > 0 to ``digits`` significant digits, rounded down (``up``: up), so that a bound
+    quoted so is kept by the value quoted."""
+    e = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return (math.ceil(x / e - 1e-9) if up else math.floor(x / e + 1e-9)) * e
+
+
+def _exact_text(x: float, text, dimension: str) -> str:
+    """``text(x)`` when :func:`~vibro_design.units.parse` reads it back to x exactly, else x
+    in SI with all its digits (the text of a sensor's :attr:`name` reads back to the same
+    sensor)."""
+    from ..units import SI_UNIT, parse
+
+    shown = text(x)
+    return shown if parse(shown, dimension) == x else f"{x!r}{SI_UNIT[dimension]}"
 
 
 @dataclass(frozen=True)
@@ -82,13 +116,59 @@ class Encoder:
 
     @property
     def name(self) -> str:
-        return f"encoder:{self.counts}"
+        """The text :func:`parse_sensor` reads back to this encoder (``encoder:12``; a clock
+        or jitter other than the default's added: ``encoder:12:clock=10MHz:jitter=1us``)."""
+        from ..units import frequency_text
+
+        text = f"encoder:{self.counts}"
+        if self.clock_hz != Encoder.clock_hz:
+            text += ":clock=" + _exact_text(self.clock_hz, frequency_text, "frequency")
+        if self.jitter != Encoder.jitter:
+            text += ":jitter=" + _exact_text(self.jitter, lambda x: time_text(x, "", "u"), "time")
+        return text
 
     def describe(self) -> str:
         from ..units import frequency_text
 
         text = f"encoder, {self.counts} counts/rev, timer {frequency_text(self.clock_hz, ' ')}"
-        return text + (f", jitter {self.jitter * 1e6:g} µs RMS" if self.jitter else "")
+        return text + (f", jitter {time_text(self.jitter, ' ')} RMS" if self.jitter else "")
+
+    def edge_interval(self, omega):
+        """The time between edges at the speed omega [rad/s]: 2 pi / (counts |omega|) [s]
+        (infinite at rest)."""
+        w = np.abs(np.asarray(omega, float))
+        with np.errstate(divide="ignore"):
+            return np.where(w > 0, TWO_PI / (self.counts * np.where(w > 0, w, 1.0)), np.inf)
+
+    def unresolved(self, omega: float) -> str | None:
+        """Why the encoder cannot time its edges at the commanded speed omega [rad/s] (its
+        clock period or jitter above ``RESOLVE_FRACTION`` of the edge interval, module
+        docstring), in words; None when it can."""
+        from .. import fmt
+        from ..units import frequency_text
+
+        T = float(self.edge_interval(omega))
+        most = RESOLVE_FRACTION * T
+        at = (
+            f"the edge interval 2π/(counts·ω) at the commanded {fmt.rpm(abs(omega))}, "
+            f"{time_text(T, ' ', digits=4)} (at most {RESOLVE_FRACTION:g} of it: each "
+            f"interval timed to {RESOLVE_FRACTION * 100:g} %)"
+        )
+        never = "the speed estimate would not be a measurement and the drive would run on "
+        never += "its feed-forward alone"
+        if 1.0 / self.clock_hz > most:
+            least = _rounded(1.0 / most, 4, up=True)
+            return (
+                f"its timer's period {time_text(1.0 / self.clock_hz, ' ', digits=4)} (clock "
+                f"{frequency_text(self.clock_hz, ' ')}) is not well below {at}: {never}; "
+                f"give a clock of at least {frequency_text(least, ' ')}"
+            )
+        if self.jitter > most:
+            return (
+                f"its jitter {time_text(self.jitter, ' ', digits=4)} RMS is not well below "
+                f"{at}: {never}; give a jitter of at most {time_text(_rounded(most, 4), ' ')}"
+            )
+        return None
 
     def estimator(self, theta0, t0: float, rng, Ts: float) -> EncoderEstimator:
         return EncoderEstimator(self, theta0, t0, rng, Ts)
@@ -97,9 +177,7 @@ class Encoder:
         """The lag of the speed estimate at the speed omega [rad/s]: one edge interval,
         2 pi / (counts |omega|) [s] (half of it from the mean over the last interval, half
         from holding it until the next edge; infinite at rest)."""
-        w = np.abs(np.asarray(omega, float))
-        with np.errstate(divide="ignore"):
-            return np.where(w > 0, TWO_PI / (self.counts * np.where(w > 0, w, 1.0)), np.inf)
+        return self.edge_interval(omega)
 
 
 @dataclass(frozen=True)
@@ -114,7 +192,16 @@ class BackEMF:
 
     @property
     def name(self) -> str:
-        return "bemf"
+        """The text :func:`parse_sensor` reads back to this estimate (``bemf``,
+        ``bemf:noise=0.5``)."""
+        if self.noise == BackEMF.noise:
+            return "bemf"
+        return "bemf:noise=" + _exact_text(self.noise, lambda x: f"{x:g}", "angular_speed")
+
+    def unresolved(self, omega: float) -> str | None:
+        """None: the back-EMF estimate has no timing to resolve (its noise is judged by the
+        run: the estimate is valid above three times the noise)."""
+        return None
 
     def describe(self) -> str:
         return "back-EMF speed estimate" + (
@@ -140,6 +227,10 @@ class IdealSensor:
     def describe(self) -> str:
         return "ideal sensor (true angle and speed)"
 
+    def unresolved(self, omega: float) -> str | None:
+        """None: the true speed."""
+        return None
+
     def estimator(self, theta0, t0: float, rng, Ts: float) -> IdealEstimator:
         return IdealEstimator()
 
@@ -156,6 +247,13 @@ def parse_sensor(text: str):
     parts = [p.strip() for p in str(text).strip().split(":")]
     kind, opts = parts[0].lower(), parts[1:]
     kw = {}
+    keys = [o.partition("=")[0] for o in opts[1 if kind == "encoder" else 0 :]]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise InputError(
+            f"sensor {text!r}: {', '.join(twice)} given more than once (each option once)",
+            "sensor",
+        )
     if kind == "encoder":
         if not opts or not opts[0].isdigit():
             raise InputError(

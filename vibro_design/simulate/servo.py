@@ -9,7 +9,8 @@ within a step has stopped (Coulomb friction; :meth:`DCMotor.accel` then holds it
 net torque is within T_f). The result is a :class:`ServoKinematics`: the angles and speeds
 at every step with the accelerations at both ends, interpolated by quintic Hermite
 polynomials (error ~ (omega h)^6), the interface the platform integrator reads
-(``kin(t)``, ``kin.scalar(t)``), and a log of the samples (time, voltage, estimates).
+(``kin(t)``, ``kin.scalar(t)``), and a log of the samples (time, voltage, estimates, and
+whether the estimate was valid: fed back, :attr:`LoopState.log`).
 
 The motors do not feel the platform (the base accelerations are ~1e-3 g, as in
 :mod:`.motor`), so the loop runs before the platform's phases and is exact input to them.
@@ -36,7 +37,9 @@ class LoopState:
     voltage: np.ndarray  # the voltage held since the last sample [V]
     estimator: object  # the sensor's estimator (edges, anchors)
     k_next: int  # index of the next sample (t_k = k / f_s)
-    log: list = field(default_factory=list)  # (t, V, theta_hat, omega_hat) per sample
+    #: per sample: (t, V, theta_hat, omega_hat, valid), valid: the speed estimate fed the
+    #: loop (:mod:`.sensor`; False: the drive ran on its feed-forward alone)
+    log: list = field(default_factory=list)
 
 
 class ServoKinematics:
@@ -244,7 +247,7 @@ def run_loop(
             th_r, om_r = reference.scalar(t)
             th_h, om_h, moving, valid = est.measure(t, th, om, th_r, om_r)
             V = law(t, th_h, om_h, moving, valid, reference, state)
-            state.log.append((t, V.copy(), th_h, om_h))
+            state.log.append((t, V.copy(), th_h, om_h, np.array(valid, bool)))
             state.k_next += 1
             t_k = state.k_next * Ts
         t_stop = min(t_k, t1)

@@ -22,6 +22,11 @@ and rotor inertia are larger (smaller) and its torque constant smaller (larger) 
 controller's model by ``model_error`` (the parameters identified from Table 1; the
 eccentric's m r^2 and m g r are the design's): without it, with the gravity feed-forward,
 the loop's own model is exact and any gain would do.
+
+A sensor that cannot measure the fastest speed (:meth:`.control.SpeedControl.check_sensor`)
+is refused before the search, and the result meets its target only as a closed loop: the
+feedback running on at least ``FEEDBACK_MIN`` of the steady samples of every shaft
+(:mod:`.loopfigures`; ``feedback_fraction``), as ``simulate`` and ``plan`` judge it.
 """
 
 from __future__ import annotations
@@ -57,6 +62,9 @@ class TuneResult:
     evaluations: int
     default_error_max: float  # the default gains' worst figure, for comparison
     notes: list = field(default_factory=list)
+    #: per speed: the smallest fraction of the steady samples at which the speed estimate
+    #: fed the loop (worst plant; None: not measured)
+    feedback: np.ndarray | None = None
 
     @property
     def speed_error_max(self) -> float:
@@ -75,8 +83,23 @@ class TuneResult:
         return float((self.error_rms * self.omega).max())
 
     @property
+    def feedback_fraction(self) -> float:
+        """The smallest share of the steady samples the feedback ran on (NaN: unknown)."""
+        return math.nan if self.feedback is None else float(np.min(self.feedback))
+
+    @property
+    def feedback_closed(self) -> bool:
+        """Whether the feedback ran on at least ``FEEDBACK_MIN`` of the steady samples at
+        every speed and plant (True when not measured)."""
+        from .loopfigures import FEEDBACK_MIN
+
+        fb = self.feedback_fraction
+        return bool(math.isnan(fb) or fb >= FEEDBACK_MIN)
+
+    @property
     def meets_target(self) -> bool:
-        return bool(self.speed_error_max <= self.target)
+        """The largest error within the target, by a closed loop (:attr:`feedback_closed`)."""
+        return bool(self.speed_error_max <= self.target and self.feedback_closed)
 
     def as_dict(self) -> dict:
         """The JSON of ``vibro-design tune --json`` (also what ``--delta-omega FILE`` reads)."""
@@ -86,7 +109,7 @@ class TuneResult:
             "ki": c.ki,
             "k_phase": c.k_phase,
             "sample_rate_hz": c.sample_rate,
-            "sensor": c.sensor.name,
+            "sensor": c.sensor.name,  # the text parse_sensor reads back
             "feedforward": c.feedforward,
             "controller": c.describe(),
             "speed_error_max": self.speed_error_max,
@@ -96,6 +119,8 @@ class TuneResult:
             "delta_omega_rad_s": self.speed_error_max_rad_s,
             "target": self.target,
             "meets_target": self.meets_target,
+            "feedback_fraction": self.feedback_fraction,
+            "feedback_closed": self.feedback_closed,
             "model_error": self.model_error,
             "default_gains_speed_error_max": self.default_error_max,
             "evaluations": self.evaluations,
@@ -105,14 +130,30 @@ class TuneResult:
                     "speed_error_max": float(a),
                     "speed_error_rms": float(b),
                     "speed_error_max_rad_s": float(a * w),
+                    "feedback_fraction": None if f is None else float(f),
                 }
-                for w, a, b in zip(self.omega, self.error_max, self.error_rms)
+                for w, a, b, f in zip(
+                    self.omega,
+                    self.error_max,
+                    self.error_rms,
+                    [None] * len(self.omega) if self.feedback is None else self.feedback,
+                )
             ],
             "notes": list(self.notes),
         }
 
 
-def evaluate(design, motor, ctrl, omega, gains, model_error=0.1, revolutions=8, progress=None):
+def evaluate(
+    design,
+    motor,
+    ctrl,
+    omega,
+    gains,
+    model_error=0.1,
+    revolutions=8,
+    progress=None,
+    with_feedback=False,
+):
     """Worst relative speed errors of candidate gains over speeds and plants.
 
     Each shaft is measured over the revolutions (its own) of the hold after its ramp, up to
@@ -138,11 +179,17 @@ def evaluate(design, motor, ctrl, omega, gains, model_error=0.1, revolutions=8, 
         Length of the hold after the ramp, in revolutions of the slowest speed.
     progress : callable or None
         Called with the fraction of the run done.
+    with_feedback : bool
+        Also return the share of each shaft's steady samples at which the speed estimate
+        fed the loop (:mod:`.loopfigures`' ``feedback_fraction``).
 
     Returns
     -------
     err_max, err_rms : arrays (n_g, n_w)
         Worst over the plants.
+    feedback : array (n_g, n_w)
+        With ``with_feedback``: the smallest share over the plants [-] (NaN: no steady
+        sample).
     """
     from .control import Law, initial_state
     from .loopfigures import settled_from
@@ -215,7 +262,18 @@ def evaluate(design, motor, ctrl, omega, gains, model_error=0.1, revolutions=8, 
         e_max = np.where(steady, pk, -np.inf).max(axis=1)
         e_rms = np.sqrt((sq * steady).sum(1) / np.maximum((cnt * steady).sum(1), 1))
     e_max = np.where(e_max >= 0, e_max, np.inf)  # no steady sample: not judged, worst
-    return e_max.reshape(shape).max(axis=2), e_rms.reshape(shape).max(axis=2)
+    out = e_max.reshape(shape).max(axis=2), e_rms.reshape(shape).max(axis=2)
+    if not with_feedback:
+        return out
+    # the samples of each shaft's steady window: from its settled revolution to the end
+    t_k = np.array([row[0] for row in state.log])
+    ok = np.array([row[4] for row in state.log], bool)
+    start = t_ramp + j * TWO_PI / w
+    inside = (t_k[:, None] >= start[None, :]) & (t_k[:, None] < t_b)
+    n_in = inside.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fb = np.where(n_in > 0, (ok & inside).sum(axis=0) / n_in, np.nan)
+    return (*out, fb.reshape(shape).min(axis=2))
 
 
 def _staggered(w, t_up, t_ramp, t_b):
@@ -312,6 +370,7 @@ def tune(
     omega = np.atleast_1d(np.asarray(omega, float))
     if not np.all(np.isfinite(omega) & (omega > 0)):
         raise InputError("omega: the speeds must be finite and > 0 [rad/s]", "omega")
+    base.check_sensor(float(omega.max()))  # its edges come fastest there
     J = motor.inertia(design)
     d0 = replace(base, kp=None, ki=None, k_phase=None, scheduled=False).resolved(motor, J)
     b = motor.k / (motor.R * J)  # omega / V at high frequency, per second
@@ -341,14 +400,16 @@ def tune(
     best = None
     for level, span in enumerate((1.0, 1.0 / 3.0)):
         g = grid(kp_c, ki_c, span)
-        e_max, e_rms = evaluate(design, motor, d0, omega, g, model_error, progress=part(level + 1))
+        e_max, e_rms, fb = evaluate(
+            design, motor, d0, omega, g, model_error, progress=part(level + 1), with_feedback=True
+        )
         n_eval += g[0].size
         worst = np.where(np.isfinite(e_max).all(1), e_max.max(1), np.inf)
         i = int(np.argmin(worst))
         if best is None or worst[i] <= best[0]:
-            best = (worst[i], g[0][i], g[1][i], g[2][i], e_max[i], e_rms[i])
+            best = (worst[i], g[0][i], g[1][i], g[2][i], e_max[i], e_rms[i], fb[i])
         kp_c, ki_c = best[1], best[2]
-    _, kp, ki, kph, e_max, e_rms = best
+    _, kp, ki, kph, e_max, e_rms, fb = best
     ctrl = replace(d0, kp=float(kp), ki=float(ki), k_phase=float(kph), scheduled=False)
     return TuneResult(
         control=ctrl,
@@ -360,4 +421,5 @@ def tune(
         evaluations=n_eval,
         default_error_max=float(e_def.max()),
         notes=notes,
+        feedback=fb,
     )
