@@ -192,7 +192,7 @@ def test_a_design_that_tips_at_the_commanded_speed_has_no_speeds():
 
 @pytest.mark.parametrize("tol, words", [
     ("mu=200%", ["--uncertain mu:", "below 100 %"]),
-    ("mu=2g", ["--uncertain mu:", "not a number or a percentage"]),
+    ("mu=2g", ["--uncertain mu:", "mu is dimensionless: give its tolerance without a unit"]),
 ])  # fmt: skip
 def test_a_bad_tolerance_is_named_as_the_tolerance(tol, words):
     """A tolerance's error names --uncertain (what the user typed), never --set."""

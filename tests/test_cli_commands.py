@@ -202,3 +202,15 @@ def test_optimise_out_below_a_file_says_it_is_a_file(capsys, tmp_path, monkeypat
     code, _, err = call(capsys, "optimise", "--out", "afile/b.toml")
     assert code == 2 and one_line(err).endswith("--out afile/b.toml: afile is a file, not a folder")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+
+
+def test_plan_refuses_a_sensor_that_cannot_time_its_fastest_command(capsys, tmp_path):
+    """A 10 Hz encoder clock cannot time the edges of 2256 rpm (2.2 ms apart): refused
+    before the run, as simulate and tune refuse it (the run would have ended exit 3 with
+    "feedback NOT closed"), and no --out folder made."""
+    out = tmp_path / "p"
+    code, _, err = call(capsys, "plan", "open_loop_example", "--motor", "dc", "--speed-control",
+                        "pi", "--sensor", "encoder:12:clock=10Hz", "--out", str(out))  # fmt: skip
+    line = one_line(err)
+    assert code == 2 and line.startswith("vibro-design: error: --sensor encoder:12:clock=10Hz: ")
+    assert "give a clock of at least 4.513 kHz" in line and not out.exists()

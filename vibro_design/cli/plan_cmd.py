@@ -11,6 +11,7 @@ from .. import fmt
 from .common import design_options, emit_json, get_design, margin_option, table, warn
 from .servo_options import (
     build_speed_control,
+    check_sensor_speed,
     held_row,
     loop_rows,
     speed_control_options,
@@ -97,7 +98,8 @@ def plan(
     simulated x, y, psi trajectories (the paper's Fig. 8) and the final pose error.
 
     With --motor dc --speed-control pi the DC motors run in closed loop on a phase-aligned
-    reference (spin-up, whole revolutions, braking to rest at theta = 0)."""
+    reference (spin-up, hold until the last reverse slip has ended, braking to rest at
+    theta = 0)."""
     from ..control.plan import build_schedule, load_plan
     from ..errors import InputError
 
@@ -106,10 +108,11 @@ def plan(
 
     if out_dir is not None:
         _check_out(out_dir)
-    from ..examples import file_label, resolve
+    from ..examples import file_label
+    from .common import example_or_file
 
     try:  # a bare name: the shipped example of that name
-        plan_file = resolve(plan_file, "plan")
+        plan_file = example_or_file(plan_file, "plan")
     except InputError as exc:  # every message about the plan file starts "plan file ..."
         raise InputError(f"plan file {exc}") from None
     p = load_plan(plan_file)
@@ -141,6 +144,8 @@ def plan(
             f"{label}: {steps} steps in all: at most {MAX_STEPS} in one plan "
             "(split it, or take larger steps)"
         )
+    if closed and not no_simulate:  # a sensor that cannot time the fastest command's edges
+        check_sensor_speed(ctrl, sensor, max(c.omega for c in sched.commands))
     out = {"schedule": sched.summary(), "commands": sched.records()}
     run = None
     if not no_simulate:
