@@ -49,3 +49,13 @@ def one_line(err: str) -> str:
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert len(lines) == 1 and "Traceback" not in err, err
     return lines[0]
+
+
+def one_line_error(code, err: str, *words) -> str:
+    """The one line of an input error (exit status 2, no traceback, no internal error),
+    holding each of ``words``."""
+    line = one_line(err)
+    assert code == 2 and "internal error" not in err, (code, err)
+    for w in words:
+        assert w in line, line
+    return line

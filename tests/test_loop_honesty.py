@@ -21,6 +21,7 @@ import re
 
 import numpy as np
 import pytest
+from cli_util import one_line_error
 
 from vibro_design.cli import main
 from vibro_design.design import paper_design
@@ -43,15 +44,6 @@ def _cli(capsys, monkeypatch, *args):
         main([str(a) for a in args])
     out = capsys.readouterr()
     return exc.value.code, out.out, out.err
-
-
-def _one_line_error(code, err, *words):
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert code == 2 and len(lines) == 1, (code, err)
-    assert "Traceback" not in err and "internal error" not in err
-    for w in words:
-        assert w in lines[0], lines[0]
-    return lines[0]
 
 
 def _row(text: str, label: str) -> str:
@@ -78,7 +70,7 @@ def test_a_sensor_that_cannot_time_the_edges_is_refused(capsys, monkeypatch, sen
     (it ran, "speed held: yes", exit 0)."""
     args = [*PI, "--omega", "2250rpm", "--duration", "0.3s", "--sensor", sensor]
     code, _, err = _cli(capsys, monkeypatch, *args)
-    _one_line_error(code, err, f"--sensor {sensor}:", "edge interval", *words)
+    one_line_error(code, err, f"--sensor {sensor}:", "edge interval", *words)
 
 
 def test_the_limit_is_a_tenth_of_the_edge_interval():
@@ -142,7 +134,7 @@ def test_tune_refuses_a_sensor_that_cannot_measure_and_judges_the_feedback(capsy
     from vibro_design.simulate.tune import TuneResult, evaluate
 
     code, _, err = _cli(capsys, monkeypatch, "tune", "--sensor", "encoder:12:clock=10Hz")
-    _one_line_error(code, err, "--sensor encoder:12:clock=10Hz:", "edge interval")
+    one_line_error(code, err, "--sensor encoder:12:clock=10Hz:", "edge interval")
     bad = SpeedControl(sensor=Encoder(12, clock_hz=10.0))
     e_max, _, fb = evaluate(D, MOTOR, bad, np.array([2250 * RPM]), None, 0.0, with_feedback=True)
     assert e_max.max() < 0.01 and fb.max() == 0.0
@@ -232,7 +224,7 @@ def test_a_jitter_is_printed_in_its_unit(jitter, shown):
 def test_a_sample_rate_out_of_range_is_said_as_typed(capsys, monkeypatch, typed):
     """It said "2e+09 Hz"."""
     code, _, err = _cli(capsys, monkeypatch, *PI, "--omega", "2250rpm", "--sample-rate", typed)
-    line = _one_line_error(code, err, f"--sample-rate {typed}: must lie in [10 Hz, 1 MHz]")
+    line = one_line_error(code, err, f"--sample-rate {typed}: must lie in [10 Hz, 1 MHz]")
     assert "e+" not in line
 
 
@@ -240,7 +232,7 @@ def test_an_option_given_twice_is_refused(capsys, monkeypatch):
     """encoder:12:clock=10MHz:clock=1kHz took the last value silently."""
     s = "encoder:12:clock=10MHz:clock=1kHz"
     code, _, err = _cli(capsys, monkeypatch, *PI, "--omega", "2250rpm", "--sensor", s)
-    _one_line_error(code, err, f"--sensor {s}: clock given more than once")
+    one_line_error(code, err, f"--sensor {s}: clock given more than once")
 
 
 # 5. a run too short to judge ------------------------------------------------------------

@@ -11,6 +11,7 @@ import math
 import re
 
 import pytest
+from cli_util import one_line_error
 
 from vibro_design import fmt
 from vibro_design.cli import main
@@ -46,14 +47,6 @@ def _row(text: str, label: str) -> str:
     found = [v for k, v in _rows(text) if k == label]
     assert len(found) == 1, (label, text)
     return found[0]
-
-
-def _one_line_error(code, err, *words):
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert code == 2 and len(lines) == 1, (code, err)
-    assert "Traceback" not in err and "internal error" not in err
-    for w in words:
-        assert w in lines[0], lines[0]
 
 
 # 1. a custom command's plot
@@ -124,7 +117,7 @@ def test_three_speeds_need_the_custom_mode(tmp_path, capsys, monkeypatch, args, 
     one line, exit 2, no file written."""
     png = tmp_path / "x.png"
     code, out, err = _cli(capsys, monkeypatch, *args, "--duration", "0.1s", "--plot", str(png))
-    _one_line_error(code, err, *words)
+    one_line_error(code, err, *words)
     assert out == "" and not png.exists()
 
 
