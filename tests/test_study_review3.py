@@ -20,6 +20,7 @@ from vibro_design.errors import InputError
 from vibro_design.study import executors
 from vibro_design.study.executors import ADDRESS_ENV
 from vibro_design.study.schema import load_study
+from vibro_design.study.store import PointStore
 
 STUDIES = Path(__file__).resolve().parents[1] / "studies"
 
@@ -274,10 +275,12 @@ def test_ctrl_c_with_dask_prints_one_line_and_the_study_resumes(tmp_path):
     assert code == 130 and err.strip() == "vibro-design: interrupted", err
     # 2. while they solve
     p = _cli(*args)
-    code, err = _ctrl_c(p, lambda: len(list((out / "points").glob("*.json"))) >= 4)
+    code, err = _ctrl_c(p, lambda: len(PointStore(out).keys()) >= 4)
     assert code == 130 and err.strip() == "vibro-design: interrupted", err
     assert not (out / "front.csv").exists()
-    stored = len(list((out / "points").glob("*.json")))
+    # the store's points: a worker ended mid-write leaves a .tmp-*.json beside them (which a
+    # glob of *.json counted) and the resumed study removes it
+    stored = len(PointStore(out).keys())
     # resume (serially) and compare with an uninterrupted serial run
     r = _cli("study", f, "--out", out, "--figure", "none", "--quiet", "--json")
     stdout, err = r.communicate(timeout=120)
