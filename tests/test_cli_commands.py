@@ -214,3 +214,22 @@ def test_plan_refuses_a_sensor_that_cannot_time_its_fastest_command(capsys, tmp_
     line = one_line(err)
     assert code == 2 and line.startswith("vibro-design: error: --sensor encoder:12:clock=10Hz: ")
     assert "give a clock of at least 4.513 kHz" in line and not out.exists()
+
+
+def test_a_back_emf_noise_near_the_speed_is_refused_as_an_encoder_that_cannot_time(capsys):
+    """`--sensor bemf:noise=200` at 2250 rpm (236 rad/s) ran without end, its memory growing
+    (the loop fed back only the draws that read high, the general slip's fallback stepping
+    on); noise=78 was "closed" at a 55 % error. Its noise is held to 1/10 of the speed, the
+    encoder's rule for its timing: refused up front, one line, in simulate and tune."""
+    from vibro_design.simulate.sensor import RESOLVE_FRACTION, BackEMF
+
+    w = 2250 * 2 * 3.141592653589793 / 60
+    assert BackEMF(noise=RESOLVE_FRACTION * w * 0.999).unresolved(w) is None
+    assert "not well below" in BackEMF(noise=RESOLVE_FRACTION * w * 1.001).unresolved(w)
+    loop = ("--speed-control", "pi", "--sensor", "bemf:noise=200")
+    code, _, err = call(capsys, "simulate", "--omega", "2250rpm", "--duration", "0.1s", *loop)
+    line = one_line(err)
+    assert code == 2 and line.startswith("vibro-design: error: --sensor bemf:noise=200: its ")
+    assert line.endswith("give a noise of at most 23.56 rad/s")
+    code, _, err = call(capsys, "tune", "--sensor", "bemf:noise=80")
+    assert code == 2 and "give a noise of at most 24.08 rad/s" in one_line(err)

@@ -218,8 +218,10 @@ def _print(res, out) -> None:
         ("gains", f"kp {c.kp:.4g} V s/rad, ki {c.ki:.4g} V/rad, k_phase {c.k_phase:.4g} 1/s"),
         (
             "speed error (worst)",
-            f"largest {res.speed_error_max:.3%} ({fmt.num(res.speed_error_max_rad_s)} rad/s = "
-            f"{fmt.precision_rpm(res.speed_error_max_rad_s)}), RMS {res.speed_error_rms:.3%}",
+            f"largest {res.speed_error_max:.3%}, largest absolute "
+            f"{fmt.num(res.speed_error_max_rad_s)} rad/s = "
+            f"{fmt.precision_rpm(res.speed_error_max_rad_s)} (each over the speeds and plants), "
+            f"RMS {res.speed_error_rms:.3%}",
         ),
         ("default gains", f"largest {res.default_error_max:.3%}"),
         ("feedback (steady samples)", _feedback(res)),
@@ -232,8 +234,10 @@ def _print(res, out) -> None:
         use = f" or --delta-omega {out}" if out else " (or save --json and give the file)"
     else:
         use = " (the target is missed)"
-    notes = list(res.notes) + [
-        f"as the design's speed-control precision: --delta-omega "
-        f"{res.speed_error_max_rad_s:.4g}rad/s{use}"
-    ]
+    notes = list(res.notes)
+    if res.feedback_closed:  # a loop that did not close has no precision to offer
+        notes.append(
+            f"as the design's speed-control precision: --delta-omega "
+            f"{res.speed_error_max_rad_s:.4g}rad/s{use}"
+        )
     table("tune: closed-loop speed control", rows, notes)

@@ -69,6 +69,8 @@ VALID_INTERVALS = 1.25
 #: an encoder's clock period and RMS jitter must each be at most this fraction of its edge
 #: interval at the commanded speed (module docstring, :meth:`Encoder.unresolved`)
 RESOLVE_FRACTION = 0.1
+#: a back-EMF estimate is taken as valid (the shaft moving) above this many times its noise
+VALID_SIGMAS = 3.0
 
 
 def _rounded(x: float, digits: int, up: bool = False) -> float:
@@ -199,9 +201,22 @@ class BackEMF:
         return "bemf:noise=" + _exact_text(self.noise, lambda x: f"{x:g}", "angular_speed")
 
     def unresolved(self, omega: float) -> str | None:
-        """None: the back-EMF estimate has no timing to resolve (its noise is judged by the
-        run: the estimate is valid above three times the noise)."""
-        return None
+        """Why the estimate cannot measure the commanded speed omega [rad/s] (its RMS noise
+        above ``RESOLVE_FRACTION`` of |omega|, as an encoder's timing against its edge
+        interval; the estimate is taken as valid above ``VALID_SIGMAS`` times the noise, so a
+        noise near the speed feeds back only the draws that read high), in words; None when
+        it can."""
+        from .. import fmt
+
+        most = RESOLVE_FRACTION * abs(omega)
+        if self.noise <= most:
+            return None
+        return (
+            f"its noise {self.noise:.4g} rad/s RMS is not well below the commanded "
+            f"{fmt.rpm(abs(omega))} ({abs(omega):.4g} rad/s; at most {RESOLVE_FRACTION:g} of "
+            f"it: each estimate within {RESOLVE_FRACTION * 100:g} %): the estimate would "
+            f"not be a measurement; give a noise of at most {_rounded(most, 4):g} rad/s"
+        )
 
     def describe(self) -> str:
         return "back-EMF speed estimate" + (
@@ -308,7 +323,7 @@ class BackEMFEstimator:
         w = om + (self.rng.standard_normal(om.shape) * self.sigma if self.sigma else 0.0)
         self.th = self.th + 0.5 * (t - self.t) * (self.om + w)
         self.om, self.t = w, float(t)
-        moving = np.abs(w) > 3.0 * self.sigma
+        moving = np.abs(w) > VALID_SIGMAS * self.sigma
         return self.th.copy(), w, moving, moving | (self.sigma == 0.0)
 
 
