@@ -292,9 +292,9 @@ def _open_words(fig: dict) -> str:
     return (
         f"the feedback ran on only {share} of the steady samples (a closed loop runs on "
         f"{fmt.fixed(FEEDBACK_MIN, 0, '%', 100.0)} at least): the sensor's speed estimate was "
-        f"{'never' if fb == 0 else 'seldom'} valid and the drive ran on its feed-forward, so "
-        "the small speed error "
-        f"({_steady_error(fig)}) is the motor model's, not the loop's"
+        f"{'never valid' if fb == 0 else 'valid at too few of them'} and the drive ran on its "
+        "feed-forward in between, so the speed error within delta_omega "
+        f"({_steady_error(fig)}) is not the loop's doing"
     )
 
 
