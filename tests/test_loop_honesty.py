@@ -26,7 +26,8 @@ from cli_util import one_line_error
 from vibro_design.cli import main
 from vibro_design.design import paper_design
 from vibro_design.simulate import identify_table1, segment, simulate
-from vibro_design.simulate.control import SpeedControl, default_gains, spin_up_reference
+from vibro_design.simulate.control import SpeedControl, spin_up_reference
+from vibro_design.simulate.gains import default_gains
 from vibro_design.simulate.sensor import BackEMF, Encoder, IdealSensor, parse_sensor
 
 RPM = 2 * math.pi / 60

@@ -325,7 +325,7 @@ def test_the_default_rule_limits_the_crossover_by_the_phase_margin():
     lag, and the phase margin of L(s) = (w_c / s)(1 + w_c / 4s)(1 + w_c / 6s) exp(-s (T_s /
     2 + tau)), solved for its true crossover, is at least 15.9 deg at every speed (17 deg
     at w_c; with the rule f_s / 40 alone it is gone below 1450 rpm, as simulated)."""
-    from vibro_design.simulate.control import LAG_PHASE, crossover, default_gains
+    from vibro_design.simulate.gains import LAG_PHASE, crossover, default_gains
 
     c = SpeedControl().resolved(MOTOR, J)
     wc0 = 2 * math.pi * 2000 / 40
@@ -419,7 +419,7 @@ def test_a_batch_of_speeds_feeds_each_shaft_back_at_its_own_edge_rate():
     alone). Each shaft now follows its own commanded speed: 800 rpm in the batch is within
     1e-3 of 800 rpm alone, and both below 0.1 %. Gains given explicitly (the default rule's
     own at 800 rpm, as tune's candidates are given) hold it the same way."""
-    from vibro_design.simulate.control import default_gains
+    from vibro_design.simulate.gains import default_gains
     from vibro_design.simulate.tune import evaluate
 
     ctrl = SpeedControl()

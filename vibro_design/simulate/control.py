@@ -40,8 +40,8 @@ sense; below it a shaft swings up and sticks against its friction and the eccent
 weight. A reference at rest (speed and acceleration zero) switches the motor off (V = 0,
 integrator cleared): the shaft's friction (T_f > m g r) then holds it at any angle.
 
-Default gains (:meth:`SpeedControl.resolved`, :func:`default_gains`) shape the loop on the
-motor's high-frequency model omega / V = b / s, b = k / (R J): crossover omega_c, kp =
+Default gains (:meth:`SpeedControl.resolved`, :mod:`.gains`) shape the loop on the motor's
+high-frequency model omega / V = b / s, b = k / (R J): crossover omega_c, kp =
 omega_c / b, ki = kp omega_c / 4, k_phase = omega_c / 6, with
 
     omega_c = min(2 pi f_s / 40,  LAG_PHASE / tau(omega_ref)),   LAG_PHASE = pi / 4
@@ -93,100 +93,19 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import InputError
+from .gains import (
+    LAG_PHASE,
+    crossover,
+    gains_text,
+    integral_gain,
+    model_volts,
+    rate_crossover,
+    rule_gains,
+)
 from .sensor import Encoder
 
 TWO_PI = 2.0 * math.pi
 TABLE1_STARTING_VOLTAGE = 0.8  # [V]
-#: the default crossover is the sample rate over this (f_s / 40: the hold's delay costs
-#: pi / 40 = 4.5 deg of phase there)
-CROSSOVER_SAMPLES = 40.0
-#: the phase [rad] the sensor's lag may take at the default crossover: omega_c tau <= pi / 4
-#: leaves the default loop a phase margin of about 16 deg at least (module docstring)
-LAG_PHASE = math.pi / 4
-
-
-def rate_crossover(sample_rate: float) -> float:
-    """The sample rate's crossover 2 pi f_s / :data:`CROSSOVER_SAMPLES` [rad/s]."""
-    return TWO_PI * sample_rate / CROSSOVER_SAMPLES
-
-
-def crossover(sample_rate: float, sensor, omega) -> np.ndarray:
-    """The default rule's crossover at commanded speeds (module docstring) [rad/s].
-
-    Parameters
-    ----------
-    sample_rate : float
-        The controller's rate f_s [Hz].
-    sensor : Encoder, BackEMF or IdealSensor
-        Its estimate's lag (:meth:`lag`) limits the crossover.
-    omega : float or array
-        Commanded speeds [rad/s] (their magnitude counts; 0: no feedback, crossover 0 with
-        an encoder).
-
-    Returns
-    -------
-    array
-        min(2 pi f_s / 40, LAG_PHASE / tau(omega)) [rad/s], the shape of ``omega``.
-    """
-    tau = np.asarray(sensor.lag(np.abs(np.asarray(omega, float))), float)
-    with np.errstate(divide="ignore"):  # no lag: LAG_PHASE / 0 = inf, the rate's alone
-        return np.minimum(rate_crossover(sample_rate), LAG_PHASE / tau)
-
-
-def model_volts(motor, J: float) -> float:
-    """R J / k of the controller's model [V s^2/rad]: the voltage per unit acceleration of
-    its high-frequency model omega / V = b / s (b = k / (R J), module docstring)."""
-    return motor.R * J / motor.k
-
-
-def rule_gains(volts: float, wc):
-    """The default rule's gains at the crossover wc (module docstring): kp = omega_c / b,
-    ki = kp omega_c / 4, k_phase = omega_c / 6.
-
-    Parameters
-    ----------
-    volts : float
-        R J / k of the model [V s^2/rad] (:func:`model_volts`; 1 / b).
-    wc : float or array
-        Crossovers omega_c [rad/s] (:func:`crossover`).
-
-    Returns
-    -------
-    kp, ki, k_phase : arrays
-        [V s/rad], [V/rad], [1/s], the shape of ``wc``.
-    """
-    wc = np.asarray(wc, float)
-    kp = wc * volts
-    return kp, integral_gain(kp, wc), wc / 6.0
-
-
-def integral_gain(kp, wc):
-    """The rule's integral gain of a proportional gain kp [V s/rad] at the crossover wc
-    [rad/s]: kp omega_c / 4 [V/rad] (its zero a quarter of the crossover)."""
-    return kp * wc / 4.0
-
-
-def default_gains(motor, J: float, sample_rate: float, sensor, omega=math.inf):
-    """The default rule's gains at commanded speeds (module docstring).
-
-    Parameters
-    ----------
-    motor : DCMotor
-        The controller's model (k [V s/rad], R [ohm]).
-    J : float
-        Its inertia with the eccentric [kg m^2].
-    sample_rate : float
-        [Hz]
-    sensor : Encoder, BackEMF or IdealSensor
-    omega : float or array
-        Commanded speeds [rad/s] (default: infinite, the sample rate's rule alone).
-
-    Returns
-    -------
-    kp, ki, k_phase : arrays
-        [V s/rad], [V/rad], [1/s].
-    """
-    return rule_gains(model_volts(motor, J), crossover(sample_rate, sensor, omega))
 
 
 @dataclass(frozen=True)
@@ -314,7 +233,8 @@ class SpeedControl:
     def check_sensor(self, omega: float) -> None:
         """InputError (parameter ``sensor``) when the sensor cannot measure the commanded
         speed omega [rad/s]: an encoder whose clock period or jitter is not well below its
-        edge interval there (:meth:`.sensor.Encoder.unresolved`)."""
+        edge interval there, a back-EMF estimate whose noise is not well below the speed
+        (:meth:`.sensor.Encoder.unresolved`, :meth:`.sensor.BackEMF.unresolved`)."""
         why = self.sensor.unresolved(float(abs(omega)))
         if why is not None:
             raise InputError(f"sensor {self.sensor.name}: {why}", "sensor")
@@ -343,7 +263,7 @@ class SpeedControl:
         array; None: the rule, without a speed), rate, sensor, feed-forward."""
         from ..units import frequency_text
 
-        g = _gains_text(self, omega)
+        g = gains_text(self, omega)
         ff = "gravity feed-forward" if self.feedforward else "no gravity feed-forward"
         me = f", motor {self.model_error:+.0%} off its model" if self.model_error else ""
         return (
@@ -413,50 +333,6 @@ class SpeedControl:
         return self.headroom * up, self.headroom * down
 
 
-def _gains_text(ctrl: SpeedControl, omega) -> str:
-    """The gains of :meth:`SpeedControl.describe` in words: those in effect at the commanded
-    speeds ``omega`` [rad/s] (None: the rule's, said as following the speed)."""
-    from .. import fmt
-
-    def gains(g):
-        return f"kp {g[0]:.4g} V s/rad, ki {g[1]:.4g} V/rad, k_phase {g[2]:.4g} 1/s"
-
-    below = ctrl.lag_limited_below()
-    rate = rate_crossover(ctrl.sample_rate)
-    f_rate = f"f_s / {CROSSOVER_SAMPLES:g} = {rate / TWO_PI:.4g} Hz"
-    if ctrl.kp is None:  # not resolved for a motor: the rule alone
-        text = f"default gains: crossover {f_rate}"
-        if below > 0:
-            text += f", lowered below {fmt.rpm(below, 0)} for the sensor's lag"
-        return text
-    if not ctrl.scheduled:
-        return gains((ctrl.kp, ctrl.ki, ctrl.k_phase))
-    rows = ctrl._speeds(omega) if omega is not None else []
-    if not rows:
-        text = f"default gains {gains((ctrl.kp, ctrl.ki, ctrl.k_phase))}, crossover {f_rate}"
-        if below > 0:
-            text += f", above {fmt.rpm(below, 0)}; lowered below it for the sensor's lag"
-        return text
-    parts = []
-    for ws, g, wc in rows:
-        at = (
-            " and ".join(fmt.rpm(w) for w in ws)
-            if len(ws) <= 2
-            else (f"{fmt.rpm(ws[0])} to {fmt.rpm(ws[-1])}")
-        )
-        if wc < rate:
-            how = (
-                f"crossover {wc / TWO_PI:.4g} Hz, lowered from {f_rate} for the sensor's "
-                f"lag below {fmt.rpm(below, 0)}"
-            )
-        elif below > 0:
-            how = f"crossover {f_rate}: the sensor's lag lowers it only below {fmt.rpm(below, 0)}"
-        else:
-            how = f"crossover {f_rate}"
-        parts.append(f"at {at}: {gains(g)}, {how}")
-    return "default gains " + "; ".join(parts)
-
-
 class Law:
     """The sampled control law of a batch of motors (see module docstring).
 
@@ -471,7 +347,7 @@ class Law:
     gains : (kp, ki, k_phase) arrays, optional
         Per-motor gains instead of the settings' (a batch of candidates: the tuning).
         Without them, settings with ``scheduled`` gains follow the default rule at the
-        reference's speed (:func:`default_gains`) sample by sample.
+        reference's speed (:func:`.gains.default_gains`) sample by sample.
     """
 
     def __init__(self, motor, J: float, mgr: float, ctrl: SpeedControl, gains=None):

@@ -21,7 +21,7 @@ speed omega at every sample instant (vectorised over a batch of motors):
     ``VALID_INTERVALS`` edge intervals of the motor's commanded speed where that is longer
     (below 1250 rpm with 12 counts at 2 kHz: :meth:`EncoderEstimator.expect`), so that the
     estimate is fed back once the shaft runs within 80 % of the command (the default
-    crossover is limited by the same lag, :func:`.control.crossover`). Before that the
+    crossover is limited by the same lag, :func:`.gains.crossover`). Before that the
     drive runs on its feed-forward alone.
 ``BackEMF(noise)``
     The back-EMF estimate (V - R i) / k: the instantaneous speed plus Gaussian noise of RMS

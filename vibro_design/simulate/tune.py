@@ -10,7 +10,7 @@ speed), measured over the steady window of ``simulate`` and ``plan``
 (:func:`.loopfigures.settled_from`: from the revolution on which the error has settled): the
 largest and the RMS of |omega - omega_ref| / omega_ref. A candidate's figure is its worst
 over speeds and plants. A 7 x 7 grid over a decade each side of the default rule's gains at
-the slowest speed (:func:`.control.default_gains`: there the sensor's lag limits the
+the slowest speed (:func:`.gains.default_gains`: there the sensor's lag limits the
 crossover most; fixed gains that hold there meet less lag at the faster speeds), then a 5 x
 5 grid over a third of a decade around the best; the best of the second grid is returned
 with its figures (fixed gains: the candidates are not scheduled). The default gains' own
@@ -345,7 +345,8 @@ def tune(
     -------
     TuneResult
     """
-    from .control import SpeedControl, default_gains
+    from .control import SpeedControl
+    from .gains import default_gains
     from .motor import identify_table1
 
     check_settings(target, model_error)
