@@ -182,8 +182,8 @@ def test_dc_motor_run_keeps_the_plans_pauses(d):
 
 # ------------------------------------------------------------------------ closed loop
 def test_closed_loop_reference_run_by_ideal_motors_is_the_plan(d, sched):
-    """The phase-aligned reference (spin-up ending at theta = 0, whole revolutions, braking
-    over whole revolutions to rest at theta = 0) run by ideal motors: every transient falls
+    """The phase-aligned reference (spin-up ending at theta = 0, a hold until the last reverse
+    slip has ended, braking to rest at theta = 0) run by ideal motors: every transient falls
     in a stick, so each command is exactly steps x step (the simulator's exactness, 1e-9)
     and the masses rest where the next command starts."""
     from vibro_design.control.closed_loop import run_closed_loop

@@ -41,7 +41,8 @@ def sensor_help() -> str:
         f"or 500kHz (default {frequency_text(enc.clock_hz)}); W: the back-EMF estimate's RMS "
         f"noise [rad/s] (default {noise}). Each option once. An encoder's clock period and "
         f"jitter must each be at most {RESOLVE_FRACTION:g} of its edge interval "
-        "2π/(COUNTS·ω) at the commanded speed (else refused)."
+        "2π/(COUNTS·ω) at the commanded speed, a back-EMF estimate's noise at most "
+        f"{RESOLVE_FRACTION:g} of that speed (else refused)."
     )
 
 
@@ -196,8 +197,8 @@ def build_speed_control(kp, ki, k_phase, sample_rate, sensor, feedforward, seed,
 def check_sensor_speed(ctrl, sensor: str, omega: float) -> None:
     """Refuse (one line, exit 2) a --sensor that cannot measure the commanded speed omega
     [rad/s] (:meth:`~vibro_design.simulate.control.SpeedControl.check_sensor`: an encoder
-    whose clock period or jitter is not well below its edge interval there), said of the
-    text as typed."""
+    whose clock period or jitter is not well below its edge interval there, a back-EMF noise
+    not well below the speed), said of the text as typed."""
     from ..errors import InputError
 
     try:
@@ -346,7 +347,7 @@ def warn_speed_not_held(fig: dict, delta_omega: float, source: str = "--delta-om
     """Warn (one line) when the loop did not hold the speed to the precision
     ``delta_omega`` [rad/s] (:func:`~vibro_design.simulate.loopfigures.speed_held`), given
     by ``source`` (an option, or a plan file's key), or kept within it with its feedback not
-    running (no closed loop: the sensor's estimate seldom valid); whether it warned (the
+    running (no closed loop: the sensor's estimate valid at too few samples); whether it warned (the
     command then exits with status 3)."""
     from .. import fmt
     from ..simulate.loopfigures import speed_held
